@@ -1,0 +1,9 @@
+"""vdc-lab controller: VDC-based admittance control of a flexible-joint arm.
+
+Pure numpy + pinocchio: no threads, no UI, no simulator.
+"""
+
+from .errors import VdcError
+from .model import ArmModel, build_arm_model, nominal_arm_model
+
+__all__ = ["ArmModel", "VdcError", "build_arm_model", "nominal_arm_model"]
