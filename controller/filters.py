@@ -1,0 +1,78 @@
+"""Causal, sample-by-sample Butterworth low-pass filters (section 5.1).
+
+The paper filters the measured joint torque (3 Hz) and the task-space
+acceleration (5 Hz) with 4th-order Butterworth filters.  The design comes from
+scipy; the state is kept here so that the filter runs one sample per control
+tick.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from .errors import VdcError
+
+
+@dataclass(frozen=True)
+class LowPassParameters:
+    """A Butterworth low-pass design.
+
+    Attributes:
+        cutoff_hz: -3 dB frequency [Hz], below the Nyquist frequency.
+        sample_rate_hz: sampling rate [Hz].
+        order: filter order [-].
+    """
+
+    cutoff_hz: float
+    sample_rate_hz: float = 1000.0
+    order: int = 4
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0):
+            raise VdcError(f"sample_rate_hz must be positive, got {self.sample_rate_hz}")
+        if not (np.isfinite(self.cutoff_hz) and 0 < self.cutoff_hz < 0.5 * self.sample_rate_hz):
+            raise VdcError(
+                f"cutoff_hz must be in (0, {0.5 * self.sample_rate_hz}) Hz, got {self.cutoff_hz}"
+            )
+        if int(self.order) != self.order or not 1 <= self.order <= 8:
+            raise VdcError(f"order must be an integer in [1, 8], got {self.order}")
+
+
+class ButterworthLowPass:
+    """A vector of independent channels filtered by one Butterworth design.
+
+    Uses second-order sections (numerically safe at low cut-offs) written as
+    a direct-form-II-transposed recursion on all channels at once.
+    """
+
+    def __init__(self, params: LowPassParameters, n_channels: int) -> None:
+        self.params = params
+        self._sos = signal.butter(
+            params.order, params.cutoff_hz, btype="low", fs=params.sample_rate_hz, output="sos"
+        )
+        self._n = int(n_channels)
+        self._zi_unit = signal.sosfilt_zi(self._sos)  # (n_sections, 2) for a unit step
+        self._z = np.zeros((self._sos.shape[0], 2, self._n))
+        self._b = self._sos[:, :3].copy()
+        self._a = self._sos[:, 3:].copy()
+
+    def reset(self, value: np.ndarray | float = 0.0) -> None:
+        """Start in steady state at ``value`` (no start-up transient)."""
+        v = np.broadcast_to(np.asarray(value, dtype=float), (self._n,))
+        self._z[:] = self._zi_unit[:, :, None] * v[None, None, :]
+
+    def update(self, x: np.ndarray) -> np.ndarray:
+        """Filter one sample of every channel; returns a new array."""
+        y = np.array(x, dtype=float, copy=True)
+        z = self._z
+        for k in range(self._b.shape[0]):
+            b0, b1, b2 = self._b[k]
+            a1, a2 = self._a[k, 1], self._a[k, 2]
+            out = b0 * y + z[k, 0]
+            z[k, 0] = b1 * y - a1 * out + z[k, 1]
+            z[k, 1] = b2 * y - a2 * out
+            y = out
+        return y

@@ -1,0 +1,36 @@
+import pytest
+
+from app.cli import build_parser, main
+
+
+def test_defaults_bind_the_dashboard_to_this_machine_only():
+    args = build_parser().parse_args([])
+    assert args.command is None
+    assert args.host == "127.0.0.1"
+    assert args.port == 8080
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--port", "70000"],
+        ["--port", "abc"],
+        ["experiment", "estimation"],  # --out is required
+        ["experiment", "teleport", "--out", "x"],
+        ["experiment", "drag", "--out", "x", "--seed", "-1"],
+        ["experiment", "drag", "--out", "x", "--time-scale", "nan"],
+        ["soak", "--minutes", "0"],
+        ["soak", "--minutes", "inf"],
+    ],
+)
+def test_bad_flags_are_refused_with_a_message(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert "error:" in capsys.readouterr().err
+
+
+def test_info_prints_the_robot_parameters(capsys):
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    assert "k_f" in out or "stiffness" in out
