@@ -1,0 +1,529 @@
+"""Least-squares identification: joint friction, inertial parameters, admittance.
+
+* Friction (eq. 8, section 5.1 and footnote 2): the fixed link-side friction
+  the momentum observer subtracts.  The paper tracks predefined trajectories,
+  records q, dq and the joint torque and fits ``f_v dq + f_c sgn(dq)`` by
+  least squares to what the rigid-body model does not explain.  It is *not*
+  the adaptive friction of the VDC joint controller (eq. 38).
+* Inertial parameters: the same data, linear in the 10 parameters per body
+  of pinocchio's joint-torque regressor
+  (``tau = Y(q, dq, ddq) pi``, ``pi_i = [m, m c, I_origin (xx, xy, yy, xz, yz, zz)]``
+  in the joint frame).  Only a subset of the 70 parameters is identifiable
+  (base parameters), so the fit is regularised toward the nominal values
+  (a Gaussian prior, i.e. a MAP estimate): identifiable combinations follow
+  the data, the rest stay nominal.  ``identify_dynamics`` fits the inertial
+  and friction parameters in one least squares, which avoids the bias a
+  two-step fit gets from inertial errors that correlate with dq.
+* Admittance (eq. 18, Table 3): M, D, K of one axis from a recorded motion
+  (wrenches applied to the robot, as in ``controller/admittance.py``).
+
+Pure numpy/scipy + pinocchio; the data come from ``app/identify.py``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+from scipy import optimize, signal
+
+from .errors import VdcError
+from .model import ArmModel, RigidBodyParameters
+from .observer import SIGN_SHAPES, JointFriction, smoothed_sign
+
+N_BODY_PARAMETERS = 10
+
+
+def _samples(name: str, value, n_cols: int | None = None) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if n_cols is None:
+        if arr.ndim != 1:
+            raise VdcError(f"{name} must be one-dimensional, got shape {arr.shape}")
+    elif arr.ndim != 2 or arr.shape[1] != n_cols:
+        raise VdcError(f"{name} must have shape (N, {n_cols}), got {arr.shape}")
+    if arr.shape[0] < 3:
+        raise VdcError(f"{name} needs at least 3 samples, got {arr.shape[0]}")
+    if not np.all(np.isfinite(arr)):
+        raise VdcError(f"{name} contains NaN or inf")
+    return arr
+
+
+def _same_length(**arrays: np.ndarray) -> None:
+    lengths = {k: v.shape[0] for k, v in arrays.items()}
+    if len(set(lengths.values())) != 1:
+        raise VdcError(f"all inputs need the same number of samples, got {lengths}")
+
+
+def _positive(name: str, value: float) -> float:
+    if not (np.isfinite(value) and value > 0):
+        raise VdcError(f"{name} must be positive and finite, got {value!r}")
+    return float(value)
+
+
+def _smoothing(value, n: int) -> np.ndarray:
+    """Sign smoothing v_s [rad/s] as an (n,) array (a number means all joints)."""
+    vs = np.asarray(value, dtype=float)
+    if vs.ndim == 0:
+        vs = np.full(n, float(vs))
+    if vs.shape != (n,) or not (np.all(np.isfinite(vs)) and np.all(vs > 0)):
+        raise VdcError(
+            f"smoothing_velocity must be positive, a number or shape ({n},), got {value!r}"
+        )
+    return np.array(vs)
+
+
+def _check_shape(shape: str) -> None:
+    if shape not in SIGN_SHAPES:
+        raise VdcError(f"sign_shape must be one of {SIGN_SHAPES}, got {shape!r}")
+
+
+def _compact(vs: np.ndarray):
+    return float(vs[0]) if np.all(vs == vs[0]) else vs
+
+
+# --------------------------------------------------------------------- friction
+def identify_friction(
+    q: np.ndarray,
+    dq: np.ndarray,
+    tau: np.ndarray,
+    tau_model: np.ndarray | None = None,
+    *,
+    smoothing_velocity: float | np.ndarray = 0.01,
+    min_speed: float = 0.0,
+    sign_shape: str = "tanh",
+) -> JointFriction:
+    """Per-joint least squares of eq. (8) on the unexplained torque.
+
+    Fits ``tau - tau_model = f_v dq + f_c sgn_s(dq)`` joint by joint, with
+    ``f_v, f_c >= 0`` (non-negative least squares) and ``sgn_s`` the
+    smoothed sign of ``JointFriction`` (``sign_shape``, ``smoothing_velocity``).
+
+    Args:
+        q: joint positions (N, n) [rad] (only checked; eq. 8 depends on dq).
+        dq: joint velocities (N, n) [rad/s].
+        tau: measured link-side joint torques (N, n) [N m].
+        tau_model: the rigid-body torque ``M ddq + C dq + G`` of the model at
+            the same samples (N, n) [N m]; zeros if None.
+        smoothing_velocity: the sign smoothing [rad/s] the observer will use
+            (see ``JointFriction``), so that the fit matches the model; a
+            number or one value per joint.
+        min_speed: samples with ``|dq_i| < min_speed`` [rad/s] are left out
+            for joint i (near rest the Coulomb torque is static friction,
+            anything in [-f_c, f_c], which eq. 8 does not describe).
+    """
+    if np.ndim(dq) != 2:
+        raise VdcError(f"dq must have shape (N, n), got {np.shape(dq)}")
+    n = np.shape(dq)[1]
+    dq = _samples("dq", dq, n)
+    q = _samples("q", q, n)
+    tau = _samples("tau", tau, n)
+    tau_model = np.zeros_like(tau) if tau_model is None else _samples("tau_model", tau_model, n)
+    _same_length(q=q, dq=dq, tau=tau, tau_model=tau_model)
+    vs = _smoothing(smoothing_velocity, n)
+    _check_shape(sign_shape)
+    if not (np.isfinite(min_speed) and min_speed >= 0):
+        raise VdcError(f"min_speed must be >= 0, got {min_speed!r}")
+    residual = tau - tau_model
+    viscous = np.zeros(n)
+    coulomb = np.zeros(n)
+    for i in range(n):
+        keep = np.abs(dq[:, i]) >= min_speed
+        if np.count_nonzero(keep) < 3:
+            raise VdcError(f"joint {i + 1}: fewer than 3 samples faster than {min_speed} rad/s")
+        v = dq[keep, i]
+        a = np.column_stack([v, smoothed_sign(v, 1.0 / vs[i], sign_shape)])
+        # Scale the columns so that NNLS sees a well-conditioned problem.
+        scale = np.maximum(np.linalg.norm(a, axis=0), 1e-12)
+        x, _ = optimize.nnls(a / scale, residual[keep, i])
+        viscous[i], coulomb[i] = x / scale
+    return JointFriction(viscous, coulomb, _compact(vs), sign_shape)
+
+
+# ------------------------------------------------------------ inertial params
+def nominal_parameters(arm: ArmModel) -> np.ndarray:
+    """The model's inertial parameters (n, 10) in pinocchio's order."""
+    model = arm.model
+    return np.array([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
+
+
+def _prior_std(pi0: np.ndarray, relative_std: float, com_std: float) -> np.ndarray:
+    """Prior standard deviation of each inertial parameter (n, 10).
+
+    A mass error of ``relative_std`` and a centre-of-mass error of ``com_std``
+    [m] per axis, propagated to the first and second moments about the joint
+    frame origin, plus the relative error on the moments themselves.
+    """
+    std = np.empty_like(pi0)
+    for i, p in enumerate(pi0):
+        m = max(p[0], 1e-3)
+        c = p[1:4] / m
+        std[i, 0] = relative_std * m
+        std[i, 1:4] = relative_std * np.abs(p[1:4]) + m * com_std
+        # Second moments: |d(m c c^T)| ~ m (2 |c| com_std + com_std^2), and a
+        # floor of relative_std times the mean diagonal for the off-diagonals.
+        lever = m * (2.0 * np.linalg.norm(c) * com_std + com_std**2)
+        floor = relative_std * np.mean(p[[4, 6, 9]])
+        std[i, 4:] = relative_std * np.abs(p[4:]) + lever + floor
+    return std
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicsFit:
+    """Result of ``identify_dynamics`` / ``DynamicsLeastSquares.fit``.
+
+    Attributes:
+        inertial: identified inertial parameters (n, 10), pinocchio's order
+            (``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` about the
+            joint frame origin) [kg, kg m, kg m^2].
+        friction: identified link-side friction (eq. 8).
+        residual_rms: RMS of the fit residual per joint [N m].
+        nominal_residual_rms: RMS per joint of the same data against the
+            nominal model with no friction [N m] (for comparison).
+        rank: numerical rank of the stacked regressor (inertial columns).
+    """
+
+    inertial: np.ndarray
+    friction: JointFriction
+    residual_rms: np.ndarray
+    nominal_residual_rms: np.ndarray
+    rank: int
+
+
+def regressor_rows(
+    arm: ArmModel, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+) -> np.ndarray:
+    """Stacked joint-torque regressor (N*n, 10 n) [-] of ``tau = Y pi``."""
+    model = arm.model
+    data = model.createData()
+    n = model.nv
+    rows = np.empty((q.shape[0] * n, N_BODY_PARAMETERS * (model.njoints - 1)))
+    for k in range(q.shape[0]):
+        rows[k * n : (k + 1) * n] = pin.computeJointTorqueRegressor(
+            model, data, q[k], dq[k], ddq[k]
+        )
+    return rows
+
+
+class DynamicsLeastSquares:
+    """Joint least squares of inertial and friction parameters (eqs. 8, 9).
+
+    Solves, for ``pi`` (n x 10) and ``f_v, f_c >= 0`` (n each),
+
+        min |Y(q, dq, ddq) pi + f_v dq + f_c sgn_s(dq) - tau|^2 / sigma_tau^2
+            + sum_j (pi_j - pi0_j)^2 / sigma_j^2
+
+    where ``sigma_j`` is the prior spread of ``_prior_std`` around the
+    nominal ``pi0``: a MAP estimate that leaves the non-identifiable
+    combinations at their nominal values.
+
+    The inertial block (regressor and prior) does not depend on the friction
+    shape, so it is QR-factorised once here; ``fit`` then solves for one
+    friction shape by projecting the 2n friction columns onto the
+    complement of that block (exact block elimination), which makes a scan
+    over sign smoothings cheap.
+
+    Args:
+        arm: the nominal model (prior and kinematics).
+        q, dq, ddq: joint positions, velocities, accelerations (N, n)
+            [rad, rad/s, rad/s^2].
+        tau: measured link-side joint torques (N, n) [N m], no contact.
+        torque_noise_std: expected torque misfit sigma_tau [N m] (sensor
+            noise plus unmodelled effects); weighs data against prior.
+        relative_std: prior relative spread of masses and moments [-].
+        com_std: prior spread of each centre-of-mass coordinate [m].
+        min_speed: rows (sample, joint) with ``|dq_i| < min_speed`` [rad/s]
+            are left out (static friction is not eq. 8).
+        regressor: ``regressor_rows(arm, q, dq, ddq)`` if already computed.
+    """
+
+    def __init__(
+        self,
+        arm: ArmModel,
+        q: np.ndarray,
+        dq: np.ndarray,
+        ddq: np.ndarray,
+        tau: np.ndarray,
+        *,
+        torque_noise_std: float = 0.1,
+        relative_std: float = 0.1,
+        com_std: float = 0.005,
+        min_speed: float = 0.0,
+        regressor: np.ndarray | None = None,
+    ) -> None:
+        n = self.n = arm.nv
+        q = _samples("q", q, n)
+        dq = _samples("dq", dq, n)
+        ddq = _samples("ddq", ddq, n)
+        tau = _samples("tau", tau, n)
+        _same_length(q=q, dq=dq, ddq=ddq, tau=tau)
+        sigma = self._sigma = _positive("torque_noise_std", torque_noise_std)
+        _positive("relative_std", relative_std)
+        _positive("com_std", com_std)
+        if not (np.isfinite(min_speed) and min_speed >= 0):
+            raise VdcError(f"min_speed must be >= 0, got {min_speed!r}")
+        pi0 = self.pi0 = nominal_parameters(arm)
+        n_in = self._n_in = pi0.size
+        y = regressor_rows(arm, q, dq, ddq) if regressor is None else np.asarray(regressor)
+        if y.shape != (q.shape[0] * n, n_in):
+            raise VdcError(f"regressor must have shape ({q.shape[0] * n}, {n_in}), got {y.shape}")
+        self._y = y
+        self._tau = tau
+        self._v = dq.reshape(-1)
+        self._joint = np.tile(np.arange(n), q.shape[0])
+        keep = self._keep = np.abs(self._v) >= min_speed
+        if np.count_nonzero(keep) < 2 * n:
+            raise VdcError(f"too few samples faster than min_speed={min_speed} rad/s")
+        prior_std = _prior_std(pi0, relative_std, com_std).reshape(-1)
+        a1 = np.vstack([y[keep] / sigma, np.diag(1.0 / prior_std)])
+        b = np.concatenate([tau.reshape(-1)[keep] / sigma, pi0.reshape(-1) / prior_std])
+        self._s1 = np.maximum(np.linalg.norm(a1, axis=0), 1e-12)
+        self._qmat, self._rmat = np.linalg.qr(a1 / self._s1)
+        self._qtb = self._qmat.T @ b
+        self._b_perp = b - self._qmat @ self._qtb
+        nominal = (y @ pi0.reshape(-1)).reshape(tau.shape)
+        self.nominal_residual_rms = np.sqrt(np.mean((tau - nominal) ** 2, axis=0))
+        self.rank = int(np.linalg.matrix_rank(y[keep]))
+
+    def _friction_columns(self, vs: np.ndarray, shape: str) -> np.ndarray:
+        """(rows, 2n): row (k, i) has dq_i and sgn_s(dq_i) in joint i's columns."""
+        n, v, joint = self.n, self._v, self._joint
+        cols = np.zeros((v.size, 2 * n))
+        rows = np.arange(v.size)
+        cols[rows, joint] = v
+        cols[rows, n + joint] = smoothed_sign(v, 1.0 / vs[joint], shape)
+        return cols
+
+    def fit(
+        self, smoothing_velocity: float | np.ndarray = 0.01, sign_shape: str = "tanh"
+    ) -> DynamicsFit:
+        """The MAP estimate for one friction shape (``JointFriction``'s)."""
+        n, n_in = self.n, self._n_in
+        vs = _smoothing(smoothing_velocity, n)
+        _check_shape(sign_shape)
+        cols = self._friction_columns(vs, sign_shape)
+        a2 = np.vstack([cols[self._keep] / self._sigma, np.zeros((n_in, 2 * n))])
+        s2 = np.maximum(np.linalg.norm(a2, axis=0), 1e-12)
+        a2 /= s2
+        qta2 = self._qmat.T @ a2
+        a2_perp = a2 - self._qmat @ qta2
+        x2 = np.linalg.lstsq(a2_perp, self._b_perp, rcond=None)[0]
+        if np.any(x2 < 0.0):
+            # Physical friction: f_v, f_c >= 0 (the inertial block is free,
+            # so NNLS on the projected problem is the exact bounded solution).
+            x2 = optimize.nnls(a2_perp, self._b_perp)[0]
+        x1 = scipy.linalg.solve_triangular(self._rmat, self._qtb - qta2 @ x2) / self._s1
+        x2 = x2 / s2
+        inertial = x1.reshape(self.pi0.shape)
+        friction = JointFriction(x2[:n], x2[n:], _compact(vs), sign_shape)
+        fitted = (self._y @ x1 + cols @ x2).reshape(self._tau.shape)
+        return DynamicsFit(
+            inertial=inertial,
+            friction=friction,
+            residual_rms=np.sqrt(np.mean((self._tau - fitted) ** 2, axis=0)),
+            nominal_residual_rms=self.nominal_residual_rms,
+            rank=self.rank,
+        )
+
+
+def identify_dynamics(
+    arm: ArmModel,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    tau: np.ndarray,
+    *,
+    smoothing_velocity: float | np.ndarray = 0.01,
+    sign_shape: str = "tanh",
+    **options,
+) -> DynamicsFit:
+    """Joint least squares of inertial and friction parameters (eqs. 8, 9).
+
+    One ``DynamicsLeastSquares(arm, q, dq, ddq, tau, **options)`` fit with
+    the friction shape ``smoothing_velocity`` [rad/s] (a number or one per
+    joint) and ``sign_shape`` ("tanh" or "saturated", see ``JointFriction``).
+    """
+    return DynamicsLeastSquares(arm, q, dq, ddq, tau, **options).fit(smoothing_velocity, sign_shape)
+
+
+def identify_inertial_parameters(
+    arm: ArmModel,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    tau: np.ndarray,
+    friction: JointFriction | None = None,
+    **options,
+) -> np.ndarray:
+    """Inertial parameters (n, 10) by regularised least squares.
+
+    With ``friction`` given, its torque is subtracted from ``tau`` first and
+    only the inertial parameters are fitted (friction columns still appear in
+    the joint fit but absorb only what the given model missed); without it,
+    the joint fit of ``identify_dynamics`` is used.  ``options`` go to
+    ``identify_dynamics``.
+    """
+    if friction is not None:
+        tau = np.asarray(tau, dtype=float) - friction.torque(np.asarray(dq, dtype=float))
+    return identify_dynamics(arm, q, dq, ddq, tau, **options).inertial
+
+
+def physically_consistent(pi: np.ndarray) -> np.ndarray:
+    """Per body: True when the 4x4 pseudo-inertia matrix is positive definite.
+
+    That is m > 0, and the inertia about the centre of mass is positive
+    definite and satisfies the triangle inequalities (Wensing et al., 2017).
+    """
+    pi = np.atleast_2d(np.asarray(pi, dtype=float))
+    ok = np.empty(pi.shape[0], dtype=bool)
+    for i, (m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz) in enumerate(pi):
+        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        sigma = 0.5 * np.trace(inertia) * np.eye(3) - inertia
+        h = np.array([hx, hy, hz])
+        pseudo = np.block([[sigma, h[:, None]], [h[None, :], np.array([[m]])]])
+        ok[i] = bool(np.all(np.linalg.eigvalsh(pseudo) > 0))
+    return ok
+
+
+def model_with_parameters(arm: ArmModel, pi: np.ndarray) -> ArmModel:
+    """A copy of ``arm`` whose bodies carry the inertial parameters ``pi``.
+
+    Args:
+        arm: the model to copy (kinematics, frames and the object are kept).
+        pi: (n, 10) parameters in pinocchio's order (``DynamicsFit.inertial``).
+
+    ``links`` are recomputed from ``pi``; the object (gripper) keeps its
+    nominal parameters and link 7 gets the identified joint-7 body minus the
+    nominal object, since only their sum is identifiable from joint torques.
+    """
+    pi = np.asarray(pi, dtype=float)
+    model = pin.Model(arm.model)
+    if pi.shape != (model.njoints - 1, N_BODY_PARAMETERS):
+        raise VdcError(f"pi must have shape ({model.njoints - 1}, 10), got {pi.shape}")
+    if not np.all(np.isfinite(pi)):
+        raise VdcError("pi contains NaN or inf")
+    if np.any(pi[:, 0] <= 0):
+        raise VdcError(f"identified masses must be positive, got {pi[:, 0]}")
+    for i in range(1, model.njoints):
+        model.inertias[i] = pin.Inertia.FromDynamicParameters(pi[i - 1])
+
+    def body(inertia: pin.Inertia) -> RigidBodyParameters:
+        return RigidBodyParameters(
+            mass=float(inertia.mass),
+            com=np.array(inertia.lever),
+            inertia_com=np.array(inertia.inertia),
+        )
+
+    obj = arm.obj
+    obj_in_b7 = arm.frames.flange.act(pin.Inertia(obj.mass, obj.com, obj.inertia_com))
+    links = [body(model.inertias[i]) for i in range(1, model.njoints - 1)]
+    links.append(body(model.inertias[model.njoints - 1] - obj_in_b7))
+    return dataclasses.replace(arm, model=model, links=tuple(links))
+
+
+# ------------------------------------------------------------------ admittance
+def identify_admittance(
+    x: np.ndarray,
+    dx: np.ndarray,
+    ddx: np.ndarray,
+    f: np.ndarray,
+    *,
+    fit_stiffness: bool = True,
+    sample_rate_hz: float | None = None,
+    cutoff_hz: float | None = None,
+) -> tuple[float, float, float]:
+    """M, D, K of one axis from ``f = M ddx + D dx + K x`` (eq. 18, Table 3).
+
+    Here the inputs are already *errors* and ``f`` is the force that drives
+    the admittance, ``f_e - f_d`` [N] with ``f_e, f_d`` applied *to the
+    robot* at {E} (the project's convention, ``controller/admittance.py``;
+    the paper's eq. 18 writes the same thing as ``f_d - f_e`` with the
+    opposite sign of F_e).  ``identify_admittance_tracking`` forms the
+    errors from desired and actual trajectories.
+
+    Args:
+        x: position error ``x - x_d`` (N,) [m] (or [rad] for a rotation axis).
+        dx: velocity error (N,) [m/s].
+        ddx: acceleration error (N,) [m/s^2].
+        f: driving force ``f_e - f_d`` (N,) [N] (or [N m]); with ``f_d = 0``
+            simply the external force on the robot (e.g. the F/T reading).
+        fit_stiffness: False fixes K = 0 (free drag, Table 1).
+        sample_rate_hz, cutoff_hz: when both are given, every signal (the
+            regressors *and* f) goes through the same zero-phase 4th-order
+            Butterworth low-pass first: the model is linear, so this keeps
+            the equation exact while removing the differentiation noise that
+            would otherwise bias M and D toward zero (errors in variables).
+            The first and last ``3 / cutoff_hz`` seconds are then left out.
+
+    Returns:
+        (M [kg], D [N s/m], K [N/m]) (K = 0 when not fitted).
+    """
+    x = _samples("x", x)
+    dx = _samples("dx", dx)
+    ddx = _samples("ddx", ddx)
+    f = _samples("f", f)
+    _same_length(x=x, dx=dx, ddx=ddx, f=f)
+    cols = [ddx, dx] + ([x] if fit_stiffness else [])
+    a = np.column_stack(cols)
+    b = f
+    if (sample_rate_hz is None) != (cutoff_hz is None):
+        raise VdcError("give both sample_rate_hz and cutoff_hz, or neither")
+    if cutoff_hz is not None:
+        fs = _positive("sample_rate_hz", sample_rate_hz)
+        fc = _positive("cutoff_hz", cutoff_hz)
+        if fc >= 0.5 * fs:
+            raise VdcError(f"cutoff_hz must be below Nyquist ({0.5 * fs} Hz), got {fc}")
+        sos = signal.butter(4, fc, fs=fs, output="sos")
+        a = signal.sosfiltfilt(sos, a, axis=0)
+        b = signal.sosfiltfilt(sos, b)
+        # filtfilt pads each signal on its own, which breaks the relation
+        # between x, dx and ddx near the ends: drop three filter time scales.
+        edge = int(np.ceil(3.0 * fs / fc))
+        if a.shape[0] <= 2 * edge + 3:
+            raise VdcError(
+                f"need more than {2 * edge + 3} samples to filter at {fc} Hz, got {a.shape[0]}"
+            )
+        a, b = a[edge:-edge], b[edge:-edge]
+    scale = np.maximum(np.linalg.norm(a, axis=0), 1e-300)
+    sol, *_ = np.linalg.lstsq(a / scale, b, rcond=None)
+    sol = sol / scale
+    m, d = float(sol[0]), float(sol[1])
+    k = float(sol[2]) if fit_stiffness else 0.0
+    return m, d, k
+
+
+def identify_admittance_tracking(
+    x: np.ndarray,
+    dx: np.ndarray,
+    ddx: np.ndarray,
+    f_e: np.ndarray,
+    x_d: np.ndarray | None = None,
+    dx_d: np.ndarray | None = None,
+    ddx_d: np.ndarray | None = None,
+    f_d: np.ndarray | None = None,
+    **options,
+) -> tuple[float, float, float]:
+    """M, D, K of one axis from actual and desired trajectories (eq. 18).
+
+    ``f_e - f_d = M (ddx - ddx_d) + D (dx - dx_d) + K (x - x_d)`` (eq. 18 in
+    the project's sign convention: ``f_e, f_d`` [N] are applied to the robot,
+    ``f_e`` estimated or measured); missing desired signals are zero (the
+    Table 1 setting: ``x_d = 0, f_d = 0``).  ``options`` go to
+    ``identify_admittance``.
+    """
+    x = _samples("x", x)
+
+    def desired(name: str, value) -> np.ndarray:
+        return np.zeros_like(x) if value is None else _samples(name, value)
+
+    dx, ddx, f_e = _samples("dx", dx), _samples("ddx", ddx), _samples("f_e", f_e)
+    x_d, dx_d, ddx_d, f_d = (
+        desired("x_d", x_d),
+        desired("dx_d", dx_d),
+        desired("ddx_d", ddx_d),
+        desired("f_d", f_d),
+    )
+    _same_length(x=x, dx=dx, ddx=ddx, f_e=f_e, x_d=x_d, dx_d=dx_d, ddx_d=ddx_d, f_d=f_d)
+    return identify_admittance(x - x_d, dx - dx_d, ddx - ddx_d, f_e - f_d, **options)

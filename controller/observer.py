@@ -1,0 +1,397 @@
+"""Generalized-momentum observer of the external wrench (eqs. 8, 9, 11-17).
+
+The link-side dynamics of the flexible-joint arm (eq. 9) are
+
+    M(q) ddq + C(q, dq) dq + G(q) + tau_f(dq) = tau_t + J^T F_e ,
+
+with ``tau_t`` the link-side joint torque measured by the joint torque
+sensors (``k_f (phi - q)`` for the Gen3's series-elastic joints), ``tau_f``
+the link-side friction of eq. (8) and ``F_e`` the external wrench at {E}.
+With ``p = M dq`` (eq. 11) and ``dM/dt = C + C^T`` (eq. 10),
+``dp/dt = tau_t - tau_f - beta + J^T F_e`` with ``beta = G - C^T dq`` (eq. 13),
+and the residual of eq. (14)
+
+    r = K_I (p - p_0 - int (tau_t - tau_f - beta + r) dt)
+
+obeys ``dr/dt = K_I (J^T F_e - r)`` (eq. 15): a first-order low-pass of the
+external joint torque with bandwidth ``K_I`` [rad/s].  Eq. (17) maps it to the
+wrench at {E}: ``F_e_hat = pinv(J^T) r``.
+
+Discretization (1 kHz, ``../shared/notes/vdc-formulas.md``)::
+
+    p_k = M(q_k) dq_k ,   p_0 = M(q_0) dq_0 (not zero)
+    u_k = tau_t,k - tau_f(dq_k) - beta_k
+    I_k = I_{k-1} + T ((u_{k-1} + u_k) / 2 + r_{k-1})
+    r_k = K_I (p_k - p_0 - I_k)
+
+The known input ``u`` is integrated with the trapezoidal rule instead of the
+rectangle ``T u_{k-1}`` of the note: the sensor sample at tick k is taken at
+the end of the step, so the average of both ends is the second-order accurate
+estimate of ``int u dt`` over the step (this matters for the fast
+joint-spring oscillations that ride on ``tau_t``).  The residual feedback
+stays explicit, so the error dynamics are ``r_k = r_{k-1} + K_I T (tau_ext -
+r_{k-1})``: stable for ``K_I T < 2``, monotone (no sign flips) for
+``K_I T < 1``, which is what ``ObserverParameters`` enforces.
+
+Where the paper's 3 Hz torque filter goes
+-----------------------------------------
+Section 5.1 low-pass-filters the measured joint torque (4th-order
+Butterworth, 3 Hz).  Filtering only ``tau_t`` inside the integral while ``p``
+and ``beta`` stay unfiltered breaks the momentum balance: during motion
+``dp/dt`` is matched against a delayed torque, and the difference (the whole
+inertial torque ``M ddq`` seen through ``1 - H(s)``) appears in ``r`` as a
+phantom contact force.  Because every operation of the observer is linear in
+its inputs, filtering *every* term of the balance with the same filter ``H``
+is the same as filtering the residual: ``H r``.  This module therefore puts
+the Butterworth filter on the residual (before eq. 17), which keeps the
+balance exact and removes the same sensor noise the paper's filter removes.
+It still delays the estimate by the filter's group delay (about 0.14 s at
+3 Hz), which costs accuracy on force ramps, so the cut-off is a setting and
+``None`` (the default) switches it off; see ``ObserverParameters`` for the
+numbers behind that choice.
+
+Pseudoinverse near singularities
+--------------------------------
+``J`` (6x7, LOCAL_WORLD_ALIGNED at {E}) has full row rank away from
+singularities, so ``pinv(J^T) = (J J^T)^-1 J`` and eq. (17) is one 6x6
+Cholesky solve (LAPACK ``dposv`` through scipy: ~1.5 us, against ~16 us for
+``numpy.linalg.lstsq``), which also yields ``det(J J^T)``.  Near a
+singularity the solve is damped,
+``(J J^T + lambda^2 I)^-1 J r``, with ``lambda^2 = lambda_max^2 (1 - (w/w_0)^2)``
+for manipulability ``w = sqrt(det(J J^T)) < w_0`` and zero otherwise
+(Nakamura's damped least squares): exact in the normal workspace, bounded
+(``|F| <= |r| / (2 lambda)`` along a lost direction) at a singularity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv as _dposv
+
+from .errors import VdcError
+from .filters import ButterworthLowPass, LowPassParameters
+from .model import ArmModel
+
+#: The paper's cut-off of the joint-torque filter [Hz] (section 5.1).
+PAPER_TORQUE_CUTOFF_HZ = 3.0
+
+
+def _vector7(name: str, value, n: int = 7) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise VdcError(f"{name} must have shape ({n},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise VdcError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+#: Shapes of the smoothed sign in ``JointFriction`` (see there).
+SIGN_SHAPES = ("tanh", "saturated")
+
+
+def smoothed_sign(dq: np.ndarray, inv_smoothing: np.ndarray | float, shape: str) -> np.ndarray:
+    """``tanh(dq / v_s)`` or ``clip(dq / v_s, -1, 1)`` [-], given ``1 / v_s``."""
+    x = dq * inv_smoothing
+    if shape == "tanh":
+        return np.tanh(x)
+    return np.clip(x, -1.0, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class JointFriction:
+    """Link-side joint friction of eq. (8), ``tau_f = f_v dq + f_c sgn(dq)``.
+
+    The sign is smoothed over a speed ``v_s`` so that the modelled friction
+    does not chatter between +-f_c around zero velocity, and so that a
+    static arm (dq = 0) gets zero friction: at rest the true Coulomb torque is
+    anything in [-f_c, f_c] and the observer cannot tell it from a contact
+    torque either way.  Two shapes share the slope ``f_c / v_s`` at zero:
+
+    * ``"tanh"``: ``sgn(dq) ~ tanh(dq / v_s)`` (reaches 0.76 f_c at v_s);
+    * ``"saturated"``: ``sgn(dq) ~ clip(dq / v_s, -1, 1)``, a steep damper
+      that saturates at f_c.  This is how a regularised (soft-constraint)
+      Coulomb friction behaves, e.g. MuJoCo's ``frictionloss``: under a
+      torque below f_c the joint creeps at ``v = tau v_s / f_c`` instead of
+      sticking.  ``app/identify.py`` picks the shape that fits the data.
+
+    Attributes:
+        viscous: f_v per joint (7,) [N m s/rad], >= 0.
+        coulomb: f_c per joint (7,) [N m], >= 0.
+        smoothing_velocity: v_s [rad/s], > 0: one number for all joints or
+            one per joint (7,).
+        sign_shape: "tanh" or "saturated".
+    """
+
+    viscous: np.ndarray
+    coulomb: np.ndarray
+    smoothing_velocity: float | np.ndarray = 0.01
+    sign_shape: str = "tanh"
+
+    def __post_init__(self) -> None:
+        viscous = _vector7("viscous", self.viscous)
+        coulomb = _vector7("coulomb", self.coulomb)
+        if np.any(viscous < 0):
+            raise VdcError(f"viscous friction must be >= 0, got {viscous}")
+        if np.any(coulomb < 0):
+            raise VdcError(f"Coulomb friction must be >= 0, got {coulomb}")
+        vs = np.asarray(self.smoothing_velocity, dtype=float)
+        if vs.shape not in ((), viscous.shape):
+            raise VdcError(
+                f"smoothing_velocity must be a number or shape {viscous.shape}, got {vs.shape}"
+            )
+        if not (np.all(np.isfinite(vs)) and np.all(vs > 0)):
+            raise VdcError(f"smoothing_velocity must be positive and finite, got {vs}")
+        if self.sign_shape not in SIGN_SHAPES:
+            raise VdcError(f"sign_shape must be one of {SIGN_SHAPES}, got {self.sign_shape!r}")
+        if vs.shape != ():
+            vs = vs.copy()
+            vs.setflags(write=False)
+        else:
+            vs = float(vs)
+        viscous.setflags(write=False)
+        coulomb.setflags(write=False)
+        object.__setattr__(self, "viscous", viscous)
+        object.__setattr__(self, "coulomb", coulomb)
+        object.__setattr__(self, "smoothing_velocity", vs)
+
+    @classmethod
+    def zero(cls) -> "JointFriction":
+        """No friction (the nominal model without identification)."""
+        return cls(np.zeros(7), np.zeros(7))
+
+    def torque(self, dq: np.ndarray) -> np.ndarray:
+        """Friction torque tau_f(dq) [N m] of eq. (8) (smoothed sign)."""
+        inv_vs = 1.0 / np.asarray(self.smoothing_velocity)
+        return self.viscous * dq + self.coulomb * smoothed_sign(dq, inv_vs, self.sign_shape)
+
+    def to_dict(self) -> dict:
+        return {
+            "viscous": [float(v) for v in self.viscous],
+            "coulomb": [float(v) for v in self.coulomb],
+            "smoothing_velocity": (
+                self.smoothing_velocity
+                if isinstance(self.smoothing_velocity, float)
+                else [float(v) for v in self.smoothing_velocity]
+            ),
+            "sign_shape": self.sign_shape,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "JointFriction":
+        return cls(
+            np.asarray(data["viscous"], dtype=float),
+            np.asarray(data["coulomb"], dtype=float),
+            np.asarray(data.get("smoothing_velocity", 0.01), dtype=float),
+            str(data.get("sign_shape", "tanh")),
+        )
+
+
+@dataclass(frozen=True)
+class ObserverParameters:
+    """Settings of the momentum observer.
+
+    Attributes:
+        gain: observer gain K_I [1/s] (= bandwidth [rad/s]) of eqs. (14)-(15),
+            the same on every joint; positive with ``gain * dt < 1``.
+        dt: control period T [s].
+        torque_cutoff_hz: cut-off [Hz] of the 4th-order Butterworth filter on
+            the residual (the paper's torque filter, applied consistently, see
+            the module docstring), or None (default) for no filter.  The
+            paper's value is ``PAPER_TORQUE_CUTOFF_HZ`` (3 Hz).  Off by
+            default because the observer itself is already a first-order
+            low-pass at K_I (16 Hz at 100 1/s) that brings the 0.05 N m sensor
+            noise to ~0.1 N at {E}, while 3 Hz adds ~0.14 s of group delay:
+            on 1 s force ramps that lag alone is ~5 % RMS of the peak against
+            ~0.4 % without it (held Gen3 plant, identified model).
+        damping_threshold: manipulability ``w_0`` [m^3] below which the
+            pseudoinverse of eq. (17) is damped (the Gen3's home pose has
+            w ~ 0.075).
+        max_damping: ``lambda_max`` [m] reached at a singularity.
+    """
+
+    gain: float = 100.0
+    dt: float = 1e-3
+    torque_cutoff_hz: float | None = None
+    damping_threshold: float = 5e-3
+    max_damping: float = 0.03
+
+    def __post_init__(self) -> None:
+        for name in ("gain", "dt", "damping_threshold", "max_damping"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise VdcError(f"{name} must be a positive finite number, got {value!r}")
+        if self.gain * self.dt >= 1.0:
+            raise VdcError(
+                f"observer gain K_I * dt must be < 1 for a monotone discrete observer, "
+                f"got K_I={self.gain} 1/s, dt={self.dt} s (K_I*dt={self.gain * self.dt})"
+            )
+        if self.torque_cutoff_hz is not None:
+            # LowPassParameters checks 0 < cutoff < Nyquist and raises VdcError.
+            LowPassParameters(cutoff_hz=self.torque_cutoff_hz, sample_rate_hz=1.0 / self.dt)
+
+
+class MomentumObserver:
+    """Discrete generalized-momentum observer (eqs. 11, 14-17) at {E}.
+
+    Args:
+        arm: the controller's model (nominal, or built with identified
+            inertial parameters by ``identification.model_with_parameters``).
+        params: gain, period and filter settings.
+        friction: the fixed link-side friction model of eq. (8).
+
+    Call ``reset(q, dq)`` once, then ``update(q, dq, tau_t)`` every tick.
+    """
+
+    def __init__(
+        self,
+        arm: ArmModel,
+        params: ObserverParameters | None = None,
+        friction: JointFriction | None = None,
+    ) -> None:
+        self.arm = arm
+        self.params = params if params is not None else ObserverParameters()
+        self.friction = friction if friction is not None else JointFriction.zero()
+        if self.friction.viscous.shape != (arm.nv,):
+            raise VdcError(
+                f"friction is for {self.friction.viscous.shape[0]} joints, arm has {arm.nv}"
+            )
+        self._model = arm.model
+        self._data = arm.model.createData()
+        self._frame = arm.tool_frame_id
+        self._n = arm.nv
+        self._gain = float(self.params.gain)
+        self._dt = float(self.params.dt)
+        self._half_dt = 0.5 * self._dt
+        self._fv = np.array(self.friction.viscous)
+        self._fc = np.array(self.friction.coulomb)
+        self._inv_vs = 1.0 / np.asarray(self.friction.smoothing_velocity, dtype=float)
+        self._tanh = self.friction.sign_shape == "tanh"
+        self._w0_sq = float(self.params.damping_threshold) ** 2
+        self._lambda_sq = float(self.params.max_damping) ** 2
+        self._eye6 = np.eye(6)
+        self._filter = (
+            None
+            if self.params.torque_cutoff_hz is None
+            else ButterworthLowPass(
+                LowPassParameters(self.params.torque_cutoff_hz, sample_rate_hz=1.0 / self._dt),
+                self._n,
+            )
+        )
+        self._p0 = np.zeros(self._n)
+        self._integral = np.zeros(self._n)
+        self._u_prev = np.zeros(self._n)
+        self._r_raw = np.zeros(self._n)
+        self._r = np.zeros(self._n)
+        self._wrench = np.zeros(6)
+        self._ready = False
+
+    # ------------------------------------------------------------------ state
+    @property
+    def residual(self) -> np.ndarray:
+        """Latest residual r (7,) [N m], filtered if a cut-off is set (copy)."""
+        return self._r.copy()
+
+    @property
+    def residual_unfiltered(self) -> np.ndarray:
+        """Latest residual of eq. (14) before the low-pass filter (copy) [N m]."""
+        return self._r_raw.copy()
+
+    @property
+    def estimate(self) -> np.ndarray:
+        """Latest F_e_hat (6,) at {E} in world axes [N, N m], from ``update`` (copy)."""
+        return self._wrench.copy()
+
+    # ------------------------------------------------------------------ terms
+    def _input(self, q: np.ndarray, dq: np.ndarray, tau_t: np.ndarray) -> np.ndarray:
+        """u = tau_t - tau_f - beta with beta = G - C^T dq (eq. 13) [N m]."""
+        model, data = self._model, self._data
+        x = dq * self._inv_vs
+        if self._tanh:
+            sign = np.tanh(x)
+        else:
+            sign = np.minimum(np.maximum(x, -1.0), 1.0)  # 2x faster than np.clip
+        u = tau_t - self._fv * dq
+        u -= self._fc * sign
+        u -= pin.computeGeneralizedGravity(model, data, q)
+        u += pin.computeCoriolisMatrix(model, data, q, dq).T @ dq
+        return u
+
+    def _momentum(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        return pin.crba(self._model, self._data, q) @ dq
+
+    def reset(self, q: np.ndarray, dq: np.ndarray, tau_t: np.ndarray | None = None) -> None:
+        """Start at (q, dq) [rad, rad/s] with r = 0 and p_0 = M(q_0) dq_0.
+
+        ``tau_t`` [N m], the torque measured at the same instant, seeds the
+        trapezoidal integral; without it the first step uses the rigid-body
+        torque ``beta + tau_f`` (i.e. assumes no external torque at start).
+        """
+        q = _vector7("q", q, self._n)
+        dq = _vector7("dq", dq, self._n)
+        self._p0[:] = self._momentum(q, dq)
+        if tau_t is None:
+            self._u_prev[:] = 0.0
+        else:
+            self._u_prev[:] = self._input(q, dq, _vector7("tau_t", tau_t, self._n))
+        self._integral[:] = 0.0
+        self._r_raw[:] = 0.0
+        self._r[:] = 0.0
+        self._wrench[:] = 0.0
+        if self._filter is not None:
+            self._filter.reset(0.0)
+        self._ready = True
+
+    def update(self, q: np.ndarray, dq: np.ndarray, tau_t: np.ndarray) -> np.ndarray:
+        """One tick: new measurement -> residual r (7,) [N m]; sets ``estimate``.
+
+        Args:
+            q: link-side joint positions [rad].
+            dq: link-side joint velocities [rad/s].
+            tau_t: measured link-side joint torques [N m] (sensor, noise included).
+        """
+        if not self._ready:
+            raise VdcError("MomentumObserver.update called before reset(q, dq)")
+        u = self._input(q, dq, tau_t)
+        integral = self._integral
+        integral += self._half_dt * (self._u_prev + u)
+        integral += self._dt * self._r_raw
+        self._u_prev = u
+        r_raw = self._momentum(q, dq)
+        r_raw -= self._p0
+        r_raw -= integral
+        r_raw *= self._gain
+        self._r_raw = r_raw
+        self._r = r_raw if self._filter is None else self._filter.update(r_raw)
+        self._wrench = self._wrench_from_residual(q, self._r)
+        return self._r.copy()
+
+    # ----------------------------------------------------------------- eq. 17
+    def _wrench_from_residual(self, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+        jac = pin.computeFrameJacobian(
+            self._model, self._data, q, self._frame, pin.LOCAL_WORLD_ALIGNED
+        )
+        a = jac @ jac.T
+        b = jac @ r
+        # One LAPACK Cholesky solve gives both the solution and det(J J^T)
+        # (= prod(diag(L))^2): ~1.5 us against ~10 us for numpy's solve + det.
+        chol, f, info = _dposv(a, b, lower=1)
+        det = float(np.prod(chol.diagonal())) ** 2 if info == 0 else 0.0
+        if det < self._w0_sq:
+            # w^2 = det(J J^T); damp only inside the singular neighbourhood.
+            a += self._lambda_sq * (1.0 - det / self._w0_sq) * self._eye6
+            f = np.linalg.solve(a, b)
+        return f
+
+    def wrench(self, q: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
+        """F_e_hat = pinv(J(q)^T) r (eq. 17): wrench at {E}, world axes [N, N m].
+
+        Args:
+            q: joint positions [rad] at which J is evaluated.
+            r: joint torques [N m]; the latest residual by default.
+        """
+        q = _vector7("q", q, self._n)
+        r = self._r if r is None else _vector7("r", r, self._n)
+        return self._wrench_from_residual(q, r)
