@@ -1,0 +1,91 @@
+"""Table 2 / Figs. 4-5: the momentum observer against the ground truth and the F/T sensor.
+
+Protocol (section 5.2, first segment): with the Table 1 admittance (K_d = 0)
+and the observer's estimate feeding the admittance, a scripted human pushes
+along x, then y, then z (each a push and a pull back), then twists about x
+with x-rotation compliance switched on.  The estimate is compared with the
+plant's ground-truth external wrench and with the wrist F/T sensor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..simulation import Simulation, SimulationConfig, table1_admittance
+from .common import error_stats, human_wrench, push_and_return, run_protocol, savefig, write_outputs
+
+#: Table 2 of the paper (x, y, z [N]; x rot. [N m]).
+PAPER_TABLE2 = {
+    "x": {"max_error": 5.53, "rms_error": 1.30, "rms_error_pct": 5.27},
+    "y": {"max_error": 5.84, "rms_error": 1.40, "rms_error_pct": 7.22},
+    "z": {"max_error": 4.12, "rms_error": 1.18, "rms_error_pct": 9.25},
+    "rx": {"max_error": 0.37, "rms_error": 0.12, "rms_error_pct": 5.60, "max_error_pct": 17.94},
+}
+AXES = {"x": 0, "y": 1, "z": 2, "rx": 3}
+#: Peak human wrench per phase, close to the paper's largest measured values.
+PEAKS = {"x": 25.0, "y": 20.0, "z": 13.0, "rx": 1.5}
+
+
+def scripted_pushes(time_scale: float = 1.0):
+    """The human's wrench script and the time the torque phase starts [s]."""
+    width = 2.0 * time_scale
+    phase = 3.5 * width
+    bumps = []
+    start = 0.5 * time_scale
+    for name in ("x", "y", "z", "rx"):
+        bumps += push_and_return(AXES[name], PEAKS[name], start, width)
+        start += phase
+    rotation_start = 0.5 * time_scale + 3 * phase
+    return bumps, rotation_start, start
+
+
+def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
+    from ..plant import load_default_plant_parameters
+
+    plant = load_default_plant_parameters().with_seed(seed)
+    sim = Simulation(
+        SimulationConfig(plant=plant, admittance=table1_admittance(), force_source="observer"),
+        observer_model=observer_model,
+    )
+    bumps, rotation_start, duration = scripted_pushes(time_scale)
+    state = {"rot": False}
+
+    def on_tick(t: float) -> None:
+        if not state["rot"] and t >= rotation_start - 0.2 * time_scale:
+            sim.set_admittance(sim.admittance.with_rotation_compliance((True, False, False)))
+            state["rot"] = True
+
+    logs = run_protocol(sim, duration, lambda t: human_wrench(bumps, t), "estimation", on_tick)
+    summary = {"experiment": "estimation", "seed": seed, "time_scale": time_scale, "axes": {}}
+    for name, k in AXES.items():
+        summary["axes"][name] = {
+            "vs_truth": error_stats(logs["f_est"][:, k], logs["f_true"][:, k]),
+            "vs_sensor": error_stats(logs["f_est"][:, k], logs["f_sensor"][:, k]),
+            "sensor_vs_truth": error_stats(logs["f_sensor"][:, k], logs["f_true"][:, k]),
+            "paper": PAPER_TABLE2[name],
+            "unit": "N m" if name == "rx" else "N",
+        }
+    write_outputs(out, summary, logs)
+    plot(out, logs)
+    return summary
+
+
+def plot(out: str, logs: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = logs["t"]
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for ax, (name, k) in zip(axes, AXES.items()):
+        ax.plot(t, logs["f_sensor"][:, k], color="0.6", lw=0.8, label="F/T sensor")
+        ax.plot(t, logs["f_true"][:, k], color="k", lw=1.2, label="ground truth")
+        ax.plot(t, logs["f_est"][:, k], color="tab:red", lw=1.0, ls="--", label="estimated")
+        unit = "N m" if name == "rx" else "N"
+        ax.set_ylabel(f"{'n' if name == 'rx' else 'f'}$_{name[-1]}$ [{unit}]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", ncol=3, fontsize=8)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle("Estimated vs. measured wrench at {E} (cf. Figs. 4 and 5)")
+    savefig(fig, out, "fig4_5_estimation.png")

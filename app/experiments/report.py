@@ -1,0 +1,77 @@
+"""``vdc-lab experiment all``: every experiment, then ``report.md`` beside the paper."""
+
+from __future__ import annotations
+
+import json
+import os
+
+
+def _f(x, digits=2) -> str:
+    return "n/a" if x is None else f"{x:.{digits}f}"
+
+
+def write_report(out: str, summaries: dict) -> str:
+    lines = ["# vdc-lab: our simulation beside the paper", ""]
+    lines.append("Produced by `uv run vdc-lab experiment all --out " + out + "` on this code. "
+                 "Plant model error and sensor noise on.")
+    est = summaries.get("estimation")
+    if est:
+        lines += ["", "## Table 2: wrench estimation errors (observer vs ground truth)", "",
+                  "| | x transl. | y transl. | z transl. | x rot. |", "|---|---|---|---|---|"]
+        axes = ["x", "y", "z", "rx"]
+        a = est["axes"]
+        lines.append("| Max. error (ours) | " + " | ".join(
+            f"{_f(a[k]['vs_truth']['max_error'])} {a[k]['unit']}" for k in axes) + " |")
+        lines.append("| Max. error (paper) | " + " | ".join(
+            f"{_f(a[k]['paper']['max_error'])} {a[k]['unit']}" for k in axes) + " |")
+        lines.append("| RMS error (ours) | " + " | ".join(
+            f"{_f(a[k]['vs_truth']['rms_error'])} {a[k]['unit']}" for k in axes) + " |")
+        lines.append("| RMS error (paper) | " + " | ".join(
+            f"{_f(a[k]['paper']['rms_error'])} {a[k]['unit']}" for k in axes) + " |")
+        lines.append("| RMS % of peak (ours) | " + " | ".join(
+            f"{_f(a[k]['vs_truth']['rms_error_pct'])} %" for k in axes) + " |")
+        lines.append("| RMS % of peak (paper) | " + " | ".join(
+            f"{_f(a[k]['paper']['rms_error_pct'])} %" for k in axes) + " |")
+        lines.append("| RMS vs F/T sensor (ours) | " + " | ".join(
+            f"{_f(a[k]['vs_sensor']['rms_error'])} {a[k]['unit']}" for k in axes) + " |")
+        lines += ["", "![estimation](estimation/fig4_5_estimation.png)"]
+    drag = summaries.get("drag")
+    if drag:
+        lines += ["", "## Section 5.2: estimated vs fitted (eq. 18) force, RMS", "",
+                  "| | x | y | z | x rot. |", "|---|---|---|---|---|"]
+        a = drag["axes"]
+        lines.append("| ours | " + " | ".join(
+            f"{_f(a[k]['rms_est_minus_fit'], 3)} {a[k]['unit']}" for k in ["x", "y", "z", "rx"]) + " |")
+        lines.append("| paper | " + " | ".join(
+            f"{_f(a[k]['paper_rms'], 3)} {a[k]['unit']}" for k in ["x", "y", "z", "rx"]) + " |")
+        lines += ["", "![drag](drag/fig7_drag_translation.png)", "",
+                  "![drag rotation](drag/fig8_drag_rotation.png)"]
+    con = summaries.get("contact")
+    if con:
+        lines += ["", "## Table 3: actual admittance in z during contact", "",
+                  "| | M_d (N s²/m) | D_d (N s/m) | K_d (N/m) | max y error in contact | force at deepest point (eq. 18 / measured) |",
+                  "|---|---|---|---|---|---|"]
+        d = con["desired"]
+        lines.append(f"| Desired | {_f(d['M'], 1)} | {_f(d['D'], 1)} | {_f(d['K'], 1)} | | |")
+        for src in ("sensor", "observer"):
+            r = con["runs"].get(src, {})
+            t3 = r.get("table3")
+            paper = con["paper"][src]
+            if t3:
+                i, e = t3["identified"], t3["error_pct"]
+                dp = r["deepest_point"]
+                lines.append(
+                    f"| Ours, {src} force | {_f(i['M'], 1)} ({_f(e['M'], 1)} %) | {_f(i['D'], 1)} "
+                    f"({_f(e['D'], 1)} %) | {_f(i['K'], 1)} ({_f(e['K'], 1)} %) | "
+                    f"{_f(1000 * r['max_y_error_in_contact'], 2)} mm | "
+                    f"{_f(dp['predicted_force_eq18'])} / {_f(dp['measured_force'])} N |")
+            lines.append(f"| Paper, {'measured' if src == 'sensor' else 'estimated'} force | "
+                         f"{_f(paper['M'], 1)} | {_f(paper['D'], 1)} | {_f(paper['K'], 1)} | < 2.5 mm | 30.60 N |")
+        lines += ["", "![contact sensor](contact/sensor/fig10_contact_sensor.png)", "",
+                  "![contact observer](contact/observer/fig11_contact_observer.png)"]
+    path = os.path.join(out, "report.md")
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(summaries, fh, indent=2)
+    return path

@@ -1,0 +1,304 @@
+"""``vdc-lab soak``: the app's control loop, headless, under random use.
+
+Drives a :class:`app.loop.ControlLoop` for N minutes of simulated time with
+randomized human drags, valid and invalid slider changes, scenario and force
+source switches and obstacle contacts, one random event per 100 ms, all seeded
+(the same seed gives the same run). It reports:
+
+* NaNs: every 100 ms the snapshot and the last 100 ms of the 100 Hz history
+  are checked (``nan_checks_failed`` counts the checks that saw one);
+* exceptions: raised to the soak by the loop's API, or swallowed by the loop
+  (logged at ERROR level by ``app.*`` loggers: a failed command or tick);
+* faults the loop's monitor raised (each is resumed, and counted);
+* invalid inputs: each must raise ``VdcError`` (the one error type) and
+  change nothing; ``invalid_accepted`` lists those that did not;
+* deadline misses: the run is headless (``run_ticks``, as fast as possible,
+  deterministic), so a miss is a tick whose computation took longer than the
+  1 ms period (in the real-time thread it would have been late); tick time
+  percentiles come from a 1 us histogram of every tick;
+* memory growth: resident set size at the end minus after the warm-up (the
+  loop's rings are allocated and touched at construction);
+* the adapted parameters against their bounds, checked every 100 ms, and the
+  range of ``k_f_hat / k_f_initial``.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from controller.admittance import AdmittanceParameters
+from controller.errors import VdcError
+
+from .loop import ControlLoop, LoopConfig
+from .simulation import TICK
+
+log = logging.getLogger(__name__)
+
+_CHUNK = 100  # ticks between random events (100 ms)
+_HIST_US = 20_000  # tick-time histogram: 1 us bins up to 20 ms, then one overflow bin
+#: Largest resident-memory growth [MB] after warm-up that ``ok`` accepts.
+MAX_MEMORY_GROWTH_MB = 20.0
+
+
+@dataclass
+class SoakReport:
+    """What a soak run saw (see the module docstring)."""
+
+    simulated_s: float = 0.0
+    wall_s: float = 0.0
+    ticks: int = 0
+    nan_checks_failed: int = 0
+    exceptions: list[str] = field(default_factory=list)
+    faults: list[str] = field(default_factory=list)
+    refused_inputs: int = 0
+    invalid_accepted: list[str] = field(default_factory=list)
+    accepted_inputs: int = 0
+    drags: int = 0
+    scenario_switches: int = 0
+    obstacle_changes: int = 0
+    contact_ticks: int = 0
+    slow_ticks: int = 0
+    tick_p50_us: float = 0.0
+    tick_p99_us: float = 0.0
+    tick_max_us: float = 0.0
+    memory_start_mb: float = 0.0
+    memory_end_mb: float = 0.0
+    memory_growth_mb: float = 0.0
+    kf_hat_min_ratio: float = 1.0
+    kf_hat_max_ratio: float = 1.0
+    adapted_within_bounds: bool = True
+
+    @property
+    def deadline_misses(self) -> int:
+        """Ticks that took longer than the 1 ms period (``slow_ticks``)."""
+        return self.slow_ticks
+
+    @property
+    def ok(self) -> bool:
+        return (self.nan_checks_failed == 0 and not self.exceptions
+                and not self.invalid_accepted and self.adapted_within_bounds
+                and self.memory_growth_mb < MAX_MEMORY_GROWTH_MB)
+
+    def summary(self) -> str:
+        d = asdict(self)
+        d["deadline_misses"] = self.deadline_misses
+        d["ok"] = self.ok
+        return json.dumps(d, indent=2)
+
+
+def _random_admittance(rng: np.random.Generator) -> AdmittanceParameters:
+    return AdmittanceParameters(
+        M_d=rng.uniform(5, 60, 3),
+        D_d=rng.uniform(60, 600, 3),
+        K_d=rng.choice([0.0, 0.0, 200.0, 1000.0]) * np.ones(3),
+        M_rot=np.full(3, 0.15),
+        D_rot=np.full(3, 1.5),
+        K_rot=np.zeros(3),
+    )
+
+
+def _bad_admittance(**bad) -> AdmittanceParameters:
+    values = dict(M_d=np.ones(3), D_d=np.ones(3), K_d=np.zeros(3))
+    values.update(bad)
+    return AdmittanceParameters(**values)
+
+
+#: (name, call): each must raise VdcError and change nothing.
+_INVALID_INPUTS = (
+    ("admittance M_d NaN", lambda lp: lp.set_admittance(_bad_admittance(M_d=np.full(3, np.nan)))),
+    ("admittance D_d < 0", lambda lp: lp.set_admittance(_bad_admittance(D_d=-np.ones(3)))),
+    ("admittance D_d = 0", lambda lp: lp.set_admittance(_bad_admittance(D_d=np.zeros(3)))),
+    ("admittance K_d inf", lambda lp: lp.set_admittance(_bad_admittance(K_d=np.full(3, np.inf)))),
+    ("admittance a dict", lambda lp: lp.set_admittance({"M_d": 1})),
+    ("force source", lambda lp: lp.set_force_source("telepathy")),
+    ("scenario", lambda lp: lp.set_scenario("moon")),
+    ("obstacle height inf", lambda lp: lp.set_obstacle(True, float("inf"))),
+    ("obstacle height 99 m", lambda lp: lp.set_obstacle(True, 99.0)),
+    ("obstacle height text", lambda lp: lp.set_obstacle(True, "low")),
+    ("drag target NaN", lambda lp: lp.set_drag_target(np.array([np.nan, 0.0, 0.0]))),
+    ("drag target text", lambda lp: lp.set_drag_target("north")),
+    ("drag target 2-vector", lambda lp: lp.set_drag_target([0.1, 0.2])),
+    ("drag target 10 m away", lambda lp: lp.set_drag_target(np.array([10.0, 0.0, 0.0]))),
+    ("drag stiffness < 0", lambda lp: lp.set_drag_stiffness(-5.0)),
+    ("drag stiffness NaN", lambda lp: lp.set_drag_stiffness(float("nan"))),
+    ("single step 0", lambda lp: lp.single_step(0)),
+    ("single step 1.5", lambda lp: lp.single_step(1.5)),
+    ("fault kind", lambda lp: lp.inject_fault("gremlins")),
+)
+
+
+def _rss_mb() -> float:
+    """Resident memory of this process [MB] (Linux /proc; 0 elsewhere)."""
+    try:
+        with open("/proc/self/statm") as fh:
+            pages = int(fh.read().split()[1])
+    except OSError:
+        return 0.0
+    return pages * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+class _ErrorLog(logging.Handler):
+    """Collects ERROR records of the app's loggers (exceptions the loop swallowed)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.ERROR)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        exc = record.exc_info[1] if record.exc_info else None
+        detail = f": {type(exc).__name__}: {exc}" if exc is not None else ""
+        self.messages.append(f"{record.name}: {record.getMessage()}{detail}")
+
+
+def _finite(*arrays) -> bool:
+    return all(np.isfinite(np.asarray(a, dtype=float)).all() for a in arrays)
+
+
+def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
+             config: LoopConfig | None = None) -> SoakReport:
+    """Run the loop headless for ``minutes`` of simulated time (module docstring)."""
+    if not (isinstance(minutes, (int, float)) and np.isfinite(minutes) and minutes > 0):
+        raise VdcError(f"minutes must be a positive number, got {minutes!r}")
+    rng = np.random.default_rng(seed)
+    errors = _ErrorLog()
+    app_log = logging.getLogger("app")
+    app_log.addHandler(errors)
+    try:
+        loop = ControlLoop(config)
+        report = _drive(loop, rng, int(round(minutes * 60.0 / TICK)))
+    finally:
+        app_log.removeHandler(errors)
+    report.exceptions.extend(errors.messages)
+    text = report.summary()
+    print(text)
+    if json_path:
+        with open(json_path, "w") as fh:
+            fh.write(text)
+    return report
+
+
+def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> SoakReport:
+    report = SoakReport()
+    kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
+    warm_up = min(5_000, ticks_total // 10)
+    hist = np.zeros(_HIST_US + 1, dtype=np.int64)
+    drag_until = -1
+    wall0 = time.perf_counter()
+    clock = time.perf_counter
+    tick = 0
+    while tick < ticks_total:
+        if tick == warm_up:
+            report.memory_start_mb = _rss_mb()
+        before = loop.snapshot()
+        invalid = None
+        try:
+            invalid = _random_event(loop, rng, report, tick, before)
+            if invalid == "drag":
+                drag_until = tick + int(rng.integers(500, 3000))
+                invalid = None
+            elif tick >= drag_until and loop.snapshot().dragging:
+                loop.set_drag_target(None)
+            elif loop.snapshot().dragging:
+                # The hand wanders: a new target near the tool every 100 ms.
+                loop.set_drag_target(loop.snapshot().tool_position + rng.normal(0, 0.02, 3))
+        except Exception as exc:  # the soak counts, it does not stop
+            report.exceptions.append(f"t={before.t:.1f}s {type(exc).__name__}: {exc}")
+            log.exception("soak event failed")
+        n = min(_CHUNK, ticks_total - tick)
+        t_start = loop.sim.meas.t
+        try:
+            for _ in range(n):
+                t0 = clock()
+                loop.run_ticks(1)
+                hist[min(int((clock() - t0) * 1e6), _HIST_US)] += 1
+                report.contact_ticks += loop.sim.meas.in_contact
+        except Exception as exc:
+            report.exceptions.append(f"t={t_start:.1f}s run_ticks: {type(exc).__name__}: {exc}")
+            log.exception("soak ticks failed")
+        tick += n
+        snap = loop.snapshot()
+        if invalid is not None:
+            _check_unchanged(before, snap, invalid, report)
+        history = loop.history(n * TICK)
+        if not (_finite(snap.q, snap.tool_position, snap.f_est, snap.f_true, snap.kf_hat,
+                        loop.sim.tau)
+                and all(_finite(v) for v in history.values())):
+            report.nan_checks_failed += 1
+        if snap.fault:
+            report.faults.append(f"t={snap.t:.1f}s {snap.fault}")
+            loop.resume()
+        if not loop.sim.controller.parameters_within_bounds():
+            if report.adapted_within_bounds:
+                report.exceptions.append(f"t={snap.t:.1f}s adapted parameters left their bounds")
+            report.adapted_within_bounds = False
+        kf = np.asarray(snap.kf_hat, dtype=float) / kf_initial
+        report.kf_hat_min_ratio = float(min(report.kf_hat_min_ratio, kf.min()))
+        report.kf_hat_max_ratio = float(max(report.kf_hat_max_ratio, kf.max()))
+    report.memory_end_mb = _rss_mb()
+    report.memory_growth_mb = report.memory_end_mb - report.memory_start_mb
+    report.ticks = int(hist.sum())
+    report.simulated_s = report.ticks * TICK
+    report.wall_s = time.perf_counter() - wall0
+    cumulative = np.cumsum(hist)
+    report.tick_p50_us = float(np.searchsorted(cumulative, 0.50 * cumulative[-1]))
+    report.tick_p99_us = float(np.searchsorted(cumulative, 0.99 * cumulative[-1]))
+    report.tick_max_us = float(np.flatnonzero(hist)[-1]) if cumulative[-1] else 0.0
+    report.slow_ticks = int(hist[int(TICK * 1e6):].sum())
+    return report
+
+
+def _random_event(loop: ControlLoop, rng: np.random.Generator, report: SoakReport,
+                  tick: int, snap) -> str | None:
+    """One random user action; returns "drag" for a new drag, the name of a
+    refused invalid input, or None."""
+    event = rng.random()
+    if event < 0.05:
+        if snap.dragging:
+            return None
+        report.drags += 1
+        loop.set_drag_target(snap.tool_position + rng.uniform(-0.12, 0.12, 3))
+        return "drag"
+    if event < 0.08:
+        loop.set_admittance(_random_admittance(rng))
+        report.accepted_inputs += 1
+    elif event < 0.10:
+        report.scenario_switches += 1
+        loop.set_scenario(str(rng.choice(["free_drag", "trajectory"])))
+        loop.set_force_source(str(rng.choice(["observer", "sensor", "truth"])))
+    elif event < 0.12:
+        report.obstacle_changes += 1
+        z = snap.tool_position[2] - rng.uniform(0.0, 0.06)
+        loop.set_obstacle(bool(rng.random() < 0.8), float(z))
+    elif event < 0.16:
+        name, call = _INVALID_INPUTS[int(rng.integers(len(_INVALID_INPUTS)))]
+        try:
+            call(loop)
+        except VdcError:
+            report.refused_inputs += 1
+            return name
+        except Exception as exc:
+            report.invalid_accepted.append(
+                f"t={snap.t:.1f}s {name}: raised {type(exc).__name__} instead of VdcError: {exc}")
+        else:
+            report.invalid_accepted.append(f"t={snap.t:.1f}s {name}: accepted")
+    return None
+
+
+def _check_unchanged(before, after, name: str, report: SoakReport) -> None:
+    """A refused input left the loop's settings alone."""
+    if before.fault is not None or after.fault is not None:
+        return  # resuming from a fault may switch the scenario on its own
+    same = (after.admittance is before.admittance
+            and after.force_source == before.force_source
+            and after.scenario == before.scenario
+            and after.obstacle_enabled == before.obstacle_enabled
+            and after.obstacle_height == before.obstacle_height
+            and after.paused == before.paused)
+    if not same:
+        report.invalid_accepted.append(f"t={before.t:.1f}s {name}: refused but changed the loop")

@@ -1,0 +1,252 @@
+"""The admittance law: required tool velocity with compliance (eqs. 18-23).
+
+Target behaviour per translational axis (eq. 18), with the wrench convention
+of this project (see below)::
+
+    f_e - f_d = M_d (x_ddot - xd_ddot) + D_d (x_dot - xd_dot) + K_d (x - x_d)
+
+realised by the required tool velocity (eq. 19) with the gains of eq. (20)::
+
+    xr_dot = xd_dot + La (x_d - x) + Lb (xd_ddot - x_ddot) + Lc (f_e - f_d)
+    Lc = D_d^-1 ,  La = K_d D_d^-1 ,  Lb = M_d D_d^-1
+
+When the inner VDC loop tracks ``xr_dot`` exactly, ``x_dot = xr_dot`` and the
+two are the same equation (eq. 22).
+
+Wrench sign convention
+----------------------
+``f_e`` and ``f_d`` here are wrenches applied **to the robot** at {E}, in
+world axes (force [N], moment about {E} [N m]): what the plant's ground truth,
+the wrist F/T sensor and the momentum observer (eq. 9, ``tau + J^T F_e``)
+report.  The paper's eqs. (5), (18), (19) use the opposite sign (``E F_e`` is
+the wrench the object exerts on the environment, Definition 1), so its
+``f_d - f_e`` is ``f_e - f_d`` here.  A push of +10 N along x therefore moves
+the tool +10 N / K_d along x.
+
+Orientation
+-----------
+* ``"hold"`` (section 5.3 and the first experiment of 5.2): a proportional
+  law ``w_r = w_d + K_hold e_R`` with ``e_R`` the rotation vector from the
+  actual to the desired orientation (world axes); the inner VDC loop supplies
+  the damping, so the pair acts like the paper's PD on orientation.
+* ``"compliant"`` (second experiment of 5.2): the same law as (19) with
+  torques, ``w_r = w_d + La_rot e_R + Lb_rot (al_d - al) + Lc_rot (n_e - n_d)``
+  with ``La_rot = K_rot / D_rot`` etc.
+
+Both are the same formula with different rotational Lambdas (hold:
+``La = K_hold, Lb = Lc = 0``), so one blending mechanism serves both.
+
+Bumpless parameter changes
+--------------------------
+A jump of a Lambda makes ``xr_dot`` jump, and with it the required joint
+velocity, its derivative (which enters the inertial feed-forward) and the
+velocity-feedback terms ``K (V_r - V)``: a torque step.  :class:`AdmittanceLaw`
+therefore never switches the Lambdas at once.  ``set_parameters`` starts a
+*blend*: every Lambda moves from its current value to the new one along a
+smoothstep ``3u^2 - 2u^3`` over ``blend_time`` (80 ms by default), which
+keeps ``xr_dot`` continuous with a continuous derivative.  A new change
+during a blend starts from wherever the blend is.  During the blend the
+Lambdas are an interpolation, not the exact (20) of either parameter set.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import VdcError
+
+ORIENTATION_MODES = ("hold", "compliant")
+
+
+def _axes(name: str, value) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise VdcError(f"{name} must be 3 numbers, got {value!r}") from exc
+    if arr.shape != (3,):
+        raise VdcError(f"{name} must have shape (3,), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise VdcError(f"{name} must be finite, got {arr}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class AdmittanceParameters:
+    """Desired admittance per Cartesian axis (eq. 18, Table 1).
+
+    Attributes:
+        M_d: desired inertia for x/y/z translation (3,) [N s^2/m = kg], >= 0.
+        D_d: desired damping (3,) [N s/m], > 0 (Lc = 1/D_d).
+        K_d: desired stiffness (3,) [N/m], >= 0 (0 = free drag).
+        M_rot: rotational inertia about world x/y/z (3,) [N m s^2/rad], >= 0
+            (used in ``"compliant"`` mode).
+        D_rot: rotational damping (3,) [N m s/rad], > 0.
+        K_rot: rotational stiffness (3,) [N m/rad], >= 0.
+        orientation: ``"hold"`` or ``"compliant"``.
+        hold_gain: proportional gain of the orientation hold (3,) [1/s], >= 0.
+    """
+
+    M_d: np.ndarray
+    D_d: np.ndarray
+    K_d: np.ndarray
+    M_rot: np.ndarray = (0.15, 0.15, 0.15)
+    D_rot: np.ndarray = (1.5, 1.5, 1.5)
+    K_rot: np.ndarray = (0.0, 0.0, 0.0)
+    orientation: str = "hold"
+    hold_gain: np.ndarray = (10.0, 10.0, 10.0)
+
+    def __post_init__(self) -> None:
+        for name in ("M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "hold_gain"):
+            arr = _axes(name, getattr(self, name))
+            if name in ("D_d", "D_rot"):
+                if np.any(arr <= 0):
+                    raise VdcError(f"{name} must be > 0 on every axis, got {arr}")
+            elif np.any(arr < 0):
+                raise VdcError(f"{name} must be >= 0 on every axis, got {arr}")
+            object.__setattr__(self, name, arr)
+        if self.orientation not in ORIENTATION_MODES:
+            raise VdcError(
+                f"orientation must be one of {ORIENTATION_MODES}, got {self.orientation!r}"
+            )
+
+    # Eq. (20), translation.
+    @property
+    def Lambda_a(self) -> np.ndarray:
+        """``K_d D_d^-1`` (3,) [1/s]."""
+        return self.K_d / self.D_d
+
+    @property
+    def Lambda_b(self) -> np.ndarray:
+        """``M_d D_d^-1`` (3,) [s]."""
+        return self.M_d / self.D_d
+
+    @property
+    def Lambda_c(self) -> np.ndarray:
+        """``D_d^-1`` (3,) [m/(N s)]."""
+        return 1.0 / self.D_d
+
+    def lambdas(self) -> np.ndarray:
+        """(3, 6): rows ``La, Lb, Lc``; columns x, y, z translation then rotation.
+
+        The rotational columns follow ``orientation``: ``(hold_gain, 0, 0)``
+        in hold mode, ``(K_rot, M_rot, 1) / D_rot`` in compliant mode.
+        """
+        out = np.zeros((3, 6))
+        out[0, :3] = self.Lambda_a
+        out[1, :3] = self.Lambda_b
+        out[2, :3] = self.Lambda_c
+        if self.orientation == "hold":
+            out[0, 3:] = self.hold_gain
+        else:
+            out[0, 3:] = self.K_rot / self.D_rot
+            out[1, 3:] = self.M_rot / self.D_rot
+            out[2, 3:] = 1.0 / self.D_rot
+        return out
+
+    def replace(self, **changes) -> "AdmittanceParameters":
+        """A copy with some fields changed (validated again)."""
+        fields = {k: getattr(self, k) for k in (
+            "M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "orientation", "hold_gain")}
+        fields.update(changes)
+        return AdmittanceParameters(**fields)
+
+
+def required_tool_velocity(xd_dot: np.ndarray, x_d: np.ndarray, x: np.ndarray,
+                           xd_ddot: np.ndarray, x_ddot: np.ndarray, f_d: np.ndarray,
+                           f_e: np.ndarray, Lambda_a: np.ndarray, Lambda_b: np.ndarray,
+                           Lambda_c: np.ndarray) -> np.ndarray:
+    """Eq. (19): ``xd_dot + La (x_d - x) + Lb (xd_ddot - x_ddot) + Lc (f_e - f_d)``.
+
+    All arguments are per-axis arrays of one shape (diagonal Lambdas);
+    ``f_e, f_d`` are applied *to* the robot (module docstring) [N];
+    positions [m], velocities [m/s], accelerations [m/s^2].
+    Returns the required tool velocity [m/s].
+    """
+    return xd_dot + Lambda_a * (x_d - x) + Lambda_b * (xd_ddot - x_ddot) + Lambda_c * (f_e - f_d)
+
+
+def _smoothstep(u: float) -> float:
+    u = min(max(u, 0.0), 1.0)
+    return u * u * (3.0 - 2.0 * u)
+
+
+class AdmittanceLaw:
+    """Eq. (19) for translation and orientation, with bumpless gain changes.
+
+    Args:
+        params: initial admittance parameters.
+        dt: control period [s].
+        blend_time: duration of a parameter blend [s] (0 switches at once).
+    """
+
+    def __init__(self, params: AdmittanceParameters, dt: float = 1e-3,
+                 blend_time: float = 0.08) -> None:
+        if not isinstance(params, AdmittanceParameters):
+            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+        if not (np.isfinite(dt) and dt > 0):
+            raise VdcError(f"dt must be positive, got {dt}")
+        if not (np.isfinite(blend_time) and blend_time >= 0):
+            raise VdcError(f"blend_time must be >= 0, got {blend_time}")
+        self.dt = float(dt)
+        self.blend_time = float(blend_time)
+        self.params = params
+        self._from = params.lambdas()
+        self._to = self._from.copy()
+        self._t = self.blend_time
+        self.current = self._from.copy()
+        self._v_r = np.zeros(6)
+
+    def set_parameters(self, params: AdmittanceParameters) -> None:
+        """Blend toward new parameters (module docstring)."""
+        if not isinstance(params, AdmittanceParameters):
+            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+        self.params = params
+        self._from = self.current.copy()
+        self._to = params.lambdas()
+        self._t = 0.0
+        if self.blend_time == 0.0:
+            self.current[:] = self._to
+            self._t = 0.0
+
+    @property
+    def blending(self) -> bool:
+        return self._t < self.blend_time
+
+    def required_velocity(self, position_error: np.ndarray, orientation_error: np.ndarray,
+                          v_d: np.ndarray, w_d: np.ndarray, acc_d: np.ndarray,
+                          acc: np.ndarray, wrench_error: np.ndarray) -> np.ndarray:
+        """Required tool twist ``[xr_dot; w_r]`` in world axes (6,), then advance the blend.
+
+        Args:
+            position_error: ``x_d - x`` [m] (3,).
+            orientation_error: rotation vector from the actual to the desired
+                orientation, world axes [rad] (3,).
+            v_d, w_d: desired linear [m/s] and angular [rad/s] velocity (3,).
+            acc_d: desired ``[xd_ddot; al_d]`` (6,) [m/s^2, rad/s^2].
+            acc: measured (filtered) ``[x_ddot; al]`` (6,).
+            wrench_error: ``f_e - f_d`` applied to the robot at {E} (6,) [N, N m].
+        """
+        lam = self.current
+        out = self._v_r
+        out[:3] = v_d
+        out[3:] = w_d
+        out[:3] += lam[0, :3] * position_error
+        out[3:] += lam[0, 3:] * orientation_error
+        out += lam[1] * (acc_d - acc)
+        out += lam[2] * wrench_error
+        self._advance()
+        return out
+
+    def _advance(self) -> None:
+        if self._t >= self.blend_time:
+            return
+        self._t += self.dt
+        if self.blend_time > 0:
+            s = _smoothstep(self._t / self.blend_time)
+            np.multiply(self._to - self._from, s, out=self.current)
+            self.current += self._from
+        else:
+            self.current[:] = self._to

@@ -1,0 +1,279 @@
+"""Control of the flexible joints with adaptive friction and stiffness (eqs. 38-41).
+
+Joint ``i`` (eq. 6): ``tau_t = k_f (phi - q)``, link side
+``tau_t - z^T B_i F = f_vq dq + f_cq sign(dq)``, motor side
+``I_m ddphi + f_vphi dphi + f_cphi sign(dphi) = tau - tau_t``.  The control
+(38), (39), with one addition marked (*)::
+
+    tau_tid = Y_a theta_a_hat + z^T B_i F_r + k_vq (dq_r - dq)
+    phi_r   = tau_tid / kf_hat + q_r
+    tau     = tau_tid + Y_b theta_b_hat + k_vphi (dphi_r - dphi)
+              + k_pphi (phi_r - phi)                                   (*)
+    Y_a = [dq_r, sgn(dq_r)] ,  Y_b = [ddphi_r, dphi_r, sgn(dphi_r)]
+
+and the adaptation (40), (41) through the projection function::
+
+    s_a  = Y_a^T (dq_r - dq) ,  s_b = Y_b^T (dphi_r - dphi)
+    s_kf = (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_d]     (lambda = 0: eq. 40)
+    e_d  = (phi_r - phi) - (q_r - q)       (deflection error, tau_tid/kf_hat - tau_t/k_f)
+
+Choices the paper leaves open, and the two additions
+----------------------------------------------------
+* **Motor position term (*).** The paper's motor loop is a pure velocity
+  loop; then nothing holds the link at rest against a torque the model does
+  not predict (friction, model error, and the external wrench, which eq. 28
+  does not feed forward): the arm settles where the velocity error balances
+  it, and through (19) that velocity error becomes a position error, so a
+  push would not settle at ``f / K_d``.  ``k_pphi (phi_r - phi)`` closes the
+  loop on the required motor position that (38) already defines.  It is
+  collocated with the motor (robust behind the spring), and in the
+  accompanying function (59) it adds ``k_pphi (phi_r - phi)^2 / 2``, so the
+  virtual stability argument of section 4.3 is unchanged.  At rest it
+  forces ``phi = phi_r``, i.e. ``q_r`` stops, i.e. ``dq_r = 0`` and
+  ``xr_dot = 0``: the admittance (18) then holds exactly.
+* **q_r.** ``q_r`` (the paper's ``q_ir``) integrates ``dq_r``.  It starts at
+  the measured ``q`` at reset, and it is anchored: after each step
+  ``|q_r - q|`` is clamped at ``q_r_limit`` (anti wind-up when the arm is
+  blocked or saturated; in normal operation ``|q_r - q|`` stays near
+  ``1e-4`` rad, far inside the clamp, so the clamp never acts).  No leak is
+  used: a leak would pull ``q_r`` back toward ``q`` and bring the
+  steady-state error back.
+* **Derivatives of tau_tid.** ``dphi_r = dtau_tid / kf_hat - tau_tid
+  dkf_hat / kf_hat^2 + dq_r`` and ``ddphi_r = ddtau_tid / kf_hat + ddq_r``
+  need ``dtau_tid`` and ``ddtau_tid``.  ``tau_tid`` contains measured
+  velocities, so a raw finite difference would multiply the sensor noise by
+  1e3 (first) and 1e6 (second derivative).  Both come from one filtered
+  differentiator (``vdc.StateVariableFilter``: a critically damped
+  second-order filter that outputs the filtered signal and its two
+  derivatives, ``derivative_cutoff_hz``, 25 Hz by default, about 13 ms of
+  lag).  ``tau_tid`` itself enters unfiltered.  The ``dkf_hat`` term uses
+  the rate of the previous tick; its effect on ``ddphi_r`` is neglected.
+* **k_f adaptation.** With ``lambda = 0`` the law (40) only sees *changes*
+  of the deflection error: for a quasi-static torque its integral is a
+  function of ``tau_tid^2`` and returns to its start when the torque does,
+  so ``kf_hat`` wanders with the load instead of converging.  The term
+  ``lambda e_d`` (the usual "velocity error + lambda position error" of
+  adaptive control) adds the deflection error itself: with ``tau_t ~
+  tau_tid``, ``e_d = tau_tid (1/kf_hat - 1/k_f)`` and ``s_kf`` has the sign
+  of ``k_f - kf_hat`` on every loaded joint.  On a joint that carries no
+  torque the stiffness is unobservable and ``kf_hat`` stays put.
+* **sign.** ``sgn(v) = tanh(v / v_s)`` with ``v_s = sign_velocity_scale``
+  (0.01 rad/s): a Coulomb feed-forward that switches inside one tick at
+  every velocity reversal excites the joint springs and chatters; the smooth
+  version ramps through ``|v| < v_s`` instead.
+* **Rigid-joint VDC** (``flexible=False``), for comparison: the motor is
+  commanded as if the joint were rigid, ``phi_r = q_r``: ``dphi_r = dq_r``,
+  ``ddphi_r = ddq_r``, no ``tau_tid`` derivatives, and ``kf_hat`` is not
+  adapted (it does not enter the law).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .adaptation import ParameterBounds, project_update
+from .errors import VdcError
+from .vdc import StateVariableFilter
+
+
+def smooth_sign(v: np.ndarray, scale: float) -> np.ndarray:
+    """``tanh(v / scale)``: a sign function without a jump at 0."""
+    return np.tanh(np.asarray(v) / scale)
+
+
+def _vec(name: str, value, shape: tuple[int, ...], positive: bool = False) -> np.ndarray:
+    try:
+        arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), shape))
+    except (TypeError, ValueError) as exc:
+        raise VdcError(f"{name} must be a number or an array of shape {shape}, "
+                       f"got shape {np.shape(value)}") from exc
+    if not np.all(np.isfinite(arr)):
+        raise VdcError(f"{name} must be finite, got {arr}")
+    if positive and np.any(arr <= 0):
+        raise VdcError(f"{name} must be > 0, got {arr}")
+    if np.any(arr < 0):
+        raise VdcError(f"{name} must be >= 0, got {arr}")
+    return arr
+
+
+class FlexibleJointController:
+    """The joint layer of Fig. 2 for ``n`` joints, vectorised across joints.
+
+    Args:
+        k_vq: link-side velocity gain (n,) [N m s/rad].
+        k_vphi: motor-side velocity gain (n,) [N m s/rad].
+        k_pphi: motor-side position gain (n,) [N m/rad] (module docstring).
+        theta_a0: initial ``[f_vq, f_cq]`` (n, 2) [N m s/rad, N m].
+        theta_a_bounds: bounds of theta_a ((n, 2) each).
+        rho_a: update gains of theta_a (n, 2).
+        theta_b0: initial ``[I_m, f_vphi, f_cphi]`` (n, 3) [kg m^2, N m s/rad, N m].
+        theta_b_bounds: bounds of theta_b ((n, 3) each).
+        rho_b: update gains of theta_b (n, 3).
+        kf0: initial stiffness estimate (n,) [N m/rad].
+        kf_bounds: bounds of kf_hat ((n,) each), lower > 0.
+        rho_kf: update gain of kf_hat (n,).
+        dt: control period [s].
+        flexible: False gives the rigid-joint VDC (module docstring).
+        sign_velocity_scale: ``v_s`` of the smooth sign [rad/s].
+        derivative_cutoff_hz: cut-off of the tau_tid differentiator [Hz].
+        q_r_limit: clamp of ``|q_r - q|`` [rad].
+        kf_position_weight: ``lambda`` of ``s_kf`` [1/s] (0 = eq. 40).
+
+    Outputs of the last tick (read-only for callers): ``tau_tid``,
+    ``phi_r``, ``dphi_r``, ``ddphi_r``, ``tau``, ``q_r`` and the estimates
+    ``theta_a_hat`` (n, 2), ``theta_b_hat`` (n, 3), ``kf_hat`` (n,).
+    """
+
+    def __init__(self, k_vq, k_vphi, k_pphi, theta_a0, theta_a_bounds: ParameterBounds, rho_a,
+                 theta_b0, theta_b_bounds: ParameterBounds, rho_b, kf0,
+                 kf_bounds: ParameterBounds, rho_kf, dt: float = 1e-3, flexible: bool = True,
+                 sign_velocity_scale: float = 0.01, derivative_cutoff_hz: float = 25.0,
+                 q_r_limit: float = 0.05, kf_position_weight: float = 0.0) -> None:
+        k_vq = np.asarray(k_vq, dtype=float)
+        n = self.n = k_vq.shape[0]
+        self.k_vq = _vec("k_vq", k_vq, (n,))
+        self.k_vphi = _vec("k_vphi", k_vphi, (n,))
+        self.k_pphi = _vec("k_pphi", k_pphi, (n,))
+        self.theta_a0 = _vec("theta_a0", theta_a0, (n, 2))
+        self.theta_b0 = _vec("theta_b0", theta_b0, (n, 3))
+        self.kf0 = _vec("kf0", kf0, (n,), positive=True)
+        self.rho_a = _vec("rho_a", rho_a, (n, 2))
+        self.rho_b = _vec("rho_b", rho_b, (n, 3))
+        self.rho_kf = _vec("rho_kf", rho_kf, (n,))
+        for name, b, shape in (("theta_a_bounds", theta_a_bounds, (n, 2)),
+                               ("theta_b_bounds", theta_b_bounds, (n, 3)),
+                               ("kf_bounds", kf_bounds, (n,))):
+            if b.lower.shape != shape:
+                raise VdcError(f"{name} must have shape {shape}, got {b.lower.shape}")
+        if np.any(kf_bounds.lower <= 0):
+            raise VdcError(f"kf_bounds.lower must be > 0, got {kf_bounds.lower}")
+        self.theta_a_bounds = theta_a_bounds
+        self.theta_b_bounds = theta_b_bounds
+        self.kf_bounds = kf_bounds
+        if not (np.isfinite(dt) and dt > 0):
+            raise VdcError(f"dt must be positive, got {dt}")
+        if not (np.isfinite(sign_velocity_scale) and sign_velocity_scale > 0):
+            raise VdcError(f"sign_velocity_scale must be > 0, got {sign_velocity_scale}")
+        if not (np.isfinite(q_r_limit) and q_r_limit > 0):
+            raise VdcError(f"q_r_limit must be > 0, got {q_r_limit}")
+        self.q_r_limit = float(q_r_limit)
+        if not (np.isfinite(kf_position_weight) and kf_position_weight >= 0):
+            raise VdcError(f"kf_position_weight must be >= 0, got {kf_position_weight}")
+        self.kf_position_weight = float(kf_position_weight)
+        self.dt = float(dt)
+        self.flexible = bool(flexible)
+        self.sign_velocity_scale = float(sign_velocity_scale)
+        self._tau_filter = StateVariableFilter(n, derivative_cutoff_hz, dt)
+        # State and outputs (read-only for callers).
+        self.theta_a_hat = np.clip(self.theta_a0, theta_a_bounds.lower, theta_a_bounds.upper)
+        self.theta_b_hat = np.clip(self.theta_b0, theta_b_bounds.lower, theta_b_bounds.upper)
+        self.kf_hat = np.clip(self.kf0, kf_bounds.lower, kf_bounds.upper)
+        self.tau_tid = np.zeros(n)
+        self.q_r = np.zeros(n)
+        self.phi_r = np.zeros(n)
+        self.dphi_r = np.zeros(n)
+        self.ddphi_r = np.zeros(n)
+        self.tau = np.zeros(n)
+        self._kf_rate = np.zeros(n)
+        self._ya = np.zeros((n, 2))
+        self._yb = np.zeros((n, 3))
+        self._s_a = np.zeros((n, 2))
+        self._s_b = np.zeros((n, 3))
+        self._kf_new = np.zeros(n)
+        self._e_defl = np.zeros(n)
+
+    def reset(self, q: np.ndarray, tau_tid0: np.ndarray | None = None,
+              keep_estimates: bool = False) -> None:
+        """Start at the measured link position ``q`` [rad] (``q_r = q``).
+
+        Back to the initial estimates unless ``keep_estimates``; the
+        differentiator starts at rest at ``tau_tid0`` [N m].
+        """
+        self.q_r[:] = q
+        if not keep_estimates:
+            self.theta_a_hat[:] = np.clip(self.theta_a0, self.theta_a_bounds.lower,
+                                          self.theta_a_bounds.upper)
+            self.theta_b_hat[:] = np.clip(self.theta_b0, self.theta_b_bounds.lower,
+                                          self.theta_b_bounds.upper)
+            self.kf_hat[:] = np.clip(self.kf0, self.kf_bounds.lower, self.kf_bounds.upper)
+        self._kf_rate[:] = 0.0
+        self._tau_filter.reset(0.0 if tau_tid0 is None else tau_tid0)
+
+    def torques(self, q: np.ndarray, dq: np.ndarray, phi: np.ndarray, dphi: np.ndarray,
+                dq_r: np.ndarray, ddq_r: np.ndarray, tau_link_required: np.ndarray,
+                adapt: bool = True) -> np.ndarray:
+        """Motor torques (38) for one tick, then the adaptation (40), (41).
+
+        Args:
+            q, dq: measured link position [rad] and velocity [rad/s].
+            phi, dphi: measured motor position [rad] and velocity [rad/s].
+            dq_r, ddq_r: required joint velocity (35) and its derivative.
+            tau_link_required: ``z^T B_i F_r`` from the force recursion (37) [N m].
+            adapt: run the parameter update of this tick.
+
+        Returns:
+            ``tau`` (n,) [N m] (unsaturated; a view valid until the next call).
+        """
+        vs = self.sign_velocity_scale
+        ya, yb = self._ya, self._yb
+        ya[:, 0] = dq_r
+        ya[:, 1] = np.tanh(dq_r / vs)
+        e_q = dq_r - dq
+        tau_tid = self.tau_tid
+        np.einsum("ij,ij->i", ya, self.theta_a_hat, out=tau_tid)
+        tau_tid += tau_link_required
+        tau_tid += self.k_vq * e_q
+        q_r = self.q_r
+        if self.flexible:
+            _, dtau, ddtau = self._tau_filter.update(tau_tid)
+            kf = self.kf_hat
+            np.divide(tau_tid, kf, out=self.phi_r)
+            self.phi_r += q_r
+            self.dphi_r[:] = dtau / kf - tau_tid * self._kf_rate / (kf * kf) + dq_r
+            self.ddphi_r[:] = ddtau / kf + ddq_r
+        else:
+            self.phi_r[:] = q_r
+            self.dphi_r[:] = dq_r
+            self.ddphi_r[:] = ddq_r
+        yb[:, 0] = self.ddphi_r
+        yb[:, 1] = self.dphi_r
+        yb[:, 2] = np.tanh(self.dphi_r / vs)
+        e_phi = self.dphi_r - dphi
+        tau = self.tau
+        np.einsum("ij,ij->i", yb, self.theta_b_hat, out=tau)
+        tau += tau_tid
+        tau += self.k_vphi * e_phi
+        tau += self.k_pphi * (self.phi_r - phi)
+        # Deflection error (phi_r - phi) - (q_r - q) of this tick, for s_kf.
+        e_defl = self._e_defl
+        np.subtract(self.phi_r, phi, out=e_defl)
+        e_defl -= q_r
+        e_defl += q
+        # q_r integrates dq_r for the next tick, anchored within q_r_limit of q.
+        q_r += self.dt * dq_r
+        err = q_r - q
+        np.clip(err, -self.q_r_limit, self.q_r_limit, out=err)
+        np.add(q, err, out=q_r)
+        if adapt:
+            dt = self.dt
+            np.multiply(ya, e_q[:, None], out=self._s_a)
+            project_update(self.theta_a_hat, self._s_a, self.rho_a, self.theta_a_bounds.lower,
+                           self.theta_a_bounds.upper, dt, out=self.theta_a_hat)
+            np.multiply(yb, e_phi[:, None], out=self._s_b)
+            project_update(self.theta_b_hat, self._s_b, self.rho_b, self.theta_b_bounds.lower,
+                           self.theta_b_bounds.upper, dt, out=self.theta_b_hat)
+            if self.flexible:
+                # (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_defl]
+                s_kf = (tau_tid / self.kf_hat) * (e_phi - e_q + self.kf_position_weight * e_defl)
+                project_update(self.kf_hat, s_kf, self.rho_kf, self.kf_bounds.lower,
+                               self.kf_bounds.upper, dt, out=self._kf_new)
+                np.subtract(self._kf_new, self.kf_hat, out=self._kf_rate)
+                self._kf_rate /= dt
+                self.kf_hat[:] = self._kf_new
+        return tau
+
+    def within_bounds(self) -> bool:
+        """True if every adapted parameter is inside its bounds."""
+        return (self.theta_a_bounds.contains(self.theta_a_hat)
+                and self.theta_b_bounds.contains(self.theta_b_hat)
+                and self.kf_bounds.contains(self.kf_hat))

@@ -1,0 +1,603 @@
+"""The whole controller of Fig. 2: admittance on top of the VDC of object, links and joints.
+
+One tick (``AdmittanceVdcController.update``)::
+
+    kinematics at q: {B_i} transforms, tool pose x, R, Jacobian J (eq. 3)
+    x_ddot: finite difference of the tool twist, Butterworth low-pass 5 Hz (5.1)
+    admittance (19): required tool twist [xr_dot; w_r] (world) -> E V_r (26)
+    redundancy (35): dq_r = J# E V_r + null-space posture term
+    recursions (36), (2): V_r, V and their derivatives for links and object
+    object/link control (29), (34), (37): F_r* = Y theta_hat + K (V_r - V)
+    joints (38)-(41): tau_motor (saturated), then every adaptation
+    virtual power flows (42) at B_1..B_7, T_2..T_7, T_O, E
+
+Wrench convention: ``f_e`` and ``f_d`` are wrenches applied **to the robot**
+at {E}, world axes (see ``controller.admittance``).  The VDC object works
+with the paper's sign, ``E F = -f_e`` and ``E F_r = -f_d`` (the wrench the
+object exerts on the environment, eqs. 5, 28).
+
+Redundancy and singularities (eq. 35)
+-------------------------------------
+``dq_r = J# E V_r + (I - J# J) k_p (q_ref - q)`` with the damped
+pseudo-inverse ``J# = J^T (J J^T + lambda^2 I)^-1``.  The damping is zero in
+the normal workspace and grows as the smallest singular value ``s_min`` of
+``J`` (J in {E}, metres and radians mixed as they are) drops below
+``singular_threshold``: ``lambda^2 = pinv_damping^2 (1 - (s_min /
+threshold)^2)`` (Nakamura / Maciejewski).  Near a singularity the required
+joint velocity therefore stays bounded (``|dq_r| <= |V_r| / (2 lambda)``
+along the lost direction) at the price of not following the lost task
+direction.  The null-space term pulls the elbow toward ``q_ref`` (the posture
+at reset unless set) without disturbing the tool.  The object's required
+velocity is taken from the chain (36), not from (27), so that the object and
+link 7 agree on ``T_O V_r`` even where the damping makes ``J dq_r`` differ
+from ``E V_r``.
+
+Task-space acceleration
+-----------------------
+``x_ddot`` is the finite difference of the measured tool twist, low-passed
+as in section 5.1 at 5 Hz, but with a **3rd-order** Butterworth by default
+instead of the paper's 4th order: the ``Lambda_b (xd_ddot - x_ddot)`` term
+is a feedback of the filtered acceleration, and with the 4th-order filter's
+phase lag the loop ``s + Lambda_a + Lambda_b s^2 H(s)`` closed through an
+inner loop of 30-100 rad/s bandwidth has poles at about +5 1/s for
+``Lambda_b = 0.2`` (section 5.3); the arm diverged in this simulation.  The
+2nd order is stable at low frequency but passes too much of the 30-40 Hz
+spring modes; the 3rd order is stable on both ends
+(``task_acceleration_filter_order`` selects it).
+
+Gains (``VdcGains``), tuned on the flexible MuJoCo plant
+--------------------------------------------------------
+Link-side feedback acts on the links through the springs (non-collocated):
+a link gain far above the link's inertia times ~40 1/s makes a light link
+(joint 7: 0.0014 kg m^2 behind 7.1 kN m/rad) oscillate.  Hence ``K_Bi``
+and ``K_O`` default to ``velocity_bandwidth * diag(M_A)`` (30 1/s) and
+``k_vq`` is small on the wrist, while the collocated motor-side gains
+``k_vphi``, ``k_pphi`` do most of the work.  Each link/object inertial
+parameter gets ``rho_g = rate * h_g^2`` with ``h_g`` the half-width of its
+box: in coordinates normalised by the bounds the gradient law is isotropic,
+so one ``rate`` per body type is enough.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from .adaptation import ParameterBounds, project_update
+from .admittance import AdmittanceLaw, AdmittanceParameters
+from .errors import VdcError
+from .filters import ButterworthLowPass, LowPassParameters
+from .flexible_joint import FlexibleJointController
+from .model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, GRAVITY_UP, ArmModel
+from .rigid_body import N_THETA, mass_matrix
+from .spatial import orientation_error
+from .vdc import StateVariableFilter, VdcChain, power_flow_names
+
+N = 7
+
+#: Absolute half-width floor of the inertial bounds per theta entry
+#: [kg, kg m x3, kg m^2 x9]: lets entries whose nominal value is ~0 adapt.
+THETA_FLOOR = np.array([0.05, 5e-3, 5e-3, 5e-3] + [5e-4] * 9)
+
+
+def _default(values) -> np.ndarray:
+    return field(default_factory=lambda: np.array(values, dtype=float))
+
+
+_LARGE_SMALL = lambda large, small: [large] * 4 + [small] * 3  # noqa: E731
+
+#: (field, shape, minimum, strict) of every array-valued gain.
+_ARRAY_SPECS = {
+    "k_vq": ((N,), 0.0, False),
+    "k_vphi": ((N,), 0.0, False),
+    "k_pphi": ((N,), 0.0, False),
+    "rho_a": ((2,), 0.0, False),
+    "rho_b": ((3,), 0.0, False),
+    "theta_a0": ((N, 2), 0.0, False),
+    "theta_a_max": ((N, 2), 0.0, False),
+    "theta_b0": ((N, 3), 0.0, False),
+    "theta_b_max": ((N, 3), 0.0, False),
+    "kf_nominal": ((N,), 0.0, True),
+    "kf_initial": ((N,), 0.0, True),
+    "torque_limit": ((N,), 0.0, True),
+}
+_SCALAR_SPECS = {
+    "velocity_bandwidth": (0.0, False),
+    "rho_link": (0.0, False),
+    "rho_object": (0.0, False),
+    "rho_kf": (0.0, False),
+    "kf_position_weight": (0.0, False),
+    "inertial_bound_fraction": (0.0, False),
+    "kf_bound_fraction": (0.0, False),
+    "rotor_inertia_min": (0.0, True),
+    "posture_gain": (0.0, False),
+    "q_r_limit": (0.0, True),
+    "pinv_damping": (0.0, False),
+    "singular_threshold": (0.0, True),
+    "sign_velocity_scale": (0.0, True),
+    "tau_derivative_cutoff_hz": (0.0, True),
+    "required_acceleration_cutoff_hz": (0.0, True),
+    "measured_acceleration_cutoff_hz": (0.0, True),
+    "task_acceleration_cutoff_hz": (0.0, True),
+    "task_acceleration_filter_order": (0.0, True),
+    "admittance_blend_time": (0.0, False),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class VdcGains:
+    """Gains, initial estimates and bounds of the low-level VDC (tuned on the plant).
+
+    Arrays may be given as scalars (broadcast) or in the shape shown.
+
+    Attributes:
+        K_O: object velocity feedback ``K_O`` (6,) [N s/m x3, N m s/rad x3]
+            (eq. 29); None: ``velocity_bandwidth`` times the diagonal of the
+            object's nominal mass matrix ``M_O`` (eq. 4).
+        K_B: link velocity feedback ``K_Bi`` (7, 6), same units; None:
+            ``velocity_bandwidth`` times the diagonals of the ``M_Bi``.
+        velocity_bandwidth: ``beta`` [1/s] of the default ``K = beta diag(M)``.
+            Gains proportional to inertia give every joint the same
+            link-side velocity bandwidth: a link-side gain much larger than
+            the link's inertia times ~40 1/s destabilises a light link behind
+            its spring (the non-collocated feedback of a flexible joint).
+        k_vq: link-side joint velocity gain (7,) [N m s/rad] (eq. 38).
+        k_vphi: motor-side joint velocity gain (7,) [N m s/rad] (eq. 38).
+        k_pphi: motor-side position gain on ``phi_r - phi`` (7,) [N m/rad]
+            (an addition to eq. 38, see ``controller.flexible_joint``).
+        q_r_limit: clamp of ``|q_ir - q|`` [rad] (anti wind-up).
+        rho_link, rho_object: adaptation rates of the 13 inertial parameters
+            (``rho = rate * half_width^2``) [1/(J s)]-like, >= 0.
+        inertial_bound_fraction: bounds ``theta_nom -/+ (f |theta_nom| +
+            THETA_FLOOR)`` [-].
+        rho_a: gains of ``theta_a = [f_vq, f_cq]`` (2,) (eq. 41).
+        rho_b: gains of ``theta_b = [I_m, f_vphi, f_cphi]`` (3,).
+        rho_kf: gain of ``kf_hat`` (eq. 41) [N m/rad per s and unit of s_kf].
+        kf_position_weight: ``lambda`` [1/s] of the deflection-error term
+            of ``s_kf`` (``controller.flexible_joint``; 0 = eq. 40).
+        theta_a0: initial link-side friction estimates (7, 2) [N m s/rad, N m].
+        theta_a_max: upper bounds of theta_a (lower bound 0) (7, 2).
+        theta_b0: initial motor-side estimates (7, 3) [kg m^2, N m s/rad, N m].
+        theta_b_max: upper bounds of theta_b (7, 3).
+        rotor_inertia_min: lower bound of the adapted rotor inertia [kg m^2].
+        kf_nominal: nominal joint stiffness (7,) [N m/rad] (bounds are
+            ``kf_nominal (1 -/+ kf_bound_fraction)``).
+        kf_initial: initial ``kf_hat`` (7,) [N m/rad].
+        kf_bound_fraction: relative half-width of the kf bounds [-], < 1.
+        posture_gain: null-space pull toward the reference posture [1/s].
+        pinv_damping: maximum damping ``lambda`` of the pseudo-inverse [-].
+        singular_threshold: ``s_min`` below which damping starts [-].
+        sign_velocity_scale: velocity scale of the smooth sign [rad/s].
+        tau_derivative_cutoff_hz: cut-off of the tau_tid differentiator [Hz].
+        required_acceleration_cutoff_hz: cut-off of the ddq_r differentiator [Hz].
+        measured_acceleration_cutoff_hz: cut-off of the measured ddq
+            differentiator (power flows only) [Hz].
+        task_acceleration_cutoff_hz: Butterworth cut-off for x_ddot [Hz] (5.1: 5 Hz).
+        task_acceleration_filter_order: its order [-] (module docstring; paper: 4).
+        admittance_blend_time: duration of bumpless admittance changes [s].
+        torque_limit: motor torque saturation (7,) [N m].
+    """
+
+    K_O: np.ndarray | None = None
+    K_B: np.ndarray | None = None
+    velocity_bandwidth: float = 30.0
+    k_vq: np.ndarray = _default([5.0, 5.0, 5.0, 5.0, 0.5, 0.5, 0.02])
+    k_vphi: np.ndarray = _default([60.0, 60.0, 60.0, 60.0, 30.0, 30.0, 20.0])
+    k_pphi: np.ndarray = _default(_LARGE_SMALL(1500.0, 900.0))
+    q_r_limit: float = 0.05
+    rho_link: float = 0.5
+    rho_object: float = 0.5
+    inertial_bound_fraction: float = 0.3
+    rho_a: np.ndarray = _default([200.0, 100.0])
+    rho_b: np.ndarray = _default([2.0, 200.0, 100.0])
+    rho_kf: float = 3e8
+    kf_position_weight: float = 5.0
+    theta_a0: np.ndarray = _default([[0.0, 0.0]] * N)
+    theta_a_max: np.ndarray = _default([[10.0, 5.0]] * N)
+    theta_b0: np.ndarray = _default([[0.25, 0.0, 0.0]] * 4 + [[0.15, 0.0, 0.0]] * 3)
+    theta_b_max: np.ndarray = _default([[0.6, 15.0, 5.0]] * 4 + [[0.4, 10.0, 3.0]] * 3)
+    rotor_inertia_min: float = 0.1
+    kf_nominal: np.ndarray = _default(GEN3_JOINT_STIFFNESS)
+    kf_initial: np.ndarray = _default(GEN3_JOINT_STIFFNESS)
+    kf_bound_fraction: float = 0.5
+    posture_gain: float = 2.0
+    pinv_damping: float = 0.05
+    singular_threshold: float = 0.05
+    sign_velocity_scale: float = 0.01
+    tau_derivative_cutoff_hz: float = 25.0
+    required_acceleration_cutoff_hz: float = 40.0
+    measured_acceleration_cutoff_hz: float = 40.0
+    task_acceleration_cutoff_hz: float = 5.0
+    task_acceleration_filter_order: int = 3
+    admittance_blend_time: float = 0.08
+    torque_limit: np.ndarray = _default(GEN3_TORQUE_LIMIT)
+
+    def __post_init__(self) -> None:
+        specs = dict(_ARRAY_SPECS)
+        for name, shape in (("K_O", (6,)), ("K_B", (N, 6))):
+            if getattr(self, name) is not None:
+                specs[name] = (shape, 0.0, False)
+        for name, (shape, low, strict) in specs.items():
+            raw = getattr(self, name)
+            try:
+                arr = np.array(np.broadcast_to(np.asarray(raw, dtype=float), shape))
+            except (TypeError, ValueError) as exc:
+                raise VdcError(f"{name} must be a number or an array of shape {shape}, "
+                               f"got {np.shape(raw)}") from exc
+            if not np.all(np.isfinite(arr)):
+                raise VdcError(f"{name} must be finite, got {arr}")
+            if (np.any(arr <= low) if strict else np.any(arr < low)):
+                raise VdcError(f"{name} must be {'>' if strict else '>='} {low}, got {arr}")
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        for name, (low, strict) in _SCALAR_SPECS.items():
+            raw = getattr(self, name)
+            try:
+                val = float(raw)
+            except (TypeError, ValueError) as exc:
+                raise VdcError(f"{name} must be a number, got {raw!r}") from exc
+            if not np.isfinite(val) or (val <= low if strict else val < low):
+                raise VdcError(f"{name} must be finite and {'>' if strict else '>='} {low}, "
+                               f"got {raw}")
+            object.__setattr__(self, name, val)
+        if self.kf_bound_fraction >= 1.0:
+            raise VdcError(f"kf_bound_fraction must be < 1, got {self.kf_bound_fraction}")
+        if np.any(self.theta_b_max[:, 0] < self.rotor_inertia_min):
+            raise VdcError("theta_b_max[:, 0] (rotor inertia) must be >= rotor_inertia_min")
+        for name in ("tau_derivative_cutoff_hz", "required_acceleration_cutoff_hz",
+                     "measured_acceleration_cutoff_hz", "task_acceleration_cutoff_hz"):
+            if getattr(self, name) >= 500.0:
+                raise VdcError(f"{name} must be below the 500 Hz Nyquist frequency")
+
+    def replace(self, **changes) -> "VdcGains":
+        """A copy with some fields changed (validated again)."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return VdcGains(**values)
+
+
+def _state(name: str, value, n: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise VdcError(f"{name} must have shape ({n},), got {arr.shape}")
+    # One reduction instead of isfinite + all: NaN and inf propagate into the sum.
+    if not math.isfinite(arr.sum()):
+        raise VdcError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+def _inputs(specs) -> list[np.ndarray]:
+    """Shape-check every ``(name, value, n)`` and test finiteness once for all."""
+    arrays = []
+    for name, value, n in specs:
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != (n,):
+            raise VdcError(f"{name} must have shape ({n},), got {arr.shape}")
+        arrays.append(arr)
+    if not math.isfinite(np.concatenate(arrays).sum()):
+        for (name, _, n), arr in zip(specs, arrays):
+            _state(name, arr, n)
+    return arrays
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+class AdmittanceVdcController:
+    """VDC-based admittance control of the flexible-joint Gen3 (Fig. 2).
+
+    Args:
+        arm: the controller's nominal model (link/object theta start there).
+        gains: low-level gains, initial estimates and bounds.
+        admittance: initial admittance parameters.
+        flexible: use the flexible-joint layer (eqs. 38-41); False gives the
+            rigid-joint VDC (the motor commanded as if ``phi = q``).
+        dt: control period [s].
+        gravity: upward gravity in world axes [m/s^2].
+    """
+
+    def __init__(self, arm: ArmModel, gains: VdcGains, admittance: AdmittanceParameters,
+                 flexible: bool = True, dt: float = 1e-3,
+                 gravity: np.ndarray = GRAVITY_UP) -> None:
+        if not isinstance(gains, VdcGains):
+            raise VdcError(f"gains must be VdcGains, got {type(gains).__name__}")
+        if not isinstance(admittance, AdmittanceParameters):
+            raise VdcError(f"admittance must be AdmittanceParameters, got {type(admittance).__name__}")
+        if not (np.isfinite(dt) and 0 < dt <= 0.01):
+            raise VdcError(f"dt must be in (0, 0.01] s, got {dt}")
+        if len(arm.links) != N:
+            raise VdcError(f"expected a {N}-link arm, got {len(arm.links)}")
+        self.arm = arm
+        self.gains = g = gains
+        self.flexible = bool(flexible)
+        self.dt = float(dt)
+        self.chain = VdcChain.from_arm(arm, gravity)
+        bodies = list(arm.links) + [arm.obj]
+        diag_m = np.stack([np.diag(mass_matrix(b)) for b in bodies])
+        self.K_B = (g.K_B if g.K_B is not None else g.velocity_bandwidth * diag_m[:N]).copy()
+        self.K_O = (g.K_O if g.K_O is not None else g.velocity_bandwidth * diag_m[N]).copy()
+        self.admittance = AdmittanceLaw(admittance, dt, g.admittance_blend_time)
+        # Inertial parameters of links 1..7 and the object (row 7), eq. (33).
+        nominal = np.vstack([np.stack([lk.theta() for lk in arm.links]), arm.obj.theta()])
+        self.theta_nominal = nominal
+        self.theta_bounds = ParameterBounds.around(nominal, g.inertial_bound_fraction,
+                                                   THETA_FLOOR)
+        half = 0.5 * (self.theta_bounds.upper - self.theta_bounds.lower)
+        rates = np.array([g.rho_link] * N + [g.rho_object])[:, None]
+        self.rho_theta = rates * half * half
+        self._theta = nominal.copy()
+        # Joints (38)-(41).
+        a_bounds = ParameterBounds(np.zeros((N, 2)), g.theta_a_max)
+        b_lower = np.zeros((N, 3))
+        b_lower[:, 0] = g.rotor_inertia_min
+        b_bounds = ParameterBounds(b_lower, g.theta_b_max)
+        kf_bounds = ParameterBounds(g.kf_nominal * (1 - g.kf_bound_fraction),
+                                    g.kf_nominal * (1 + g.kf_bound_fraction))
+        self.joints = FlexibleJointController(
+            k_vq=g.k_vq, k_vphi=g.k_vphi, k_pphi=g.k_pphi,
+            theta_a0=g.theta_a0, theta_a_bounds=a_bounds, rho_a=np.broadcast_to(g.rho_a, (N, 2)),
+            theta_b0=g.theta_b0, theta_b_bounds=b_bounds, rho_b=np.broadcast_to(g.rho_b, (N, 3)),
+            kf0=g.kf_initial, kf_bounds=kf_bounds, rho_kf=np.full(N, g.rho_kf), dt=dt,
+            flexible=flexible, sign_velocity_scale=g.sign_velocity_scale,
+            derivative_cutoff_hz=g.tau_derivative_cutoff_hz, q_r_limit=g.q_r_limit,
+            kf_position_weight=g.kf_position_weight,
+        )
+        # One differentiator for [dq_r, dq] (ddq_r for the control, ddq for
+        # the "actual" wrenches of the power flows).
+        self._acc_joint_filter = StateVariableFilter(
+            2 * N, [g.required_acceleration_cutoff_hz] * N + [g.measured_acceleration_cutoff_hz] * N,
+            dt)
+        self._dq_pair = np.zeros(2 * N)
+        self._acc_filter = ButterworthLowPass(
+            LowPassParameters(cutoff_hz=g.task_acceleration_cutoff_hz, sample_rate_hz=1.0 / dt,
+                              order=int(g.task_acceleration_filter_order)), 6
+        )
+        self.power_flow_names = power_flow_names(N)
+        self._power = np.zeros(len(self.power_flow_names))
+        # Per-tick state.
+        self._q_ref = np.zeros(N)
+        self._dq_r = np.zeros(N)
+        self._twist = np.zeros(6)
+        self._twist_prev = np.zeros(6)
+        self._twist_r = np.zeros(6)
+        self._acc = np.zeros(6)
+        self._acc_d = np.zeros(6)
+        self._EV_r = np.zeros(6)
+        self._EF_r = np.zeros(6)
+        self._EF = np.zeros(6)
+        self._rhs = np.zeros((6, 2))
+        self._tau = np.zeros(N)
+        self._zero3 = np.zeros(3)
+        self._zero6 = np.zeros(6)
+        self._eye6 = np.eye(6)
+        self.x_d = np.zeros(3)
+        self.R_d = np.eye(3)
+        self._ticks = 0
+        self._reset_done = False
+
+    # ------------------------------------------------------------------ setup
+    def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False) -> None:
+        """Start at the measured state; ``x_d`` defaults to the tool position there.
+
+        The desired orientation becomes the tool orientation at ``q``; the
+        reference posture of the null-space term becomes ``q``.
+        """
+        q = _state("q", q, N)
+        dq = _state("dq", dq, N)
+        _state("phi", phi, N)
+        _state("dphi", dphi, N)
+        ch = self.chain
+        ch.kinematics(q)
+        self.R_d = ch.tool_rotation.copy()
+        self.x_d = ch.tool_position.copy() if x_d is None else _state("x_d", x_d, 3).copy()
+        self._q_ref[:] = q
+        self._dq_r[:] = 0.0
+        if not keep_estimates:
+            self._theta[:] = self.theta_nominal
+        ev = ch.J @ dq
+        r = ch.tool_rotation
+        self._twist[:3] = r @ ev[:3]
+        self._twist[3:] = r @ ev[3:]
+        self._twist_prev[:] = self._twist
+        self._acc_filter.reset(0.0)
+        self._dq_pair[:N] = 0.0
+        self._dq_pair[N:] = dq
+        self._acc_joint_filter.reset(self._dq_pair)
+        # Start the tau_tid differentiator at the static torque (gravity of
+        # the model) so the first tick does not see a step from zero.
+        zero = np.zeros(N)
+        ch.forward(zero, zero, zero, zero)
+        ch.backward(self._theta[:N], self._theta[N], self.K_B, self.K_O,
+                    self._zero6, self._zero6)
+        self.joints.reset(q, ch.tau_required.copy(), keep_estimates)
+        self._power[:] = 0.0
+        self._ticks = 0
+        self._reset_done = True
+
+    def set_admittance(self, params: AdmittanceParameters) -> None:
+        """New M_d, D_d, K_d (and orientation settings), blended bumplessly."""
+        self.admittance.set_parameters(params)
+
+    def set_desired_orientation(self, rotation: np.ndarray) -> None:
+        """Desired world rotation of {E} [-] (3, 3)."""
+        r = np.asarray(rotation, dtype=float)
+        if r.shape != (3, 3) or not np.all(np.isfinite(r)):
+            raise VdcError(f"rotation must be a finite 3x3 matrix, got shape {r.shape}")
+        if np.abs(r @ r.T - np.eye(3)).max() > 1e-6 or np.linalg.det(r) < 0:
+            raise VdcError("rotation must be a proper rotation matrix")
+        self.R_d = r.copy()
+
+    def set_posture_reference(self, q_ref: np.ndarray) -> None:
+        """Reference posture of the null-space term [rad] (7,)."""
+        self._q_ref[:] = _state("q_ref", q_ref, N)
+
+    # ------------------------------------------------------------------ tick
+    def update(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d=None,
+               tau_t=None) -> np.ndarray:
+        """One control tick; returns the motor torques (7,) [N m], saturated.
+
+        Args:
+            q, dq: link positions [rad] and velocities [rad/s] (7,).
+            phi, dphi: motor positions [rad] and velocities [rad/s] (7,).
+            f_e: external wrench applied to the robot at {E}, world axes (6,)
+                [N, N m] (observer, F/T sensor or ground truth).
+            x_d, xd_dot, xd_ddot: desired tool position [m], velocity [m/s]
+                and acceleration [m/s^2] in world (3,).
+            f_d: desired wrench applied to the robot at {E} (6,), default 0.
+            tau_t: measured joint torques (unused by the control law; accepted
+                so that callers can pass the full measurement).
+        """
+        if not self._reset_done:
+            raise VdcError("call reset() before update()")
+        g = self.gains
+        dt = self.dt
+        if f_d is None:
+            f_d = self._zero6
+        q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot = _inputs(
+            (("q", q, N), ("dq", dq, N), ("phi", phi, N), ("dphi", dphi, N), ("f_e", f_e, 6),
+             ("f_d", f_d, 6), ("x_d", x_d, 3), ("xd_dot", xd_dot, 3), ("xd_ddot", xd_ddot, 3)))
+        self.x_d = x_d
+        ch = self.chain
+        ch.kinematics(q)
+        jac = ch.J
+        r = ch.tool_rotation
+        x = ch.tool_position
+        # Measured tool twist in world axes and its filtered derivative.
+        ev = jac @ dq
+        tw = self._twist
+        # [v; w] in world = rows of the (2, 3) block times R^T (both halves at once).
+        np.matmul(ev.reshape(2, 3), r.T, out=tw.reshape(2, 3))
+        acc_raw = tw - self._twist_prev
+        acc_raw *= 1.0 / dt
+        self._twist_prev[:] = tw
+        self._acc[:] = self._acc_filter.update(acc_raw)
+        # Admittance (19) for translation and orientation.
+        self._acc_d[:3] = xd_ddot
+        tw_r = self.admittance.required_velocity(
+            x_d - x, orientation_error(self.R_d, r), xd_dot, self._zero3, self._acc_d,
+            self._acc, f_e - f_d,
+        )
+        self._twist_r[:] = tw_r
+        ev_r = self._EV_r
+        np.matmul(tw_r.reshape(2, 3), r, out=ev_r.reshape(2, 3))
+        # Redundancy (35): damped pseudo-inverse plus null-space posture.
+        a = jac @ jac.T
+        damping2 = 0.0
+        s_min2 = np.linalg.eigvalsh(a)[0]
+        thr2 = g.singular_threshold ** 2
+        if s_min2 < thr2:
+            damping2 = g.pinv_damping ** 2 * (1.0 - max(s_min2, 0.0) / thr2)
+            a = a + damping2 * self._eye6
+        post = g.posture_gain * (self._q_ref - q)
+        rhs = self._rhs
+        rhs[:, 0] = ev_r
+        rhs[:, 1] = jac @ post
+        sol = np.linalg.solve(a, rhs)
+        dq_nom = jac.T @ (sol[:, 0] - sol[:, 1]) + post
+        dq_r = self._dq_r
+        dq_r[:] = dq_nom
+        pair = self._dq_pair
+        pair[:N] = dq_r
+        pair[N:] = dq
+        _, dpair, _ = self._acc_joint_filter.update(pair)
+        ddq_r = dpair[:N]
+        ddq = dpair[N:]
+        # Recursions and object/link control.
+        ch.forward(dq, ddq, dq_r, ddq_r)
+        ef_r, ef = self._EF_r, self._EF
+        np.matmul(f_d.reshape(2, 3), r, out=ef_r.reshape(2, 3))
+        ef_r *= -1.0
+        np.matmul(f_e.reshape(2, 3), r, out=ef.reshape(2, 3))
+        ef *= -1.0
+        theta = self._theta
+        ch.backward(theta[:N], theta[N], self.K_B, self.K_O, ef_r, ef)
+        # Joints (38)-(41).
+        tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required)
+        # Adaptation of links and object (32), (33).
+        project_update(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
+                       self.theta_bounds.upper, dt, out=theta)
+        ch.power_flows(ev_r, out=self._power)
+        out = self._tau
+        np.clip(tau, -g.torque_limit, g.torque_limit, out=out)
+        self._ticks += 1
+        return out.copy()
+
+    # ------------------------------------------------------------------ state
+    @property
+    def power_flows(self) -> dict[str, float]:
+        """Virtual power flows (42) of the last tick [W], by cutting point."""
+        return dict(zip(self.power_flow_names, self._power.tolist()))
+
+    @property
+    def power_flow_array(self) -> np.ndarray:
+        """The same as an array, ordered as ``power_flow_names``."""
+        return _readonly(self._power)
+
+    @property
+    def kf_hat(self) -> np.ndarray:
+        """Adapted joint stiffness (7,) [N m/rad]."""
+        return _readonly(self.joints.kf_hat)
+
+    @property
+    def theta_a_hat(self) -> np.ndarray:
+        """Adapted link-side friction ``[f_vq, f_cq]`` (7, 2)."""
+        return _readonly(self.joints.theta_a_hat)
+
+    @property
+    def theta_b_hat(self) -> np.ndarray:
+        """Adapted motor-side ``[I_m, f_vphi, f_cphi]`` (7, 3)."""
+        return _readonly(self.joints.theta_b_hat)
+
+    @property
+    def theta_links_hat(self) -> np.ndarray:
+        """Adapted inertial parameters of links 1..7 (7, 13) (eq. 29 order)."""
+        return _readonly(self._theta[:N])
+
+    @property
+    def theta_object_hat(self) -> np.ndarray:
+        """Adapted inertial parameters of the object (13,)."""
+        return _readonly(self._theta[N])
+
+    @property
+    def required_tool_velocity(self) -> np.ndarray:
+        """Required tool twist ``[xr_dot; w_r]`` of eq. (19), world axes (6,)."""
+        return _readonly(self._twist_r)
+
+    @property
+    def tool_position(self) -> np.ndarray:
+        """Tool position x in world [m] (3,), from the controller's kinematics."""
+        return _readonly(self.chain.tool_position)
+
+    @property
+    def tool_rotation(self) -> np.ndarray:
+        """World rotation of {E} (3, 3)."""
+        return _readonly(self.chain.tool_rotation)
+
+    @property
+    def tool_acceleration(self) -> np.ndarray:
+        """Filtered measured ``[x_ddot; al]`` (6,) used by (19)."""
+        return _readonly(self._acc)
+
+    @property
+    def required_joint_velocity(self) -> np.ndarray:
+        """``dq_r`` of the last tick (7,) [rad/s]."""
+        return _readonly(self._dq_r)
+
+    @property
+    def required_joint_position(self) -> np.ndarray:
+        """``q_ir``, the integral of ``dq_r`` (7,) [rad] (see ``controller.flexible_joint``)."""
+        return _readonly(self.joints.q_r)
+
+    @property
+    def tau_tid(self) -> np.ndarray:
+        """Desired joint (spring) torque of eq. (38) (7,) [N m]."""
+        return _readonly(self.joints.tau_tid)
+
+    def parameters_within_bounds(self) -> bool:
+        """True if every adapted parameter is inside its bounds."""
+        return self.theta_bounds.contains(self._theta) and self.joints.within_bounds()

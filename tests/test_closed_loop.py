@@ -1,0 +1,128 @@
+"""The controller on the flexible-joint MuJoCo plant (issue 3's closed-loop claims).
+
+Section 5.3 admittance: Lambda_a = diag(15, 15, 6), Lambda_b = 0.2,
+Lambda_c = diag(1e-3, 1e-3, 5e-3), i.e. D_d = (1000, 1000, 200) N s/m,
+K_d = (15000, 15000, 1200) N/m, M_d = (200, 200, 40) kg.  The plant has its
+model error on (masses +-5 %, centres of mass moved by up to 3 mm, friction
+and rotor inertia unknown to the controller) and f_e is its ground truth.
+
+Wall time: the 60 s flexible run and the 20 s rigid run are shared by the
+tracking, comparison and adaptation tests (about 300-400 us per simulated
+tick for plant + controller on this machine).
+"""
+
+import numpy as np
+import pytest
+
+from app.plant import Gen3Plant, PlantParameters
+from app.trajectory import SineTrajectory
+from controller.admittance import AdmittanceParameters
+from controller.hierarchical import AdmittanceVdcController, VdcGains
+from controller.model import GEN3_HOME, nominal_arm_model
+
+SECTION53 = AdmittanceParameters(
+    M_d=[200.0, 200.0, 40.0], D_d=[1000.0, 1000.0, 200.0], K_d=[15000.0, 15000.0, 1200.0]
+)
+KF_START = 0.8  # kf_hat starts 20 % below the nominal (= the plant's) stiffness
+
+
+def _start(flexible, gains=None):
+    plant = Gen3Plant(PlantParameters(model_error=True, obstacle_enabled=False), GEN3_HOME)
+    meas = plant.reset()
+    ctrl = AdmittanceVdcController(nominal_arm_model(), gains or VdcGains(), SECTION53,
+                                   flexible=flexible)
+    ctrl.reset(meas.q, meas.dq, meas.phi, meas.dphi)
+    return plant, ctrl, meas, plant.gravity_torque()
+
+
+def _track_sine(flexible, seconds):
+    gains = VdcGains()
+    gains = gains.replace(kf_initial=KF_START * gains.kf_nominal)
+    plant, ctrl, meas, tau = _start(flexible, gains)
+    path = SineTrajectory(x0=tuple(meas.tool_position))
+    n = int(round(seconds * 1000))
+    err = np.zeros((n, 3))
+    in_bounds = True
+    for k in range(n):
+        meas = plant.step(tau, None)
+        x_d, v_d, a_d = path.sample(meas.t)
+        tau = ctrl.update(meas.q, meas.dq, meas.phi, meas.dphi, meas.f_ext_true, x_d, v_d, a_d,
+                          tau_t=meas.tau_t)
+        err[k] = meas.tool_position - x_d
+        if k % 100 == 0:
+            in_bounds &= ctrl.parameters_within_bounds()
+    return {"err": err, "in_bounds": in_bounds and ctrl.parameters_within_bounds(),
+            "kf_hat": np.array(ctrl.kf_hat), "kf_true": np.array(plant.params.joint_stiffness),
+            "kf_start": np.array(gains.kf_initial), "gravity": np.abs(plant.gravity_torque())}
+
+
+def _rms(err, t0, t1):
+    e = err[int(t0 * 1000):int(t1 * 1000)]
+    return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
+
+
+@pytest.fixture(scope="module")
+def flexible_run():
+    return _track_sine(True, 60.0)
+
+
+@pytest.fixture(scope="module")
+def rigid_run():
+    return _track_sine(False, 20.0)
+
+
+def test_free_space_tracking_of_the_section_5_3_sine_is_below_1_mm(flexible_run):
+    rms = _rms(flexible_run["err"], 10.0, 20.0)
+    print(f"\nflexible-joint VDC: RMS tool error 10-20 s = {rms * 1e3:.3f} mm")
+    assert rms < 1e-3
+    assert _rms(flexible_run["err"], 50.0, 60.0) < 1e-3  # and it stays there
+
+
+def test_rigid_joint_vdc_tracks_measurably_worse(flexible_run, rigid_run):
+    flexible = _rms(flexible_run["err"], 10.0, 20.0)
+    rigid = _rms(rigid_run["err"], 10.0, 20.0)
+    print(f"\nRMS tool error 10-20 s: flexible {flexible * 1e3:.3f} mm, rigid {rigid * 1e3:.3f} mm")
+    assert rigid > 1.5 * flexible
+
+
+def test_adapted_parameters_stay_in_bounds_and_kf_hat_moves_toward_the_true_stiffness(flexible_run):
+    run = flexible_run
+    assert run["in_bounds"]
+    start_error = np.abs(run["kf_start"] - run["kf_true"])
+    end_error = np.abs(run["kf_hat"] - run["kf_true"])
+    print(f"\nkf_hat / kf after 60 s: {np.round(run['kf_hat'] / run['kf_true'], 3)}")
+    # The stiffness is observable only on joints that carry torque (here the
+    # gravity-loaded shoulder and elbow); there the error must at least halve.
+    loaded = run["gravity"] > 5.0
+    assert loaded.sum() >= 2
+    assert np.all(end_error[loaded] < 0.5 * start_error[loaded])
+    assert end_error.sum() < start_error.sum()
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_a_constant_push_settles_at_f_over_k_d(axis):
+    plant, ctrl, meas, tau = _start(True)
+    x_d = meas.tool_position.copy()
+    push = np.zeros(6)
+    push[axis] = 10.0  # [N], applied to the tool from t = 2 s to the end (10 s)
+    zero = np.zeros(3)
+    before, tail = [], []
+    for k in range(10000):
+        meas = plant.step(tau, push if k >= 2000 else None)
+        tau = ctrl.update(meas.q, meas.dq, meas.phi, meas.dphi, meas.f_ext_true, x_d, zero, zero)
+        if 1800 <= k < 2000:
+            before.append(meas.tool_position.copy())
+        elif k >= 9000:
+            tail.append(meas.tool_position.copy())
+    # Displacement caused by the push, from the rest position just before it
+    # (friction leaves that a few tens of micrometres from x_d).  Friction
+    # also makes the arm creep around its final position for seconds (stick-
+    # slip of the integrated q_r against Coulomb friction), hence the average
+    # over the last second of 8 s of push.
+    displacement = np.mean(tail, axis=0) - np.mean(before, axis=0)
+    expected = push[axis] / SECTION53.K_d[axis]
+    print(f"\naxis {axis}: displacement {displacement[axis] * 1e3:.4f} mm, "
+          f"f / K_d = {expected * 1e3:.4f} mm")
+    assert displacement[axis] == pytest.approx(expected, rel=0.02)
+    others = np.delete(displacement, axis)
+    assert np.all(np.abs(others) < 0.05 * expected + 2e-5)

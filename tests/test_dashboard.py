@@ -1,0 +1,375 @@
+"""The dashboard against the real control loop, without a browser.
+
+Gizmo drags are fed through viser's own message dispatch (the code a
+websocket message from a browser runs), so the phase handling, the pose
+update and the callback ordering are viser's.  Slider input goes through the
+widget handles, which run the same callbacks a browser edit does.  The
+loop is driven tick by tick with ``run_ticks`` where the physics is checked
+(deterministic in simulated time), and runs on its own thread where the
+test is that bad input does not stop it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import logging
+import time
+import types
+
+import numpy as np
+import pytest
+from viser import _messages as msg
+
+from app.dashboard import (
+    ARROW_OFFSET,
+    DEFAULT_ARROW_SCALE,
+    PARAMETER_SPECS,
+    Dashboard,
+    load_presets,
+    parameter_value,
+    warn_if_public,
+)
+from app.loop import ControlLoop
+from app.scene import ANCHOR_LINKS, load_gen3_visuals
+from controller.admittance import AdmittanceParameters
+
+TABLE1 = "Table 1: free drag"
+SECTION53 = "Section 5.3: stiff in x-y, compliant in z"
+PULL = np.array([0.0, 0.05, 0.0])  # gizmo offset from the tool [m]
+CLIENT = 7  # a client id, as viser would number a browser tab
+
+
+def wait_for(condition, timeout=5.0, what="condition"):
+    """Poll until ``condition()`` holds (viser runs callbacks on its own thread)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if condition():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def send(dash: Dashboard, message) -> None:
+    """Dispatch a client message exactly as viser does for one from a websocket."""
+    server = dash.server
+    future = asyncio.run_coroutine_threadsafe(
+        server._websock_server._handle_incoming_message(CLIENT, message), server._event_loop
+    )
+    future.result(timeout=5.0)
+
+
+def drag_to(dash: Dashboard, position) -> None:
+    send(dash, msg.TransformControlsDragStartMessage(name="/drag"))
+    send(dash, msg.TransformControlsUpdateMessage(
+        name="/drag", wxyz=(1.0, 0.0, 0.0, 0.0), position=tuple(float(v) for v in position)))
+
+
+def release(dash: Dashboard) -> None:
+    send(dash, msg.TransformControlsDragEndMessage(name="/drag"))
+
+
+def set_slider(dash: Dashboard, label: str, value: float) -> None:
+    field = dash.fields[label]
+    field.handle.value = value
+    wait_for(lambda: field.good == value, what=f"{label} = {value}")
+
+
+def spec(label_start: str):
+    return next(s for s in PARAMETER_SPECS if s.label.startswith(label_start))
+
+
+def drag_experiment(dash: Dashboard, loop: ControlLoop, ticks: int = 600) -> dict:
+    """Hold the gizmo 5 cm from the tool along +y for ``ticks`` ms; then release."""
+    loop.run_ticks(300)  # settle at home
+    p0 = loop.snapshot().tool_position.copy()
+    drag_to(dash, p0 + PULL)
+    loop.run_ticks(ticks // 2)
+    dash.publish(loop.snapshot())
+    arrows_mid = {k: h.points.copy() for k, h in dash.arrows.items()}
+    loop.run_ticks(ticks - ticks // 2)
+    snap = loop.snapshot()
+    dash.publish(snap)
+    arrows_end = {k: (h.points.copy(), h.visible) for k, h in dash.arrows.items()}
+    history = loop.history(ticks / 1000.0 + 0.1)  # from 0.1 s before the pull, at rest
+    release(dash)
+    loop.run_ticks(600)  # the release ramp (0.3 s) and some
+    after = loop.snapshot()
+    dash.publish(after)
+    return dict(p0=p0, snap=snap, history=history, arrows_mid=arrows_mid,
+                arrows_end=arrows_end, after=after, gizmo_after=np.array(dash.gizmo.position))
+
+
+@pytest.fixture(scope="module")
+def stepped():
+    """Dashboard over a loop that the test advances with run_ticks."""
+    loop = ControlLoop()
+    dash = Dashboard(loop, port=0, meshes=False)
+    dash.start()
+    yield dash, loop
+    dash.stop()
+
+
+@pytest.fixture(scope="module")
+def drags(stepped):
+    """The same pull with Table 1's damping and with four times that damping in y."""
+    dash, loop = stepped
+    dash.fields["preset"].handle.value = TABLE1
+    wait_for(lambda: dash.fields["preset"].good == TABLE1, what="preset")
+    soft_params = loop.snapshot().admittance
+    soft = drag_experiment(dash, loop)
+    loop.reset()
+    loop.run_ticks(10)
+    set_slider(dash, spec("D_d y").label, 1000.0)
+    set_slider(dash, spec("M_d y").label, 100.0)
+    loop.run_ticks(10)
+    stiff_params = loop.snapshot().admittance
+    stiff = drag_experiment(dash, loop)
+    return dict(soft=soft, stiff=stiff, soft_params=soft_params, stiff_params=stiff_params)
+
+
+def test_presets_file_holds_the_papers_parameter_sets():
+    presets = {p.name: p.params for p in load_presets()}
+    t1 = presets[TABLE1]
+    np.testing.assert_allclose(t1.D_d, [250, 250, 125])
+    np.testing.assert_allclose(t1.M_d, [25, 25, 12.5])
+    np.testing.assert_allclose(t1.K_d, 0)
+    np.testing.assert_allclose(t1.D_rot, 1.5)
+    np.testing.assert_allclose(t1.M_rot, 0.15)
+    # Table 1's derived rows, computed by the controller's own eq. (20).
+    np.testing.assert_allclose(t1.Lambda_b, 0.1)
+    np.testing.assert_allclose(t1.Lambda_c, [0.004, 0.004, 0.008])
+    s53 = presets[SECTION53]
+    np.testing.assert_allclose(s53.Lambda_a, [15, 15, 6], rtol=1e-12)
+    np.testing.assert_allclose(s53.Lambda_b, 0.2, rtol=1e-12)
+    np.testing.assert_allclose(s53.Lambda_c, [0.001, 0.001, 0.005], rtol=1e-12)
+    rot = presets["Table 1: free drag, compliant orientation"].lambdas()[:, 3]
+    np.testing.assert_allclose(rot, [0.0, 0.1, 2.0 / 3.0])  # Table 1, x rot.
+    assert len(presets) >= 4
+    for params in presets.values():
+        for s in PARAMETER_SPECS:
+            assert s.low <= parameter_value(params, s) <= s.high, s.label
+
+
+def test_dashboard_binds_to_this_machine_by_default_and_warns_for_all_interfaces(stepped, caplog):
+    dash, _ = stepped
+    assert dash.server.get_host() == "127.0.0.1"
+    assert dash.url == f"http://127.0.0.1:{dash.server.get_port()}"
+    assert dash.server.get_port() > 0
+    with caplog.at_level(logging.WARNING, logger="app.dashboard"):
+        assert not warn_if_public("127.0.0.1")
+        assert warn_if_public("0.0.0.0")
+    assert any("all interfaces" in r.getMessage() for r in caplog.records)
+
+
+def test_gen3_meshes_hang_on_the_published_links_and_the_fingertips_end_at_the_tool_point(stepped):
+    _, loop = stepped
+    meshes = load_gen3_visuals()
+    assert {m.anchor for m in meshes} == set(ANCHOR_LINKS)
+    assert all(m.source.endswith(".dae") for m in meshes), "visual COLLADA meshes load"
+    snap = loop.snapshot()
+    T = np.asarray(snap.link_poses[ANCHOR_LINKS.index("bracelet_link")])
+    tips = np.concatenate([m.vertices for m in meshes if "finger_tip" in m.name])
+    world = tips @ T[:3, :3].T + T[:3, 3]
+    # {E} is the fingertip end (controller.model): nothing of the fingers
+    # reaches past it along the tool axis.
+    reach = (world - snap.tool_position) @ np.asarray(snap.tool_rotation)[:, 2]
+    assert abs(reach.max()) < 0.003
+    # The collision STLs are the fallback, and they load too.
+    assert len(load_gen3_visuals(prefer_visual=False)) >= 17
+
+
+def test_dragging_the_gizmo_pulls_the_tool_toward_it(drags):
+    soft = drags["soft"]
+    moved = soft["snap"].tool_position - soft["p0"]
+    assert moved[1] > 0.01, moved
+    assert np.linalg.norm(moved[[0, 2]]) < 0.2 * moved[1], moved
+    assert soft["snap"].dragging
+
+
+def test_the_tool_yields_as_the_admittance_says_more_damping_moves_it_less(drags):
+    soft, stiff = drags["soft"], drags["stiff"]
+    np.testing.assert_allclose(drags["stiff_params"].D_d, [250, 1000, 125])
+    dy_soft = soft["snap"].tool_position[1] - soft["p0"][1]
+    dy_stiff = stiff["snap"].tool_position[1] - stiff["p0"][1]
+    assert dy_stiff > 0.0
+    # Ideal admittance with the 400 N/m drag spring: 2.9 cm against 0.9 cm.
+    # The flexible arm also yields a few mm to the force step before the
+    # controller reacts, which narrows the ratio; it stays well above 1.
+    assert dy_soft > 1.5 * dy_stiff, (dy_soft, dy_stiff)
+    # Eq. (18) along y with the plant's true external force: at the end of
+    # the pull the tool moves at v = f / D_d (M_d a is small there).
+    for case, params in ((soft, drags["soft_params"]), (stiff, drags["stiff_params"])):
+        h = case["history"]
+        t, y, f = h["t"], h["x"][:, 1], h["f_true"][:, 1]
+        v_end = np.polyfit(t[-11:], y[-11:], 1)[0]  # [m/s] over the last 0.1 s
+        f_end = f[-11:].mean()
+        assert f_end > 5.0
+        assert v_end == pytest.approx(f_end / params.D_d[1], rel=0.15), (v_end, f_end, params.D_d[1])
+
+
+def test_arrows_end_at_the_tool_and_scale_with_the_wrenches(drags):
+    soft = drags["soft"]
+    snap = soft["snap"]
+    for key, attr in (("est", "f_est"), ("true", "f_true"), ("human", "f_human")):
+        points, visible = soft["arrows_end"][key]
+        assert visible, key
+        # The head is at {E}, shifted sideways by ARROW_OFFSET across the force.
+        shift = points[0, 1] - snap.tool_position
+        assert np.linalg.norm(shift) == pytest.approx(abs(ARROW_OFFSET[key]), abs=1e-6)
+        assert abs(shift @ getattr(snap, attr)[:3]) < 1e-6
+        np.testing.assert_allclose(points[0, 1] - points[0, 0],
+                                   DEFAULT_ARROW_SCALE * getattr(snap, attr)[:3], atol=1e-5)
+        assert not np.allclose(points, soft["arrows_mid"][key]), f"{key} arrow did not move"
+    f_human = snap.f_human[:3]
+    assert f_human[1] > 5.0 and np.linalg.norm(f_human[[0, 2]]) < 0.3 * f_human[1]
+    assert not soft["arrows_end"]["sensor"][1], "the F/T arrow is off by default"
+
+
+def test_on_release_the_force_ramps_to_zero_and_the_gizmo_returns_to_the_tool(drags):
+    after = drags["soft"]["after"]
+    assert not after.dragging
+    np.testing.assert_allclose(after.f_human, 0.0, atol=1e-9)
+    np.testing.assert_allclose(drags["soft"]["gizmo_after"], after.tool_position, atol=1e-6)
+
+
+def test_a_preset_updates_the_controller_every_slider_and_the_lambdas(stepped, drags):
+    dash, loop = stepped
+    dash.fields["preset"].handle.value = SECTION53
+    wait_for(lambda: dash.fields["preset"].good == SECTION53, what="preset")
+    loop.run_ticks(10)
+    adm = loop.snapshot().admittance
+    np.testing.assert_allclose(adm.D_d, [1000, 1000, 200])
+    np.testing.assert_allclose(adm.K_d, [15000, 15000, 1200])
+    np.testing.assert_allclose(adm.M_d, [200, 200, 40])
+    for s in PARAMETER_SPECS:
+        assert dash.fields[s.label].handle.value == pytest.approx(parameter_value(adm, s)), s.label
+    assert "| Λa [1/s] | 15 | 15 | 6 |" in dash.lambdas.content
+
+
+def test_changes_made_behind_the_dashboard_show_in_its_sliders(stepped, drags):
+    dash, loop = stepped
+    adm = loop.snapshot().admittance
+    changed = AdmittanceParameters(
+        M_d=adm.M_d, D_d=np.array([1333.0, 1444.0, 222.0]), K_d=adm.K_d,
+        M_rot=adm.M_rot, D_rot=adm.D_rot, K_rot=adm.K_rot)
+    loop.set_admittance(changed)
+    loop.set_force_source("truth")
+    loop.run_ticks(10)
+    dash.update_plots()
+    assert dash.fields["D_d x [N s/m]"].handle.value == 1333.0
+    assert dash.fields["D_d y [N s/m]"].handle.value == 1444.0
+    assert dash.fields["force_source"].handle.value == "ground truth"
+    assert dash.fields["preset"].handle.value == "(custom)"
+    loop.set_force_source("observer")
+
+
+def test_plots_show_the_loops_history(stepped, drags):
+    dash, loop = stepped
+    loop.run_ticks(200)
+    dash.publish(loop.snapshot())
+    dash.update_plots()
+    h = loop.history(dash.plot_seconds)
+    t, f_est, f_true = dash.plots["fy"].data
+    np.testing.assert_allclose(t, h["t"])
+    np.testing.assert_allclose(f_est, h["f_est"][:, 1])
+    np.testing.assert_allclose(f_true, h["f_true"][:, 1])
+    assert len(dash.plots["position"].data) == 7
+    assert len(dash.plots["kf"].data) == 8
+    names = [s["label"] for s in dash.plots["power"].series[1:]]
+    assert names == [str(n) for n in loop.snapshot().power_flows] or names == ["(none)"]
+    assert "Hz" in dash.status.content and "p99" in dash.status.content
+
+
+def test_record_sends_the_last_seconds_as_an_npz_download(stepped, drags):
+    dash, loop = stepped
+    loop.run_ticks(1200)
+    set_slider(dash, "record_seconds", 1.0)
+    sent = []
+    client = types.SimpleNamespace(
+        send_file_download=lambda name, content, save_immediately=False: sent.append((name, content)),
+        add_notification=lambda *a, **k: None)
+    dash._on_record(types.SimpleNamespace(client=client, client_id=CLIENT))
+    assert len(sent) == 1 and sent[0][0].endswith(".npz")
+    data = np.load(io.BytesIO(sent[0][1]))
+    assert len(data["t"]) == 1000
+    np.testing.assert_allclose(np.diff(data["t"]), 1e-3, rtol=1e-6)
+
+
+@pytest.fixture()
+def running():
+    loop = ControlLoop()
+    loop.start()
+    dash = Dashboard(loop, port=0, meshes=False)
+    dash.start()
+    yield dash, loop
+    dash.stop()
+    loop.stop()
+
+
+BAD_SLIDER_VALUES = [
+    ("D_d x", float("nan")), ("D_d y", float("inf")), ("K_d z", float("-inf")),
+    ("D_d z", -5.0), ("D_d x", 0.0), ("M_d y", -1.0), ("K_d x", 1e9), ("D_rot", float("nan")),
+]
+
+
+def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_running(running):
+    dash, loop = running
+    wait_for(lambda: loop.snapshot().t > 0.05, what="the loop to tick")
+    before = loop.snapshot().admittance
+    t0 = loop.snapshot().t
+    for start, bad in BAD_SLIDER_VALUES:
+        field = dash.fields[spec(start).label]
+        good = field.good
+        field.handle.value = bad
+        wait_for(lambda: field.handle.value == good, what=f"{start} reverted from {bad}")
+        assert "refused" in dash.status.content, dash.status.content
+        assert spec(start).label in dash.status.content
+    for key, bad in (("force_source", "plasma"), ("scenario", "<script>"),
+                     ("obstacle_height", float("nan")), ("drag_stiffness", -3.0)):
+        field = dash.fields[key]
+        good = field.good
+        field.handle.value = bad
+        wait_for(lambda: field.handle.value == good, what=f"{key} reverted from {bad!r}")
+    # A gizmo pose that is not a finite point is refused and releases the drag.
+    send(dash, msg.TransformControlsDragStartMessage(name="/drag"))
+    send(dash, msg.TransformControlsUpdateMessage(
+        name="/drag", wxyz=(1.0, 0.0, 0.0, 0.0), position=(float("nan"), 0.0, 0.0)))
+    assert "Drag refused" in dash.status.content
+    assert np.all(np.isfinite(dash.gizmo.position))
+    wait_for(lambda: loop.snapshot().t > t0 + 0.2, what="the loop to keep ticking")
+    snap = loop.snapshot()
+    assert loop.running and snap.fault is None and not snap.dragging
+    for name in ("M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot"):
+        np.testing.assert_array_equal(getattr(snap.admittance, name), getattr(before, name))
+
+
+def run_handler(dash: Dashboard, handler) -> None:
+    """Run a button handler on viser's event loop, as a click would."""
+    event = types.SimpleNamespace(client=None, client_id=CLIENT, target=None)
+    asyncio.run_coroutine_threadsafe(handler(event), dash.server._event_loop).result(timeout=5.0)
+
+
+def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drags):
+    dash, loop = stepped
+    loop.run_ticks(20)
+    assert loop.snapshot().fault is None, loop.snapshot().fault
+    run_handler(dash, dash._on_pause)
+    assert dash.pause_button.label == "Resume"
+    t0 = loop.snapshot().t
+    loop.run_ticks(200)
+    assert loop.snapshot().t == t0, "paused: simulated time stands still"
+    set_slider(dash, "steps", 20)
+    run_handler(dash, dash._on_step)
+    loop.run_ticks(200)
+    assert loop.snapshot().t == pytest.approx(t0 + 0.020, abs=1e-9)
+    run_handler(dash, dash._on_pause)
+    assert dash.pause_button.label == "Pause"
+    loop.run_ticks(200)
+    assert loop.snapshot().t == pytest.approx(t0 + 0.220, abs=1e-9)
+    run_handler(dash, dash._on_reset)
+    assert loop.snapshot().t == 0.0
+    dash.update_plots()
+    adm = loop.snapshot().admittance
+    for s in PARAMETER_SPECS:
+        assert dash.fields[s.label].handle.value == pytest.approx(parameter_value(adm, s)), s.label

@@ -1,0 +1,128 @@
+"""The flexible-joint layer (eqs. 38-41).
+
+The closed-loop test integrates its own two-mass joint (eq. 6, with eq. 8
+friction) at 0.1 ms, independent of the MuJoCo plant.
+"""
+
+import numpy as np
+import pytest
+
+from controller.adaptation import ParameterBounds
+from controller.errors import VdcError
+from controller.flexible_joint import FlexibleJointController, smooth_sign
+
+K_TRUE = 16000.0
+
+
+def _controller(n=1, flexible=True, kf0=K_TRUE, **overrides):
+    args = dict(
+        k_vq=np.full(n, 5.0), k_vphi=np.full(n, 60.0), k_pphi=np.full(n, 1000.0),
+        theta_a0=np.zeros((n, 2)), theta_a_bounds=ParameterBounds(np.zeros((n, 2)), np.full((n, 2), 10.0)),
+        rho_a=np.full((n, 2), 200.0),
+        theta_b0=np.tile([0.25, 0.0, 0.0], (n, 1)),
+        theta_b_bounds=ParameterBounds(np.tile([0.1, 0.0, 0.0], (n, 1)), np.tile([0.6, 15.0, 5.0], (n, 1))),
+        rho_b=np.tile([2.0, 200.0, 100.0], (n, 1)),
+        kf0=np.full(n, kf0), kf_bounds=ParameterBounds(np.full(n, 0.5 * K_TRUE), np.full(n, 1.5 * K_TRUE)),
+        rho_kf=np.full(n, 3e8), dt=1e-3, flexible=flexible, kf_position_weight=5.0,
+    )
+    args.update(overrides)
+    return FlexibleJointController(**args)
+
+
+def test_smooth_sign_is_odd_bounded_and_a_sign_away_from_zero():
+    v = np.linspace(-1.0, 1.0, 2001)
+    s = smooth_sign(v, 0.01)
+    np.testing.assert_allclose(s, -s[::-1])
+    assert np.all(np.abs(s) <= 1.0)
+    far = np.abs(v) > 0.05
+    np.testing.assert_allclose(s[far], np.sign(v[far]), atol=1e-4)
+    assert np.all(np.abs(np.diff(s)) < 0.11)  # no jump at zero
+
+
+def test_motor_torque_at_rest_is_eq_38_term_by_term():
+    ctrl = _controller(n=2, theta_a0=np.array([[2.0, 1.0], [1.5, 0.5]]),
+                       theta_b0=np.array([[0.3, 4.0, 1.2], [0.2, 3.0, 0.8]]))
+    q, phi = np.array([0.1, -0.2]), np.array([0.1012, -0.1995])
+    dq, dphi = np.array([0.01, -0.02]), np.array([0.03, 0.0])
+    tau_link = np.array([20.0, -3.0])
+    zero = np.zeros(2)
+    ctrl.reset(q, tau_tid0=zero)
+    for _ in range(3000):  # let the tau_tid differentiator settle (constant input)
+        tau = ctrl.torques(q, dq, phi, dphi, zero, zero, tau_link, adapt=False).copy()
+    th_a, th_b, kf = ctrl.theta_a_hat, ctrl.theta_b_hat, ctrl.kf_hat
+    tau_tid = th_a[:, 0] * 0.0 + th_a[:, 1] * np.tanh(0.0) + tau_link + 5.0 * (0.0 - dq)
+    phi_r = tau_tid / kf + q  # q_r = q: nothing was integrated
+    expected = (tau_tid + th_b[:, 0] * 0.0 + th_b[:, 1] * 0.0 + th_b[:, 2] * np.tanh(0.0)
+                + 60.0 * (0.0 - dphi) + 1000.0 * (phi_r - phi))
+    np.testing.assert_allclose(ctrl.tau_tid, tau_tid, atol=1e-12)
+    np.testing.assert_allclose(ctrl.phi_r, phi_r, atol=1e-12)
+    np.testing.assert_allclose(tau, expected, atol=1e-9)
+
+
+def test_rigid_mode_commands_the_motor_as_if_phi_were_q():
+    ctrl = _controller(flexible=False, kf0=0.8 * K_TRUE)
+    ctrl.reset(np.zeros(1))
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        dq_r, ddq_r = rng.normal(size=1), rng.normal(size=1)
+        ctrl.torques(np.zeros(1), rng.normal(size=1), np.zeros(1), rng.normal(size=1), dq_r, ddq_r,
+                     rng.normal(size=1))
+        np.testing.assert_allclose(ctrl.dphi_r, dq_r)
+        np.testing.assert_allclose(ctrl.ddphi_r, ddq_r)
+    np.testing.assert_allclose(ctrl.kf_hat, 0.8 * K_TRUE)
+
+
+def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2):
+    """A flexible joint with a constant load, tracking a sine in joint space."""
+    h, sub = 1e-4, 10
+    fvq, fcq, fvm, fcm = 2.5, 1.0, 5.0, 1.5
+    q = 0.0
+    phi = load / K_TRUE  # springs pre-loaded, at rest
+    dq = dphi = 0.0
+    ctrl.reset(np.array([q]), tau_tid0=np.array([load]))
+    w = 2 * np.pi / 5.0
+    errors = []
+    for k in range(int(seconds / 1e-3)):
+        t = k * 1e-3
+        q_d, dq_d, ddq_d = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t), -amplitude * w * w * np.sin(w * t)
+        dq_r = dq_d + 10.0 * (q_d - q)  # a position loop in the required velocity, as (19) does
+        tau_link = np.array([j_link * ddq_d + load])
+        tau = ctrl.torques(np.array([q]), np.array([dq]), np.array([phi]), np.array([dphi]),
+                           np.array([dq_r]), np.array([ddq_d]), tau_link)[0]
+        for _ in range(sub):
+            tau_t = K_TRUE * (phi - q)
+            ddq = (tau_t - load - fvq * dq - fcq * np.tanh(dq / 1e-3)) / j_link
+            ddphi = (tau - tau_t - fvm * dphi - fcm * np.tanh(dphi / 1e-3)) / i_m
+            dq += h * ddq
+            dphi += h * ddphi
+            q += h * dq
+            phi += h * dphi
+        errors.append(q - q_d)
+    return np.array(errors)
+
+
+def test_two_mass_joint_tracks_and_kf_hat_moves_toward_the_true_stiffness():
+    ctrl = _controller(kf0=0.8 * K_TRUE)
+    err = _simulate_joint(ctrl, 10.0)
+    assert np.sqrt(np.mean(err[5000:] ** 2)) < 2e-3  # rad
+    assert abs(ctrl.kf_hat[0] - K_TRUE) < 0.5 * 0.2 * K_TRUE
+    assert ctrl.within_bounds()
+    assert ctrl.theta_b_bounds.contains(ctrl.theta_b_hat)
+
+
+def test_kf_hat_with_the_papers_law_alone_does_not_converge_under_a_constant_load():
+    # lambda = 0 is eq. (40): driven only by changes of the deflection error.
+    ctrl = _controller(kf0=0.8 * K_TRUE, kf_position_weight=0.0)
+    _simulate_joint(ctrl, 5.0, amplitude=0.0)
+    assert abs(ctrl.kf_hat[0] - 0.8 * K_TRUE) < 0.02 * K_TRUE
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("k_vq", np.array([-1.0])), ("k_vphi", np.array([np.nan])), ("k_pphi", np.zeros(3)),
+     ("kf0", np.array([0.0])), ("rho_b", -np.ones((1, 3))), ("dt", 0.0),
+     ("sign_velocity_scale", 0.0), ("q_r_limit", -1.0), ("kf_position_weight", np.inf)],
+)
+def test_bad_joint_settings_are_refused(field, value):
+    with pytest.raises(VdcError, match=field):
+        _controller(**{field: value})

@@ -1,0 +1,167 @@
+"""The whole controller (Fig. 2), without a simulator: synthetic measurements."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from controller.admittance import AdmittanceParameters
+from controller.errors import VdcError
+from controller.hierarchical import AdmittanceVdcController, VdcGains
+from controller.model import GEN3_HOME, GEN3_TORQUE_LIMIT, nominal_arm_model
+
+ARM = nominal_arm_model()
+TABLE1 = AdmittanceParameters(M_d=[25.0, 25.0, 12.5], D_d=[250.0, 250.0, 125.0], K_d=[0.0] * 3)
+Z3, Z6, Z7 = np.zeros(3), np.zeros(6), np.zeros(7)
+
+
+def _controller(gains=None, admittance=TABLE1, q=GEN3_HOME, flexible=True):
+    c = AdmittanceVdcController(ARM, gains or VdcGains(), admittance, flexible=flexible)
+    c.reset(q, Z7, q, Z7)
+    return c
+
+
+def _tool_jacobian(q):
+    data = ARM.model.createData()
+    pin.framesForwardKinematics(ARM.model, data, q)
+    return pin.computeFrameJacobian(ARM.model, data, q, ARM.tool_frame_id, pin.LOCAL), data
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("k_vq", -1.0), ("k_vphi", np.full(7, np.nan)), ("k_pphi", np.ones(3)),
+     ("K_B", np.ones((7, 5))), ("K_O", -np.ones(6)), ("rho_link", -0.1), ("rho_kf", np.inf),
+     ("kf_bound_fraction", 1.0), ("kf_initial", np.zeros(7)), ("posture_gain", "high"),
+     ("tau_derivative_cutoff_hz", 600.0), ("singular_threshold", 0.0), ("torque_limit", -1.0)],
+)
+def test_bad_gains_raise_an_error_naming_the_field(field, value):
+    with pytest.raises(VdcError, match=field):
+        VdcGains(**{field: value})
+
+
+def test_gains_broadcast_scalars_and_are_read_only():
+    g = VdcGains(k_vq=2.0)
+    np.testing.assert_array_equal(g.k_vq, np.full(7, 2.0))
+    with pytest.raises(ValueError):
+        g.k_vq[0] = 1.0
+
+
+def test_default_link_gains_are_proportional_to_the_link_inertia():
+    from controller.rigid_body import mass_matrix
+
+    c = _controller(VdcGains(velocity_bandwidth=20.0))
+    np.testing.assert_allclose(c.K_B[6], 20.0 * np.diag(mass_matrix(ARM.links[6])))
+    np.testing.assert_allclose(c.K_O, 20.0 * np.diag(mass_matrix(ARM.obj)))
+
+
+def test_update_checks_its_inputs():
+    c = AdmittanceVdcController(ARM, VdcGains(), TABLE1)
+    with pytest.raises(VdcError, match="reset"):
+        c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, Z6, Z3, Z3, Z3)
+    c.reset(GEN3_HOME, Z7, GEN3_HOME, Z7)
+    with pytest.raises(VdcError, match="f_e"):
+        c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, np.zeros(3), Z3, Z3, Z3)
+    with pytest.raises(VdcError, match="dq"):
+        c.update(GEN3_HOME, np.full(7, np.nan), GEN3_HOME, Z7, Z6, Z3, Z3, Z3)
+    with pytest.raises(VdcError, match="x_d"):
+        c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, Z6, np.zeros(2), Z3, Z3)
+
+
+def test_required_joint_velocity_realises_the_required_tool_twist():
+    c = _controller()
+    jac, _ = _tool_jacobian(GEN3_HOME)
+    push = np.array([10.0, -5.0, 3.0, 0.2, 0.0, 0.0])
+    c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, push, c.tool_position.copy(), Z3, Z3)
+    tw = np.asarray(c.required_tool_velocity)
+    r = np.asarray(c.tool_rotation)
+    ev_r = np.concatenate([r.T @ tw[:3], r.T @ tw[3:]])
+    np.testing.assert_allclose(tw[:3], TABLE1.Lambda_c * push[:3], atol=1e-12)
+    np.testing.assert_allclose(jac @ c.required_joint_velocity, ev_r, atol=1e-9)
+
+
+def test_null_space_posture_term_does_not_move_the_tool():
+    c = _controller()
+    jac, _ = _tool_jacobian(GEN3_HOME)
+    c.set_posture_reference(GEN3_HOME + np.array([0.3, 0, -0.3, 0, 0.2, 0, 0]))
+    c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, Z6, c.tool_position.copy(), Z3, Z3)
+    dq_r = np.asarray(c.required_joint_velocity)
+    assert np.linalg.norm(dq_r) > 0.1  # the elbow is pulled ...
+    np.testing.assert_allclose(jac @ dq_r, 0.0, atol=1e-9)  # ... but not the tool
+
+
+def test_required_joint_velocity_stays_bounded_at_a_singularity():
+    q = np.zeros(7)  # arm straight up: three task directions lost
+    jac, _ = _tool_jacobian(q)
+    assert np.linalg.svd(jac, compute_uv=False)[-1] < 1e-9
+    g = VdcGains()
+    c = _controller(g, q=q)
+    push = np.array([20.0, 20.0, 20.0, 1.0, 1.0, 1.0])
+    c.update(q, Z7, q, Z7, push, c.tool_position.copy(), Z3, Z3)
+    tw = np.asarray(c.required_tool_velocity)
+    bound = np.linalg.norm(tw) / (2 * g.pinv_damping)
+    assert np.all(np.isfinite(c.required_joint_velocity))
+    assert np.linalg.norm(c.required_joint_velocity) <= bound
+
+
+def _torques_around_a_switch(blend_time):
+    gains = VdcGains(admittance_blend_time=blend_time)
+    c = _controller(gains)
+    x_d = c.tool_position.copy()
+    push = np.array([10.0, 0, 0, 0, 0, 0])
+    new = TABLE1.replace(D_d=[100.0, 250.0, 125.0])
+    taus = []
+    for k in range(400):
+        if k == 200:
+            c.set_admittance(new)
+        taus.append(c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, push, x_d, Z3, Z3))
+    return np.array(taus)
+
+
+def test_switching_the_damping_does_not_jump_the_commanded_torque():
+    smooth = _torques_around_a_switch(0.08)
+    instant = _torques_around_a_switch(0.0)
+    # Largest tick-to-tick change of the commanded torque after the switch.
+    step_smooth = np.abs(np.diff(smooth[195:], axis=0)).max()
+    step_instant = np.abs(np.diff(instant[195:], axis=0)).max()
+    before = np.abs(np.diff(smooth[100:200], axis=0)).max()
+    # The measurements are frozen, so the position loops wind up steadily
+    # (``before``); an unsmoothed switch adds a step far above that ramp.
+    assert step_instant > 20 * before
+    assert step_smooth < 0.05 * step_instant
+
+
+def test_power_flows_are_exposed_for_every_cutting_point():
+    c = _controller()
+    rng = np.random.default_rng(0)
+    c.update(GEN3_HOME, rng.normal(scale=0.01, size=7), GEN3_HOME, Z7, rng.normal(size=6),
+             c.tool_position.copy(), Z3, Z3)
+    flows = c.power_flows
+    assert list(flows) == [f"B{i}" for i in range(1, 8)] + [f"T{i}" for i in range(2, 8)] + ["T_O", "E"]
+    assert all(np.isfinite(v) for v in flows.values())
+    np.testing.assert_allclose(c.power_flow_array, list(flows.values()))
+
+
+def test_noisy_inputs_keep_estimates_and_torques_inside_their_limits():
+    c = _controller()
+    rng = np.random.default_rng(1)
+    x_d = c.tool_position.copy()
+    for _ in range(500):
+        q = GEN3_HOME + rng.normal(scale=1e-3, size=7)
+        tau = c.update(q, rng.normal(scale=0.05, size=7), q, rng.normal(scale=0.05, size=7),
+                       rng.normal(scale=5.0, size=6), x_d, Z3, Z3)
+        assert np.all(np.abs(tau) <= GEN3_TORQUE_LIMIT)
+    assert c.parameters_within_bounds()
+    with pytest.raises(ValueError):
+        c.kf_hat[0] = 1.0  # read-only view
+
+
+def test_reset_restores_the_initial_estimates():
+    g = VdcGains(kf_initial=0.8 * VdcGains().kf_nominal)
+    c = _controller(g)
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        c.update(GEN3_HOME, rng.normal(scale=0.1, size=7), GEN3_HOME, rng.normal(scale=0.1, size=7),
+                 rng.normal(scale=5.0, size=6), c.tool_position.copy(), Z3, Z3)
+    assert not np.allclose(c.theta_links_hat, c.theta_nominal[:7])
+    c.reset(GEN3_HOME, Z7, GEN3_HOME, Z7)
+    np.testing.assert_array_equal(c.theta_links_hat, c.theta_nominal[:7])
+    np.testing.assert_array_equal(c.kf_hat, g.kf_initial)

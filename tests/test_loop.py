@@ -1,0 +1,126 @@
+import io
+import time
+
+import numpy as np
+import pytest
+
+from app.loop import ControlLoop
+from controller.admittance import AdmittanceParameters
+from controller.errors import VdcError
+
+
+@pytest.fixture(scope="module")
+def loop():
+    lp = ControlLoop()
+    yield lp
+    lp.stop()
+
+
+def _fresh(loop):
+    loop.reset()
+    loop.resume()
+    return loop.snapshot()
+
+
+def test_dragging_pulls_the_tool_toward_the_gizmo_and_release_ramps_the_force_to_zero(loop):
+    start = _fresh(loop)
+    target = start.tool_position + np.array([0.0, 0.1, 0.0])
+    loop.set_drag_target(target)
+    loop.run_ticks(1000)
+    snap = loop.snapshot()
+    assert snap.dragging
+    assert snap.tool_position[1] - start.tool_position[1] > 0.03
+    assert snap.f_human[1] > 5.0
+    loop.set_drag_target(None)
+    loop.run_ticks(int(loop.config.release_ramp * 1000 / 2))
+    half = loop.snapshot()
+    assert 0.0 < np.linalg.norm(half.f_human) < np.linalg.norm(snap.f_human)
+    loop.run_ticks(int(loop.config.release_ramp * 1000))
+    assert np.linalg.norm(loop.snapshot().f_human) == 0.0
+
+
+def test_higher_damping_makes_the_same_drag_move_the_tool_less(loop):
+    moved = []
+    for damping in (250.0, 1000.0):
+        start = _fresh(loop)
+        params = start.admittance.replace(D_d=np.full(3, damping))
+        loop.set_admittance(params)
+        loop.set_drag_target(start.tool_position + np.array([0.0, 0.0, 0.08]))
+        loop.run_ticks(800)
+        moved.append(loop.snapshot().tool_position[2] - start.tool_position[2])
+        loop.set_drag_target(None)
+    assert moved[0] > 2.0 * moved[1] > 0.0
+
+
+def test_pause_stops_simulated_time_and_single_step_advances_exactly_n_ticks(loop):
+    _fresh(loop)
+    loop.run_ticks(10)
+    loop.pause()
+    t0 = loop.snapshot().t
+    loop.run_ticks(50)
+    assert loop.snapshot().t == t0
+    loop.single_step(20)
+    loop.run_ticks(50)
+    loop.run_ticks(0)
+    assert loop.sim.meas.t == pytest.approx(t0 + 0.020, abs=1e-9)
+    loop.resume()
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        lambda lp: lp.set_force_source("telepathy"),
+        lambda lp: lp.set_scenario("moon"),
+        lambda lp: lp.set_obstacle(True, float("nan")),
+        lambda lp: lp.set_obstacle(True, 99.0),
+        lambda lp: lp.set_drag_target(np.array([np.inf, 0.0, 0.0])),
+        lambda lp: lp.set_drag_target([1.0, 2.0]),
+        lambda lp: lp.set_drag_stiffness(-1.0),
+        lambda lp: lp.single_step(0),
+        lambda lp: lp.set_admittance({"D_d": 1.0}),
+        lambda lp: lp.record(-1),
+    ],
+)
+def test_bad_commands_are_refused_and_change_nothing(loop, bad):
+    _fresh(loop)
+    loop.run_ticks(20)
+    before = loop.snapshot()
+    with pytest.raises(VdcError):
+        bad(loop)
+    loop.run_ticks(10)
+    after = loop.snapshot()
+    assert after.force_source == before.force_source
+    assert after.scenario == before.scenario
+    assert after.admittance is before.admittance
+    assert after.fault is None
+    assert after.t == pytest.approx(before.t + 0.010)
+
+
+def test_gain_changes_reach_the_controller_between_ticks(loop):
+    _fresh(loop)
+    new = AdmittanceParameters(M_d=np.full(3, 10.0), D_d=np.full(3, 400.0), K_d=np.zeros(3))
+    loop.set_admittance(new)
+    loop.run_ticks(10)  # snapshots are published every 10 ticks
+    assert loop.snapshot().admittance is new
+    assert loop.sim.controller.admittance.params is new
+
+
+def test_the_recording_holds_the_last_seconds_at_full_rate(loop):
+    _fresh(loop)
+    loop.run_ticks(1500)
+    data = np.load(io.BytesIO(loop.record(1.0)))
+    assert data["t"].shape == (1000,)
+    np.testing.assert_allclose(np.diff(data["t"]), 1e-3, atol=1e-9)
+    for key in ("q", "phi", "tau_t", "f_true", "f_est", "f_sensor", "x", "x_d", "contact"):
+        assert key in data.files
+
+
+def test_the_thread_advances_simulated_time_in_exact_ticks_and_stops(loop):
+    _fresh(loop)
+    loop.start()
+    time.sleep(0.5)
+    loop.stop()
+    assert not loop.running
+    data = np.load(io.BytesIO(loop.record(0.1)))
+    np.testing.assert_allclose(np.diff(data["t"]), 1e-3, atol=1e-9)
+    assert loop.snapshot().t > 0.05
