@@ -81,6 +81,13 @@ Sensors (``Measurement``), sampled at the end of each tick
     Encoders ``q, dq, phi, dphi``; joint torque sensors ``k_f (phi - q)`` plus
     gaussian noise; a wrist F/T sensor at the flange {T_O} (ATI Axia80-like);
     the ground-truth external wrench at {E}; the tool pose and velocity.
+
+Cost of a tick
+    ``mj_step`` (~60 us) dominates. Around it the plant does three MuJoCo
+    kinematics calls and two compiled kernels (numba) on its preallocated
+    buffer: ``_apply_inputs`` (check, saturate and hold the inputs) and
+    ``_read_sensors`` (encoders, torque sensors, tool state, contact, F/T);
+    then one copy of the buffer becomes the ``Measurement``.
 """
 
 from __future__ import annotations
@@ -99,6 +106,7 @@ from typing import Any
 import mujoco
 import numpy as np
 import scipy.linalg
+from numba import njit
 
 from controller.errors import VdcError
 from controller.model import (
@@ -641,6 +649,143 @@ class ObstacleSettings:
     stiffness: float
     damping: float
     friction: float
+
+
+# ---------------------------------------------------------------------------
+# Per-tick kernels (compiled; they read and write the buffer at _LAYOUT's offsets)
+# ---------------------------------------------------------------------------
+
+_Q, _PHI = _SLICES["q"].start, _SLICES["phi"].start
+_DQ, _DPHI = _SLICES["dq"].start, _SLICES["dphi"].start
+_TAU_T, _TAU_TRUE = _SLICES["tau_t"].start, _SLICES["tau_t_true"].start
+_TAU_MOTOR = _SLICES["tau_motor"].start
+_FT_WRENCH, _FT_FLANGE = _SLICES["ft_wrench"].start, _SLICES["ft_flange"].start
+_F_EXT, _HUMAN = _SLICES["f_ext_true"].start, _SLICES["human_wrench"].start
+_CONTACT = _SLICES["contact_wrench"].start
+_TOOL_POS, _TOOL_ROT = _SLICES["tool_position"].start, _SLICES["tool_rotation"].start
+_TOOL_VEL = _SLICES["tool_velocity"].start
+
+
+@njit(cache=True)
+def _all_finite(x: np.ndarray) -> bool:
+    for v in x:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _apply_inputs(tau: np.ndarray, human: np.ndarray, limit: np.ndarray, ctrl: np.ndarray,
+                  buf: np.ndarray) -> bool:
+    """Saturate ``tau`` at ``+-limit`` into ``ctrl`` and the buffer's
+    ``tau_motor``, hold ``human``, and set ``f_ext = human + contact``.
+
+    Returns False, and writes nothing, if an input is not finite.
+    """
+    if not (_all_finite(tau) and _all_finite(human)):
+        return False
+    for i in range(tau.shape[0]):
+        applied = max(min(tau[i], limit[i]), -limit[i])
+        ctrl[i] = applied
+        buf[_TAU_MOTOR + i] = applied
+    for i in range(6):
+        buf[_HUMAN + i] = human[i]
+        buf[_F_EXT + i] = human[i] + buf[_CONTACT + i]
+    return True
+
+
+@njit(cache=True)
+def _penalty_contact(pos: np.ndarray, vel: np.ndarray, enabled: bool, height: float,
+                     stiffness: float, damping: float, friction: float,
+                     out: np.ndarray) -> bool:
+    """Penalty contact of {E} with the surface ``z = height`` (world).
+
+    ``f_n = max(0, k pen + d dpen/dt)`` while ``pen = height - z > 0``;
+    tangential ``f_t = -mu f_n v_t / max(|v_t|, v_s)`` with
+    ``v_s = max(CONTACT_SMOOTHING_SPEED, mu f_n / CONTACT_MAX_FRICTION_SLOPE)``
+    (Coulomb friction, linear below ``v_s``); no moment (point contact).
+    Writes the wrench at {E} (world axes) into ``out`` (6,) and returns
+    whether {E} penetrates the enabled surface.
+    """
+    out[:] = 0.0
+    pen = height - pos[2]
+    if not enabled or pen <= 0.0:
+        return False
+    normal = stiffness * pen - damping * vel[2]
+    if normal <= 0.0:
+        return True
+    vx, vy = vel[0], vel[1]
+    limit = friction * normal
+    smoothing = max(CONTACT_SMOOTHING_SPEED, limit / CONTACT_MAX_FRICTION_SLOPE)
+    scale = -limit / max(math.hypot(vx, vy), smoothing)
+    out[0] = scale * vx
+    out[1] = scale * vy
+    out[2] = normal
+    return True
+
+
+@njit(cache=True)
+def _read_sensors(qpos, qvel, adr, stiffness, site_pos, site_rot, jac, noise_tau,
+                  noise_flange, noise_tool, row, enabled, height, k_contact, d_contact,
+                  mu_contact, buf) -> bool:
+    """All sensors of one sample into the buffer; returns ``in_contact``.
+
+    Encoders (``adr`` rows: q qpos, phi qpos, q dof, phi dof addresses);
+    torque sensors ``k_f (phi - q)`` plus noise row ``row``; tool pose from
+    the site and twist ``J qvel`` (world axes); the contact wrench and
+    ``f_ext = human + contact``; the F/T reading at the flange (flange axes)
+    ``f_s = R^T f``, ``n_s = R^T (n_E + r x f)`` with ``r = R [0, 0, L]``
+    ({E} is L along the flange z, same axes), i.e.
+    ``n_s = R^T n_E + [-L f_sy, L f_sx, 0]``, plus noise; and the same
+    reading at {E}, world axes: ``f_ext`` plus the noise carried back
+    through the inverse transform (prepared per block in ``noise_tool``).
+    """
+    n = adr.shape[1]
+    for i in range(n):
+        q = qpos[adr[0, i]]
+        phi = qpos[adr[1, i]]
+        buf[_Q + i] = q
+        buf[_PHI + i] = phi
+        buf[_DQ + i] = qvel[adr[2, i]]
+        buf[_DPHI + i] = qvel[adr[3, i]]
+        tau = (phi - q) * stiffness[i]
+        buf[_TAU_TRUE + i] = tau
+        buf[_TAU_T + i] = tau + noise_tau[row, i]
+    for i in range(3):
+        buf[_TOOL_POS + i] = site_pos[i]
+    for i in range(9):
+        buf[_TOOL_ROT + i] = site_rot[i]
+    for i in range(6):
+        v = 0.0
+        for j in range(qvel.shape[0]):
+            v += jac[i, j] * qvel[j]
+        buf[_TOOL_VEL + i] = v
+    in_contact = _penalty_contact(
+        buf[_TOOL_POS:_TOOL_POS + 3], buf[_TOOL_VEL:_TOOL_VEL + 6], enabled, height,
+        k_contact, d_contact, mu_contact, buf[_CONTACT:_CONTACT + 6],
+    )
+    for i in range(6):
+        buf[_F_EXT + i] = buf[_HUMAN + i] + buf[_CONTACT + i]
+    rot = site_rot  # world_R_E, row-major (3, 3) as 9 values
+    for h in range(2):  # force, then moment
+        for j in range(3):
+            flange = 0.0  # (R^T x)_j
+            world = 0.0  # (R e)_j, e the noise at {E} in flange axes
+            for k in range(3):
+                flange += buf[_F_EXT + 3 * h + k] * rot[3 * k + j]
+                world += noise_tool[row, h, k] * rot[3 * j + k]
+            buf[_FT_FLANGE + 3 * h + j] = flange
+            buf[_FT_WRENCH + 3 * h + j] = world + buf[_F_EXT + 3 * h + j]
+    buf[_FT_FLANGE + 3] -= TOOL_POINT_OFFSET * buf[_FT_FLANGE + 1]
+    buf[_FT_FLANGE + 4] += TOOL_POINT_OFFSET * buf[_FT_FLANGE + 0]
+    for i in range(6):
+        buf[_FT_FLANGE + i] += noise_flange[row, i]
+    return in_contact
+
+
+def _is_vector(value, size: int) -> bool:
+    """Already a float64 vector of ``size`` (the fast path of the tick)."""
+    return type(value) is np.ndarray and value.shape == (size,) and value.dtype.char == "d"
 
 
 # ---------------------------------------------------------------------------

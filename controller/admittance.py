@@ -87,6 +87,9 @@ class AdmittanceParameters:
         K_rot: rotational stiffness (3,) [N m/rad], >= 0.
         orientation: ``"hold"`` or ``"compliant"``.
         hold_gain: proportional gain of the orientation hold (3,) [1/s], >= 0.
+        compliant_axes: in ``"compliant"`` mode, which world rotation axes
+            (x, y, z) follow the rotational admittance; the others are held
+            with ``hold_gain`` (section 5.2 makes only x compliant).
     """
 
     M_d: np.ndarray
@@ -97,8 +100,13 @@ class AdmittanceParameters:
     K_rot: np.ndarray = (0.0, 0.0, 0.0)
     orientation: str = "hold"
     hold_gain: np.ndarray = (10.0, 10.0, 10.0)
+    compliant_axes: tuple[bool, bool, bool] = (True, True, True)
 
     def __post_init__(self) -> None:
+        axes = tuple(self.compliant_axes)
+        if len(axes) != 3 or not all(isinstance(a, (bool, np.bool_)) for a in axes):
+            raise VdcError(f"compliant_axes must be three booleans, got {self.compliant_axes!r}")
+        object.__setattr__(self, "compliant_axes", tuple(bool(a) for a in axes))
         for name in ("M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "hold_gain"):
             arr = _axes(name, getattr(self, name))
             if name in ("D_d", "D_rot"):
@@ -138,18 +146,23 @@ class AdmittanceParameters:
         out[0, :3] = self.Lambda_a
         out[1, :3] = self.Lambda_b
         out[2, :3] = self.Lambda_c
-        if self.orientation == "hold":
-            out[0, 3:] = self.hold_gain
-        else:
-            out[0, 3:] = self.K_rot / self.D_rot
-            out[1, 3:] = self.M_rot / self.D_rot
-            out[2, 3:] = 1.0 / self.D_rot
+        out[0, 3:] = self.hold_gain
+        if self.orientation == "compliant":
+            c = np.array(self.compliant_axes)
+            out[0, 3:] = np.where(c, self.K_rot / self.D_rot, self.hold_gain)
+            out[1, 3:] = np.where(c, self.M_rot / self.D_rot, 0.0)
+            out[2, 3:] = np.where(c, 1.0 / self.D_rot, 0.0)
         return out
+
+    def with_rotation_compliance(self, axes: tuple[bool, bool, bool]) -> "AdmittanceParameters":
+        """Compliant orientation about the chosen world axes, the rest held."""
+        return self.replace(orientation="compliant", compliant_axes=tuple(axes))
 
     def replace(self, **changes) -> "AdmittanceParameters":
         """A copy with some fields changed (validated again)."""
         fields = {k: getattr(self, k) for k in (
-            "M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "orientation", "hold_gain")}
+            "M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "orientation", "hold_gain",
+            "compliant_axes")}
         fields.update(changes)
         return AdmittanceParameters(**fields)
 

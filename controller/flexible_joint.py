@@ -34,9 +34,10 @@ Choices the paper leaves open, and the two additions
 * **q_r.** ``q_r`` (the paper's ``q_ir``) integrates ``dq_r``.  It starts at
   the measured ``q`` at reset, and it is anchored: after each step
   ``|q_r - q|`` is clamped at ``q_r_limit`` (anti wind-up when the arm is
-  blocked or saturated; in normal operation ``|q_r - q|`` stays near
-  ``1e-4`` rad, far inside the clamp, so the clamp never acts).  No leak is
-  used: a leak would pull ``q_r`` back toward ``q`` and bring the
+  blocked or saturated).  In normal operation ``q_r - q`` carries the torque
+  the model does not predict divided by ``k_pphi`` (a few mrad under a 10 N
+  push, far inside the 0.05 rad clamp), so the clamp does not act.  No leak
+  is used: a leak would pull ``q_r`` back toward ``q`` and bring the
   steady-state error back.
 * **Derivatives of tau_tid.** ``dphi_r = dtau_tid / kf_hat - tau_tid
   dkf_hat / kf_hat^2 + dq_r`` and ``ddphi_r = ddtau_tid / kf_hat + ddq_r``
@@ -56,7 +57,10 @@ Choices the paper leaves open, and the two additions
   adaptive control) adds the deflection error itself: with ``tau_t ~
   tau_tid``, ``e_d = tau_tid (1/kf_hat - 1/k_f)`` and ``s_kf`` has the sign
   of ``k_f - kf_hat`` on every loaded joint.  On a joint that carries no
-  torque the stiffness is unobservable and ``kf_hat`` stays put.
+  torque the stiffness is unobservable and ``kf_hat`` stays put.  The extra
+  term is not part of the proof of section 4.3 (it breaks the exact
+  cancellation of (57)-(58)); ``kf_hat`` stays bounded by the projection
+  regardless, and ``kf_position_weight = 0`` restores the paper's law.
 * **sign.** ``sgn(v) = tanh(v / v_s)`` with ``v_s = sign_velocity_scale``
   (0.01 rad/s): a Coulomb feed-forward that switches inside one tick at
   every velocity reversal excites the joint springs and chatters; the smooth

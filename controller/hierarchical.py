@@ -71,7 +71,7 @@ from .errors import VdcError
 from .filters import ButterworthLowPass, LowPassParameters
 from .flexible_joint import FlexibleJointController
 from .model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, GRAVITY_UP, ArmModel
-from .rigid_body import N_THETA, mass_matrix
+from .rigid_body import mass_matrix
 from .spatial import orientation_error
 from .vdc import StateVariableFilter, VdcChain, power_flow_names
 

@@ -244,7 +244,8 @@ def build_arm_model(urdf_text: str | None = None) -> ArmModel:
         if model.names[i] != name:
             raise VdcError(f"joint {i} is {model.names[i]!r}, expected {name!r}")
     flange_id = model.getFrameId(FLANGE_LINK)
-    flange = model.frames[flange_id].placement  # in joint-7 frame
+    # Copy: the placement is a view into the frame vector, which addFrame reallocates.
+    flange = model.frames[flange_id].placement.copy()  # in joint-7 frame
     tool_in_flange = pin.SE3(np.eye(3), np.array([0.0, 0.0, TOOL_POINT_OFFSET]))
     tool_id = model.addFrame(
         pin.Frame(

@@ -61,15 +61,24 @@ singularity the solve is damped,
 for manipulability ``w = sqrt(det(J J^T)) < w_0`` and zero otherwise
 (Nakamura's damped least squares): exact in the normal workspace, bounded
 (``|F| <= |r| / (2 lambda)`` along a lost direction) at a singularity.
+
+Cost per tick
+-------------
+Four pinocchio calls (``G``, ``C``, ``M``, ``J``: ~6 us) and two compiled
+kernels, one per concept: ``_residual_step`` (eqs. 8, 11-14) and
+``_damped_wrench`` (eq. 17, its own 6x6 Cholesky).  ``wrench(q)`` right after
+``update`` at the same ``q`` returns the estimate ``update`` already solved.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dposv as _dposv
+from numba import njit
 
 from .errors import VdcError
 from .filters import ButterworthLowPass, LowPassParameters
@@ -98,6 +107,116 @@ def smoothed_sign(dq: np.ndarray, inv_smoothing: np.ndarray | float, shape: str)
     if shape == "tanh":
         return np.tanh(x)
     return np.clip(x, -1.0, 1.0)
+
+
+@njit(cache=True)
+def _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, inv_smoothing, tanh_sign, u):
+    """``u = tau_t - tau_f(dq) - beta`` with ``beta = G - C^T dq`` (eqs. 8, 13) [N m].
+
+    ``tau_f = f_v dq + f_c sgn(dq)`` with the smoothed sign of
+    ``JointFriction`` (tanh or saturated); ``coriolis`` is ``C(q, dq)``.
+    """
+    n = u.shape[0]
+    for i in range(n):
+        x = dq[i] * inv_smoothing[i]
+        sign = math.tanh(x) if tanh_sign else min(max(x, -1.0), 1.0)
+        ctq = 0.0  # (C^T dq)_i
+        for j in range(n):
+            ctq += coriolis[j, i] * dq[j]
+        u[i] = tau_t[i] - viscous[i] * dq[i] - coulomb[i] * sign - gravity[i] + ctq
+
+
+@njit(cache=True)
+def _residual_step(u, mass, dq, p0, u_prev, integral, r, gain, dt):
+    """One tick of the discrete residual (eqs. 11, 14; module docstring).
+
+    ``I_k = I_{k-1} + T ((u_{k-1} + u_k) / 2 + r_{k-1})`` and
+    ``r_k = K_I (M(q_k) dq_k - p_0 - I_k)``; ``integral``, ``r`` (holding
+    ``r_{k-1}`` on entry) and ``u_prev`` (becomes ``u_k``) are updated in place.
+    """
+    n = r.shape[0]
+    for i in range(n):
+        integral[i] += 0.5 * dt * (u_prev[i] + u[i]) + dt * r[i]
+        u_prev[i] = u[i]
+    for i in range(n):
+        p = 0.0  # momentum p = M dq (eq. 11)
+        for j in range(n):
+            p += mass[i, j] * dq[j]
+        r[i] = gain * (p - p0[i] - integral[i])
+
+
+@njit(cache=True)
+def _cholesky_solve(a, b, x):
+    """Solve ``a x = b`` for symmetric positive definite ``a`` (6x6, not modified).
+
+    Returns ``det(a)`` (= prod(diag(L))^2), or 0.0 if ``a`` is not positive
+    definite (then ``x`` is undefined).
+    """
+    n = b.shape[0]
+    low = np.zeros((n, n))
+    det = 1.0
+    for j in range(n):
+        d = a[j, j]
+        for k in range(j):
+            d -= low[j, k] * low[j, k]
+        if not d > 0.0:
+            return 0.0
+        low[j, j] = math.sqrt(d)
+        det *= d
+        for i in range(j + 1, n):
+            s = a[i, j]
+            for k in range(j):
+                s -= low[i, k] * low[j, k]
+            low[i, j] = s / low[j, j]
+    for i in range(n):  # L y = b
+        s = b[i]
+        for k in range(i):
+            s -= low[i, k] * x[k]
+        x[i] = s / low[i, i]
+    for i in range(n - 1, -1, -1):  # L^T x = y
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= low[k, i] * x[k]
+        x[i] = s / low[i, i]
+    return det
+
+
+@njit(cache=True)
+def _damped_wrench(jac, r, w0_sq, lambda_sq, out):
+    """Eq. (17), ``F = pinv(J^T) r = (J J^T + lambda^2 I)^-1 J r`` [N, N m].
+
+    ``lambda^2 = lambda_max^2 (1 - w^2 / w_0^2)`` while the manipulability
+    ``w = sqrt(det(J J^T))`` is below ``w_0``, else zero (module docstring).
+    """
+    rows, cols = jac.shape
+    a = np.empty((rows, rows))
+    b = np.empty(rows)
+    for i in range(rows):
+        s = 0.0
+        for k in range(cols):
+            s += jac[i, k] * r[k]
+        b[i] = s
+        for j in range(i + 1):
+            s = 0.0
+            for k in range(cols):
+                s += jac[i, k] * jac[j, k]
+            a[i, j] = s
+            a[j, i] = s
+    det = _cholesky_solve(a, b, out)
+    if det < w0_sq:
+        damping = lambda_sq * (1.0 - det / w0_sq)
+        for i in range(rows):
+            a[i, i] += damping
+        _cholesky_solve(a, b, out)
+
+
+@njit(cache=True)
+def _same_values(a, b):
+    """``a == b`` element by element for two vectors of one length (NaN never equal)."""
+    for i in range(a.shape[0]):
+        if not a[i] == b[i]:
+            return False
+    return True
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,14 +383,14 @@ class MomentumObserver:
         self._n = arm.nv
         self._gain = float(self.params.gain)
         self._dt = float(self.params.dt)
-        self._half_dt = 0.5 * self._dt
         self._fv = np.array(self.friction.viscous)
         self._fc = np.array(self.friction.coulomb)
-        self._inv_vs = 1.0 / np.asarray(self.friction.smoothing_velocity, dtype=float)
+        self._inv_vs = np.broadcast_to(
+            1.0 / np.asarray(self.friction.smoothing_velocity, dtype=float), (self._n,)
+        ).copy()
         self._tanh = self.friction.sign_shape == "tanh"
         self._w0_sq = float(self.params.damping_threshold) ** 2
         self._lambda_sq = float(self.params.max_damping) ** 2
-        self._eye6 = np.eye(6)
         self._filter = (
             None
             if self.params.torque_cutoff_hz is None
@@ -283,9 +402,12 @@ class MomentumObserver:
         self._p0 = np.zeros(self._n)
         self._integral = np.zeros(self._n)
         self._u_prev = np.zeros(self._n)
+        self._u = np.zeros(self._n)
         self._r_raw = np.zeros(self._n)
-        self._r = np.zeros(self._n)
+        self._r = self._r_raw
         self._wrench = np.zeros(6)
+        # q at which update() solved eq. 17 (NaN: none yet), for wrench(q).
+        self._wrench_q = np.full(self._n, np.nan)
         self._ready = False
 
     # ------------------------------------------------------------------ state
@@ -305,19 +427,14 @@ class MomentumObserver:
         return self._wrench.copy()
 
     # ------------------------------------------------------------------ terms
-    def _input(self, q: np.ndarray, dq: np.ndarray, tau_t: np.ndarray) -> np.ndarray:
-        """u = tau_t - tau_f - beta with beta = G - C^T dq (eq. 13) [N m]."""
+    def _input(self, q: np.ndarray, dq: np.ndarray, tau_t: np.ndarray, u: np.ndarray) -> None:
+        """u = tau_t - tau_f - beta with beta = G - C^T dq (eq. 13) [N m], in place."""
         model, data = self._model, self._data
-        x = dq * self._inv_vs
-        if self._tanh:
-            sign = np.tanh(x)
-        else:
-            sign = np.minimum(np.maximum(x, -1.0), 1.0)  # 2x faster than np.clip
-        u = tau_t - self._fv * dq
-        u -= self._fc * sign
-        u -= pin.computeGeneralizedGravity(model, data, q)
-        u += pin.computeCoriolisMatrix(model, data, q, dq).T @ dq
-        return u
+        _known_input(
+            tau_t, dq, pin.computeGeneralizedGravity(model, data, q),
+            pin.computeCoriolisMatrix(model, data, q, dq),
+            self._fv, self._fc, self._inv_vs, self._tanh, u,
+        )
 
     def _momentum(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         return pin.crba(self._model, self._data, q) @ dq
@@ -335,11 +452,12 @@ class MomentumObserver:
         if tau_t is None:
             self._u_prev[:] = 0.0
         else:
-            self._u_prev[:] = self._input(q, dq, _vector7("tau_t", tau_t, self._n))
+            self._input(q, dq, _vector7("tau_t", tau_t, self._n), self._u_prev)
         self._integral[:] = 0.0
         self._r_raw[:] = 0.0
-        self._r[:] = 0.0
+        self._r = self._r_raw
         self._wrench[:] = 0.0
+        self._wrench_q[:] = np.nan
         if self._filter is not None:
             self._filter.reset(0.0)
         self._ready = True
@@ -354,36 +472,28 @@ class MomentumObserver:
         """
         if not self._ready:
             raise VdcError("MomentumObserver.update called before reset(q, dq)")
-        u = self._input(q, dq, tau_t)
-        integral = self._integral
-        integral += self._half_dt * (self._u_prev + u)
-        integral += self._dt * self._r_raw
-        self._u_prev = u
-        r_raw = self._momentum(q, dq)
-        r_raw -= self._p0
-        r_raw -= integral
-        r_raw *= self._gain
-        self._r_raw = r_raw
-        self._r = r_raw if self._filter is None else self._filter.update(r_raw)
-        self._wrench = self._wrench_from_residual(q, self._r)
+        q = np.asarray(q, dtype=float)
+        dq = np.asarray(dq, dtype=float)
+        tau_t = np.asarray(tau_t, dtype=float)
+        u = self._u
+        self._input(q, dq, tau_t, u)
+        _residual_step(
+            u, pin.crba(self._model, self._data, q), dq, self._p0, self._u_prev,
+            self._integral, self._r_raw, self._gain, self._dt,
+        )
+        self._r = self._r_raw if self._filter is None else self._filter.update(self._r_raw)
+        self._wrench_from_residual(q, self._r, self._wrench)
+        self._wrench_q[:] = q
         return self._r.copy()
 
     # ----------------------------------------------------------------- eq. 17
-    def _wrench_from_residual(self, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    def _wrench_from_residual(self, q: np.ndarray, r: np.ndarray, out: np.ndarray) -> np.ndarray:
         jac = pin.computeFrameJacobian(
             self._model, self._data, q, self._frame, pin.LOCAL_WORLD_ALIGNED
         )
-        a = jac @ jac.T
-        b = jac @ r
-        # One LAPACK Cholesky solve gives both the solution and det(J J^T)
-        # (= prod(diag(L))^2): ~1.5 us against ~10 us for numpy's solve + det.
-        chol, f, info = _dposv(a, b, lower=1)
-        det = float(np.prod(chol.diagonal())) ** 2 if info == 0 else 0.0
-        if det < self._w0_sq:
-            # w^2 = det(J J^T); damp only inside the singular neighbourhood.
-            a += self._lambda_sq * (1.0 - det / self._w0_sq) * self._eye6
-            f = np.linalg.solve(a, b)
-        return f
+        # One Cholesky factorisation gives both the solution and det(J J^T).
+        _damped_wrench(jac, r, self._w0_sq, self._lambda_sq, out)
+        return out
 
     def wrench(self, q: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
         """F_e_hat = pinv(J(q)^T) r (eq. 17): wrench at {E}, world axes [N, N m].
@@ -392,6 +502,10 @@ class MomentumObserver:
             q: joint positions [rad] at which J is evaluated.
             r: joint torques [N m]; the latest residual by default.
         """
+        if (r is None and type(q) is np.ndarray and q.shape == self._wrench_q.shape
+                and _same_values(q, self._wrench_q)):
+            # The same q and residual as the last update: eq. 17 is solved.
+            return self._wrench.copy()
         q = _vector7("q", q, self._n)
         r = self._r if r is None else _vector7("r", r, self._n)
-        return self._wrench_from_residual(q, r)
+        return self._wrench_from_residual(q, r, np.empty(6))

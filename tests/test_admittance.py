@@ -140,3 +140,16 @@ def test_a_blend_interrupted_by_another_change_starts_where_it_is():
     v = np.concatenate([first[:, 0], second[:, 0]])
     assert np.abs(np.diff(v)).max() < 0.03 * (0.1 - 0.04)
     assert v[-1] == pytest.approx(0.04)
+
+
+def test_rotation_compliance_about_x_only_keeps_the_other_axes_held():
+    base = AdmittanceParameters(M_d=[25, 25, 12.5], D_d=[250, 250, 125], K_d=[0, 0, 0],
+                                M_rot=[0.15] * 3, D_rot=[1.5] * 3, K_rot=[0] * 3)
+    lam = base.with_rotation_compliance((True, False, False)).lambdas()
+    np.testing.assert_allclose(lam[:, 3], [0.0, 0.1, 1 / 1.5])
+    np.testing.assert_allclose(lam[:, 4:], base.lambdas()[:, 4:])
+
+
+def test_compliant_axes_must_be_three_booleans():
+    with pytest.raises(VdcError, match="compliant_axes"):
+        AdmittanceParameters(M_d=[1, 1, 1], D_d=[1, 1, 1], K_d=[0, 0, 0], compliant_axes=(1, 0))
