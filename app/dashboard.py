@@ -285,6 +285,12 @@ class _Field:
         self.last_seen = good
 
 
+def _numbers(value, n: int) -> bool:
+    """``value`` is a sequence of ``n`` real numbers (NaN allowed: refused later, visibly)."""
+    return (isinstance(value, (list, tuple)) and len(value) == n
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value))
+
+
 def _same(a, b) -> bool:
     if isinstance(a, float) or isinstance(b, float):
         try:
@@ -383,6 +389,7 @@ class Dashboard:
         if self.switch_interval is not None and sys.getswitchinterval() > self.switch_interval:
             sys.setswitchinterval(self.switch_interval)
         self.server = viser.ViserServer(host=self.host, port=self.port, verbose=False)
+        self._guard_client_messages()
         try:
             snap = self.loop.snapshot()
             self._paused = bool(snap.paused)
@@ -399,6 +406,45 @@ class Dashboard:
         self._thread = threading.Thread(target=self._run, name="vdc-dashboard-publish", daemon=True)
         self._thread.start()
         log.info("dashboard at %s", self.url)
+
+    def _guard_client_messages(self) -> None:
+        """Refuse malformed client messages before viser applies them.
+
+        viser 1.1 trusts the browser (``tests/e2e/test_hostile_input.py``): it
+        ``setattr``s every key of a ``GuiUpdateMessage``'s ``updates`` onto
+        the widget's internal state (``{"update_cb": []}`` unhooks a slider
+        from the dashboard for every user, ``{"removed": true}`` kills it);
+        it applies and broadcasts values from a client that has not sent its
+        first camera pose without running any callback (nothing validates
+        them); and it stores a gizmo pose of the wrong length, after which
+        every ``gizmo.position`` assignment raises (the publisher stops).
+        The real client only ever sends ``{"value": ...}``.
+        """
+        from viser import _messages as vmsg
+
+        server = self.server
+        websock = server._websock_server  # viser has no public hook for this
+        dispatch = websock._handle_incoming_message
+
+        async def guarded(client_id, message) -> None:
+            reason = None
+            if isinstance(message, vmsg.GuiUpdateMessage):
+                updates = message.updates
+                if not (isinstance(message.uuid, str) and isinstance(updates, dict)
+                        and list(updates) == ["value"]):
+                    reason = "only a widget's value can be changed"
+                elif client_id not in server.get_clients():
+                    reason = "GUI input before the client's first camera pose"
+            elif isinstance(message, vmsg.TransformControlsUpdateMessage):
+                if not (_numbers(message.position, 3) and _numbers(message.wxyz, 4)):
+                    reason = "a gizmo pose needs 3 position and 4 quaternion numbers"
+            if reason is None:
+                await dispatch(client_id, message)
+                return
+            self._refuse(server.get_clients().get(client_id), "Malformed message refused",
+                         f"{type(message).__name__}: {reason}")
+
+        websock._handle_incoming_message = guarded
 
     def stop(self) -> None:
         """Stop publishing and the server (the loop keeps its own lifecycle)."""

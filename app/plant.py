@@ -236,9 +236,9 @@ class PlantParameters:
     noise_seed: int = 0
     obstacle_enabled: bool = False
     obstacle_height: float = 0.22
-    obstacle_stiffness: float = 2.0e4
+    obstacle_stiffness: float = 5.0e3
     obstacle_damping: float = 100.0
-    obstacle_friction: float = 0.3
+    obstacle_friction: float = 0.1
     model_error: bool = True
     model_error_seed: int = 0
     physics_substeps: int = 10
@@ -635,6 +635,12 @@ for _name, _size in _LAYOUT:
     _offset += _size
 _BUFFER_SIZE = _offset
 del _offset, _name, _size
+#: Slices of Measurement's vector fields from q to contact_wrench, in field order.
+_VECTOR_FIELDS = tuple(
+    _SLICES[name]
+    for name in ("q", "dq", "phi", "dphi", "tau_t", "tau_t_true", "tau_motor", "ft_wrench",
+                 "ft_flange", "f_ext_true", "human_wrench", "contact_wrench")
+)
 
 #: Noise rows drawn at once (one row = 7 torque + 6 F/T values per tick).
 _NOISE_BLOCK = 1000
@@ -725,14 +731,14 @@ def _penalty_contact(pos: np.ndarray, vel: np.ndarray, enabled: bool, height: fl
 
 
 @njit(cache=True)
-def _read_sensors(qpos, qvel, adr, stiffness, site_pos, site_rot, jac, noise_tau,
+def _read_sensors(qpos, qvel, adr, stiffness, site_xpos, site_xmat, site, jac, noise_tau,
                   noise_flange, noise_tool, row, enabled, height, k_contact, d_contact,
                   mu_contact, buf) -> bool:
     """All sensors of one sample into the buffer; returns ``in_contact``.
 
     Encoders (``adr`` rows: q qpos, phi qpos, q dof, phi dof addresses);
     torque sensors ``k_f (phi - q)`` plus noise row ``row``; tool pose from
-    the site and twist ``J qvel`` (world axes); the contact wrench and
+    site ``site`` and twist ``J qvel`` (world axes); the contact wrench and
     ``f_ext = human + contact``; the F/T reading at the flange (flange axes)
     ``f_s = R^T f``, ``n_s = R^T (n_E + r x f)`` with ``r = R [0, 0, L]``
     ({E} is L along the flange z, same axes), i.e.
@@ -751,10 +757,11 @@ def _read_sensors(qpos, qvel, adr, stiffness, site_pos, site_rot, jac, noise_tau
         tau = (phi - q) * stiffness[i]
         buf[_TAU_TRUE + i] = tau
         buf[_TAU_T + i] = tau + noise_tau[row, i]
+    rot = site_xmat[site]  # world_R_E, row-major (3, 3) as 9 values
     for i in range(3):
-        buf[_TOOL_POS + i] = site_pos[i]
+        buf[_TOOL_POS + i] = site_xpos[site, i]
     for i in range(9):
-        buf[_TOOL_ROT + i] = site_rot[i]
+        buf[_TOOL_ROT + i] = rot[i]
     for i in range(6):
         v = 0.0
         for j in range(qvel.shape[0]):
@@ -766,7 +773,6 @@ def _read_sensors(qpos, qvel, adr, stiffness, site_pos, site_rot, jac, noise_tau
     )
     for i in range(6):
         buf[_F_EXT + i] = buf[_HUMAN + i] + buf[_CONTACT + i]
-    rot = site_rot  # world_R_E, row-major (3, 3) as 9 values
     for h in range(2):  # force, then moment
         for j in range(3):
             flange = 0.0  # (R^T x)_j
@@ -845,35 +851,22 @@ class Gen3Plant:
         if m.site_bodyid[self.flange_site_id] != self.tool_body_id:
             raise RuntimeError("flange and tool sites must sit on one body")
 
-        # Preallocated per-tick storage and views (no allocation in step()).
+        # Preallocated per-tick storage (no allocation in step() but the
+        # Measurement's copy); the kernels address it by _LAYOUT offsets.
         self._buf = np.zeros(_BUFFER_SIZE)
         b, sl = self._buf, _SLICES
-        self._b_q, self._b_phi = b[sl["q"]], b[sl["phi"]]
-        self._b_dq, self._b_dphi = b[sl["dq"]], b[sl["dphi"]]
-        self._b_tau_t, self._b_tau_true = b[sl["tau_t"]], b[sl["tau_t_true"]]
-        self._b_tau_motor = b[sl["tau_motor"]]
-        self._b_ft_wrench, self._b_ft_flange = b[sl["ft_wrench"]], b[sl["ft_flange"]]
-        self._b_human, self._b_contact = b[sl["human_wrench"]], b[sl["contact_wrench"]]
-        self._b_tool_pos, self._b_tool_rot = b[sl["tool_position"]], b[sl["tool_rotation"]]
-        self._b_tool_vel = b[sl["tool_velocity"]]
-        self._fext = b[sl["f_ext_true"]]
-        self._fext_f, self._fext_n = self._fext[:3], self._fext[3:]
-        self._fext_23 = self._fext.reshape(2, 3)
-        self._ft_flange_23 = self._b_ft_flange.reshape(2, 3)
-        self._ft_wrench_23 = self._b_ft_wrench.reshape(2, 3)
-        self._tool_rot_33 = self._b_tool_rot.reshape(3, 3)
-        # Index q, phi, dq, dphi by slices when MuJoCo's order allows (views
-        # are cheaper than fancy indexing); phi comes out reversed.
-        self._q_idx = _as_slice(self.q_qposadr)
-        self._phi_idx = _as_slice(self.phi_qposadr)
-        self._dq_idx = _as_slice(self.q_dofadr)
-        self._dphi_idx = _as_slice(self.phi_dofadr)
+        self._b_tool_pos = b[sl["tool_position"]]
+        fext = b[sl["f_ext_true"]]
+        self._fext_f, self._fext_n = fext[:3], fext[3:]
+        # MuJoCo addresses of q, phi (qpos) and dq, dphi (qvel), joint order.
+        self._adr = np.array(
+            [self.q_qposadr, self.phi_qposadr, self.q_dofadr, self.phi_dofadr], dtype=np.int64
+        )
         self._jac = np.zeros((6, m.nv))
         self._jacp, self._jacr = self._jac[:3], self._jac[3:]
         self._zero6 = np.zeros(6)
         self._stiffness = np.array(params.joint_stiffness)
         self._limit = np.array(params.torque_limit)
-        self._neg_limit = -self._limit
         self._noise_scale = np.concatenate(
             [
                 np.full(N_JOINTS, params.torque_sensor_noise),
@@ -1001,19 +994,22 @@ class Gen3Plant:
             VdcError: wrong shape or non-finite input (the state is unchanged).
             SimulationDiverged: the physics produced a non-finite state.
         """
-        tau = _input_vector(tau_motor, N_JOINTS, "tau_motor")
-        wrench = self._zero6 if human_wrench is None else _input_vector(
-            human_wrench, 6, "human_wrench"
+        tau = tau_motor if _is_vector(tau_motor, N_JOINTS) else _input_vector(
+            tau_motor, N_JOINTS, "tau_motor"
         )
+        if human_wrench is None:
+            wrench = self._zero6
+        elif _is_vector(human_wrench, 6):
+            wrench = human_wrench
+        else:
+            wrench = _input_vector(human_wrench, 6, "human_wrench")
         m, d = self.model, self.data
-        applied = self._b_tau_motor
-        np.minimum(tau, self._limit, out=applied)
-        np.maximum(applied, self._neg_limit, out=applied)
-        self._ctrl[:] = applied
-        self._b_human[:] = wrench
         # The contact wrench was evaluated from the current state (end of the
         # previous tick): both are applied at {E} and held for this tick.
-        np.add(self._b_human, self._b_contact, out=self._fext)
+        if not _apply_inputs(tau, wrench, self._limit, self._ctrl, self._buf):
+            # Not finite: raise the message of the checked path.
+            _input_vector(tau, N_JOINTS, "tau_motor")
+            _input_vector(wrench, 6, "human_wrench")
         if human_wrench is not None or self._in_contact or self._wrench_applied:
             self._qfrc_applied[:] = 0.0
             mujoco.mj_applyFT(
@@ -1023,7 +1019,7 @@ class Gen3Plant:
             self._wrench_applied = human_wrench is not None or self._in_contact
         mujoco.mj_step(m, d, self._substeps)
         self._tick += 1
-        if not math.isfinite(self._qvel.sum()):
+        if not _all_finite(self._qvel):
             raise SimulationDiverged(
                 f"non-finite state at t={self.time:.3f} s; call reset()"
             )
@@ -1039,43 +1035,20 @@ class Gen3Plant:
     def _sense(self) -> None:
         """Refresh kinematics, contact and sensors from ``data`` into the buffer."""
         m, d = self.model, self.data
-        # mj_step leaves xpos/site_xpos at the start of its last sub-step.
+        # mj_step leaves xpos/site_xpos at the start of its last sub-step;
+        # mj_jacSite needs mj_comPos's cdof and subtree_com.
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
-        qpos, qvel = self._qpos, self._qvel
-        q, phi = self._b_q, self._b_phi
-        q[:] = qpos[self._q_idx]
-        phi[:] = qpos[self._phi_idx]
-        self._b_dq[:] = qvel[self._dq_idx]
-        self._b_dphi[:] = qvel[self._dphi_idx]
-        tau_true = self._b_tau_true
-        np.subtract(phi, q, out=tau_true)
-        tau_true *= self._stiffness
-        row = self._noise_row()
-        np.add(tau_true, self._noise_tau[row], out=self._b_tau_t)
-
         site = self.tool_site_id
-        self._b_tool_pos[:] = self._site_xpos[site]
-        self._b_tool_rot[:] = self._site_xmat[site]
         mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
-        np.dot(self._jac, qvel, out=self._b_tool_vel)
-
-        self._contact(self._b_tool_pos, self._b_tool_vel, self._b_contact)
-        np.add(self._b_human, self._b_contact, out=self._fext)
-
-        # F/T at the flange, flange axes: f_s = R^T f, n_s = R^T (n_E + r x f)
-        # with r = R [0, 0, L] ({E} is L along the flange z, same axes), i.e.
-        # n_s = R^T n_E + [-L f_sy, L f_sx, 0]; the noise enters here.
-        rot = self._tool_rot_33
-        ftf = self._ft_flange_23
-        np.dot(self._fext_23, rot, out=ftf)
-        ftf[1, 0] -= TOOL_POINT_OFFSET * ftf[0, 1]
-        ftf[1, 1] += TOOL_POINT_OFFSET * ftf[0, 0]
-        self._b_ft_flange += self._noise_flange[row]
-        # The same reading at {E}, world axes: f_ext_true plus the noise
-        # carried back through the inverse transform (prepared per block).
-        np.dot(self._noise_tool[row], rot.T, out=self._ft_wrench_23)
-        self._b_ft_wrench += self._fext
+        row = self._noise_row()
+        obs = self._obstacle
+        self._in_contact = _read_sensors(
+            self._qpos, self._qvel, self._adr, self._stiffness, self._site_xpos,
+            self._site_xmat, site, self._jac, self._noise_tau, self._noise_flange,
+            self._noise_tool, row, obs.enabled, obs.height, obs.stiffness, obs.damping,
+            obs.friction, self._buf,
+        )
 
     def _noise_row(self) -> int:
         block, row = divmod(self._tick, _NOISE_BLOCK)
@@ -1094,44 +1067,13 @@ class Gen3Plant:
             self._noise_block_index += 1
         return row
 
-    def _contact(self, pos: np.ndarray, vel: np.ndarray, out: np.ndarray) -> None:
-        """Penalty contact of {E} with the surface ``z = height`` (world).
-
-        ``f_n = max(0, k pen + d dpen/dt)`` while ``pen = height - z > 0``;
-        tangential ``f_t = -mu f_n v_t / max(|v_t|, v_s)`` with
-        ``v_s = max(CONTACT_SMOOTHING_SPEED, mu f_n / CONTACT_MAX_FRICTION_SLOPE)``
-        (Coulomb friction, linear below ``v_s``); no moment (point contact).
-        """
-        obs = self._obstacle
-        out[:] = 0.0
-        pen = obs.height - pos[2]
-        if not obs.enabled or pen <= 0.0:
-            self._in_contact = False
-            return
-        self._in_contact = True
-        normal = obs.stiffness * pen - obs.damping * vel[2]
-        if normal <= 0.0:
-            return
-        vx, vy = vel[0], vel[1]
-        limit = obs.friction * normal
-        smoothing = max(CONTACT_SMOOTHING_SPEED, limit / CONTACT_MAX_FRICTION_SLOPE)
-        scale = -limit / max(math.hypot(vx, vy), smoothing)
-        out[0] = scale * vx
-        out[1] = scale * vy
-        out[2] = normal
-
     def _snapshot(self) -> Measurement:
         b = self._buf.copy()
         b.flags.writeable = False
-        s = _SLICES
         return Measurement(
-            self._tick * CONTROL_PERIOD,
-            b[s["q"]], b[s["dq"]], b[s["phi"]], b[s["dphi"]],
-            b[s["tau_t"]], b[s["tau_t_true"]], b[s["tau_motor"]],
-            b[s["ft_wrench"]], b[s["ft_flange"]], b[s["f_ext_true"]],
-            b[s["human_wrench"]], b[s["contact_wrench"]], self._in_contact,
-            b[s["tool_position"]], b[s["tool_rotation"]].reshape(3, 3),
-            b[s["tool_velocity"]],
+            self._tick * CONTROL_PERIOD, *[b[s] for s in _VECTOR_FIELDS], self._in_contact,
+            b[_SLICES["tool_position"]], b[_SLICES["tool_rotation"]].reshape(3, 3),
+            b[_SLICES["tool_velocity"]],
         )
 
     # -- settings and ground truth ------------------------------------------
@@ -1226,17 +1168,6 @@ def describe_plant(params: PlantParameters | None = None) -> str:
             f"{max(np.linalg.norm(p.com_shift) for p in plant.perturbation.values()) * 1e3:.1f} mm"
         )
     return "\n".join(lines)
-
-
-def _as_slice(index: np.ndarray):
-    """``index`` as a slice if it is a run with step +1 or -1, else itself."""
-    index = np.asarray(index)
-    if len(index) > 1:
-        step = int(index[1] - index[0])
-        if step in (1, -1) and np.array_equal(np.diff(index), np.full(len(index) - 1, step)):
-            stop = int(index[-1]) + step
-            return slice(int(index[0]), None if stop < 0 else stop, step)
-    return index
 
 
 def _input_vector(value, size: int, name: str) -> np.ndarray:

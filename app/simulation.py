@@ -129,6 +129,7 @@ class Simulation:
         self.trajectory = SineTrajectory(x0=tuple(self.x_home))
         self.scenario_t0 = meas.t
         self.x_d = self.x_home.copy()
+        self.v_d = self.a_d = self._zero3
         self.controller.reset(meas.q, meas.dq, meas.phi, meas.dphi, x_d=self.x_d)
         self.tau = self.plant.gravity_torque()
         self.f_est = np.zeros(6)
@@ -172,7 +173,7 @@ class Simulation:
         else:
             self.f_e = meas.f_ext_true
         x_d, v_d, a_d = self.desired(meas.t)
-        self.x_d = x_d
+        self.x_d, self.v_d, self.a_d = x_d, v_d, a_d
         self.tau = self.controller.update(
             meas.q, meas.dq, meas.phi, meas.dphi, self.f_e, x_d, v_d, a_d, tau_t=meas.tau_t
         )

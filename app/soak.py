@@ -186,14 +186,14 @@ def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
 def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> SoakReport:
     report = SoakReport()
     kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
-    warm_up = min(5_000, ticks_total // 10)
+    warm_up = min(5_000, ticks_total // 10)  # first chunk boundary at or after this
     hist = np.zeros(_HIST_US + 1, dtype=np.int64)
     drag_until = -1
     wall0 = time.perf_counter()
     clock = time.perf_counter
     tick = 0
     while tick < ticks_total:
-        if tick == warm_up:
+        if tick >= warm_up and not report.memory_start_mb:
             report.memory_start_mb = _rss_mb()
         before = loop.snapshot()
         invalid = None

@@ -25,6 +25,10 @@ LOG_FIELDS = {
     "f_human": "scripted human wrench at {E}, world axes [N, N m] (N x 6)",
     "x": "tool position {E}, world [m] (N x 3)",
     "x_d": "desired tool position, world [m] (N x 3)",
+    "v": "tool linear velocity from the encoders (J dq), world [m/s] (N x 3)",
+    "a_ctrl": "the controller's filtered tool acceleration (the x_ddot of eq. 19) [m/s^2] (N x 3)",
+    "xd_dot": "desired tool velocity [m/s] (N x 3)",
+    "xd_ddot": "desired tool acceleration [m/s^2] (N x 3)",
     "rot": "tool rotation vector from the start orientation, world [rad] (N x 3)",
     "contact": "tool touches the obstacle (N, bool)",
     "q": "link-side joint angles [rad] (N x 7)",
@@ -105,6 +109,10 @@ def run_protocol(
             logs["f_human"].append(sim.human)
             logs["x"].append(meas.tool_position)
             logs["x_d"].append(sim.x_d)
+            logs["v"].append(meas.tool_velocity[:3])
+            logs["a_ctrl"].append(np.array(sim.controller.tool_acceleration[:3]))
+            logs["xd_dot"].append(sim.v_d)
+            logs["xd_ddot"].append(sim.a_d)
             logs["rot"].append(rotation_vector(r0, meas.tool_rotation))
             logs["contact"].append(meas.in_contact)
             logs["q"].append(meas.q)

@@ -17,12 +17,12 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from scipy import signal
 
 from controller.identification import identify_admittance
 
 from ..simulation import Simulation, SimulationConfig, section53_admittance
 from .common import run_protocol, savefig, write_outputs
-from .motion import measured_motion
 
 OBSTACLE_DEPTH = 0.0545  # obstacle surface below x0 [m]
 PAPER_TABLE3 = {
@@ -67,6 +67,27 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -
     return summary
 
 
+def identify_in_contact(logs: dict, sl: slice, dt: float, cutoff_hz: float = 5.0):
+    """M, D, K in z over ``sl`` from what the robot itself measures (Table 3).
+
+    The z error ``e = x - x_d`` comes from the encoders' forward kinematics;
+    its velocity and acceleration from differencing it, as the controller
+    does; the force from the F/T sensor.  Offline, like the paper's least
+    squares, every one of these signals goes through the same zero-phase
+    4th-order Butterworth low-pass at the paper's 5 Hz over the whole run
+    before the contact interval is cut out: eq. (18) is linear, so filtering
+    all signals alike keeps it exact while it removes the differentiation
+    noise (which would otherwise bias M and D toward zero), and filtering
+    the whole run keeps the filter's edge effects away from the interval.
+    """
+    e = logs["x"][:, 2] - logs["x_d"][:, 2]
+    de = np.gradient(e, dt)
+    dde = np.gradient(de, dt)
+    sos = signal.butter(4, cutoff_hz, fs=1.0 / dt, output="sos")
+    z = signal.sosfiltfilt(sos, np.column_stack([e, de, dde, logs["f_sensor"][:, 2]]), axis=0)
+    return identify_admittance(z[sl, 0], z[sl, 1], z[sl, 2], z[sl, 3])
+
+
 def analyse(logs: dict, dt: float, adm) -> dict:
     contact = logs["contact"].astype(bool)
     intervals = [iv for iv in contact_intervals(contact) if iv[1] - iv[0] > 50]
@@ -82,14 +103,8 @@ def analyse(logs: dict, dt: float, adm) -> dict:
     a, b = intervals[-1]
     trim = int(0.05 / dt)
     sl = slice(a + trim, b - trim)
-    motion = measured_motion(logs, dt)
-    desired = measured_motion({"x": logs["x_d"]}, dt)
-    x0 = logs["x"][0, 2]
-    e = (logs["x"][:, 2] - x0) - (logs["x_d"][:, 2] - logs["x_d"][0, 2])
-    de = motion["vel"][:, 2] - desired["vel"][:, 2]
-    dde = motion["acc"][:, 2] - desired["acc"][:, 2]
     f_meas = logs["f_sensor"][:, 2]
-    m, d, k = identify_admittance(e[sl], de[sl], dde[sl], f_meas[sl])
+    m, d, k = identify_in_contact(logs, sl, dt)
     desired_mdk = {"M": float(adm.M_d[2]), "D": float(adm.D_d[2]), "K": float(adm.K_d[2])}
     result["table3"] = {
         "identified": {"M": m, "D": d, "K": k},
@@ -103,11 +118,15 @@ def analyse(logs: dict, dt: float, adm) -> dict:
     # The paper's 30.60 N check at the deepest desired point of that interval.
     i = a + int(np.argmin(logs["x_d"][a:b, 2]))
     predicted = desired_mdk["K"] * (logs["x"][i, 2] - logs["x_d"][i, 2])
+    # The full eq. (18) at that instant also has the M_d term: x_d accelerates there.
+    acc_d = (logs["x_d"][i + 1, 2] - 2 * logs["x_d"][i, 2] + logs["x_d"][i - 1, 2]) / dt**2
+    predicted_full = predicted - desired_mdk["M"] * acc_d
     result["deepest_point"] = {
         "t": float(logs["t"][i]),
         "x_d_z": float(logs["x_d"][i, 2]),
         "x_z": float(logs["x"][i, 2]),
         "predicted_force_eq18": float(predicted),
+        "predicted_force_eq18_with_inertia": float(predicted_full),
         "measured_force": float(f_meas[i]),
         "paper_predicted": PAPER_DEEPEST_FORCE,
     }

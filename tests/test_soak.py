@@ -1,0 +1,89 @@
+"""The soak: one simulated minute of random use of the real control loop.
+
+``run_soak(minutes=1.0, seed=0)`` runs once for the module (~1 min of wall
+time at the current ~0.6-0.9 ms per tick); the tests read its report. What
+the soak checks is described in ``app/soak.py``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from app.cli import main
+from app.soak import MAX_MEMORY_GROWTH_MB, run_soak
+
+
+@pytest.fixture(scope="module")
+def soak(tmp_path_factory):
+    path = tmp_path_factory.mktemp("soak") / "soak.json"
+    report = run_soak(minutes=1.0, seed=0, json_path=str(path))
+    return report, path
+
+
+def test_a_simulated_minute_runs_every_tick(soak):
+    report, _ = soak
+    assert report.ticks == 60_000
+    assert report.simulated_s == pytest.approx(60.0)
+
+
+def test_the_minute_sees_no_nan_and_no_exception(soak):
+    report, _ = soak
+    assert report.nan_checks_failed == 0
+    assert report.exceptions == []
+
+
+def test_the_soak_exercises_what_it_claims(soak):
+    report, _ = soak
+    assert report.drags >= 10
+    assert report.accepted_inputs >= 5
+    assert report.scenario_switches >= 3
+    assert report.obstacle_changes >= 3
+    assert report.contact_ticks > 0
+
+
+def test_every_invalid_input_is_refused_and_changes_nothing(soak):
+    report, _ = soak
+    assert report.refused_inputs >= 10
+    assert report.invalid_accepted == []
+
+
+def test_the_adapted_parameters_stay_within_their_bounds(soak):
+    report, _ = soak
+    assert report.adapted_within_bounds
+    # k_f_hat is bounded to kf_nominal * (1 -/+ 0.5) (VdcGains.kf_bound_fraction).
+    assert 0.5 - 1e-9 <= report.kf_hat_min_ratio <= report.kf_hat_max_ratio <= 1.5 + 1e-9
+
+
+def test_memory_does_not_grow(soak):
+    report, _ = soak
+    assert report.memory_start_mb > 0.0  # measured (Linux /proc)
+    assert report.memory_growth_mb < MAX_MEMORY_GROWTH_MB
+
+
+def test_the_report_is_ok_and_written_as_json(soak):
+    report, path = soak
+    assert report.ok
+    data = json.loads(path.read_text())
+    assert data["ok"] is True
+    assert data["ticks"] == report.ticks
+    assert data["deadline_misses"] == report.slow_ticks
+    assert set(data) >= {f.name for f in dataclasses.fields(report)}
+
+
+def test_the_same_seed_gives_the_same_run():
+    a = run_soak(minutes=0.02, seed=3)
+    b = run_soak(minutes=0.02, seed=3)
+    timing = {"wall_s", "slow_ticks", "tick_p50_us", "tick_p99_us", "tick_max_us",
+              "memory_start_mb", "memory_end_mb", "memory_growth_mb"}
+    same = {k: v for k, v in dataclasses.asdict(a).items() if k not in timing}
+    assert same == {k: v for k, v in dataclasses.asdict(b).items() if k not in timing}
+
+
+def test_the_soak_command_writes_its_report_and_exits_0_when_ok(tmp_path, capsys):
+    path = tmp_path / "r.json"
+    assert main(["soak", "--minutes", "0.01", "--seed", "1", "--json", str(path)]) == 0
+    assert json.loads(path.read_text())["ticks"] == 600
+    assert '"ok": true' in capsys.readouterr().out
