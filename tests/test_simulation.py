@@ -1,0 +1,59 @@
+import numpy as np
+import pytest
+
+from app.simulation import Simulation, SimulationConfig, section53_admittance, table1_admittance
+from controller.errors import VdcError
+
+
+@pytest.fixture(scope="module")
+def sim():
+    return Simulation()
+
+
+def test_the_admittance_reads_the_chosen_force_source(sim):
+    sim.reset()
+    push = np.array([8.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    for source, field in (("truth", "f_ext_true"), ("sensor", "ft_wrench")):
+        sim.set_force_source(source)
+        meas = sim.step(push)
+        np.testing.assert_array_equal(sim.f_e, getattr(meas, field))
+    sim.set_force_source("observer")
+    sim.step(push)
+    np.testing.assert_array_equal(sim.f_e, sim.f_est)
+
+
+def test_the_torque_of_one_tick_is_applied_in_the_next(sim):
+    sim.reset()
+    sim.step()
+    planned = sim.tau.copy()
+    meas = sim.step()
+    np.testing.assert_allclose(meas.tau_motor, np.clip(planned, -105, 105))
+
+
+def test_the_trajectory_scenario_follows_the_section_5_3_path(sim):
+    sim.reset()
+    sim.set_admittance(section53_admittance())
+    sim.set_scenario("trajectory")
+    for _ in range(1250):
+        sim.step()
+    x_d, _, _ = sim.trajectory.sample(1.25)
+    np.testing.assert_allclose(sim.x_d, x_d)
+    assert np.linalg.norm(sim.meas.tool_position - sim.x_d) < 0.003
+    sim.set_scenario("free_drag")
+    sim.set_admittance(table1_admittance())
+
+
+def test_table1_and_section_5_3_presets_give_the_papers_lambdas():
+    np.testing.assert_allclose(table1_admittance().Lambda_b, 0.1)
+    np.testing.assert_allclose(table1_admittance().Lambda_c, [0.004, 0.004, 0.008])
+    p = section53_admittance()
+    np.testing.assert_allclose(p.Lambda_a, [15, 15, 6])
+    np.testing.assert_allclose(p.Lambda_b, 0.2)
+    np.testing.assert_allclose(p.Lambda_c, [0.001, 0.001, 0.005])
+
+
+@pytest.mark.parametrize("kwargs", [{"force_source": "psychic"}, {"scenario": "mars"},
+                                    {"observer_gain": -1.0}, {"q0": (0.0,) * 6}])
+def test_bad_simulation_settings_are_refused(kwargs):
+    with pytest.raises(VdcError):
+        SimulationConfig(**kwargs)
