@@ -31,12 +31,14 @@ torque-sensor dropout or spike (kind ``"torque_sensor"``)
     or a reading that is bit-for-bit identical for ``torque_frozen_ticks``
     ticks: a live sensor always carries noise.
 F/T sensor disconnect (kind ``"ft_sensor"``)
-    a non-finite reading, or one frozen for ``ft_frozen_ticks`` ticks. This is
-    a fault (the robot holds) only while the admittance reads the F/T sensor
-    (``force_source == "sensor"``); with the observer or ground truth as the
-    source the sensor is not in the control path, so it is reported as a
-    warning (``FaultMonitor.warning``) and the robot keeps working. Switching
-    the source to a disconnected sensor faults at the next tick.
+    a non-finite reading, or one frozen for ``ft_frozen_ticks`` ticks (its
+    squared norm repeats bit for bit; with noise on six axes a live sensor's
+    never does). This is a fault (the robot holds) only while the admittance
+    reads the F/T sensor (``force_source == "sensor"``); with the observer or
+    ground truth as the source the sensor is not in the control path, so it
+    is reported as a warning (``FaultMonitor.warning``) and the robot keeps
+    working. Switching the source to a disconnected sensor faults at the
+    next tick.
 joint-limit hit (kind ``"joint_limit"``)
     joints 2, 4, 6 (the limited ones) within ``joint_limit_margin`` of their
     URDF limits. After ``rearm`` (resume), a joint already inside the margin
@@ -47,8 +49,9 @@ torque saturation (kind ``"saturation"``)
     ``|tau_command| >= saturation_fraction * torque_limit`` on one joint for
     longer than ``saturation_time``.
 
-Cost: ~25 small numpy operations per tick (see ``test_faults.py`` for the
-measured time), no allocation beyond numpy's temporaries.
+Cost: ``check`` takes ~7 us per tick on the shared 2-core development
+machine (numpy calls only where they beat Python floats; ~0.2 us for an idle
+injector's hooks), against a ~600-900 us tick.
 """
 
 from __future__ import annotations
@@ -230,31 +233,26 @@ class FaultMonitor:
         self._vmax2 = p.max_joint_speed ** 2
         self._tol2 = p.torque_sensor_tolerance ** 2
         self._same = np.zeros(N_JOINTS, dtype=bool)
-        self._limited = np.array([j - 1 for j in p.limited_joints])
-        # Limited joints are read through a slice when they are evenly spaced
-        # (2, 4, 6 -> 1::2): a view is cheaper than fancy indexing.
-        idx = self._limited
-        step = int(idx[1] - idx[0]) if len(idx) > 1 else 1
-        if step > 0 and np.array_equal(idx, np.arange(idx[0], idx[-1] + 1, step)):
-            self._lim_idx = slice(int(idx[0]), int(idx[-1]) + 1, step)
-        else:
-            self._lim_idx = idx
+        idx = np.array([j - 1 for j in p.limited_joints])
         self._lo_margin = p.joint_lower[idx] + p.joint_limit_margin
         self._hi_margin = p.joint_upper[idx] - p.joint_limit_margin
-        self._lo_allowed = self._lo_margin.copy()
-        self._hi_allowed = self._hi_margin.copy()
+        # The per-tick checks of few numbers run on Python floats: a numpy
+        # call costs ~0.5-1 us, a float comparison ~30 ns.
+        self._limited_list = [int(j) for j in idx]
+        self._lo_margin_list = self._lo_margin.tolist()
+        self._hi_margin_list = self._hi_margin.tolist()
+        self._lo_allowed_list = list(self._lo_margin_list)
+        self._hi_allowed_list = list(self._hi_margin_list)
         self._relaxed = False
-        self._sat_level = p.saturation_fraction * np.array(p.torque_limit)
+        self._sat_level_list = (p.saturation_fraction * np.array(p.torque_limit)).tolist()
         self._sat_ticks = p.saturation_ticks
-        self._sat_count = np.zeros(N_JOINTS, dtype=np.int64)
-        self._sat_any = False
-        self._saturated = np.zeros(N_JOINTS, dtype=bool)
+        self._sat_count = [0] * N_JOINTS
         self._tau_frozen_ticks = p.torque_frozen_ticks
         self._ft_frozen_ticks = p.ft_frozen_ticks
-        self._tau_prev = np.full(N_JOINTS, np.nan)
+        self._tau_prev_list = [math.nan] * N_JOINTS
         self._tau_same = np.zeros(N_JOINTS, dtype=np.int64)
         self._tau_same_any = False
-        self._ft_prev = np.full(6, np.nan)
+        self._ft_prev_norm2 = math.nan
         self._ft_same = 0
         self._a = np.zeros(N_JOINTS)
         self._b = np.zeros(N_JOINTS)
@@ -264,26 +262,26 @@ class FaultMonitor:
     def rearm(self, meas=None) -> None:
         """Forget counters; with ``meas``, accept joints already inside a
         limit margin as long as they go no deeper (see the module docstring)."""
-        self._sat_count[:] = 0
-        self._sat_any = False
-        self._tau_prev[:] = np.nan
+        self._sat_count = [0] * N_JOINTS
+        self._tau_prev_list = [math.nan] * N_JOINTS
         self._tau_same[:] = 0
         self._tau_same_any = False
-        self._ft_prev[:] = np.nan
+        self._ft_prev_norm2 = math.nan
         self._ft_same = 0
         self.kind = None
         self.warning = None
-        self._lo_allowed[:] = self._lo_margin
-        self._hi_allowed[:] = self._hi_margin
+        self._lo_allowed_list = list(self._lo_margin_list)
+        self._hi_allowed_list = list(self._hi_margin_list)
         self._relaxed = False
         if meas is not None:
-            q = np.asarray(meas.q, dtype=float)[self._lim_idx]
-            if np.isfinite(q).all():
+            q = np.asarray(meas.q, dtype=float).tolist()
+            if all(map(math.isfinite, q)):
                 h = self.limits.joint_limit_hysteresis
-                np.minimum(self._lo_margin, q - h, out=self._lo_allowed)
-                np.maximum(self._hi_margin, q + h, out=self._hi_allowed)
-                self._relaxed = bool((self._lo_allowed < self._lo_margin).any()
-                                     or (self._hi_allowed > self._hi_margin).any())
+                for i, j in enumerate(self._limited_list):
+                    self._lo_allowed_list[i] = min(self._lo_margin_list[i], q[j] - h)
+                    self._hi_allowed_list[i] = max(self._hi_margin_list[i], q[j] + h)
+                self._relaxed = (self._lo_allowed_list != self._lo_margin_list
+                                 or self._hi_allowed_list != self._hi_margin_list)
 
     def check(self, meas, tau_command: np.ndarray, force_source: str) -> str | None:
         """The reason for a fault in this tick's measurement, or None.
@@ -357,10 +355,12 @@ class FaultMonitor:
                 return (f"torque sensor spike or dropout: joint {j + 1} reads {tau[j]:.1f} N m, "
                         f"the encoders say {spring:.1f} N m")
         if self._tau_frozen_ticks:
-            same = self._same
-            np.equal(tau, self._tau_prev, out=same)
-            self._tau_prev[:] = tau
-            if same.any():
+            # Python floats: cheaper than numpy calls on 7 numbers.
+            now = tau.tolist()
+            prev, self._tau_prev_list = self._tau_prev_list, now
+            if any(map(float.__eq__, now, prev)):
+                same = self._same
+                same[:] = [a == b for a, b in zip(now, prev)]
                 counts = self._tau_same
                 counts += 1
                 counts *= same
@@ -377,60 +377,68 @@ class FaultMonitor:
 
     def _ft_sensor(self, meas) -> str | None:
         ft = meas.ft_wrench
-        if not math.isfinite(ft @ ft):
+        norm2 = float(ft @ ft)
+        if not math.isfinite(norm2):
             self._ft_same = 0
             return "F/T sensor disconnected: non-finite reading"
         if self._ft_frozen_ticks:
-            if (ft == self._ft_prev).all():
+            # A frozen reading repeats its norm bit for bit; a live one, with
+            # noise on six axes, never does.
+            if norm2 == self._ft_prev_norm2:
                 self._ft_same += 1
                 if self._ft_same >= self._ft_frozen_ticks:
                     return f"F/T sensor disconnected: reading frozen for {self._ft_same} ticks"
             else:
                 self._ft_same = 0
-                self._ft_prev[:] = ft
+                self._ft_prev_norm2 = norm2
         return None
 
     def _joint_limits(self, meas) -> str | None:
-        q = meas.q[self._lim_idx]
-        lo, hi = self._lo_allowed, self._hi_allowed
-        if (q >= lo).all() and (q <= hi).all():
+        q = meas.q.tolist()
+        lo, hi = self._lo_allowed_list, self._hi_allowed_list
+        for i, j in enumerate(self._limited_list):
+            if not lo[i] <= q[j] <= hi[i]:
+                break
+        else:
             if self._relaxed:
-                # Tighten the allowance back toward the margin as joints move out.
-                h = self.limits.joint_limit_hysteresis
-                np.maximum(lo, np.minimum(self._lo_margin, q - h), out=lo)
-                np.minimum(hi, np.maximum(self._hi_margin, q + h), out=hi)
-                self._relaxed = bool((lo < self._lo_margin).any() or (hi > self._hi_margin).any())
+                self._tighten(q)
             return None
         self.kind = "joint_limit"
         p = self.limits
-        for i, joint in enumerate(p.limited_joints):
-            if not lo[i] <= q[i] <= hi[i]:
-                low = q[i] < lo[i]
-                limit = p.joint_lower[joint - 1] if low else p.joint_upper[joint - 1]
-                return (f"joint-limit hit: joint {joint} at {q[i]:.3f} rad, "
-                        f"within {p.joint_limit_margin:g} rad of its "
-                        f"{'lower' if low else 'upper'} limit {limit:.3f} rad")
-        return "joint-limit hit"  # pragma: no cover (NaN is caught as divergence)
+        joint = j + 1
+        low = q[j] < lo[i]
+        limit = p.joint_lower[j] if low else p.joint_upper[j]
+        return (f"joint-limit hit: joint {joint} at {q[j]:.3f} rad, "
+                f"within {p.joint_limit_margin:g} rad of its "
+                f"{'lower' if low else 'upper'} limit {limit:.3f} rad")
+
+    def _tighten(self, q: list) -> None:
+        """Move the allowance back toward the margin as joints move out."""
+        h = self.limits.joint_limit_hysteresis
+        lo, hi = self._lo_allowed_list, self._hi_allowed_list
+        for i, j in enumerate(self._limited_list):
+            lo[i] = max(lo[i], min(self._lo_margin_list[i], q[j] - h))
+            hi[i] = min(hi[i], max(self._hi_margin_list[i], q[j] + h))
+        self._relaxed = lo != self._lo_margin_list or hi != self._hi_margin_list
 
     def _saturation(self, tau_command) -> str | None:
-        a = self._a
-        np.abs(tau_command, out=a)
-        saturated = self._saturated
-        np.greater_equal(a, self._sat_level, out=saturated)
-        if not saturated.any():
-            if self._sat_any:
-                self._sat_count[:] = 0
-                self._sat_any = False
-            return None
+        levels = self._sat_level_list
+        tau = tau_command.tolist() if isinstance(tau_command, np.ndarray) else list(tau_command)
         counts = self._sat_count
-        counts += 1
-        counts *= saturated
-        self._sat_any = True
-        if counts.max() <= self._sat_ticks:
+        saturated = False
+        for i, (t, level) in enumerate(zip(tau, levels)):
+            if t >= level or t <= -level:
+                counts[i] += 1
+                saturated = True
+            elif counts[i]:
+                counts[i] = 0
+        if not saturated:
+            return None
+        j = max(range(N_JOINTS), key=counts.__getitem__)
+        if counts[j] <= self._sat_ticks:
             return None
         self.kind = "saturation"
-        j = int(np.argmax(counts))
-        return (f"torque saturation: joint {j + 1} at {tau_command[j]:.1f} N m "
+        return (f"torque saturation: joint {j + 1} at {tau[j]:.1f} N m "
                 f"(limit {self.limits.torque_limit[j]:g} N m) for "
                 f"{counts[j] * self.limits.dt * 1e3:.0f} ms")
 

@@ -16,6 +16,7 @@ and the adaptation (40), (41) through the projection function::
     s_a  = Y_a^T (dq_r - dq) ,  s_b = Y_b^T (dphi_r - dphi)
     s_kf = (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_d]     (lambda = 0: eq. 40)
     e_d  = (phi_r - phi) - (q_r - q)       (deflection error, tau_tid/kf_hat - tau_t/k_f)
+           or, with the torque sensor, tau_t/kf_hat - (phi - q) = (phi - q)(k_f/kf_hat - 1)
 
 Choices the paper leaves open, and the two additions
 ----------------------------------------------------
@@ -205,7 +206,7 @@ class FlexibleJointController:
 
     def torques(self, q: np.ndarray, dq: np.ndarray, phi: np.ndarray, dphi: np.ndarray,
                 dq_r: np.ndarray, ddq_r: np.ndarray, tau_link_required: np.ndarray,
-                adapt: bool = True) -> np.ndarray:
+                adapt: bool = True, tau_t: np.ndarray | None = None) -> np.ndarray:
         """Motor torques (38) for one tick, then the adaptation (40), (41).
 
         Args:
@@ -214,6 +215,8 @@ class FlexibleJointController:
             dq_r, ddq_r: required joint velocity (35) and its derivative.
             tau_link_required: ``z^T B_i F_r`` from the force recursion (37) [N m].
             adapt: run the parameter update of this tick.
+            tau_t: measured joint torques [N m] (optional): when given, the
+                deflection-error term of ``s_kf`` uses them (see ``torques``).
 
         Returns:
             ``tau`` (n,) [N m] (unsaturated; a view valid until the next call).
@@ -248,11 +251,21 @@ class FlexibleJointController:
         tau += tau_tid
         tau += self.k_vphi * e_phi
         tau += self.k_pphi * (self.phi_r - phi)
-        # Deflection error (phi_r - phi) - (q_r - q) of this tick, for s_kf.
         e_defl = self._e_defl
-        np.subtract(self.phi_r, phi, out=e_defl)
-        e_defl -= q_r
-        e_defl += q
+        if tau_t is None:
+            # Deflection error (phi_r - phi) - (q_r - q) = tau_tid/kf_hat - (phi - q).
+            np.subtract(self.phi_r, phi, out=e_defl)
+            e_defl -= q_r
+            e_defl += q
+        else:
+            # With the joint torque sensor: tau_t/kf_hat - (phi - q), which is
+            # (phi - q)(k_f/kf_hat - 1) exactly.  It equals the form above when
+            # the motor tracks tau_tid, but a torque-tracking error (motor
+            # friction, contact transients) is not mistaken for a stiffness
+            # error: without it kf_hat drifted by 30-40 % during contact.
+            np.divide(tau_t, self.kf_hat, out=e_defl)
+            e_defl -= phi
+            e_defl += q
         # q_r integrates dq_r for the next tick, anchored within q_r_limit of q.
         q_r += self.dt * dq_r
         err = q_r - q

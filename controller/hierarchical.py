@@ -191,7 +191,9 @@ class VdcGains:
     rho_object: float = 0.5
     inertial_bound_fraction: float = 0.3
     rho_a: np.ndarray = _default([200.0, 100.0])
-    rho_b: np.ndarray = _default([2.0, 200.0, 100.0])
+    # Slow on purpose: with 10x these rates the motor-side estimates chased
+    # the spring transients in contact and the arm chattered at ~40 Hz.
+    rho_b: np.ndarray = _default([0.2, 20.0, 10.0])
     rho_kf: float = 3e8
     kf_position_weight: float = 5.0
     theta_a0: np.ndarray = _default([[0.0, 0.0]] * N)
@@ -449,8 +451,9 @@ class AdmittanceVdcController:
             x_d, xd_dot, xd_ddot: desired tool position [m], velocity [m/s]
                 and acceleration [m/s^2] in world (3,).
             f_d: desired wrench applied to the robot at {E} (6,), default 0.
-            tau_t: measured joint torques (unused by the control law; accepted
-                so that callers can pass the full measurement).
+            tau_t: measured joint torques [N m] (7,), optional; when given,
+                the stiffness adaptation compares them with kf_hat (phi - q)
+                (``controller.flexible_joint``), otherwise it uses tau_tid.
         """
         if not self._reset_done:
             raise VdcError("call reset() before update()")
@@ -517,7 +520,7 @@ class AdmittanceVdcController:
         theta = self._theta
         ch.backward(theta[:N], theta[N], self.K_B, self.K_O, ef_r, ef)
         # Joints (38)-(41).
-        tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required)
+        tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t)
         # Adaptation of links and object (32), (33).
         project_update(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
                        self.theta_bounds.upper, dt, out=theta)

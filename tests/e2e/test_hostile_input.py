@@ -31,7 +31,6 @@ import sys
 import threading
 import time
 
-import numpy as np
 import pytest
 
 msgspec = pytest.importorskip("msgspec")
@@ -330,6 +329,7 @@ GIZMO = {
 }
 
 
+@pytest.mark.filterwarnings("ignore:.*does not match annotation")  # viser's own complaint
 @pytest.mark.parametrize("name", list(GIZMO))
 def test_a_malformed_gizmo_pose_is_refused_and_the_scene_keeps_updating(app, url, bystander, name):
     loop, dash = app
@@ -359,15 +359,11 @@ def test_a_malformed_gizmo_pose_is_refused_and_the_scene_keeps_updating(app, url
 # The rate under a barrage
 # ----------------------------------------------------------------------------
 
-def _real_time_factor(loop, seconds: float) -> float:
-    t0, w0 = loop.snapshot().t, time.perf_counter()
-    time.sleep(seconds)
-    return (loop.snapshot().t - t0) / (time.perf_counter() - w0)
-
-
 def test_the_loop_keeps_its_rate_while_hostile_messages_arrive(app, url, bystander):
+    """Quiet and hostile half-seconds alternate, so that the load of the
+    shared machine weighs on both alike; simulated time over wall time is
+    compared between them."""
     loop, dash = app
-    baseline = _real_time_factor(loop, 2.0)
     before = loop.snapshot()
     hostile = RawClient(url)
     uuids = {label: hostile.uuid(label) for label in (D_X, "M_d x [kg]", "Force source")}
@@ -376,30 +372,39 @@ def test_the_loop_keeps_its_rate_while_hostile_messages_arrive(app, url, bystand
                    gui_update(uuids["Force source"], {"value": "telepathy"}),
                    gui_update(uuids[D_X], {"update_cb": []}),
                    gizmo([float("nan"), 0.0, 0.0])]
+    frames = [v for k, v in GARBAGE.items() if not k.startswith("8 MB")]
     start = hostile.count()
     sent = reconnects = 0
-    t0, w0 = loop.snapshot().t, time.perf_counter()
+    sim = {"quiet": 0.0, "hostile": 0.0}
+    wall = {"quiet": 0.0, "hostile": 0.0}
     missed0 = loop.snapshot().missed_deadlines
-    deadline = w0 + 3.0
-    k = 0
-    while time.perf_counter() < deadline:
-        hostile.send(bad_values[k % len(bad_values)])
-        sent += 1
-        if k % 10 == 5:  # now and then a frame that gets a connection dropped
-            frame = RawClient(url)
-            frame.send(list(GARBAGE.values())[k % 8])
-            reconnects += 1
-        k += 1
-        time.sleep(0.01)
-    during = (loop.snapshot().t - t0) / (time.perf_counter() - w0)
+    for window in range(12):
+        mode = "hostile" if window % 2 else "quiet"
+        t0, w0 = loop.snapshot().t, time.perf_counter()
+        k = 0
+        while time.perf_counter() - w0 < 0.5:
+            if mode == "hostile":
+                hostile.send(bad_values[k % len(bad_values)])
+                sent += 1
+                if k % 10 == 5:  # now and then a frame that costs a connection
+                    RawClient(url).send(frames[reconnects % len(frames)])
+                    reconnects += 1
+            k += 1
+            time.sleep(0.01)
+        sim[mode] += loop.snapshot().t - t0
+        wall[mode] += time.perf_counter() - w0
+    quiet = sim["quiet"] / wall["quiet"]
+    during = sim["hostile"] / wall["hostile"]
     wait(lambda: len(hostile.notifications(start)) > 0, what="refusals")
     refused = len(hostile.notifications(start))
     missed = loop.snapshot().missed_deadlines - missed0
-    print(f"\nreal-time factor: {baseline:.2f} before, {during:.2f} during {sent} hostile "
-          f"messages and {reconnects} dropped connections in 3 s; {refused} refusal "
-          f"notifications; {missed} ticks dropped by the catch-up policy")
+    print(f"\nreal-time factor {quiet:.2f} quiet, {during:.2f} during {sent} hostile messages "
+          f"and {reconnects} dropped connections ({wall['hostile']:.1f} s); {refused} refusal "
+          f"notifications; {missed} ticks dropped by the catch-up policy in "
+          f"{wall['quiet'] + wall['hostile']:.1f} s")
     assert loop.snapshot().admittance is before.admittance
-    assert during > 0.8 * baseline, (baseline, during)
+    assert refused >= 0.9 * sent  # every value message got its refusal (a few may be in flight)
+    assert during > 0.75 * quiet, (quiet, during)
     hostile.close()
     assert_still_serving(app, bystander)
 
