@@ -20,9 +20,13 @@ How the tick is measured
 How the scaling is measured
     ``controller.vdc.synthetic_chain_benchmark(n, ticks)`` times the VDC core
     (kinematics with the Jacobian of eq. 3, both recursions, regressors and
-    the projection update) on a chain of ``n`` repeated Gen3 links. The sizes
-    are measured in interleaved rounds and the median over rounds is kept,
-    so that a burst of load from other processes hits all sizes alike.
+    the projection update) on a chain of ``n`` repeated Gen3 links and
+    returns the median per tick. The sizes are measured in interleaved
+    rounds and the median over rounds is kept, so that a burst of load from
+    other processes hits all sizes alike. Besides the log-log slope, a
+    straight line ``cost = fixed + per_link n`` is fitted: the fixed part is
+    the per-call overhead (Python and kernel dispatch), the per-link part the
+    recursion itself.
 """
 
 from __future__ import annotations
@@ -146,11 +150,13 @@ def bench_scaling(ticks: int = 1500, sizes=CHAIN_SIZES, rounds: int = SCALING_RO
         for n in sizes:
             runs[n].append(synthetic_chain_benchmark(n, per_round))
     costs = [float(np.median(runs[n])) for n in sizes]
+    per_link, fixed = np.polyfit(np.asarray(sizes, float), np.asarray(costs) * 1e6, 1)
     return {
         "links": list(sizes),
         "ticks_per_size": per_round * rounds,
         "vdc_cost_us": {str(n): c * 1e6 for n, c in zip(sizes, costs)},
         "loglog_slope": loglog_slope(sizes, costs),
+        "linear_fit_us": {"fixed": float(fixed), "per_link": float(per_link)},
     }
 
 
@@ -203,9 +209,11 @@ def format_report(result: dict) -> str:
     ]
     for n, c in scaling["vdc_cost_us"].items():
         lines.append(f"  n = {n:>3}: {c:8.1f} us")
+    fit = scaling["linear_fit_us"]
     lines.append(f"log-log slope: {scaling['loglog_slope']:.2f} "
                  f"(target <= {TARGETS['loglog_slope']}: {mark[ok['loglog_slope']]}; "
                  f"paper: linear in n)")
+    lines.append(f"linear fit: {fit['fixed']:.1f} us fixed + {fit['per_link']:.2f} us per link")
     return "\n".join(lines)
 
 

@@ -5,6 +5,7 @@
     vdc-lab experiment {estimation,drag,contact,all} --out DIR [--seed N]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
+    vdc-lab bench --browser [--seconds S] [--json FILE]
     vdc-lab soak --minutes N
     vdc-lab info                  print the simulated robot's parameters
 """
@@ -73,6 +74,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmark the 1 kHz tick (prints medians and p99s)")
     bench.add_argument("--json", default=None, help="also write the figures to this JSON file")
     bench.add_argument("--ticks", type=int, default=3000, help="ticks per measurement")
+    bench.add_argument("--browser", action="store_true",
+                       help="instead: the live loop without and with a real browser "
+                       "(headless chromium) dragging a slider")
+    bench.add_argument("--seconds", type=_positive_float, default=20.0,
+                       help="with --browser: seconds per window (default 20)")
 
     soak = sub.add_parser("soak", help="run the control loop headless under random use")
     soak.add_argument("--minutes", type=_positive_float, required=True,
@@ -111,6 +117,11 @@ def main(argv: list[str] | None = None) -> int:
 
         extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
         return int(identify_main(extra) or 0)
+    if command == "bench" and args.browser:
+        from .bench_browser import run_browser_bench
+
+        run_browser_bench(seconds=args.seconds, json_path=args.json)
+        return 0
     if command == "bench":
         from .bench import run_bench
 

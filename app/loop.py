@@ -144,6 +144,8 @@ class Snapshot:
     warnings: tuple[str, ...]
     fault: str | None
     injected_faults: tuple[str, ...] = ()
+    longest_miss_burst: int = 0
+    dropped_ticks: int = 0
 
 
 _HISTORY_FIELDS = {
@@ -191,7 +193,9 @@ class ControlLoop:
         self._stop = threading.Event()
         self._tick_times = collections.deque(maxlen=1000)
         self._tick_stamps = collections.deque(maxlen=1000)
-        self.missed_deadlines = 0
+        self.missed_deadlines = 0  # ticks that finished after their deadline
+        self.longest_miss_burst = 0  # most consecutive missed deadlines
+        self.dropped_ticks = 0  # ticks skipped when too far behind
         self._history = _Ring(_HISTORY_FIELDS, self.config.history_seconds * 1000 / _HISTORY_EVERY)
         self._record = _Ring(_RECORD_FIELDS, self.config.record_seconds * 1000)
         self._build(self.config)
@@ -537,6 +541,16 @@ class ControlLoop:
         pin.framesForwardKinematics(self._arm.model, self._pin_data, meas.q)
         poses = tuple(self._pin_data.oMf[i].homogeneous.copy() for i in self._link_frame_ids)
         times = np.fromiter(self._tick_times, float) if self._tick_times else np.zeros(1)
+        # p50 and p99 as np.percentile (linear interpolation) from one
+        # partition: np.percentile costs ~30 us per call on 1000 samples,
+        # and this runs inside every 10th tick.
+        last = times.size - 1
+        ranks = (0.50 * last, 0.99 * last)
+        lows = [int(r) for r in ranks]
+        highs = [min(lo + 1, last) for lo in lows]
+        part = np.partition(times, sorted({*lows, *highs}))
+        tick_p50, tick_p99 = (part[lo] + (r - lo) * (part[hi] - part[lo])
+                              for r, lo, hi in zip(ranks, lows, highs))
         stamps = self._tick_stamps
         rate = (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 10 else 0.0
         snap = Snapshot(
@@ -563,10 +577,12 @@ class ControlLoop:
             dragging=self._drag_target is not None,
             paused=self._paused,
             rate_hz=float(rate),
-            tick_p50_us=float(np.percentile(times, 50) * 1e6),
-            tick_p99_us=float(np.percentile(times, 99) * 1e6),
+            tick_p50_us=float(tick_p50 * 1e6),
+            tick_p99_us=float(tick_p99 * 1e6),
             real_time_factor=float(rate * TICK),
             missed_deadlines=self.missed_deadlines,
+            longest_miss_burst=self.longest_miss_burst,
+            dropped_ticks=self.dropped_ticks,
             warnings=tuple(self._warnings),
             fault=self._fault,
             injected_faults=tuple(f.kind for f in self._injector.active),
@@ -627,16 +643,27 @@ class ControlLoop:
         self._thread = None
 
     def _run(self) -> None:
+        # Tick k is due to finish by t0 + (k + 1) ms of wall-clock time.  A tick
+        # that finishes later has missed its deadline; the following ones run
+        # back to back to catch up.  Beyond max_catch_up the backlog is dropped
+        # (counted in dropped_ticks) and the schedule re-anchored: simulated
+        # time then lags wall-clock time, it never jumps.
         deadline = time.perf_counter()
+        burst = 0
         while not self._stop.is_set():
             self._tick()
             deadline += TICK
             now = time.perf_counter()
             late = now - deadline
+            if late > 0.0:
+                self.missed_deadlines += 1
+                burst += 1
+                self.longest_miss_burst = max(self.longest_miss_burst, burst)
+            else:
+                burst = 0
             if late > self.config.max_catch_up * TICK:
-                missed = int(late / TICK)
-                self.missed_deadlines += missed
-                deadline = now  # drop the backlog; simulated time does not jump
+                self.dropped_ticks += int(late / TICK)
+                deadline = now
             elif late < 0:
                 time.sleep(-late)
 

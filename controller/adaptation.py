@@ -21,7 +21,9 @@ satisfies the discrete form of (31) *at the updated value*::
 (the variational inequality of the Euclidean projection onto a box), which is
 what the Lyapunov arguments (46)-(60) need from one step to the next.
 ``property_31`` evaluates that product so tests and soak runs can check it.
-All functions work element-wise on arrays of any shape.
+All functions work element-wise on arrays of any shape; ``project_step`` is
+the same update compiled (numba) for arrays of one shape, used by
+``project_update`` when it can and by the controller's kernels directly.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .errors import VdcError
 
@@ -40,6 +43,24 @@ def projection_rate(p: np.ndarray, s: np.ndarray, k: np.ndarray, lower: np.ndarr
     s = np.asarray(s, dtype=float)
     stop = ((p <= lower) & (s <= 0.0)) | ((p >= upper) & (s >= 0.0))
     return np.where(stop, 0.0, k * s)
+
+
+@njit(cache=True)
+def project_step(theta_hat, s, rho, lower, upper, dt, out) -> None:
+    """``out = clip(theta_hat + dt rho s, lower, upper)`` element by element (eqs. 30-33).
+
+    All arrays have one shape; ``out`` may be ``theta_hat``.
+    """
+    for idx in np.ndindex(theta_hat.shape):
+        p = theta_hat[idx] + rho[idx] * s[idx] * dt
+        out[idx] = min(max(p, lower[idx]), upper[idx])
+
+
+def _same_shape_arrays(shape, arrays) -> bool:
+    for a in arrays:
+        if type(a) is not np.ndarray or a.shape != shape or a.dtype.char != "d":
+            return False
+    return True
 
 
 def project_update(theta_hat: np.ndarray, s: np.ndarray, rho: np.ndarray, lower: np.ndarray,
@@ -57,10 +78,13 @@ def project_update(theta_hat: np.ndarray, s: np.ndarray, rho: np.ndarray, lower:
     Returns:
         The updated estimates, always inside ``[lower, upper]``.
     """
-    step = np.multiply(rho, s)
-    step *= dt
     if out is None:
         out = np.empty(np.shape(theta_hat))
+    if _same_shape_arrays(out.shape, (theta_hat, s, rho, lower, upper, out)):
+        project_step(theta_hat, s, rho, lower, upper, float(dt), out)
+        return out
+    step = np.multiply(rho, s)
+    step *= dt
     np.add(theta_hat, step, out=out)  # safe when out is theta_hat
     np.clip(out, lower, upper, out=out)
     return out

@@ -54,6 +54,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .errors import VdcError
 
@@ -181,6 +182,22 @@ def required_tool_velocity(xd_dot: np.ndarray, x_d: np.ndarray, x: np.ndarray,
     return xd_dot + Lambda_a * (x_d - x) + Lambda_b * (xd_ddot - x_ddot) + Lambda_c * (f_e - f_d)
 
 
+@njit(cache=True)
+def required_twist(lam, position_error, orientation_error, v_d, w_d, acc_d, acc, wrench_error,
+                   out) -> None:
+    """Eq. (19) for translation and orientation into ``out`` (6,), world axes.
+
+    ``out = [v_d; w_d] + La [x_d - x; e_R] + Lb (acc_d - acc) + Lc (f_e - f_d)``
+    with the rows ``La, Lb, Lc`` of ``lam`` (3, 6) (``AdmittanceParameters.lambdas``).
+    """
+    for i in range(3):
+        out[i] = v_d[i] + lam[0, i] * position_error[i]
+        out[3 + i] = w_d[i] + lam[0, 3 + i] * orientation_error[i]
+    for i in range(6):
+        out[i] += lam[1, i] * (acc_d[i] - acc[i])
+        out[i] += lam[2, i] * wrench_error[i]
+
+
 def _smoothstep(u: float) -> float:
     u = min(max(u, 0.0), 1.0)
     return u * u * (3.0 - 2.0 * u)
@@ -242,18 +259,20 @@ class AdmittanceLaw:
             acc: measured (filtered) ``[x_ddot; al]`` (6,).
             wrench_error: ``f_e - f_d`` applied to the robot at {E} (6,) [N, N m].
         """
-        lam = self.current
         out = self._v_r
-        out[:3] = v_d
-        out[3:] = w_d
-        out[:3] += lam[0, :3] * position_error
-        out[3:] += lam[0, 3:] * orientation_error
-        out += lam[1] * (acc_d - acc)
-        out += lam[2] * wrench_error
-        self._advance()
+        args = [np.asarray(a, dtype=float) for a in (
+            position_error, orientation_error, v_d, w_d, acc_d, acc, wrench_error)]
+        shapes = [(3,), (3,), (3,), (3,), (6,), (6,), (6,)]
+        if any(a.shape != s for a, s in zip(args, shapes)):
+            raise VdcError(f"required_velocity: expected shapes {shapes}, "
+                           f"got {[a.shape for a in args]}")
+        required_twist(self.current, *args, out)
+        self.advance()
         return out
 
-    def _advance(self) -> None:
+    def advance(self) -> None:
+        """One tick of the blend (``required_velocity`` calls it; a caller that
+        evaluates eq. 19 with ``required_twist`` and ``current`` calls it itself)."""
         if self._t >= self.blend_time:
             return
         self._t += self.dt

@@ -43,7 +43,7 @@ class LowPassParameters:
 
 
 @njit(cache=True)
-def _sos_step(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+def sos_step(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
     """One sample of every channel through cascaded second-order sections.
 
     Direct form II transposed, section ``k``::
@@ -70,7 +70,7 @@ class ButterworthLowPass:
     """A vector of independent channels filtered by one Butterworth design.
 
     Uses second-order sections (numerically safe at low cut-offs) written as
-    a direct-form-II-transposed recursion (``_sos_step``, compiled: one
+    a direct-form-II-transposed recursion (``sos_step``, compiled: one
     sample costs ~1 us instead of ~12 us as numpy array operations).
     """
 
@@ -96,5 +96,10 @@ class ButterworthLowPass:
         if x.shape != (self._n,):
             raise VdcError(f"expected {self._n} channels, got shape {x.shape}")
         y = np.empty(self._n)
-        _sos_step(self._b, self._a, self._z, x, y)
+        sos_step(self._b, self._a, self._z, x, y)
         return y
+
+    def compiled_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(b, a, z)``, the arrays that ``sos_step(b, a, z, x, y)`` reads and
+        advances: lets a compiled caller run this filter inside its own kernel."""
+        return self._b, self._a, self._z

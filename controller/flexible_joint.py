@@ -70,15 +70,108 @@ Choices the paper leaves open, and the two additions
   commanded as if the joint were rigid, ``phi_r = q_r``: ``dphi_r = dq_r``,
   ``ddphi_r = ddq_r``, no ``tau_tid`` derivatives, and ``kf_hat`` is not
   adapted (it does not enter the law).
+
+Every joint is independent of the others, so one tick is one compiled loop
+over the joints (``_joint_tick``, numba) on the controller's arrays.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from .adaptation import ParameterBounds, project_update
+import numpy as np
+from numba import njit
+
+from .adaptation import ParameterBounds
 from .errors import VdcError
-from .vdc import StateVariableFilter
+from .vdc import StateVariableFilter, _f64, _shape_error, state_filter_channel
+
+
+#: Columns of the per-joint settings table of the compiled tick.
+_K_VQ, _K_VPHI, _K_PPHI = 0, 1, 2
+_A_LOW, _A_HIGH = 3, 5  # theta_a bounds (2 columns each)
+_B_LOW, _B_HIGH = 7, 10  # theta_b bounds (3 columns each)
+_KF_LOW, _KF_HIGH = 13, 14
+_RHO_A, _RHO_B, _RHO_KF = 15, 17, 20  # 2, 3, 1 columns
+_N_SETTINGS = 21
+#: Rows of the packed per-joint state and outputs.
+_KF, _KF_RATE, _Q_R = 0, 1, 2
+_TAU_TID, _PHI_R, _DPHI_R, _DDPHI_R, _TAU = 0, 1, 2, 3, 4
+
+
+@njit(cache=True)
+def _projected(p: float, rate: float, low: float, high: float) -> float:
+    """One projection step ``clip(p + rate, low, high)`` (eqs. 30-33, ``adaptation``)."""
+    return min(max(p + rate, low), high)
+
+
+@njit(cache=True)
+def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_a, theta_b,
+                state, out, filt_coef, filt_y, filt_dy, inv_dt, vs, dt, q_r_limit, kf_weight,
+                flexible, adapt) -> bool:
+    """Eqs. (38)-(41) for every joint, in place (see ``FlexibleJointController.torques``).
+
+    ``settings`` (n, 21) gains, bounds and rates (columns ``_K_VQ`` ...);
+    ``state`` rows ``kf_hat, kf_rate, q_r``; ``out`` rows ``tau_tid, phi_r,
+    dphi_r, ddphi_r, tau``.  ``tau_t`` (measured joint torques) or None
+    selects the form of the deflection error in ``s_kf``.  False (nothing
+    written) if an input has the wrong length.
+    """
+    n = settings.shape[0]
+    if not (q.shape[0] == dq.shape[0] == phi.shape[0] == dphi.shape[0] == dq_r.shape[0]
+            == ddq_r.shape[0] == tau_link.shape[0] == n):
+        return False
+    if tau_t is not None and tau_t.shape[0] != n:
+        return False
+    for i in range(n):
+        c = settings[i]
+        # (38): tau_tid = Y_a theta_a + z^T B_i F_r + k_vq (dq_r - dq), Y_a = [dq_r, sgn(dq_r)].
+        ya0, ya1 = dq_r[i], math.tanh(dq_r[i] / vs)
+        e_q = dq_r[i] - dq[i]
+        t = ya0 * theta_a[i, 0] + ya1 * theta_a[i, 1] + tau_link[i] + c[_K_VQ] * e_q
+        k, q_r = state[_KF, i], state[_Q_R, i]
+        if flexible:
+            # phi_r = tau_tid / kf_hat + q_r and its derivatives (module docstring).
+            _, dtau, ddtau = state_filter_channel(filt_coef, i, inv_dt, filt_y, filt_dy, t)
+            phi_r = t / k + q_r
+            dphi_r = dtau / k - t * state[_KF_RATE, i] / (k * k) + dq_r[i]
+            ddphi_r = ddtau / k + ddq_r[i]
+        else:
+            phi_r, dphi_r, ddphi_r = q_r, dq_r[i], ddq_r[i]
+        # (39) with the motor position term: Y_b = [ddphi_r, dphi_r, sgn(dphi_r)].
+        yb0, yb1, yb2 = ddphi_r, dphi_r, math.tanh(dphi_r / vs)
+        e_phi = dphi_r - dphi[i]
+        out[_TAU_TID, i] = t
+        out[_PHI_R, i], out[_DPHI_R, i], out[_DDPHI_R, i] = phi_r, dphi_r, ddphi_r
+        out[_TAU, i] = (yb0 * theta_b[i, 0] + yb1 * theta_b[i, 1] + yb2 * theta_b[i, 2] + t
+                        + c[_K_VPHI] * e_phi + c[_K_PPHI] * (phi_r - phi[i]))
+        if tau_t is None:
+            # Deflection error (phi_r - phi) - (q_r - q) = tau_tid/kf_hat - (phi - q).
+            e_defl = phi_r - phi[i] - q_r + q[i]
+        else:
+            # With the joint torque sensor: tau_t/kf_hat - (phi - q), which is
+            # (phi - q)(k_f/kf_hat - 1) exactly.  It equals the form above when
+            # the motor tracks tau_tid, but a torque-tracking error (motor
+            # friction, contact transients) is not mistaken for a stiffness
+            # error: without it kf_hat drifted by 30-40 % during contact.
+            e_defl = tau_t[i] / k - phi[i] + q[i]
+        # q_r integrates dq_r for the next tick, anchored within q_r_limit of q.
+        state[_Q_R, i] = q[i] + min(max(q_r + dt * dq_r[i] - q[i], -q_r_limit), q_r_limit)
+        if adapt:
+            # (40), (41) through the projection: s_a = Y_a^T e_q, s_b = Y_b^T e_phi.
+            for m, y in enumerate((ya0, ya1)):
+                theta_a[i, m] = _projected(theta_a[i, m], c[_RHO_A + m] * (y * e_q) * dt,
+                                           c[_A_LOW + m], c[_A_HIGH + m])
+            for m, y in enumerate((yb0, yb1, yb2)):
+                theta_b[i, m] = _projected(theta_b[i, m], c[_RHO_B + m] * (y * e_phi) * dt,
+                                           c[_B_LOW + m], c[_B_HIGH + m])
+            if flexible:
+                # s_kf = (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_defl]
+                s_kf = (t / k) * (e_phi - e_q + kf_weight * e_defl)
+                k_new = _projected(k, c[_RHO_KF] * s_kf * dt, c[_KF_LOW], c[_KF_HIGH])
+                state[_KF_RATE, i] = (k_new - k) / dt
+                state[_KF, i] = k_new
+    return True
 
 
 def smooth_sign(v: np.ndarray, scale: float) -> np.ndarray:
@@ -169,23 +262,30 @@ class FlexibleJointController:
         self.flexible = bool(flexible)
         self.sign_velocity_scale = float(sign_velocity_scale)
         self._tau_filter = StateVariableFilter(n, derivative_cutoff_hz, dt)
-        # State and outputs (read-only for callers).
+        self._filter_state = self._tau_filter.compiled_state()[:4]  # coef, 1/dt, y, dy
+        # The compiled tick reads one settings table; the gain and rate
+        # attributes become views of it (so an in-place change is seen), the
+        # bounds are immutable and copied.
+        table = self._settings = np.zeros((n, _N_SETTINGS))
+        table[:, _A_LOW:_A_LOW + 2], table[:, _A_HIGH:_A_HIGH + 2] = (
+            theta_a_bounds.lower, theta_a_bounds.upper)
+        table[:, _B_LOW:_B_LOW + 3], table[:, _B_HIGH:_B_HIGH + 3] = (
+            theta_b_bounds.lower, theta_b_bounds.upper)
+        table[:, _KF_LOW], table[:, _KF_HIGH] = kf_bounds.lower, kf_bounds.upper
+        for name, col, width in (("k_vq", _K_VQ, 1), ("k_vphi", _K_VPHI, 1),
+                                 ("k_pphi", _K_PPHI, 1), ("rho_a", _RHO_A, 2),
+                                 ("rho_b", _RHO_B, 3), ("rho_kf", _RHO_KF, 1)):
+            view = table[:, col] if width == 1 else table[:, col:col + width]
+            view[...] = getattr(self, name)
+            setattr(self, name, view)
+        # State and outputs (read-only for callers), rows of two packed arrays.
+        self._state = np.zeros((3, n))
+        self.kf_hat, self._kf_rate, self.q_r = self._state
+        self._out = np.zeros((5, n))
+        self.tau_tid, self.phi_r, self.dphi_r, self.ddphi_r, self.tau = self._out
         self.theta_a_hat = np.clip(self.theta_a0, theta_a_bounds.lower, theta_a_bounds.upper)
         self.theta_b_hat = np.clip(self.theta_b0, theta_b_bounds.lower, theta_b_bounds.upper)
-        self.kf_hat = np.clip(self.kf0, kf_bounds.lower, kf_bounds.upper)
-        self.tau_tid = np.zeros(n)
-        self.q_r = np.zeros(n)
-        self.phi_r = np.zeros(n)
-        self.dphi_r = np.zeros(n)
-        self.ddphi_r = np.zeros(n)
-        self.tau = np.zeros(n)
-        self._kf_rate = np.zeros(n)
-        self._ya = np.zeros((n, 2))
-        self._yb = np.zeros((n, 3))
-        self._s_a = np.zeros((n, 2))
-        self._s_b = np.zeros((n, 3))
-        self._kf_new = np.zeros(n)
-        self._e_defl = np.zeros(n)
+        self.kf_hat[:] = np.clip(self.kf0, kf_bounds.lower, kf_bounds.upper)
 
     def reset(self, q: np.ndarray, tau_tid0: np.ndarray | None = None,
               keep_estimates: bool = False) -> None:
@@ -221,73 +321,17 @@ class FlexibleJointController:
         Returns:
             ``tau`` (n,) [N m] (unsaturated; a view valid until the next call).
         """
-        vs = self.sign_velocity_scale
-        ya, yb = self._ya, self._yb
-        ya[:, 0] = dq_r
-        ya[:, 1] = np.tanh(dq_r / vs)
-        e_q = dq_r - dq
-        tau_tid = self.tau_tid
-        np.einsum("ij,ij->i", ya, self.theta_a_hat, out=tau_tid)
-        tau_tid += tau_link_required
-        tau_tid += self.k_vq * e_q
-        q_r = self.q_r
-        if self.flexible:
-            _, dtau, ddtau = self._tau_filter.update(tau_tid)
-            kf = self.kf_hat
-            np.divide(tau_tid, kf, out=self.phi_r)
-            self.phi_r += q_r
-            self.dphi_r[:] = dtau / kf - tau_tid * self._kf_rate / (kf * kf) + dq_r
-            self.ddphi_r[:] = ddtau / kf + ddq_r
-        else:
-            self.phi_r[:] = q_r
-            self.dphi_r[:] = dq_r
-            self.ddphi_r[:] = ddq_r
-        yb[:, 0] = self.ddphi_r
-        yb[:, 1] = self.dphi_r
-        yb[:, 2] = np.tanh(self.dphi_r / vs)
-        e_phi = self.dphi_r - dphi
-        tau = self.tau
-        np.einsum("ij,ij->i", yb, self.theta_b_hat, out=tau)
-        tau += tau_tid
-        tau += self.k_vphi * e_phi
-        tau += self.k_pphi * (self.phi_r - phi)
-        e_defl = self._e_defl
-        if tau_t is None:
-            # Deflection error (phi_r - phi) - (q_r - q) = tau_tid/kf_hat - (phi - q).
-            np.subtract(self.phi_r, phi, out=e_defl)
-            e_defl -= q_r
-            e_defl += q
-        else:
-            # With the joint torque sensor: tau_t/kf_hat - (phi - q), which is
-            # (phi - q)(k_f/kf_hat - 1) exactly.  It equals the form above when
-            # the motor tracks tau_tid, but a torque-tracking error (motor
-            # friction, contact transients) is not mistaken for a stiffness
-            # error: without it kf_hat drifted by 30-40 % during contact.
-            np.divide(tau_t, self.kf_hat, out=e_defl)
-            e_defl -= phi
-            e_defl += q
-        # q_r integrates dq_r for the next tick, anchored within q_r_limit of q.
-        q_r += self.dt * dq_r
-        err = q_r - q
-        np.clip(err, -self.q_r_limit, self.q_r_limit, out=err)
-        np.add(q, err, out=q_r)
-        if adapt:
-            dt = self.dt
-            np.multiply(ya, e_q[:, None], out=self._s_a)
-            project_update(self.theta_a_hat, self._s_a, self.rho_a, self.theta_a_bounds.lower,
-                           self.theta_a_bounds.upper, dt, out=self.theta_a_hat)
-            np.multiply(yb, e_phi[:, None], out=self._s_b)
-            project_update(self.theta_b_hat, self._s_b, self.rho_b, self.theta_b_bounds.lower,
-                           self.theta_b_bounds.upper, dt, out=self.theta_b_hat)
-            if self.flexible:
-                # (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_defl]
-                s_kf = (tau_tid / self.kf_hat) * (e_phi - e_q + self.kf_position_weight * e_defl)
-                project_update(self.kf_hat, s_kf, self.rho_kf, self.kf_bounds.lower,
-                               self.kf_bounds.upper, dt, out=self._kf_new)
-                np.subtract(self._kf_new, self.kf_hat, out=self._kf_rate)
-                self._kf_rate /= dt
-                self.kf_hat[:] = self._kf_new
-        return tau
+        coef, inv_dt, filt_y, filt_dy = self._filter_state
+        inputs = (_f64(q), _f64(dq), _f64(phi), _f64(dphi), _f64(dq_r), _f64(ddq_r),
+                  _f64(tau_link_required), None if tau_t is None else _f64(tau_t))
+        if not _joint_tick(
+            *inputs, self._settings, self.theta_a_hat, self.theta_b_hat, self._state, self._out,
+            coef, filt_y, filt_dy, inv_dt, self.sign_velocity_scale, self.dt, self.q_r_limit,
+            self.kf_position_weight, self.flexible, bool(adapt),
+        ):
+            raise _shape_error("torques(q, dq, phi, dphi, dq_r, ddq_r, tau_link[, tau_t])",
+                               [a for a in inputs if a is not None], [(self.n,)] * 8)
+        return self.tau
 
     def within_bounds(self) -> bool:
         """True if every adapted parameter is inside its bounds."""

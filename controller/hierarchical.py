@@ -45,6 +45,16 @@ inner loop of 30-100 rad/s bandwidth has poles at about +5 1/s for
 spring modes; the 3rd order is stable on both ends
 (``task_acceleration_filter_order`` selects it).
 
+Cost of a tick
+--------------
+Every step above is a compiled kernel (numba) on preallocated arrays:
+``VdcChain`` (kinematics, recursions, power flows), ``_measured_twist``,
+``_required_motion`` (orientation error, eq. 19 through
+``admittance.required_twist``, eqs. 26, 35 and the wrenches at {E}), the
+filters, ``FlexibleJointController`` and ``adaptation.project_step``.  The
+Jacobian is the chain's own (eq. 3): no pinocchio call per tick
+(``vdc-lab bench`` reports the cost).
+
 Gains (``VdcGains``), tuned on the flexible MuJoCo plant
 --------------------------------------------------------
 Link-side feedback acts on the links through the springs (non-collocated):
@@ -64,16 +74,17 @@ import math
 from dataclasses import dataclass, field, fields
 
 import numpy as np
+from numba import literal_unroll, njit
 
-from .adaptation import ParameterBounds, project_update
-from .admittance import AdmittanceLaw, AdmittanceParameters
+from .adaptation import ParameterBounds, project_step
+from .admittance import AdmittanceLaw, AdmittanceParameters, required_twist
 from .errors import VdcError
-from .filters import ButterworthLowPass, LowPassParameters
+from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
 from .model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, GRAVITY_UP, ArmModel
 from .rigid_body import mass_matrix
-from .spatial import orientation_error
-from .vdc import StateVariableFilter, VdcChain, power_flow_names
+from .small_linalg import cholesky_factor, cholesky_solve
+from .vdc import StateVariableFilter, VdcChain, power_flow_names, state_filter_step
 
 N = 7
 
@@ -284,6 +295,173 @@ def _inputs(specs) -> list[np.ndarray]:
     return arrays
 
 
+#: Names and sizes of ``update``'s vector inputs, in argument order.
+_UPDATE_INPUTS = (("q", N), ("dq", N), ("phi", N), ("dphi", N), ("f_e", 6), ("f_d", 6),
+                  ("x_d", 3), ("xd_dot", 3), ("xd_ddot", 3))
+_UPDATE_SIZES = tuple(n for _, n in _UPDATE_INPUTS)
+
+
+@njit(cache=True)
+def _vectors_ok(arrays, sizes) -> bool:
+    """Every array is a vector of its size with finite entries."""
+    k = 0
+    for a in literal_unroll(arrays):
+        if a.ndim != 1 or a.shape[0] != sizes[k]:
+            return False
+        for v in a:
+            if not math.isfinite(v):
+                return False
+        k += 1
+    return True
+
+
+@njit(cache=True)
+def _saturate(tau, limit, out) -> None:
+    """``out = clip(tau, -limit, limit)`` (motor torque saturation)."""
+    for i in range(tau.shape[0]):
+        out[i] = min(max(tau[i], -limit[i]), limit[i])
+
+
+# ---------------------------------------------------------------- kernels
+@njit(cache=True)
+def _measured_twist(jac, dq, rot, twist, twist_prev, inv_dt, acc_raw, sos_b, sos_a, sos_z,
+                    acc) -> None:
+    """World twist of {E}, ``[R v; R w]`` with ``[v; w] = J dq`` (eq. 3), its
+    finite difference ``(twist - twist_prev) / dt`` and that low-passed into
+    ``acc`` by the Butterworth filter ``(sos_b, sos_a, sos_z)`` (section 5.1)."""
+    for h in range(2):  # linear, angular
+        e0 = e1 = e2 = 0.0  # {E} axes
+        for c in range(dq.shape[0]):
+            e0 += jac[3 * h, c] * dq[c]
+            e1 += jac[3 * h + 1, c] * dq[c]
+            e2 += jac[3 * h + 2, c] * dq[c]
+        for j in range(3):
+            twist[3 * h + j] = rot[j, 0] * e0 + rot[j, 1] * e1 + rot[j, 2] * e2
+    for i in range(6):
+        acc_raw[i] = (twist[i] - twist_prev[i]) * inv_dt
+        twist_prev[i] = twist[i]
+    sos_step(sos_b, sos_a, sos_z, acc_raw, acc)
+
+
+@njit(cache=True)
+def _orientation_error(r_desired, r_actual, out) -> None:
+    """Rotation vector [rad] (world axes) taking ``r_actual`` to ``r_desired``
+    (``spatial.orientation_error``, compiled)."""
+    e = np.empty((3, 3))  # r_desired r_actual^T
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for k in range(3):
+                acc += r_desired[i, k] * r_actual[j, k]
+            e[i, j] = acc
+    ax, ay, az = e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]
+    cos_angle = min(max((e[0, 0] + e[1, 1] + e[2, 2] - 1.0) * 0.5, -1.0), 1.0)
+    angle = math.acos(cos_angle)
+    sin_angle = math.sin(angle)
+    # Near identity the vee of the skew part is already the rotation vector.
+    scale = 0.5 if sin_angle < 1e-9 else angle / (2.0 * sin_angle)
+    out[0], out[1], out[2] = ax * scale, ay * scale, az * scale
+
+
+@njit(cache=True)
+def _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, a, low, sol) -> float:
+    """``sol = (J J^T + lambda^2 I)^-1 rhs`` with the damping of eq. (35)
+    (module docstring); returns ``lambda^2``.
+
+    ``lambda^2 = max_damping^2 (1 - s_min^2 / threshold^2)`` below the
+    threshold, else 0.  ``s_min^2 >= threshold^2`` exactly when
+    ``J J^T - threshold^2 I`` is positive semi-definite, so one Cholesky
+    decides the normal case; the eigenvalue is computed only near a
+    singularity.  ``a``, ``low`` (6, 6) scratch, ``rhs``, ``sol`` (6, k).
+    """
+    rows, cols = jac.shape
+    for i in range(rows):
+        for j in range(i + 1):
+            acc = 0.0
+            for k in range(cols):
+                acc += jac[i, k] * jac[j, k]
+            a[i, j] = acc
+            a[j, i] = acc
+    damping2 = 0.0
+    for i in range(rows):  # low = J J^T - threshold^2 I, factored in place
+        for j in range(i + 1):
+            low[i, j] = a[i, j] - (thr2 if i == j else 0.0)
+    if not cholesky_factor(low, low):
+        s_min2 = np.linalg.eigvalsh(a)[0]
+        if s_min2 < thr2:
+            damping2 = max_damping2 * (1.0 - max(s_min2, 0.0) / thr2)
+            for i in range(rows):
+                a[i, i] += damping2
+    if cholesky_factor(a, low):
+        for c in range(rhs.shape[1]):
+            cholesky_solve(low, rhs[:, c], sol[:, c])
+    else:  # singular and undamped (pinv_damping = 0): whatever LU makes of it
+        sol[:, :] = np.linalg.solve(a, rhs)
+    return damping2
+
+
+@njit(cache=True)
+def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d, q, q_ref,
+                     dq, lam, posture_gain, thr2, max_damping2, work, post, twist_r, ev_r, dq_r,
+                     ef_r, ef, pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
+                     svf_out_ddy) -> None:
+    """From the measured state to the required joint velocity, in place.
+
+    The admittance (19) in world axes (``admittance.required_twist``, with
+    ``w_d = 0``, ``al_d = 0``), the required twist in {E}
+    ``E V_r = [R^T xr_dot; R^T w_r]`` (26), the redundancy resolution (35)
+    ``dq_r = J# E V_r + (I - J# J) post`` with ``post = k_p (q_ref - q)``,
+    the wrenches the object exerts on the environment in {E} axes
+    ``E F = -[R^T f; R^T n]`` (28, 5), and ``pair = [dq_r, dq]`` through the
+    differentiator ``svf_*`` (a ``StateVariableFilter``: ``svf_out_dy`` holds
+    ``[ddq_r, ddq]``).  ``work`` (5, 6, 6) scratch, ``post`` (n,).
+    """
+    n = q.shape[0]
+    pos_err, ori_err, w_d = work[0, 0, :3], work[0, 1, :3], work[0, 2, :3]
+    acc_d, werr = work[0, 3], work[0, 4]
+    for i in range(3):
+        pos_err[i] = x_d[i] - x[i]
+        w_d[i] = 0.0
+        acc_d[i] = xd_ddot[i]
+        acc_d[3 + i] = 0.0
+    for i in range(6):
+        werr[i] = f_e[i] - f_d[i]
+    _orientation_error(r_desired, rot, ori_err)
+    required_twist(lam, pos_err, ori_err, xd_dot, w_d, acc_d, acc, werr, twist_r)
+    for h in range(2):  # R^T on both halves
+        for j in range(3):
+            v = 0.0
+            fr = 0.0
+            fa = 0.0
+            for k in range(3):
+                v += twist_r[3 * h + k] * rot[k, j]
+                fr += f_d[3 * h + k] * rot[k, j]
+                fa += f_e[3 * h + k] * rot[k, j]
+            ev_r[3 * h + j] = v
+            ef_r[3 * h + j] = -fr
+            ef[3 * h + j] = -fa
+    # (35): solve for both right-hand sides [E V_r, J post] at once.
+    rhs, sol = work[1, :, :2], work[2, :, :2]
+    for c in range(n):
+        post[c] = posture_gain * (q_ref[c] - q[c])
+    for r in range(6):
+        acc_jp = 0.0
+        for c in range(n):
+            acc_jp += jac[r, c] * post[c]
+        rhs[r, 0] = ev_r[r]
+        rhs[r, 1] = acc_jp
+    _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, work[3], work[4], sol)
+    for c in range(n):
+        acc_q = 0.0
+        for r in range(6):
+            acc_q += jac[r, c] * (sol[r, 0] - sol[r, 1])
+        dq_r[c] = acc_q + post[c]
+        pair[c] = dq_r[c]
+        pair[n + c] = dq[c]
+    state_filter_step(pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
+                      svf_out_ddy)
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     v = a.view()
     v.flags.writeable = False
@@ -359,6 +537,11 @@ class AdmittanceVdcController:
             LowPassParameters(cutoff_hz=g.task_acceleration_cutoff_hz, sample_rate_hz=1.0 / dt,
                               order=int(g.task_acceleration_filter_order)), 6
         )
+        # Both filters run inside the tick's kernels on these (persistent) arrays.
+        self._acc_sos = self._acc_filter.compiled_state()
+        self._acc_joint_state = self._acc_joint_filter.compiled_state()
+        dpair = self._acc_joint_state[5]  # filtered d/dt [dq_r, dq]
+        self._ddq_r, self._ddq = dpair[:N], dpair[N:]
         self.power_flow_names = power_flow_names(N)
         self._power = np.zeros(len(self.power_flow_names))
         # Per-tick state.
@@ -368,15 +551,18 @@ class AdmittanceVdcController:
         self._twist_prev = np.zeros(6)
         self._twist_r = np.zeros(6)
         self._acc = np.zeros(6)
-        self._acc_d = np.zeros(6)
+        self._acc_raw = np.zeros(6)
         self._EV_r = np.zeros(6)
         self._EF_r = np.zeros(6)
         self._EF = np.zeros(6)
-        self._rhs = np.zeros((6, 2))
+        self._post = np.zeros(N)
+        self._work = np.zeros((5, 6, 6))
+        self._thr2 = g.singular_threshold ** 2
+        self._max_damping2 = g.pinv_damping ** 2
+        self._theta_links = self._theta[:N]  # views: adapted in place
+        self._theta_obj = self._theta[N]
         self._tau = np.zeros(N)
-        self._zero3 = np.zeros(3)
         self._zero6 = np.zeros(6)
-        self._eye6 = np.eye(6)
         self.x_d = np.zeros(3)
         self.R_d = np.eye(3)
         self._ticks = 0
@@ -461,72 +647,46 @@ class AdmittanceVdcController:
         dt = self.dt
         if f_d is None:
             f_d = self._zero6
-        q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot = _inputs(
-            (("q", q, N), ("dq", dq, N), ("phi", phi, N), ("dphi", dphi, N), ("f_e", f_e, 6),
-             ("f_d", f_d, 6), ("x_d", x_d, 3), ("xd_dot", xd_dot, 3), ("xd_ddot", xd_ddot, 3)))
+        arrays = (q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot)
+        nd = np.ndarray
+        if not (type(q) is nd and type(dq) is nd and type(phi) is nd and type(dphi) is nd
+                and type(f_e) is nd and type(f_d) is nd and type(x_d) is nd
+                and type(xd_dot) is nd and type(xd_ddot) is nd
+                and _vectors_ok(arrays, _UPDATE_SIZES)):
+            # Not plain finite vectors: convert, and raise naming the bad one.
+            q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot = _inputs(
+                [(name, a, n) for (name, n), a in zip(_UPDATE_INPUTS, arrays)])
         self.x_d = x_d
         ch = self.chain
+        # Kinematics: {B_i} transforms, tool pose and the Jacobian (3).
         ch.kinematics(q)
-        jac = ch.J
-        r = ch.tool_rotation
-        x = ch.tool_position
-        # Measured tool twist in world axes and its filtered derivative.
-        ev = jac @ dq
-        tw = self._twist
-        # [v; w] in world = rows of the (2, 3) block times R^T (both halves at once).
-        np.matmul(ev.reshape(2, 3), r.T, out=tw.reshape(2, 3))
-        acc_raw = tw - self._twist_prev
-        acc_raw *= 1.0 / dt
-        self._twist_prev[:] = tw
-        self._acc[:] = self._acc_filter.update(acc_raw)
-        # Admittance (19) for translation and orientation.
-        self._acc_d[:3] = xd_ddot
-        tw_r = self.admittance.required_velocity(
-            x_d - x, orientation_error(self.R_d, r), xd_dot, self._zero3, self._acc_d,
-            self._acc, f_e - f_d,
+        jac, r = ch.J, ch.tool_rotation
+        # Measured tool twist in world axes and its filtered derivative (5.1).
+        _measured_twist(jac, dq, r, self._twist, self._twist_prev, 1.0 / dt, self._acc_raw,
+                        *self._acc_sos, self._acc)
+        # Admittance (19), E V_r (26), redundancy (35), wrenches at {E}.
+        adm = self.admittance
+        _required_motion(
+            jac, r, ch.tool_position, x_d, self.R_d, xd_dot, xd_ddot, self._acc, f_e, f_d, q,
+            self._q_ref, dq, adm.current, g.posture_gain, self._thr2, self._max_damping2,
+            self._work, self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
+            self._dq_pair, *self._acc_joint_state,
         )
-        self._twist_r[:] = tw_r
-        ev_r = self._EV_r
-        np.matmul(tw_r.reshape(2, 3), r, out=ev_r.reshape(2, 3))
-        # Redundancy (35): damped pseudo-inverse plus null-space posture.
-        a = jac @ jac.T
-        damping2 = 0.0
-        s_min2 = np.linalg.eigvalsh(a)[0]
-        thr2 = g.singular_threshold ** 2
-        if s_min2 < thr2:
-            damping2 = g.pinv_damping ** 2 * (1.0 - max(s_min2, 0.0) / thr2)
-            a = a + damping2 * self._eye6
-        post = g.posture_gain * (self._q_ref - q)
-        rhs = self._rhs
-        rhs[:, 0] = ev_r
-        rhs[:, 1] = jac @ post
-        sol = np.linalg.solve(a, rhs)
-        dq_nom = jac.T @ (sol[:, 0] - sol[:, 1]) + post
-        dq_r = self._dq_r
-        dq_r[:] = dq_nom
-        pair = self._dq_pair
-        pair[:N] = dq_r
-        pair[N:] = dq
-        _, dpair, _ = self._acc_joint_filter.update(pair)
-        ddq_r = dpair[:N]
-        ddq = dpair[N:]
-        # Recursions and object/link control.
+        adm.advance()
+        dq_r, ddq_r, ddq = self._dq_r, self._ddq_r, self._ddq
+        # Recursions (2), (36) and object/link control (29), (34), (37), (5).
         ch.forward(dq, ddq, dq_r, ddq_r)
-        ef_r, ef = self._EF_r, self._EF
-        np.matmul(f_d.reshape(2, 3), r, out=ef_r.reshape(2, 3))
-        ef_r *= -1.0
-        np.matmul(f_e.reshape(2, 3), r, out=ef.reshape(2, 3))
-        ef *= -1.0
-        theta = self._theta
-        ch.backward(theta[:N], theta[N], self.K_B, self.K_O, ef_r, ef)
+        ch.backward(self._theta_links, self._theta_obj, self.K_B, self.K_O, self._EF_r,
+                    self._EF)
         # Joints (38)-(41).
         tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t)
         # Adaptation of links and object (32), (33).
-        project_update(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
-                       self.theta_bounds.upper, dt, out=theta)
-        ch.power_flows(ev_r, out=self._power)
+        theta = self._theta
+        project_step(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
+                     self.theta_bounds.upper, dt, theta)
+        ch.power_flows(self._EV_r, out=self._power)
         out = self._tau
-        np.clip(tau, -g.torque_limit, g.torque_limit, out=out)
+        _saturate(tau, g.torque_limit, out)
         self._ticks += 1
         return out.copy()
 

@@ -65,9 +65,10 @@ for manipulability ``w = sqrt(det(J J^T)) < w_0`` and zero otherwise
 Cost per tick
 -------------
 Four pinocchio calls (``G``, ``C``, ``M``, ``J``: ~6 us) and two compiled
-kernels, one per concept: ``_residual_step`` (eqs. 8, 11-14) and
-``_damped_wrench`` (eq. 17, its own 6x6 Cholesky).  ``wrench(q)`` right after
-``update`` at the same ``q`` returns the estimate ``update`` already solved.
+kernels (numba): ``_residual_step`` (eqs. 8, 11-14, with ``_known_input``
+for eq. 13) and ``_damped_wrench`` (eq. 17, a 6x6 Cholesky from
+``controller.small_linalg``).  ``wrench(q)`` right after ``update`` at the
+same ``q`` returns the estimate ``update`` already solved.
 """
 
 from __future__ import annotations
@@ -83,6 +84,7 @@ from numba import njit
 from .errors import VdcError
 from .filters import ButterworthLowPass, LowPassParameters
 from .model import ArmModel
+from .small_linalg import cholesky_det, cholesky_factor, cholesky_solve
 
 #: The paper's cut-off of the joint-torque filter [Hz] (section 5.1).
 PAPER_TORQUE_CUTOFF_HZ = 3.0
@@ -127,13 +129,16 @@ def _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, inv_smoothing, 
 
 
 @njit(cache=True)
-def _residual_step(u, mass, dq, p0, u_prev, integral, r, gain, dt):
+def _residual_step(tau_t, dq, gravity, coriolis, mass, viscous, coulomb, inv_smoothing,
+                   tanh_sign, p0, u, u_prev, integral, r, gain, dt):
     """One tick of the discrete residual (eqs. 11, 14; module docstring).
 
+    ``u_k`` from ``_known_input``, then
     ``I_k = I_{k-1} + T ((u_{k-1} + u_k) / 2 + r_{k-1})`` and
     ``r_k = K_I (M(q_k) dq_k - p_0 - I_k)``; ``integral``, ``r`` (holding
     ``r_{k-1}`` on entry) and ``u_prev`` (becomes ``u_k``) are updated in place.
     """
+    _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, inv_smoothing, tanh_sign, u)
     n = r.shape[0]
     for i in range(n):
         integral[i] += 0.5 * dt * (u_prev[i] + u[i]) + dt * r[i]
@@ -146,42 +151,6 @@ def _residual_step(u, mass, dq, p0, u_prev, integral, r, gain, dt):
 
 
 @njit(cache=True)
-def _cholesky_solve(a, b, x):
-    """Solve ``a x = b`` for symmetric positive definite ``a`` (6x6, not modified).
-
-    Returns ``det(a)`` (= prod(diag(L))^2), or 0.0 if ``a`` is not positive
-    definite (then ``x`` is undefined).
-    """
-    n = b.shape[0]
-    low = np.zeros((n, n))
-    det = 1.0
-    for j in range(n):
-        d = a[j, j]
-        for k in range(j):
-            d -= low[j, k] * low[j, k]
-        if not d > 0.0:
-            return 0.0
-        low[j, j] = math.sqrt(d)
-        det *= d
-        for i in range(j + 1, n):
-            s = a[i, j]
-            for k in range(j):
-                s -= low[i, k] * low[j, k]
-            low[i, j] = s / low[j, j]
-    for i in range(n):  # L y = b
-        s = b[i]
-        for k in range(i):
-            s -= low[i, k] * x[k]
-        x[i] = s / low[i, i]
-    for i in range(n - 1, -1, -1):  # L^T x = y
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= low[k, i] * x[k]
-        x[i] = s / low[i, i]
-    return det
-
-
-@njit(cache=True)
 def _damped_wrench(jac, r, w0_sq, lambda_sq, out):
     """Eq. (17), ``F = pinv(J^T) r = (J J^T + lambda^2 I)^-1 J r`` [N, N m].
 
@@ -190,6 +159,7 @@ def _damped_wrench(jac, r, w0_sq, lambda_sq, out):
     """
     rows, cols = jac.shape
     a = np.empty((rows, rows))
+    low = np.empty((rows, rows))
     b = np.empty(rows)
     for i in range(rows):
         s = 0.0
@@ -202,12 +172,25 @@ def _damped_wrench(jac, r, w0_sq, lambda_sq, out):
                 s += jac[i, k] * jac[j, k]
             a[i, j] = s
             a[j, i] = s
-    det = _cholesky_solve(a, b, out)
+    # w^2 = det(J J^T) = prod(diag(L))^2; 0 where J J^T is singular.
+    det = 0.0
+    if cholesky_factor(a, low):
+        det = cholesky_det(low)
+        cholesky_solve(low, b, out)
     if det < w0_sq:
         damping = lambda_sq * (1.0 - det / w0_sq)
         for i in range(rows):
             a[i, i] += damping
-        _cholesky_solve(a, b, out)
+        cholesky_factor(a, low)  # positive definite: damping > 0
+        cholesky_solve(low, b, out)
+
+
+@njit(cache=True)
+def _estimate_step(jac, q, r, w0_sq, lambda_sq, out, q_seen):
+    """``_damped_wrench`` into the estimate ``out``, remembering ``q`` in ``q_seen``."""
+    _damped_wrench(jac, r, w0_sq, lambda_sq, out)
+    for i in range(q.shape[0]):
+        q_seen[i] = q[i]
 
 
 @njit(cache=True)
@@ -472,18 +455,22 @@ class MomentumObserver:
         """
         if not self._ready:
             raise VdcError("MomentumObserver.update called before reset(q, dq)")
-        q = np.asarray(q, dtype=float)
-        dq = np.asarray(dq, dtype=float)
-        tau_t = np.asarray(tau_t, dtype=float)
-        u = self._u
-        self._input(q, dq, tau_t, u)
+        nd = np.ndarray
+        if not (type(q) is nd and type(dq) is nd and type(tau_t) is nd):
+            q, dq, tau_t = (np.asarray(a, dtype=float) for a in (q, dq, tau_t))
+        if tau_t.shape != (self._n,):  # q and dq are checked by pinocchio
+            raise VdcError(f"tau_t must have shape ({self._n},), got {tau_t.shape}")
+        model, data = self._model, self._data
         _residual_step(
-            u, pin.crba(self._model, self._data, q), dq, self._p0, self._u_prev,
+            tau_t, dq, pin.computeGeneralizedGravity(model, data, q),
+            pin.computeCoriolisMatrix(model, data, q, dq), pin.crba(model, data, q),
+            self._fv, self._fc, self._inv_vs, self._tanh, self._p0, self._u, self._u_prev,
             self._integral, self._r_raw, self._gain, self._dt,
         )
         self._r = self._r_raw if self._filter is None else self._filter.update(self._r_raw)
-        self._wrench_from_residual(q, self._r, self._wrench)
-        self._wrench_q[:] = q
+        jac = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)
+        _estimate_step(jac, q, self._r, self._w0_sq, self._lambda_sq, self._wrench,
+                       self._wrench_q)
         return self._r.copy()
 
     # ----------------------------------------------------------------- eq. 17

@@ -34,23 +34,27 @@ m rx rz - Ixz, m ry rz - Iyz, Ixx, Iyy, Izz]`` with ``h = m r`` (the order of
   ``= m u + (skew(al) + W skew(wr)) h``  with ``u = a + w x v + g``.
 * Moment row: ``n = h x u + J (al + w x wr) + w x (J wr) - m|r|^2 (w x wr)``.
 
-Writing ``J b = L(b) j`` for ``j = [Jxx, Jyy, Jzz, Jxy, Jxz, Jyz]`` gives the
-columns below.  Every entry is linear in the 18 "features"
-``u (3), al (3), beta = al + w x wr (3), w wr^T (9)``; the batched regressor
-used per tick is therefore one (B, 18) x (18, 78) product, whose constant
-matrix is read off the hand-written formula once at import.
+With ``beta = al + w x wr`` and ``J = sum_kl J_kl E_kl`` over the symmetric
+basis ``E_kl`` (``e_k e_k^T``, or ``e_k e_l^T + e_l e_k^T`` for k != l), the
+terms ``J beta + w x (J wr)`` are ``sum_kl J_kl N_kl`` with
+``N_kl = E_kl beta + w x (E_kl wr)``; substituting ``j`` in terms of theta
+gives the columns 4..12 of the moment row.  ``_regressor_into`` writes these
+formulas out for one body (compiled with numba, no temporaries); the tests
+check them against ``M_A dV_r + C_A V_r + G_A`` and Newton-Euler.
+``_net_wrench_into`` evaluates the same rows times theta directly, for
+callers that need ``Y theta`` but not ``Y``.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .errors import VdcError
 from .model import RigidBodyParameters
 from .spatial import skew
 
 N_THETA = 13
-N_FEATURES = 18
 
 
 def mass_matrix(params: RigidBodyParameters) -> np.ndarray:
@@ -90,128 +94,125 @@ def gravity_vector(params: RigidBodyParameters, g_up_in_body: np.ndarray) -> np.
     return np.concatenate([m * g, m * skew(params.com) @ g])
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis, written out (``np.cross`` is slow)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
+@njit(cache=True)
+def _inertia_term(k: int, l: int, i: int, beta, wr, w_skew) -> float:
+    """Row ``i`` of ``N_kl = E_kl beta + w x (E_kl wr)`` (module docstring).
 
-
-def _regressor_from_features(
-    u: np.ndarray, al: np.ndarray, beta: np.ndarray, w_wr: np.ndarray
-) -> np.ndarray:
-    """The hand-derived regressor (module docstring) from its features.
-
-    Args:
-        u: ``a + w x v + g`` (3,).
-        al: required angular acceleration (3,).
-        beta: ``al + w x wr`` (3,).
-        w_wr: ``outer(w, wr)`` (3, 3), measured times required angular velocity.
+    ``E_kl x = x_l e_k + x_k e_l`` (k != l) or ``x_k e_k`` (k == l), and
+    ``(w x e_k)_i = skew(w)[i, k]``.
     """
-    y = np.zeros((6, N_THETA))
-    # Quantities bilinear in (w, wr), all read off w_wr = w wr^T.
-    dot = np.trace(w_wr)  # w . wr
-    c = np.array(  # w x wr
-        [
-            w_wr[1, 2] - w_wr[2, 1],
-            w_wr[2, 0] - w_wr[0, 2],
-            w_wr[0, 1] - w_wr[1, 0],
-        ]
-    )
-    w_skew_wr = w_wr.T - dot * np.eye(3)  # skew(w) skew(wr) = wr w^T - (w.wr) I
-    # Force row.
-    y[:3, 0] = u
-    y[:3, 1:4] = skew(al) + w_skew_wr
-    # Moment row: h x u = -skew(u) h.
-    y[3:, 1:4] = -skew(u)
-    # N j = J beta + w x (J wr) with j = [Jxx, Jyy, Jzz, Jxy, Jxz, Jyz].
-    # w x e_k * wr_l is the entry-wise bilinear term w_k-free: (w x e_k) wr_l.
-    def w_cross_e(k: int, l: int) -> np.ndarray:
-        # (w x e_k) * wr_l, written with w_wr[i, l] = w_i wr_l.
-        col = np.zeros(3)
-        if k == 0:
-            col[1], col[2] = w_wr[2, l], -w_wr[1, l]
-        elif k == 1:
-            col[0], col[2] = -w_wr[2, l], w_wr[0, l]
-        else:
-            col[0], col[1] = w_wr[1, l], -w_wr[0, l]
-        return col
-
-    e = np.eye(3)
-    n = np.zeros((3, 6))
-    n[:, 0] = beta[0] * e[0] + w_cross_e(0, 0)
-    n[:, 1] = beta[1] * e[1] + w_cross_e(1, 1)
-    n[:, 2] = beta[2] * e[2] + w_cross_e(2, 2)
-    n[:, 3] = beta[1] * e[0] + beta[0] * e[1] + w_cross_e(0, 1) + w_cross_e(1, 0)
-    n[:, 4] = beta[2] * e[0] + beta[0] * e[2] + w_cross_e(0, 2) + w_cross_e(2, 0)
-    n[:, 5] = beta[2] * e[1] + beta[1] * e[2] + w_cross_e(1, 2) + w_cross_e(2, 1)
-    # j (and m |r|^2) in terms of theta, see the module docstring.
-    y[3:, 4] = n[:, 1] + n[:, 2] - c
-    y[3:, 5] = n[:, 0] + n[:, 2] - c
-    y[3:, 6] = n[:, 0] + n[:, 1] - c
-    y[3:, 7] = -n[:, 3]
-    y[3:, 8] = -n[:, 4]
-    y[3:, 9] = -n[:, 5]
-    y[3:, 10] = n[:, 0]
-    y[3:, 11] = n[:, 1]
-    y[3:, 12] = n[:, 2]
-    return y
+    if k == l:
+        return (beta[k] if i == k else 0.0) + wr[k] * w_skew[i][k]
+    return ((beta[l] if i == k else 0.0) + (beta[k] if i == l else 0.0)
+            + wr[l] * w_skew[i][k] + wr[k] * w_skew[i][l])
 
 
-def _feature_matrix() -> np.ndarray:
-    """(18, 78): ``Y.ravel() = features @ F`` (Y is linear in the features)."""
-    f = np.zeros((N_FEATURES, 6 * N_THETA))
-    for k in range(N_FEATURES):
-        phi = np.zeros(N_FEATURES)
-        phi[k] = 1.0
-        f[k] = _regressor_from_features(phi[0:3], phi[3:6], phi[6:9], phi[9:].reshape(3, 3)).ravel()
-    return f
+@njit(cache=True)
+def _regressor_into(dv_r, v_r, w, g_up, y) -> None:
+    """The (6, 13) regressor of eq. (29) of one body into ``y`` (module docstring).
 
-
-_FEATURES_TO_Y = _feature_matrix()
-
-
-def features(
-    dV_r: np.ndarray, V_r: np.ndarray, w: np.ndarray, g_up: np.ndarray, out: np.ndarray | None = None
-) -> np.ndarray:
-    """The 18 features of the regressor for a batch of bodies.
-
-    Args:
-        dV_r: (B, 6) required acceleration ``d/dt(A_V_r)`` [m/s^2, rad/s^2].
-        V_r: (B, 6) required velocity [m/s, rad/s].
-        w: (B, 3) measured angular velocity [rad/s].
-        g_up: (B, 3) upward gravity in the body frames [m/s^2].
-        out: optional (B, 18) buffer.
+    ``dv_r = [a; al]``, ``v_r = [v; wr]`` (6,), measured ``w`` and upward
+    gravity ``g_up`` in the body frame (3,).
     """
-    b = dV_r.shape[0]
-    if out is None:
-        out = np.empty((b, N_FEATURES))
-    v = V_r[:, :3]
-    wr = V_r[:, 3:]
-    # u = a + w x v + g
-    out[:, 0] = dV_r[:, 0] + w[:, 1] * v[:, 2] - w[:, 2] * v[:, 1] + g_up[:, 0]
-    out[:, 1] = dV_r[:, 1] + w[:, 2] * v[:, 0] - w[:, 0] * v[:, 2] + g_up[:, 1]
-    out[:, 2] = dV_r[:, 2] + w[:, 0] * v[:, 1] - w[:, 1] * v[:, 0] + g_up[:, 2]
-    out[:, 3:6] = dV_r[:, 3:]
-    # beta = al + w x wr
-    out[:, 6] = dV_r[:, 3] + w[:, 1] * wr[:, 2] - w[:, 2] * wr[:, 1]
-    out[:, 7] = dV_r[:, 4] + w[:, 2] * wr[:, 0] - w[:, 0] * wr[:, 2]
-    out[:, 8] = dV_r[:, 5] + w[:, 0] * wr[:, 1] - w[:, 1] * wr[:, 0]
-    np.multiply(w[:, :, None], wr[:, None, :], out=out[:, 9:].reshape(b, 3, 3))
-    return out
+    wr = (v_r[3], v_r[4], v_r[5])
+    w_skew = ((0.0, -w[2], w[1]), (w[2], 0.0, -w[0]), (-w[1], w[0], 0.0))
+    # u = a + w x v + g,  c = w x wr,  beta = al + c
+    u = (dv_r[0] + w[1] * v_r[2] - w[2] * v_r[1] + g_up[0],
+         dv_r[1] + w[2] * v_r[0] - w[0] * v_r[2] + g_up[1],
+         dv_r[2] + w[0] * v_r[1] - w[1] * v_r[0] + g_up[2])
+    c = (w[1] * wr[2] - w[2] * wr[1], w[2] * wr[0] - w[0] * wr[2], w[0] * wr[1] - w[1] * wr[0])
+    beta = (dv_r[3] + c[0], dv_r[4] + c[1], dv_r[5] + c[2])
+    al_skew = ((0.0, -dv_r[5], dv_r[4]), (dv_r[5], 0.0, -dv_r[3]), (-dv_r[4], dv_r[3], 0.0))
+    u_skew = ((0.0, -u[2], u[1]), (u[2], 0.0, -u[0]), (-u[1], u[0], 0.0))
+    dot = w[0] * wr[0] + w[1] * wr[1] + w[2] * wr[2]  # w . wr
+    for i in range(3):
+        # Force row: f = m u + (skew(al) + W skew(wr)) h, W skew(wr) = wr w^T - (w.wr) I.
+        y[i, 0] = u[i]
+        for j in range(3):
+            y[i, 1 + j] = al_skew[i][j] + wr[i] * w[j] - (dot if i == j else 0.0)
+        for j in range(4, N_THETA):
+            y[i, j] = 0.0
+        # Moment row: h x u = -skew(u) h, then the inertia terms.
+        y[3 + i, 0] = 0.0
+        for j in range(3):
+            y[3 + i, 1 + j] = -u_skew[i][j]
+        n_xx = _inertia_term(0, 0, i, beta, wr, w_skew)
+        n_yy = _inertia_term(1, 1, i, beta, wr, w_skew)
+        n_zz = _inertia_term(2, 2, i, beta, wr, w_skew)
+        # j in theta: Jxx = th10 + th5 + th6, Jyy = th11 + th4 + th6,
+        # Jzz = th12 + th4 + th5, Jxy = -th7, Jxz = -th8, Jyz = -th9 and
+        # m |r|^2 = th4 + th5 + th6 (times -(w x wr)).
+        y[3 + i, 4] = n_yy + n_zz - c[i]
+        y[3 + i, 5] = n_xx + n_zz - c[i]
+        y[3 + i, 6] = n_xx + n_yy - c[i]
+        y[3 + i, 7] = -_inertia_term(0, 1, i, beta, wr, w_skew)
+        y[3 + i, 8] = -_inertia_term(0, 2, i, beta, wr, w_skew)
+        y[3 + i, 9] = -_inertia_term(1, 2, i, beta, wr, w_skew)
+        y[3 + i, 10] = n_xx
+        y[3 + i, 11] = n_yy
+        y[3 + i, 12] = n_zz
+
+
+@njit(cache=True)
+def _net_wrench_into(theta, dv_r, v_r, w, g_up, out) -> None:
+    """``Y(dV_r, V_r, w, g) theta`` (6,) without forming ``Y``: the force and
+    moment rows of the module docstring with ``m, h, J, m|r|^2`` read off theta.
+
+    ``f = m u + al x h + w x (wr x h)``,
+    ``n = h x u + J beta + w x (J wr) - m|r|^2 (w x wr)``.
+    """
+    m, hx, hy, hz = theta[0], theta[1], theta[2], theta[3]
+    mr2 = theta[4] + theta[5] + theta[6]
+    jxx, jyy, jzz = theta[10] + theta[5] + theta[6], theta[11] + theta[4] + theta[6], \
+        theta[12] + theta[4] + theta[5]
+    jxy, jxz, jyz = -theta[7], -theta[8], -theta[9]
+    wx, wy, wz = w[0], w[1], w[2]
+    rx, ry, rz = v_r[3], v_r[4], v_r[5]
+    ax, ay, az = dv_r[3], dv_r[4], dv_r[5]
+    ux = dv_r[0] + wy * v_r[2] - wz * v_r[1] + g_up[0]
+    uy = dv_r[1] + wz * v_r[0] - wx * v_r[2] + g_up[1]
+    uz = dv_r[2] + wx * v_r[1] - wy * v_r[0] + g_up[2]
+    cx, cy, cz = wy * rz - wz * ry, wz * rx - wx * rz, wx * ry - wy * rx  # w x wr
+    bx, by, bz = ax + cx, ay + cy, az + cz  # beta
+    px, py, pz = ry * hz - rz * hy, rz * hx - rx * hz, rx * hy - ry * hx  # wr x h
+    out[0] = m * ux + (ay * hz - az * hy) + (wy * pz - wz * py)
+    out[1] = m * uy + (az * hx - ax * hz) + (wz * px - wx * pz)
+    out[2] = m * uz + (ax * hy - ay * hx) + (wx * py - wy * px)
+    jrx = jxx * rx + jxy * ry + jxz * rz  # J wr
+    jry = jxy * rx + jyy * ry + jyz * rz
+    jrz = jxz * rx + jyz * ry + jzz * rz
+    out[3] = ((hy * uz - hz * uy) + (jxx * bx + jxy * by + jxz * bz)
+              + (wy * jrz - wz * jry) - mr2 * cx)
+    out[4] = ((hz * ux - hx * uz) + (jxy * bx + jyy * by + jyz * bz)
+              + (wz * jrx - wx * jrz) - mr2 * cy)
+    out[5] = ((hx * uy - hy * ux) + (jxz * bx + jyz * by + jzz * bz)
+              + (wx * jry - wy * jrx) - mr2 * cz)
+
+
+@njit(cache=True)
+def _regressor_batch_into(dv_r, v_r, w, g_up, y) -> None:
+    for b in range(dv_r.shape[0]):
+        _regressor_into(dv_r[b], v_r[b], w[b], g_up[b], y[b])
 
 
 def regressor_batch(
     dV_r: np.ndarray, V_r: np.ndarray, w: np.ndarray, g_up: np.ndarray, out: np.ndarray | None = None
 ) -> np.ndarray:
-    """Regressors ``Y`` (B, 6, 13) of eq. (29) for a batch of bodies (see :func:`regressor`)."""
-    phi = features(dV_r, V_r, w, g_up)
-    y = phi @ _FEATURES_TO_Y
+    """Regressors ``Y`` (B, 6, 13) of eq. (29) for a batch of bodies (see :func:`regressor`).
+
+    ``dV_r``, ``V_r`` (B, 6), ``w``, ``g_up`` (B, 3); ``out``: optional (B, 6, 13) buffer.
+    """
+    arrays = [np.ascontiguousarray(a, dtype=float) for a in (dV_r, V_r, w, g_up)]
+    b = arrays[0].shape[0] if arrays[0].ndim == 2 else -1
+    shapes = [(b, 6), (b, 6), (b, 3), (b, 3)]
+    if b < 0 or [a.shape for a in arrays] != shapes:
+        raise VdcError(f"regressor_batch: expected shapes (B, 6), (B, 6), (B, 3), (B, 3), "
+                       f"got {[a.shape for a in arrays]}")
     if out is None:
-        return y.reshape(-1, 6, N_THETA)
-    out[:] = y.reshape(-1, 6, N_THETA)
+        out = np.empty((b, 6, N_THETA))
+    elif out.shape != (b, 6, N_THETA):
+        raise VdcError(f"regressor_batch: out must have shape {(b, 6, N_THETA)}, got {out.shape}")
+    _regressor_batch_into(*arrays, out)
     return out
 
 

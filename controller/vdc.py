@@ -58,27 +58,281 @@ wrench, so that ``z^T B_i F`` is the rigid-body inverse dynamics; it equals
 ``pinocchio.rnea`` on the nominal model (tests/test_vdc.py).
 
 The per-tick path works on plain preallocated numpy arrays (no pinocchio
-objects), vectorised across bodies where the recursion allows it (the
-regressors of all bodies are one matrix product), so that it can later be
-compiled as is.  Its cost is linear in the number of links
-(``synthetic_chain_benchmark``).
+objects) through compiled kernels (numba), one per concept:
+``_joint_kinematics`` (eqs. 1, 3: transforms, world poses, Jacobian),
+``_velocity_recursion`` (eqs. 2, 36), ``_wrench_recursion`` (eqs. 29, 34,
+37, 5: regressors, control wrenches, adaptation signals and the force
+recursion), ``_power_flows`` (eq. 42) and ``state_filter_step`` for
+:class:`StateVariableFilter`.  Each visits every body once, so the cost is
+linear in the number of links (``synthetic_chain_benchmark``).
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
+from numba import njit
 from scipy.linalg import expm
 
 from .errors import VdcError
 from .model import GRAVITY_UP, ArmModel
-from .rigid_body import N_THETA, regressor_batch
+from .rigid_body import N_THETA, _net_wrench_into, _regressor_into
 from .spatial import force_transform, skew
 
 #: Column indices of the per-body stacked state: velocity, required velocity,
 #: their time derivatives, and the gravity "acceleration".
 _V, _VR, _DV, _DVR, _G = range(5)
+
+
+def _f64(x) -> np.ndarray:
+    """``x`` itself if it is an array (the kernels take any dtype), else as floats."""
+    return x if type(x) is np.ndarray else np.asarray(x, dtype=float)
+
+
+def _shape_error(what: str, arrays, shapes) -> VdcError:
+    got = [np.shape(a) for a in arrays]
+    return VdcError(f"{what}: expected shapes {list(shapes)}, got {got}")
+
+
+# ---------------------------------------------------------------- kernels
+@njit(cache=True)
+def state_filter_channel(coef, c, inv_dt, y, dy, u):
+    """One exact step of ``y'' = w^2 (u - y) - 2 zeta w y'`` on channel ``c``.
+
+    ``coef`` rows ``a11, a12, a21, a22, b1, b2`` (the discrete state
+    matrix and input vector); ``y[c]``, ``dy[c]`` advance in place with the
+    input ``u`` held.  Returns the new ``y``, ``dy`` and the mean second
+    derivative over the step ``(dy_{k+1} - dy_k) / dt``.
+    """
+    y0, dy0 = y[c], dy[c]
+    y1 = coef[0, c] * y0 + coef[1, c] * dy0 + coef[4, c] * u
+    dy1 = coef[3, c] * dy0 + coef[2, c] * y0 + coef[5, c] * u
+    y[c], dy[c] = y1, dy1
+    return y1, dy1, dy1 * inv_dt - dy0 * inv_dt
+
+
+@njit(cache=True)
+def state_filter_step(u, coef, inv_dt, y, dy, out_y, out_dy, out_ddy) -> None:
+    """``state_filter_channel`` on every channel with input ``u``, outputs into ``out_*``."""
+    for c in range(y.shape[0]):
+        out_y[c], out_dy[c], out_ddy[c] = state_filter_channel(coef, c, inv_dt, y, dy, u[c])
+
+
+@njit(cache=True)
+def _matmul_into(a, b, out) -> None:
+    """``out = a @ b`` for small matrices (no temporaries)."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
+            acc = 0.0
+            for k in range(a.shape[1]):
+                acc += a[i, k] * b[k, j]
+            out[i, j] = acc
+
+
+@njit(cache=True)
+def _joint_kinematics(q, rp, srp, pp, flange_tool_ut, r_flange_tool, p_flange_tool,
+                      rloc, u, r_world, p_world, tool_rotation, tool_position, jac, work) -> bool:
+    """Eqs. (1), (3) at ``q``: ``B_{i-1}_U_B_i``, world poses of {B_i} and {E}, J in {E}.
+
+    ``B_{i-1}_R_B_i = Rp rot_z(q_i)`` (only its first two columns mix) and
+    ``B_{i-1}_U_B_i = [[R, 0], [skew(p) R, R]]`` with the constant
+    ``skew(p) Rp`` (``srp``).  Column i of J is ``(B_i_U_E)^T z``,
+    accumulated from the tool back (``work``: (2, 6, 6) scratch).  False
+    (nothing written) if ``q`` has the wrong length.
+    """
+    n = rp.shape[0]
+    if q.shape[0] != n:
+        return False
+    for i in range(n):
+        c, s = math.cos(q[i]), math.sin(q[i])
+        for r in range(3):
+            r0 = c * rp[i, r, 0] + s * rp[i, r, 1]
+            r1 = c * rp[i, r, 1] - s * rp[i, r, 0]
+            r2 = rp[i, r, 2]
+            rloc[i, r, 0], rloc[i, r, 1], rloc[i, r, 2] = r0, r1, r2
+            u[i, r, 0], u[i, r, 1], u[i, r, 2] = r0, r1, r2
+            u[i, 3 + r, 3], u[i, 3 + r, 4], u[i, 3 + r, 5] = r0, r1, r2
+            u[i, 3 + r, 0] = c * srp[i, r, 0] + s * srp[i, r, 1]
+            u[i, 3 + r, 1] = c * srp[i, r, 1] - s * srp[i, r, 0]
+            u[i, 3 + r, 2] = srp[i, r, 2]
+    # World poses (the base frame is the world frame).
+    for i in range(n):
+        for r in range(3):
+            if i == 0:
+                p_world[i, r] = pp[i, r]
+                for k in range(3):
+                    r_world[i, r, k] = rloc[i, r, k]
+            else:
+                acc = p_world[i - 1, r]
+                for k in range(3):
+                    acc += r_world[i - 1, r, k] * pp[i, k]
+                p_world[i, r] = acc
+                for k in range(3):
+                    acc = 0.0
+                    for m in range(3):
+                        acc += r_world[i - 1, r, m] * rloc[i, m, k]
+                    r_world[i, r, k] = acc
+    last = r_world[n - 1]
+    _matmul_into(last, r_flange_tool, tool_rotation)
+    for r in range(3):
+        acc = p_world[n - 1, r]
+        for k in range(3):
+            acc += last[r, k] * p_flange_tool[k]
+        tool_position[r] = acc
+    # Jacobian (3): P = (B_n U_E)^T, then P <- P U_i^T going back.
+    p, tmp = work[0], work[1]
+    p[:, :] = flange_tool_ut
+    for i in range(n - 1, -1, -1):
+        for r in range(6):
+            jac[r, i] = p[r, 5]
+        if i > 0:
+            for r in range(6):
+                for k in range(6):
+                    acc = 0.0
+                    for m in range(6):
+                        acc += p[r, m] * u[i, k, m]
+                    tmp[r, k] = acc
+            p[:, :] = tmp
+    return True
+
+
+@njit(cache=True)
+def _velocity_recursion(u, base_cols, flange_u, tool_u, dq, ddq, dq_r, ddq_r, cols, obj_cols,
+                        e_v, dq_copy, dq_r_copy) -> bool:
+    """Eqs. (2), (36) and their time derivatives, base to object (module docstring).
+
+    Per link ``X = B_{i-1}_U_B_i^T X_{i-1}`` on all five columns, then the
+    joint-rotation term ``dq_i [X v_y, -X v_x, 0, X w_y, -X w_x, 0]`` on the
+    derivative columns and ``z dq_i`` (``z dq_ir``, ``z ddq_i``, ``z ddq_ir``).
+    ``dq``, ``dq_r`` are kept in ``dq_copy``, ``dq_r_copy`` for the power flows.
+    False (nothing written) if an input has the wrong length.
+    """
+    n = cols.shape[0]
+    if not dq.shape[0] == ddq.shape[0] == dq_r.shape[0] == ddq_r.shape[0] == n:
+        return False
+    for i in range(n):
+        dq_copy[i] = dq[i]
+        dq_r_copy[i] = dq_r[i]
+    for i in range(n):
+        x = cols[i]
+        prev = base_cols if i == 0 else cols[i - 1]
+        for r in range(6):
+            for c in range(5):
+                acc = 0.0
+                for k in range(6):
+                    acc += u[i, k, r] * prev[k, c]
+                x[r, c] = acc
+        w = dq[i]
+        for c in (_V, _VR):
+            x[0, c + 2] += w * x[1, c]
+            x[1, c + 2] -= w * x[0, c]
+            x[3, c + 2] += w * x[4, c]
+            x[4, c + 2] -= w * x[3, c]
+        x[5, _V] += dq[i]
+        x[5, _VR] += dq_r[i]
+        x[5, _DV] += ddq[i]
+        x[5, _DVR] += ddq_r[i]
+    last = cols[n - 1]
+    for r in range(6):
+        for c in range(5):
+            acc = 0.0
+            for k in range(6):
+                acc += flange_u[k, r] * last[k, c]
+            obj_cols[r, c] = acc
+    for r in range(6):
+        acc = 0.0
+        for k in range(6):
+            acc += tool_u[k, r] * obj_cols[k, _V]
+        e_v[r] = acc
+    return True
+
+
+@njit(cache=True)
+def _body_wrenches(x, theta, k, y, b, net_r, net_a, s) -> None:
+    """Required and actual net wrench of one body and its adaptation signal.
+
+    ``F_r* = Y(dV_r, V_r, w, g) theta + K (V_r - V)`` (eqs. 29, 34, 37),
+    ``F* = Y(dV, V, w, g) theta`` and ``s = Y_r^T (V_r - V)`` (eq. 32), from
+    the body's columns ``x`` (6, 5); ``y`` is (6, 13) scratch.
+    """
+    w = x[3:, _V]
+    g = x[:3, _G]
+    _regressor_into(x[:, _DVR], x[:, _VR], w, g, y)
+    _net_wrench_into(theta, x[:, _DV], x[:, _V], w, g, net_a[b])
+    for r in range(6):
+        acc_r = 0.0
+        for j in range(N_THETA):
+            acc_r += y[r, j] * theta[j]
+        net_r[b, r] = acc_r + k[r] * (x[r, _VR] - x[r, _V])
+    for j in range(N_THETA):
+        acc = 0.0
+        for r in range(6):
+            acc += y[r, j] * (x[r, _VR] - x[r, _V])
+        s[b, j] = acc
+
+
+@njit(cache=True)
+def _wrench_recursion(cols, obj_cols, theta_links, theta_obj, k_links, k_obj, ef_required,
+                      ef_actual, u, flange_u, tool_u, y, ef, net_r, net_a, s, obj_f, f, tau_r,
+                      tau_a) -> bool:
+    """Net wrenches of every body, then eqs. (34), (37), (5) from the tool back.
+
+    ``T_O F = O F* + O_U_E E F``, ``B_n F = B_n F* + B_n_U_T_O T_O F``,
+    ``B_i F = B_i F* + B_i_U_B_{i+1} B_{i+1} F`` on the columns
+    ``[required, actual]`` (``ef`` (6, 2) gets ``[E F_r, E F]``);
+    ``tau = z^T B_i F`` (eq. 7).  False (nothing written) on a wrong shape.
+    """
+    n = cols.shape[0]
+    if (theta_links.shape != (n, N_THETA) or theta_obj.shape[0] != N_THETA
+            or k_links.shape != (n, 6) or k_obj.shape[0] != 6 or ef_required.shape[0] != 6
+            or ef_actual.shape[0] != 6):
+        return False
+    for r in range(6):
+        ef[r, 0] = ef_required[r]
+        ef[r, 1] = ef_actual[r]
+    for b in range(n):
+        _body_wrenches(cols[b], theta_links[b], k_links[b], y, b, net_r, net_a, s)
+    _body_wrenches(obj_cols, theta_obj, k_obj, y, n, net_r, net_a, s)
+    _matmul_into(tool_u, ef, obj_f)
+    for r in range(6):
+        obj_f[r, 0] += net_r[n, r]
+        obj_f[r, 1] += net_a[n, r]
+    _matmul_into(flange_u, obj_f, f[n - 1])
+    for i in range(n - 1, -1, -1):
+        if i < n - 1:
+            _matmul_into(u[i + 1], f[i + 1], f[i])
+        for r in range(6):
+            f[i, r, 0] += net_r[i, r]
+            f[i, r, 1] += net_a[i, r]
+        tau_r[i] = f[i, 5, 0]
+        tau_a[i] = f[i, 5, 1]
+    return True
+
+
+@njit(cache=True)
+def _power_flows(cols, f, obj_cols, obj_f, dq, dq_r, e_v_required, e_v, ef, out) -> bool:
+    """Eq. (42) at B_1..B_n, T_2..T_n, T_O and E (see ``VdcChain.power_flows``);
+    False (nothing written) on a wrong shape."""
+    n = cols.shape[0]
+    if e_v_required.shape[0] != 6 or out.shape[0] != 2 * n + 1:
+        return False
+    for i in range(n):
+        acc = 0.0
+        for r in range(6):
+            acc += (cols[i, r, _VR] - cols[i, r, _V]) * (f[i, r, 0] - f[i, r, 1])
+        out[i] = acc
+    for i in range(1, n):
+        out[n + i - 1] = out[i] - (dq_r[i] - dq[i]) * (f[i, 5, 0] - f[i, 5, 1])
+    acc_o = 0.0
+    acc_e = 0.0
+    for r in range(6):
+        acc_o += (obj_cols[r, _VR] - obj_cols[r, _V]) * (obj_f[r, 0] - obj_f[r, 1])
+        acc_e += (e_v_required[r] - e_v[r]) * (ef[r, 0] - ef[r, 1])
+    out[2 * n - 1] = acc_o
+    out[2 * n] = acc_e
+    return True
 
 
 class StateVariableFilter:
@@ -104,7 +358,7 @@ class StateVariableFilter:
         cutoffs = np.broadcast_to(np.asarray(cutoff_hz, dtype=float), (n_channels,))
         if not (np.all(np.isfinite(cutoffs)) and np.all(cutoffs > 0) and np.all(cutoffs < 0.5 / dt)):
             raise VdcError(f"cutoff_hz must be in (0, {0.5 / dt}) Hz, got {cutoff_hz}")
-        coef = np.zeros((6, n_channels))
+        coef = np.zeros((6, n_channels))  # rows a11, a12, a21, a22, b1, b2
         for k, fc in enumerate(cutoffs):
             w = 2.0 * np.pi * fc
             a = np.array([[0.0, 1.0], [-w * w, -2.0 * zeta * w]])
@@ -113,8 +367,9 @@ class StateVariableFilter:
             bd = np.linalg.solve(a, (ad - np.eye(2)) @ b)
             coef[:4, k] = ad.ravel()
             coef[4:, k] = bd
-        self._a11, self._a12, self._a21, self._a22, self._b1, self._b2 = coef
+        self._coef = coef
         self._dt = float(dt)
+        self._n = int(n_channels)
         self.y = np.zeros(n_channels)
         self.dy = np.zeros(n_channels)
         self._out = (np.zeros(n_channels), np.zeros(n_channels), np.zeros(n_channels))
@@ -127,6 +382,12 @@ class StateVariableFilter:
             a[:] = 0.0
         self._out[0][:] = value
 
+    def compiled_state(self) -> tuple:
+        """``(coef, 1 / dt, y, dy, out_y, out_dy, out_ddy)``: the arguments of
+        ``state_filter_step`` after the input, so that a compiled caller can
+        run this filter inside its own kernel (the outputs are ``update``'s views)."""
+        return (self._coef, 1.0 / self._dt, self.y, self.dy, *self._out)
+
     def update(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One sample ``u_k``; returns views ``(y, dy/dt, d2y/dt2)``.
 
@@ -138,18 +399,11 @@ class StateVariableFilter:
         ``w^2 dt du/dt`` that dominates at these cut-offs.  The views stay
         valid until the next call.
         """
+        u = _f64(u)
+        if u.shape != (self._n,):
+            u = np.broadcast_to(u, (self._n,))
         out_y, out_dy, out_ddy = self._out
-        np.multiply(self.dy, -1.0 / self._dt, out=out_ddy)
-        out_y[:] = self.y  # y_k, needed for dy_{k+1}
-        self.y *= self._a11
-        self.y += self._a12 * self.dy
-        self.y += self._b1 * u
-        self.dy *= self._a22
-        self.dy += self._a21 * out_y
-        self.dy += self._b2 * u
-        out_y[:] = self.y
-        out_dy[:] = self.dy
-        out_ddy += self.dy * (1.0 / self._dt)
+        state_filter_step(u, self._coef, 1.0 / self._dt, self.y, self.dy, out_y, out_dy, out_ddy)
         return self._out
 
 
@@ -202,7 +456,7 @@ class VdcChain:
         self._r_flange_tool = rf @ rt
         self._p_flange_tool = pf + rf @ pt
         self.gravity = g.copy()
-        # Buffers.
+        # Buffers, written in place by the kernels.
         self.U = np.zeros((n, 6, 6))
         self._rloc = np.zeros((n, 3, 3))
         self.cols = np.zeros((n, 6, 5))
@@ -220,20 +474,13 @@ class VdcChain:
         self.s = np.zeros((n + 1, N_THETA))
         self.net_required = np.zeros((n + 1, 6))
         self.net_actual = np.zeros((n + 1, 6))
-        self._dv = np.zeros((2 * (n + 1), 6))
-        self._vv = np.zeros((2 * (n + 1), 6))
-        self._ww = np.zeros((2 * (n + 1), 3))
-        self._gg = np.zeros((2 * (n + 1), 3))
         self._dq = np.zeros(n)
         self._dq_r = np.zeros(n)
         self._base_cols = np.zeros((6, 5))
         self._base_cols[:3, _G] = g
-        self._cross_matrix = np.zeros((6, 6))
-        self._cross_matrix[0, 1] = self._cross_matrix[3, 4] = 1.0
-        self._cross_matrix[1, 0] = self._cross_matrix[4, 3] = -1.0
-        self._zrows = np.zeros((n, 4))
-        self._net = np.zeros((n + 1, 6, 2))
         self._ef = np.zeros((6, 2))
+        self._work = np.zeros((2, 6, 6))
+        self._y = np.zeros((6, N_THETA))
 
     @classmethod
     def from_arm(cls, arm: ArmModel, gravity: np.ndarray = GRAVITY_UP) -> "VdcChain":
@@ -243,36 +490,18 @@ class VdcChain:
 
     # ------------------------------------------------------------ kinematics
     def kinematics(self, q: np.ndarray) -> None:
-        """Joint-dependent transforms, world poses and the Jacobian (3) at ``q`` [rad]."""
-        c = np.cos(q)[:, None]
-        s = np.sin(q)[:, None]
-        rp, srp, rloc, u = self._rp, self._sp_rp, self._rloc, self.U
-        # R = Rp rot_z(q): only the first two columns mix.
-        rloc[:, :, 0] = c * rp[:, :, 0] + s * rp[:, :, 1]
-        rloc[:, :, 1] = c * rp[:, :, 1] - s * rp[:, :, 0]
-        rloc[:, :, 2] = rp[:, :, 2]
-        u[:, :3, :3] = rloc
-        u[:, 3:, 3:] = rloc
-        u[:, 3:, 0] = c * srp[:, :, 0] + s * srp[:, :, 1]
-        u[:, 3:, 1] = c * srp[:, :, 1] - s * srp[:, :, 0]
-        u[:, 3:, 2] = srp[:, :, 2]
-        # World poses (the base frame is the world frame).
-        r_prev = np.eye(3)
-        p_prev = np.zeros(3)
-        rw, pw = self.R_world, self.p_world
-        for i in range(self.n):
-            pw[i] = p_prev + r_prev @ self._pp[i]
-            np.matmul(r_prev, rloc[i], out=rw[i])
-            r_prev, p_prev = rw[i], pw[i]
-        self.tool_rotation = r_prev @ self._r_flange_tool
-        self.tool_position = p_prev + r_prev @ self._p_flange_tool
-        # Jacobian (3): column i = (B_i_U_E)^T z, accumulated from the tool back.
-        p = self._flange_tool_Ut
-        jac = self.J
-        for i in range(self.n - 1, -1, -1):
-            jac[:, i] = p[:, 5]
-            if i > 0:
-                p = p @ u[i].T
+        """Joint-dependent transforms, world poses and the Jacobian (3) at ``q`` [rad].
+
+        Updates ``U``, ``R_world``, ``p_world``, ``tool_rotation``,
+        ``tool_position`` and ``J`` in place.
+        """
+        q = _f64(q)
+        if not _joint_kinematics(
+            q, self._rp, self._sp_rp, self._pp, self._flange_tool_Ut,
+            self._r_flange_tool, self._p_flange_tool, self._rloc, self.U, self.R_world,
+            self.p_world, self.tool_rotation, self.tool_position, self.J, self._work,
+        ):
+            raise _shape_error("kinematics(q)", [q], [(self.n,)])
 
     # ------------------------------------------------------------ velocities
     def forward(self, dq: np.ndarray, ddq: np.ndarray, dq_r: np.ndarray, ddq_r: np.ndarray) -> None:
@@ -282,26 +511,12 @@ class VdcChain:
             dq, ddq: measured joint velocity [rad/s] and acceleration [rad/s^2].
             dq_r, ddq_r: required joint velocity (35) and its derivative.
         """
-        u, cols = self.U, self.cols
-        prev = self._base_cols
-        zr = self._zrows
-        zr[:, _V] = dq
-        zr[:, _VR] = dq_r
-        zr[:, _DV] = ddq
-        zr[:, _DVR] = ddq_r
-        p = self._cross_matrix
-        for i in range(self.n):
-            x = cols[i]
-            np.matmul(u[i].T, prev, out=x)
-            # Derivative of the joint rotation acting on V and V_r:
-            # dq_i [X v_y, -X v_x, 0, X w_y, -X w_x, 0] = dq_i P X.
-            x[:, _DV:_DVR + 1] += dq[i] * (p @ x[:, _V:_VR + 1])
-            x[5, :4] += zr[i]
-            prev = x
-        np.matmul(self.flange_U.T, prev, out=self.obj_cols)
-        self.E_V[:] = self.tool_U.T @ self.obj_cols[:, _V]
-        self._dq[:] = dq
-        self._dq_r[:] = dq_r
+        dq, ddq, dq_r, ddq_r = _f64(dq), _f64(ddq), _f64(dq_r), _f64(ddq_r)
+        if not _velocity_recursion(self.U, self._base_cols, self.flange_U, self.tool_U, dq, ddq,
+                                   dq_r, ddq_r, self.cols, self.obj_cols, self.E_V, self._dq,
+                                   self._dq_r):
+            raise _shape_error("forward(dq, ddq, dq_r, ddq_r)", [dq, ddq, dq_r, ddq_r],
+                               [(self.n,)] * 4)
 
     # ------------------------------------------------------------ wrenches
     def backward(self, theta_links: np.ndarray, theta_obj: np.ndarray, k_links: np.ndarray,
@@ -319,55 +534,15 @@ class VdcChain:
             E_F_actual: actual wrench the object exerts on the environment at
                 {E}, {E} axes (6,) (``E F_e`` of eq. 5).
         """
-        n = self.n
-        cols, oc = self.cols, self.obj_cols
-        dv, vv, ww, gg = self._dv, self._vv, self._ww, self._gg
-        # Rows 0..n: required (links, object); rows n+1..2n+1: actual.
-        dv[:n] = cols[:, :, _DVR]
-        dv[n] = oc[:, _DVR]
-        dv[n + 1:2 * n + 1] = cols[:, :, _DV]
-        dv[2 * n + 1] = oc[:, _DV]
-        vv[:n] = cols[:, :, _VR]
-        vv[n] = oc[:, _VR]
-        vv[n + 1:2 * n + 1] = cols[:, :, _V]
-        vv[2 * n + 1] = oc[:, _V]
-        ww[:n] = cols[:, 3:, _V]
-        ww[n] = oc[3:, _V]
-        ww[n + 1:] = ww[:n + 1]
-        gg[:n] = cols[:, :3, _G]
-        gg[n] = oc[:3, _G]
-        gg[n + 1:] = gg[:n + 1]
-        y = regressor_batch(dv, vv, ww, gg)
-        theta = np.empty((n + 1, N_THETA))
-        theta[:n] = theta_links
-        theta[n] = theta_obj
-        y_r = y[:n + 1]
-        dvel = vv[:n + 1] - vv[n + 1:]  # V_r - V
-        net_r, net_a = self.net_required, self.net_actual
-        np.einsum("bij,bj->bi", y_r, theta, out=net_r)
-        net_r[:n] += k_links * dvel[:n]
-        net_r[n] += k_obj * dvel[n]
-        np.einsum("bij,bj->bi", y[n + 1:], theta, out=net_a)
-        np.einsum("bij,bi->bj", y_r, dvel, out=self.s)
-        net = self._net
-        net[:, :, 0] = net_r
-        net[:, :, 1] = net_a
-        # Object (34) and eq. (5): T_O F = O F* + O_U_E E F (O = T_O).
-        ef = self._ef
-        ef[:, 0] = E_F_required
-        ef[:, 1] = E_F_actual
-        of = self.obj_F
-        np.matmul(self.tool_U, ef, out=of)
-        of += net[n]
-        # Links (37), (5), from the tool back to the base.
-        fw = self.F
-        np.matmul(self.flange_U, of, out=fw[n - 1])
-        fw[n - 1] += net[n - 1]
-        for i in range(n - 2, -1, -1):
-            np.matmul(self.U[i + 1], fw[i + 1], out=fw[i])
-            fw[i] += net[i]
-        self.tau_required[:] = fw[:, 5, 0]
-        self.tau_actual[:] = fw[:, 5, 1]
+        args = (_f64(theta_links), _f64(theta_obj), _f64(k_links), _f64(k_obj),
+                _f64(E_F_required), _f64(E_F_actual))
+        if not _wrench_recursion(
+            self.cols, self.obj_cols, *args, self.U, self.flange_U, self.tool_U, self._y,
+            self._ef, self.net_required, self.net_actual, self.s, self.obj_F, self.F,
+            self.tau_required, self.tau_actual,
+        ):
+            raise _shape_error("backward(...)", args,
+                               ((self.n, N_THETA), (N_THETA,), (self.n, 6), (6,), (6,), (6,)))
 
     # ------------------------------------------------------------ power flows
     def power_flows(self, E_V_required: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -382,18 +557,13 @@ class VdcChain:
         frame-invariant and ``B_i dV = T_i_U_B_i^T T_i dV + z d(dq_i)``, so
         ``p_T_i = p_B_i - (dq_ir - dq_i)(tau_ir - tau_i)``.
         """
-        n = self.n
         if out is None:
-            out = np.empty(2 * n + 1)
-        cols, fw = self.cols, self.F
-        dvel = cols[:, :, _VR] - cols[:, :, _V]
-        dforce = fw[:, :, 0] - fw[:, :, 1]
-        p_b = np.einsum("bi,bi->b", dvel, dforce)
-        out[:n] = p_b
-        out[n:2 * n - 1] = p_b[1:] - (self._dq_r[1:] - self._dq[1:]) * (dforce[1:, 5])
-        oc, of = self.obj_cols, self.obj_F
-        out[2 * n - 1] = (oc[:, _VR] - oc[:, _V]) @ (of[:, 0] - of[:, 1])
-        out[2 * n] = (np.asarray(E_V_required) - self.E_V) @ (self._ef[:, 0] - self._ef[:, 1])
+            out = np.empty(2 * self.n + 1)
+        ev_r = _f64(E_V_required)
+        if not _power_flows(self.cols, self.F, self.obj_cols, self.obj_F, self._dq, self._dq_r,
+                            ev_r, self.E_V, self._ef, out):
+            raise _shape_error("power_flows(E_V_required, out)", [ev_r, out],
+                               [(6,), (2 * self.n + 1,)])
         return out
 
     # ------------------------------------------------------------ inverse dynamics
@@ -480,11 +650,14 @@ def synthetic_chain(n: int, arm: ArmModel) -> tuple[VdcChain, np.ndarray, np.nda
 
 
 def synthetic_chain_benchmark(n: int, ticks: int = 1000, seed: int = 0) -> float:
-    """Mean wall time [s] of one VDC tick (kinematics, both recursions,
-    regressors and the projection update) on a synthetic ``n``-link chain."""
-    from .adaptation import project_update
+    """Median wall time [s] of one VDC tick (kinematics with the Jacobian of
+    eq. 3, both recursions, regressors and the projection update) on a
+    synthetic ``n``-link chain; the median keeps other processes' load out."""
+    from .adaptation import project_step
     from .model import nominal_arm_model
 
+    if ticks < 1:
+        raise VdcError(f"ticks must be >= 1, got {ticks}")
     chain, theta, theta_obj = synthetic_chain(n, nominal_arm_model())
     rng = np.random.default_rng(seed)
     states = rng.uniform(-1.0, 1.0, (16, 4, n))
@@ -492,13 +665,17 @@ def synthetic_chain_benchmark(n: int, ticks: int = 1000, seed: int = 0) -> float
     k_obj = np.full(6, 10.0)
     zero6 = np.zeros(6)
     th = np.vstack([theta, theta_obj])
+    th_links, th_obj = th[:n], th[n]
     lower, upper = th - 0.5 * np.abs(th) - 1e-3, th + 0.5 * np.abs(th) + 1e-3
     rho = np.full_like(th, 1e-3)
-    t0 = time.perf_counter()
+    times = np.empty(ticks)
+    clock = time.perf_counter
     for k in range(ticks):
         q, dq, dq_r, ddq_r = states[k % 16]
+        t0 = clock()
         chain.kinematics(q)
         chain.forward(dq, ddq_r, dq_r, ddq_r)
-        chain.backward(th[:n], th[n], k_links, k_obj, zero6, zero6)
-        project_update(th, chain.s, rho, lower, upper, 1e-3, out=th)
-    return (time.perf_counter() - t0) / ticks
+        chain.backward(th_links, th_obj, k_links, k_obj, zero6, zero6)
+        project_step(th, chain.s, rho, lower, upper, 1e-3, th)
+        times[k] = clock() - t0
+    return float(np.median(times))

@@ -45,6 +45,8 @@ def test_scaling_covers_7_to_56_links_with_the_slope_of_its_costs(bench_run):
     costs = [scaling["vdc_cost_us"][str(n)] for n in scaling["links"]]
     assert all(c > 0.0 for c in costs)
     assert scaling["loglog_slope"] == pytest.approx(loglog_slope(scaling["links"], costs))
+    fit = scaling["linear_fit_us"]
+    assert np.polyfit(scaling["links"], costs, 1) == pytest.approx([fit["per_link"], fit["fixed"]])
 
 
 def test_targets_and_verdicts_are_reported(bench_run):
@@ -64,7 +66,7 @@ def test_command_prints_every_stage_ratio_costs_and_slope(tmp_path, capsys):
     assert main(["bench", "--ticks", "10", "--json", str(path)]) == 0
     out = capsys.readouterr().out
     for label in ("plant step", "observer", "VDC + admittance", "whole tick",
-                  "controller / plant cost ratio", "log-log slope"):
+                  "controller / plant cost ratio", "log-log slope", "linear fit"):
         assert label in out
     for n in (7, 14, 28, 56):
         assert f"n = {n:>3}:" in out

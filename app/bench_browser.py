@@ -1,0 +1,580 @@
+"""``vdc-lab bench --browser``: does the 1 kHz loop hold while a real browser watches?
+
+A benchmark, not a test.  One run measures two windows of equal length on the
+real :class:`app.loop.ControlLoop` thread with the real :class:`Dashboard`:
+
+``no browser``
+    loop and dashboard running (publisher thread, viser server), no client.
+``browser``
+    one headless Debian chromium (playwright, software WebGL = SwiftShader)
+    shows the dashboard while the mouse holds the "D_d y" slider and drags it
+    back and forth (``SLIDER_MOVES_PER_S`` moves per second).
+
+From the loop itself, for each window: the control rate (ticks / wall
+seconds), the compute time of every tick (the loop's own ``_tick_times``
+entry of that tick) p50/p99/max, the interval between tick ends, the missed
+deadlines, the longest run of consecutive misses, the dropped ticks; and
+which slider values reached the controller (``snapshot().admittance``), with
+their latency; the page's frame rate (a ``requestAnimationFrame`` counter);
+the CPU used by this process, by chromium and by everything else.
+
+How ticks are recorded
+    The loop thread calls ``self._tick()``; for the run, the instance
+    attribute ``loop._tick`` is a thin recorder around the original bound
+    method (``_TickRecorder``): the pacing code that is measured is the
+    loop's own ``_run``.  After each tick the recorder copies the loop's own
+    compute time and end stamp into preallocated arrays, and on entering the
+    next tick reads ``missed_deadlines``, which ``_run`` has incremented if the
+    previous tick finished after its deadline.  Cost: one Python call and a
+    few array stores per tick (~1 us).
+
+Needs ``/usr/bin/chromium`` and the ``playwright`` package (a dev
+dependency); the launch flags and page helpers are those of the real-browser
+test, ``tests/e2e/test_browser.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import sys
+import threading
+import time
+
+import numpy as np
+
+from controller.errors import VdcError
+
+#: The loop runs this long before the first window (numba caches, first allocations) [s].
+WARMUP_S = 2.0
+#: After the page is connected, before the browser window starts [s]
+#: (SwiftShader compiles its shaders, the scene arrives).
+SETTLE_S = 3.0
+#: Slider moves per second while the mouse drags the slider.
+SLIDER_MOVES_PER_S = 8.0
+SLIDER_LABEL = "D_d y [N s/m]"
+#: The drag sweeps this part of the slider's track (1..5000 N s/m): about
+#: 200..800 N s/m, around the default 250, so the arm stays well damped.
+SLIDER_SPAN = (0.04, 0.16)
+#: The issue's targets (2 cores).  "Holds 1 kHz": no dropped ticks and the
+#: rate within 0.5 % of 1 kHz; "no bursts": never two misses in a row.
+TARGETS = {"rate_hz_min": 995.0, "tick_p99_us_max": 1000.0, "longest_miss_burst_max": 1,
+           "dropped_ticks_max": 0}
+#: The README screenshot's size (what a user sees); the e2e test renders less.
+DEFAULT_VIEWPORT = {"width": 1400, "height": 900}
+
+_RAF_COUNTER = """() => {
+  window.__benchFrames = 0;
+  const count = () => { window.__benchFrames++; requestAnimationFrame(count); };
+  requestAnimationFrame(count);
+}"""
+
+
+class _TickRecorder:
+    """Stands in for ``loop._tick`` while installed: records every tick of a window.
+
+    Per recorded tick: the loop's compute time [s] and end stamp
+    [s, perf_counter] (its own ``_tick_times`` / ``_tick_stamps`` entries) and
+    whether it missed its deadline.  Arrays are preallocated: no per-tick
+    allocation.
+    """
+
+    def __init__(self, loop, capacity: int) -> None:
+        self.loop = loop
+        self.tick = loop._tick  # the original bound method
+        self.compute = np.full(capacity, np.nan)
+        self.stamp = np.full(capacity, np.nan)
+        self.missed = np.zeros(capacity, dtype=bool)
+        self.count = 0
+        self.recording = False
+        self.calls = 0
+        self._prev = -1  # index of the tick recorded by the previous call
+        self._missed_seen = loop.missed_deadlines
+
+    def __call__(self) -> bool:
+        loop = self.loop
+        self.calls += 1
+        missed = loop.missed_deadlines  # _run counted the previous tick by now
+        if missed != self._missed_seen:
+            self._missed_seen = missed
+            if self._prev >= 0:
+                self.missed[self._prev] = True
+        self._prev = -1
+        ticked = self.tick()
+        if ticked and self.recording and self.count < self.compute.size:
+            i = self.count
+            self.compute[i] = loop._tick_times[-1]
+            self.stamp[i] = loop._tick_stamps[-1]
+            self._prev = i
+            self.count = i + 1
+        return ticked
+
+    def install(self) -> None:
+        self.loop._tick = self
+
+    def uninstall(self) -> None:
+        self.loop.__dict__.pop("_tick", None)
+
+    def start(self) -> None:
+        self.count = 0
+        self.missed[:] = False
+        self.recording = True
+
+    def stop(self) -> None:
+        self.recording = False
+
+
+# --------------------------------------------------------------- CPU usage
+_CLK_TCK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def _proc_stat(path: str) -> tuple[str, int, float] | None:
+    """(command name, parent pid, user + system CPU seconds) from a /proc stat file."""
+    try:
+        with open(path) as fh:
+            text = fh.read()
+    except OSError:
+        return None
+    comm = text[text.index("(") + 1: text.rindex(")")]
+    fields = text[text.rindex(")") + 2:].split()
+    return comm, int(fields[1]), (int(fields[11]) + int(fields[12])) / _CLK_TCK
+
+
+def _cpu_sample(loop_tid: int | None) -> dict:
+    """CPU seconds so far: the machine, this process tree by command, the loop thread."""
+    sample: dict = {"wall": time.perf_counter(), "tree": {}, "loop_thread": None,
+                    "loop_nonvoluntary_switches": None}
+    try:
+        with open("/proc/stat") as fh:
+            v = [int(x) for x in fh.readline().split()[1:]]
+        sample["machine_busy"] = (sum(v[:8]) - v[3] - v[4]) / _CLK_TCK
+    except (OSError, ValueError):
+        sample["machine_busy"] = math.nan
+    procs = {}
+    for name in os.listdir("/proc") if os.path.isdir("/proc") else ():
+        if name.isdigit():
+            st = _proc_stat(f"/proc/{name}/stat")
+            if st is not None:
+                procs[int(name)] = st
+    children: dict[int, list[int]] = {}
+    for pid, (_, ppid, _) in procs.items():
+        children.setdefault(ppid, []).append(pid)
+    stack = [os.getpid()]
+    while stack:
+        pid = stack.pop()
+        if pid in procs:
+            comm, _, cpu = procs[pid]
+            sample["tree"][pid] = ("this process" if pid == os.getpid() else comm, cpu)
+        stack.extend(children.get(pid, ()))
+    # This process by thread: Python's name for its threads, "native" for
+    # the others (BLAS pools and the like).
+    names = {t.native_id: t.name for t in threading.enumerate()}
+    sample["threads"] = {}
+    for tid in os.listdir("/proc/self/task") if os.path.isdir("/proc/self/task") else ():
+        st = _proc_stat(f"/proc/self/task/{tid}/stat")
+        if st is not None:
+            sample["threads"][int(tid)] = (names.get(int(tid), f"native ({st[0]})"), st[2])
+    if loop_tid is not None:
+        st = _proc_stat(f"/proc/self/task/{loop_tid}/stat")
+        sample["loop_thread"] = st[2] if st else None
+        try:
+            with open(f"/proc/self/task/{loop_tid}/status") as fh:
+                for line in fh:
+                    if line.startswith("nonvoluntary_ctxt_switches"):
+                        sample["loop_nonvoluntary_switches"] = int(line.split()[1])
+        except OSError:
+            pass
+    return sample
+
+
+def _cpu_usage(a: dict, b: dict) -> dict:
+    """Cores used between two samples (CPU seconds / wall seconds)."""
+    wall = b["wall"] - a["wall"]
+    # Per pid, so that a process started inside the window counts from 0;
+    # one that ended inside it is missed (chromium's stay for the window).
+    by_comm: dict[str, float] = {}
+    for pid, (comm, cpu) in b["tree"].items():
+        used = cpu - a["tree"].get(pid, (comm, 0.0))[1]
+        by_comm[comm] = by_comm.get(comm, 0.0) + used / wall
+    ours = sum(by_comm.values())
+    machine = (b["machine_busy"] - a["machine_busy"]) / wall
+    out = {
+        "machine_cores": machine,
+        "this_tree_cores": ours,
+        "other_processes_cores": machine - ours,
+        "by_command_cores": {k: round(v, 3) for k, v in sorted(by_comm.items())},
+    }
+    threads: dict[str, float] = {}
+    for tid, (name, cpu) in b["threads"].items():
+        used = cpu - a["threads"].get(tid, (name, 0.0))[1]
+        threads[name] = threads.get(name, 0.0) + used / wall
+    out["this_process_by_thread_cores"] = {k: round(v, 3) for k, v in sorted(threads.items())}
+    if a["loop_thread"] is not None and b["loop_thread"] is not None:
+        out["loop_thread_cores"] = (b["loop_thread"] - a["loop_thread"]) / wall
+    if a["loop_nonvoluntary_switches"] is not None and b["loop_nonvoluntary_switches"] is not None:
+        out["loop_thread_preemptions"] = b["loop_nonvoluntary_switches"] - a["loop_nonvoluntary_switches"]
+    return out
+
+
+# ------------------------------------------------------------------ windows
+def _longest_run(flags: np.ndarray) -> int:
+    """Most consecutive True values."""
+    if not flags.any():
+        return 0
+    padded = np.concatenate(([0], flags.astype(np.int8), [0]))
+    edges = np.flatnonzero(np.diff(padded))
+    return int((edges[1::2] - edges[0::2]).max())
+
+
+def _window_figures(rec: _TickRecorder, wall: float, sim_t: float, dropped: int) -> dict:
+    n = rec.count
+    us = rec.compute[:n] * 1e6
+    interval = np.diff(rec.stamp[:n]) * 1e6
+    missed = rec.missed[:n]
+
+    def pct(x, q):
+        return float(np.percentile(x, q)) if len(x) else math.nan
+
+    return {
+        "wall_s": wall,
+        "ticks": n,
+        "rate_hz": n / wall,
+        "real_time_factor": sim_t / wall,
+        "tick_p50_us": pct(us, 50),
+        "tick_p99_us": pct(us, 99),
+        "tick_max_us": float(us.max()) if n else math.nan,
+        "interval_p50_us": pct(interval, 50),
+        "interval_p99_us": pct(interval, 99),
+        "interval_max_us": float(interval.max()) if len(interval) else math.nan,
+        "missed_deadlines": int(missed.sum()),
+        "longest_miss_burst": _longest_run(missed),
+        "dropped_ticks": int(dropped),
+    }
+
+
+def _measure(loop, rec: _TickRecorder, seconds: float, during=None) -> dict:
+    """Record ``seconds`` of ticks; ``during(deadline)`` runs meanwhile (else sleep)."""
+    tid = getattr(loop._thread, "native_id", None)
+    dropped0 = loop.dropped_ticks
+    t_sim0 = loop.snapshot().t
+    cpu0 = _cpu_sample(tid)
+    rec.start()
+    t0 = time.perf_counter()
+    extra = during(t0 + seconds) if during is not None else None
+    remaining = t0 + seconds - time.perf_counter()
+    if remaining > 0:
+        time.sleep(remaining)
+    rec.stop()
+    wall = time.perf_counter() - t0
+    cpu1 = _cpu_sample(tid)
+    time.sleep(0.005)  # the recorder flags the last tick's miss on the next call
+    snap = loop.snapshot()
+    out = _window_figures(rec, wall, snap.t - t_sim0, loop.dropped_ticks - dropped0)
+    out["cpu"] = _cpu_usage(cpu0, cpu1)
+    out["fault"] = snap.fault
+    if extra is not None:
+        out.update(extra)
+    return out
+
+
+# ------------------------------------------------------------------ browser
+def _browser_helpers():
+    """The real-browser test's launch flags and page helpers."""
+    from tests.e2e import test_browser
+
+    return test_browser
+
+
+def _drag_slider(page, loop, label: str, moves_per_s: float):
+    """Hold the mouse on ``label``'s slider and drag it back and forth until a deadline.
+
+    Returns ``during(deadline) -> dict`` for :func:`_measure`: the mouse
+    moves, the admittance changes seen at the controller and their latency.
+    """
+    tb = _browser_helpers()
+    row = page.locator("label", has_text=label).first.locator(
+        "xpath=ancestor::div[.//input[not(@type='hidden')]][1]")
+    track = row.locator(".mantine-Slider-track").first
+    track.scroll_into_view_if_needed()
+    box = track.bounding_box()
+    if box is None or box["width"] < 20:
+        raise VdcError(f"slider {label!r} not found or too narrow on the page: {box}")
+    y = box["y"] + box["height"] / 2
+    lo, hi = (box["x"] + f * box["width"] for f in SLIDER_SPAN)
+    pixels = np.arange(math.ceil(lo), math.floor(hi) + 1, dtype=float)
+    path = np.concatenate((pixels, pixels[-2:0:-1]))  # a triangle wave across the span
+    thumb = row.locator("[role=slider]").first
+    number = tb.slider_number_input(page, label)
+
+    def axis_value() -> float:
+        return float(loop.snapshot().admittance.D_d[1])
+
+    def during(deadline: float) -> dict:
+        period = 1.0 / moves_per_s
+        moves = 0
+        changes = 0
+        latencies = []
+        move_s = []
+        values = set()
+        current = axis_value()
+        page.mouse.move(path[0], y)
+        page.mouse.down()
+        k = 1
+        next_move = time.perf_counter()
+        while time.perf_counter() < deadline:
+            # The call returns once the renderer has taken the event: on a
+            # starved machine that is the page's own input lag, so the
+            # latency is counted from before it.
+            t_sent = time.perf_counter()
+            page.mouse.move(float(path[k % len(path)]), y)
+            k += 1
+            moves += 1
+            move_s.append(time.perf_counter() - t_sent)
+            next_move += period
+            first = True
+            while True:  # watch the controller until the next move is due
+                value = axis_value()
+                if value != current:
+                    current = value
+                    changes += 1
+                    values.add(value)
+                    if first:
+                        latencies.append(time.perf_counter() - t_sent)
+                        first = False
+                now = time.perf_counter()
+                if now >= next_move or now >= deadline:
+                    break
+                time.sleep(min(0.005, next_move - now))
+            if time.perf_counter() - next_move > period:
+                next_move = time.perf_counter()  # fell behind: do not burst
+        page.mouse.up()
+        lat = np.array(latencies) * 1e3
+        move_ms = np.array(move_s) * 1e3
+        return {"slider": {
+            "label": label,
+            "mouse_moves": moves,
+            "mouse_move_call_p50_ms": float(np.median(move_ms)) if moves else math.nan,
+            "mouse_move_call_max_ms": float(move_ms.max()) if moves else math.nan,
+            "admittance_changes_at_controller": changes,
+            "distinct_values": len(values),
+            "latency_p50_ms": float(np.median(lat)) if len(lat) else math.nan,
+            "latency_max_ms": float(lat.max()) if len(lat) else math.nan,
+            "thumb": thumb,
+            "number": number,
+        }}
+
+    return during
+
+
+def _final_slider_check(page, loop, slider: dict) -> None:
+    """After the drag: the value the page shows is the controller's value."""
+    thumb, number = slider.pop("thumb"), slider.pop("number")
+    shown = math.nan
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline:
+        shown = float(thumb.get_attribute("aria-valuenow"))
+        if shown == float(loop.snapshot().admittance.D_d[1]):
+            break
+        time.sleep(0.05)
+    slider["page_value"] = shown
+    slider["page_number_box"] = number.input_value()
+    slider["controller_value"] = float(loop.snapshot().admittance.D_d[1])
+    slider["page_matches_controller"] = shown == slider["controller_value"]
+
+
+# ------------------------------------------------------------------- report
+def _environment(switch_interval: float, viewport: dict, scale: float, browser_version: str) -> dict:
+    import numpy
+
+    return {
+        "cpu_count": os.cpu_count(),
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "switch_interval_s": sys.getswitchinterval(),
+        "switch_interval_requested_s": switch_interval,
+        "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS"),
+        "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS"),
+        "browser": f"headless chromium {browser_version} (playwright), WebGL by SwiftShader",
+        "viewport": dict(viewport, device_scale_factor=scale),
+    }
+
+
+def _thread_count() -> int | None:
+    try:
+        return len(os.listdir("/proc/self/task"))
+    except OSError:
+        return None
+
+
+def _verdict(window: dict) -> dict:
+    checks = {
+        "rate": window["rate_hz"] >= TARGETS["rate_hz_min"],
+        "tick_p99": window["tick_p99_us"] <= TARGETS["tick_p99_us_max"],
+        "no_miss_bursts": window["longest_miss_burst"] <= TARGETS["longest_miss_burst_max"],
+        "no_dropped_ticks": window["dropped_ticks"] <= TARGETS["dropped_ticks_max"],
+        "no_fault": window["fault"] is None,
+    }
+    checks["all"] = all(checks.values())
+    return checks
+
+
+_ROWS = (
+    ("control rate [Hz]", "rate_hz", "{:.1f}"),
+    ("real-time factor", "real_time_factor", "{:.3f}"),
+    ("tick compute p50 [us]", "tick_p50_us", "{:.0f}"),
+    ("tick compute p99 [us]", "tick_p99_us", "{:.0f}"),
+    ("tick compute max [us]", "tick_max_us", "{:.0f}"),
+    ("tick interval p99 [us]", "interval_p99_us", "{:.0f}"),
+    ("tick interval max [us]", "interval_max_us", "{:.0f}"),
+    ("missed deadlines", "missed_deadlines", "{:d}"),
+    ("longest miss burst", "longest_miss_burst", "{:d}"),
+    ("dropped ticks", "dropped_ticks", "{:d}"),
+)
+
+
+def format_report(result: dict) -> str:
+    base, brow = result["no_browser"], result["browser"]
+    lines = [f"{'':32s}{'no browser':>12s}{'browser':>12s}{'ratio':>8s}"]
+    for name, key, fmt in _ROWS:
+        a, b = base[key], brow[key]
+        ratio = f"{b / a:8.2f}" if isinstance(a, float) and a > 0 else ""
+        lines.append(f"{name:32s}{fmt.format(a):>12s}{fmt.format(b):>12s}{ratio}")
+    for name, key in (("loop thread [cores]", "loop_thread_cores"),
+                      ("this process [cores]", None),
+                      ("chromium, all processes [cores]", "chromium"),
+                      ("other processes [cores]", "other_processes_cores")):
+        def get(w, key=key):
+            cpu = w["cpu"]
+            if key is None:
+                return cpu["by_command_cores"].get("this process", math.nan)
+            if key == "chromium":
+                return sum(v for k, v in cpu["by_command_cores"].items()
+                           if k.startswith(("chrom", "headless")))
+            return cpu.get(key, math.nan)
+        lines.append(f"{name:32s}{get(base):12.2f}{get(brow):12.2f}")
+    pre = [w["cpu"].get("loop_thread_preemptions") for w in (base, brow)]
+    if None not in pre:
+        lines.append(f"{'loop thread preemptions':32s}{pre[0]:12d}{pre[1]:12d}")
+    for label, w in (("no browser", base), ("browser", brow)):
+        threads = w["cpu"].get("this_process_by_thread_cores", {})
+        top = sorted(threads.items(), key=lambda kv: -kv[1])[:5]
+        lines.append(f"this process by thread, {label} [cores]: "
+                     + ", ".join(f"{k} {v:.2f}" for k, v in top))
+    s = brow["slider"]
+    lines.append(
+        f"slider {s['label']!r}: {s['mouse_moves']} mouse moves "
+        f"({s['mouse_moves'] / brow['wall_s']:.1f}/s, each call p50 {s['mouse_move_call_p50_ms']:.0f} ms "
+        f"/ max {s['mouse_move_call_max_ms']:.0f} ms), "
+        f"{s['admittance_changes_at_controller']} admittance changes reached the controller "
+        f"({s['distinct_values']} distinct values), latency p50 {s['latency_p50_ms']:.0f} ms / "
+        f"max {s['latency_max_ms']:.0f} ms; page {s['page_value']:g} = controller "
+        f"{s['controller_value']:g}: {s['page_matches_controller']}")
+    lines.append(f"page frame rate: {brow['page_fps']:.1f} fps (requestAnimationFrame)")
+    env = result["environment"]
+    lines.append(
+        f"setup: {env['cpu_count']} cores, {env['browser']}, viewport {env['viewport']['width']}x"
+        f"{env['viewport']['height']} @{env['viewport']['device_scale_factor']:g}, "
+        f"switch interval {env['switch_interval_s'] * 1e3:g} ms, OPENBLAS_NUM_THREADS="
+        f"{env['OPENBLAS_NUM_THREADS']}, OMP_NUM_THREADS={env['OMP_NUM_THREADS']}, "
+        f"{result['seconds']:g} s per window; load average at start "
+        f"{result.get('load_average_1min_at_start') or math.nan:.2f}")
+    v = result["verdict"]
+    lines.append(
+        "targets with the browser (rate >= 995 Hz, tick p99 <= 1000 us, no two misses in a row, "
+        f"no dropped ticks, no fault): {'MET' if v['all'] else 'NOT MET'} "
+        f"({', '.join(k for k, ok in v.items() if k != 'all' and not ok) or 'all pass'})")
+    return "\n".join(lines)
+
+
+def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port: int = 0, *,
+                      switch_interval: float = 5e-4, viewport: dict | None = None,
+                      scale: float = 1.0, moves_per_s: float = SLIDER_MOVES_PER_S) -> dict:
+    """Measure the loop without and with a real browser; print the table, write JSON.
+
+    Args:
+        seconds: length of each window [s].
+        json_path: also write the figures to this file.
+        port: dashboard port on 127.0.0.1 (0 = a free one).
+        switch_interval: Python's thread switch interval for the run [s]
+            (the dashboard's default is 5e-4; restored afterwards).
+        viewport: page size in CSS pixels (default 1400x900, the README screenshot).
+        scale: device scale factor (the e2e test renders at 0.5).
+        moves_per_s: slider moves per second during the browser window.
+
+    Raises:
+        VdcError: bad arguments, or the slider is not on the page.
+        SystemExit: chromium or playwright is missing.
+    """
+    if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):
+        raise VdcError(f"seconds must be positive and finite, got {seconds!r}")
+    if not (math.isfinite(switch_interval) and 1e-5 <= switch_interval <= 0.1):
+        raise VdcError(f"switch_interval must be within [1e-5, 0.1] s, got {switch_interval!r}")
+    if not (math.isfinite(moves_per_s) and 0 < moves_per_s <= 50):
+        raise VdcError(f"moves_per_s must be within (0, 50], got {moves_per_s!r}")
+    try:
+        tb = _browser_helpers()
+        from playwright.sync_api import sync_playwright
+    except ImportError as exc:
+        raise SystemExit(f"bench --browser needs the playwright package (dev dependency): {exc}")
+    chromium = tb.chromium_path()
+    if chromium is None:
+        raise SystemExit("Chromium not found: apt-get install chromium")
+    viewport = dict(viewport or DEFAULT_VIEWPORT)
+
+    from .dashboard import Dashboard
+    from .loop import ControlLoop
+
+    old_interval = sys.getswitchinterval()
+    sys.setswitchinterval(switch_interval)
+    loop = ControlLoop()
+    rec = _TickRecorder(loop, int(seconds * 1000 * 1.2) + 2000)
+    rec.install()
+    loop.start()
+    dash = Dashboard(loop, host="127.0.0.1", port=port, switch_interval=switch_interval)
+    result: dict = {"seconds": float(seconds)}
+    try:
+        dash.start()
+        time.sleep(WARMUP_S)
+        result["load_average_1min_at_start"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+        result["threads_in_process_at_start"] = _thread_count()
+        result["no_browser"] = _measure(loop, rec, seconds)
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, args=tb.CHROMIUM_ARGS)
+            try:
+                page = tb.open_page(browser, dash.url, viewport, scale)
+                tb.dismiss_notifications(page)
+                time.sleep(SETTLE_S)
+                page.evaluate(_RAF_COUNTER)
+                frames0 = page.evaluate("() => window.__benchFrames")
+                t_frames = time.perf_counter()
+                window = _measure(loop, rec, seconds,
+                                  _drag_slider(page, loop, SLIDER_LABEL, moves_per_s))
+                frames = page.evaluate("() => window.__benchFrames") - frames0
+                window["page_fps"] = frames / (time.perf_counter() - t_frames)
+                _final_slider_check(page, loop, window["slider"])
+                result["browser"] = window
+                result["environment"] = _environment(switch_interval, viewport, scale,
+                                                     browser.version)
+            finally:
+                browser.close()
+    finally:
+        dash.stop()
+        loop.stop()
+        rec.uninstall()
+        sys.setswitchinterval(old_interval)
+    if rec.calls == 0:
+        raise RuntimeError("no tick went through the recorder: ControlLoop._run no longer "
+                           "calls self._tick(); update app.bench_browser._TickRecorder")
+    result["verdict"] = _verdict(result["browser"])
+    result["verdict_no_browser"] = _verdict(result["no_browser"])
+    print(format_report(result))
+    if json_path:
+        with open(json_path, "w") as fh:
+            json.dump(result, fh, indent=2)
+    return result
+
+
+__all__ = ["TARGETS", "format_report", "run_browser_bench"]
