@@ -257,7 +257,8 @@ class ControlLoop:
         """Switch M_d, D_d, K_d (bumpless, see the controller)."""
         if not isinstance(params, AdmittanceParameters):
             raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
-
+        # Refuse here, in the caller's thread, so the UI can show why.
+        self.sim.controller.check_admittance(params)
         self._post(lambda: self.sim.set_admittance(params))
 
     def set_force_source(self, source: str) -> None:

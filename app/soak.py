@@ -93,9 +93,10 @@ class SoakReport:
 
 
 def _random_admittance(rng: np.random.Generator) -> AdmittanceParameters:
+    d = rng.uniform(60, 600, 3)
     return AdmittanceParameters(
-        M_d=rng.uniform(5, 60, 3),
-        D_d=rng.uniform(60, 600, 3),
+        M_d=d * rng.uniform(0.02, 0.2, 3),  # Lambda_b within the controller's envelope
+        D_d=d,
         K_d=rng.choice([0.0, 0.0, 200.0, 1000.0]) * np.ones(3),
         M_rot=np.full(3, 0.15),
         D_rot=np.full(3, 1.5),

@@ -134,6 +134,10 @@ _SCALAR_SPECS = {
     "task_acceleration_cutoff_hz": (0.0, True),
     "task_acceleration_filter_order": (0.0, True),
     "admittance_blend_time": (0.0, False),
+    "max_lambda_a": (0.0, True),
+    "max_lambda_b": (0.0, True),
+    "min_damping": (0.0, True),
+    "min_rotational_damping": (0.0, True),
 }
 
 
@@ -188,6 +192,15 @@ class VdcGains:
         task_acceleration_cutoff_hz: Butterworth cut-off for x_ddot [Hz] (5.1: 5 Hz).
         task_acceleration_filter_order: its order [-] (module docstring; paper: 4).
         admittance_blend_time: duration of bumpless admittance changes [s].
+        max_lambda_a: largest ``K_d / D_d`` the inner loop realizes [1/s]
+            (translation and rotation); measured on the flexible plant with
+            these gains: 60 held a 20 N push, 80 saturated the motors.
+        max_lambda_b: largest ``M_d / D_d`` [s]: the ``Lambda_b x_ddot``
+            feedback runs through the 5 Hz acceleration filter; 0.2 s
+            (section 5.3) is stable, 0.3 s diverged.
+        min_damping: smallest translational ``D_d`` [N s/m]: 20 N s/m let a
+            20 N push drive the arm to 1 m/s and diverge, 50 was fine.
+        min_rotational_damping: smallest ``D_rot`` [N m s/rad].
         torque_limit: motor torque saturation (7,) [N m].
     """
 
@@ -225,6 +238,10 @@ class VdcGains:
     task_acceleration_cutoff_hz: float = 5.0
     task_acceleration_filter_order: int = 3
     admittance_blend_time: float = 0.08
+    max_lambda_a: float = 60.0
+    max_lambda_b: float = 0.2
+    min_damping: float = 50.0
+    min_rotational_damping: float = 0.3
     torque_limit: np.ndarray = _default(GEN3_TORQUE_LIMIT)
 
     def __post_init__(self) -> None:
@@ -501,6 +518,7 @@ class AdmittanceVdcController:
         diag_m = np.stack([np.diag(mass_matrix(b)) for b in bodies])
         self.K_B = (g.K_B if g.K_B is not None else g.velocity_bandwidth * diag_m[:N]).copy()
         self.K_O = (g.K_O if g.K_O is not None else g.velocity_bandwidth * diag_m[N]).copy()
+        self.check_admittance(admittance)
         self.admittance = AdmittanceLaw(admittance, dt, g.admittance_blend_time)
         # Inertial parameters of links 1..7 and the object (row 7), eq. (33).
         nominal = np.vstack([np.stack([lk.theta() for lk in arm.links]), arm.obj.theta()])
@@ -607,8 +625,48 @@ class AdmittanceVdcController:
         self._ticks = 0
         self._reset_done = True
 
+    def check_admittance(self, params: AdmittanceParameters) -> None:
+        """Refuse an admittance this inner loop cannot realize (``VdcGains``).
+
+        Raises ``VdcError`` naming the axis and the limit; changes nothing.
+        Pure and cheap: callers in other threads may call it before posting.
+        """
+        if not isinstance(params, AdmittanceParameters):
+            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+        g = self.gains
+        checks = [
+            ("D_d", params.D_d, params.D_d < g.min_damping,
+             f"must be >= {g.min_damping:g} N s/m (lower damping lets a push run away)"),
+            ("K_d / D_d", params.Lambda_a, params.Lambda_a > g.max_lambda_a,
+             f"= Lambda_a must be <= {g.max_lambda_a:g} 1/s (stiffer saturates the motors)"),
+            ("M_d / D_d", params.Lambda_b, params.Lambda_b > g.max_lambda_b,
+             f"= Lambda_b must be <= {g.max_lambda_b:g} s (the filtered-acceleration "
+             "feedback goes unstable beyond)"),
+        ]
+        if params.orientation == "compliant":
+            axes = np.array(params.compliant_axes)
+            checks += [
+                ("D_rot", params.D_rot, axes & (params.D_rot < g.min_rotational_damping),
+                 f"must be >= {g.min_rotational_damping:g} N m s/rad"),
+                ("K_rot / D_rot", params.K_rot / params.D_rot,
+                 axes & (params.K_rot / params.D_rot > g.max_lambda_a),
+                 f"must be <= {g.max_lambda_a:g} 1/s"),
+                ("M_rot / D_rot", params.M_rot / params.D_rot,
+                 axes & (params.M_rot / params.D_rot > g.max_lambda_b),
+                 f"must be <= {g.max_lambda_b:g} s"),
+            ]
+        for name, values, bad, rule in checks:
+            if np.any(bad):
+                axis = "xyz"[int(np.flatnonzero(bad)[0])]
+                raise VdcError(f"{name} on {axis} is {float(values[int(np.flatnonzero(bad)[0])]):.4g}; {rule}")
+
     def set_admittance(self, params: AdmittanceParameters) -> None:
-        """New M_d, D_d, K_d (and orientation settings), blended bumplessly."""
+        """New M_d, D_d, K_d (and orientation settings), blended bumplessly.
+
+        Refused with ``VdcError`` (nothing changes) outside the realizable
+        envelope of ``check_admittance``.
+        """
+        self.check_admittance(params)
         self.admittance.set_parameters(params)
 
     def set_desired_orientation(self, rotation: np.ndarray) -> None:

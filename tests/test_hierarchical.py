@@ -107,7 +107,9 @@ def _torques_around_a_switch(blend_time):
     c = _controller(gains)
     x_d = c.tool_position.copy()
     push = np.array([10.0, 0, 0, 0, 0, 0])
-    new = TABLE1.replace(D_d=[100.0, 250.0, 125.0])
+    # 250 -> 125 N s/m: the largest cut that keeps Lambda_b = M_d / D_d within the
+    # realizable 0.2 s (check_admittance).
+    new = TABLE1.replace(D_d=[125.0, 250.0, 125.0])
     taus = []
     for k in range(400):
         if k == 200:
@@ -165,3 +167,19 @@ def test_reset_restores_the_initial_estimates():
     c.reset(GEN3_HOME, Z7, GEN3_HOME, Z7)
     np.testing.assert_array_equal(c.theta_links_hat, c.theta_nominal[:7])
     np.testing.assert_array_equal(c.kf_hat, g.kf_initial)
+
+
+@pytest.mark.parametrize(
+    "change, needle",
+    [
+        ({"D_d": [20.0, 250.0, 125.0]}, "D_d on x"),
+        ({"M_d": [25.0, 100.0, 12.5]}, "M_d / D_d on y"),
+        ({"K_d": [0.0, 0.0, 10000.0]}, "K_d / D_d on z"),
+    ],
+)
+def test_an_admittance_outside_the_realizable_envelope_is_refused_and_changes_nothing(change, needle):
+    ctrl = AdmittanceVdcController(nominal_arm_model(), VdcGains(), TABLE1)
+    bad = TABLE1.replace(**change)
+    with pytest.raises(VdcError, match=needle):
+        ctrl.set_admittance(bad)
+    assert ctrl.admittance.params is TABLE1
