@@ -231,6 +231,10 @@ class VdcGains:
     posture_gain: float = 2.0
     pinv_damping: float = 0.05
     singular_threshold: float = 0.05
+    # Trade-off: at 0.01 rad/s the adapted Coulomb feed-forward switches like
+    # a relay on joints held still in long contacts (a ~40 Hz chatter that
+    # grows with f_c_hat, see the README); 0.05 removes it but leaves a 3.5 %
+    # error in the static f/K_d under a push.
     sign_velocity_scale: float = 0.01
     tau_derivative_cutoff_hz: float = 25.0
     required_acceleration_cutoff_hz: float = 40.0
