@@ -142,22 +142,33 @@ def _proc_stat(path: str) -> tuple[str, int, float] | None:
     return comm, int(fields[1]), (int(fields[11]) + int(fields[12])) / _CLK_TCK
 
 
+def _chromium_type(pid: int) -> str:
+    """A chromium process's role: its --type (gpu-process, renderer, ...) or browser."""
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            args = fh.read().split(b"\0")
+    except OSError:
+        return "?"
+    for arg in b" ".join(args).split():  # chromium rewrites its title: one string
+        if arg.startswith(b"--type="):
+            return arg[7:].decode(errors="replace")
+    return "browser"
+
+
 def _cpu_sample(loop_tid: int | None) -> dict:
     """CPU seconds so far: the machine, this process tree by command, the loop thread."""
     sample: dict = {"wall": time.perf_counter(), "tree": {}, "loop_thread": None,
                     "loop_nonvoluntary_switches": None}
-    try:
-        with open("/proc/stat") as fh:
-            v = [int(x) for x in fh.readline().split()[1:]]
-        sample["machine_busy"] = (sum(v[:8]) - v[3] - v[4]) / _CLK_TCK
-    except (OSError, ValueError):
-        sample["machine_busy"] = math.nan
     procs = {}
     for name in os.listdir("/proc") if os.path.isdir("/proc") else ():
         if name.isdigit():
             st = _proc_stat(f"/proc/{name}/stat")
             if st is not None:
                 procs[int(name)] = st
+    # The machine as the sum of every process's own accounting (/proc/stat
+    # reported less than this process alone in this VM); processes that end
+    # inside a window are missed.
+    sample["all"] = {pid: cpu for pid, (_, _, cpu) in procs.items()}
     children: dict[int, list[int]] = {}
     for pid, (_, ppid, _) in procs.items():
         children.setdefault(ppid, []).append(pid)
@@ -166,7 +177,11 @@ def _cpu_sample(loop_tid: int | None) -> dict:
         pid = stack.pop()
         if pid in procs:
             comm, _, cpu = procs[pid]
-            sample["tree"][pid] = ("this process" if pid == os.getpid() else comm, cpu)
+            if pid == os.getpid():
+                comm = "this process"
+            elif comm.startswith("chrom"):
+                comm = f"chromium {_chromium_type(pid)}"
+            sample["tree"][pid] = (comm, cpu)
         stack.extend(children.get(pid, ()))
     # This process by thread: Python's name for its threads, "native" for
     # the others (BLAS pools and the like).
@@ -199,7 +214,7 @@ def _cpu_usage(a: dict, b: dict) -> dict:
         used = cpu - a["tree"].get(pid, (comm, 0.0))[1]
         by_comm[comm] = by_comm.get(comm, 0.0) + used / wall
     ours = sum(by_comm.values())
-    machine = (b["machine_busy"] - a["machine_busy"]) / wall
+    machine = sum(cpu - a["all"].get(pid, 0.0) for pid, cpu in b["all"].items()) / wall
     out = {
         "machine_cores": machine,
         "this_tree_cores": ours,
@@ -463,6 +478,9 @@ def format_report(result: dict) -> str:
         top = sorted(threads.items(), key=lambda kv: -kv[1])[:5]
         lines.append(f"this process by thread, {label} [cores]: "
                      + ", ".join(f"{k} {v:.2f}" for k, v in top))
+    chrome = {k: v for k, v in brow["cpu"]["by_command_cores"].items() if k.startswith("chrom")}
+    lines.append("chromium by process, browser [cores]: "
+                 + ", ".join(f"{k[9:]} {v:.2f}" for k, v in sorted(chrome.items(), key=lambda kv: -kv[1])))
     s = brow["slider"]
     lines.append(
         f"slider {s['label']!r}: {s['mouse_moves']} mouse moves "
