@@ -393,7 +393,7 @@ class ControlLoop:
 
     def _control_tick(self) -> None:
         """``Simulation.step`` with the fault injector and monitor between
-        sensing and control (keep the two in step)."""
+        the plant and ``Simulation.control``."""
         sim, inj = self.sim, self._injector
         human = sim.human = inj.wrench(self._human_wrench())
         tau = inj.command(sim.tau)
@@ -412,20 +412,7 @@ class ControlLoop:
             else:
                 self._enter_fault(reason, monitor.kind)
             return
-        sim.observer.update(meas.q, meas.dq, meas.tau_t)
-        sim.f_est = sim.observer.wrench(meas.q)
-        source = sim.force_source
-        if source == "observer":
-            sim.f_e = sim.f_est
-        elif source == "sensor":
-            sim.f_e = meas.ft_wrench
-        else:
-            sim.f_e = meas.f_ext_true
-        x_d, v_d, a_d = sim.desired(meas.t)
-        sim.x_d = x_d
-        sim.tau = sim.controller.update(
-            meas.q, meas.dq, meas.phi, meas.dphi, sim.f_e, x_d, v_d, a_d, tau_t=meas.tau_t
-        )
+        sim.control(meas)
         self._log_tick(meas)
         if not np.isfinite(sim.tau).all():
             sim.tau = sim.plant.gravity_torque()

@@ -163,6 +163,15 @@ class Simulation:
         """One tick: apply the last torque, sense, estimate, control."""
         human = self.human = np.zeros(6) if human_wrench is None else human_wrench
         meas = self.meas = self.plant.step(self.tau, human)
+        self.control(meas)
+        return meas
+
+    def control(self, meas: Measurement) -> np.ndarray:
+        """Estimate and control from one tick's measurement; returns the next torque.
+
+        ``step`` calls it right after the plant; the dashboard's loop calls it
+        after its fault monitor has looked at ``meas``.
+        """
         self.observer.update(meas.q, meas.dq, meas.tau_t)
         self.f_est = self.observer.wrench(meas.q)
         source = self.force_source
@@ -177,4 +186,4 @@ class Simulation:
         self.tau = self.controller.update(
             meas.q, meas.dq, meas.phi, meas.dphi, self.f_e, x_d, v_d, a_d, tau_t=meas.tau_t
         )
-        return meas
+        return self.tau
