@@ -1,22 +1,28 @@
 """``vdc-lab bench --browser``: does the 1 kHz loop hold while a real browser watches?
 
-A benchmark, not a test.  One run measures two windows of equal length on the
-real :class:`app.loop.ControlLoop` thread with the real :class:`Dashboard`:
+A benchmark, not a test.  One run measures three windows of equal length on
+the real :class:`app.loop.ControlLoop` thread, in this order:
 
+``loop alone``
+    the loop thread only (no dashboard yet).
 ``no browser``
-    loop and dashboard running (publisher thread, viser server), no client.
+    loop and :class:`Dashboard` (publisher thread, viser server), no client.
 ``browser``
     one headless Debian chromium (playwright, software WebGL = SwiftShader)
     shows the dashboard while the mouse holds the "D_d y" slider and drags it
-    back and forth (``SLIDER_MOVES_PER_S`` moves per second).
+    back and forth (at most ``SLIDER_MOVES_PER_S`` moves per second: a move
+    returns only once the page has taken it, so a slow page gets fewer).
 
 From the loop itself, for each window: the control rate (ticks / wall
 seconds), the compute time of every tick (the loop's own ``_tick_times``
 entry of that tick) p50/p99/max, the interval between tick ends, the missed
-deadlines, the longest run of consecutive misses, the dropped ticks; and
-which slider values reached the controller (``snapshot().admittance``), with
-their latency; the page's frame rate (a ``requestAnimationFrame`` counter);
-the CPU used by this process, by chromium and by everything else.
+deadlines, the longest run of consecutive misses, the dropped ticks, and
+(windows without dropped ticks) whether misses start with a long tick or a
+late wake-up.  Also: which slider values reached the controller
+(``snapshot().admittance``) and their latency from the mouse move; the page's
+frame rate (a ``requestAnimationFrame`` counter); the cores used by the loop
+thread, this process (by thread), chromium (by process type) and everything
+else; preemptions of the loop thread; vCPU steal; garbage-collector pauses.
 
 How ticks are recorded
     The loop thread calls ``self._tick()``; for the run, the instance
@@ -26,7 +32,7 @@ How ticks are recorded
     compute time and end stamp into preallocated arrays, and on entering the
     next tick reads ``missed_deadlines``, which ``_run`` has incremented if the
     previous tick finished after its deadline.  Cost: one Python call and a
-    few array stores per tick (~1 us).
+    few array stores per tick (0.4 us measured).
 
 Needs ``/usr/bin/chromium`` and the ``playwright`` package (a dev
 dependency); the launch flags and page helpers are those of the real-browser
@@ -35,6 +41,7 @@ test, ``tests/e2e/test_browser.py``.
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
@@ -70,6 +77,28 @@ _RAF_COUNTER = """() => {
   const count = () => { window.__benchFrames++; requestAnimationFrame(count); };
   requestAnimationFrame(count);
 }"""
+
+
+class _GcClock:
+    """Python garbage-collector pauses (any thread), by generation, while installed."""
+
+    def __init__(self) -> None:
+        self.pauses: list[tuple[int, float]] = []
+        self._start = 0.0
+
+    def __call__(self, phase: str, info: dict) -> None:
+        if phase == "start":
+            self._start = time.perf_counter()
+        else:
+            self.pauses.append((info["generation"], time.perf_counter() - self._start))
+
+    def figures(self) -> dict:
+        out = {}
+        for gen in range(3):
+            ms = [d * 1e3 for g, d in self.pauses if g == gen]
+            out[f"gen{gen}"] = {"count": len(ms), "max_ms": max(ms, default=0.0),
+                                "total_ms": sum(ms)}
+        return out
 
 
 class _TickRecorder:
@@ -159,6 +188,11 @@ def _cpu_sample(loop_tid: int | None) -> dict:
     """CPU seconds so far: the machine, this process tree by command, the loop thread."""
     sample: dict = {"wall": time.perf_counter(), "tree": {}, "loop_thread": None,
                     "loop_nonvoluntary_switches": None}
+    try:  # time the hypervisor gave our vCPUs to someone else
+        with open("/proc/stat") as fh:
+            sample["steal"] = int(fh.readline().split()[8]) / _CLK_TCK
+    except (OSError, ValueError, IndexError):
+        sample["steal"] = math.nan
     procs = {}
     for name in os.listdir("/proc") if os.path.isdir("/proc") else ():
         if name.isdigit():
@@ -221,6 +255,7 @@ def _cpu_usage(a: dict, b: dict) -> dict:
         "other_processes_cores": machine - ours,
         "by_command_cores": {k: round(v, 3) for k, v in sorted(by_comm.items())},
     }
+    out["steal_cores"] = (b["steal"] - a["steal"]) / wall
     threads: dict[str, float] = {}
     for tid, (name, cpu) in b["threads"].items():
         used = cpu - a["threads"].get(tid, (name, 0.0))[1]
@@ -241,6 +276,50 @@ def _longest_run(flags: np.ndarray) -> int:
     padded = np.concatenate(([0], flags.astype(np.int8), [0]))
     edges = np.flatnonzero(np.diff(padded))
     return int((edges[1::2] - edges[0::2]).max())
+
+
+def _wake_figures(stamp: np.ndarray, compute: np.ndarray, missed: np.ndarray) -> dict | None:
+    """Why ticks missed: late wake-up or long compute (a window without dropped ticks).
+
+    Without drops ``_run``'s deadlines are ``D0 + k * TICK``; a tick missed
+    iff it ended after its deadline, which pins ``D0`` between the ends of
+    the hit and the missed ticks.  A tick that follows a hit started after
+    the loop slept until the previous deadline; its wake-up delay (sleep
+    overshoot, waiting for the GIL, commands) is its start minus that deadline.
+    """
+    from .simulation import TICK
+
+    n = len(stamp)
+    if n < 10 or missed.all() or not missed.any():
+        return None
+    offset = stamp - np.arange(n) * TICK  # D0 + lateness
+    # D0 separates the hits' offsets (below) from the misses' (above).  A
+    # thread switch between the tick's end stamp and _run's clock can flag a
+    # tick that ended just in time, so take the threshold that misclassifies
+    # fewest ticks: the least late miss above it (many misses: close to D0).
+    order = np.argsort(offset)
+    m = missed[order]
+    below_missed = np.concatenate(([0], np.cumsum(m)))
+    below_hits = np.arange(n + 1) - below_missed
+    errors = below_missed + (below_hits[-1] - below_hits)
+    i = int(np.argmin(errors[:-1]))
+    d0 = offset[order[i]]
+    if errors[i] > max(2, 0.01 * missed.sum()):  # no single schedule: re-anchored
+        return None
+    start = stamp - compute
+    after_hit = np.flatnonzero(~missed[:-1]) + 1
+    wake = start[after_hit] - (d0 + (after_hit - 1) * TICK)
+    first = after_hit[missed[after_hit]]  # misses that start a burst
+    wake_first = start[first] - (d0 + (first - 1) * TICK)
+    return {
+        "wake_p50_us": float(np.percentile(wake, 50) * 1e6),
+        "wake_p99_us": float(np.percentile(wake, 99) * 1e6),
+        "wake_max_us": float(wake.max() * 1e6),
+        "schedule_misfits": int(errors[i]),
+        "burst_starts": len(first),
+        "burst_starts_compute_dominated": int((compute[first] > wake_first).sum()),
+        "burst_starts_compute_over_1ms": int((compute[first] > TICK).sum()),
+    }
 
 
 def _window_figures(rec: _TickRecorder, wall: float, sim_t: float, dropped: int) -> dict:
@@ -266,6 +345,7 @@ def _window_figures(rec: _TickRecorder, wall: float, sim_t: float, dropped: int)
         "missed_deadlines": int(missed.sum()),
         "longest_miss_burst": _longest_run(missed),
         "dropped_ticks": int(dropped),
+        "miss_causes": None if dropped else _wake_figures(rec.stamp[:n], rec.compute[:n], missed),
     }
 
 
@@ -275,19 +355,25 @@ def _measure(loop, rec: _TickRecorder, seconds: float, during=None) -> dict:
     dropped0 = loop.dropped_ticks
     t_sim0 = loop.snapshot().t
     cpu0 = _cpu_sample(tid)
+    gc_clock = _GcClock()
+    gc.callbacks.append(gc_clock)
     rec.start()
     t0 = time.perf_counter()
-    extra = during(t0 + seconds) if during is not None else None
-    remaining = t0 + seconds - time.perf_counter()
-    if remaining > 0:
-        time.sleep(remaining)
-    rec.stop()
+    try:
+        extra = during(t0 + seconds) if during is not None else None
+        remaining = t0 + seconds - time.perf_counter()
+        if remaining > 0:
+            time.sleep(remaining)
+    finally:
+        rec.stop()
+        gc.callbacks.remove(gc_clock)
     wall = time.perf_counter() - t0
     cpu1 = _cpu_sample(tid)
     time.sleep(0.005)  # the recorder flags the last tick's miss on the next call
     snap = loop.snapshot()
     out = _window_figures(rec, wall, snap.t - t_sim0, loop.dropped_ticks - dropped0)
     out["cpu"] = _cpu_usage(cpu0, cpu1)
+    out["gc"] = gc_clock.figures()
     out["fault"] = snap.fault
     if extra is not None:
         out.update(extra)
@@ -450,33 +536,56 @@ _ROWS = (
 )
 
 
+#: Windows in run order: (key in the result, column title).
+WINDOWS = (("loop_only", "loop alone"), ("no_browser", "no browser"), ("browser", "browser"))
+
+
 def format_report(result: dict) -> str:
+    """The printed table of a result (columns: the windows; ratio = browser / no browser)."""
+    windows = [(title, result[key]) for key, title in WINDOWS if key in result]
     base, brow = result["no_browser"], result["browser"]
-    lines = [f"{'':32s}{'no browser':>12s}{'browser':>12s}{'ratio':>8s}"]
+    lines = [f"{'':32s}" + "".join(f"{t:>12s}" for t, _ in windows) + f"{'ratio':>8s}"]
     for name, key, fmt in _ROWS:
         a, b = base[key], brow[key]
         ratio = f"{b / a:8.2f}" if isinstance(a, float) and a > 0 else ""
-        lines.append(f"{name:32s}{fmt.format(a):>12s}{fmt.format(b):>12s}{ratio}")
+        lines.append(f"{name:32s}" + "".join(f"{fmt.format(w[key]):>12s}" for _, w in windows)
+                     + ratio)
+
+    def cores(w, key):
+        cpu = w["cpu"]
+        if key == "this process":
+            return cpu["by_command_cores"].get("this process", math.nan)
+        if key == "chromium":
+            return sum(v for k, v in cpu["by_command_cores"].items() if k.startswith("chrom"))
+        return cpu.get(key, math.nan)
+
     for name, key in (("loop thread [cores]", "loop_thread_cores"),
-                      ("this process [cores]", None),
+                      ("this process [cores]", "this process"),
                       ("chromium, all processes [cores]", "chromium"),
                       ("other processes [cores]", "other_processes_cores")):
-        def get(w, key=key):
-            cpu = w["cpu"]
-            if key is None:
-                return cpu["by_command_cores"].get("this process", math.nan)
-            if key == "chromium":
-                return sum(v for k, v in cpu["by_command_cores"].items()
-                           if k.startswith(("chrom", "headless")))
-            return cpu.get(key, math.nan)
-        lines.append(f"{name:32s}{get(base):12.2f}{get(brow):12.2f}")
-    pre = [w["cpu"].get("loop_thread_preemptions") for w in (base, brow)]
+        lines.append(f"{name:32s}" + "".join(f"{cores(w, key):12.2f}" for _, w in windows))
+    lines.append(f"{'vCPU steal by the host [cores]':32s}"
+                 + "".join(f"{w['cpu']['steal_cores']:12.3f}" for _, w in windows))
+    lines.append(f"{'GC gen2 pauses, max [ms]':32s}" + "".join(
+        f"{w['gc']['gen2']['count']:5d}, {w['gc']['gen2']['max_ms']:5.1f}" for _, w in windows))
+    lines.append(f"{'GC gen0+1 pauses, max [ms]':32s}" + "".join(
+        f"{w['gc']['gen0']['count'] + w['gc']['gen1']['count']:5d}, "
+        f"{max(w['gc']['gen0']['max_ms'], w['gc']['gen1']['max_ms']):5.1f}" for _, w in windows))
+    for title, w in windows:
+        c = w.get("miss_causes")
+        if c:
+            lines.append(
+                f"misses, {title}: wake-up after sleep p50 {c['wake_p50_us']:.0f} / p99 "
+                f"{c['wake_p99_us']:.0f} / max {c['wake_max_us']:.0f} us; {c['burst_starts']} "
+                f"bursts start with {c['burst_starts_compute_dominated']} compute-dominated "
+                f"({c['burst_starts_compute_over_1ms']} over 1 ms), the rest late wake-ups")
+    pre = [w["cpu"].get("loop_thread_preemptions") for _, w in windows]
     if None not in pre:
-        lines.append(f"{'loop thread preemptions':32s}{pre[0]:12d}{pre[1]:12d}")
-    for label, w in (("no browser", base), ("browser", brow)):
+        lines.append(f"{'loop thread preemptions':32s}" + "".join(f"{n:12d}" for n in pre))
+    for title, w in windows:
         threads = w["cpu"].get("this_process_by_thread_cores", {})
-        top = sorted(threads.items(), key=lambda kv: -kv[1])[:5]
-        lines.append(f"this process by thread, {label} [cores]: "
+        top = sorted(threads.items(), key=lambda kv: -kv[1])[:4]
+        lines.append(f"this process by thread, {title} [cores]: "
                      + ", ".join(f"{k} {v:.2f}" for k, v in top))
     chrome = {k: v for k, v in brow["cpu"]["by_command_cores"].items() if k.startswith("chrom")}
     lines.append("chromium by process, browser [cores]: "
@@ -499,11 +608,13 @@ def format_report(result: dict) -> str:
         f"{env['OPENBLAS_NUM_THREADS']}, OMP_NUM_THREADS={env['OMP_NUM_THREADS']}, "
         f"{result['seconds']:g} s per window; load average at start "
         f"{result.get('load_average_1min_at_start') or math.nan:.2f}")
-    v = result["verdict"]
-    lines.append(
-        "targets with the browser (rate >= 995 Hz, tick p99 <= 1000 us, no two misses in a row, "
-        f"no dropped ticks, no fault): {'MET' if v['all'] else 'NOT MET'} "
-        f"({', '.join(k for k, ok in v.items() if k != 'all' and not ok) or 'all pass'})")
+    lines.append("targets (rate >= 995 Hz, tick p99 <= 1000 us, no two misses in a row, "
+                 "no dropped ticks, no fault):")
+    for key, title in WINDOWS:
+        v = result.get("verdict" if key == "browser" else f"verdict_{key}")
+        if v is not None:
+            failed = ", ".join(k for k, ok in v.items() if k != "all" and not ok)
+            lines.append(f"  {title}: {'MET' if v['all'] else 'NOT MET (' + failed + ')'}")
     return "\n".join(lines)
 
 
@@ -554,10 +665,12 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
     dash = Dashboard(loop, host="127.0.0.1", port=port, switch_interval=switch_interval)
     result: dict = {"seconds": float(seconds)}
     try:
-        dash.start()
         time.sleep(WARMUP_S)
         result["load_average_1min_at_start"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
         result["threads_in_process_at_start"] = _thread_count()
+        result["loop_only"] = _measure(loop, rec, seconds)
+        dash.start()
+        time.sleep(WARMUP_S)
         result["no_browser"] = _measure(loop, rec, seconds)
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, args=tb.CHROMIUM_ARGS)
@@ -588,6 +701,7 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
                            "calls self._tick(); update app.bench_browser._TickRecorder")
     result["verdict"] = _verdict(result["browser"])
     result["verdict_no_browser"] = _verdict(result["no_browser"])
+    result["verdict_loop_only"] = _verdict(result["loop_only"])
     print(format_report(result))
     if json_path:
         with open(json_path, "w") as fh:
@@ -595,4 +709,4 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
     return result
 
 
-__all__ = ["TARGETS", "format_report", "run_browser_bench"]
+__all__ = ["TARGETS", "WINDOWS", "format_report", "run_browser_bench"]
