@@ -491,6 +491,9 @@ class Dashboard:
         self.server.initial_camera.look_at = (0.24, 0.06, 0.26)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         scene.set_up_direction("+z")
+        # Shadow maps render the scene again per light: on a software-WebGL
+        # browser (no GPU) that competes with the 1 kHz thread for the CPU.
+        scene.configure_default_lights(cast_shadow=False)
         scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5,
                        plane_color=(235, 235, 235), plane_opacity=0.6)
         for name in ANCHOR_LINKS:
