@@ -83,7 +83,7 @@ from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
 from .model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, GRAVITY_UP, ArmModel
 from .rigid_body import mass_matrix
-from .small_linalg import cholesky_factor, cholesky_solve
+from .small_linalg import cholesky_factor, cholesky_solve, gram
 from .vdc import StateVariableFilter, VdcChain, power_flow_names, state_filter_step
 
 N = 7
@@ -395,14 +395,8 @@ def _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, a, low, sol) -> float:
     decides the normal case; the eigenvalue is computed only near a
     singularity.  ``a``, ``low`` (6, 6) scratch, ``rhs``, ``sol`` (6, k).
     """
-    rows, cols = jac.shape
-    for i in range(rows):
-        for j in range(i + 1):
-            acc = 0.0
-            for k in range(cols):
-                acc += jac[i, k] * jac[j, k]
-            a[i, j] = acc
-            a[j, i] = acc
+    rows = jac.shape[0]
+    gram(jac, a)
     damping2 = 0.0
     for i in range(rows):  # low = J J^T - threshold^2 I, factored in place
         for j in range(i + 1):

@@ -84,7 +84,7 @@ from numba import njit
 from .errors import VdcError
 from .filters import ButterworthLowPass, LowPassParameters
 from .model import ArmModel
-from .small_linalg import cholesky_det, cholesky_factor, cholesky_solve
+from .small_linalg import cholesky_det, cholesky_factor, cholesky_solve, gram
 
 #: The paper's cut-off of the joint-torque filter [Hz] (section 5.1).
 PAPER_TORQUE_CUTOFF_HZ = 3.0
@@ -166,12 +166,7 @@ def _damped_wrench(jac, r, w0_sq, lambda_sq, out):
         for k in range(cols):
             s += jac[i, k] * r[k]
         b[i] = s
-        for j in range(i + 1):
-            s = 0.0
-            for k in range(cols):
-                s += jac[i, k] * jac[j, k]
-            a[i, j] = s
-            a[j, i] = s
+    gram(jac, a)
     # w^2 = det(J J^T) = prod(diag(L))^2; 0 where J J^T is singular.
     det = 0.0
     if cholesky_factor(a, low):

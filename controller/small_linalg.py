@@ -14,6 +14,19 @@ from numba import njit
 
 
 @njit(cache=True)
+def gram(jac, a) -> None:
+    """``a[:] = jac jac^T`` for a (rows, cols) ``jac`` and (rows, rows) ``a``."""
+    rows, cols = jac.shape
+    for i in range(rows):
+        for j in range(i + 1):
+            acc = 0.0
+            for k in range(cols):
+                acc += jac[i, k] * jac[j, k]
+            a[i, j] = acc
+            a[j, i] = acc
+
+
+@njit(cache=True)
 def cholesky_factor(a, low) -> bool:
     """Lower ``low`` with ``a = low low^T`` for symmetric ``a`` (only its lower
     triangle is read; ``low`` may be ``a``).  Returns False, ``low``

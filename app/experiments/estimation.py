@@ -9,7 +9,6 @@ plant's ground-truth external wrench and with the wrist F/T sensor.
 
 from __future__ import annotations
 
-import numpy as np
 
 from ..simulation import Simulation, SimulationConfig, table1_admittance
 from .common import error_stats, human_wrench, push_and_return, run_protocol, savefig, write_outputs
