@@ -12,6 +12,9 @@ the real :class:`app.loop.ControlLoop` thread, in this order:
     shows the dashboard while the mouse holds the "D_d y" slider and drags it
     back and forth (at most ``SLIDER_MOVES_PER_S`` moves per second: a move
     returns only once the page has taken it, so a slow page gets fewer).
+    The browser and its driver run in a child process, as a user's browser
+    would: playwright's client decodes every websocket frame of the page and
+    would otherwise compete with the loop for this process's GIL.
 
 From the loop itself, for each window: the control rate (ticks / wall
 seconds), the compute time of every tick (the loop's own ``_tick_times``
@@ -238,6 +241,23 @@ def _cpu_sample(loop_tid: int | None) -> dict:
     return sample
 
 
+def _thread_scheduling() -> dict:
+    """Scheduling class of every thread of this process, by name (real-time
+    companions must cover every Python thread: ``app.realtime``)."""
+    from .realtime import scheduler_of
+
+    names = {t.native_id: t.name for t in threading.enumerate()}
+    out = {}
+    for tid in sorted(int(t) for t in os.listdir("/proc/self/task")):
+        try:
+            policy, priority = scheduler_of(tid)
+        except OSError:
+            continue  # ended meanwhile
+        name = names.get(tid, f"native {tid}")
+        out[name] = policy if policy == "normal" else f"{policy} {priority}"
+    return out
+
+
 def _cpu_usage(a: dict, b: dict) -> dict:
     """Cores used between two samples (CPU seconds / wall seconds)."""
     wall = b["wall"] - a["wall"]
@@ -322,6 +342,84 @@ def _wake_figures(stamp: np.ndarray, compute: np.ndarray, missed: np.ndarray) ->
     }
 
 
+class _MachineNoise:
+    """``cyclictest`` (Debian's rt-tests) beside the loop, for the whole run.
+
+    One C thread per CPU at ``SCHED_FIFO`` 90 (above the loop's 80) sleeps to
+    absolute 1 ms deadlines and logs how late each wake-up was: what this
+    machine itself (hypervisor, kernel) takes from a real-time thread in the
+    same window, with no Python, GIL or browser process of its own.  It
+    preempts the loop for ~20 us per wake-up, so it is opt-in.  Wake-up ``k``
+    of a thread is due at its start + ``(k + 1)`` ms; the start is known to a
+    few ms (process start-up), enough to assign samples to windows.
+    """
+
+    PRIORITY = 90
+
+    def __init__(self, path: str) -> None:
+        import shutil
+        import subprocess
+
+        self.path = path
+        self.process = None
+        exe = shutil.which("cyclictest")
+        if exe is None:
+            self.reason = "cyclictest not installed (apt-get install rt-tests)"
+            return
+        cpus = os.cpu_count() or 1
+        self._out = open(path, "w")
+        self.t0 = time.perf_counter()
+        self.process = subprocess.Popen(
+            [exe, "-m", "-q", "-v", "-i", "1000", "-p", str(self.PRIORITY), "-t", str(cpus),
+             "-a", f"0-{cpus - 1}"],
+            stdout=self._out, stderr=subprocess.PIPE, text=True)
+        self.reason = None
+
+    def stop(self) -> None:
+        if self.process is None:
+            return
+        self.process.terminate()
+        try:
+            err = self.process.communicate(timeout=10)[1]
+        except Exception:  # pragma: no cover - it ignored SIGTERM
+            self.process.kill()
+            err = ""
+        self._out.close()
+        self._load(err)
+
+    def _load(self, err: str) -> None:
+        rows = []
+        with open(self.path) as fh:
+            for line in fh:
+                parts = line.replace(":", " ").split()
+                if len(parts) == 3 and all(p.isdigit() for p in parts):
+                    rows.append((int(parts[0]), int(parts[1]), int(parts[2])))
+        if not rows:
+            self.reason = f"cyclictest printed no samples: {err.strip()[:200]}"
+            self.process = None
+            return
+        data = np.array(rows, dtype=float)
+        self.due = self.t0 + (data[:, 1] + 1) * 1e-3  # [s, perf_counter]
+        self.late = data[:, 2] * 1e-6  # [s]
+
+    def window(self, t_start: float, t_end: float) -> dict | None:
+        """Wake-up lateness of cyclictest's samples due in [t_start, t_end)
+        [s, perf_counter]."""
+        if self.process is None:
+            return None
+        late = self.late[(self.due >= t_start) & (self.due < t_end)]
+        if not late.size:
+            return None
+        return {
+            "wakeups": int(late.size),
+            "latency_p50_us": float(np.percentile(late, 50) * 1e6),
+            "latency_p99_us": float(np.percentile(late, 99) * 1e6),
+            "latency_max_us": float(late.max() * 1e6),
+            "wakeups_over_500us": int((late >= 5e-4).sum()),
+            "wakeups_over_1ms": int((late >= 1e-3).sum()),
+        }
+
+
 def _window_figures(rec: _TickRecorder, wall: float, sim_t: float, dropped: int) -> dict:
     n = rec.count
     us = rec.compute[:n] * 1e6
@@ -349,8 +447,12 @@ def _window_figures(rec: _TickRecorder, wall: float, sim_t: float, dropped: int)
     }
 
 
-def _measure(loop, rec: _TickRecorder, seconds: float, during=None) -> dict:
-    """Record ``seconds`` of ticks; ``during(deadline)`` runs meanwhile (else sleep)."""
+def _measure(loop, rec: _TickRecorder, seconds: float, during=None,
+             noise: _MachineNoise | None = None) -> dict:
+    """Record ``seconds`` of ticks; ``during(deadline)`` runs meanwhile (else sleep).
+
+    With ``noise`` the window's span is kept (``"_span"``) for
+    :meth:`_MachineNoise.window` once cyclictest has stopped."""
     tid = getattr(loop._thread, "native_id", None)
     dropped0 = loop.dropped_ticks
     t_sim0 = loop.snapshot().t
@@ -375,6 +477,9 @@ def _measure(loop, rec: _TickRecorder, seconds: float, during=None) -> dict:
     out["cpu"] = _cpu_usage(cpu0, cpu1)
     out["gc"] = gc_clock.figures()
     out["fault"] = snap.fault
+    out["thread_scheduling"] = _thread_scheduling()
+    if noise is not None:
+        out["_span"] = (t0, t0 + wall)
     if extra is not None:
         out.update(extra)
     return out
@@ -388,16 +493,60 @@ def _browser_helpers():
     return test_browser
 
 
-def _drag_slider(page, loop, label: str, moves_per_s: float):
-    """Hold the mouse on ``label``'s slider and drag it back and forth until a deadline.
+def _browser_driver(conn, url: str, chromium: str, viewport: dict, scale: float,
+                    label: str, moves_per_s: float) -> None:
+    """The browser side, in a child process of its own (``multiprocessing``, spawn).
 
-    Returns ``during(deadline) -> dict`` for :func:`_measure`: the mouse
-    moves, the admittance changes seen at the controller and their latency.
+    A user's browser is another process: playwright's Python client, which
+    decodes every websocket frame of the page, must not share the GIL with
+    the 1 kHz thread.  Protocol over ``conn``: sends ``("ready", version)``;
+    on ``("go", deadline)`` drags the slider until ``deadline``
+    [s, perf_counter: CLOCK_MONOTONIC, the parent's clock] and sends
+    ``("dragged", figures)``; on ``("check", value)`` waits up to 5 s for the
+    page to show ``value`` and sends ``("checked", figures)``.  Any failure
+    is sent as ``("error", text)``.
     """
-    tb = _browser_helpers()
-    row = page.locator("label", has_text=label).first.locator(
+    import traceback
+
+    try:
+        tb = _browser_helpers()
+        from playwright.sync_api import sync_playwright
+
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, args=tb.CHROMIUM_ARGS)
+            try:
+                page = tb.open_page(browser, url, viewport, scale)
+                tb.dismiss_notifications(page)
+                time.sleep(SETTLE_S)
+                path, y = _slider_path(page, label)
+                page.evaluate(_RAF_COUNTER)
+                conn.send(("ready", browser.version))
+                _, deadline = conn.recv()
+                frames0 = page.evaluate("() => window.__benchFrames")
+                t_frames = time.perf_counter()
+                figures = _drag_slider(page, path, y, moves_per_s, deadline)
+                frames = page.evaluate("() => window.__benchFrames") - frames0
+                figures["page_fps"] = frames / (time.perf_counter() - t_frames)
+                conn.send(("dragged", figures))
+                _, value = conn.recv()
+                conn.send(("checked", _page_slider_value(page, label, value)))
+            finally:
+                browser.close()
+    except BaseException:
+        conn.send(("error", traceback.format_exc()))
+    finally:
+        conn.close()
+
+
+def _slider_row(page, label: str):
+    return page.locator("label", has_text=label).first.locator(
         "xpath=ancestor::div[.//input[not(@type='hidden')]][1]")
-    track = row.locator(".mantine-Slider-track").first
+
+
+def _slider_path(page, label: str) -> tuple[np.ndarray, float]:
+    """Mouse x positions [px] of a triangle wave across ``SLIDER_SPAN`` of
+    ``label``'s slider track, and the track's y [px]."""
+    track = _slider_row(page, label).locator(".mantine-Slider-track").first
     track.scroll_into_view_if_needed()
     box = track.bounding_box()
     if box is None or box["width"] < 20:
@@ -405,84 +554,141 @@ def _drag_slider(page, loop, label: str, moves_per_s: float):
     y = box["y"] + box["height"] / 2
     lo, hi = (box["x"] + f * box["width"] for f in SLIDER_SPAN)
     pixels = np.arange(math.ceil(lo), math.floor(hi) + 1, dtype=float)
-    path = np.concatenate((pixels, pixels[-2:0:-1]))  # a triangle wave across the span
-    thumb = row.locator("[role=slider]").first
-    number = tb.slider_number_input(page, label)
+    return np.concatenate((pixels, pixels[-2:0:-1])), y
+
+
+def _drag_slider(page, path: np.ndarray, y: float, moves_per_s: float, deadline: float) -> dict:
+    """Hold the mouse on the slider and drag it along ``path`` until
+    ``deadline`` (at most ``moves_per_s``; a move returns once the page has
+    taken it).  Returns the send time of every move and each call's length."""
+    period = 1.0 / moves_per_s
+    sent, call_s = [], []
+    page.mouse.move(path[0], y)
+    page.mouse.down()
+    k = 1
+    next_move = time.perf_counter()
+    while time.perf_counter() < deadline:
+        # The call returns once the renderer has taken the event: on a
+        # starved machine that is the page's own input lag, so the latency
+        # is counted from before it.
+        t_sent = time.perf_counter()
+        page.mouse.move(float(path[k % len(path)]), y)
+        k += 1
+        sent.append(t_sent)
+        call_s.append(time.perf_counter() - t_sent)
+        next_move += period
+        now = time.perf_counter()
+        if now - next_move > period:
+            next_move = now  # fell behind: do not burst
+        elif next_move > now:
+            time.sleep(max(0.0, min(next_move, deadline) - now))
+    page.mouse.up()
+    return {"sent": sent, "call_s": call_s}
+
+
+def _page_slider_value(page, label: str, value: float) -> dict:
+    """What the page shows for ``label`` once it equals ``value`` (or after 5 s)."""
+    tb = _browser_helpers()
+    thumb = _slider_row(page, label).locator("[role=slider]").first
+    shown = math.nan
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline:
+        shown = float(thumb.get_attribute("aria-valuenow"))
+        if shown == value:
+            break
+        time.sleep(0.05)
+    return {"page_value": shown, "page_number_box": tb.slider_number_input(page, label).input_value()}
+
+
+class _BrowserProcess:
+    """The child process of ``_browser_driver`` and its pipe."""
+
+    def __init__(self, url: str, chromium: str, viewport: dict, scale: float, moves_per_s: float):
+        import multiprocessing
+
+        # spawn: a fresh interpreter (no copy of the loop's threads); the
+        # parent's real-time class is not inherited (SCHED_RESET_ON_FORK).
+        ctx = multiprocessing.get_context("spawn")
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(
+            target=_browser_driver, name="vdc-bench-browser", daemon=True,
+            args=(child, url, chromium, viewport, scale, SLIDER_LABEL, moves_per_s))
+        self.process.start()
+        child.close()
+
+    def expect(self, kind: str, timeout: float = 120.0):
+        """The payload of the next message, which must be ``kind``."""
+        if not self.conn.poll(timeout):
+            raise RuntimeError(f"the browser process sent nothing for {timeout:g} s (waiting for {kind!r})")
+        try:
+            got, payload = self.conn.recv()
+        except EOFError:
+            self.process.join(timeout=5.0)
+            raise RuntimeError(f"the browser process ended (exit code {self.process.exitcode}) "
+                               f"while this one waited for {kind!r}") from None
+        if got == "error":
+            raise RuntimeError(f"the browser process failed:\n{payload}")
+        if got != kind:
+            raise RuntimeError(f"the browser process sent {got!r}, expected {kind!r}")
+        return payload
+
+    def close(self) -> None:
+        self.conn.close()
+        self.process.join(timeout=20.0)
+        if self.process.is_alive():
+            self.process.kill()
+
+
+def _slider_window(proc: _BrowserProcess, loop):
+    """``during(deadline)`` for :func:`_measure`: the child drags the slider
+    while this process watches the controller's D_d y (every 5 ms).
+
+    Figures: the mouse moves, the admittance changes seen at the controller
+    and the latency of each move (to the first change before the next move).
+    """
 
     def axis_value() -> float:
         return float(loop.snapshot().admittance.D_d[1])
 
     def during(deadline: float) -> dict:
-        period = 1.0 / moves_per_s
-        moves = 0
-        changes = 0
-        latencies = []
-        move_s = []
-        values = set()
-        current = axis_value()
-        page.mouse.move(path[0], y)
-        page.mouse.down()
-        k = 1
-        next_move = time.perf_counter()
+        proc.conn.send(("go", deadline))
+        changes, current = [], axis_value()
         while time.perf_counter() < deadline:
-            # The call returns once the renderer has taken the event: on a
-            # starved machine that is the page's own input lag, so the
-            # latency is counted from before it.
-            t_sent = time.perf_counter()
-            page.mouse.move(float(path[k % len(path)]), y)
-            k += 1
-            moves += 1
-            move_s.append(time.perf_counter() - t_sent)
-            next_move += period
-            first = True
-            while True:  # watch the controller until the next move is due
-                value = axis_value()
-                if value != current:
-                    current = value
-                    changes += 1
-                    values.add(value)
-                    if first:
-                        latencies.append(time.perf_counter() - t_sent)
-                        first = False
-                now = time.perf_counter()
-                if now >= next_move or now >= deadline:
-                    break
-                time.sleep(min(0.005, next_move - now))
-            if time.perf_counter() - next_move > period:
-                next_move = time.perf_counter()  # fell behind: do not burst
-        page.mouse.up()
+            value = axis_value()
+            if value != current:
+                current = value
+                changes.append((time.perf_counter(), value))
+            time.sleep(0.005)
+        dragged = proc.expect("dragged", timeout=60.0)
+        sent = np.asarray(dragged["sent"], float)
+        latencies = []
+        for t0, t1 in zip(sent, np.append(sent[1:], np.inf)):
+            first = next((t for t, _ in changes if t0 <= t < t1), None)
+            if first is not None:
+                latencies.append(first - t0)
         lat = np.array(latencies) * 1e3
-        move_ms = np.array(move_s) * 1e3
+        move_ms = np.asarray(dragged["call_s"], float) * 1e3
+        moves = len(sent)
         return {"slider": {
-            "label": label,
+            "label": SLIDER_LABEL,
             "mouse_moves": moves,
             "mouse_move_call_p50_ms": float(np.median(move_ms)) if moves else math.nan,
             "mouse_move_call_max_ms": float(move_ms.max()) if moves else math.nan,
-            "admittance_changes_at_controller": changes,
-            "distinct_values": len(values),
+            "admittance_changes_at_controller": len(changes),
+            "distinct_values": len({v for _, v in changes}),
             "latency_p50_ms": float(np.median(lat)) if len(lat) else math.nan,
             "latency_max_ms": float(lat.max()) if len(lat) else math.nan,
-            "thumb": thumb,
-            "number": number,
-        }}
+        }, "page_fps": dragged["page_fps"]}
 
     return during
 
 
-def _final_slider_check(page, loop, slider: dict) -> None:
+def _final_slider_check(proc: _BrowserProcess, loop, slider: dict) -> None:
     """After the drag: the value the page shows is the controller's value."""
-    thumb, number = slider.pop("thumb"), slider.pop("number")
-    shown = math.nan
-    deadline = time.monotonic() + 5.0
-    while time.monotonic() < deadline:
-        shown = float(thumb.get_attribute("aria-valuenow"))
-        if shown == float(loop.snapshot().admittance.D_d[1]):
-            break
-        time.sleep(0.05)
-    slider["page_value"] = shown
-    slider["page_number_box"] = number.input_value()
+    proc.conn.send(("check", float(loop.snapshot().admittance.D_d[1])))
+    slider.update(proc.expect("checked", timeout=30.0))
     slider["controller_value"] = float(loop.snapshot().admittance.D_d[1])
-    slider["page_matches_controller"] = shown == slider["controller_value"]
+    slider["page_matches_controller"] = slider["page_value"] == slider["controller_value"]
 
 
 # ------------------------------------------------------------------- report
@@ -579,6 +785,18 @@ def format_report(result: dict) -> str:
                 f"{c['wake_p99_us']:.0f} / max {c['wake_max_us']:.0f} us; {c['burst_starts']} "
                 f"bursts start with {c['burst_starts_compute_dominated']} compute-dominated "
                 f"({c['burst_starts_compute_over_1ms']} over 1 ms), the rest late wake-ups")
+    machine = [(title, w.get("machine")) for title, w in windows]
+    if any(m for _, m in machine):
+        lines.append("the machine itself (cyclictest, C, SCHED_FIFO 90, every CPU, 1 ms period):")
+        for title, m in machine:
+            if m:
+                lines.append(
+                    f"  {title}: wake-up late p50 {m['latency_p50_us']:.0f} / p99 "
+                    f"{m['latency_p99_us']:.0f} / max {m['latency_max_us']:.0f} us; "
+                    f"{m['wakeups_over_500us']} over 0.5 ms, {m['wakeups_over_1ms']} over 1 ms "
+                    f"(of {m['wakeups']})")
+    elif result.get("machine_noise", {}).get("unavailable") not in (None, "not asked"):
+        lines.append(f"machine noise not measured: {result['machine_noise']['unavailable']}")
     pre = [w["cpu"].get("loop_thread_preemptions") for _, w in windows]
     if None not in pre:
         lines.append(f"{'loop thread preemptions':32s}" + "".join(f"{n:12d}" for n in pre))
@@ -608,6 +826,9 @@ def format_report(result: dict) -> str:
         f"{env['OPENBLAS_NUM_THREADS']}, OMP_NUM_THREADS={env['OMP_NUM_THREADS']}, "
         f"{result['seconds']:g} s per window; load average at start "
         f"{result.get('load_average_1min_at_start') or math.nan:.2f}")
+    rt = result.get("realtime")
+    if rt is not None:
+        lines.append("scheduling: " + (rt["summary"] if rt["requested"] else "normal (--no-realtime)"))
     lines.append("targets (rate >= 995 Hz, tick p99 <= 1000 us, no two misses in a row, "
                  "no dropped ticks, no fault):")
     for key, title in WINDOWS:
@@ -620,7 +841,8 @@ def format_report(result: dict) -> str:
 
 def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port: int = 0, *,
                       switch_interval: float = 5e-4, viewport: dict | None = None,
-                      scale: float = 1.0, moves_per_s: float = SLIDER_MOVES_PER_S) -> dict:
+                      scale: float = 1.0, moves_per_s: float = SLIDER_MOVES_PER_S,
+                      realtime: bool = True, machine_noise: bool = False) -> dict:
     """Measure the loop without and with a real browser; print the table, write JSON.
 
     Args:
@@ -632,6 +854,10 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         viewport: page size in CSS pixels (default 1400x900, the README screenshot).
         scale: device scale factor (the e2e test renders at 0.5).
         moves_per_s: slider moves per second during the browser window.
+        realtime: the loop asks for real-time scheduling, as ``vdc-lab`` does
+            (``app.dashboard.dashboard_loop_config``).
+        machine_noise: run ``cyclictest`` beside the loop (``_MachineNoise``;
+            needs Debian's rt-tests).
 
     Raises:
         VdcError: bad arguments, or the slider is not on the page.
@@ -645,7 +871,7 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         raise VdcError(f"moves_per_s must be within (0, 50], got {moves_per_s!r}")
     try:
         tb = _browser_helpers()
-        from playwright.sync_api import sync_playwright
+        import playwright.sync_api  # noqa: F401  (used by the browser process)
     except ImportError as exc:
         raise SystemExit(f"bench --browser needs the playwright package (dev dependency): {exc}")
     chromium = tb.chromium_path()
@@ -653,49 +879,58 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         raise SystemExit("Chromium not found: apt-get install chromium")
     viewport = dict(viewport or DEFAULT_VIEWPORT)
 
-    from .dashboard import Dashboard
+    from .dashboard import Dashboard, dashboard_loop_config
     from .loop import ControlLoop
 
     old_interval = sys.getswitchinterval()
     sys.setswitchinterval(switch_interval)
-    loop = ControlLoop()
+    loop = ControlLoop(dashboard_loop_config(realtime))
     rec = _TickRecorder(loop, int(seconds * 1000 * 1.2) + 2000)
     rec.install()
     loop.start()
     dash = Dashboard(loop, host="127.0.0.1", port=port, switch_interval=switch_interval)
     result: dict = {"seconds": float(seconds)}
+    noise = None
+    if machine_noise:
+        import tempfile
+
+        with tempfile.NamedTemporaryFile(prefix="vdc-cyclictest-", suffix=".txt", delete=False) as fh:
+            noise = _MachineNoise(fh.name)
     try:
         time.sleep(WARMUP_S)
         result["load_average_1min_at_start"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
         result["threads_in_process_at_start"] = _thread_count()
-        result["loop_only"] = _measure(loop, rec, seconds)
+        result["loop_only"] = _measure(loop, rec, seconds, noise=noise)
         dash.start()
         time.sleep(WARMUP_S)
-        result["no_browser"] = _measure(loop, rec, seconds)
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, args=tb.CHROMIUM_ARGS)
-            try:
-                page = tb.open_page(browser, dash.url, viewport, scale)
-                tb.dismiss_notifications(page)
-                time.sleep(SETTLE_S)
-                page.evaluate(_RAF_COUNTER)
-                frames0 = page.evaluate("() => window.__benchFrames")
-                t_frames = time.perf_counter()
-                window = _measure(loop, rec, seconds,
-                                  _drag_slider(page, loop, SLIDER_LABEL, moves_per_s))
-                frames = page.evaluate("() => window.__benchFrames") - frames0
-                window["page_fps"] = frames / (time.perf_counter() - t_frames)
-                _final_slider_check(page, loop, window["slider"])
-                result["browser"] = window
-                result["environment"] = _environment(switch_interval, viewport, scale,
-                                                     browser.version)
-            finally:
-                browser.close()
+        result["no_browser"] = _measure(loop, rec, seconds, noise=noise)
+        status = loop.realtime_status
+        result["realtime"] = {"requested": realtime, "control": status.control,
+                              "companions": status.companions,
+                              "cpu_latency_us": status.cpu_latency_us,
+                              "reasons": list(status.reasons), "summary": status.summary()}
+        proc = _BrowserProcess(dash.url, chromium, viewport, scale, moves_per_s)
+        try:
+            version = proc.expect("ready")
+            window = _measure(loop, rec, seconds, _slider_window(proc, loop), noise=noise)
+            _final_slider_check(proc, loop, window["slider"])
+            result["browser"] = window
+            result["environment"] = _environment(switch_interval, viewport, scale, version)
+        finally:
+            proc.close()
     finally:
         dash.stop()
         loop.stop()
         rec.uninstall()
         sys.setswitchinterval(old_interval)
+        if noise is not None:
+            noise.stop()
+            os.unlink(noise.path)
+    result["machine_noise"] = {"tool": "cyclictest (rt-tests), SCHED_FIFO 90, one thread per CPU",
+                               "unavailable": noise.reason if noise is not None else "not asked"}
+    for key, _ in WINDOWS:
+        span = result[key].pop("_span", None)
+        result[key]["machine"] = noise.window(*span) if noise is not None and span else None
     if rec.calls == 0:
         raise RuntimeError("no tick went through the recorder: ControlLoop._run no longer "
                            "calls self._tick(); update app.bench_browser._TickRecorder")

@@ -79,6 +79,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "(headless chromium) dragging a slider")
     bench.add_argument("--seconds", type=_positive_float, default=20.0,
                        help="with --browser: seconds per window (default 20)")
+    _add_realtime_arg(bench, "with --browser: ")
+    bench.add_argument("--cyclictest", action="store_true",
+                       help="with --browser: also run cyclictest (apt-get install rt-tests) beside "
+                       "the loop, to show what the machine itself delays a real-time thread")
 
     soak = sub.add_parser("soak", help="run the control loop headless under random use")
     soak.add_argument("--minutes", type=_positive_float, required=True,
@@ -95,6 +99,13 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
+    _add_realtime_arg(p)
+
+
+def _add_realtime_arg(p: argparse.ArgumentParser, prefix: str = "") -> None:
+    p.add_argument("--no-realtime", action="store_true",
+                   help=prefix + "run the 1 kHz thread at normal priority (by default it asks "
+                   "for SCHED_FIFO and a 0 us CPU latency, when permitted)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -105,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     if command == "serve":
         from .dashboard import serve
 
-        serve(host=args.host, port=args.port)
+        serve(host=args.host, port=args.port, realtime=not args.no_realtime)
         return 0
     if command == "experiment":
         from .experiments import run_experiment
@@ -120,7 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     if command == "bench" and args.browser:
         from .bench_browser import run_browser_bench
 
-        run_browser_bench(seconds=args.seconds, json_path=args.json)
+        run_browser_bench(seconds=args.seconds, json_path=args.json, realtime=not args.no_realtime,
+                          machine_noise=args.cyclictest)
         return 0
     if command == "bench":
         from .bench import run_bench

@@ -355,6 +355,7 @@ class Dashboard:
         self._thread: threading.Thread | None = None
         self._last_snapshot = None
         self._redraw = False
+        self._base_stale = True  # viser replays the last pose to later clients
         self._last_plot = 0.0
         self._last_error: tuple[float, str] | None = None
         self._force_sync = False
@@ -405,7 +406,22 @@ class Dashboard:
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="vdc-dashboard-publish", daemon=True)
         self._thread.start()
+        self._raise_threads()
         log.info("dashboard at %s", self.url)
+
+    def _raise_threads(self) -> None:
+        """Viser's threads and ours share the GIL with the control thread:
+        they join its real-time class when it has one (``app.realtime``)."""
+        raise_threads = getattr(self.loop, "raise_companion_threads", None)
+        if raise_threads is not None:
+            raise_threads()
+
+    def _between_ticks(self) -> None:
+        """Wait for a gap between control ticks before the next piece of work
+        (each piece is well under the gap; ``ControlLoop.wait_between_ticks``)."""
+        wait = getattr(self.loop, "wait_between_ticks", None)
+        if wait is not None:
+            wait()
 
     def _guard_client_messages(self) -> None:
         """Refuse malformed client messages before viser applies them.
@@ -466,6 +482,7 @@ class Dashboard:
     def _run(self) -> None:
         period = 1.0 / self.publish_hz
         next_t = time.perf_counter()
+        last_raise = next_t
         while not self._stop.is_set():
             try:
                 self.publish()
@@ -473,6 +490,9 @@ class Dashboard:
                 if now - self._last_plot >= 1.0 / self.plot_hz:
                     self._last_plot = now
                     self.update_plots()
+                if now - last_raise >= 1.0:  # viser starts pool threads on demand
+                    last_raise = now
+                    self._raise_threads()
             except Exception:  # the publisher must outlive any bad snapshot
                 self._publish_errors += 1
                 if self._publish_errors <= 5 or self._publish_errors % 100 == 0:
@@ -556,15 +576,25 @@ class Dashboard:
             ok = bool(np.all(np.isfinite(tail))) and float(np.linalg.norm(tail - head)) > _MIN_ARROW_LENGTH
             arrows[key] = (np.stack([tail, head])[None].astype(np.float32), ok and self._show.get(key, True))
         self._sample_power(snap)
+        # One atomic group (the browser applies it at once), built in pieces
+        # of ~0.1-0.2 ms between control ticks: waiting inside only delays
+        # the send.  The base never moves: its pose is sent on redraws only.
+        redraw, self._base_stale = self._base_stale, False
         with self.server.atomic():
-            for name, T in zip(ANCHOR_LINKS, poses):
+            for i, (name, T) in enumerate(zip(ANCHOR_LINKS, poses)):
+                if i == 0 and not redraw:
+                    continue
+                if i % 2 == 1:
+                    self._between_ticks()
                 frame = self.frames[name]
                 frame.wxyz = _quat_wxyz(T[:3, :3])
                 frame.position = T[:3, 3]
+            self._between_ticks()
             self.tool_frame.wxyz = _quat_wxyz(np.asarray(snap.tool_rotation, float))
             self.tool_frame.position = p
             if np.all(np.isfinite(x_d)):
                 self.xd_marker.position = x_d
+            self._between_ticks()
             for key, (points, visible) in arrows.items():
                 handle = self.arrows[key]
                 if visible:
@@ -574,6 +604,7 @@ class Dashboard:
             if not self._drag_clients:
                 # While nobody drags, the gizmo rides on the tool.
                 self.gizmo.position = p
+        self._between_ticks()
         self._update_trajectory(snap)
         self._update_obstacle(snap)
 
@@ -1027,8 +1058,11 @@ class Dashboard:
     def update_plots(self) -> None:
         """Resend the plot windows and the status (10-20 Hz)."""
         snap = self.loop.snapshot()
+        self._between_ticks()
         self.sync_widgets(snap)
+        self._between_ticks()
         self._update_status(snap)
+        self._between_ticks()
         h = self.loop.history(self.plot_seconds)
         t = np.asarray(h.get("t", ()), dtype=float)
         if len(t) < 2:
@@ -1038,11 +1072,16 @@ class Dashboard:
         x = np.asarray(h["x"], float)
         x_d = np.asarray(h["x_d"], float)
         for i, axis in enumerate(_AXES):
+            self._between_ticks()
             self.plots[f"f{axis}"].data = (t, f_est[:, i], f_true[:, i])
+        self._between_ticks()
         self.plots["position"].data = (t, *[c for i in range(3) for c in (x[:, i], x_d[:, i])])
+        self._between_ticks()
         self.plots["contact"].data = (t, np.asarray(h["contact_force"], float)[:, 2])
         kf = np.asarray(h["kf_hat"], float) / GEN3_JOINT_STIFFNESS
+        self._between_ticks()
         self.plots["kf"].data = (t, *kf.T)
+        self._between_ticks()
         power = h.get("power_flows")
         if isinstance(power, np.ndarray) and power.ndim == 2 and power.shape[1] == len(self._power_names):
             self.plots["power"].data = (t, *power.T)
@@ -1060,6 +1099,10 @@ class Dashboard:
         missed = getattr(snap, "missed_deadlines", 0)
         if missed:
             parts.append(f"missed deadlines: {missed}")
+        rt = getattr(self.loop, "realtime_status", None)
+        if rt is not None and self.loop.config.realtime is not None:
+            parts.append("scheduling: " + ("real-time" if rt.realtime else "normal priority")
+                         + (f" ({rt.reasons[0]})" if rt.reasons else ""))
         if snap.in_contact:
             parts.append("in contact with the obstacle")
         if snap.fault:
@@ -1073,18 +1116,21 @@ class Dashboard:
             self.status.content = content
 
 
-def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None) -> int:
+def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
+          realtime: bool = True) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
         host: interface to bind (127.0.0.1 by default; 0.0.0.0 warns).
         port: TCP port.
-        loop: an existing ControlLoop (default: a new one with LoopConfig()).
+        loop: an existing ControlLoop (default: a new one, ``dashboard_loop_config``).
         open_seconds: stop after this long (None: run until interrupted).
+        realtime: ask for real-time scheduling (``app.realtime``; ignored
+            with ``loop``).
     """
     from .loop import ControlLoop
 
-    loop = loop or ControlLoop()
+    loop = loop or ControlLoop(dashboard_loop_config(realtime))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port)
     try:
@@ -1101,8 +1147,17 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
     return 0
 
 
+def dashboard_loop_config(realtime: bool = True):
+    """The loop settings of ``vdc-lab`` (and of its browser benchmark):
+    defaults, plus real-time scheduling unless ``realtime`` is False."""
+    from .loop import LoopConfig
+    from .realtime import RealtimeConfig
+
+    return LoopConfig(realtime=RealtimeConfig() if realtime else None)
+
+
 __all__ = [
-    "ARROW_OFFSET", "ARROW_STYLE", "DEFAULT_ARROW_SCALE", "Dashboard", "PARAMETER_SPECS", "ParameterSpec",
+    "ARROW_OFFSET", "ARROW_STYLE", "DEFAULT_ARROW_SCALE", "Dashboard", "dashboard_loop_config", "PARAMETER_SPECS", "ParameterSpec",
     "Preset", "finite_number", "is_public_host", "lambda_markdown", "legend_markdown", "load_presets",
     "parameter_value", "serve", "warn_if_public", "with_parameter",
 ]

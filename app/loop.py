@@ -30,6 +30,13 @@ busy) it runs the late ticks back to back; if it is more than
 ``LoopConfig.max_catch_up`` behind, it drops the backlog, counts the ticks as
 missed deadlines and re-anchors the schedule.  Simulated time always advances
 by exactly one tick per step: it never jumps.
+
+Real time (``LoopConfig.realtime``, ``app.realtime``): the thread asks for
+``SCHED_FIFO`` and holds a PM QoS CPU latency request while it runs;
+``raise_companion_threads`` puts the process's other Python threads, which
+share the GIL with it, in the real-time class just below it.  UI threads call
+``wait_between_ticks`` before each piece of work, so that they hold the GIL
+while the control thread sleeps, not while it computes.
 """
 
 from __future__ import annotations
@@ -52,6 +59,8 @@ from controller.model import LINK_NAMES
 
 from .faults import FaultInjector, FaultLimits, FaultMonitor, InjectedFault
 from .plant import SimulationDiverged
+from .realtime import (CpuLatencyRequest, RealtimeConfig, RealtimeStatus, raise_companions, restore,
+                       set_fifo)
 from .simulation import FORCE_SOURCES, SCENARIOS, TICK, Simulation, SimulationConfig
 
 log = logging.getLogger(__name__)
@@ -81,6 +90,9 @@ class LoopConfig:
         max_catch_up: ticks the thread may run late before dropping them [-].
         faults: fault-monitor thresholds; None derives them from the
             controller's gains and the arm's joint limits (``fault_limits_for``).
+        realtime: scheduling requests of the thread (``app.realtime``); None
+            runs it as a normal thread (the library default; the dashboard
+            asks for real time).
     """
 
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
@@ -92,6 +104,7 @@ class LoopConfig:
     record_seconds: float = 30.0
     max_catch_up: int = 20
     faults: FaultLimits | None = None
+    realtime: RealtimeConfig | None = None
 
     def __post_init__(self) -> None:
         for name in ("drag_stiffness", "max_human_force", "release_ramp",
@@ -105,6 +118,8 @@ class LoopConfig:
             raise VdcError(f"max_catch_up must be a positive integer, got {self.max_catch_up}")
         if self.faults is not None and not isinstance(self.faults, FaultLimits):
             raise VdcError(f"faults must be FaultLimits, got {type(self.faults).__name__}")
+        if self.realtime is not None and not isinstance(self.realtime, RealtimeConfig):
+            raise VdcError(f"realtime must be RealtimeConfig or None, got {type(self.realtime).__name__}")
 
 
 @dataclass(frozen=True)
@@ -198,6 +213,15 @@ class ControlLoop:
         self.dropped_ticks = 0  # ticks skipped when too far behind
         self._history = _Ring(_HISTORY_FIELDS, self.config.history_seconds * 1000 / _HISTORY_EVERY)
         self._record = _Ring(_RECORD_FIELDS, self.config.record_seconds * 1000)
+        # Read by UI threads without a lock (wait_between_ticks): a stale
+        # value costs one wrong guess of the gap, never a wrong result.
+        self._between_ticks = False
+        self._next_tick_at = 0.0
+        self._last_tick_s = 0.0
+        self._cpu_latency: CpuLatencyRequest | None = None
+        self._realtime_status = RealtimeStatus()
+        self._companions: set[int] = set()  # native ids already looked at
+        self._raised: dict[int, tuple] = {}  # their scheduling before, for stop()
         self._build(self.config)
 
     # ------------------------------------------------------------------ setup
@@ -387,8 +411,10 @@ class ControlLoop:
             else:  # the hold itself failed: start over from a sane state
                 log.exception("safe hold failed")
                 self._recover_from_divergence(f"safe hold failed: {type(exc).__name__}: {exc}")
-        self._tick_times.append(time.perf_counter() - start)
-        self._tick_stamps.append(time.perf_counter())
+        end = time.perf_counter()
+        self._last_tick_s = end - start
+        self._tick_times.append(self._last_tick_s)
+        self._tick_stamps.append(end)
         return True
 
     def _control_tick(self) -> None:
@@ -621,21 +647,92 @@ class ControlLoop:
         if self.running:
             return
         self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name="vdc-control-1kHz", daemon=True)
+        rt = self.config.realtime
+        self._companions = set()
+        self._realtime_status = RealtimeStatus()
+        if rt is not None and rt.cpu_latency_us is not None:
+            self._cpu_latency = CpuLatencyRequest(rt.cpu_latency_us)
+        started = threading.Event()
+        self._thread = threading.Thread(target=self._run, args=(started,),
+                                        name="vdc-control-1kHz", daemon=True)
         self._thread.start()
+        started.wait(2.0)  # the status is complete once the thread has asked
+        if rt is not None:
+            self.raise_companion_threads()
+            log.info("real time: %s", self._realtime_status.summary())
 
     def stop(self) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
         self._thread = None
+        if self._cpu_latency is not None:
+            self._cpu_latency.close()
+            self._cpu_latency = None
+        raised, self._raised = self._raised, {}
+        restore(raised)  # the process's threads are not ours to keep raised
 
-    def _run(self) -> None:
+    @property
+    def realtime_status(self) -> RealtimeStatus:
+        """What the running thread got of ``LoopConfig.realtime``."""
+        return self._realtime_status
+
+    def raise_companion_threads(self) -> int:
+        """Put the process's Python threads not yet raised (viser's, the
+        dashboard's, the main thread) at ``companion_priority``.
+
+        Call after starting threads; cheap when there is nothing new (one
+        ``threading.enumerate``).  Returns how many threads were raised now.
+        """
+        rt = self.config.realtime
+        if rt is None or rt.companion_priority is None or not self.running:
+            return 0
+        status = self._realtime_status
+        if not status.realtime:
+            return 0  # companions above a normal control thread would starve it
+        exclude = self._companions | {self._thread.native_id}
+        raised, reason = raise_companions(rt.companion_priority, exclude)
+        self._raised.update(raised)
+        self._companions |= {t.native_id for t in threading.enumerate()} - {self._thread.native_id}
+        if raised or reason:
+            reasons = status.reasons + ((reason,) if reason and reason not in status.reasons else ())
+            self._realtime_status = RealtimeStatus(
+                control=status.control, companions=status.companions + len(raised),
+                cpu_latency_us=status.cpu_latency_us, reasons=reasons)
+        return len(raised)
+
+    def wait_between_ticks(self, budget: float = 3e-4, timeout: float = 0.05) -> None:
+        """Block until the control thread sleeps with at least ``budget`` [s]
+        before its next tick (at most ``timeout`` [s]; at once if the thread
+        is not running).
+
+        For UI threads, before each piece of their work (keep pieces shorter
+        than ``budget``): a thread that holds the GIL while a tick computes
+        stretches the tick by a switch interval each time the tick hands the
+        GIL over (every MuJoCo call does).
+        """
+        perf = time.perf_counter
+        give_up = perf() + timeout
+        while self.running:
+            now = perf()
+            if now >= give_up:
+                return
+            if self._between_ticks and self._next_tick_at - now >= budget:
+                return
+            # Sleep past the end of the next tick (its start plus the last
+            # tick's length), then look again.
+            wake = max(self._next_tick_at, now) + self._last_tick_s + 2e-5
+            time.sleep(min(max(wake - now, 5e-5), give_up - now))
+
+    def _run(self, started: threading.Event | None = None) -> None:
         # Tick k is due to finish by t0 + (k + 1) ms of wall-clock time.  A tick
         # that finishes later has missed its deadline; the following ones run
         # back to back to catch up.  Beyond max_catch_up the backlog is dropped
         # (counted in dropped_ticks) and the schedule re-anchored: simulated
         # time then lags wall-clock time, it never jumps.
+        self._claim_realtime()
+        if started is not None:
+            started.set()
         deadline = time.perf_counter()
         burst = 0
         while not self._stop.is_set():
@@ -653,7 +750,27 @@ class ControlLoop:
                 self.dropped_ticks += int(late / TICK)
                 deadline = now
             elif late < 0:
+                self._next_tick_at = deadline
+                self._between_ticks = True
                 time.sleep(-late)
+                self._between_ticks = False
+
+    def _claim_realtime(self) -> None:
+        """Ask for what ``LoopConfig.realtime`` requests (in the thread itself)."""
+        rt = self.config.realtime
+        if rt is None:
+            return
+        reasons = []
+        why = set_fifo(0, rt.control_priority)
+        if why is not None:
+            reasons.append(why)
+        latency = self._cpu_latency
+        if latency is not None and not latency.held:
+            reasons.append(latency.reason)
+        self._realtime_status = RealtimeStatus(
+            control="normal" if why else f"SCHED_FIFO {rt.control_priority}",
+            cpu_latency_us=latency.latency_us if latency is not None and latency.held else None,
+            reasons=tuple(reasons))
 
 
 def fault_limits_for(sim: Simulation) -> FaultLimits:

@@ -34,3 +34,15 @@ def test_info_prints_the_robot_parameters(capsys):
     assert main(["info"]) == 0
     out = capsys.readouterr().out
     assert "k_f" in out or "stiffness" in out
+
+
+def test_the_dashboard_and_its_benchmark_ask_for_real_time_unless_told_not_to():
+    from app.dashboard import dashboard_loop_config
+    from app.realtime import RealtimeConfig
+
+    parser = build_parser()
+    assert parser.parse_args([]).no_realtime is False
+    assert parser.parse_args(["--no-realtime"]).no_realtime is True
+    assert parser.parse_args(["bench", "--browser", "--no-realtime"]).no_realtime is True
+    assert dashboard_loop_config().realtime == RealtimeConfig()
+    assert dashboard_loop_config(realtime=False).realtime is None

@@ -124,3 +124,106 @@ def test_the_thread_advances_simulated_time_in_exact_ticks_and_stops(loop):
     data = np.load(io.BytesIO(loop.record(0.1)))
     np.testing.assert_allclose(np.diff(data["t"]), 1e-3, atol=1e-9)
     assert loop.snapshot().t > 0.05
+
+
+# ------------------------------------------------------------ real time
+def test_a_realtime_setting_that_is_not_a_realtime_config_is_refused():
+    from app.loop import LoopConfig
+
+    with pytest.raises(VdcError, match="realtime"):
+        LoopConfig(realtime={"control_priority": 80})
+
+
+def test_a_realtime_loop_reports_what_it_got_and_gives_the_threads_back_on_stop():
+    import threading
+
+    from app.loop import LoopConfig
+    from app.realtime import RealtimeConfig, scheduler_of
+
+    before = scheduler_of(threading.get_native_id())
+    lp = ControlLoop(LoopConfig(realtime=RealtimeConfig(cpu_latency_us=None)))
+    lp.start()
+    try:
+        status = lp.realtime_status
+        tid = lp._thread.native_id
+        if status.realtime:
+            assert status.control == "SCHED_FIFO 80"
+            assert scheduler_of(tid) == ("SCHED_FIFO", 80)
+            # This (the main) thread shares the GIL: it runs just below.
+            assert scheduler_of(threading.get_native_id()) == ("SCHED_FIFO", 40)
+            assert status.companions >= 1
+        else:  # not permitted here: it says why and runs normally
+            assert status.reasons and "SCHED_FIFO" in status.reasons[0]
+            assert scheduler_of(tid)[0] == "normal"
+        assert status.cpu_latency_us is None
+        t0 = lp.snapshot().t  # and the loop runs: simulated time advances
+        deadline = time.monotonic() + 5.0
+        while lp.snapshot().t <= t0 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert lp.snapshot().t > t0
+    finally:
+        lp.stop()
+    assert scheduler_of(threading.get_native_id()) == before
+
+
+class _Alive:
+    def is_alive(self):
+        return True
+
+
+class _Clock:
+    """perf_counter and sleep of a fake time line [s]."""
+
+    def __init__(self):
+        self.now = 100.0
+        self.sleeps = []
+
+    def perf_counter(self):
+        return self.now
+
+    def sleep(self, dt):
+        self.sleeps.append(dt)
+        self.now += dt
+
+
+@pytest.fixture
+def idle_loop(monkeypatch):
+    """A loop that looks running to wait_between_ticks, on a fake clock."""
+    lp = ControlLoop()
+    clock = _Clock()
+    monkeypatch.setattr("app.loop.time", clock)
+    lp._thread = _Alive()
+    yield lp, clock
+    lp._thread = None
+
+
+def test_wait_between_ticks_returns_at_once_in_a_long_enough_gap(idle_loop):
+    lp, clock = idle_loop
+    lp._between_ticks, lp._next_tick_at = True, clock.now + 0.0008
+    lp.wait_between_ticks(budget=3e-4)
+    assert clock.sleeps == []
+
+
+def test_wait_between_ticks_sleeps_past_the_next_tick_when_the_gap_is_too_short(idle_loop):
+    lp, clock = idle_loop
+    lp._last_tick_s = 2e-4
+    lp._between_ticks, lp._next_tick_at = True, clock.now + 1e-4
+    lp.wait_between_ticks(budget=3e-4, timeout=1e-3)
+    # One sleep to the end of the next tick (start + its length + 20 us), then the timeout.
+    assert clock.sleeps[0] == pytest.approx(1e-4 + 2e-4 + 2e-5)
+    assert clock.now == pytest.approx(100.0 + 1e-3)
+
+
+def test_wait_between_ticks_gives_up_after_its_timeout_while_the_loop_computes(idle_loop):
+    lp, clock = idle_loop
+    lp._between_ticks = False
+    lp.wait_between_ticks(timeout=0.05)
+    assert clock.now == pytest.approx(100.05)
+    assert len(clock.sleeps) > 1
+
+
+def test_wait_between_ticks_does_not_wait_for_a_stopped_loop(idle_loop):
+    lp, clock = idle_loop
+    lp._thread = None
+    lp.wait_between_ticks(timeout=5.0)
+    assert clock.sleeps == [] and clock.now == 100.0

@@ -1,0 +1,220 @@
+"""Real-time scheduling for the 1 kHz thread (Linux; best effort).
+
+Three things decide whether a Python thread holds a 1 ms period on a small
+machine that also runs a browser, each measured on the 2-core machine of
+``vdc-lab bench --browser`` (figures in the README):
+
+CPU idle states
+    A tick that follows a sleep costs 2-3x a back-to-back one (325 us
+    against 135 us median): while the thread sleeps, the idle CPU halts and
+    the tick starts cold.  A PM QoS request (``/dev/cpu_dma_latency`` held
+    open at 0 us, what ``cyclictest`` does) keeps idle CPUs polling: the paced
+    tick drops to about 170 us and the loop alone misses no deadline.
+
+Scheduling class
+    At normal priority a busy browser (software WebGL takes more than a core)
+    delays the thread's wake-up.  ``SCHED_FIFO`` runs it as soon as it wakes.
+
+The GIL (priority inversion)
+    The control thread shares the GIL with the dashboard's threads.  When
+    one of them holds the GIL and the browser preempts it, the control thread
+    waits however long the scheduler keeps that thread off the CPU (ticks of
+    27 ms were measured).  So the other Python threads of the process run at
+    ``SCHED_FIFO`` too, below the control thread (``companion_priority``).
+    They take little CPU (under 0.1 core) and, being real-time, never wait
+    behind the browser while they hold the GIL.
+
+All of it needs privileges (root, ``CAP_SYS_NICE`` or an ``rtprio`` limit for
+the scheduling class, write access to ``/dev/cpu_dma_latency``).  What is
+refused is logged and reported (``RealtimeStatus``); the loop then runs as a
+normal thread.  ``SCHED_RESET_ON_FORK`` keeps child processes (a browser
+started from this process, say) out of the real-time class.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import struct
+import threading
+from dataclasses import dataclass
+
+from controller.errors import VdcError
+
+log = logging.getLogger(__name__)
+
+CPU_LATENCY_DEVICE = "/dev/cpu_dma_latency"
+_RESET_ON_FORK = getattr(os, "SCHED_RESET_ON_FORK", 0x40000000)
+
+
+@dataclass(frozen=True)
+class RealtimeConfig:
+    """What the loop asks of the operating system.
+
+    Attributes:
+        control_priority: ``SCHED_FIFO`` priority of the 1 kHz thread [1..99].
+        companion_priority: ``SCHED_FIFO`` priority of the process's other
+            Python threads, which share the GIL with it [1..99], below
+            ``control_priority``; None leaves them at normal priority.
+        cpu_latency_us: PM QoS CPU wake-up latency held while the loop runs
+            [us]; None makes no request.
+    """
+
+    control_priority: int = 80
+    companion_priority: int | None = 40
+    cpu_latency_us: int | None = 0
+
+    def __post_init__(self) -> None:
+        if not _is_int(self.control_priority) or not 1 <= self.control_priority <= 99:
+            raise VdcError(f"control_priority must be an integer in 1..99, got {self.control_priority!r}")
+        if self.companion_priority is not None and not (
+                _is_int(self.companion_priority) and 1 <= self.companion_priority < self.control_priority):
+            raise VdcError("companion_priority must be None or an integer in "
+                           f"1..{self.control_priority - 1}, got {self.companion_priority!r}")
+        if self.cpu_latency_us is not None and not (
+                _is_int(self.cpu_latency_us) and 0 <= self.cpu_latency_us <= 1_000_000):
+            raise VdcError(f"cpu_latency_us must be None or an integer in 0..1000000, "
+                           f"got {self.cpu_latency_us!r}")
+
+
+@dataclass(frozen=True)
+class RealtimeStatus:
+    """What the loop got.
+
+    Attributes:
+        control: ``"SCHED_FIFO 80"``, or ``"normal"`` with ``reasons``.
+        companions: threads raised to ``companion_priority`` [-].
+        cpu_latency_us: the PM QoS latency held [us], or None.
+        reasons: why something was not granted (empty when all was).
+    """
+
+    control: str = "normal"
+    companions: int = 0
+    cpu_latency_us: int | None = None
+    reasons: tuple[str, ...] = ()
+
+    @property
+    def realtime(self) -> bool:
+        """True when the control thread runs in the real-time class."""
+        return self.control != "normal"
+
+    def summary(self) -> str:
+        """One line for a status bar or a log."""
+        parts = [f"control thread {self.control}"]
+        if self.companions:
+            parts.append(f"{self.companions} companion threads real-time")
+        if self.cpu_latency_us is not None:
+            parts.append(f"CPU latency held at {self.cpu_latency_us} us")
+        text = ", ".join(parts)
+        if self.reasons:
+            text += " (" + "; ".join(self.reasons) + ")"
+        return text
+
+
+def set_fifo(tid: int, priority: int) -> str | None:
+    """Put thread ``tid`` (0 = the caller) in ``SCHED_FIFO`` at ``priority``.
+
+    Returns:
+        None on success, else why not.
+    """
+    if not hasattr(os, "sched_setscheduler"):
+        return "this platform has no sched_setscheduler"
+    try:
+        os.sched_setscheduler(tid, os.SCHED_FIFO | _RESET_ON_FORK, os.sched_param(priority))
+    except PermissionError:
+        return "SCHED_FIFO not permitted (needs root, CAP_SYS_NICE or an rtprio limit)"
+    except OSError as exc:
+        return f"SCHED_FIFO refused: {exc}"
+    return None
+
+
+def scheduler_of(tid: int = 0) -> tuple[str, int]:
+    """(policy name, priority) of thread ``tid`` (0 = the caller)."""
+    policy = os.sched_getscheduler(tid) & ~_RESET_ON_FORK
+    names = {os.SCHED_OTHER: "normal", os.SCHED_FIFO: "SCHED_FIFO", os.SCHED_RR: "SCHED_RR"}
+    return names.get(policy, str(policy)), os.sched_getparam(tid).sched_priority
+
+
+def raise_companions(priority: int, exclude: set[int]) -> tuple[dict[int, tuple], str | None]:
+    """Raise every live Python thread but ``exclude`` (native ids) to
+    ``SCHED_FIFO`` ``priority``.
+
+    Only Python threads: they are the ones that take the GIL.  Native helper
+    threads (BLAS workers that spin while they wait) stay as they are.
+
+    Returns:
+        ({native id: its scheduling before, for ``restore``}, the first
+        refusal or None).
+    """
+    raised, reason = {}, None
+    for thread in threading.enumerate():
+        tid = thread.native_id
+        if tid is None or tid in exclude:
+            continue
+        try:
+            before = (os.sched_getscheduler(tid), os.sched_getparam(tid).sched_priority)
+        except OSError:
+            continue  # ended meanwhile
+        why = set_fifo(tid, priority)
+        if why is None:
+            raised[tid] = before
+        elif reason is None:
+            reason = why
+    return raised, reason
+
+
+def restore(scheduling: dict[int, tuple]) -> None:
+    """Put threads back as ``raise_companions`` found them (those still alive)."""
+    for tid, (policy, priority) in scheduling.items():
+        try:
+            os.sched_setscheduler(tid, policy, os.sched_param(priority))
+        except OSError:
+            pass  # the thread has ended
+
+
+class CpuLatencyRequest:
+    """A PM QoS CPU latency request, held until ``close()``.
+
+    The kernel keeps the request while the file stays open, so this object
+    owns the file descriptor.
+    """
+
+    def __init__(self, latency_us: int) -> None:
+        self.latency_us = int(latency_us)
+        self._fd: int | None = None
+        self.reason: str | None = None
+        try:
+            fd = os.open(CPU_LATENCY_DEVICE, os.O_WRONLY)
+        except FileNotFoundError:
+            self.reason = f"{CPU_LATENCY_DEVICE} does not exist"
+            return
+        except OSError as exc:
+            self.reason = f"cannot open {CPU_LATENCY_DEVICE}: {exc.strerror}"
+            return
+        try:
+            os.write(fd, struct.pack("i", self.latency_us))
+        except OSError as exc:
+            os.close(fd)
+            self.reason = f"cannot write {CPU_LATENCY_DEVICE}: {exc.strerror}"
+            return
+        self._fd = fd
+
+    @property
+    def held(self) -> bool:
+        return self._fd is not None
+
+    def close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def __del__(self) -> None:  # pragma: no cover - a safety net only
+        self.close()
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+__all__ = ["CPU_LATENCY_DEVICE", "CpuLatencyRequest", "RealtimeConfig", "RealtimeStatus",
+           "raise_companions", "restore", "scheduler_of", "set_fifo"]
