@@ -46,13 +46,14 @@ def chromium_path() -> str | None:
 
 
 def start_app():
-    """The real control loop on its thread and the dashboard on a free port."""
+    """The real control loop on its thread (with ``vdc-lab``'s settings) and
+    the dashboard on a free port."""
     if ROOT not in sys.path:
         sys.path.insert(0, ROOT)
-    from app.dashboard import Dashboard
+    from app.dashboard import Dashboard, dashboard_loop_config
     from app.loop import ControlLoop
 
-    loop = ControlLoop()
+    loop = ControlLoop(dashboard_loop_config())
     loop.start()
     dash = Dashboard(loop, port=0)
     dash.start()
