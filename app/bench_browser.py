@@ -351,7 +351,9 @@ class _MachineNoise:
     same window, with no Python, GIL or browser process of its own.  It
     preempts the loop for ~20 us per wake-up, so it is opt-in.  Wake-up ``k``
     of a thread is due at its start + ``(k + 1)`` ms; the start is known to a
-    few ms (process start-up), enough to assign samples to windows.
+    few ms (process start-up), enough to assign samples to windows.  Its
+    verbose printer can fall behind and skip samples (seen: about half of a
+    browser window's); ``wakeups`` counts the samples a window got.
     """
 
     PRIORITY = 90
