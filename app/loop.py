@@ -127,6 +127,8 @@ class Snapshot:
     """A read-only picture of the loop, published every 10 ticks (see module doc).
 
     Wrenches are at {E} in world axes [N, N m]; positions in world [m].
+    ``link_poses`` are the simulated arm's link frames (4x4, world), i.e.
+    where the robot is, even while a sensor fault corrupts ``q``.
     """
 
     t: float
@@ -228,8 +230,9 @@ class ControlLoop:
     def _build(self, config: LoopConfig) -> None:
         self.sim = Simulation(config.simulation)
         self._arm = self.sim.arm
-        self._pin_data = self._arm.model.createData()
-        self._link_frame_ids = [self._arm.model.getFrameId(n) for n in ("base_link", *LINK_NAMES)]
+        self._link_body_ids, self._base_pose = _link_bodies(self.sim)
+        self._publish_count = 0
+        self._tick_stats = (0.0, 0.0, 0.0)  # p50 [s], p99 [s], rate [Hz]
         self._paused = False
         self._pending_steps = 0
         self._drag_target: np.ndarray | None = None
@@ -549,15 +552,24 @@ class ControlLoop:
             self._publish()
 
     # ---------------------------------------------------------------- outputs
-    def _publish(self) -> None:
-        sim = self.sim
-        meas = sim.meas
-        pin.framesForwardKinematics(self._arm.model, self._pin_data, meas.q)
-        poses = tuple(self._pin_data.oMf[i].homogeneous.copy() for i in self._link_frame_ids)
+    def _link_poses(self) -> tuple[np.ndarray, ...]:
+        """World poses of ``base_link`` and the seven links [m], from the
+        plant's body poses, which its last step has just computed (the same
+        frames as the URDF's, ``tests/test_loop.py``): no kinematics here."""
+        d = self.sim.plant.data
+        ids = self._link_body_ids
+        poses = np.zeros((len(ids) + 1, 4, 4))
+        poses[0] = self._base_pose
+        poses[1:, :3, :3] = d.xmat[ids].reshape(-1, 3, 3)
+        poses[1:, :3, 3] = d.xpos[ids]
+        poses[1:, 3, 3] = 1.0
+        return tuple(poses)
+
+    def _update_tick_stats(self) -> None:
+        """Tick p50/p99 and the control rate over the last 1000 ticks."""
         times = np.fromiter(self._tick_times, float) if self._tick_times else np.zeros(1)
         # p50 and p99 as np.percentile (linear interpolation) from one
-        # partition: np.percentile costs ~30 us per call on 1000 samples,
-        # and this runs inside every 10th tick.
+        # partition: np.percentile costs ~30 us per call on 1000 samples.
         last = times.size - 1
         ranks = (0.50 * last, 0.99 * last)
         lows = [int(r) for r in ranks]
@@ -567,10 +579,21 @@ class ControlLoop:
                               for r, lo, hi in zip(ranks, lows, highs))
         stamps = self._tick_stamps
         rate = (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) > 10 else 0.0
+        self._tick_stats = (tick_p50, tick_p99, rate)
+
+    def _publish(self) -> None:
+        sim = self.sim
+        meas = sim.meas
+        # Inside every 10th tick: the statistics (~25 us) only every 100th,
+        # which is still faster than the status line shows them.
+        if self._publish_count % 10 == 0:
+            self._update_tick_stats()
+        self._publish_count += 1
+        tick_p50, tick_p99, rate = self._tick_stats
         snap = Snapshot(
             t=meas.t,
             q=meas.q.copy(),
-            link_poses=poses,
+            link_poses=self._link_poses(),
             tool_position=meas.tool_position.copy(),
             tool_rotation=meas.tool_rotation.copy(),
             x_d=np.array(sim.x_d, dtype=float),
@@ -771,6 +794,23 @@ class ControlLoop:
             control="normal" if why else f"SCHED_FIFO {rt.control_priority}",
             cpu_latency_us=latency.latency_us if latency is not None and latency.held else None,
             reasons=tuple(reasons))
+
+
+def _link_bodies(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo body ids of the seven links, and the base's fixed world pose
+    (the base is MuJoCo's world body: pinocchio gives its frame)."""
+    import mujoco
+
+    model = sim.plant.model
+    ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in LINK_NAMES])
+    if (ids < 0).any():
+        missing = [n for n, i in zip(LINK_NAMES, ids) if i < 0]
+        raise VdcError(f"the plant has no bodies named {missing}")
+    arm = sim.arm
+    data = arm.model.createData()
+    pin.framesForwardKinematics(arm.model, data, pin.neutral(arm.model))
+    base = data.oMf[arm.model.getFrameId("base_link")].homogeneous.copy()
+    return ids, base
 
 
 def fault_limits_for(sim: Simulation) -> FaultLimits:

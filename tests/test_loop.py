@@ -227,3 +227,23 @@ def test_wait_between_ticks_does_not_wait_for_a_stopped_loop(idle_loop):
     lp._thread = None
     lp.wait_between_ticks(timeout=5.0)
     assert clock.sleeps == [] and clock.now == 100.0
+
+
+def test_snapshot_link_poses_are_the_urdf_link_frames_at_the_snapshot_configuration(loop):
+    import pinocchio as pin
+
+    from app.scene import ANCHOR_LINKS
+
+    start = _fresh(loop)
+    loop.set_drag_target(start.tool_position + np.array([0.05, -0.08, 0.06]))
+    arm = loop.sim.arm
+    data = arm.model.createData()
+    for _ in range(3):
+        loop.run_ticks(250)
+        snap = loop.snapshot()
+        pin.framesForwardKinematics(arm.model, data, snap.q)
+        assert len(snap.link_poses) == len(ANCHOR_LINKS)
+        for name, T in zip(ANCHOR_LINKS, snap.link_poses):
+            expected = data.oMf[arm.model.getFrameId(name)].homogeneous
+            np.testing.assert_allclose(T, expected, atol=1e-9, err_msg=name)
+    loop.set_drag_target(None)
