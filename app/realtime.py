@@ -1,15 +1,14 @@
 """Real-time scheduling for the 1 kHz thread (Linux; best effort).
 
 Three things decide whether a Python thread holds a 1 ms period on a small
-machine that also runs a browser, each measured on the 2-core machine of
-``vdc-lab bench --browser`` (figures in the README):
+machine that also runs a browser (``vdc-lab bench --browser`` measures them
+together, with and without ``--no-realtime``; figures in the README):
 
 CPU idle states
-    A tick that follows a sleep costs 2-3x a back-to-back one (325 us
-    against 135 us median): while the thread sleeps, the idle CPU halts and
-    the tick starts cold.  A PM QoS request (``/dev/cpu_dma_latency`` held
-    open at 0 us, what ``cyclictest`` does) keeps idle CPUs polling: the paced
-    tick drops to about 170 us and the loop alone misses no deadline.
+    A tick that follows a sleep costs 2-3x a back-to-back one: while the
+    thread sleeps, the idle CPU halts and the tick starts cold.  A PM QoS
+    request (``/dev/cpu_dma_latency`` held open at 0 us, what ``cyclictest``
+    does) keeps idle CPUs polling, and most of that cost goes.
 
 Scheduling class
     At normal priority a busy browser (software WebGL takes more than a core)
@@ -18,8 +17,8 @@ Scheduling class
 The GIL (priority inversion)
     The control thread shares the GIL with the dashboard's threads.  When
     one of them holds the GIL and the browser preempts it, the control thread
-    waits however long the scheduler keeps that thread off the CPU (ticks of
-    27 ms were measured).  So the other Python threads of the process run at
+    waits however long the scheduler keeps that thread off the CPU (tens of
+    milliseconds).  So the other Python threads of the process run at
     ``SCHED_FIFO`` too, below the control thread (``companion_priority``).
     They take little CPU (under 0.1 core) and, being real-time, never wait
     behind the browser while they hold the GIL.
