@@ -101,7 +101,7 @@ class RealtimeStatus:
         """One line for a status bar or a log."""
         parts = [f"control thread {self.control}"]
         if self.companions:
-            parts.append(f"{self.companions} companion threads real-time")
+            parts.append(f"{self.companions} companion thread{'s' * (self.companions != 1)} real-time")
         if self.cpu_latency_us is not None:
             parts.append(f"CPU latency held at {self.cpu_latency_us} us")
         text = ", ".join(parts)
