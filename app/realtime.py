@@ -27,7 +27,11 @@ All of it needs privileges (root, ``CAP_SYS_NICE`` or an ``rtprio`` limit for
 the scheduling class, write access to ``/dev/cpu_dma_latency``).  What is
 refused is logged and reported (``RealtimeStatus``); the loop then runs as a
 normal thread.  ``SCHED_RESET_ON_FORK`` keeps child processes (a browser
-started from this process, say) out of the real-time class.
+started from this process, say) out of the real-time class.  A runaway
+real-time thread cannot lock the machine up: Linux keeps 5 % of every second
+for normal tasks (``/proc/sys/kernel/sched_rt_runtime_us``), and the loop
+drops its backlog rather than compute back to back for long
+(``LoopConfig.max_catch_up``).
 """
 
 from __future__ import annotations
