@@ -114,38 +114,38 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=args.log_level, format="%(levelname)s %(name)s: %(message)s")
     command = args.command or "serve"
     if command == "serve":
-        from .dashboard import serve
+        from app.dashboard import serve
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime)
         return 0
     if command == "experiment":
-        from .experiments import run_experiment
+        from app.experiments import run_experiment
 
         run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale)
         return 0
     if command == "identify":
-        from .identify import main as identify_main
+        from app.tools.identify import main as identify_main
 
         extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
         return int(identify_main(extra) or 0)
     if command == "bench" and args.browser:
-        from .bench_browser import run_browser_bench
+        from app.tools.bench_browser import run_browser_bench
 
         run_browser_bench(seconds=args.seconds, json_path=args.json, realtime=not args.no_realtime,
                           machine_noise=args.cyclictest)
         return 0
     if command == "bench":
-        from .bench import run_bench
+        from app.tools.bench import run_bench
 
         run_bench(json_path=args.json, ticks=args.ticks)
         return 0
     if command == "soak":
-        from .soak import run_soak
+        from app.tools.soak import run_soak
 
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json)
         return 0 if report.ok else 1
     if command == "info":
-        from .plant import describe_plant
+        from app.plant import describe_plant
 
         print(describe_plant())
         return 0

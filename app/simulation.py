@@ -20,13 +20,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import VdcError
+from controller.errors import InvalidParameter
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, ArmModel, nominal_arm_model
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
 
-from .plant import Gen3Plant, Measurement, PlantParameters, load_default_plant_parameters
-from .trajectory import SineTrajectory
+from app.plant import Gen3Plant, Measurement, PlantParameters, load_default_plant_parameters
+from app.trajectory import SineTrajectory
 
 FORCE_SOURCES = ("observer", "sensor", "truth")
 SCENARIOS = ("free_drag", "trajectory")
@@ -84,13 +84,13 @@ class SimulationConfig:
 
     def __post_init__(self) -> None:
         if self.force_source not in FORCE_SOURCES:
-            raise VdcError(f"force_source must be one of {FORCE_SOURCES}, got {self.force_source!r}")
+            raise InvalidParameter(f"force_source must be one of {FORCE_SOURCES}, got {self.force_source!r}")
         if self.scenario not in SCENARIOS:
-            raise VdcError(f"scenario must be one of {SCENARIOS}, got {self.scenario!r}")
+            raise InvalidParameter(f"scenario must be one of {SCENARIOS}, got {self.scenario!r}")
         if not (np.isfinite(self.observer_gain) and self.observer_gain > 0):
-            raise VdcError(f"observer_gain must be positive, got {self.observer_gain}")
+            raise InvalidParameter(f"observer_gain must be positive, got {self.observer_gain}")
         if len(self.q0) != 7 or not np.all(np.isfinite(self.q0)):
-            raise VdcError(f"q0 must be 7 finite joint angles, got {self.q0}")
+            raise InvalidParameter(f"q0 must be 7 finite joint angles, got {self.q0}")
 
 
 class Simulation:
@@ -101,7 +101,7 @@ class Simulation:
         config: SimulationConfig | None = None,
         observer_model: tuple[ArmModel, JointFriction] | None = None,
     ) -> None:
-        from .identify import load_observer_model
+        from app.tools.identify import load_observer_model
 
         self.config = config = config or SimulationConfig()
         self.arm = nominal_arm_model()
@@ -139,7 +139,7 @@ class Simulation:
 
     def set_scenario(self, scenario: str) -> None:
         if scenario not in SCENARIOS:
-            raise VdcError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+            raise InvalidParameter(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
         self.scenario = scenario
         self.scenario_t0 = self.meas.t
         if scenario == "free_drag":
@@ -147,7 +147,7 @@ class Simulation:
 
     def set_force_source(self, source: str) -> None:
         if source not in FORCE_SOURCES:
-            raise VdcError(f"force source must be one of {FORCE_SOURCES}, got {source!r}")
+            raise InvalidParameter(f"force source must be one of {FORCE_SOURCES}, got {source!r}")
         self.force_source = source
 
     def set_admittance(self, params: AdmittanceParameters) -> None:

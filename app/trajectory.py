@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controller.errors import VdcError
+from controller.errors import InvalidParameter
 
 
 @dataclass(frozen=True)
@@ -28,9 +28,9 @@ class SineTrajectory:
     def __post_init__(self) -> None:
         values = (*self.x0, self.amplitude_y, self.amplitude_z, self.period)
         if len(self.x0) != 3 or not np.all(np.isfinite(values)):
-            raise VdcError(f"trajectory needs a finite 3-D x0 and amplitudes, got {values}")
+            raise InvalidParameter(f"trajectory needs a finite 3-D x0 and amplitudes, got {values}")
         if self.period <= 0:
-            raise VdcError(f"period must be positive, got {self.period}")
+            raise InvalidParameter(f"period must be positive, got {self.period}")
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s] and acceleration [m/s^2] at time ``t`` [s]."""

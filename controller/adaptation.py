@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .errors import VdcError
+from .errors import InvalidParameter
 
 
 def projection_rate(p: np.ndarray, s: np.ndarray, k: np.ndarray, lower: np.ndarray,
@@ -100,9 +100,9 @@ def property_31(p_c: np.ndarray, p_old: np.ndarray, p_new: np.ndarray, s: np.nda
 def _as_array(name: str, value, shape: tuple[int, ...] | None = None) -> np.ndarray:
     arr = np.array(value, dtype=float)
     if shape is not None and arr.shape != shape:
-        raise VdcError(f"{name} must have shape {shape}, got {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise VdcError(f"{name} must be finite, got {arr}")
+        raise InvalidParameter(f"{name} must be finite, got {arr}")
     arr.setflags(write=False)
     return arr
 
@@ -123,7 +123,7 @@ class ParameterBounds:
         lower = _as_array("lower", self.lower)
         upper = _as_array("upper", self.upper, lower.shape)
         if np.any(upper < lower):
-            raise VdcError(f"upper must be >= lower everywhere, got lower={lower}, upper={upper}")
+            raise InvalidParameter(f"upper must be >= lower everywhere, got lower={lower}, upper={upper}")
         object.__setattr__(self, "lower", lower)
         object.__setattr__(self, "upper", upper)
 
@@ -140,10 +140,10 @@ class ParameterBounds:
                 parameters), >= 0.
         """
         if not (np.isfinite(fraction) and fraction >= 0):
-            raise VdcError(f"fraction must be finite and >= 0, got {fraction}")
+            raise InvalidParameter(f"fraction must be finite and >= 0, got {fraction}")
         floor_arr = np.asarray(floor, dtype=float)
         if not np.all(np.isfinite(floor_arr)) or np.any(floor_arr < 0):
-            raise VdcError(f"floor must be finite and >= 0, got {floor}")
+            raise InvalidParameter(f"floor must be finite and >= 0, got {floor}")
         nominal = np.asarray(nominal, dtype=float)
         half = fraction * np.abs(nominal) + floor_arr
         return cls(nominal - half, nominal + half)
@@ -169,5 +169,5 @@ class AdaptationGains:
     def __post_init__(self) -> None:
         rho = _as_array("rho", self.rho)
         if np.any(rho < 0):
-            raise VdcError(f"rho must be >= 0, got {rho}")
+            raise InvalidParameter(f"rho must be >= 0, got {rho}")
         object.__setattr__(self, "rho", rho)

@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .errors import VdcError
+from .errors import InvalidParameter
 
 ORIENTATION_MODES = ("hold", "compliant")
 
@@ -65,11 +65,11 @@ def _axes(name: str, value) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise VdcError(f"{name} must be 3 numbers, got {value!r}") from exc
+        raise InvalidParameter(f"{name} must be 3 numbers, got {value!r}") from exc
     if arr.shape != (3,):
-        raise VdcError(f"{name} must have shape (3,), got {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape (3,), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise VdcError(f"{name} must be finite, got {arr}")
+        raise InvalidParameter(f"{name} must be finite, got {arr}")
     arr.setflags(write=False)
     return arr
 
@@ -106,18 +106,18 @@ class AdmittanceParameters:
     def __post_init__(self) -> None:
         axes = tuple(self.compliant_axes)
         if len(axes) != 3 or not all(isinstance(a, (bool, np.bool_)) for a in axes):
-            raise VdcError(f"compliant_axes must be three booleans, got {self.compliant_axes!r}")
+            raise InvalidParameter(f"compliant_axes must be three booleans, got {self.compliant_axes!r}")
         object.__setattr__(self, "compliant_axes", tuple(bool(a) for a in axes))
         for name in ("M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "hold_gain"):
             arr = _axes(name, getattr(self, name))
             if name in ("D_d", "D_rot"):
                 if np.any(arr <= 0):
-                    raise VdcError(f"{name} must be > 0 on every axis, got {arr}")
+                    raise InvalidParameter(f"{name} must be > 0 on every axis, got {arr}")
             elif np.any(arr < 0):
-                raise VdcError(f"{name} must be >= 0 on every axis, got {arr}")
+                raise InvalidParameter(f"{name} must be >= 0 on every axis, got {arr}")
             object.__setattr__(self, name, arr)
         if self.orientation not in ORIENTATION_MODES:
-            raise VdcError(
+            raise InvalidParameter(
                 f"orientation must be one of {ORIENTATION_MODES}, got {self.orientation!r}"
             )
 
@@ -215,11 +215,11 @@ class AdmittanceLaw:
     def __init__(self, params: AdmittanceParameters, dt: float = 1e-3,
                  blend_time: float = 0.08) -> None:
         if not isinstance(params, AdmittanceParameters):
-            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+            raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         if not (np.isfinite(dt) and dt > 0):
-            raise VdcError(f"dt must be positive, got {dt}")
+            raise InvalidParameter(f"dt must be positive, got {dt}")
         if not (np.isfinite(blend_time) and blend_time >= 0):
-            raise VdcError(f"blend_time must be >= 0, got {blend_time}")
+            raise InvalidParameter(f"blend_time must be >= 0, got {blend_time}")
         self.dt = float(dt)
         self.blend_time = float(blend_time)
         self.params = params
@@ -232,7 +232,7 @@ class AdmittanceLaw:
     def set_parameters(self, params: AdmittanceParameters) -> None:
         """Blend toward new parameters (module docstring)."""
         if not isinstance(params, AdmittanceParameters):
-            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+            raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         self.params = params
         self._from = self.current.copy()
         self._to = params.lambdas()
@@ -264,7 +264,7 @@ class AdmittanceLaw:
             position_error, orientation_error, v_d, w_d, acc_d, acc, wrench_error)]
         shapes = [(3,), (3,), (3,), (3,), (6,), (6,), (6,)]
         if any(a.shape != s for a, s in zip(args, shapes)):
-            raise VdcError(f"required_velocity: expected shapes {shapes}, "
+            raise InvalidParameter(f"required_velocity: expected shapes {shapes}, "
                            f"got {[a.shape for a in args]}")
         required_twist(self.current, *args, out)
         self.advance()

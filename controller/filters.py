@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 from scipy import signal
 
-from .errors import VdcError
+from .errors import InvalidParameter
 
 
 @dataclass(frozen=True)
@@ -33,13 +33,13 @@ class LowPassParameters:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.sample_rate_hz) and self.sample_rate_hz > 0):
-            raise VdcError(f"sample_rate_hz must be positive, got {self.sample_rate_hz}")
+            raise InvalidParameter(f"sample_rate_hz must be positive, got {self.sample_rate_hz}")
         if not (np.isfinite(self.cutoff_hz) and 0 < self.cutoff_hz < 0.5 * self.sample_rate_hz):
-            raise VdcError(
+            raise InvalidParameter(
                 f"cutoff_hz must be in (0, {0.5 * self.sample_rate_hz}) Hz, got {self.cutoff_hz}"
             )
         if int(self.order) != self.order or not 1 <= self.order <= 8:
-            raise VdcError(f"order must be an integer in [1, 8], got {self.order}")
+            raise InvalidParameter(f"order must be an integer in [1, 8], got {self.order}")
 
 
 @njit(cache=True)
@@ -94,7 +94,7 @@ class ButterworthLowPass:
         """Filter one sample of every channel (n_channels,); returns a new array."""
         x = np.asarray(x, dtype=float)
         if x.shape != (self._n,):
-            raise VdcError(f"expected {self._n} channels, got shape {x.shape}")
+            raise InvalidParameter(f"expected {self._n} channels, got shape {x.shape}")
         y = np.empty(self._n)
         sos_step(self._b, self._a, self._z, x, y)
         return y

@@ -83,7 +83,7 @@ import numpy as np
 from numba import njit
 
 from .adaptation import ParameterBounds
-from .errors import VdcError
+from .errors import InvalidParameter
 from .vdc import StateVariableFilter, _f64, _shape_error, state_filter_channel
 
 
@@ -183,14 +183,14 @@ def _vec(name: str, value, shape: tuple[int, ...], positive: bool = False) -> np
     try:
         arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), shape))
     except (TypeError, ValueError) as exc:
-        raise VdcError(f"{name} must be a number or an array of shape {shape}, "
+        raise InvalidParameter(f"{name} must be a number or an array of shape {shape}, "
                        f"got shape {np.shape(value)}") from exc
     if not np.all(np.isfinite(arr)):
-        raise VdcError(f"{name} must be finite, got {arr}")
+        raise InvalidParameter(f"{name} must be finite, got {arr}")
     if positive and np.any(arr <= 0):
-        raise VdcError(f"{name} must be > 0, got {arr}")
+        raise InvalidParameter(f"{name} must be > 0, got {arr}")
     if np.any(arr < 0):
-        raise VdcError(f"{name} must be >= 0, got {arr}")
+        raise InvalidParameter(f"{name} must be >= 0, got {arr}")
     return arr
 
 
@@ -242,21 +242,21 @@ class FlexibleJointController:
                                ("theta_b_bounds", theta_b_bounds, (n, 3)),
                                ("kf_bounds", kf_bounds, (n,))):
             if b.lower.shape != shape:
-                raise VdcError(f"{name} must have shape {shape}, got {b.lower.shape}")
+                raise InvalidParameter(f"{name} must have shape {shape}, got {b.lower.shape}")
         if np.any(kf_bounds.lower <= 0):
-            raise VdcError(f"kf_bounds.lower must be > 0, got {kf_bounds.lower}")
+            raise InvalidParameter(f"kf_bounds.lower must be > 0, got {kf_bounds.lower}")
         self.theta_a_bounds = theta_a_bounds
         self.theta_b_bounds = theta_b_bounds
         self.kf_bounds = kf_bounds
         if not (np.isfinite(dt) and dt > 0):
-            raise VdcError(f"dt must be positive, got {dt}")
+            raise InvalidParameter(f"dt must be positive, got {dt}")
         if not (np.isfinite(sign_velocity_scale) and sign_velocity_scale > 0):
-            raise VdcError(f"sign_velocity_scale must be > 0, got {sign_velocity_scale}")
+            raise InvalidParameter(f"sign_velocity_scale must be > 0, got {sign_velocity_scale}")
         if not (np.isfinite(q_r_limit) and q_r_limit > 0):
-            raise VdcError(f"q_r_limit must be > 0, got {q_r_limit}")
+            raise InvalidParameter(f"q_r_limit must be > 0, got {q_r_limit}")
         self.q_r_limit = float(q_r_limit)
         if not (np.isfinite(kf_position_weight) and kf_position_weight >= 0):
-            raise VdcError(f"kf_position_weight must be >= 0, got {kf_position_weight}")
+            raise InvalidParameter(f"kf_position_weight must be >= 0, got {kf_position_weight}")
         self.kf_position_weight = float(kf_position_weight)
         self.dt = float(dt)
         self.flexible = bool(flexible)

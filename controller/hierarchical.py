@@ -78,7 +78,7 @@ from numba import literal_unroll, njit
 
 from .adaptation import ParameterBounds, project_step
 from .admittance import AdmittanceLaw, AdmittanceParameters, required_twist
-from .errors import VdcError
+from .errors import InvalidParameter, RefusedCommand, VdcError
 from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
 from .model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, GRAVITY_UP, ArmModel
@@ -258,12 +258,12 @@ class VdcGains:
             try:
                 arr = np.array(np.broadcast_to(np.asarray(raw, dtype=float), shape))
             except (TypeError, ValueError) as exc:
-                raise VdcError(f"{name} must be a number or an array of shape {shape}, "
+                raise InvalidParameter(f"{name} must be a number or an array of shape {shape}, "
                                f"got {np.shape(raw)}") from exc
             if not np.all(np.isfinite(arr)):
-                raise VdcError(f"{name} must be finite, got {arr}")
+                raise InvalidParameter(f"{name} must be finite, got {arr}")
             if (np.any(arr <= low) if strict else np.any(arr < low)):
-                raise VdcError(f"{name} must be {'>' if strict else '>='} {low}, got {arr}")
+                raise InvalidParameter(f"{name} must be {'>' if strict else '>='} {low}, got {arr}")
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         for name, (low, strict) in _SCALAR_SPECS.items():
@@ -271,19 +271,19 @@ class VdcGains:
             try:
                 val = float(raw)
             except (TypeError, ValueError) as exc:
-                raise VdcError(f"{name} must be a number, got {raw!r}") from exc
+                raise InvalidParameter(f"{name} must be a number, got {raw!r}") from exc
             if not np.isfinite(val) or (val <= low if strict else val < low):
-                raise VdcError(f"{name} must be finite and {'>' if strict else '>='} {low}, "
+                raise InvalidParameter(f"{name} must be finite and {'>' if strict else '>='} {low}, "
                                f"got {raw}")
             object.__setattr__(self, name, val)
         if self.kf_bound_fraction >= 1.0:
-            raise VdcError(f"kf_bound_fraction must be < 1, got {self.kf_bound_fraction}")
+            raise InvalidParameter(f"kf_bound_fraction must be < 1, got {self.kf_bound_fraction}")
         if np.any(self.theta_b_max[:, 0] < self.rotor_inertia_min):
-            raise VdcError("theta_b_max[:, 0] (rotor inertia) must be >= rotor_inertia_min")
+            raise InvalidParameter("theta_b_max[:, 0] (rotor inertia) must be >= rotor_inertia_min")
         for name in ("tau_derivative_cutoff_hz", "required_acceleration_cutoff_hz",
                      "measured_acceleration_cutoff_hz", "task_acceleration_cutoff_hz"):
             if getattr(self, name) >= 500.0:
-                raise VdcError(f"{name} must be below the 500 Hz Nyquist frequency")
+                raise InvalidParameter(f"{name} must be below the 500 Hz Nyquist frequency")
 
     def replace(self, **changes) -> "VdcGains":
         """A copy with some fields changed (validated again)."""
@@ -295,10 +295,10 @@ class VdcGains:
 def _state(name: str, value, n: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n,):
-        raise VdcError(f"{name} must have shape ({n},), got {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape ({n},), got {arr.shape}")
     # One reduction instead of isfinite + all: NaN and inf propagate into the sum.
     if not math.isfinite(arr.sum()):
-        raise VdcError(f"{name} must be finite, got {arr}")
+        raise InvalidParameter(f"{name} must be finite, got {arr}")
     return arr
 
 
@@ -308,7 +308,7 @@ def _inputs(specs) -> list[np.ndarray]:
     for name, value, n in specs:
         arr = np.asarray(value, dtype=float)
         if arr.shape != (n,):
-            raise VdcError(f"{name} must have shape ({n},), got {arr.shape}")
+            raise InvalidParameter(f"{name} must have shape ({n},), got {arr.shape}")
         arrays.append(arr)
     if not math.isfinite(np.concatenate(arrays).sum()):
         for (name, _, n), arr in zip(specs, arrays):
@@ -500,13 +500,13 @@ class AdmittanceVdcController:
                  flexible: bool = True, dt: float = 1e-3,
                  gravity: np.ndarray = GRAVITY_UP) -> None:
         if not isinstance(gains, VdcGains):
-            raise VdcError(f"gains must be VdcGains, got {type(gains).__name__}")
+            raise InvalidParameter(f"gains must be VdcGains, got {type(gains).__name__}")
         if not isinstance(admittance, AdmittanceParameters):
-            raise VdcError(f"admittance must be AdmittanceParameters, got {type(admittance).__name__}")
+            raise InvalidParameter(f"admittance must be AdmittanceParameters, got {type(admittance).__name__}")
         if not (np.isfinite(dt) and 0 < dt <= 0.01):
-            raise VdcError(f"dt must be in (0, 0.01] s, got {dt}")
+            raise InvalidParameter(f"dt must be in (0, 0.01] s, got {dt}")
         if len(arm.links) != N:
-            raise VdcError(f"expected a {N}-link arm, got {len(arm.links)}")
+            raise InvalidParameter(f"expected a {N}-link arm, got {len(arm.links)}")
         self.arm = arm
         self.gains = g = gains
         self.flexible = bool(flexible)
@@ -630,7 +630,7 @@ class AdmittanceVdcController:
         Pure and cheap: callers in other threads may call it before posting.
         """
         if not isinstance(params, AdmittanceParameters):
-            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+            raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         g = self.gains
         checks = [
             ("D_d", params.D_d, params.D_d < g.min_damping,
@@ -656,7 +656,7 @@ class AdmittanceVdcController:
         for name, values, bad, rule in checks:
             if np.any(bad):
                 axis = "xyz"[int(np.flatnonzero(bad)[0])]
-                raise VdcError(f"{name} on {axis} is {float(values[int(np.flatnonzero(bad)[0])]):.4g}; {rule}")
+                raise InvalidParameter(f"{name} on {axis} is {float(values[int(np.flatnonzero(bad)[0])]):.4g}; {rule}")
 
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """New M_d, D_d, K_d (and orientation settings), blended bumplessly.
@@ -671,9 +671,9 @@ class AdmittanceVdcController:
         """Desired world rotation of {E} [-] (3, 3)."""
         r = np.asarray(rotation, dtype=float)
         if r.shape != (3, 3) or not np.all(np.isfinite(r)):
-            raise VdcError(f"rotation must be a finite 3x3 matrix, got shape {r.shape}")
+            raise InvalidParameter(f"rotation must be a finite 3x3 matrix, got shape {r.shape}")
         if np.abs(r @ r.T - np.eye(3)).max() > 1e-6 or np.linalg.det(r) < 0:
-            raise VdcError("rotation must be a proper rotation matrix")
+            raise InvalidParameter("rotation must be a proper rotation matrix")
         self.R_d = r.copy()
 
     def set_posture_reference(self, q_ref: np.ndarray) -> None:
@@ -698,7 +698,7 @@ class AdmittanceVdcController:
                 (``controller.flexible_joint``), otherwise it uses tau_tid.
         """
         if not self._reset_done:
-            raise VdcError("call reset() before update()")
+            raise RefusedCommand("call reset() before update()")
         g = self.gains
         dt = self.dt
         if f_d is None:

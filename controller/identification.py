@@ -30,7 +30,7 @@ import pinocchio as pin
 import scipy.linalg
 from scipy import optimize, signal
 
-from .errors import VdcError
+from .errors import InvalidParameter
 from .model import ArmModel, RigidBodyParameters
 from .observer import SIGN_SHAPES, JointFriction, smoothed_sign
 
@@ -41,25 +41,25 @@ def _samples(name: str, value, n_cols: int | None = None) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if n_cols is None:
         if arr.ndim != 1:
-            raise VdcError(f"{name} must be one-dimensional, got shape {arr.shape}")
+            raise InvalidParameter(f"{name} must be one-dimensional, got shape {arr.shape}")
     elif arr.ndim != 2 or arr.shape[1] != n_cols:
-        raise VdcError(f"{name} must have shape (N, {n_cols}), got {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape (N, {n_cols}), got {arr.shape}")
     if arr.shape[0] < 3:
-        raise VdcError(f"{name} needs at least 3 samples, got {arr.shape[0]}")
+        raise InvalidParameter(f"{name} needs at least 3 samples, got {arr.shape[0]}")
     if not np.all(np.isfinite(arr)):
-        raise VdcError(f"{name} contains NaN or inf")
+        raise InvalidParameter(f"{name} contains NaN or inf")
     return arr
 
 
 def _same_length(**arrays: np.ndarray) -> None:
     lengths = {k: v.shape[0] for k, v in arrays.items()}
     if len(set(lengths.values())) != 1:
-        raise VdcError(f"all inputs need the same number of samples, got {lengths}")
+        raise InvalidParameter(f"all inputs need the same number of samples, got {lengths}")
 
 
 def _positive(name: str, value: float) -> float:
     if not (np.isfinite(value) and value > 0):
-        raise VdcError(f"{name} must be positive and finite, got {value!r}")
+        raise InvalidParameter(f"{name} must be positive and finite, got {value!r}")
     return float(value)
 
 
@@ -69,7 +69,7 @@ def _smoothing(value, n: int) -> np.ndarray:
     if vs.ndim == 0:
         vs = np.full(n, float(vs))
     if vs.shape != (n,) or not (np.all(np.isfinite(vs)) and np.all(vs > 0)):
-        raise VdcError(
+        raise InvalidParameter(
             f"smoothing_velocity must be positive, a number or shape ({n},), got {value!r}"
         )
     return np.array(vs)
@@ -77,7 +77,7 @@ def _smoothing(value, n: int) -> np.ndarray:
 
 def _check_shape(shape: str) -> None:
     if shape not in SIGN_SHAPES:
-        raise VdcError(f"sign_shape must be one of {SIGN_SHAPES}, got {shape!r}")
+        raise InvalidParameter(f"sign_shape must be one of {SIGN_SHAPES}, got {shape!r}")
 
 
 def _compact(vs: np.ndarray):
@@ -115,7 +115,7 @@ def identify_friction(
             anything in [-f_c, f_c], which eq. 8 does not describe).
     """
     if np.ndim(dq) != 2:
-        raise VdcError(f"dq must have shape (N, n), got {np.shape(dq)}")
+        raise InvalidParameter(f"dq must have shape (N, n), got {np.shape(dq)}")
     n = np.shape(dq)[1]
     dq = _samples("dq", dq, n)
     q = _samples("q", q, n)
@@ -125,14 +125,14 @@ def identify_friction(
     vs = _smoothing(smoothing_velocity, n)
     _check_shape(sign_shape)
     if not (np.isfinite(min_speed) and min_speed >= 0):
-        raise VdcError(f"min_speed must be >= 0, got {min_speed!r}")
+        raise InvalidParameter(f"min_speed must be >= 0, got {min_speed!r}")
     residual = tau - tau_model
     viscous = np.zeros(n)
     coulomb = np.zeros(n)
     for i in range(n):
         keep = np.abs(dq[:, i]) >= min_speed
         if np.count_nonzero(keep) < 3:
-            raise VdcError(f"joint {i + 1}: fewer than 3 samples faster than {min_speed} rad/s")
+            raise InvalidParameter(f"joint {i + 1}: fewer than 3 samples faster than {min_speed} rad/s")
         v = dq[keep, i]
         a = np.column_stack([v, smoothed_sign(v, 1.0 / vs[i], sign_shape)])
         # Scale the columns so that NNLS sees a well-conditioned problem.
@@ -263,19 +263,19 @@ class DynamicsLeastSquares:
         _positive("relative_std", relative_std)
         _positive("com_std", com_std)
         if not (np.isfinite(min_speed) and min_speed >= 0):
-            raise VdcError(f"min_speed must be >= 0, got {min_speed!r}")
+            raise InvalidParameter(f"min_speed must be >= 0, got {min_speed!r}")
         pi0 = self.pi0 = nominal_parameters(arm)
         n_in = self._n_in = pi0.size
         y = regressor_rows(arm, q, dq, ddq) if regressor is None else np.asarray(regressor)
         if y.shape != (q.shape[0] * n, n_in):
-            raise VdcError(f"regressor must have shape ({q.shape[0] * n}, {n_in}), got {y.shape}")
+            raise InvalidParameter(f"regressor must have shape ({q.shape[0] * n}, {n_in}), got {y.shape}")
         self._y = y
         self._tau = tau
         self._v = dq.reshape(-1)
         self._joint = np.tile(np.arange(n), q.shape[0])
         keep = self._keep = np.abs(self._v) >= min_speed
         if np.count_nonzero(keep) < 2 * n:
-            raise VdcError(f"too few samples faster than min_speed={min_speed} rad/s")
+            raise InvalidParameter(f"too few samples faster than min_speed={min_speed} rad/s")
         prior_std = _prior_std(pi0, relative_std, com_std).reshape(-1)
         a1 = np.vstack([y[keep] / sigma, np.diag(1.0 / prior_std)])
         b = np.concatenate([tau.reshape(-1)[keep] / sigma, pi0.reshape(-1) / prior_std])
@@ -401,11 +401,11 @@ def model_with_parameters(arm: ArmModel, pi: np.ndarray) -> ArmModel:
     pi = np.asarray(pi, dtype=float)
     model = pin.Model(arm.model)
     if pi.shape != (model.njoints - 1, N_BODY_PARAMETERS):
-        raise VdcError(f"pi must have shape ({model.njoints - 1}, 10), got {pi.shape}")
+        raise InvalidParameter(f"pi must have shape ({model.njoints - 1}, 10), got {pi.shape}")
     if not np.all(np.isfinite(pi)):
-        raise VdcError("pi contains NaN or inf")
+        raise InvalidParameter("pi contains NaN or inf")
     if np.any(pi[:, 0] <= 0):
-        raise VdcError(f"identified masses must be positive, got {pi[:, 0]}")
+        raise InvalidParameter(f"identified masses must be positive, got {pi[:, 0]}")
     for i in range(1, model.njoints):
         model.inertias[i] = pin.Inertia.FromDynamicParameters(pi[i - 1])
 
@@ -469,12 +469,12 @@ def identify_admittance(
     a = np.column_stack(cols)
     b = f
     if (sample_rate_hz is None) != (cutoff_hz is None):
-        raise VdcError("give both sample_rate_hz and cutoff_hz, or neither")
+        raise InvalidParameter("give both sample_rate_hz and cutoff_hz, or neither")
     if cutoff_hz is not None:
         fs = _positive("sample_rate_hz", sample_rate_hz)
         fc = _positive("cutoff_hz", cutoff_hz)
         if fc >= 0.5 * fs:
-            raise VdcError(f"cutoff_hz must be below Nyquist ({0.5 * fs} Hz), got {fc}")
+            raise InvalidParameter(f"cutoff_hz must be below Nyquist ({0.5 * fs} Hz), got {fc}")
         sos = signal.butter(4, fc, fs=fs, output="sos")
         a = signal.sosfiltfilt(sos, a, axis=0)
         b = signal.sosfiltfilt(sos, b)
@@ -482,7 +482,7 @@ def identify_admittance(
         # between x, dx and ddx near the ends: drop three filter time scales.
         edge = int(np.ceil(3.0 * fs / fc))
         if a.shape[0] <= 2 * edge + 3:
-            raise VdcError(
+            raise InvalidParameter(
                 f"need more than {2 * edge + 3} samples to filter at {fc} Hz, got {a.shape[0]}"
             )
         a, b = a[edge:-edge], b[edge:-edge]

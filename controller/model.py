@@ -29,7 +29,7 @@ from functools import lru_cache
 import numpy as np
 import pinocchio as pin
 
-from .errors import VdcError
+from .errors import InvalidParameter
 from .spatial import force_transform
 
 N_JOINTS = 7
@@ -108,7 +108,7 @@ def rigid_gen3_urdf(
     link_names = {link.get("name") for link in root.iter("link")}
     unknown = set(perturbations) - link_names
     if unknown:
-        raise VdcError(f"perturbation names unknown links: {sorted(unknown)}")
+        raise InvalidParameter(f"perturbation names unknown links: {sorted(unknown)}")
     for joint in root.iter("joint"):
         name = joint.get("name")
         if name.startswith("robotiq_85") and joint.get("type") != "fixed":
@@ -239,10 +239,10 @@ def build_arm_model(urdf_text: str | None = None) -> ArmModel:
         urdf_text = rigid_gen3_urdf(keep_geometry=False)
     model = pin.buildModelFromXML(urdf_text)
     if model.nv != N_JOINTS or model.nq != N_JOINTS:
-        raise VdcError(f"expected a 7-DOF chain, got nq={model.nq}, nv={model.nv}")
+        raise InvalidParameter(f"expected a 7-DOF chain, got nq={model.nq}, nv={model.nv}")
     for i, name in enumerate(JOINT_NAMES, start=1):
         if model.names[i] != name:
-            raise VdcError(f"joint {i} is {model.names[i]!r}, expected {name!r}")
+            raise InvalidParameter(f"joint {i} is {model.names[i]!r}, expected {name!r}")
     flange_id = model.getFrameId(FLANGE_LINK)
     # Copy: the placement is a view into the frame vector, which addFrame reallocates.
     flange = model.frames[flange_id].placement.copy()  # in joint-7 frame

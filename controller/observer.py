@@ -81,7 +81,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from .errors import VdcError
+from .errors import InvalidParameter, RefusedCommand, VdcError
 from .filters import ButterworthLowPass, LowPassParameters
 from .model import ArmModel
 from .small_linalg import cholesky_det, cholesky_factor, cholesky_solve, gram
@@ -93,9 +93,9 @@ PAPER_TORQUE_CUTOFF_HZ = 3.0
 def _vector7(name: str, value, n: int = 7) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n,):
-        raise VdcError(f"{name} must have shape ({n},), got {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape ({n},), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise VdcError(f"{name} must be finite, got {arr}")
+        raise InvalidParameter(f"{name} must be finite, got {arr}")
     return arr
 
 
@@ -231,18 +231,18 @@ class JointFriction:
         viscous = _vector7("viscous", self.viscous)
         coulomb = _vector7("coulomb", self.coulomb)
         if np.any(viscous < 0):
-            raise VdcError(f"viscous friction must be >= 0, got {viscous}")
+            raise InvalidParameter(f"viscous friction must be >= 0, got {viscous}")
         if np.any(coulomb < 0):
-            raise VdcError(f"Coulomb friction must be >= 0, got {coulomb}")
+            raise InvalidParameter(f"Coulomb friction must be >= 0, got {coulomb}")
         vs = np.asarray(self.smoothing_velocity, dtype=float)
         if vs.shape not in ((), viscous.shape):
-            raise VdcError(
+            raise InvalidParameter(
                 f"smoothing_velocity must be a number or shape {viscous.shape}, got {vs.shape}"
             )
         if not (np.all(np.isfinite(vs)) and np.all(vs > 0)):
-            raise VdcError(f"smoothing_velocity must be positive and finite, got {vs}")
+            raise InvalidParameter(f"smoothing_velocity must be positive and finite, got {vs}")
         if self.sign_shape not in SIGN_SHAPES:
-            raise VdcError(f"sign_shape must be one of {SIGN_SHAPES}, got {self.sign_shape!r}")
+            raise InvalidParameter(f"sign_shape must be one of {SIGN_SHAPES}, got {self.sign_shape!r}")
         if vs.shape != ():
             vs = vs.copy()
             vs.setflags(write=False)
@@ -319,9 +319,9 @@ class ObserverParameters:
         for name in ("gain", "dt", "damping_threshold", "max_damping"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
-                raise VdcError(f"{name} must be a positive finite number, got {value!r}")
+                raise InvalidParameter(f"{name} must be a positive finite number, got {value!r}")
         if self.gain * self.dt >= 1.0:
-            raise VdcError(
+            raise InvalidParameter(
                 f"observer gain K_I * dt must be < 1 for a monotone discrete observer, "
                 f"got K_I={self.gain} 1/s, dt={self.dt} s (K_I*dt={self.gain * self.dt})"
             )
@@ -352,7 +352,7 @@ class MomentumObserver:
         self.params = params if params is not None else ObserverParameters()
         self.friction = friction if friction is not None else JointFriction.zero()
         if self.friction.viscous.shape != (arm.nv,):
-            raise VdcError(
+            raise InvalidParameter(
                 f"friction is for {self.friction.viscous.shape[0]} joints, arm has {arm.nv}"
             )
         self._model = arm.model
@@ -449,12 +449,12 @@ class MomentumObserver:
             tau_t: measured link-side joint torques [N m] (sensor, noise included).
         """
         if not self._ready:
-            raise VdcError("MomentumObserver.update called before reset(q, dq)")
+            raise RefusedCommand("MomentumObserver.update called before reset(q, dq)")
         nd = np.ndarray
         if not (type(q) is nd and type(dq) is nd and type(tau_t) is nd):
             q, dq, tau_t = (np.asarray(a, dtype=float) for a in (q, dq, tau_t))
         if tau_t.shape != (self._n,):  # q and dq are checked by pinocchio
-            raise VdcError(f"tau_t must have shape ({self._n},), got {tau_t.shape}")
+            raise InvalidParameter(f"tau_t must have shape ({self._n},), got {tau_t.shape}")
         model, data = self._model, self._data
         _residual_step(
             tau_t, dq, pin.computeGeneralizedGravity(model, data, q),

@@ -50,7 +50,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .errors import VdcError
+from .errors import InvalidParameter
 from .model import RigidBodyParameters
 from .spatial import skew
 
@@ -206,12 +206,12 @@ def regressor_batch(
     b = arrays[0].shape[0] if arrays[0].ndim == 2 else -1
     shapes = [(b, 6), (b, 6), (b, 3), (b, 3)]
     if b < 0 or [a.shape for a in arrays] != shapes:
-        raise VdcError(f"regressor_batch: expected shapes (B, 6), (B, 6), (B, 3), (B, 3), "
+        raise InvalidParameter(f"regressor_batch: expected shapes (B, 6), (B, 6), (B, 3), (B, 3), "
                        f"got {[a.shape for a in arrays]}")
     if out is None:
         out = np.empty((b, 6, N_THETA))
     elif out.shape != (b, 6, N_THETA):
-        raise VdcError(f"regressor_batch: out must have shape {(b, 6, N_THETA)}, got {out.shape}")
+        raise InvalidParameter(f"regressor_batch: out must have shape {(b, 6, N_THETA)}, got {out.shape}")
     _regressor_batch_into(*arrays, out)
     return out
 
@@ -232,7 +232,7 @@ def regressor(dV_r: np.ndarray, V_r: np.ndarray, w: np.ndarray, g_up: np.ndarray
     for name, value, n in (("dV_r", dV_r, 6), ("V_r", V_r, 6), ("w", w, 3), ("g_up", g_up, 3)):
         a = np.asarray(value, dtype=float)
         if a.shape != (n,):
-            raise VdcError(f"{name} must have shape ({n},), got {a.shape}")
+            raise InvalidParameter(f"{name} must have shape ({n},), got {a.shape}")
         arrays.append(a[None, :])
     return regressor_batch(*arrays)[0]
 

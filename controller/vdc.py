@@ -76,7 +76,7 @@ import numpy as np
 from numba import njit
 from scipy.linalg import expm
 
-from .errors import VdcError
+from .errors import InvalidParameter, VdcError
 from .model import GRAVITY_UP, ArmModel
 from .rigid_body import N_THETA, _net_wrench_into, _regressor_into
 from .spatial import force_transform, skew
@@ -357,7 +357,7 @@ class StateVariableFilter:
     def __init__(self, n_channels: int, cutoff_hz, dt: float, zeta: float = 1.0) -> None:
         cutoffs = np.broadcast_to(np.asarray(cutoff_hz, dtype=float), (n_channels,))
         if not (np.all(np.isfinite(cutoffs)) and np.all(cutoffs > 0) and np.all(cutoffs < 0.5 / dt)):
-            raise VdcError(f"cutoff_hz must be in (0, {0.5 / dt}) Hz, got {cutoff_hz}")
+            raise InvalidParameter(f"cutoff_hz must be in (0, {0.5 / dt}) Hz, got {cutoff_hz}")
         coef = np.zeros((6, n_channels))  # rows a11, a12, a21, a22, b1, b2
         for k, fc in enumerate(cutoffs):
             w = 2.0 * np.pi * fc
@@ -440,10 +440,10 @@ class VdcChain:
         rp = np.array(joint_rotations, dtype=float)
         pp = np.array(joint_translations, dtype=float)
         if rp.ndim != 3 or rp.shape[1:] != (3, 3) or pp.shape != (rp.shape[0], 3):
-            raise VdcError(f"joint placements must be (n,3,3) and (n,3), got {rp.shape}, {pp.shape}")
+            raise InvalidParameter(f"joint placements must be (n,3,3) and (n,3), got {rp.shape}, {pp.shape}")
         g = np.asarray(gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise VdcError(f"gravity must be a finite 3-vector, got {gravity}")
+            raise InvalidParameter(f"gravity must be a finite 3-vector, got {gravity}")
         n = self.n = rp.shape[0]
         self._rp = rp
         self._pp = pp
@@ -608,7 +608,7 @@ def power_flow_names(n: int = 7) -> tuple[str, ...]:
 def _check_state(name: str, value, n: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise VdcError(f"{name} must be {n} finite values, got shape {arr.shape}")
+        raise InvalidParameter(f"{name} must be {n} finite values, got shape {arr.shape}")
     return arr
 
 
@@ -641,7 +641,7 @@ def vdc_inverse_dynamics(arm: ArmModel, q: np.ndarray, dq: np.ndarray, ddq: np.n
 def synthetic_chain(n: int, arm: ArmModel) -> tuple[VdcChain, np.ndarray, np.ndarray]:
     """A chain of ``n`` Gen3-like links (the 7 Gen3 links repeated) and its parameters."""
     if n < 1:
-        raise VdcError(f"n must be >= 1, got {n}")
+        raise InvalidParameter(f"n must be >= 1, got {n}")
     rp, pp, flange, tool = _arm_placements(arm)
     idx = [i % rp.shape[0] for i in range(n)]
     chain = VdcChain(rp[idx], pp[idx], flange, tool)
@@ -657,7 +657,7 @@ def synthetic_chain_benchmark(n: int, ticks: int = 1000, seed: int = 0) -> float
     from .model import nominal_arm_model
 
     if ticks < 1:
-        raise VdcError(f"ticks must be >= 1, got {ticks}")
+        raise InvalidParameter(f"ticks must be >= 1, got {ticks}")
     chain, theta, theta_obj = synthetic_chain(n, nominal_arm_model())
     rng = np.random.default_rng(seed)
     states = rng.uniform(-1.0, 1.0, (16, 4, n))

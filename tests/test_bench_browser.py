@@ -1,6 +1,6 @@
 import numpy as np
 
-from app.bench_browser import _MachineNoise, _wake_figures
+from app.tools.bench_browser import _MachineNoise, _wake_figures
 
 
 def test_cyclictest_samples_are_assigned_to_windows_by_their_due_time(tmp_path):

@@ -38,7 +38,7 @@ def test_info_prints_the_robot_parameters(capsys):
 
 def test_the_dashboard_and_its_benchmark_ask_for_real_time_unless_told_not_to():
     from app.dashboard import dashboard_loop_config
-    from app.realtime import RealtimeConfig
+    from app.runtime.realtime import RealtimeConfig
 
     parser = build_parser()
     assert parser.parse_args([]).no_realtime is False

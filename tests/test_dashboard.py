@@ -30,8 +30,8 @@ from app.dashboard import (
     parameter_value,
     warn_if_public,
 )
-from app.loop import ControlLoop
-from app.scene import ANCHOR_LINKS, load_gen3_visuals
+from app.runtime.loop import ControlLoop
+from app.dashboard.scene import ANCHOR_LINKS, load_gen3_visuals
 from controller.admittance import AdmittanceParameters
 
 TABLE1 = "Table 1: free drag"

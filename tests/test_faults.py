@@ -13,14 +13,14 @@ import time
 import numpy as np
 import pytest
 
-from app.faults import (
+from app.runtime.faults import (
     GEN3_JOINT_LIMITS,
     FaultInjector,
     FaultLimits,
     FaultMonitor,
     InjectedFault,
 )
-from app.loop import ControlLoop, fault_limits_for
+from app.runtime.loop import ControlLoop, fault_limits_for
 from app.plant import Gen3Plant
 from app.simulation import section53_admittance, table1_admittance
 from controller.errors import VdcError
@@ -235,7 +235,7 @@ def test_an_exception_inside_a_tick_becomes_a_fault_not_a_crash(loop):
     # Sabotage the controller for real: it refuses to run before reset().
     loop.sim.controller._reset_done = False
     assert _run_until_fault(loop, 5) == 1
-    assert "control error: VdcError" in loop.snapshot().fault
+    assert "control error: RefusedCommand" in loop.snapshot().fault
     _assert_safe_hold(loop)
     _assert_resumes_without_torque_jump(loop)  # resume resets the controller
 

@@ -211,7 +211,7 @@ def test_filtered_differentiation_noise_does_not_leak_into_the_fit_as_bias():
 
 
 def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path):
-    from app.identify import load_observer_model, run_identification, save_observer_model
+    from app.tools.identify import load_observer_model, run_identification, save_observer_model
     from app.plant import load_default_plant_parameters
 
     truth = load_default_plant_parameters()  # read here only to grade the fit
@@ -240,7 +240,7 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
 def test_shipped_observer_model_loads_and_records_its_provenance():
     import json
 
-    from app.identify import DEFAULT_MODEL_PATH, FORMAT, load_observer_model
+    from app.tools.identify import DEFAULT_MODEL_PATH, FORMAT, load_observer_model
 
     doc = json.loads(DEFAULT_MODEL_PATH.read_text())
     assert doc["format"] == FORMAT
@@ -250,7 +250,7 @@ def test_shipped_observer_model_loads_and_records_its_provenance():
 
 
 def test_loading_a_missing_or_foreign_observer_model_is_refused(tmp_path):
-    from app.identify import load_observer_model
+    from app.tools.identify import load_observer_model
 
     with pytest.raises(VdcError, match="identify"):
         load_observer_model(tmp_path / "nope.json")

@@ -4,7 +4,7 @@ import time
 import numpy as np
 import pytest
 
-from app.loop import ControlLoop
+from app.runtime.loop import ControlLoop
 from controller.admittance import AdmittanceParameters
 from controller.errors import VdcError
 
@@ -128,7 +128,7 @@ def test_the_thread_advances_simulated_time_in_exact_ticks_and_stops(loop):
 
 # ------------------------------------------------------------ real time
 def test_a_realtime_setting_that_is_not_a_realtime_config_is_refused():
-    from app.loop import LoopConfig
+    from app.runtime.loop import LoopConfig
 
     with pytest.raises(VdcError, match="realtime"):
         LoopConfig(realtime={"control_priority": 80})
@@ -137,8 +137,8 @@ def test_a_realtime_setting_that_is_not_a_realtime_config_is_refused():
 def test_a_realtime_loop_reports_what_it_got_and_gives_the_threads_back_on_stop():
     import threading
 
-    from app.loop import LoopConfig
-    from app.realtime import RealtimeConfig, scheduler_of
+    from app.runtime.loop import LoopConfig
+    from app.runtime.realtime import RealtimeConfig, scheduler_of
 
     before = scheduler_of(threading.get_native_id())
     lp = ControlLoop(LoopConfig(realtime=RealtimeConfig(cpu_latency_us=None)))
@@ -191,7 +191,7 @@ def idle_loop(monkeypatch):
     """A loop that looks running to wait_between_ticks, on a fake clock."""
     lp = ControlLoop()
     clock = _Clock()
-    monkeypatch.setattr("app.loop.time", clock)
+    monkeypatch.setattr("app.runtime.loop.time", clock)
     lp._thread = _Alive()
     yield lp, clock
     lp._thread = None
@@ -232,7 +232,7 @@ def test_wait_between_ticks_does_not_wait_for_a_stopped_loop(idle_loop):
 def test_snapshot_link_poses_are_the_urdf_link_frames_at_the_snapshot_configuration(loop):
     import pinocchio as pin
 
-    from app.scene import ANCHOR_LINKS
+    from app.dashboard.scene import ANCHOR_LINKS
 
     start = _fresh(loop)
     loop.set_drag_target(start.tool_position + np.array([0.05, -0.08, 0.06]))

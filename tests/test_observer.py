@@ -236,7 +236,7 @@ def test_wrench_near_a_singularity_stays_bounded():
 
 
 def _plant_and_model():
-    from app.identify import load_observer_model
+    from app.tools.identify import load_observer_model
     from app.plant import Gen3Plant, load_default_plant_parameters
 
     params = load_default_plant_parameters()
@@ -245,7 +245,7 @@ def _plant_and_model():
 
 
 def test_held_arm_under_a_constant_wrench_converges_within_2_percent_in_1_s():
-    from app.identify import JointTracker
+    from app.tools.identify import JointTracker
 
     params, Gen3Plant, (arm, friction) = _plant_and_model()
     plant = Gen3Plant(params, GEN3_HOME)
@@ -276,7 +276,7 @@ def test_held_arm_under_a_constant_wrench_converges_within_2_percent_in_1_s():
 def test_moving_arm_without_contact_estimates_less_than_1_newton():
     from dataclasses import replace
 
-    from app.identify import ExcitationTrajectory, JointTracker
+    from app.tools.identify import ExcitationTrajectory, JointTracker
 
     params, Gen3Plant, (arm, friction) = _plant_and_model()
     # Other sines and noise than the identification run (seed 0) used.

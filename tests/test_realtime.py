@@ -6,8 +6,8 @@ import threading
 
 import pytest
 
-from app import realtime
-from app.realtime import CpuLatencyRequest, RealtimeConfig, RealtimeStatus, raise_companions, restore
+from app.runtime import realtime
+from app.runtime.realtime import CpuLatencyRequest, RealtimeConfig, RealtimeStatus, raise_companions, restore
 from controller.errors import VdcError
 
 

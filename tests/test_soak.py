@@ -13,7 +13,7 @@ import json
 import pytest
 
 from app.cli import main
-from app.soak import MAX_MEMORY_GROWTH_MB, run_soak
+from app.tools.soak import MAX_MEMORY_GROWTH_MB, run_soak
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0) 
     """Run one experiment (or ``all``) and write its outputs into ``out``."""
     from . import contact, drag, estimation
     from .report import write_report
-    from ..identify import load_observer_model
+    from app.tools.identify import load_observer_model
 
     modules = {"estimation": estimation, "drag": drag, "contact": contact}
     observer_model = load_observer_model()

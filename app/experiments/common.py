@@ -10,9 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
-from controller.errors import VdcError
+from controller.errors import SimulationDiverged
 
-from ..simulation import Simulation
+from app.simulation import Simulation
 
 log = logging.getLogger(__name__)
 
@@ -101,7 +101,7 @@ def run_protocol(
                 on_tick(t)
             meas = sim.step(wrench_at(t))
             if not np.all(np.isfinite(meas.q)):
-                raise VdcError(f"{desc}: the simulation diverged at t = {t:.3f} s")
+                raise SimulationDiverged(f"{desc}: the simulation diverged at t = {t:.3f} s")
             logs["t"].append(meas.t - t0)
             logs["f_true"].append(meas.f_ext_true)
             logs["f_sensor"].append(meas.ft_wrench)

@@ -21,7 +21,7 @@ from scipy import signal
 
 from controller.identification import identify_admittance
 
-from ..simulation import Simulation, SimulationConfig, section53_admittance
+from app.simulation import Simulation, SimulationConfig, section53_admittance
 from .common import run_protocol, savefig, write_outputs
 
 OBSTACLE_DEPTH = 0.0545  # obstacle surface below x0 [m]
@@ -41,7 +41,7 @@ def contact_intervals(contact: np.ndarray) -> list[tuple[int, int]]:
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
-    from ..plant import load_default_plant_parameters
+    from app.plant import load_default_plant_parameters
 
     adm = section53_admittance()
     base = load_default_plant_parameters().with_seed(seed)

@@ -17,7 +17,7 @@ import os
 
 import numpy as np
 
-from ..simulation import Simulation, SimulationConfig, table1_admittance
+from app.simulation import Simulation, SimulationConfig, table1_admittance
 from .common import human_wrench, push_and_return, run_protocol, savefig, write_outputs
 from .estimation import AXES, PEAKS
 from .motion import measured_motion
@@ -26,7 +26,7 @@ PAPER_RMS = {"x": 1.74, "y": 1.19, "z": 0.73, "rx": 0.088}
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
-    from ..plant import load_default_plant_parameters
+    from app.plant import load_default_plant_parameters
 
     plant = load_default_plant_parameters().with_seed(seed)
     adm = table1_admittance()

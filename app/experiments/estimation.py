@@ -10,7 +10,7 @@ plant's ground-truth external wrench and with the wrist F/T sensor.
 from __future__ import annotations
 
 
-from ..simulation import Simulation, SimulationConfig, table1_admittance
+from app.simulation import Simulation, SimulationConfig, table1_admittance
 from .common import error_stats, human_wrench, push_and_return, run_protocol, savefig, write_outputs
 
 #: Table 2 of the paper (x, y, z [N]; x rot. [N m]).
@@ -39,7 +39,7 @@ def scripted_pushes(time_scale: float = 1.0):
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
-    from ..plant import load_default_plant_parameters
+    from app.plant import load_default_plant_parameters
 
     plant = load_default_plant_parameters().with_seed(seed)
     sim = Simulation(

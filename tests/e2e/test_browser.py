@@ -51,7 +51,7 @@ def start_app():
     if ROOT not in sys.path:
         sys.path.insert(0, ROOT)
     from app.dashboard import Dashboard, dashboard_loop_config
-    from app.loop import ControlLoop
+    from app.runtime.loop import ControlLoop
 
     loop = ControlLoop(dashboard_loop_config())
     loop.start()

@@ -39,7 +39,7 @@ viser = pytest.importorskip("viser")
 from websockets.sync.client import connect  # noqa: E402  (a viser dependency)
 
 from app.dashboard import Dashboard  # noqa: E402
-from app.loop import ControlLoop  # noqa: E402
+from app.runtime.loop import ControlLoop  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 D_X = "D_d x [N s/m]"

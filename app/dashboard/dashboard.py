@@ -8,7 +8,7 @@ Threads and data flow::
     viser callbacks (event loop)  <--- browser ---  viser server (websocket)
 
 The dashboard never touches the plant or the controller: it only posts
-commands to :class:`app.loop.ControlLoop` and reads its snapshots.
+commands to :class:`app.runtime.loop.ControlLoop` and reads its snapshots.
 
 Widget state.  Each input widget keeps the last value the loop accepted
 (its *good* value).  A callback whose widget already shows the good value is
@@ -38,15 +38,16 @@ from typing import Any, Callable
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import VdcError
+from controller.errors import InvalidParameter, VdcError
 from controller.model import GEN3_JOINT_STIFFNESS
+
+from app.paths import asset_path
 
 from .scene import ANCHOR_LINKS, load_gen3_visuals
 
 log = logging.getLogger(__name__)
 
-PRESETS_PATH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                            "assets", "presets.json")
+PRESETS_PATH = str(asset_path("presets.json"))
 
 #: Arrow colours (RGB 0-255) and their legend names; none of them is a
 #: frame-axis colour (red, green, blue) or the x_d yellow.
@@ -151,30 +152,30 @@ def load_presets(path: str | None = None) -> tuple[Preset, ...]:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, ValueError) as exc:
-        raise VdcError(f"cannot read presets {path}: {exc}") from None
+        raise InvalidParameter(f"cannot read presets {path}: {exc}") from None
     entries = data.get("presets") if isinstance(data, dict) else None
     if not isinstance(entries, list) or not entries:
-        raise VdcError(f"{path}: expected a non-empty list under 'presets'")
+        raise InvalidParameter(f"{path}: expected a non-empty list under 'presets'")
     presets = []
     for entry in entries:
         name = entry.get("name") if isinstance(entry, dict) else None
         if not isinstance(name, str) or not name:
-            raise VdcError(f"{path}: every preset needs a name, got {entry!r}")
+            raise InvalidParameter(f"{path}: every preset needs a name, got {entry!r}")
         try:
             values = {k: np.array(entry[k], dtype=float).reshape(3)
                       for k in _PARAM_FIELDS if k in entry}
             for k in ("M_d", "D_d", "K_d"):
                 if k not in values:
-                    raise VdcError(f"{k} is missing")
+                    raise InvalidParameter(f"{k} is missing")
             if "orientation" in entry:
                 values["orientation"] = entry["orientation"]
             params = AdmittanceParameters(**values)
         except (TypeError, ValueError) as exc:
-            raise VdcError(f"preset {name!r}: {exc}") from None
+            raise InvalidParameter(f"preset {name!r}: {exc}") from None
         presets.append(Preset(name=name, note=str(entry.get("note", "")), params=params))
     names = [p.name for p in presets]
     if len(set(names)) != len(names) or _CUSTOM in names:
-        raise VdcError(f"{path}: preset names must be unique, got {names}")
+        raise InvalidParameter(f"{path}: preset names must be unique, got {names}")
     return tuple(presets)
 
 
@@ -196,12 +197,12 @@ def with_parameter(params: AdmittanceParameters, spec: ParameterSpec, value: flo
 def finite_number(value: Any, what: str, low: float | None = None, high: float | None = None) -> float:
     """``value`` as a finite float within [low, high], else VdcError."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise VdcError(f"{what} must be a number, got {value!r}")
+        raise InvalidParameter(f"{what} must be a number, got {value!r}")
     x = float(value)
     if not math.isfinite(x):
-        raise VdcError(f"{what} must be finite, got {value!r}")
+        raise InvalidParameter(f"{what} must be finite, got {value!r}")
     if (low is not None and x < low) or (high is not None and x > high):
-        raise VdcError(f"{what} must be within [{low:g}, {high:g}], got {x:g}")
+        raise InvalidParameter(f"{what} must be within [{low:g}, {high:g}], got {x:g}")
     return x
 
 
@@ -301,7 +302,7 @@ def _same(a, b) -> bool:
 
 
 class Dashboard:
-    """viser server showing one :class:`app.loop.ControlLoop`.
+    """viser server showing one :class:`app.runtime.loop.ControlLoop`.
 
     Args:
         loop: the control loop (started and stopped by its owner).
@@ -534,7 +535,7 @@ class Dashboard:
         # The obstacle is the plane z = obstacle_height touched by {E}; drawn as
         # the plant's visual slab (app.plant), top face at that height.
         try:
-            from .plant import OBSTACLE_CENTER_XY, OBSTACLE_HALF_SIZE
+            from app.plant import OBSTACLE_CENTER_XY, OBSTACLE_HALF_SIZE
         except ImportError:  # pragma: no cover - plant without the constants
             OBSTACLE_CENTER_XY, OBSTACLE_HALF_SIZE = (0.45, 0.0), (0.35, 0.35, 0.005)
         self._obstacle_center = np.asarray(OBSTACLE_CENTER_XY, float)
@@ -844,7 +845,7 @@ class Dashboard:
     def _set_orientation(self, label) -> str:
         mode = {v: k for k, v in ORIENTATION_LABELS.items()}.get(label)
         if mode is None:
-            raise VdcError(f"unknown orientation mode {label!r}")
+            raise InvalidParameter(f"unknown orientation mode {label!r}")
         self._send_admittance(self._current_params().replace(orientation=mode))
         return label
 
@@ -854,11 +855,11 @@ class Dashboard:
             return name
         preset = next((p for p in self.presets if p.name == name), None)
         if preset is None:
-            raise VdcError(f"unknown preset {name!r}")
+            raise InvalidParameter(f"unknown preset {name!r}")
         for spec in PARAMETER_SPECS:
             v = parameter_value(preset.params, spec)
             if not spec.low <= v <= spec.high:
-                raise VdcError(f"preset {name!r}: {spec.label} = {v:g} is outside the slider range")
+                raise InvalidParameter(f"preset {name!r}: {spec.label} = {v:g} is outside the slider range")
         self.loop.set_admittance(preset.params)
         for spec in PARAMETER_SPECS:
             field = self.fields[spec.label]
@@ -876,20 +877,20 @@ class Dashboard:
     def _set_force_source(self, label) -> str:
         source = {v: k for k, v in FORCE_SOURCE_LABELS.items()}.get(label)
         if source is None:
-            raise VdcError(f"unknown force source {label!r}")
+            raise InvalidParameter(f"unknown force source {label!r}")
         self.loop.set_force_source(source)
         return label
 
     def _set_scenario(self, label) -> str:
         scenario = {v: k for k, v in SCENARIO_LABELS.items()}.get(label)
         if scenario is None:
-            raise VdcError(f"unknown scenario {label!r}")
+            raise InvalidParameter(f"unknown scenario {label!r}")
         self.loop.set_scenario(scenario)
         return label
 
     def _set_obstacle_enabled(self, value) -> bool:
         if not isinstance(value, (bool, np.bool_)):
-            raise VdcError(f"obstacle switch must be true or false, got {value!r}")
+            raise InvalidParameter(f"obstacle switch must be true or false, got {value!r}")
         self.loop.set_obstacle(bool(value), self.fields["obstacle_height"].good)
         return bool(value)
 
@@ -906,7 +907,7 @@ class Dashboard:
     def _set_steps(self, value) -> int:
         n = finite_number(value, "ticks per step", 1, 10000)
         if n != int(n):
-            raise VdcError(f"ticks per step must be a whole number, got {n:g}")
+            raise InvalidParameter(f"ticks per step must be a whole number, got {n:g}")
         return int(n)
 
     def _set_record_seconds(self, value) -> float:
@@ -921,7 +922,7 @@ class Dashboard:
 
     def _set_show(self, key: str, value) -> bool:
         if not isinstance(value, (bool, np.bool_)):
-            raise VdcError(f"switch must be true or false, got {value!r}")
+            raise InvalidParameter(f"switch must be true or false, got {value!r}")
         self._show[key] = bool(value)
         self._redraw = True
         return bool(value)
@@ -1128,7 +1129,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
         realtime: ask for real-time scheduling (``app.realtime``; ignored
             with ``loop``).
     """
-    from .loop import ControlLoop
+    from app.runtime.loop import ControlLoop
 
     loop = loop or ControlLoop(dashboard_loop_config(realtime))
     loop.start()
@@ -1150,8 +1151,8 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
 def dashboard_loop_config(realtime: bool = True):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
     defaults, plus real-time scheduling unless ``realtime`` is False."""
-    from .loop import LoopConfig
-    from .realtime import RealtimeConfig
+    from app.runtime.loop import LoopConfig
+    from app.runtime.realtime import RealtimeConfig
 
     return LoopConfig(realtime=RealtimeConfig() if realtime else None)
 

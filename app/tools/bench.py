@@ -38,7 +38,7 @@ import time
 
 import numpy as np
 
-from .simulation import Simulation, SimulationConfig
+from app.simulation import Simulation, SimulationConfig
 
 #: Ticks run before measuring (numba cache loading, first allocations).
 WARMUP_TICKS = 200

@@ -54,14 +54,14 @@ import numpy as np
 import pinocchio as pin
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import VdcError
+from controller.errors import InvalidParameter, VdcError
 from controller.model import LINK_NAMES
 
 from .faults import FaultInjector, FaultLimits, FaultMonitor, InjectedFault
-from .plant import SimulationDiverged
+from app.plant import SimulationDiverged
 from .realtime import (CpuLatencyRequest, RealtimeConfig, RealtimeStatus, raise_companions, restore,
                        set_fifo)
-from .simulation import FORCE_SOURCES, SCENARIOS, TICK, Simulation, SimulationConfig
+from app.simulation import FORCE_SOURCES, SCENARIOS, TICK, Simulation, SimulationConfig
 
 log = logging.getLogger(__name__)
 
@@ -111,15 +111,15 @@ class LoopConfig:
                      "history_seconds", "record_seconds"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
-                raise VdcError(f"{name} must be positive and finite, got {value}")
+                raise InvalidParameter(f"{name} must be positive and finite, got {value}")
         if not (np.isfinite(self.drag_damping) and self.drag_damping >= 0):
-            raise VdcError(f"drag_damping must be >= 0, got {self.drag_damping}")
+            raise InvalidParameter(f"drag_damping must be >= 0, got {self.drag_damping}")
         if int(self.max_catch_up) != self.max_catch_up or self.max_catch_up < 1:
-            raise VdcError(f"max_catch_up must be a positive integer, got {self.max_catch_up}")
+            raise InvalidParameter(f"max_catch_up must be a positive integer, got {self.max_catch_up}")
         if self.faults is not None and not isinstance(self.faults, FaultLimits):
-            raise VdcError(f"faults must be FaultLimits, got {type(self.faults).__name__}")
+            raise InvalidParameter(f"faults must be FaultLimits, got {type(self.faults).__name__}")
         if self.realtime is not None and not isinstance(self.realtime, RealtimeConfig):
-            raise VdcError(f"realtime must be RealtimeConfig or None, got {type(self.realtime).__name__}")
+            raise InvalidParameter(f"realtime must be RealtimeConfig or None, got {type(self.realtime).__name__}")
 
 
 @dataclass(frozen=True)
@@ -283,26 +283,26 @@ class ControlLoop:
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """Switch M_d, D_d, K_d (bumpless, see the controller)."""
         if not isinstance(params, AdmittanceParameters):
-            raise VdcError(f"expected AdmittanceParameters, got {type(params).__name__}")
+            raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         # Refuse here, in the caller's thread, so the UI can show why.
         self.sim.controller.check_admittance(params)
         self._post(lambda: self.sim.set_admittance(params))
 
     def set_force_source(self, source: str) -> None:
         if source not in FORCE_SOURCES:
-            raise VdcError(f"force source must be one of {FORCE_SOURCES}, got {source!r}")
+            raise InvalidParameter(f"force source must be one of {FORCE_SOURCES}, got {source!r}")
         self._post(lambda: self.sim.set_force_source(source))
 
     def set_scenario(self, scenario: str) -> None:
         if scenario not in SCENARIOS:
-            raise VdcError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+            raise InvalidParameter(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
 
         self._post(lambda: self.sim.set_scenario(scenario))
 
     def set_obstacle(self, enabled: bool, height: float) -> None:
         height = _finite_float(height, "obstacle height")
         if not -0.5 <= height <= 1.5:
-            raise VdcError(f"obstacle height must be within [-0.5, 1.5] m, got {height}")
+            raise InvalidParameter(f"obstacle height must be within [-0.5, 1.5] m, got {height}")
         self._post(lambda: self.sim.plant.set_obstacle(enabled=bool(enabled), height=height))
 
     def set_drag_target(self, position: np.ndarray | None) -> None:
@@ -313,11 +313,11 @@ class ControlLoop:
         try:
             p = np.asarray(position, dtype=float)
         except (TypeError, ValueError):
-            raise VdcError(f"drag target must be a finite 3-vector, got {position!r}") from None
+            raise InvalidParameter(f"drag target must be a finite 3-vector, got {position!r}") from None
         if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise VdcError(f"drag target must be a finite 3-vector, got {position!r}")
+            raise InvalidParameter(f"drag target must be a finite 3-vector, got {position!r}")
         if np.linalg.norm(p - self.sim.x_home) > 2.0:
-            raise VdcError("drag target is more than 2 m from the robot")
+            raise InvalidParameter("drag target is more than 2 m from the robot")
         self._post(lambda: setattr(self, "_drag_target", p.copy()))
 
     def _release_drag(self) -> None:
@@ -329,7 +329,7 @@ class ControlLoop:
     def set_drag_stiffness(self, stiffness: float) -> None:
         k = _finite_float(stiffness, "drag stiffness")
         if not 0 < k <= 5000:
-            raise VdcError(f"drag stiffness must be in (0, 5000] N/m, got {k}")
+            raise InvalidParameter(f"drag stiffness must be in (0, 5000] N/m, got {k}")
         self._post(lambda: setattr(self, "_drag_stiffness", k))
 
     def pause(self) -> None:
@@ -346,7 +346,7 @@ class ControlLoop:
         self._post(apply)
 
     def inject_fault(self, kind: str, **kw) -> None:
-        """Inject a fault (``app.faults.InjectedFault``: kind and its options).
+        """Inject a fault (``app.runtime.faults.InjectedFault``: kind and its options).
 
         Validated here (VdcError); applied between ticks. Injections survive
         ``reset`` and ``resume`` (they are broken hardware) until
@@ -361,7 +361,7 @@ class ControlLoop:
 
     def single_step(self, n: int = 1) -> None:
         if int(n) != n or not 1 <= n <= 10000:
-            raise VdcError(f"single_step takes 1..10000 ticks, got {n}")
+            raise InvalidParameter(f"single_step takes 1..10000 ticks, got {n}")
 
         def apply() -> None:
             self._paused = True
@@ -647,7 +647,7 @@ class ControlLoop:
         """The last ``seconds`` of full-rate data as an .npz file (bytes)."""
         seconds = _finite_float(seconds, "record seconds")
         if not 0 < seconds <= self.config.record_seconds:
-            raise VdcError(f"record length must be in (0, {self.config.record_seconds}] s, got {seconds}")
+            raise InvalidParameter(f"record length must be in (0, {self.config.record_seconds}] s, got {seconds}")
         data = self._record.latest(int(seconds * 1000))
         data["contact"] = data["contact"].astype(bool)
         buf = io.BytesIO()
@@ -662,7 +662,7 @@ class ControlLoop:
     def run_ticks(self, n: int) -> None:
         """Run ``n`` ticks synchronously, as fast as possible (headless use)."""
         if self.running:
-            raise VdcError("run_ticks is for a stopped loop; the thread is running")
+            raise InvalidParameter("run_ticks is for a stopped loop; the thread is running")
         for _ in range(int(n)):
             self._tick()
 
@@ -805,7 +805,7 @@ def _link_bodies(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
     ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in LINK_NAMES])
     if (ids < 0).any():
         missing = [n for n, i in zip(LINK_NAMES, ids) if i < 0]
-        raise VdcError(f"the plant has no bodies named {missing}")
+        raise InvalidParameter(f"the plant has no bodies named {missing}")
     arm = sim.arm
     data = arm.model.createData()
     pin.framesForwardKinematics(arm.model, data, pin.neutral(arm.model))
@@ -834,9 +834,9 @@ def _finite_float(value, name: str) -> float:
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise VdcError(f"{name} must be a number, got {value!r}") from None
+        raise InvalidParameter(f"{name} must be a number, got {value!r}") from None
     if not np.isfinite(x):
-        raise VdcError(f"{name} must be finite, got {value!r}")
+        raise InvalidParameter(f"{name} must be finite, got {value!r}")
     return x
 
 

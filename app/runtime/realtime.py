@@ -42,7 +42,7 @@ import struct
 import threading
 from dataclasses import dataclass
 
-from controller.errors import VdcError
+from controller.errors import InvalidParameter
 
 log = logging.getLogger(__name__)
 
@@ -69,14 +69,14 @@ class RealtimeConfig:
 
     def __post_init__(self) -> None:
         if not _is_int(self.control_priority) or not 1 <= self.control_priority <= 99:
-            raise VdcError(f"control_priority must be an integer in 1..99, got {self.control_priority!r}")
+            raise InvalidParameter(f"control_priority must be an integer in 1..99, got {self.control_priority!r}")
         if self.companion_priority is not None and not (
                 _is_int(self.companion_priority) and 1 <= self.companion_priority < self.control_priority):
-            raise VdcError("companion_priority must be None or an integer in "
+            raise InvalidParameter("companion_priority must be None or an integer in "
                            f"1..{self.control_priority - 1}, got {self.companion_priority!r}")
         if self.cpu_latency_us is not None and not (
                 _is_int(self.cpu_latency_us) and 0 <= self.cpu_latency_us <= 1_000_000):
-            raise VdcError(f"cpu_latency_us must be None or an integer in 0..1000000, "
+            raise InvalidParameter(f"cpu_latency_us must be None or an integer in 0..1000000, "
                            f"got {self.cpu_latency_us!r}")
 
 

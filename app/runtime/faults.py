@@ -1,6 +1,6 @@
 """Fault injection and fault detection for the 1 kHz loop (pure logic, no threads).
 
-Where they sit in one tick of :class:`app.loop.ControlLoop`::
+Where they sit in one tick of :class:`app.runtime.loop.ControlLoop`::
 
     human   = injector.wrench(human_wrench)         scripted pushes are added
     tau_cmd = injector.command(controller torque)   scripted motor torques are added
@@ -62,7 +62,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from controller.errors import VdcError
+from controller.errors import InvalidParameter
 from controller.model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT
 
 N_JOINTS = 7
@@ -85,13 +85,13 @@ def _vector(name: str, value, positive: bool = False) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float).reshape(-1)
     except (TypeError, ValueError) as exc:
-        raise VdcError(f"{name} must be {N_JOINTS} numbers, got {value!r}") from exc
+        raise InvalidParameter(f"{name} must be {N_JOINTS} numbers, got {value!r}") from exc
     if arr.shape != (N_JOINTS,):
-        raise VdcError(f"{name} must have shape ({N_JOINTS},), got {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape ({N_JOINTS},), got {arr.shape}")
     if np.isnan(arr).any():
-        raise VdcError(f"{name} must not contain NaN, got {arr.tolist()}")
+        raise InvalidParameter(f"{name} must not contain NaN, got {arr.tolist()}")
     if positive and not (np.isfinite(arr).all() and (arr > 0).all()):
-        raise VdcError(f"{name} must be finite and > 0 on every joint, got {arr.tolist()}")
+        raise InvalidParameter(f"{name} must be finite and > 0 on every joint, got {arr.tolist()}")
     arr.setflags(write=False)
     return arr
 
@@ -99,21 +99,21 @@ def _vector(name: str, value, positive: bool = False) -> np.ndarray:
 def _number(name: str, value, low: float, high: float = math.inf,
             low_open: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise VdcError(f"{name} must be a number, got {value!r}")
+        raise InvalidParameter(f"{name} must be a number, got {value!r}")
     x = float(value)
     if not math.isfinite(x):
-        raise VdcError(f"{name} must be finite, got {value!r}")
+        raise InvalidParameter(f"{name} must be finite, got {value!r}")
     if x < low or (low_open and x == low) or x > high:
         bound = f"{'>' if low_open else '>='} {low:g}" + (f" and <= {high:g}" if high < math.inf else "")
-        raise VdcError(f"{name} must be {bound}, got {x:g}")
+        raise InvalidParameter(f"{name} must be {bound}, got {x:g}")
     return x
 
 
 def _count(name: str, value, low: int = 0, high: int = 10**9) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise VdcError(f"{name} must be an integer, got {value!r}")
+        raise InvalidParameter(f"{name} must be an integer, got {value!r}")
     if not low <= int(value) <= high:
-        raise VdcError(f"{name} must be in [{low}, {high}], got {value}")
+        raise InvalidParameter(f"{name} must be in [{low}, {high}], got {value}")
     return int(value)
 
 
@@ -171,17 +171,17 @@ class FaultLimits:
         try:
             joints = tuple(int(j) for j in self.limited_joints)
         except (TypeError, ValueError) as exc:
-            raise VdcError(f"limited_joints must be joint numbers 1..7, got {self.limited_joints!r}") from exc
+            raise InvalidParameter(f"limited_joints must be joint numbers 1..7, got {self.limited_joints!r}") from exc
         if not joints or any(not 1 <= j <= N_JOINTS for j in joints) or len(set(joints)) != len(joints):
-            raise VdcError(f"limited_joints must be distinct joint numbers 1..7, got {self.limited_joints!r}")
+            raise InvalidParameter(f"limited_joints must be distinct joint numbers 1..7, got {self.limited_joints!r}")
         put("limited_joints", joints)
         idx = [j - 1 for j in joints]
         lo, hi = self.joint_lower[idx], self.joint_upper[idx]
         if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
-            raise VdcError(f"limited joints {joints} need finite limits, got {lo.tolist()}, {hi.tolist()}")
+            raise InvalidParameter(f"limited joints {joints} need finite limits, got {lo.tolist()}, {hi.tolist()}")
         put("joint_limit_margin", _number("joint_limit_margin", self.joint_limit_margin, 0.0))
         if np.any(hi - lo <= 2.0 * self.joint_limit_margin):
-            raise VdcError("joint_upper - joint_lower must exceed twice joint_limit_margin "
+            raise InvalidParameter("joint_upper - joint_lower must exceed twice joint_limit_margin "
                            f"on the limited joints, got ranges {(hi - lo).tolist()}")
         put("joint_limit_hysteresis",
             _number("joint_limit_hysteresis", self.joint_limit_hysteresis, 0.0))
@@ -224,7 +224,7 @@ class FaultMonitor:
         if params is None:
             params = FaultLimits()
         if not isinstance(params, FaultLimits):
-            raise VdcError(f"params must be FaultLimits, got {type(params).__name__}")
+            raise InvalidParameter(f"params must be FaultLimits, got {type(params).__name__}")
         self.limits = p = params
         self._kf = np.array(p.kf_nominal)
         self._tol = p.torque_sensor_tolerance
@@ -495,34 +495,34 @@ class InjectedFault:
     def __post_init__(self) -> None:
         put = lambda name, v: object.__setattr__(self, name, v)  # noqa: E731
         if self.kind not in INJECTION_KINDS:
-            raise VdcError(f"fault kind must be one of {INJECTION_KINDS}, got {self.kind!r}")
+            raise InvalidParameter(f"fault kind must be one of {INJECTION_KINDS}, got {self.kind!r}")
         needs_joint = self.kind in ("torque_dropout", "torque_spike", "motor_torque")
         if needs_joint:
             put("joint", _count("joint", self.joint, 1, N_JOINTS))
         elif self.joint is not None:
-            raise VdcError(f"{self.kind} takes no joint")
+            raise InvalidParameter(f"{self.kind} takes no joint")
         if self.kind in ("torque_dropout", "ft_disconnect"):
             if self.mode not in DROPOUT_MODES:
-                raise VdcError(f"mode must be one of {DROPOUT_MODES}, got {self.mode!r}")
+                raise InvalidParameter(f"mode must be one of {DROPOUT_MODES}, got {self.mode!r}")
         if self.kind == "torque_spike":
             put("value", _number("value", 50.0 if self.value is None else self.value, -1e4, 1e4))
         elif self.kind == "motor_torque":
             if self.value is None:
-                raise VdcError("motor_torque needs a value [N m]")
+                raise InvalidParameter("motor_torque needs a value [N m]")
             put("value", _number("value", self.value, -1e4, 1e4))
         elif self.value is not None:
-            raise VdcError(f"{self.kind} takes no value")
+            raise InvalidParameter(f"{self.kind} takes no value")
         if self.kind == "wrench":
             try:
                 w = np.array(self.wrench, dtype=float)
             except (TypeError, ValueError) as exc:
-                raise VdcError(f"wrench must be 6 numbers, got {self.wrench!r}") from exc
+                raise InvalidParameter(f"wrench must be 6 numbers, got {self.wrench!r}") from exc
             if w.shape != (6,) or not np.isfinite(w).all() or np.abs(w).max() > 1e5:
-                raise VdcError(f"wrench must be 6 finite numbers within 1e5, got {self.wrench!r}")
+                raise InvalidParameter(f"wrench must be 6 finite numbers within 1e5, got {self.wrench!r}")
             w.setflags(write=False)
             put("wrench", w)
         elif self.wrench is not None:
-            raise VdcError(f"{self.kind} takes no wrench")
+            raise InvalidParameter(f"{self.kind} takes no wrench")
         ticks = _DEFAULT_TICKS[self.kind] if self.ticks == -1 else self.ticks
         if ticks is not None:
             ticks = _count("ticks", ticks, 1, 10**9)

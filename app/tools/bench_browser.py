@@ -1,7 +1,7 @@
 """``vdc-lab bench --browser``: does the 1 kHz loop hold while a real browser watches?
 
 A benchmark, not a test.  One run measures three windows of equal length on
-the real :class:`app.loop.ControlLoop` thread, in this order:
+the real :class:`app.runtime.loop.ControlLoop` thread, in this order:
 
 ``loop alone``
     the loop thread only (no dashboard yet).
@@ -55,7 +55,7 @@ import time
 
 import numpy as np
 
-from controller.errors import VdcError
+from controller.errors import InvalidParameter, VdcError
 
 #: The loop runs this long before the first window (numba caches, first allocations) [s].
 WARMUP_S = 2.0
@@ -244,7 +244,7 @@ def _cpu_sample(loop_tid: int | None) -> dict:
 def _thread_scheduling() -> dict:
     """Scheduling class of every thread of this process, by name (real-time
     companions must cover every Python thread: ``app.realtime``)."""
-    from .realtime import scheduler_of
+    from app.runtime.realtime import scheduler_of
 
     names = {t.native_id: t.name for t in threading.enumerate()}
     out = {}
@@ -307,7 +307,7 @@ def _wake_figures(stamp: np.ndarray, compute: np.ndarray, missed: np.ndarray) ->
     the loop slept until the previous deadline; its wake-up delay (sleep
     overshoot, waiting for the GIL, commands) is its start minus that deadline.
     """
-    from .simulation import TICK
+    from app.simulation import TICK
 
     n = len(stamp)
     if n < 10 or missed.all() or not missed.any():
@@ -552,7 +552,7 @@ def _slider_path(page, label: str) -> tuple[np.ndarray, float]:
     track.scroll_into_view_if_needed()
     box = track.bounding_box()
     if box is None or box["width"] < 20:
-        raise VdcError(f"slider {label!r} not found or too narrow on the page: {box}")
+        raise InvalidParameter(f"slider {label!r} not found or too narrow on the page: {box}")
     y = box["y"] + box["height"] / 2
     lo, hi = (box["x"] + f * box["width"] for f in SLIDER_SPAN)
     pixels = np.arange(math.ceil(lo), math.floor(hi) + 1, dtype=float)
@@ -866,11 +866,11 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         SystemExit: chromium or playwright is missing.
     """
     if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):
-        raise VdcError(f"seconds must be positive and finite, got {seconds!r}")
+        raise InvalidParameter(f"seconds must be positive and finite, got {seconds!r}")
     if not (math.isfinite(switch_interval) and 1e-5 <= switch_interval <= 0.1):
-        raise VdcError(f"switch_interval must be within [1e-5, 0.1] s, got {switch_interval!r}")
+        raise InvalidParameter(f"switch_interval must be within [1e-5, 0.1] s, got {switch_interval!r}")
     if not (math.isfinite(moves_per_s) and 0 < moves_per_s <= 50):
-        raise VdcError(f"moves_per_s must be within (0, 50], got {moves_per_s!r}")
+        raise InvalidParameter(f"moves_per_s must be within (0, 50], got {moves_per_s!r}")
     try:
         tb = _browser_helpers()
         import playwright.sync_api  # noqa: F401  (used by the browser process)
@@ -881,8 +881,8 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         raise SystemExit("Chromium not found: apt-get install chromium")
     viewport = dict(viewport or DEFAULT_VIEWPORT)
 
-    from .dashboard import Dashboard, dashboard_loop_config
-    from .loop import ControlLoop
+    from app.dashboard import Dashboard, dashboard_loop_config
+    from app.runtime.loop import ControlLoop
 
     old_interval = sys.getswitchinterval()
     sys.setswitchinterval(switch_interval)

@@ -60,7 +60,8 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from controller.errors import VdcError
+from app.paths import asset_path
+from controller.errors import InvalidParameter, VdcError
 from controller.identification import (
     DynamicsFit,
     DynamicsLeastSquares,
@@ -74,7 +75,7 @@ from controller.observer import SIGN_SHAPES, JointFriction
 log = logging.getLogger(__name__)
 
 FORMAT = "vdc-lab observer model 1"
-DEFAULT_MODEL_PATH = Path(__file__).resolve().parent.parent / "assets" / "observer_model.json"
+DEFAULT_MODEL_PATH = asset_path("observer_model.json")
 PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
 
 #: Motor-side PD gains [N m/rad], [N m s/rad]: about 15-25 rad/s on the
@@ -333,10 +334,10 @@ def run_identification(
         command: the command line to record as provenance.
         progress: show a progress bar (tqdm).
     """
-    from .plant import Gen3Plant, load_default_plant_parameters
+    from app.plant import Gen3Plant, load_default_plant_parameters
 
     if not (np.isfinite(duration_s) and duration_s >= 10.0):
-        raise VdcError(f"duration_s must be >= 10 s, got {duration_s!r}")
+        raise InvalidParameter(f"duration_s must be >= 10 s, got {duration_s!r}")
     params = plant_parameters if plant_parameters is not None else load_default_plant_parameters()
     params = replace(params, noise_seed=int(seed), obstacle_enabled=False)
     trajectory = ExcitationTrajectory.random(duration_s, seed)
@@ -393,7 +394,7 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
         },
         "provenance": {
             "command": command or f"vdc-lab identify --seed {seed}",
-            "function": f"app.identify.run_identification(duration_s={duration_s}, seed={seed})",
+            "function": f"app.tools.identify.run_identification(duration_s={duration_s}, seed={seed})",
             "seed": seed,
             "duration_s": duration_s,
             "plant": provenance_plant,
@@ -459,18 +460,18 @@ def load_observer_model(path: str | Path | None = None) -> tuple[ArmModel, Joint
     try:
         doc = json.loads(path.read_text())
     except OSError as exc:
-        raise VdcError(
+        raise InvalidParameter(
             f"cannot read the observer model {path}: {exc} (run `vdc-lab identify`)"
         ) from exc
     except json.JSONDecodeError as exc:
-        raise VdcError(f"{path} is not valid JSON: {exc}") from exc
+        raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise VdcError(f"{path} is not a '{FORMAT}' file")
+        raise InvalidParameter(f"{path} is not a '{FORMAT}' file")
     try:
         friction = JointFriction.from_dict(doc["friction"])
         pi = np.asarray(doc["inertial_parameters"], dtype=float)
     except (KeyError, TypeError, ValueError) as exc:
-        raise VdcError(f"{path}: malformed observer model: {exc}") from exc
+        raise InvalidParameter(f"{path}: malformed observer model: {exc}") from exc
     return model_with_parameters(nominal_arm_model(), pi), friction
 
 

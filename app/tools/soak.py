@@ -1,6 +1,6 @@
 """``vdc-lab soak``: the app's control loop, headless, under random use.
 
-Drives a :class:`app.loop.ControlLoop` for N minutes of simulated time with
+Drives a :class:`app.runtime.loop.ControlLoop` for N minutes of simulated time with
 randomized human drags, valid and invalid slider changes, scenario and force
 source switches and obstacle contacts, one random event per 100 ms, all seeded
 (the same seed gives the same run). It reports:
@@ -33,10 +33,10 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import VdcError
+from controller.errors import InvalidParameter, VdcError
 
-from .loop import ControlLoop, LoopConfig
-from .simulation import TICK
+from app.runtime.loop import ControlLoop, LoopConfig
+from app.simulation import TICK
 
 log = logging.getLogger(__name__)
 
@@ -165,7 +165,7 @@ def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
              config: LoopConfig | None = None) -> SoakReport:
     """Run the loop headless for ``minutes`` of simulated time (module docstring)."""
     if not (isinstance(minutes, (int, float)) and np.isfinite(minutes) and minutes > 0):
-        raise VdcError(f"minutes must be a positive number, got {minutes!r}")
+        raise InvalidParameter(f"minutes must be a positive number, got {minutes!r}")
     rng = np.random.default_rng(seed)
     errors = _ErrorLog()
     app_log = logging.getLogger("app")

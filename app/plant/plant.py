@@ -108,7 +108,8 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 
-from controller.errors import VdcError
+from app.paths import asset_path
+from controller.errors import InvalidParameter, SimulationDiverged, VdcError
 from controller.model import (
     GEN3_HOME,
     GEN3_JOINT_STIFFNESS,
@@ -157,12 +158,8 @@ MAX_OBSTACLE_DAMPING = 300.0
 OBSTACLE_HALF_SIZE = (0.35, 0.35, 0.005)
 OBSTACLE_CENTER_XY = (0.45, 0.0)
 
-_ASSETS = Path(__file__).resolve().parent.parent / "assets"
-DEFAULT_PARAMETERS_PATH = _ASSETS / "plant.json"
+DEFAULT_PARAMETERS_PATH = asset_path("plant.json")
 
-
-class SimulationDiverged(RuntimeError):
-    """The physics produced a non-finite state; call ``reset`` to recover."""
 
 
 # ---------------------------------------------------------------------------
@@ -295,11 +292,11 @@ class PlantParameters:
             VdcError: on an unknown key or any invalid value.
         """
         if not isinstance(data, Mapping):
-            raise VdcError(f"plant parameters must be a mapping, got {type(data).__name__}")
+            raise InvalidParameter(f"plant parameters must be a mapping, got {type(data).__name__}")
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
-            raise VdcError(
+            raise InvalidParameter(
                 f"unknown plant parameter(s) {unknown}; known: {sorted(known)}"
             )
         return cls(**dict(data))
@@ -311,9 +308,9 @@ class PlantParameters:
         try:
             data = json.loads(path.read_text())
         except OSError as exc:
-            raise VdcError(f"cannot read plant parameters {path}: {exc}") from exc
+            raise InvalidParameter(f"cannot read plant parameters {path}: {exc}") from exc
         except json.JSONDecodeError as exc:
-            raise VdcError(f"{path} is not valid JSON: {exc}") from exc
+            raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
         return cls.from_dict(data)
 
     def with_seed(self, seed: int) -> "PlantParameters":
@@ -348,7 +345,7 @@ def _joint_vector(name: str, value: Any, default: np.ndarray, positive: bool) ->
         arr = default.copy()
         for joint, v in value.items():
             if joint not in JOINT_NAMES:
-                raise VdcError(
+                raise InvalidParameter(
                     f"{name}: unknown joint {joint!r}; joints are {', '.join(JOINT_NAMES)}"
                 )
             arr[JOINT_NAMES.index(joint)] = _real(f"{name}[{joint}]", v)
@@ -356,46 +353,46 @@ def _joint_vector(name: str, value: Any, default: np.ndarray, positive: bool) ->
         try:
             arr = np.array(value, dtype=float)
         except (TypeError, ValueError) as exc:
-            raise VdcError(f"{name} must be {N_JOINTS} numbers, got {value!r}") from exc
+            raise InvalidParameter(f"{name} must be {N_JOINTS} numbers, got {value!r}") from exc
     if arr.shape != (N_JOINTS,):
-        raise VdcError(
+        raise InvalidParameter(
             f"{name} must have one value per joint, shape ({N_JOINTS},), got shape {arr.shape}"
         )
     if not np.isfinite(arr).all():
-        raise VdcError(f"{name} must be finite, got {arr.tolist()}")
+        raise InvalidParameter(f"{name} must be finite, got {arr.tolist()}")
     if positive and (arr <= 0.0).any():
-        raise VdcError(f"{name} must be > 0 on every joint, got {arr.tolist()}")
+        raise InvalidParameter(f"{name} must be > 0 on every joint, got {arr.tolist()}")
     if (arr < 0.0).any():
-        raise VdcError(f"{name} must be >= 0 on every joint, got {arr.tolist()}")
+        raise InvalidParameter(f"{name} must be >= 0 on every joint, got {arr.tolist()}")
     arr.flags.writeable = False
     return arr
 
 
 def _real(name, value, low=None, high=None, low_open=False) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise VdcError(f"{name} must be a number, got {value!r}")
+        raise InvalidParameter(f"{name} must be a number, got {value!r}")
     value = float(value)
     if not math.isfinite(value):
-        raise VdcError(f"{name} must be finite, got {value}")
+        raise InvalidParameter(f"{name} must be finite, got {value}")
     if low is not None and (value < low or (low_open and value == low)):
-        raise VdcError(f"{name} must be {'>' if low_open else '>='} {low}, got {value}")
+        raise InvalidParameter(f"{name} must be {'>' if low_open else '>='} {low}, got {value}")
     if high is not None and value > high:
-        raise VdcError(f"{name} must be <= {high}, got {value}")
+        raise InvalidParameter(f"{name} must be <= {high}, got {value}")
     return value
 
 
 def _integer(name, value, low, high) -> int:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise VdcError(f"{name} must be an integer, got {value!r}")
+        raise InvalidParameter(f"{name} must be an integer, got {value!r}")
     value = int(value)
     if not low <= value <= high:
-        raise VdcError(f"{name} must be in [{low}, {high}], got {value}")
+        raise InvalidParameter(f"{name} must be in [{low}, {high}], got {value}")
     return value
 
 
 def _flag(name, value) -> bool:
     if not isinstance(value, (bool, np.bool_)):
-        raise VdcError(f"{name} must be true or false, got {value!r}")
+        raise InvalidParameter(f"{name} must be true or false, got {value!r}")
     return bool(value)
 
 
@@ -555,7 +552,7 @@ def stiffest_mode(model: mujoco.MjModel, data: mujoco.MjData) -> float:
         jac = np.zeros(model.nv)
         for w in range(model.tendon_adr[t], model.tendon_adr[t] + model.tendon_num[t]):
             if model.wrap_type[w] != mujoco.mjtWrap.mjWRAP_JOINT:
-                raise VdcError("stiffest_mode handles fixed (joint) tendons only")
+                raise InvalidParameter("stiffest_mode handles fixed (joint) tendons only")
             jac[model.jnt_dofadr[model.wrap_objid[w]]] += model.wrap_prm[w]
         stiffness += model.tendon_stiffness[t] * np.outer(jac, jac)
     return float(np.sqrt(scipy.linalg.eigh(stiffness, mass, eigvals_only=True).max()))
@@ -825,7 +822,7 @@ class Gen3Plant:
         if params is None:
             params = load_default_plant_parameters()
         if not isinstance(params, PlantParameters):
-            raise VdcError(f"params must be PlantParameters, got {type(params).__name__}")
+            raise InvalidParameter(f"params must be PlantParameters, got {type(params).__name__}")
         self.params = params
         self.perturbation = MappingProxyType(
             sample_model_error(params.model_error_seed) if params.model_error else {}
@@ -892,7 +889,7 @@ class Gen3Plant:
         self.omega_max = stiffest_mode(m, self._scratch_at(self._q0))
         omega_h = self.omega_max * m.opt.timestep
         if omega_h > MAX_OMEGA_H:
-            raise VdcError(
+            raise InvalidParameter(
                 f"physics_substeps={self._substeps} gives h={m.opt.timestep * 1e3:.3g} ms; "
                 f"the stiffest mode is {self.omega_max:.0f} rad/s, omega*h={omega_h:.2f} "
                 f"> {MAX_OMEGA_H} (explicit springs diverge at 2): use at least "
@@ -959,7 +956,7 @@ class Gen3Plant:
             if m.jnt_limited[jid]:
                 low, high = m.jnt_range[jid]
                 if not low <= q[i] <= high:
-                    raise VdcError(
+                    raise InvalidParameter(
                         f"q0[{i}] = {q[i]:.4g} rad is outside {name}'s range [{low:.4g}, {high:.4g}]"
                     )
         return q.copy()
@@ -1174,9 +1171,9 @@ def _input_vector(value, size: int, name: str) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise VdcError(f"{name} must be {size} numbers, got {value!r}") from exc
+        raise InvalidParameter(f"{name} must be {size} numbers, got {value!r}") from exc
     if arr.shape != (size,):
-        raise VdcError(f"{name} must have shape ({size},), got shape {arr.shape}")
+        raise InvalidParameter(f"{name} must have shape ({size},), got shape {arr.shape}")
     if not np.isfinite(arr).all():
-        raise VdcError(f"{name} must be finite, got {arr.tolist()}")
+        raise InvalidParameter(f"{name} must be finite, got {arr.tolist()}")
     return arr

@@ -1,0 +1,1 @@
+"""Command-line tools: benchmarks, browser benchmark, soak, identification."""
