@@ -7,6 +7,7 @@
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]
     vdc-lab soak --minutes N
+    vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab info                  print the simulated robot's parameters
 """
 
@@ -15,6 +16,8 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+
+from controller.errors import VdcError
 
 
 def _positive_float(text: str) -> float:
@@ -90,9 +93,55 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--seed", type=_seed, default=0)
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
 
+    _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
+                                   "envelope, Monte Carlo spread, throughput"))
+
     sub.add_parser("info", help="print the simulated robot's parameters")
     _add_serve_args(parser)
     return parser
+
+
+def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
+    kinds = sweep.add_subparsers(dest="sweep", required=True)
+    env = kinds.add_parser("envelope", help="map which admittances stay stable (z axis; "
+                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json")
+    env.add_argument("--out", required=True, help="output folder (resumes what is there)")
+    env.add_argument("--no-assets", action="store_true",
+                     help="do not replace assets/envelope.json")
+    mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
+    mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
+    mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
+    mc.add_argument("--out", default=None, help="output folder (default static/report/montecarlo/"
+                    "EXPERIMENT)")
+    mc.add_argument("--time-scale", type=_positive_float, default=1.0)
+    tp = kinds.add_parser("throughput", help="simulated s per wall s with 1 and 2 Ray workers")
+    tp.add_argument("--runs", type=int, default=4, help="runs per worker (default 4)")
+    tp.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    for p in (env, mc):
+        p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
+                       "Ray with one worker per core)")
+        p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+
+
+def _run_sweep(args) -> int:
+    if args.sweep == "envelope":
+        from app.paths import asset_path
+        from app.tools.sweep import run_envelope_sweep
+
+        run_envelope_sweep(args.out, address=args.address, workers=args.workers,
+                           assets_path=None if args.no_assets else str(asset_path("envelope.json")),
+                           command=f"vdc-lab sweep envelope --out {args.out}")
+    elif args.sweep == "montecarlo":
+        from app.tools.sweep import run_montecarlo
+
+        out = args.out or f"static/report/montecarlo/{args.experiment}"
+        run_montecarlo(args.experiment, args.seeds, out, address=args.address,
+                       workers=args.workers, time_scale=args.time_scale)
+    else:
+        from app.tools.sweep import measure_throughput
+
+        measure_throughput(runs_per_worker=args.runs, json_path=args.json)
+    return 0
 
 
 def _add_serve_args(p: argparse.ArgumentParser) -> None:
@@ -144,6 +193,11 @@ def main(argv: list[str] | None = None) -> int:
 
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json)
         return 0 if report.ok else 1
+    if command == "sweep":
+        try:
+            return _run_sweep(args)
+        except VdcError as exc:
+            parser.error(str(exc))
     if command == "info":
         from app.plant import describe_plant
 

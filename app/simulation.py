@@ -15,22 +15,32 @@ real robot whose controller reads the sensors and then writes the motors.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
+from controller.envelope import AdmittanceEnvelope, load_envelope
 from controller.errors import InvalidParameter
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, ArmModel, nominal_arm_model
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
 
+from app.paths import asset_path
 from app.plant import Gen3Plant, Measurement, PlantParameters, load_default_plant_parameters
 from app.trajectory import SineTrajectory
 
 FORCE_SOURCES = ("observer", "sensor", "truth")
 SCENARIOS = ("free_drag", "trajectory")
 TICK = 1e-3  # control period [s]
+
+
+@functools.lru_cache(maxsize=1)
+def measured_envelope() -> AdmittanceEnvelope | None:
+    """``assets/envelope.json`` (made by ``vdc-lab sweep envelope``), None if absent."""
+    path = asset_path("envelope.json")
+    return load_envelope(path) if path.exists() else None
 
 
 def table1_admittance() -> AdmittanceParameters:
@@ -65,7 +75,8 @@ class SimulationConfig:
     Attributes:
         plant: plant parameters (model error and noise included).
         admittance: initial admittance parameters.
-        gains: low-level VDC gains (None: the controller's defaults).
+        gains: low-level VDC gains (None: the controller's defaults with the
+            measured envelope, ``measured_envelope``).
         flexible: use the flexible-joint layer of the VDC (eqs. 38-41).
         observer_gain: K_I of the momentum observer [1/s].
         force_source: where the admittance reads f_e: "observer", "sensor" or "truth".
@@ -110,7 +121,7 @@ class Simulation:
         self.observer = MomentumObserver(
             obs_arm, ObserverParameters(gain=config.observer_gain, dt=TICK), friction
         )
-        gains = config.gains if config.gains is not None else VdcGains()
+        gains = config.gains if config.gains is not None else VdcGains(envelope=measured_envelope())
         self.controller = AdmittanceVdcController(
             self.arm, gains, config.admittance, flexible=config.flexible
         )

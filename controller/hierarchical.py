@@ -78,6 +78,7 @@ from numba import literal_unroll, njit
 
 from .adaptation import ParameterBounds, project_step
 from .admittance import AdmittanceLaw, AdmittanceParameters, required_twist
+from .envelope import AdmittanceEnvelope
 from .errors import InvalidParameter, RefusedCommand, VdcError
 from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
@@ -202,6 +203,10 @@ class VdcGains:
             20 N push drive the arm to 1 m/s and diverge, 50 was fine.
         min_rotational_damping: smallest ``D_rot`` [N m s/rad].
         torque_limit: motor torque saturation (7,) [N m].
+        envelope: the measured envelope (``controller.envelope``,
+            ``assets/envelope.json``); on the axes it covers it replaces
+            ``max_lambda_a``, ``max_lambda_b`` and ``min_damping``. None: those
+            hand-set limits everywhere.
     """
 
     K_O: np.ndarray | None = None
@@ -247,8 +252,12 @@ class VdcGains:
     min_damping: float = 50.0
     min_rotational_damping: float = 0.3
     torque_limit: np.ndarray = _default(GEN3_TORQUE_LIMIT)
+    envelope: AdmittanceEnvelope | None = None
 
     def __post_init__(self) -> None:
+        if self.envelope is not None and not isinstance(self.envelope, AdmittanceEnvelope):
+            raise InvalidParameter(f"envelope must be an AdmittanceEnvelope or None, "
+                                   f"got {type(self.envelope).__name__}")
         specs = dict(_ARRAY_SPECS)
         for name, shape in (("K_O", (6,)), ("K_B", (N, 6))):
             if getattr(self, name) is not None:
@@ -632,12 +641,14 @@ class AdmittanceVdcController:
         if not isinstance(params, AdmittanceParameters):
             raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         g = self.gains
+        # Axes the measured envelope covers are judged by it (after these checks).
+        hand = np.array([g.envelope is None or a not in g.envelope.covers for a in "xyz"])
         checks = [
-            ("D_d", params.D_d, params.D_d < g.min_damping,
+            ("D_d", params.D_d, hand & (params.D_d < g.min_damping),
              f"must be >= {g.min_damping:g} N s/m (lower damping lets a push run away)"),
-            ("K_d / D_d", params.Lambda_a, params.Lambda_a > g.max_lambda_a,
+            ("K_d / D_d", params.Lambda_a, hand & (params.Lambda_a > g.max_lambda_a),
              f"= Lambda_a must be <= {g.max_lambda_a:g} 1/s (stiffer saturates the motors)"),
-            ("M_d / D_d", params.Lambda_b, params.Lambda_b > g.max_lambda_b,
+            ("M_d / D_d", params.Lambda_b, hand & (params.Lambda_b > g.max_lambda_b),
              f"= Lambda_b must be <= {g.max_lambda_b:g} s (the filtered-acceleration "
              "feedback goes unstable beyond)"),
         ]
@@ -657,6 +668,8 @@ class AdmittanceVdcController:
             if np.any(bad):
                 axis = "xyz"[int(np.flatnonzero(bad)[0])]
                 raise InvalidParameter(f"{name} on {axis} is {float(values[int(np.flatnonzero(bad)[0])]):.4g}; {rule}")
+        if g.envelope is not None:
+            g.envelope.check(params)
 
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """New M_d, D_d, K_d (and orientation settings), blended bumplessly.

@@ -75,6 +75,19 @@ def human_wrench(bumps: list[Bump], t: float) -> np.ndarray:
     return w
 
 
+def plant_parameters(seed: int, model_error_seed: int | None = None):
+    """The default plant with sensor-noise ``seed``; ``model_error_seed`` picks
+    another robot (another inertial model error; None keeps the identified one)."""
+    import dataclasses
+
+    from app.plant import load_default_plant_parameters
+
+    plant = load_default_plant_parameters().with_seed(seed)
+    if model_error_seed is None:
+        return plant
+    return dataclasses.replace(plant, model_error_seed=int(model_error_seed))
+
+
 def rotation_vector(r_ref: np.ndarray, r: np.ndarray) -> np.ndarray:
     """World-axes rotation vector of ``r`` relative to ``r_ref`` [rad]."""
     from scipy.spatial.transform import Rotation

@@ -22,7 +22,7 @@ from scipy import signal
 from controller.identification import identify_admittance
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
-from .common import run_protocol, savefig, write_outputs
+from .common import plant_parameters, run_protocol, savefig, write_outputs
 
 OBSTACLE_DEPTH = 0.0545  # obstacle surface below x0 [m]
 PAPER_TABLE3 = {
@@ -40,11 +40,10 @@ def contact_intervals(contact: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
 
 
-def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
-    from app.plant import load_default_plant_parameters
-
+def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
+        model_error_seed: int | None = None) -> dict:
     adm = section53_admittance()
-    base = load_default_plant_parameters().with_seed(seed)
+    base = plant_parameters(seed, model_error_seed)
     duration = 20.0 * time_scale
     summary = {"experiment": "contact", "seed": seed, "time_scale": time_scale, "runs": {},
                "desired": PAPER_TABLE3["desired"], "paper": PAPER_TABLE3}

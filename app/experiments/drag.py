@@ -18,17 +18,17 @@ import os
 import numpy as np
 
 from app.simulation import Simulation, SimulationConfig, table1_admittance
-from .common import human_wrench, push_and_return, run_protocol, savefig, write_outputs
+from .common import (human_wrench, plant_parameters, push_and_return, run_protocol, savefig,
+                     write_outputs)
 from .estimation import AXES, PEAKS
 from .motion import measured_motion
 
 PAPER_RMS = {"x": 1.74, "y": 1.19, "z": 0.73, "rx": 0.088}
 
 
-def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
-    from app.plant import load_default_plant_parameters
-
-    plant = load_default_plant_parameters().with_seed(seed)
+def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
+        model_error_seed: int | None = None) -> dict:
+    plant = plant_parameters(seed, model_error_seed)
     adm = table1_admittance()
     width = 2.0 * time_scale
     phase = 3.5 * width

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 
 from app.simulation import Simulation, SimulationConfig, table1_admittance
-from .common import error_stats, human_wrench, push_and_return, run_protocol, savefig, write_outputs
+from .common import (error_stats, human_wrench, plant_parameters, push_and_return, run_protocol,
+                     savefig, write_outputs)
 
 #: Table 2 of the paper (x, y, z [N]; x rot. [N m]).
 PAPER_TABLE2 = {
@@ -38,10 +39,9 @@ def scripted_pushes(time_scale: float = 1.0):
     return bumps, rotation_start, start
 
 
-def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
-    from app.plant import load_default_plant_parameters
-
-    plant = load_default_plant_parameters().with_seed(seed)
+def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
+        model_error_seed: int | None = None) -> dict:
+    plant = plant_parameters(seed, model_error_seed)
     sim = Simulation(
         SimulationConfig(plant=plant, admittance=table1_admittance(), force_source="observer"),
         observer_model=observer_model,

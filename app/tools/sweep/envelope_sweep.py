@@ -1,0 +1,168 @@
+"""``vdc-lab sweep envelope``: the stability envelope of the admittance, on Ray.
+
+Writes into ``out``:
+
+* ``runs.jsonl``: one line per finished run (resume file; timings included);
+* ``points.json``: one entry per grid point and environment: the verdict
+  per seed, the worst, and the figures behind it (no timings: the same
+  seeds give the same file);
+* ``envelope.json``: the envelope the controller reads
+  (``controller.envelope``), also copied to ``assets/envelope.json`` unless
+  told otherwise;
+* ``map_<stiffness>.png``: one map per environment (``maps``);
+* ``summary.md`` and ``summary.json``: counts, the section 5.3 gains'
+  verdicts, the throughput of this invocation.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from controller.envelope import AdmittanceEnvelope, environment
+
+from .classifier import VERDICTS, Thresholds, classify
+from .grid import SECTION53_Z, EnvelopeGrid, aggregate
+from .runner import run_tasks, start_ray
+from .scenario import RunSpec, timed_run
+
+log = logging.getLogger(__name__)
+
+#: Surfaces the controller must be stable against (the plant's default obstacle) [N/m].
+DESIGN_STIFFNESS = 5e3
+
+
+def envelope_task(spec: dict) -> dict:
+    """One run, classified (a Ray task; JSON-ready result)."""
+    run = RunSpec(**spec)
+    signals, seconds = timed_run(run)
+    verdict = classify(signals)
+    return {"spec": spec, "seed": run.seed, "verdict": verdict.verdict,
+            "metrics": verdict.metrics, "sim_seconds": len(signals.tau) * signals.dt,
+            "compute_seconds": seconds, "pid": os.getpid()}
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def envelope_document(grid: EnvelopeGrid, verdict: np.ndarray, command: str,
+                      design_stiffness: float = DESIGN_STIFFNESS) -> dict:
+    """The JSON the controller reads (``controller.envelope.AdmittanceEnvelope.from_dict``)."""
+    return {
+        "about": "Measured admittance envelope (issue 16). Per axis: grid over D_d [N s/m], "
+                 "Lambda_b = M_d/D_d [s], Lambda_a = K_d/D_d [1/s]; verdict[stiffness][D_d]"
+                 "[Lambda_b][Lambda_a] is the worst over the seeds of 'stable', 'limit_cycle', "
+                 "'saturated', 'diverged'. The controller accepts an admittance when every grid "
+                 "node around it is stable in free space and against every surface up to "
+                 "design_stiffness [N/m] (controller/envelope.py).",
+        "command": command,
+        "commit": _commit(),
+        "design_stiffness": design_stiffness,
+        "seeds": list(grid.seeds),
+        "time_scale": grid.time_scale,
+        "thresholds": {k: v for k, v in Thresholds().__dict__.items()},
+        "axes": {grid.axis: {"D_d": list(grid.D_d), "Lambda_b": list(grid.Lambda_b),
+                             "Lambda_a": list(grid.Lambda_a),
+                             "stiffness": list(grid.stiffness),
+                             "verdict": verdict.tolist()}},
+    }
+
+
+def _section53_line(grid: EnvelopeGrid, verdict: np.ndarray) -> list[str]:
+    d, lb, la = SECTION53_Z
+    if grid.axis != "z" or d not in grid.D_d or lb not in grid.Lambda_b or la not in grid.Lambda_a:
+        return []
+    idx = (grid.D_d.index(d), grid.Lambda_b.index(lb), grid.Lambda_a.index(la))
+    per_env = [(k, verdict[(ik, *idx)]) for ik, k in enumerate(grid.stiffness)]
+    stable = [k for k, v in per_env if v == "stable" and k > 0]
+    line = ", ".join(f"{environment(k)}: {v.replace('_', ' ')}" for k, v in per_env)
+    out = [f"Section 5.3 z gains (D_d 200 N s/m, M_d/D_d 0.2 s, K_d/D_d 6 1/s): {line}."]
+    run = 0.0
+    for k, v in per_env:
+        if v != "stable":
+            break
+        run = k
+    if run > DESIGN_STIFFNESS:
+        out.append(f"They are stable up to {run / 1e3:g} kN/m, stiffer than the "
+                   f"{DESIGN_STIFFNESS / 1e3:g} kN/m design surface.")
+    elif not stable:
+        out.append("They are stable against no surface of the sweep.")
+    return out
+
+
+def summarize(grid: EnvelopeGrid, points: list[dict], verdict: np.ndarray, throughput,
+              envelope: AdmittanceEnvelope) -> tuple[dict, str]:
+    counts = {f"{k:g}": {v: int(np.sum(verdict[ik] == v)) for v in VERDICTS}
+              for ik, k in enumerate(grid.stiffness)}
+    admissible = envelope.admissible(grid.axis)
+    summary = {"grid": grid.to_dict(), "points": int(np.prod(grid.shape[1:])),
+               "runs": len(grid.specs()), "verdict_counts": counts,
+               "admissible_nodes": int(admissible.sum()),
+               "design_stiffness": envelope.design_stiffness,
+               "throughput": throughput.to_dict() if throughput else None}
+    lines = [f"# Admittance envelope, axis {grid.axis}", "",
+             f"Grid: D_d {list(grid.D_d)} N s/m x M_d/D_d {list(grid.Lambda_b)} s x K_d/D_d "
+             f"{list(grid.Lambda_a)} 1/s = {summary['points']} points; environments "
+             f"{', '.join(environment(k) for k in grid.stiffness)}; seeds {list(grid.seeds)}: "
+             f"{summary['runs']} runs of {RunSpec(grid.axis, 1, 0, 0, 0, 0, grid.time_scale).duration:g} s.",
+             "", "| environment | " + " | ".join(VERDICTS) + " |",
+             "|---|" + "---|" * len(VERDICTS)]
+    for ik, k in enumerate(grid.stiffness):
+        lines.append(f"| {environment(k)} | " + " | ".join(str(counts[f'{k:g}'][v])
+                                                       for v in VERDICTS) + " |")
+    lines += ["", f"Admissible nodes (stable in free space and up to "
+                  f"{envelope.design_stiffness / 1e3:g} kN/m, every seed): "
+                  f"{summary['admissible_nodes']} of {summary['points']}.", ""]
+    lines += _section53_line(grid, verdict)
+    if throughput:
+        lines += ["", "Throughput of this invocation: " + throughput.line() + "."]
+    lines += ["", "Maps: " + ", ".join(f"[{environment(k)}](map_{int(k)}.png)"
+                                      for k in grid.stiffness)]
+    return summary, "\n".join(lines) + "\n"
+
+
+def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str | None = None,
+                       workers: int | None = None, assets_path: str | None = None,
+                       progress: bool = True, limit: int | None = None,
+                       command: str = "vdc-lab sweep envelope") -> dict | None:
+    """Run (or resume) the sweep and write its outputs (module docstring).
+
+    Returns the summary, or None if ``limit`` stopped it before the end.
+    """
+    from .maps import plot_maps
+
+    grid = grid or EnvelopeGrid()
+    os.makedirs(out, exist_ok=True)
+    start_ray(address, workers)
+    specs = grid.specs()
+    records, throughput = run_tasks(envelope_task, [s.to_dict() for s in specs],
+                                    [s.key for s in specs], os.path.join(out, "runs.jsonl"),
+                                    desc=f"envelope {grid.axis}", progress=progress, limit=limit)
+    if any(r is None for r in records):
+        return None
+    points, verdict = aggregate(grid, records)
+    doc = envelope_document(grid, verdict, command)
+    envelope = AdmittanceEnvelope.from_dict(doc)
+    with open(os.path.join(out, "points.json"), "w") as fh:
+        json.dump({"grid": grid.to_dict(), "points": points}, fh, indent=1)
+    for path in [os.path.join(out, "envelope.json")] + ([assets_path] if assets_path else []):
+        with open(path, "w") as fh:
+            json.dump(doc, fh, indent=1)
+    plot_maps(out, envelope, grid.axis)
+    summary, text = summarize(grid, points, verdict, throughput, envelope)
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=2)
+    with open(os.path.join(out, "summary.md"), "w") as fh:
+        fh.write(text)
+    print(text)
+    return summary

@@ -1,0 +1,213 @@
+"""Runs many independent closed-loop runs as Ray tasks, resumably.
+
+* ``start_ray``: by default a local Ray on this machine with one worker per
+  core (``num_cpus``); ``address`` joins an existing cluster instead (its
+  nodes need this package installed, as with any Ray job). No dashboard, no
+  worker logs on the driver.
+* ``run_tasks``: submits one task per item not yet done, shows a tqdm bar
+  over ``ray.wait``, and appends each finished result as one JSON line to a
+  results file as soon as it arrives. An interrupted sweep started again
+  with the same file skips what is there (a half-written last line is
+  dropped and its run repeated). Results come back in the items' order, so
+  the same items give the same output however the tasks were scheduled.
+* ``Throughput``: what a batch cost, from each task's own compute time
+  (``time.perf_counter`` inside the task) against the batch's wall time.
+
+Numba kernels compile once per process; with ``cache=True`` the compiled
+code is stored in ``__pycache__`` and a new worker loads it (about 1 s)
+instead of compiling. ``warm_up`` runs one short simulation on every worker
+before a measurement, so that the figures are of the steady state.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+# Under ``uv run`` Ray (>= 2.43) would otherwise package the working tree
+# and build a fresh virtual environment for its workers (slow, and without
+# the numba cache); the workers here use this very environment.
+os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
+
+log = logging.getLogger(__name__)
+#: Tries at starting a local Ray: it waits 30 s for its raylet, which a
+#: machine loaded by other work can exceed.
+STARTUP_ATTEMPTS = 3
+
+
+def start_ray(address: str | None = None, num_cpus: int | None = None) -> int:
+    """Connect to Ray (reusing a running session); returns the CPUs it offers."""
+    import ray
+
+    kwargs = dict(include_dashboard=False, log_to_driver=False,
+                  logging_level=logging.WARNING, configure_logging=False)
+    kwargs.update({"address": address} if address else {"num_cpus": num_cpus or os.cpu_count()})
+    for attempt in range(STARTUP_ATTEMPTS):
+        if ray.is_initialized():
+            break
+        try:
+            ray.init(**kwargs)
+        except Exception as exc:  # Ray raises a bare Exception when its raylet starts too slowly
+            if "timed out during startup" not in str(exc) or attempt + 1 == STARTUP_ATTEMPTS:
+                raise
+            log.warning("Ray did not start in time (a loaded machine?); trying again")
+            ray.shutdown()
+    return int(ray.cluster_resources().get("CPU", 1))
+
+
+def stop_ray() -> None:
+    import ray
+
+    if ray.is_initialized():
+        ray.shutdown()
+
+
+def read_results(path: str | os.PathLike) -> dict[str, dict]:
+    """The results already in a JSON-lines file, by ``key`` (a torn last line is ignored)."""
+    out: dict[str, dict] = {}
+    p = Path(path)
+    if not p.exists():
+        return out
+    for line in p.read_text().splitlines():
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            log.warning("%s: dropping an incomplete line (interrupted write)", p)
+            continue
+        out[rec["key"]] = rec
+    return out
+
+
+def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequence[str],
+              results_path: str | os.PathLike, desc: str = "runs",
+              progress: bool = True, limit: int | None = None,
+              ) -> tuple[list[dict | None], Throughput | None]:
+    """Run ``task(item)`` as Ray tasks for every item whose key is not in ``results_path``.
+
+    Args:
+        task: a module-level function returning a JSON-ready dict.
+        items: the tasks' arguments (JSON-ready dicts).
+        keys: one unique string per item (what resume matches on).
+        results_path: JSON-lines file the results are appended to.
+        limit: stop after this many new results (as an interruption would).
+
+    Returns:
+        The results of all items in ``items`` order (``None`` where not done),
+        and the ``Throughput`` of the runs made by this call (None if none).
+    """
+    import ray
+
+    done = read_results(results_path)
+    Path(results_path).parent.mkdir(parents=True, exist_ok=True)
+    todo = [(k, it) for k, it in zip(keys, items) if k not in done]
+    if done:
+        log.info("%s: %d of %d already done, resuming", results_path, len(items) - len(todo),
+                 len(items))
+    remote = ray.remote(num_cpus=1)(task)
+    pending = {remote.remote(it): k for k, it in todo}
+    finished = 0
+    new: list[dict] = []
+    start = time.perf_counter()
+    with open(results_path, "a") as fh, tqdm(total=len(items), initial=len(items) - len(todo),
+                                              desc=desc, unit="run", disable=not progress) as bar:
+        while pending and (limit is None or finished < limit):
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                key = pending.pop(ref)
+                rec = dict(ray.get(ref), key=key)
+                fh.write(json.dumps(rec) + "\n")
+                fh.flush()
+                done[key] = rec
+                new.append(rec)
+                finished += 1
+                bar.update(1)
+    wall = time.perf_counter() - start
+    for ref in pending:
+        ray.cancel(ref, force=True)
+    workers = int(ray.cluster_resources().get("CPU", 1))
+    stats = throughput_of(new, workers, wall) if new else None
+    return [done.get(k) for k in keys], stats
+
+
+def _warm_up_task(_: int) -> int:
+    from .scenario import RunSpec, run_scenario
+
+    run_scenario(RunSpec("z", 200.0, 0.2, 6.0, 0.0, 0, time_scale=0.05))
+    return os.getpid()
+
+
+def warm_up(workers: int) -> list[int]:
+    """One short simulation on each of ``workers`` workers (numba cache, imports).
+
+    The tasks run at once, so each occupies its own worker; returns their pids.
+    """
+    import ray
+
+    remote = ray.remote(num_cpus=1)(_warm_up_task)
+    return ray.get([remote.remote(i) for i in range(workers)])
+
+
+@dataclass(frozen=True)
+class Throughput:
+    """What a batch of runs cost.
+
+    Attributes:
+        workers: Ray workers (CPUs) used.
+        runs: tasks in the batch.
+        simulated_s: closed-loop time simulated by all of them [s].
+        wall_s: wall time of the batch at the driver [s].
+        compute_s: sum of the tasks' own compute times [s].
+    """
+
+    workers: int
+    runs: int
+    simulated_s: float
+    wall_s: float
+    compute_s: float
+
+    @property
+    def sim_per_wall(self) -> float:
+        """Simulated seconds per wall second [-]."""
+        return self.simulated_s / self.wall_s
+
+    @property
+    def overhead(self) -> float:
+        """Share of the workers' wall time not spent inside a task's run [-]:
+        ``1 - compute / (workers * wall)`` (scheduling, transfer, result
+        handling, and idle workers at the batch's tail)."""
+        return 1.0 - self.compute_s / (self.workers * self.wall_s)
+
+    def to_dict(self) -> dict:
+        return {"workers": self.workers, "runs": self.runs, "simulated_s": self.simulated_s,
+                "wall_s": self.wall_s, "compute_s": self.compute_s,
+                "sim_per_wall": self.sim_per_wall, "overhead": self.overhead}
+
+    def line(self) -> str:
+        return (f"{self.workers} worker(s): {self.runs} runs, {self.simulated_s:.1f} s simulated "
+                f"in {self.wall_s:.1f} s wall = {self.sim_per_wall:.2f} simulated s per wall s; "
+                f"Ray overhead {100 * self.overhead:.1f} % of the workers' time")
+
+
+def throughput_of(records: Sequence[dict], workers: int, wall_s: float) -> Throughput:
+    """``Throughput`` of results carrying ``sim_seconds`` and ``compute_seconds``."""
+    return Throughput(workers=workers, runs=len(records),
+                      simulated_s=float(sum(r["sim_seconds"] for r in records)),
+                      wall_s=float(wall_s),
+                      compute_s=float(sum(r["compute_seconds"] for r in records)))
+
+
+def timed_batch(task: Callable[[dict], dict], items: Sequence[dict], workers: int) -> Throughput:
+    """Run ``items`` (not saved) on the current Ray session; their ``Throughput``."""
+    import ray
+
+    remote = ray.remote(num_cpus=1)(task)
+    start = time.perf_counter()
+    records = ray.get([remote.remote(it) for it in items])
+    return throughput_of(records, workers, time.perf_counter() - start)
