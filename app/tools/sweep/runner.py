@@ -105,7 +105,11 @@ def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequenc
     import ray
 
     done = read_results(results_path)
-    Path(results_path).parent.mkdir(parents=True, exist_ok=True)
+    path = Path(results_path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.exists() and path.stat().st_size and not path.read_bytes().endswith(b"\n"):
+        with open(path, "a") as fh:  # end a torn last line, so the next record starts clean
+            fh.write("\n")
     todo = [(k, it) for k, it in zip(keys, items) if k not in done]
     if done:
         log.info("%s: %d of %d already done, resuming", results_path, len(items) - len(todo),

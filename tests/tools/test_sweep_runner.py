@@ -1,0 +1,51 @@
+"""A tiny envelope sweep on a local Ray: outputs, determinism, resume after interruption."""
+
+import json
+
+import pytest
+
+from app.tools.sweep import EnvelopeGrid, run_envelope_sweep, start_ray, stop_ray
+from app.tools.sweep.runner import read_results
+from controller.envelope import load_envelope
+
+# Two D_d values either side of where the sweep of main found contact
+# saturating (50 N s/m saturates against 5 kN/m, 200 N s/m is stable).
+TINY = EnvelopeGrid(D_d=(50.0, 200.0), Lambda_b=(0.1,), Lambda_a=(6.0,),
+                    stiffness=(0.0, 5e3), seeds=(0,), time_scale=0.8)
+
+
+@pytest.fixture(scope="module")
+def ray_session():
+    start_ray(num_cpus=2)
+    yield
+    stop_ray()
+
+
+def _points(out):
+    with open(out / "points.json") as fh:
+        return json.load(fh)["points"]
+
+
+def test_a_tiny_sweep_runs_on_ray_and_an_interrupted_one_resumes_to_the_same_map(
+        ray_session, tmp_path):
+    whole = tmp_path / "whole"
+    summary = run_envelope_sweep(str(whole), TINY, progress=False)
+    assert summary["runs"] == 4
+    points = _points(whole)
+    verdicts = {(p["D_d"], p["stiffness"]): p["verdict"] for p in points}
+    assert verdicts[(200.0, 5e3)] == "stable"
+    assert verdicts[(50.0, 5e3)] != "stable"
+    assert (whole / "map_5000.png").exists() and (whole / "summary.md").exists()
+    envelope = load_envelope(whole / "envelope.json")
+    assert envelope.admissible("z").tolist() == [[[False]], [[True]]]
+
+    # Interrupted after 2 runs, with a half-written line at the end of the file ...
+    part = tmp_path / "part"
+    assert run_envelope_sweep(str(part), TINY, progress=False, limit=2) is None
+    assert len(read_results(part / "runs.jsonl")) == 2
+    with open(part / "runs.jsonl", "a") as fh:
+        fh.write('{"key": "z|D=50|torn')
+    # ... then run again: it does only what is missing and ends with the same map.
+    run_envelope_sweep(str(part), TINY, progress=False)
+    assert len(read_results(part / "runs.jsonl")) == 4
+    assert _points(part) == points
