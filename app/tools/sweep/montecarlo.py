@@ -46,20 +46,14 @@ def montecarlo_task(item: dict) -> dict:
 
     module = importlib.import_module(f"app.experiments.{item['experiment']}")
     seed = item["seed"]
+    out = os.path.join(item["out"], f"seed_{seed}")
     start = time.perf_counter()
-    summary = module.run(os.path.join(item["out"], f"seed_{seed}"), seed=seed,
-                         time_scale=item["time_scale"], observer_model=load_observer_model(),
-                         model_error_seed=seed)
-    return {"seed": seed, "summary": json.loads(json.dumps(summary, default=_plain)),
-            "compute_seconds": time.perf_counter() - start, "sim_seconds": 0.0}
-
-
-def _plain(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    module.run(out, seed=seed, time_scale=item["time_scale"], observer_model=load_observer_model(),
+               model_error_seed=seed)
+    seconds = time.perf_counter() - start
+    with open(os.path.join(out, "summary.json")) as fh:  # the summary as the experiment wrote it
+        summary = json.load(fh)
+    return {"seed": seed, "summary": summary, "compute_seconds": seconds, "sim_seconds": 0.0}
 
 
 def numeric_leaves(tree, prefix: str = "") -> dict[str, float]:
