@@ -22,15 +22,25 @@ import numpy as np
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.hierarchical import AdmittanceVdcController, VdcGains
-from controller.model import GEN3_HOME, ArmModel, nominal_arm_model
+from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
+from controller.validation import choice, finite_vector, positive_number
 
-from app.plant import Gen3Plant, Measurement, PlantParameters, load_default_plant_parameters
+from app.observer_model import load_observer_model
+from app.plant import (
+    CONTROL_PERIOD,
+    Gen3Plant,
+    Measurement,
+    PlantParameters,
+    load_default_plant_parameters,
+)
 from app.trajectory import SineTrajectory
 
 FORCE_SOURCES = ("observer", "sensor", "truth")
 SCENARIOS = ("free_drag", "trajectory")
-TICK = 1e-3  # control period [s]
+#: Deprecated alias of ``app.plant.CONTROL_PERIOD`` [s], kept while other
+#: modules still import it; use CONTROL_PERIOD.
+TICK = CONTROL_PERIOD
 
 
 def table1_admittance() -> AdmittanceParameters:
@@ -83,14 +93,15 @@ class SimulationConfig:
     q0: tuple[float, ...] = tuple(GEN3_HOME)
 
     def __post_init__(self) -> None:
-        if self.force_source not in FORCE_SOURCES:
-            raise InvalidParameter(f"force_source must be one of {FORCE_SOURCES}, got {self.force_source!r}")
-        if self.scenario not in SCENARIOS:
-            raise InvalidParameter(f"scenario must be one of {SCENARIOS}, got {self.scenario!r}")
-        if not (np.isfinite(self.observer_gain) and self.observer_gain > 0):
-            raise InvalidParameter(f"observer_gain must be positive, got {self.observer_gain}")
-        if len(self.q0) != 7 or not np.all(np.isfinite(self.q0)):
-            raise InvalidParameter(f"q0 must be 7 finite joint angles, got {self.q0}")
+        if not isinstance(self.plant, PlantParameters):
+            raise InvalidParameter(
+                f"plant must be PlantParameters, got {type(self.plant).__name__}")
+        choice(self.force_source, "force_source", FORCE_SOURCES)
+        choice(self.scenario, "scenario", SCENARIOS)
+        object.__setattr__(self, "observer_gain",
+                           positive_number(self.observer_gain, "observer_gain [1/s]"))
+        q0 = finite_vector(self.q0, "q0 [rad] (one angle per joint)", N_JOINTS)
+        object.__setattr__(self, "q0", tuple(float(v) for v in q0))
 
 
 class Simulation:
@@ -101,14 +112,12 @@ class Simulation:
         config: SimulationConfig | None = None,
         observer_model: tuple[ArmModel, JointFriction] | None = None,
     ) -> None:
-        from app.tools.identify import load_observer_model
-
         self.config = config = config or SimulationConfig()
         self.arm = nominal_arm_model()
         self.plant = Gen3Plant(config.plant, q0=np.asarray(config.q0))
         obs_arm, friction = observer_model or load_observer_model()
         self.observer = MomentumObserver(
-            obs_arm, ObserverParameters(gain=config.observer_gain, dt=TICK), friction
+            obs_arm, ObserverParameters(gain=config.observer_gain, dt=CONTROL_PERIOD), friction
         )
         gains = config.gains if config.gains is not None else VdcGains()
         self.controller = AdmittanceVdcController(
@@ -138,16 +147,16 @@ class Simulation:
         return meas
 
     def set_scenario(self, scenario: str) -> None:
-        if scenario not in SCENARIOS:
-            raise InvalidParameter(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+        """Switch to ``scenario`` (one of ``SCENARIOS``) from now on."""
+        choice(scenario, "scenario", SCENARIOS)
         self.scenario = scenario
         self.scenario_t0 = self.meas.t
         if scenario == "free_drag":
             self.x_d = self.meas.tool_position.copy()
 
     def set_force_source(self, source: str) -> None:
-        if source not in FORCE_SOURCES:
-            raise InvalidParameter(f"force source must be one of {FORCE_SOURCES}, got {source!r}")
+        """Feed the admittance from ``source`` (one of ``FORCE_SOURCES``)."""
+        choice(source, "force source", FORCE_SOURCES)
         self.force_source = source
 
     def set_admittance(self, params: AdmittanceParameters) -> None:

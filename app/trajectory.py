@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controller.errors import InvalidParameter
+from controller.validation import finite_number, finite_vector, positive_number
 
 
 @dataclass(frozen=True)
@@ -26,11 +26,11 @@ class SineTrajectory:
     period: float = 10.0
 
     def __post_init__(self) -> None:
-        values = (*self.x0, self.amplitude_y, self.amplitude_z, self.period)
-        if len(self.x0) != 3 or not np.all(np.isfinite(values)):
-            raise InvalidParameter(f"trajectory needs a finite 3-D x0 and amplitudes, got {values}")
-        if self.period <= 0:
-            raise InvalidParameter(f"period must be positive, got {self.period}")
+        x0 = finite_vector(self.x0, "trajectory x0 [m]", 3)
+        object.__setattr__(self, "x0", tuple(float(v) for v in x0))
+        for name in ("amplitude_y", "amplitude_z"):
+            object.__setattr__(self, name, finite_number(getattr(self, name), f"{name} [m]"))
+        object.__setattr__(self, "period", positive_number(self.period, "period [s]"))
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position [m], velocity [m/s] and acceleration [m/s^2] at time ``t`` [s]."""

@@ -211,7 +211,8 @@ def test_filtered_differentiation_noise_does_not_leak_into_the_fit_as_bias():
 
 
 def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path):
-    from app.tools.identify import load_observer_model, run_identification, save_observer_model
+    from app.observer_model import load_observer_model, save_observer_model
+    from app.tools.identify import run_identification
     from app.plant import load_default_plant_parameters
 
     truth = load_default_plant_parameters()  # read here only to grade the fit
@@ -240,7 +241,7 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
 def test_shipped_observer_model_loads_and_records_its_provenance():
     import json
 
-    from app.tools.identify import DEFAULT_MODEL_PATH, FORMAT, load_observer_model
+    from app.observer_model import DEFAULT_MODEL_PATH, FORMAT, load_observer_model
 
     doc = json.loads(DEFAULT_MODEL_PATH.read_text())
     assert doc["format"] == FORMAT
@@ -250,10 +251,18 @@ def test_shipped_observer_model_loads_and_records_its_provenance():
 
 
 def test_loading_a_missing_or_foreign_observer_model_is_refused(tmp_path):
-    from app.tools.identify import load_observer_model
+    from app.observer_model import load_observer_model
 
     with pytest.raises(VdcError, match="identify"):
         load_observer_model(tmp_path / "nope.json")
     (tmp_path / "other.json").write_text('{"format": "something else"}')
     with pytest.raises(VdcError):
         load_observer_model(tmp_path / "other.json")
+
+
+def test_identify_still_exports_the_model_file_functions_of_app_observer_model():
+    import app.observer_model as home
+    import app.tools.identify as identify
+
+    for name in ("load_observer_model", "save_observer_model", "DEFAULT_MODEL_PATH", "FORMAT"):
+        assert getattr(identify, name) is getattr(home, name)

@@ -1,22 +1,31 @@
-"""The simulated flexible-joint Kinova Gen3 (MuJoCo): parameters, model build, sensors, the plant."""
+"""The simulated flexible-joint Kinova Gen3 (MuJoCo): parameters, model build, sensors, the plant.
 
-from .plant import (
+Modules: ``parameters`` (``PlantParameters``, JSON I/O, ``CONTROL_PERIOD``),
+``build`` (the MjSpec model and the seeded model error), ``contact`` (the
+obstacle's penalty force), ``sensors`` (``Measurement`` and its buffer),
+``kernels`` (compiled per-tick code), ``plant`` (``Gen3Plant``) and
+``describe`` (``vdc-lab info``).
+"""
+
+from controller.errors import SimulationDiverged
+
+from .build import OBSTACLE_CENTER_XY, OBSTACLE_HALF_SIZE, build_plant_model, sample_model_error
+from .contact import ObstacleSettings
+from .describe import describe_plant
+from .parameters import (
     CONTROL_PERIOD,
     DEFAULT_PARAMETERS_PATH,
     MODEL_ERROR_COM,
     MODEL_ERROR_MASS,
-    OBSTACLE_CENTER_XY,
-    OBSTACLE_HALF_SIZE,
-    Gen3Plant,
-    Measurement,
     PlantParameters,
-    describe_plant,
     load_default_plant_parameters,
 )
-from controller.errors import SimulationDiverged
+from .plant import Gen3Plant
+from .sensors import Measurement
 
 __all__ = [
     "CONTROL_PERIOD", "DEFAULT_PARAMETERS_PATH", "MODEL_ERROR_COM", "MODEL_ERROR_MASS",
-    "OBSTACLE_CENTER_XY", "OBSTACLE_HALF_SIZE", "Gen3Plant", "Measurement", "PlantParameters",
-    "SimulationDiverged", "describe_plant", "load_default_plant_parameters",
+    "OBSTACLE_CENTER_XY", "OBSTACLE_HALF_SIZE", "Gen3Plant", "Measurement", "ObstacleSettings",
+    "PlantParameters", "SimulationDiverged", "build_plant_model", "describe_plant",
+    "load_default_plant_parameters", "sample_model_error",
 ]

@@ -1,67 +1,46 @@
 """Identify the observer's model on the plant: friction (eq. 8) and inertia.
 
-Section 5.1 and footnote 2 of the paper: "the parameter identification
-experiment is performed by controlling the manipulator to track predefined
-trajectories via PID controller with joint position, velocity, and torque
-recorded", then least squares.  Here:
-
-1. The plant (model error and sensor noise as configured, by default ON)
-   tracks a sum of sines per joint around ``GEN3_HOME`` (moderate speed,
-   both velocity signs, inside the joint ranges, smooth start from rest)
-   with a motor-side PD plus a feedforward through the springs
-   (``phi_d = q_d + tau_ff / k_f`` with the *nominal* inverse dynamics).
-2. ``q, dq, tau_t`` (the noisy joint torque sensors) are recorded at 1 kHz.
-3. Offline, all signals get the same zero-phase low-pass (non-causal is fine
-   here) and ``ddq`` is the Savitzky-Golay derivative of ``dq``.
-4. ``controller.identification.DynamicsLeastSquares`` fits the inertial and
-   friction parameters in one regularised least squares.  The friction
-   *structure* (the smoothing speed ``v_s`` of the Coulomb sign, per joint,
-   and its shape, tanh or saturated-linear) is chosen by the fit residual
-   over a grid (``fit_observer_model``).  On this plant the saturated shape
-   wins: MuJoCo's ``frictionloss`` is a soft constraint, a steep damper that
-   saturates at ``f_c``, and a held arm spends its time in that creep regime.
-
-The result is written to ``assets/observer_model.json`` and read back by
-``load_observer_model`` (experiments, dashboard).  The observer never sees
-the plant's true parameters; the ground truth is used here only to *report*
-how close the identified gravity is.
-
-File format (``FORMAT``), all arrays per joint 1..7:
-
-* ``friction``: ``viscous`` [N m s/rad], ``coulomb`` [N m],
-  ``smoothing_velocity`` [rad/s] (``controller.observer.JointFriction``).
-* ``inertial_parameters``: 7 rows of pinocchio's 10 dynamic parameters of
-  each joint body, ``[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz,
-  I_zz]`` in the joint frame, inertia about the joint origin
-  [kg, kg m, kg m^2] (joint 7 carries the bracelet and the gripper).
-* ``nominal_inertial_parameters``: the same for the nominal URDF.
-* ``fit``: residual RMS per joint [N m] with the identified and with the
-  nominal model (no friction), regressor rank, physical consistency per body
-  (pseudo-inertia positive definite; not enforced, the regularisation keeps
-  the bodies near nominal and M(q) positive definite), and the friction
-  structure selection.
-* ``validation``: gravity torque error against the plant's truth at random
-  poses [N m] (reporting only).
-* ``provenance``: the command, seed, duration, plant settings and
-  excitation that produced the file (no date, so reruns are byte-identical).
+``vdc-lab identify`` runs the excitation of ``app.tools.excitation`` on the
+plant (model error and sensor noise as configured, by default on), records
+``q, dq, tau_t`` at 1 kHz, filters them offline (zero-phase low-pass,
+Savitzky-Golay ``ddq``) and fits the inertial and friction parameters in one
+regularised least squares (``controller.identification``). The friction
+*structure* (per-joint sign smoothing ``v_s`` and its shape, tanh or
+saturated-linear) is chosen by the fit residual over a grid. The result is
+written with ``app.observer_model.save_observer_model`` (format described
+there). The plant's true parameters are used only to *report* how close the
+identified gravity is.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import sys
 from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from app.paths import asset_path
-from controller.errors import InvalidParameter, VdcError
+from app.observer_model import (  # re-exported: the model file's home moved
+    DEFAULT_MODEL_PATH,
+    FORMAT,
+    PARAMETER_ORDER,
+    load_observer_model,
+    save_observer_model,
+)
+from app.plant import CONTROL_PERIOD
+from app.tools.excitation import (  # re-exported for compatibility
+    EXCITATION_AMPLITUDE,
+    EXCITATION_OMEGA_RANGE,
+    PD_DAMPING,
+    PD_STIFFNESS,
+    RAMP_S,
+    ExcitationTrajectory,
+    JointTracker,
+    record_excitation,
+)
 from controller.identification import (
     DynamicsFit,
     DynamicsLeastSquares,
@@ -69,24 +48,12 @@ from controller.identification import (
     nominal_parameters,
     physically_consistent,
 )
-from controller.model import GEN3_HOME, GEN3_JOINT_STIFFNESS, ArmModel, nominal_arm_model
+from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import SIGN_SHAPES, JointFriction
+from controller.validation import finite_number
 
 log = logging.getLogger(__name__)
 
-FORMAT = "vdc-lab observer model 1"
-DEFAULT_MODEL_PATH = asset_path("observer_model.json")
-PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
-
-#: Motor-side PD gains [N m/rad], [N m s/rad]: about 15-25 rad/s on the
-#: links, well damped on the rotors (I_m ~ 0.2-0.3 kg m^2).
-PD_STIFFNESS = np.array([600.0, 600.0, 400.0, 400.0, 150.0, 150.0, 100.0])
-PD_DAMPING = np.array([60.0, 60.0, 40.0, 40.0, 15.0, 15.0, 10.0])
-#: Excitation: per joint, three sines of these total amplitudes [rad] (the
-#: speed stays below ~0.6 rad/s, the joint limits 2/4/6 far away).
-EXCITATION_AMPLITUDE = np.array([0.6, 0.5, 0.6, 0.5, 0.7, 0.6, 0.8])
-EXCITATION_OMEGA_RANGE = (0.3, 1.1)  # [rad/s]
-RAMP_S = 2.0  # smooth start and end [s]
 #: Offline processing: zero-phase low-pass [Hz], Savitzky-Golay window [s],
 #: decimation of the fit (samples are correlated at 1 kHz anyway).
 #: 60 Hz keeps the sharp friction transitions at velocity reversals (a
@@ -101,125 +68,8 @@ DECIMATE = 8
 SMOOTHING_CANDIDATES = tuple(float(v) for v in np.geomspace(1e-5, 3e-2, 24))
 
 
-@dataclass(frozen=True)
-class ExcitationTrajectory:
-    """Sum of sines per joint: ``q_d = q_c + w(t) sum_j a_ij sin(omega_ij t + phase_ij)``.
 
-    ``w(t)`` ramps smoothly from 0 to 1 over ``ramp`` seconds at the start
-    and back at the end, so the arm starts and stops at rest at ``q_c``.
-
-    Attributes:
-        center: q_c [rad] (7,).
-        amplitude: a_ij [rad] (3, 7).
-        omega: omega_ij [rad/s] (3, 7).
-        phase: [rad] (3, 7).
-        duration: [s].
-        ramp: [s].
-    """
-
-    center: np.ndarray
-    amplitude: np.ndarray
-    omega: np.ndarray
-    phase: np.ndarray
-    duration: float
-    ramp: float = RAMP_S
-
-    @classmethod
-    def random(cls, duration: float, seed: int, center=GEN3_HOME) -> "ExcitationTrajectory":
-        rng = np.random.default_rng(seed)
-        omega = rng.uniform(*EXCITATION_OMEGA_RANGE, (3, 7))
-        phase = rng.uniform(0.0, 2.0 * np.pi, (3, 7))
-        amplitude = np.tile(EXCITATION_AMPLITUDE / 3.0, (3, 1))
-        return cls(np.array(center, dtype=float), amplitude, omega, phase, float(duration))
-
-    def _window(self, t: float) -> tuple[float, float, float]:
-        """w, dw/dt, d2w/dt2 of the smooth (cosine) ramp."""
-        r = self.ramp
-        if t <= 0.0 or t >= self.duration:
-            return 0.0, 0.0, 0.0
-        if t < r:
-            s, sign = t, 1.0
-        elif t > self.duration - r:
-            s, sign = self.duration - t, -1.0
-        else:
-            return 1.0, 0.0, 0.0
-        k = np.pi / r
-        c, sn = np.cos(k * s), np.sin(k * s)
-        return 0.5 - 0.5 * c, sign * 0.5 * k * sn, 0.5 * k * k * c
-
-    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q_d [rad], dq_d [rad/s], ddq_d [rad/s^2] at ``t`` [s]."""
-        arg = self.omega * t + self.phase
-        s = (self.amplitude * np.sin(arg)).sum(0)
-        ds = (self.amplitude * self.omega * np.cos(arg)).sum(0)
-        dds = -(self.amplitude * self.omega**2 * np.sin(arg)).sum(0)
-        w, dw, ddw = self._window(t)
-        return self.center + w * s, w * ds + dw * s, w * dds + 2 * dw * ds + ddw * s
-
-    def to_dict(self) -> dict:
-        return {
-            "center_rad": self.center.tolist(),
-            "amplitude_rad": self.amplitude.tolist(),
-            "omega_rad_s": self.omega.tolist(),
-            "phase_rad": self.phase.tolist(),
-            "duration_s": self.duration,
-            "ramp_s": self.ramp,
-        }
-
-
-class JointTracker:
-    """Motor-side PD with a feedforward through the joint springs (footnote 2).
-
-    ``tau = tau_ff + K_p (phi_d - phi) + K_d (dphi_d - dphi)`` with
-    ``tau_ff = M ddq_d + C dq_d + G`` of the nominal model at the desired
-    state and ``phi_d = q_d + tau_ff / k_f`` (eq. 6 at the desired link
-    torque).  Also used to *hold* the arm at a pose (``q_d`` constant).
-    """
-
-    def __init__(
-        self,
-        arm: ArmModel | None = None,
-        stiffness: np.ndarray = PD_STIFFNESS,
-        damping: np.ndarray = PD_DAMPING,
-        joint_stiffness: np.ndarray = GEN3_JOINT_STIFFNESS,
-    ) -> None:
-        self.arm = arm or nominal_arm_model()
-        self._data = self.arm.model.createData()
-        self.kp = np.asarray(stiffness, dtype=float)
-        self.kd = np.asarray(damping, dtype=float)
-        self.k_f = np.asarray(joint_stiffness, dtype=float)
-
-    def torque(self, q_d, dq_d, ddq_d, phi, dphi) -> np.ndarray:
-        """Motor torque [N m] for the desired link state and the motor encoders."""
-        tau_ff = pin.rnea(self.arm.model, self._data, q_d, dq_d, ddq_d)
-        phi_d = q_d + tau_ff / self.k_f
-        return tau_ff + self.kp * (phi_d - phi) + self.kd * (dq_d - dphi)
-
-
-def record_excitation(
-    plant,
-    trajectory: ExcitationTrajectory,
-    tracker: JointTracker | None = None,
-    progress: bool = False,
-):
-    """Track ``trajectory`` on ``plant`` from rest; returns arrays (N, 7) q, dq, tau_t."""
-    tracker = tracker or JointTracker()
-    meas = plant.reset(trajectory.sample(0.0)[0])
-    n = int(round(trajectory.duration / plant.dt))
-    q, dq, tau = (np.empty((n, 7)) for _ in range(3))
-    ticks = range(n)
-    if progress:
-        from tqdm import tqdm
-
-        ticks = tqdm(ticks, desc="excitation", unit="tick", mininterval=0.5)
-    for k in ticks:
-        q_d, dq_d, ddq_d = trajectory.sample(meas.t)
-        meas = plant.step(tracker.torque(q_d, dq_d, ddq_d, meas.phi, meas.dphi))
-        q[k], dq[k], tau[k] = meas.q, meas.dq, meas.tau_t
-    return q, dq, tau
-
-
-def process(q, dq, tau, dt: float = 1e-3, cutoff_hz: float = PROCESS_CUTOFF_HZ,
+def process(q, dq, tau, dt: float = CONTROL_PERIOD, cutoff_hz: float = PROCESS_CUTOFF_HZ,
             decimate: int = DECIMATE, trim_s: float = RAMP_S):
     """Zero-phase filtering and differentiation, then trimming and decimation.
 
@@ -303,7 +153,7 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
     d_id, d_nom = arm.model.createData(), nominal.model.createData()
     err_id, err_nom = [], []
     for _ in range(n):
-        q = GEN3_HOME + rng.uniform(-0.6, 0.6, 7)
+        q = GEN3_HOME + rng.uniform(-0.6, 0.6, N_JOINTS)
         plant.reset(q)
         truth = plant.gravity_torque()
         err_id.append(pin.computeGeneralizedGravity(arm.model, d_id, q) - truth)
@@ -336,8 +186,7 @@ def run_identification(
     """
     from app.plant import Gen3Plant, load_default_plant_parameters
 
-    if not (np.isfinite(duration_s) and duration_s >= 10.0):
-        raise InvalidParameter(f"duration_s must be >= 10 s, got {duration_s!r}")
+    duration_s = finite_number(duration_s, "duration_s [s]", 10.0)
     params = plant_parameters if plant_parameters is not None else load_default_plant_parameters()
     params = replace(params, noise_seed=int(seed), obstacle_enabled=False)
     trajectory = ExcitationTrajectory.random(duration_s, seed)
@@ -371,7 +220,7 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
         "about": (
             "Fixed model of the generalized-momentum observer (eqs. 8, 14-17): link-side "
             "friction and inertial parameters identified by least squares on plant data "
-            "(section 5.1, footnote 2). See app/identify.py for the fields."
+            "(section 5.1, footnote 2). See app/observer_model.py for the fields."
         ),
         "units": {
             "friction.viscous": "N m s/rad",
@@ -415,66 +264,6 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
     }
 
 
-def save_observer_model(result: IdentificationResult, path: str | Path | None = None) -> Path:
-    """Write ``result.document`` as JSON (default ``assets/observer_model.json``)."""
-    path = Path(path) if path is not None else DEFAULT_MODEL_PATH
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(_dumps(_rounded(result.document)) + "\n")
-    return path
-
-
-def _dumps(obj: Any, indent: str = "") -> str:
-    """JSON with one line per list of numbers (readable, diff-friendly)."""
-    inner = indent + "  "
-    if isinstance(obj, dict):
-        items = [f"{inner}{json.dumps(k)}: {_dumps(v, inner)}" for k, v in obj.items()]
-        return "{\n" + ",\n".join(items) + "\n" + indent + "}"
-    if isinstance(obj, list) and any(isinstance(v, (list, dict)) for v in obj):
-        return "[\n" + ",\n".join(inner + _dumps(v, inner) for v in obj) + "\n" + indent + "]"
-    return json.dumps(obj)
-
-
-def _rounded(obj: Any) -> Any:
-    # 12 significant digits: stable text across platforms, far below the
-    # identification's own uncertainty.
-    if isinstance(obj, float):
-        return float(f"{obj:.12g}")
-    if isinstance(obj, dict):
-        return {k: _rounded(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_rounded(v) for v in obj]
-    return obj
-
-
-def load_observer_model(path: str | Path | None = None) -> tuple[ArmModel, JointFriction]:
-    """The observer's model: (ArmModel with identified inertia, JointFriction).
-
-    Args:
-        path: JSON written by ``vdc-lab identify``; ``assets/observer_model.json``
-            by default.
-
-    Raises:
-        VdcError: the file is missing, malformed or of another format.
-    """
-    path = Path(path) if path is not None else DEFAULT_MODEL_PATH
-    try:
-        doc = json.loads(path.read_text())
-    except OSError as exc:
-        raise InvalidParameter(
-            f"cannot read the observer model {path}: {exc} (run `vdc-lab identify`)"
-        ) from exc
-    except json.JSONDecodeError as exc:
-        raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise InvalidParameter(f"{path} is not a '{FORMAT}' file")
-    try:
-        friction = JointFriction.from_dict(doc["friction"])
-        pi = np.asarray(doc["inertial_parameters"], dtype=float)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InvalidParameter(f"{path}: malformed observer model: {exc}") from exc
-    return model_with_parameters(nominal_arm_model(), pi), friction
-
-
 def main(argv: list[str] | None = None) -> int:
     """``vdc-lab identify [--out FILE] [--seed N] [--duration S]``."""
     parser = argparse.ArgumentParser(prog="vdc-lab identify", description=__doc__.splitlines()[0])
@@ -502,6 +291,14 @@ def main(argv: list[str] | None = None) -> int:
         rms = np.round(val[f"gravity_error_rms_{which}_Nm"], 3).tolist()
         print(f"gravity error RMS [N m] {which}:", rms)
     return 0
+
+
+__all__ = [
+    "DEFAULT_MODEL_PATH", "EXCITATION_AMPLITUDE", "EXCITATION_OMEGA_RANGE", "FORMAT",
+    "PARAMETER_ORDER", "PD_DAMPING", "PD_STIFFNESS", "RAMP_S", "ExcitationTrajectory",
+    "IdentificationResult", "JointTracker", "fit_observer_model", "load_observer_model",
+    "main", "process", "record_excitation", "run_identification", "save_observer_model",
+]
 
 
 if __name__ == "__main__":

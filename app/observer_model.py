@@ -1,0 +1,110 @@
+"""The observer's identified model on disk: ``assets/observer_model.json``.
+
+``vdc-lab identify`` (``app.tools.identify``) writes it with
+``save_observer_model``; the simulation, the experiments and the dashboard
+read it with ``load_observer_model``. The observer never sees the plant's
+true parameters, only this file.
+
+File format (``FORMAT``), all arrays per joint 1..7:
+
+* ``friction``: ``viscous`` [N m s/rad], ``coulomb`` [N m],
+  ``smoothing_velocity`` [rad/s] (``controller.observer.JointFriction``).
+* ``inertial_parameters``: 7 rows of pinocchio's 10 dynamic parameters of
+  each joint body, ``[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz,
+  I_zz]`` in the joint frame, inertia about the joint origin
+  [kg, kg m, kg m^2] (joint 7 carries the bracelet and the gripper).
+* ``nominal_inertial_parameters``: the same for the nominal URDF.
+* ``fit``: residual RMS per joint [N m] with the identified and with the
+  nominal model (no friction), regressor rank, physical consistency per body
+  (pseudo-inertia positive definite; not enforced, the regularisation keeps
+  the bodies near nominal and M(q) positive definite), and the friction
+  structure selection.
+* ``validation``: gravity torque error against the plant's truth at random
+  poses [N m] (reporting only).
+* ``provenance``: the command, seed, duration, plant settings and
+  excitation that produced the file (no date, so reruns are byte-identical).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from app.paths import asset_path
+from controller.errors import InvalidParameter
+from controller.identification import model_with_parameters
+from controller.model import ArmModel, nominal_arm_model
+from controller.observer import JointFriction
+
+FORMAT = "vdc-lab observer model 1"
+DEFAULT_MODEL_PATH = asset_path("observer_model.json")
+#: Order of pinocchio's 10 dynamic parameters in ``inertial_parameters``.
+PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+
+
+def save_observer_model(result, path: str | Path | None = None) -> Path:
+    """Write ``result.document`` (a JSON-ready dict, e.g. an ``IdentificationResult``'s)
+    as JSON, one line per list of numbers (default ``assets/observer_model.json``)."""
+    path = Path(path) if path is not None else DEFAULT_MODEL_PATH
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(_dumps(_rounded(result.document)) + "\n")
+    return path
+
+
+def _dumps(obj: Any, indent: str = "") -> str:
+    """JSON with one line per list of numbers (readable, diff-friendly)."""
+    inner = indent + "  "
+    if isinstance(obj, dict):
+        items = [f"{inner}{json.dumps(k)}: {_dumps(v, inner)}" for k, v in obj.items()]
+        return "{\n" + ",\n".join(items) + "\n" + indent + "}"
+    if isinstance(obj, list) and any(isinstance(v, (list, dict)) for v in obj):
+        return "[\n" + ",\n".join(inner + _dumps(v, inner) for v in obj) + "\n" + indent + "]"
+    return json.dumps(obj)
+
+
+def _rounded(obj: Any) -> Any:
+    # 12 significant digits: stable text across platforms, far below the
+    # identification's own uncertainty.
+    if isinstance(obj, float):
+        return float(f"{obj:.12g}")
+    if isinstance(obj, dict):
+        return {k: _rounded(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_rounded(v) for v in obj]
+    return obj
+
+
+def load_observer_model(path: str | Path | None = None) -> tuple[ArmModel, JointFriction]:
+    """The observer's model: (ArmModel with identified inertia, JointFriction).
+
+    Args:
+        path: JSON written by ``vdc-lab identify``; ``assets/observer_model.json``
+            by default.
+
+    Raises:
+        InvalidParameter: the file is missing, malformed or of another format.
+    """
+    path = Path(path) if path is not None else DEFAULT_MODEL_PATH
+    try:
+        doc = json.loads(path.read_text())
+    except OSError as exc:
+        raise InvalidParameter(
+            f"cannot read the observer model {path}: {exc} (run `vdc-lab identify`)"
+        ) from exc
+    except json.JSONDecodeError as exc:
+        raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise InvalidParameter(f"{path} is not a '{FORMAT}' file")
+    try:
+        friction = JointFriction.from_dict(doc["friction"])
+        pi = np.asarray(doc["inertial_parameters"], dtype=float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InvalidParameter(f"{path}: malformed observer model: {exc}") from exc
+    return model_with_parameters(nominal_arm_model(), pi), friction
+
+
+__all__ = ["DEFAULT_MODEL_PATH", "FORMAT", "PARAMETER_ORDER", "load_observer_model",
+           "save_observer_model"]

@@ -1,0 +1,208 @@
+"""The MuJoCo model of the flexible-joint Gen3, and the seeded model error.
+
+``build_plant_model`` compiles, with ``mujoco.MjSpec``, the same URDF the
+controller's pinocchio model reads (``controller.model.rigid_gen3_urdf``, no
+meshes), extended to the reduced Spong model of eq. 6: every link hinge
+``q_i`` gets a sibling rotor body with a hinge ``phi_i`` (the reflected rotor
+inertia is its ``armature``), a fixed tendon ``q_i - phi_i`` of stiffness
+``k_f`` couples them, and a ``motor`` actuator on ``phi_i`` saturates at the
+torque limit. Friction (eq. 8) is joint ``damping`` plus ``frictionloss`` on
+both sides. ``sample_model_error`` draws the true plant's inertial deviation
+from the nominal URDF; ``stiffest_mode`` bounds the physics step. Why the
+numbers are what they are (solref, step, integrator) is in the README,
+"The simulated robot".
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+
+import mujoco
+import numpy as np
+import scipy.linalg
+
+from controller.errors import InvalidParameter
+from controller.model import (
+    FLANGE_LINK,
+    GRAVITY_UP,
+    JOINT_NAMES,
+    LINK_NAMES,
+    TOOL_POINT_OFFSET,
+    InertialPerturbation,
+    rigid_gen3_urdf,
+)
+
+from .parameters import MODEL_ERROR_COM, MODEL_ERROR_MASS, PlantParameters
+
+#: Joints that are continuous on the real Gen3 (1, 3, 5, 7): unlimited here.
+CONTINUOUS_JOINTS = ("joint_1", "joint_3", "joint_5", "joint_7")
+#: Mass [kg] and principal inertia [kg m^2] of a rotor body: negligible on
+#: purpose (the link-side mass matrix then matches pinocchio's to ~1e-9
+#: relative); the rotor inertia is the joint armature.
+ROTOR_BODY_MASS = 1e-9
+ROTOR_BODY_INERTIA = 1e-12
+#: Visual obstacle: half extents [m] and centre (x, y) [m] of the box.
+OBSTACLE_HALF_SIZE = (0.35, 0.35, 0.005)
+OBSTACLE_CENTER_XY = (0.45, 0.0)
+
+
+def gripper_link_names() -> tuple[str, ...]:
+    """URDF links of the Robotiq gripper (the paper's object, the payload)."""
+    root = ET.fromstring(rigid_gen3_urdf(keep_geometry=False))
+    return tuple(
+        link.get("name")
+        for link in root.iter("link")
+        if link.get("name").startswith("robotiq_85") and link.find("inertial") is not None
+    )
+
+
+def sample_model_error(seed: int) -> dict[str, InertialPerturbation]:
+    """The seeded inertial perturbation of the true plant (URDF link -> change).
+
+    Each of the 7 arm links, and the gripper as one rigid body (the same
+    change on all its URDF links, so its total mass and inertia scale by the
+    same factor and its centre of mass moves by the same vector), gets a
+    mass/inertia factor ``1 + U(-0.05, 0.05)`` and a centre-of-mass shift
+    uniform in a ball of radius 3 mm [m] (link axes), drawn from
+    ``np.random.default_rng(seed)``.
+    """
+    rng = np.random.default_rng(seed)
+    out: dict[str, InertialPerturbation] = {}
+    gripper = gripper_link_names()
+    for group in [(name,) for name in LINK_NAMES] + [gripper]:
+        scale = 1.0 + rng.uniform(-MODEL_ERROR_MASS, MODEL_ERROR_MASS)
+        direction = rng.standard_normal(3)
+        direction /= np.linalg.norm(direction)
+        shift = direction * MODEL_ERROR_COM * rng.uniform() ** (1.0 / 3.0)
+        pert = InertialPerturbation(
+            mass_scale=float(scale), com_shift=tuple(float(v) for v in shift)
+        )
+        for name in group:
+            out[name] = pert
+    return out
+
+
+def build_plant_model(
+    params: PlantParameters,
+    perturbation: Mapping[str, InertialPerturbation] | None = None,
+) -> mujoco.MjModel:
+    """Compile the flexible-joint Gen3 (see the module docstring).
+
+    Names: link hinges ``joint_i``, motor hinges ``motor_i``, rotor bodies
+    ``rotor_i``, tendons ``spring_i``, actuators ``tau_i`` (i = 1..7), sites
+    ``flange`` ({T_O}) and ``tool_point`` ({E}) on ``bracelet_link``, visual
+    geom ``obstacle``. Native contacts are disabled: the obstacle is a
+    penalty force computed by the plant (``app.plant.contact``).
+    """
+    urdf = rigid_gen3_urdf(dict(perturbation or {}), keep_geometry=False)
+    spec = mujoco.MjSpec.from_string(urdf)
+    # Keep the visual-only obstacle geom (the URDF importer discards
+    # non-colliding geoms by default); the URDF itself has no geometry.
+    spec.compiler.discardvisual = False
+    h = params.physics_timestep
+    # The stiffest solref MuJoCo accepts: frictionloss then acts as
+    # f_c sign(dq) at every speed that matters (MuJoCo's default 0.02 s makes
+    # it a saturating damper that under-brakes the light joints).
+    friction_ref = [2.0 * h, 1.0]
+
+    # {T_O} and {E} as sites on the flange body; the compiler fuses the
+    # jointless gripper bodies into bracelet_link and keeps the sites.
+    flange = spec.body(FLANGE_LINK)
+    flange.add_site(name="flange", size=[0.005, 0, 0])
+    flange.add_site(name="tool_point", pos=[0.0, 0.0, TOOL_POINT_OFFSET], size=[0.005, 0, 0])
+
+    for i, name in enumerate(JOINT_NAMES):
+        joint = spec.joint(name)
+        link = joint.parent
+        joint.damping = [params.link_viscous[i], 0.0, 0.0]
+        joint.frictionloss = params.link_coulomb[i]
+        joint.solref_friction = friction_ref
+        joint.armature = 0.0
+        joint.limited = (
+            mujoco.mjtLimited.mjLIMITED_FALSE
+            if name in CONTINUOUS_JOINTS
+            else mujoco.mjtLimited.mjLIMITED_TRUE
+        )
+        rotor = link.parent.add_body(
+            name=f"rotor_{i + 1}",
+            pos=link.pos,
+            quat=link.quat,
+            mass=ROTOR_BODY_MASS,
+            inertia=[ROTOR_BODY_INERTIA] * 3,
+        )
+        rotor.explicitinertial = True
+        rotor.add_joint(
+            name=f"motor_{i + 1}",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=joint.axis,
+            pos=joint.pos,
+            armature=params.rotor_inertia[i],
+            damping=[params.motor_viscous[i], 0.0, 0.0],
+            frictionloss=params.motor_coulomb[i],
+            solref_friction=friction_ref,
+            limited=mujoco.mjtLimited.mjLIMITED_FALSE,
+        )
+        # L = q - phi, force -k L: +k (phi - q) on q and -k (phi - q) on phi.
+        spring = spec.add_tendon(
+            name=f"spring_{i + 1}",
+            stiffness=[params.joint_stiffness[i], 0.0, 0.0],
+            springlength=[0.0, 0.0],
+        )
+        spring.wrap_joint(name, 1.0)
+        spring.wrap_joint(f"motor_{i + 1}", -1.0)
+        actuator = spec.add_actuator(
+            name=f"tau_{i + 1}", target=f"motor_{i + 1}", trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
+        actuator.set_to_motor()
+        actuator.gear = [1.0, 0, 0, 0, 0, 0]
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.ctrlrange = [-params.torque_limit[i], params.torque_limit[i]]
+
+    # Visual-only obstacle (contype = conaffinity = 0): the contact is the
+    # penalty force of Gen3Plant, computed at {E}.
+    spec.worldbody.add_geom(
+        name="obstacle",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(OBSTACLE_HALF_SIZE),
+        pos=[*OBSTACLE_CENTER_XY, params.obstacle_height - OBSTACLE_HALF_SIZE[2]],
+        rgba=[0.55, 0.45, 0.35, 0.6 if params.obstacle_enabled else 0.0],
+        contype=0,
+        conaffinity=0,
+        group=1,
+    )
+
+    opt = spec.option
+    opt.timestep = h
+    # implicitfast: joint damping implicit (stable on the light wrist), no
+    # Coriolis derivatives; stiffness stays explicit (see stiffest_mode).
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.gravity = -GRAVITY_UP
+    opt.disableflags |= (
+        mujoco.mjtDisableBit.mjDSBL_CONTACT  # nothing collides: no self-collision
+        | mujoco.mjtDisableBit.mjDSBL_ISLAND  # one arm, one island
+        | mujoco.mjtDisableBit.mjDSBL_AUTORESET  # never silently reset a diverged state
+    )
+    return spec.compile()
+
+
+def stiffest_mode(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """Highest natural frequency [rad/s] of the springs at ``data.qpos``.
+
+    Generalized eigenvalues of the tendon stiffness ``sum_i k_i a_i a_i^T``
+    against the full mass matrix (links and rotors). The explicit spring
+    integration is stable only while ``omega h < 2``. Updates ``data``.
+    """
+    mujoco.mj_fwdPosition(model, data)
+    mass = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    stiffness = np.zeros((model.nv, model.nv))
+    for t in range(model.ntendon):
+        # Fixed tendon: constant Jacobian, the joint coefficients.
+        jac = np.zeros(model.nv)
+        for w in range(model.tendon_adr[t], model.tendon_adr[t] + model.tendon_num[t]):
+            if model.wrap_type[w] != mujoco.mjtWrap.mjWRAP_JOINT:
+                raise InvalidParameter("stiffest_mode handles fixed (joint) tendons only")
+            jac[model.jnt_dofadr[model.wrap_objid[w]]] += model.wrap_prm[w]
+        stiffness += model.tendon_stiffness[t] * np.outer(jac, jac)
+    return float(np.sqrt(scipy.linalg.eigh(stiffness, mass, eigvals_only=True).max()))

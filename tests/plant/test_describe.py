@@ -1,0 +1,15 @@
+"""The `vdc-lab info` text."""
+
+from __future__ import annotations
+
+from app.plant import (
+    PlantParameters,
+    describe_plant,
+)
+
+
+def test_plant_description_names_every_parameter_and_the_stiffest_mode():
+    text = describe_plant()
+    for name in PlantParameters().to_dict():
+        assert name in text
+    assert "rad/s" in text and "model error" in text

@@ -1,0 +1,155 @@
+"""Gen3Plant through the equations of motion: eq. 6 deflection and eq. 8 friction (pinocchio RNEA), holding, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from app.plant import (
+    Gen3Plant,
+    PlantParameters,
+)
+from controller.errors import VdcError
+from controller.model import (
+    build_arm_model,
+    nominal_arm_model,
+    rigid_gen3_urdf,
+)
+
+from .support import (
+    NO_COULOMB,
+    QUIET,
+    hold_torque,
+    tool_jacobian,
+)
+
+
+def test_static_deflection_under_a_known_wrench_equals_load_over_stiffness():
+    # No Coulomb friction (it would leave a stiction band of f_c / k_f) and a
+    # heavy link damping so that the springs settle quickly.
+    params = PlantParameters(
+        model_error=True, model_error_seed=3, link_viscous=[40.0] * 7, **NO_COULOMB, **QUIET
+    )
+    plant = Gen3Plant(params)
+    truth = build_arm_model(rigid_gen3_urdf(dict(plant.perturbation), keep_geometry=False))
+    data = truth.model.createData()
+    wrench = np.array([12.0, -8.0, 20.0, 1.0, -0.6, 0.8])
+    meas = plant.reset()
+    phi_ref, gravity0 = meas.phi.copy(), plant.gravity_torque()
+    for k in range(2500):
+        ramp = min(1.0, k / 800.0)
+        meas = plant.step(hold_torque(plant, meas, phi_ref, gravity=gravity0), ramp * wrench)
+    assert np.abs(meas.dq).max() < 1e-6
+    q = meas.q
+    load = pin.computeGeneralizedGravity(truth.model, data, q) - tool_jacobian(truth, data, q).T @ wrench
+    deflection = meas.phi - meas.q
+    np.testing.assert_allclose(deflection, load / params.joint_stiffness, rtol=0, atol=1e-8)
+    # The load is far from trivial: ~0.6 mrad of spring deflection, and the
+    # wrench changes it by more than the 1e-8 rad tolerance on every joint.
+    assert np.abs(deflection).max() > 5e-4
+    unloaded = pin.computeGeneralizedGravity(truth.model, data, q) / params.joint_stiffness
+    assert np.all(np.abs(deflection - unloaded) > 1e-6)
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_friction_follows_eq8_on_both_sides_of_every_joint(direction):
+    """All joints are driven at a held 0.4 rad/s (motor PD on a ramp).
+
+    Link side: resisting torque = tau_t - RNEA(q, dq, ddq) (pinocchio);
+    motor side: tau_motor - tau_t - I_m ddphi; both averaged over 0.3 s
+    of steady motion and compared with f_v dq + f_c sign(dq).
+    """
+    params = PlantParameters(model_error=False, **QUIET)
+    plant = Gen3Plant(params)
+    arm = nominal_arm_model()
+    data = arm.model.createData()
+    signs = direction * np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
+    speed, t_ramp, dt = 0.4, 0.1, plant.dt
+    meas = plant.reset()
+    phi0 = meas.phi.copy()
+    samples, applied = [meas], []  # applied[k]: tau_motor from samples[k] on
+    for k in range(500):
+        t = k * dt
+        if t < t_ramp:  # smooth start: velocity 0.5 (1 - cos) up to `speed`
+            vel = 0.5 * speed * (1.0 - np.cos(np.pi * t / t_ramp))
+            pos = 0.5 * speed * (t - t_ramp / np.pi * np.sin(np.pi * t / t_ramp))
+        else:
+            vel, pos = speed, 0.5 * speed * t_ramp + speed * (t - t_ramp)
+        tau = (
+            plant.gravity_torque()
+            + 4000.0 * (phi0 + signs * pos - meas.phi)
+            + 150.0 * (signs * vel - meas.dphi)
+        )
+        meas = plant.step(tau)
+        samples.append(meas)
+        applied.append(meas.tau_motor)
+    link, motor, expected_link, expected_motor = [], [], [], []
+    for k in range(len(samples) - 300, len(samples) - 1):
+        prev, now, nxt = samples[k - 1], samples[k], samples[k + 1]
+        ddq = (nxt.dq - prev.dq) / (2 * dt)
+        ddphi = (nxt.dphi - prev.dphi) / (2 * dt)
+        link.append(now.tau_t - pin.rnea(arm.model, data, now.q, now.dq, ddq))
+        motor.append(applied[k] - now.tau_t - params.rotor_inertia * ddphi)
+        expected_link.append(params.link_viscous * now.dq + params.link_coulomb * np.sign(now.dq))
+        expected_motor.append(
+            params.motor_viscous * now.dphi + params.motor_coulomb * np.sign(now.dphi)
+        )
+        assert np.all(np.sign(now.dq) == signs)
+    link, expected_link = np.mean(link, axis=0), np.mean(expected_link, axis=0)
+    motor, expected_motor = np.mean(motor, axis=0), np.mean(expected_motor, axis=0)
+    np.testing.assert_allclose(link, expected_link, rtol=0.05)
+    np.testing.assert_allclose(motor, expected_motor, rtol=0.05)
+
+
+def test_arm_holds_its_pose_on_the_spring_preload_under_gravity_torques():
+    # Without Coulomb friction nothing but the spring pre-load holds the arm
+    # (a pre-load from the nominal model would sag ~25 um with model error).
+    # Constant torques have no position feedback, so this equilibrium is only
+    # marginally stable without stiction: 5 s here, 60 s below with friction.
+    plant = Gen3Plant(PlantParameters(model_error=True, **NO_COULOMB))
+    meas = plant.reset()
+    start = meas.tool_position.copy()
+    tau = plant.gravity_torque()
+    for _ in range(5000):
+        meas = plant.step(tau)
+    drift = np.linalg.norm(meas.tool_position - start)
+    assert drift < 1e-3
+    assert drift < 5e-6
+
+
+def test_default_plant_stays_finite_and_in_place_for_60_s_under_gravity_torques():
+    plant = Gen3Plant()
+    meas = plant.reset()
+    start = meas.tool_position.copy()
+    tau = plant.gravity_torque()
+    for _ in range(60000):
+        meas = plant.step(tau)
+    assert meas.t == pytest.approx(60.0)
+    assert np.isfinite(plant.data.qpos).all() and np.isfinite(plant.data.qvel).all()
+    assert np.linalg.norm(meas.tool_position - start) < 1e-3
+
+
+def test_bad_step_input_raises_and_leaves_the_plant_unchanged():
+    plant = Gen3Plant()
+    twin = Gen3Plant()
+    tau = plant.gravity_torque()
+    plant.step(tau)
+    twin.step(tau)
+    qpos, qvel, t = plant.data.qpos.copy(), plant.data.qvel.copy(), plant.time
+    bad_inputs = [
+        dict(tau_motor=np.full(7, np.nan)),
+        dict(tau_motor=np.zeros(6)),
+        dict(tau_motor=tau, human_wrench=[0, 0, np.inf, 0, 0, 0]),
+        dict(tau_motor=["a"] * 7),
+    ]
+    for bad in bad_inputs:
+        with pytest.raises(VdcError):
+            plant.step(**bad)
+    np.testing.assert_array_equal(plant.data.qpos, qpos)
+    np.testing.assert_array_equal(plant.data.qvel, qvel)
+    assert plant.time == t
+    # ... and the next good tick is the one a plant that never saw them takes.
+    a, b = plant.step(tau, np.ones(6)), twin.step(tau, np.ones(6))
+    for name in ("q", "phi", "tau_t", "ft_wrench", "tool_position"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
