@@ -25,6 +25,18 @@ SECTION53 = AdmittanceParameters(
 )
 KF_START = 0.8  # kf_hat starts 20 % below the nominal (= the plant's) stiffness
 
+#: The README's figures ("Free-space tracking ..."), each with the limit it is
+#: held to; the comment gives the spread over sensor-noise seeds 0-2 (f_e is the
+#: ground truth here, so the seed moves them by under 1e-6 mm).  Update
+#: the README and this table together.
+README_RMS_FLEXIBLE_MM = 0.32   # RMS tool error 10-20 s, flexible-joint VDC
+README_RMS_RIGID_MM = 6.1       # the same without the flexible-joint terms
+LIMIT_RMS_FLEXIBLE_MM = 0.40    # seeds 0-2: 0.3185 mm (10-20 s), 0.2647 (50-60 s)
+MIN_RIGID_OVER_FLEXIBLE = 10.0  # README: 19x; seeds 0-2: 19.2x
+README_KF_RATIO = {1: 1.00, 3: 0.97}  # kf_hat / k_f after 60 s, joints 2 and 4
+KF_RATIO_TOLERANCE = 0.05
+PUSH_REL_TOLERANCE = 0.01       # README: 0.5 % (x, y), 0.7 % (z) off f / K_d
+
 
 def _start(flexible, gains=None):
     plant = Gen3Plant(PlantParameters(model_error=True, obstacle_enabled=False), GEN3_HOME)
@@ -73,16 +85,19 @@ def rigid_run():
 
 def test_free_space_tracking_of_the_section_5_3_sine_is_below_1_mm(flexible_run):
     rms = _rms(flexible_run["err"], 10.0, 20.0)
-    print(f"\nflexible-joint VDC: RMS tool error 10-20 s = {rms * 1e3:.3f} mm")
-    assert rms < 1e-3
-    assert _rms(flexible_run["err"], 50.0, 60.0) < 1e-3  # and it stays there
+    late = _rms(flexible_run["err"], 50.0, 60.0)
+    print(f"\nflexible-joint VDC: RMS tool error 10-20 s = {rms * 1e3:.3f} mm, 50-60 s = {late * 1e3:.3f} mm"
+          f" (README {README_RMS_FLEXIBLE_MM} mm)")
+    assert rms * 1e3 < LIMIT_RMS_FLEXIBLE_MM
+    assert late * 1e3 < LIMIT_RMS_FLEXIBLE_MM  # and it stays there
 
 
 def test_rigid_joint_vdc_tracks_measurably_worse(flexible_run, rigid_run):
     flexible = _rms(flexible_run["err"], 10.0, 20.0)
     rigid = _rms(rigid_run["err"], 10.0, 20.0)
-    print(f"\nRMS tool error 10-20 s: flexible {flexible * 1e3:.3f} mm, rigid {rigid * 1e3:.3f} mm")
-    assert rigid > 1.5 * flexible
+    print(f"\nRMS tool error 10-20 s: flexible {flexible * 1e3:.3f} mm, rigid {rigid * 1e3:.3f} mm"
+          f" (README {README_RMS_FLEXIBLE_MM} / {README_RMS_RIGID_MM} mm)")
+    assert rigid > MIN_RIGID_OVER_FLEXIBLE * flexible
 
 
 def test_adapted_parameters_stay_in_bounds_and_kf_hat_moves_toward_the_true_stiffness(flexible_run):
@@ -94,9 +109,12 @@ def test_adapted_parameters_stay_in_bounds_and_kf_hat_moves_toward_the_true_stif
     # The stiffness is observable only on joints that carry torque (here the
     # gravity-loaded shoulder and elbow); there the error must at least halve.
     loaded = run["gravity"] > 5.0
-    assert loaded.sum() >= 2
+    assert set(np.flatnonzero(loaded)) >= set(README_KF_RATIO)
     assert np.all(end_error[loaded] < 0.5 * start_error[loaded])
     assert end_error.sum() < start_error.sum()
+    ratio = run["kf_hat"] / run["kf_true"]
+    for joint, readme in README_KF_RATIO.items():
+        assert abs(ratio[joint] - readme) < KF_RATIO_TOLERANCE, (joint, ratio[joint], readme)
 
 
 @pytest.mark.parametrize("axis", [0, 1, 2])
@@ -123,6 +141,6 @@ def test_a_constant_push_settles_at_f_over_k_d(axis):
     expected = push[axis] / SECTION53.K_d[axis]
     print(f"\naxis {axis}: displacement {displacement[axis] * 1e3:.4f} mm, "
           f"f / K_d = {expected * 1e3:.4f} mm")
-    assert displacement[axis] == pytest.approx(expected, rel=0.02)
+    assert displacement[axis] == pytest.approx(expected, rel=PUSH_REL_TOLERANCE)
     others = np.delete(displacement, axis)
     assert np.all(np.abs(others) < 0.05 * expected + 2e-5)

@@ -1,12 +1,79 @@
-"""Shortened runs of every experiment command write valid outputs."""
+"""The experiment commands reproduce the README's headline figures.
+
+The README's Results tables come from ``vdc-lab experiment all --out
+static/report --seed 0``.  The tests below run the same protocols (full
+length: they cost about as much as a 3x shortened run, ~40 s on one core)
+and hold every headline figure to the README's value plus a stated margin,
+read from ``PINS``.  When the plant, its sensors or the controller change on
+purpose, re-run the command, update the README and the ``readme`` column
+here, and keep each limit a margin above the spread of seeds 0-2.
+"""
 
 import json
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from app.cli import main
 from app.experiments.common import LOG_FIELDS
+from app.experiments.report import write_report
+
+SEED = 0
+
+
+@dataclass(frozen=True)
+class Pin:
+    """One headline figure: the README's value and the limit a run must stay under.
+
+    ``seeds`` is the spread measured over seeds 0-2 with the same command
+    (min, max), kept beside the limit to show the margin is above the noise.
+    """
+
+    readme: float
+    limit: float
+    seeds: tuple[float, float]
+
+
+#: README value, limit and the seed 0-2 spread of each headline figure.
+PINS = {
+    # Table 2: observer vs ground truth, RMS error as % of the peak force.
+    "estimation x rms %": Pin(0.43, 0.55, (0.426, 0.438)),
+    "estimation y rms %": Pin(0.41, 0.55, (0.410, 0.414)),
+    "estimation z rms %": Pin(0.50, 0.65, (0.494, 0.509)),
+    "estimation rx rms %": Pin(1.27, 1.60, (1.250, 1.273)),
+    # Table 2: max error [N], [N m].
+    "estimation x max": Pin(0.50, 0.75, (0.495, 0.550)),
+    "estimation rx max": Pin(0.07, 0.11, (0.071, 0.085)),
+    # Section 5.2: RMS of estimated minus fitted (eq. 18) force [N], [N m].
+    "drag x rms": Pin(0.481, 0.60, (0.469, 0.481)),
+    "drag y rms": Pin(0.651, 0.80, (0.651, 0.652)),
+    "drag z rms": Pin(0.219, 0.28, (0.218, 0.220)),
+    "drag rx rms": Pin(0.037, 0.05, (0.037, 0.037)),
+    # Section 5.3: max |y - y_d| in contact [mm].
+    "contact sensor y error mm": Pin(0.47, 0.60, (0.468, 0.475)),
+    "contact observer y error mm": Pin(0.49, 0.60, (0.485, 0.495)),
+    # Table 3: identified M, D, K errors [%] against the desired 40, 200, 1200.
+    "table3 sensor M %": Pin(13.7, 18.0, (13.0, 13.7)),
+    "table3 sensor D %": Pin(1.1, 2.0, (0.90, 1.15)),
+    "table3 sensor K %": Pin(0.8, 1.5, (0.59, 0.75)),
+    "table3 observer M %": Pin(8.7, 12.0, (7.7, 8.7)),
+    "table3 observer D %": Pin(6.3, 8.5, (5.6, 6.3)),
+    "table3 observer K %": Pin(0.9, 1.5, (0.57, 0.89)),
+}
+
+
+def check_pin(name: str, value: float) -> None:
+    pin = PINS[name]
+    print(f"{name}: {value:.4g} (README {pin.readme}, limit {pin.limit})")
+    assert np.isfinite(value), f"{name} is not finite"
+    assert value <= pin.limit, f"{name} = {value:.4g} exceeds {pin.limit} (README {pin.readme})"
+
+
+def test_every_pin_limit_lies_above_its_readme_value_and_its_seed_spread():
+    for name, pin in PINS.items():
+        assert pin.seeds[0] <= pin.seeds[1] < pin.limit, name
+        assert pin.readme < pin.limit, name
 
 
 def _check_log(path, n_min):
@@ -25,54 +92,76 @@ def _check_log(path, n_min):
     return log
 
 
+def _figure(path):
+    assert path.is_file(), f"missing figure {path}"
+    assert path.stat().st_size > 10_000, f"{path} looks empty"
+
+
 @pytest.fixture(scope="module")
-def all_out(tmp_path_factory):
+def runs(tmp_path_factory):
+    """The README's protocols, seed 0, each through the CLI."""
     out = tmp_path_factory.mktemp("exp")
-    assert main(["experiment", "all", "--out", str(out), "--seed", "3", "--time-scale", "0.3"]) == 0
-    return out
+    for name in ("estimation", "drag", "contact"):
+        assert main(["experiment", name, "--out", str(out / name), "--seed", str(SEED)]) == 0
+    summaries = {name: json.loads((out / name / "summary.json").read_text())
+                 for name in ("estimation", "drag", "contact")}
+    return out, summaries
 
 
-def test_estimation_writes_table2_beside_the_paper_and_the_estimate_follows_the_truth(all_out):
-    summary = json.loads((all_out / "estimation" / "summary.json").read_text())
+def test_the_observer_estimate_holds_the_readme_table2_errors(runs):
+    out, summaries = runs
+    axes = summaries["estimation"]["axes"]
     for axis in ("x", "y", "z", "rx"):
-        row = summary["axes"][axis]
-        assert set(row) >= {"vs_truth", "vs_sensor", "paper"}
-        # A shortened run pushes hard and fast; the estimate must still track.
-        assert row["vs_truth"]["rms_error_pct"] < 10.0
-    log = _check_log(all_out / "estimation" / "log.npz", 5000)
+        assert set(axes[axis]) >= {"vs_truth", "vs_sensor", "paper"}
+        check_pin(f"estimation {axis} rms %", axes[axis]["vs_truth"]["rms_error_pct"])
+    check_pin("estimation x max", axes["x"]["vs_truth"]["max_error"])
+    check_pin("estimation rx max", axes["rx"]["vs_truth"]["max_error"])
+    log = _check_log(out / "estimation" / "log.npz", 28_000)
+    # The scripted pushes reach their peaks (25 N along x, 1.5 N m about x).
     assert np.max(np.abs(log["f_true"][:, 0])) == pytest.approx(25.0, rel=0.01)
-    assert (all_out / "estimation" / "fig4_5_estimation.png").stat().st_size > 10_000
+    assert np.max(np.abs(log["f_true"][:, 3])) == pytest.approx(1.5, rel=0.01)
+    _figure(out / "estimation" / "fig4_5_estimation.png")
 
 
-def test_drag_reports_estimated_minus_fitted_force_and_the_tool_moves(all_out):
-    summary = json.loads((all_out / "drag" / "summary.json").read_text())
+def test_the_dragged_tool_moves_as_eq18_says_within_the_readme_rms(runs):
+    out, summaries = runs
+    axes = summaries["drag"]["axes"]
     for axis in ("x", "y", "z"):
-        assert summary["axes"][axis]["displacement_range"] > 0.01
-        assert np.isfinite(summary["axes"][axis]["rms_est_minus_fit"])
-    assert summary["axes"]["rx"]["rotation_range"] > 0.05
+        # 25, 20, 13 N pushes through D_d = 250, 250, 125 N s/m move the tool 8-11 cm.
+        assert 0.07 < axes[axis]["displacement_range"] < 0.13, axis
+        check_pin(f"drag {axis} rms", axes[axis]["rms_est_minus_fit"])
+    assert 0.9 < axes["rx"]["rotation_range"] < 1.1
+    check_pin("drag rx rms", axes["rx"]["rms_est_minus_fit"])
     for name in ("fig7_drag_translation.png", "fig8_drag_rotation.png"):
-        assert (all_out / "drag" / name).stat().st_size > 10_000
-    _check_log(all_out / "drag" / "log.npz", 3000)
+        _figure(out / "drag" / name)
+    _check_log(out / "drag" / "log.npz", 21_000)
 
 
-def test_contact_runs_with_both_force_sources_and_identifies_the_admittance(all_out):
-    summary = json.loads((all_out / "contact" / "summary.json").read_text())
-    for source in ("sensor", "observer"):
-        run = summary["runs"][source]
-        assert run["contact_intervals_s"], "the tool never touched the obstacle"
-        ident = run["table3"]["identified"]
-        assert all(np.isfinite(v) for v in ident.values())
-        # The obstacle holds the tool back: it stays above the desired dip.
-        deepest = run["deepest_point"]
-        assert deepest["x_z"] > deepest["x_d_z"] + 0.005
-        assert deepest["measured_force"] > 5.0
-        assert run["max_y_error_in_contact"] < 0.02  # 3x faster than the paper here
-        log = _check_log(all_out / "contact" / source / "log.npz", 3000)
-        assert log["contact"].any()
-        assert (all_out / "contact" / source).glob("fig1*_contact_*.png")
+@pytest.mark.parametrize("source", ["sensor", "observer"])
+def test_contact_holds_the_readme_y_error_and_table3(runs, source):
+    out, summaries = runs
+    run = summaries["contact"]["runs"][source]
+    # Four contacts in 20 s: one per 5 s period of the z sine.
+    assert len(run["contact_intervals_s"]) == 4
+    check_pin(f"contact {source} y error mm", 1000.0 * run["max_y_error_in_contact"])
+    errors = run["table3"]["error_pct"]
+    for name in ("M", "D", "K"):
+        check_pin(f"table3 {source} {name} %", errors[name])
+    # The obstacle holds the tool back: it stays above the desired dip.
+    deepest = run["deepest_point"]
+    assert deepest["x_z"] > deepest["x_d_z"] + 0.015
+    log = _check_log(out / "contact" / source / "log.npz", 20_000)
+    assert 0.2 < log["contact"].mean() < 0.3
+    fig = {"sensor": "fig10_contact_sensor.png", "observer": "fig11_contact_observer.png"}[source]
+    _figure(out / "contact" / source / fig)
 
 
-def test_the_report_holds_our_tables_beside_the_papers_with_figures(all_out):
-    report = (all_out / "report.md").read_text()
+def test_the_report_holds_our_tables_beside_the_papers_with_figures(runs, tmp_path):
+    _, summaries = runs
+    report = (tmp_path / "report.md")
+    assert write_report(str(tmp_path), summaries) == str(report)
+    text = report.read_text()
     for needle in ("Table 2", "Table 3", "paper", "5.53", "1228.8", "![estimation]"):
-        assert needle in report
+        assert needle in text, needle
+    ours = summaries["estimation"]["axes"]["x"]["vs_truth"]["max_error"]
+    assert f"| Max. error (ours) | {ours:.2f} N" in text
