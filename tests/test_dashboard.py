@@ -1,8 +1,9 @@
 """The dashboard against the real control loop, without a browser.
 
 Gizmo drags are fed through viser's own message dispatch (the code a
-websocket message from a browser runs), so the phase handling, the pose
-update and the callback ordering are viser's.  Slider input goes through the
+websocket message from a browser runs, guard included:
+``dispatch_client_message``), so the phase handling, the pose update and
+the callback ordering are viser's.  Slider input goes through the
 widget handles, which run the same callbacks a browser edit does.  The
 loop is driven tick by tick with ``run_ticks`` where the physics is checked
 (deterministic in simulated time), and runs on its own thread where the
@@ -11,11 +12,9 @@ test is that bad input does not stop it.
 
 from __future__ import annotations
 
-import asyncio
 import io
 import logging
 import time
-import types
 
 import numpy as np
 import pytest
@@ -31,6 +30,8 @@ from app.dashboard import (
     warn_if_public,
 )
 from app.runtime.loop import ControlLoop
+from app.dashboard import SUPPORTED_VISER, UnsupportedViser, check_viser_version
+from app.dashboard._viser_guard import dispatch_client_message
 from app.dashboard.scene import ANCHOR_LINKS, load_gen3_visuals
 from controller.admittance import AdmittanceParameters
 
@@ -52,11 +53,7 @@ def wait_for(condition, timeout=5.0, what="condition"):
 
 def send(dash: Dashboard, message) -> None:
     """Dispatch a client message exactly as viser does for one from a websocket."""
-    server = dash.server
-    future = asyncio.run_coroutine_threadsafe(
-        server._websock_server._handle_incoming_message(CLIENT, message), server._event_loop
-    )
-    future.result(timeout=5.0)
+    dispatch_client_message(dash.server, CLIENT, message)
 
 
 def drag_to(dash: Dashboard, position) -> None:
@@ -149,6 +146,17 @@ def test_presets_file_holds_the_papers_parameter_sets():
     for params in presets.values():
         for s in PARAMETER_SPECS:
             assert s.low <= parameter_value(params, s) <= s.high, s.label
+
+
+def test_the_viser_guard_accepts_the_installed_viser_and_refuses_others_naming_the_range():
+    import viser
+
+    assert check_viser_version() == viser.__version__
+    assert SUPPORTED_VISER[0] <= tuple(int(p) for p in viser.__version__.split(".")[:3]) < SUPPORTED_VISER[1]
+    for version in ("1.0.9", "1.2.0", "2.0.0", "0.2.7"):
+        with pytest.raises(UnsupportedViser, match=r"viser >= 1\.1\.0, < 1\.2\.0"):
+            check_viser_version(version)
+    check_viser_version("1.1.99")
 
 
 def test_dashboard_binds_to_this_machine_by_default_and_warns_for_all_interfaces(stepped, caplog):
@@ -281,17 +289,13 @@ def test_plots_show_the_loops_history(stepped, drags):
     assert "Hz" in dash.status.content and "p99" in dash.status.content
 
 
-def test_record_sends_the_last_seconds_as_an_npz_download(stepped, drags):
+def test_record_returns_the_last_seconds_as_an_npz_file(stepped, drags):
     dash, loop = stepped
     loop.run_ticks(1200)
     set_slider(dash, "record_seconds", 1.0)
-    sent = []
-    client = types.SimpleNamespace(
-        send_file_download=lambda name, content, save_immediately=False: sent.append((name, content)),
-        add_notification=lambda *a, **k: None)
-    dash._on_record(types.SimpleNamespace(client=client, client_id=CLIENT))
-    assert len(sent) == 1 and sent[0][0].endswith(".npz")
-    data = np.load(io.BytesIO(sent[0][1]))
+    name, content = dash.controls.recording()
+    assert name.endswith("-1s.npz")
+    data = np.load(io.BytesIO(content))
     assert len(data["t"]) == 1000
     np.testing.assert_allclose(np.diff(data["t"]), 1e-3, rtol=1e-6)
 
@@ -344,30 +348,24 @@ def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_
         np.testing.assert_array_equal(getattr(snap.admittance, name), getattr(before, name))
 
 
-def run_handler(dash: Dashboard, handler) -> None:
-    """Run a button handler on viser's event loop, as a click would."""
-    event = types.SimpleNamespace(client=None, client_id=CLIENT, target=None)
-    asyncio.run_coroutine_threadsafe(handler(event), dash.server._event_loop).result(timeout=5.0)
-
-
 def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drags):
     dash, loop = stepped
     loop.run_ticks(20)
     assert loop.snapshot().fault is None, loop.snapshot().fault
-    run_handler(dash, dash._on_pause)
+    dash.controls.toggle_pause()
     assert dash.pause_button.label == "Resume"
     t0 = loop.snapshot().t
     loop.run_ticks(200)
     assert loop.snapshot().t == t0, "paused: simulated time stands still"
     set_slider(dash, "steps", 20)
-    run_handler(dash, dash._on_step)
+    dash.controls.single_step()
     loop.run_ticks(200)
     assert loop.snapshot().t == pytest.approx(t0 + 0.020, abs=1e-9)
-    run_handler(dash, dash._on_pause)
+    dash.controls.toggle_pause()
     assert dash.pause_button.label == "Pause"
     loop.run_ticks(200)
     assert loop.snapshot().t == pytest.approx(t0 + 0.220, abs=1e-9)
-    run_handler(dash, dash._on_reset)
+    dash.controls.reset()
     assert loop.snapshot().t == 0.0
     dash.update_plots()
     adm = loop.snapshot().admittance

@@ -1,4 +1,26 @@
-"""The viser dashboard: the arm live, wrench arrows, drag, admittance controls, plots."""
+"""The viser dashboard: the arm live, wrench arrows, drag, admittance controls, plots.
 
-from .dashboard import *  # noqa: F401,F403  (re-exported until the split lands)
-from .dashboard import __all__  # noqa: F401
+Modules, one concern each: ``server`` (lifecycle, publisher thread,
+``serve()``, network exposure), ``scene`` (meshes on link frames, tool,
+x_d, obstacle, arrows), ``meshes`` (the Gen3's visual meshes), ``drag``
+(the gizmo), ``controls`` and ``admittance_panel`` (the folders and their
+setters), ``widgets`` (accepted values, refusal), ``parameters`` and
+``presets`` (what the admittance widgets set), ``plots``, ``status``,
+``styles`` (colours, arrows, legend) and ``_viser_guard``, the only module
+that touches viser's internals.
+"""
+
+from ._viser_guard import SUPPORTED_VISER, UnsupportedViser, check_viser_version
+from .parameters import (ORIENTATION_LABELS, PARAMETER_SPECS, ParameterSpec, lambda_markdown,
+                         parameter_value, with_parameter)
+from .presets import PRESETS_PATH, Preset, load_presets
+from .server import Dashboard, dashboard_loop_config, is_public_host, serve, warn_if_public
+from .styles import ARROW_OFFSET, ARROW_STYLE, DEFAULT_ARROW_SCALE, legend_markdown
+
+__all__ = [
+    "ARROW_OFFSET", "ARROW_STYLE", "DEFAULT_ARROW_SCALE", "Dashboard", "ORIENTATION_LABELS",
+    "PARAMETER_SPECS", "PRESETS_PATH", "ParameterSpec", "Preset", "SUPPORTED_VISER",
+    "UnsupportedViser", "check_viser_version", "dashboard_loop_config",
+    "is_public_host", "lambda_markdown", "legend_markdown", "load_presets", "parameter_value",
+    "serve", "warn_if_public", "with_parameter",
+]

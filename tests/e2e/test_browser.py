@@ -73,6 +73,41 @@ def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
     return page
 
 
+def page_link_poses(page) -> dict[str, tuple[list, list]]:
+    """(wxyz, position) of every ``/robot/<link>`` frame as the page's scene holds it."""
+    return page.evaluate(
+        "() => { const d = window.__viserMutable.nodePoseData; const out = {};"
+        " for (const k of Object.keys(d)) if (/^\\/robot\\/[^/]+$/.test(k) && d[k])"
+        " out[k.slice(7)] = [d[k].wxyz, d[k].position]; return out; }")
+
+
+def poses_match(page, snap, atol: float = 1e-6) -> bool:
+    """The page shows the arm of ``snap``: every link's position and rotation
+    (the page's quaternion turned into a matrix by scipy, an independent reference)."""
+    from scipy.spatial.transform import Rotation
+
+    from app.dashboard.scene import ANCHOR_LINKS
+
+    shown = page_link_poses(page)
+    if set(shown) != set(ANCHOR_LINKS):
+        return False
+    for name, T in zip(ANCHOR_LINKS, snap.link_poses):
+        wxyz, position = shown[name]
+        R = Rotation.from_quat([*wxyz[1:], wxyz[0]]).as_matrix()
+        if not (np.allclose(position, T[:3, 3], atol=atol) and np.allclose(R, T[:3, :3], atol=atol)):
+            return False
+    return True
+
+
+def wait_until(condition, timeout: float = 15.0, what: str = "condition") -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
 def largest_canvas(page) -> tuple[int, int]:
     return tuple(page.evaluate(
         "() => Array.from(document.querySelectorAll('canvas'))"
@@ -112,64 +147,100 @@ def png_pixels(data: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
 
 
-def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_controller(tmp_path):
+@pytest.fixture()
+def live():
+    """The app with its loop paused (SwiftShader compiles its shaders on the
+    CPU while a page loads, which the 1 kHz thread would otherwise share on 2
+    cores), and a function that launches one more headless Chromium; all
+    closed at the end."""
     chromium = chromium_path()
     if chromium is None:
         pytest.skip("Chromium not found: apt-get install chromium (see .ci/run); "
                     "playwright's own browser download is not used")
     sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
     loop, dash = start_app()
-    # Paused while the page loads: SwiftShader compiles its shaders on the CPU,
-    # which the 1 kHz thread would otherwise share (2 cores); resumed below.
     loop.pause()
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
-            try:
-                page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
-                assert page.get_by_text("Connecting...").count() == 0
-
-                width, height = largest_canvas(page)
-                assert width > 100 and height > 100, (width, height)
-                page.wait_for_timeout(1_000)  # let the renderer draw a few frames
-                shot = page.screenshot(path=str(tmp_path / "dashboard.png"))
-                pixels = png_pixels(shot)
-                assert pixels.std() > 10.0
-                assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 100
-                # The scene part (left of the control panel) is not blank either.
-                scene = pixels[:, : pixels.shape[1] // 2]
-                assert scene.std() > 5.0
-
-                labels = page.evaluate(
-                    "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
-                missing = [label for label in SLIDER_LABELS if label not in labels]
-                assert not missing, missing
-
-                loop.resume()
-                t_resumed = loop.snapshot().t
-                box = slider_number_input(page, "D_d y [N s/m]")
-                assert box.input_value() == "250"
-                box.fill("400")
-                deadline = time.monotonic() + 10.0
-                while time.monotonic() < deadline:
-                    if loop.snapshot().admittance.D_d[1] == 400.0:
-                        break
-                    time.sleep(0.05)
-                np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
-
-                # A damping of 0 typed in the browser is refused, visibly, and reverted.
-                box = slider_number_input(page, "D_d x [N s/m]")
-                box.fill("0")
-                page.get_by_text("D_d x [N s/m]: refused").first.wait_for(timeout=15_000)
-                np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
-                assert dash.fields["D_d x [N s/m]"].handle.value == 250.0
-                snap = loop.snapshot()
-                assert loop.running and snap.fault is None and snap.t > t_resumed
-            finally:
-                browser.close()
+            yield loop, dash, lambda: p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
     finally:
         dash.stop()
         loop.stop()
+
+
+def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_controller(live, tmp_path):
+    loop, dash, launch = live
+    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    assert page.get_by_text("Connecting...").count() == 0
+
+    width, height = largest_canvas(page)
+    assert width > 100 and height > 100, (width, height)
+    page.wait_for_timeout(1_000)  # let the renderer draw a few frames
+    shot = page.screenshot(path=str(tmp_path / "dashboard.png"), timeout=120_000)  # a loaded CPU
+    pixels = png_pixels(shot)
+    assert pixels.std() > 10.0
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 100
+    # The scene part (left of the control panel) is not blank either.
+    scene = pixels[:, : pixels.shape[1] // 2]
+    assert scene.std() > 5.0
+
+    labels = page.evaluate(
+        "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
+    missing = [label for label in SLIDER_LABELS if label not in labels]
+    assert not missing, missing
+
+    loop.resume()
+    t_resumed = loop.snapshot().t
+    box = slider_number_input(page, "D_d y [N s/m]")
+    assert box.input_value() == "250"
+    box.fill("400")
+    wait_until(lambda: loop.snapshot().admittance.D_d[1] == 400.0, 10.0, "D_d y = 400")
+    np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
+
+    # A damping of 0 typed in the browser is refused, visibly, and reverted.
+    box = slider_number_input(page, "D_d x [N s/m]")
+    box.fill("0")
+    page.get_by_text("D_d x [N s/m]: refused").first.wait_for(timeout=15_000)
+    np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
+    wait_until(lambda: box.input_value() == "250", what="the box to show the kept 250")
+    snap = loop.snapshot()
+    assert loop.running and snap.fault is None and snap.t > t_resumed
+
+
+def test_a_second_browser_sees_the_same_arm_and_closing_it_leaves_the_first_working(live):
+    loop, dash, launch = live
+    first_browser, second_browser = launch(), launch()
+    first = open_page(first_browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+    second = open_page(second_browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+    # Move the arm somewhere else than its start, then hold it still.
+    start = loop.snapshot().link_poses[-1][:3, 3].copy()
+    loop.resume()
+    loop.set_drag_target(loop.snapshot().tool_position + [0.0, 0.06, 0.03])
+    wait_until(lambda: loop.snapshot().t > 0.5, what="the loop to run")
+    loop.set_drag_target(None)
+    loop.pause()
+    time.sleep(0.2)  # the last snapshot of the paused loop
+    snap = loop.snapshot()
+    assert np.linalg.norm(snap.link_poses[-1][:3, 3] - start) > 0.005, "the arm moved"
+    for page, who in ((first, "first"), (second, "second")):
+        wait_until(lambda: poses_match(page, snap), what=f"the {who} browser's arm")
+    loop.resume()
+    # A value set in the first browser shows in the second.
+    slider_number_input(first, "D_d y [N s/m]").fill("400")
+    wait_until(lambda: loop.snapshot().admittance.D_d[1] == 400.0, what="D_d y = 400")
+    wait_until(lambda: slider_number_input(second, "D_d y [N s/m]").input_value() == "400",
+               what="the second browser's D_d y")
+    second_browser.close()
+    # The first browser still drives the loop.
+    t_closed = loop.snapshot().t
+    slider_number_input(first, "D_d y [N s/m]").fill("300")
+    wait_until(lambda: loop.snapshot().admittance.D_d[1] == 300.0, what="D_d y = 300")
+    wait_until(lambda: loop.snapshot().t > t_closed + 0.2, what="the loop to keep ticking")
+    wait_until(lambda: len(dash.server.get_clients()) == 1, what="the server to drop the second")
+    assert first.get_by_text("Connected", exact=True).count() >= 1
+    assert loop.running and loop.snapshot().fault is None
+    wait_until(lambda: poses_match(first, loop.snapshot(), atol=5e-3),
+               what="the first browser to follow the arm")
 
 
 def write_readme_screenshot(path: str = os.path.join(ROOT, "static", "dashboard.png")) -> str:

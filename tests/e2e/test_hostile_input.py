@@ -107,6 +107,20 @@ class RawClient:
         return next(m["uuid"] for m in self.since(0)
                     if m.get("props", {}).get("label") == label and "uuid" in m)
 
+    def status_uuid(self) -> str:
+        """The status line: the markdown widget that shows the control rate
+        (markdown travels as ``_markdown`` in props and updates)."""
+        def find():
+            for m in self.since(0):
+                fields = m.get("props") if m["type"] == "GuiMarkdownMessage" else (
+                    m.get("updates") if m["type"] == "GuiUpdateMessage" else None)
+                if isinstance(fields, dict) and "Hz** control" in str(fields.get("_markdown", "")):
+                    return m["uuid"]
+            return None
+
+        wait(lambda: find() is not None, what="the status line in the stream")
+        return find()
+
     def notifications(self, start: int = 0) -> list[str]:
         return [f"{m['props']['title']}: {m['props']['body']}" for m in self.since(start)
                 if m["type"] == "NotificationShowMessage"]
@@ -290,10 +304,13 @@ def test_an_update_of_anything_but_the_value_is_refused_and_the_widget_keeps_wor
     field = dash.fields[D_X]
     before = loop.snapshot().admittance
     hostile = RawClient(url)
-    hostile.send(gui_update(hostile.uuid(D_X), INTERNALS[name]))
+    field_uuid = hostile.uuid(D_X)
+    hostile.send(gui_update(field_uuid, INTERNALS[name]))
     time.sleep(0.3)
     assert loop.snapshot().admittance is before
-    assert field.handle.label == D_X and not field.handle._impl.removed
+    assert field.handle.label == D_X
+    assert not [m for m in bystander.since(0)
+                if m["type"] == "GuiRemoveMessage" and m.get("uuid") == field_uuid]
     # The widget still works for the honest user afterwards.
     new = 250.0 + 1.0 + list(INTERNALS).index(name)
     _legit_change_reaches_the_loop(app, new)
@@ -347,10 +364,10 @@ def test_a_malformed_gizmo_pose_is_refused_and_the_scene_keeps_updating(app, url
     mark = bystander.count()
     wait(lambda: any(m["type"] == "SetPositionMessage" and m.get("name") == "/drag"
                      for m in bystander.since(mark)), what="the gizmo to follow the tool")
-    status = dash.status.uuid if hasattr(dash.status, "uuid") else dash.status._impl.uuid
+    status = bystander.status_uuid()
     wait(lambda: any(m["type"] == "GuiUpdateMessage" and m["uuid"] == status
                      for m in bystander.since(mark)), what="status line updates")
-    assert dash._publish_errors == 0
+    assert dash.publish_errors == 0
     hostile.close()
     assert_still_serving(app, bystander)
 

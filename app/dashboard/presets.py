@@ -1,0 +1,78 @@
+"""Named admittance parameter sets, read from ``assets/presets.json``.
+
+Contract: :func:`load_presets` returns every preset as validated
+``AdmittanceParameters`` or raises :class:`~controller.errors.InvalidParameter`
+naming the file and the preset that is wrong.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from controller.admittance import AdmittanceParameters
+from controller.errors import InvalidParameter
+
+from app.paths import asset_path
+
+from .parameters import PARAM_FIELDS
+
+PRESETS_PATH = str(asset_path("presets.json"))
+#: The preset menu's entry for hand-edited parameters.
+CUSTOM = "(custom)"
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named set of admittance parameters read from ``assets/presets.json``."""
+
+    name: str
+    note: str
+    params: AdmittanceParameters
+
+
+def _preset_params(entry: dict) -> AdmittanceParameters:
+    values = {k: np.array(entry[k], dtype=float).reshape(3) for k in PARAM_FIELDS if k in entry}
+    for k in ("M_d", "D_d", "K_d"):
+        if k not in values:
+            raise InvalidParameter(f"{k} is missing")
+    if "orientation" in entry:
+        values["orientation"] = entry["orientation"]
+    return AdmittanceParameters(**values)
+
+
+def load_presets(path: str | None = None) -> tuple[Preset, ...]:
+    """Read the presets file.
+
+    Raises:
+        InvalidParameter: the file is missing, not JSON, or a preset is
+            invalid (the message names the preset).
+    """
+    path = path or PRESETS_PATH
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError) as exc:
+        raise InvalidParameter(f"cannot read presets {path}: {exc}") from None
+    entries = data.get("presets") if isinstance(data, dict) else None
+    if not isinstance(entries, list) or not entries:
+        raise InvalidParameter(f"{path}: expected a non-empty list under 'presets'")
+    presets = []
+    for entry in entries:
+        name = entry.get("name") if isinstance(entry, dict) else None
+        if not isinstance(name, str) or not name:
+            raise InvalidParameter(f"{path}: every preset needs a name, got {entry!r}")
+        try:
+            params = _preset_params(entry)
+        except (TypeError, ValueError) as exc:
+            raise InvalidParameter(f"preset {name!r}: {exc}") from None
+        presets.append(Preset(name=name, note=str(entry.get("note", "")), params=params))
+    names = [p.name for p in presets]
+    if len(set(names)) != len(names) or CUSTOM in names:
+        raise InvalidParameter(f"{path}: preset names must be unique, got {names}")
+    return tuple(presets)
+
+
+__all__ = ["CUSTOM", "PRESETS_PATH", "Preset", "load_presets"]

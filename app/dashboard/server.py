@@ -1,0 +1,325 @@
+"""The dashboard's lifecycle: the viser server, its panels, the publisher thread, ``serve()``.
+
+Threads and data flow::
+
+    ControlLoop (1 kHz thread)  --snapshot()/history()-->  publisher thread (>= 30 Hz)
+          ^                                                   |  scene poses, arrows
+          |  set_*() commands (never block)                   v  plots, status (10 Hz)
+    viser callbacks (event loop)  <--- browser ---  viser server (websocket)
+
+Contract: the dashboard never touches the plant or the controller; it only
+posts commands to :class:`app.runtime.loop.ControlLoop` and reads its
+snapshots.  It binds 127.0.0.1 unless told otherwise; binding every
+interface logs a warning (:func:`warn_if_public`: there is no
+authentication).  Malformed browser messages are refused before viser
+applies them (``_viser_guard``).
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import threading
+import time
+
+from controller.validation import finite_number
+
+from ._viser_guard import check_viser_version, install_message_guard
+from .admittance_panel import AdmittancePanel
+from .controls import Controls
+from .drag import Drag
+from .plots import Plots
+from .presets import load_presets
+from .scene import SceneView
+from .status import StatusLine, status_markdown
+from .styles import legend_markdown
+from .widgets import Widgets
+
+log = logging.getLogger(__name__)
+
+
+def is_public_host(host: str) -> bool:
+    """True when ``host`` binds every interface (reachable from other machines)."""
+    return host.strip() in ("0.0.0.0", "", "::", "[::]", "*")
+
+
+def warn_if_public(host: str) -> bool:
+    """Log a warning when ``host`` exposes the dashboard beyond this machine."""
+    if is_public_host(host):
+        log.warning(
+            "dashboard bound to %s (all interfaces): anyone on the network can drive the "
+            "simulated robot; there is no authentication. Use --host 127.0.0.1 to keep it local.",
+            host or "''",
+        )
+        return True
+    return False
+
+
+def url_for(host: str, port: int) -> str:
+    """The address to open in a browser for a server bound to ``host``."""
+    if is_public_host(host):
+        host = "127.0.0.1"
+    if ":" in host:
+        host = f"[{host}]"
+    return f"http://{host}:{port}"
+
+
+def start_viser(host: str, port: int, switch_interval: float | None):
+    """A started ``viser.ViserServer`` (version-checked), logging a warning for a public host."""
+    check_viser_version()
+    import viser
+
+    warn_if_public(host)
+    if switch_interval is not None and sys.getswitchinterval() > switch_interval:
+        sys.setswitchinterval(switch_interval)
+    return viser.ViserServer(host=host, port=port, verbose=False)
+
+
+class Dashboard:
+    """viser server showing one :class:`app.runtime.loop.ControlLoop`.
+
+    Args:
+        loop: the control loop (started and stopped by its owner).
+        host: interface to bind; 127.0.0.1 keeps it on this machine.
+        port: TCP port (0 = any free port; viser also moves up from a busy one).
+        publish_hz: scene update rate [Hz] (>= 30 recommended).
+        plot_hz: plot and status update rate [Hz].
+        plot_seconds: time window of the plots [s].
+        presets_path: presets file (default ``assets/presets.json``).
+        meshes: load the Gen3 meshes (False: frames only, for quick tests).
+        switch_interval: Python's thread switch interval [s] set on start
+            (None leaves it); a short one bounds how long the publisher and
+            viser's threads hold the GIL while the 1 kHz thread waits
+            (README, "Real time").
+    """
+
+    def __init__(self, loop, host: str = "127.0.0.1", port: int = 8080, *,
+                 publish_hz: float = 30.0, plot_hz: float = 10.0, plot_seconds: float = 10.0,
+                 presets_path: str | None = None, meshes: bool = True,
+                 switch_interval: float | None = 5e-4) -> None:
+        self.loop = loop
+        self.switch_interval = (None if switch_interval is None
+                                else finite_number(switch_interval, "switch_interval", 1e-5, 0.1))
+        self.host = str(host)
+        self.port = int(port)
+        self.publish_hz = finite_number(publish_hz, "publish_hz", 1.0, 240.0)
+        self.plot_hz = finite_number(plot_hz, "plot_hz", 0.5, 60.0)
+        self.plot_seconds = finite_number(plot_seconds, "plot_seconds", 1.0, 120.0)
+        self.presets = load_presets(presets_path)
+        self._meshes = bool(meshes)
+        self.server = None
+        self.widgets = Widgets(on_refused=self._show_status)
+        self._publish_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._last_snapshot = None
+        self._last_plot = 0.0
+        self.publish_errors = 0
+
+    # ------------------------------------------------------------ lifecycle
+    @property
+    def url(self) -> str:
+        """Address to open in a browser."""
+        return url_for(self.host, self.server.get_port() if self.server is not None else self.port)
+
+    def start(self) -> None:
+        """Start the viser server, build the scene and GUI, start publishing."""
+        if self.server is not None:
+            return
+        self.server = start_viser(self.host, self.port, self.switch_interval)
+        install_message_guard(self.server, self.widgets.refuse)
+        try:
+            snap = self.loop.snapshot()
+            self._build(snap)
+            self.publish(snap)
+            self.update_plots()
+        except BaseException:
+            self.server.stop()
+            self.server = None
+            raise
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name="vdc-dashboard-publish", daemon=True)
+        self._thread.start()
+        self._raise_threads()
+        log.info("dashboard at %s", self.url)
+
+    def _build(self, snap) -> None:
+        server, gui = self.server, self.server.gui
+        self.scene = SceneView(server, meshes=self._meshes, between_ticks=self._between_ticks)
+        self.drag = Drag(server, self.loop, self.widgets.refuse, snap.tool_position)
+        gui.configure_theme(control_width="large", show_share_button=False)
+        self.status = StatusLine(gui)
+        self.legend = gui.add_markdown(legend_markdown(self.scene.arrow_scale))
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Control"):
+            self.controls = Controls(self.loop, self.widgets, self.scene, self.legend, snap)
+            self.controls.drag_folder(gui)
+            self.admittance = AdmittancePanel(gui, self.loop, self.widgets, self.presets,
+                                              snap.admittance)
+            self.controls.simulation_folder(gui, snap)
+            self.controls.record_folder(gui)
+            self.controls.view_folder(gui)
+        with tabs.add_tab("Plots"):
+            self.plots = Plots(gui, snap.power_flows.keys(), ring=int(self.plot_seconds * 40),
+                               between_ticks=self._between_ticks)
+
+    def _raise_threads(self) -> None:
+        """Viser's threads and ours share the GIL with the control thread:
+        they join its real-time class when it has one (``app.runtime.realtime``)."""
+        raise_threads = getattr(self.loop, "raise_companion_threads", None)
+        if raise_threads is not None:
+            raise_threads()
+
+    def _between_ticks(self) -> None:
+        """Wait for a gap between control ticks before the next piece of work
+        (each piece is well under the gap; ``ControlLoop.wait_between_ticks``)."""
+        wait = getattr(self.loop, "wait_between_ticks", None)
+        if wait is not None:
+            wait()
+
+    def stop(self) -> None:
+        """Stop publishing and the server (the loop keeps its own lifecycle)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+            self._thread = None
+        if self.server is not None:
+            self.server.stop()
+            self.server = None
+
+    def __enter__(self) -> "Dashboard":
+        self.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    def _run(self) -> None:
+        period = 1.0 / self.publish_hz
+        next_t = time.perf_counter()
+        last_raise = next_t
+        while not self._stop.is_set():
+            try:
+                self.publish()
+                now = time.perf_counter()
+                if now - self._last_plot >= 1.0 / self.plot_hz:
+                    self._last_plot = now
+                    self.update_plots()
+                if now - last_raise >= 1.0:  # viser starts pool threads on demand
+                    last_raise = now
+                    self._raise_threads()
+            except Exception:  # the publisher must outlive any bad snapshot
+                self.publish_errors += 1
+                if self.publish_errors <= 5 or self.publish_errors % 100 == 0:
+                    log.exception("dashboard publish failed (%d)", self.publish_errors)
+            next_t += period
+            delay = next_t - time.perf_counter()
+            if delay < -period:
+                next_t = time.perf_counter()  # fell behind: do not burst
+            elif delay > 0:
+                self._stop.wait(delay)
+
+    # ------------------------------------------------------- the published
+    # Shorthands for the handles that tests and tools look at.
+    @property
+    def fields(self):
+        return self.widgets.fields
+
+    @property
+    def arrows(self):
+        return self.scene.arrows
+
+    @property
+    def gizmo(self):
+        return self.drag.gizmo
+
+    @property
+    def lambdas(self):
+        return self.admittance.lambdas
+
+    @property
+    def pause_button(self):
+        return self.controls.pause_button
+
+    def publish(self, snap=None) -> None:
+        """Copy one snapshot into the scene (called by the publisher thread)."""
+        with self._publish_lock:
+            snap = snap if snap is not None else self.loop.snapshot()
+            if snap is self._last_snapshot and not self.scene.stale:
+                return
+            self._last_snapshot = snap
+            self.plots.sample_power(snap.t, snap.power_flows)
+            self.scene.draw(snap, inside_atomic=self.drag.follow)
+
+    def sync_widgets(self, snap) -> None:
+        """Copy values changed behind our back (reset, API) into the widgets."""
+        force, self.controls.force_sync = self.controls.force_sync, False
+        observed = {**self.admittance.observed(snap.admittance), **self.controls.observed(snap)}
+        changed = self.widgets.sync(observed, force)
+        if force or changed & set(self.admittance.observed(snap.admittance)):
+            self.admittance.changed_behind_our_back(snap.admittance)
+        self.controls.sync_pause(snap)
+
+    def _show_status(self, snap=None) -> None:
+        if self.server is None or not hasattr(self, "controls"):
+            return  # not built yet
+        snap = snap if snap is not None else self.loop.snapshot()
+        realtime = None
+        if getattr(getattr(self.loop, "config", None), "realtime", None) is not None:
+            realtime = getattr(self.loop, "realtime_status", None)
+        self.status.show(status_markdown(snap, paused=self.controls.paused, realtime=realtime,
+                                         error=self.widgets.recent_error()))
+
+    def update_plots(self) -> None:
+        """Resend the plot windows and the status (10-20 Hz)."""
+        snap = self.loop.snapshot()
+        self._between_ticks()
+        self.sync_widgets(snap)
+        self._between_ticks()
+        self._show_status(snap)
+        self._between_ticks()
+        self.plots.show(self.loop.history(self.plot_seconds))
+
+
+def dashboard_loop_config(realtime: bool = True):
+    """The loop settings of ``vdc-lab`` (and of its browser benchmark):
+    defaults, plus real-time scheduling unless ``realtime`` is False."""
+    from app.runtime.loop import LoopConfig
+    from app.runtime.realtime import RealtimeConfig
+
+    return LoopConfig(realtime=RealtimeConfig() if realtime else None)
+
+
+def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
+          realtime: bool = True) -> int:
+    """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
+
+    Args:
+        host: interface to bind (127.0.0.1 by default; 0.0.0.0 warns).
+        port: TCP port.
+        loop: an existing ControlLoop (default: a new one, ``dashboard_loop_config``).
+        open_seconds: stop after this long (None: run until interrupted).
+        realtime: ask for real-time scheduling (``app.runtime.realtime``;
+            ignored with ``loop``).
+    """
+    from app.runtime.loop import ControlLoop
+
+    loop = loop or ControlLoop(dashboard_loop_config(realtime))
+    loop.start()
+    dashboard = Dashboard(loop, host=host, port=port)
+    try:
+        dashboard.start()
+        print(f"vdc-lab dashboard: {dashboard.url}", flush=True)
+        deadline = None if open_seconds is None else time.monotonic() + open_seconds
+        while deadline is None or time.monotonic() < deadline:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        dashboard.stop()
+        loop.stop()
+    return 0
+
+
+__all__ = ["Dashboard", "dashboard_loop_config", "is_public_host", "serve", "url_for",
+           "warn_if_public"]

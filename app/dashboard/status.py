@@ -1,0 +1,56 @@
+"""The status line: control rate, tick times, pause, contact, faults, warnings, refusals.
+
+Contract: :func:`status_markdown` is pure (a snapshot in, markdown out);
+:class:`StatusLine` sends it only when it changed.
+"""
+
+from __future__ import annotations
+
+
+def status_markdown(snap, *, paused: bool, realtime=None, error: str | None = None) -> str:
+    """The status text for ``snap``.
+
+    Args:
+        snap: a ``Snapshot`` of the loop.
+        paused: what the dashboard believes (a paused loop publishes nothing).
+        realtime: the loop's ``RealtimeStatus`` when real time was requested, else None.
+        error: the last refused input, if recent.
+    """
+    parts = [
+        f"**{snap.rate_hz:.0f} Hz** control · tick p50 **{snap.tick_p50_us:.0f} µs** / "
+        f"p99 **{snap.tick_p99_us:.0f} µs** · real-time factor **{snap.real_time_factor:.2f}** · "
+        f"t = {snap.t:.2f} s" + (" · **paused**" if paused else ""),
+    ]
+    if snap.missed_deadlines:
+        parts.append(f"missed deadlines: {snap.missed_deadlines}")
+    if realtime is not None:
+        parts.append("scheduling: " + ("real-time" if realtime.realtime else "normal priority")
+                     + (f" ({realtime.reasons[0]})" if realtime.reasons else ""))
+    if snap.in_contact:
+        parts.append("in contact with the obstacle")
+    if snap.fault:
+        parts.append(f"⛔ **fault: {snap.fault}**: safe damped hold; press Resume to continue")
+    for w in snap.warnings[-3:]:
+        parts.append(f"⚠️ {w}")
+    if error is not None:
+        parts.append(f"❌ refused: {error}")
+    return "  \n".join(parts)
+
+
+class StatusLine:
+    """A markdown widget holding the status text."""
+
+    def __init__(self, gui) -> None:
+        # No panel label: the header keeps viser's "Connecting..."/"Connected" state.
+        self.handle = gui.add_markdown("Starting...")
+
+    @property
+    def content(self) -> str:
+        return self.handle.content
+
+    def show(self, text: str) -> None:
+        if self.handle.content != text:
+            self.handle.content = text
+
+
+__all__ = ["StatusLine", "status_markdown"]
