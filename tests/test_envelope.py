@@ -119,3 +119,15 @@ def test_the_packaged_envelope_is_in_force_in_the_simulation_and_names_its_reaso
     bad = section53_admittance().replace(M_d=[200.0, 200.0, 60.0])  # M_d/D_d = 0.3 s on z
     with pytest.raises(RefusedCommand, match=r"M_d/D_d = 0.3 s on z: \w.* in the sweep"):
         sim.controller.check_admittance(bad)
+
+
+def test_a_value_the_dashboard_sends_outside_the_envelope_is_refused_with_the_sweeps_reason():
+    from app.runtime.loop import ControlLoop
+
+    loop = ControlLoop()  # not started: set_admittance checks in the caller's thread
+    try:
+        slider = section53_admittance().replace(M_d=[200.0, 200.0, 60.0])  # M_d/D_d z = 0.3 s
+        with pytest.raises(RefusedCommand, match=r"^M_d/D_d = 0.3 s on z: .* in the sweep"):
+            loop.set_admittance(slider)
+    finally:
+        loop.stop()
