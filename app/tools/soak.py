@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import InvalidParameter, VdcError
+from controller.errors import InvalidParameter, RefusedCommand, VdcError
 
 from app.runtime.loop import ControlLoop, LoopConfig
 from app.simulation import TICK
@@ -266,7 +266,11 @@ def _random_event(loop: ControlLoop, rng: np.random.Generator, report: SoakRepor
         loop.set_drag_target(snap.tool_position + rng.uniform(-0.12, 0.12, 3))
         return "drag"
     if event < 0.08:
-        loop.set_admittance(_random_admittance(rng))
+        try:
+            loop.set_admittance(_random_admittance(rng))
+        except RefusedCommand:  # well-formed but outside the measured envelope
+            report.refused_inputs += 1
+            return "admittance outside the envelope"
         report.accepted_inputs += 1
     elif event < 0.10:
         report.scenario_switches += 1
