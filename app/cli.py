@@ -109,9 +109,21 @@ def _add_realtime_arg(p: argparse.ArgumentParser, prefix: str = "") -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; a refused or invalid request (``VdcError``) prints
+    its message and exits with status 2."""
+    from controller.errors import VdcError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=args.log_level, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return _run(parser, args)
+    except VdcError as exc:
+        print(f"vdc-lab {args.command or 'serve'}: {exc}", file=sys.stderr)
+        return 2
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
     if command == "serve":
         from app.dashboard import serve
@@ -129,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
         extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
         return int(identify_main(extra) or 0)
     if command == "bench" and args.browser:
-        from app.tools.bench_browser import run_browser_bench
+        from app.tools.browser_bench import run_browser_bench
 
         run_browser_bench(seconds=args.seconds, json_path=args.json, realtime=not args.no_realtime,
                           machine_noise=args.cyclictest)

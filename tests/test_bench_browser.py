@@ -1,6 +1,6 @@
 import numpy as np
 
-from app.tools.bench_browser import _MachineNoise, _wake_figures
+from app.tools.browser_bench import MachineNoise, wake_figures
 
 
 def test_cyclictest_samples_are_assigned_to_windows_by_their_due_time(tmp_path):
@@ -9,9 +9,7 @@ def test_cyclictest_samples_are_assigned_to_windows_by_their_due_time(tmp_path):
     log.write_text("# comment\n" + "".join(
         f"{thread:8d}:{cycle:8d}:{latency:8d}\n"
         for cycle in range(10) for thread, latency in ((0, 20 + cycle), (1, 1500 if cycle == 7 else 30))))
-    noise = _MachineNoise.__new__(_MachineNoise)
-    noise.path, noise.t0, noise.process = str(log), 50.0, object()
-    noise._load("")
+    noise = MachineNoise.from_output(str(log), t0=50.0)
     # Cycle k is due at t0 + (k + 1) ms: cycles 4..8 fall in [t0 + 5 ms, t0 + 10 ms).
     w = noise.window(50.005, 50.010)
     assert w["wakeups"] == 10
@@ -31,7 +29,7 @@ def test_wake_figures_split_misses_into_late_wake_ups_and_long_ticks():
     deadline = (np.arange(n) + 1) * tick
     missed = stamp > deadline
     assert missed.sum() == 2
-    figures = _wake_figures(stamp, compute, missed)
+    figures = wake_figures(stamp, compute, missed)
     assert figures["burst_starts"] == 2
     assert figures["burst_starts_compute_dominated"] == 1
     assert figures["burst_starts_compute_over_1ms"] == 1

@@ -13,18 +13,12 @@ import time
 import numpy as np
 import pytest
 
-from app.runtime.faults import (
-    GEN3_JOINT_LIMITS,
-    FaultInjector,
-    FaultLimits,
-    FaultMonitor,
-    InjectedFault,
-)
-from app.runtime.loop import ControlLoop, fault_limits_for
+from app.runtime import ControlLoop, fault_limits_for
+from app.runtime.faults import FaultInjector, FaultLimits, FaultMonitor, InjectedFault
 from app.plant import Gen3Plant
 from app.simulation import section53_admittance, table1_admittance
 from controller.errors import VdcError
-from controller.model import JOINT_NAMES, nominal_arm_model
+from controller.model import JOINT_NAMES
 
 #: Torque step [N m] allowed when the controller takes over from the hold.
 #: For scale: the largest tick-to-tick step of a normal 10 cm drag is ~4.5 N m.
@@ -230,11 +224,17 @@ def test_an_unused_ft_sensor_that_disconnects_only_warns(loop):
     loop.set_drag_target(None)
 
 
-def test_an_exception_inside_a_tick_becomes_a_fault_not_a_crash(loop):
+def test_an_exception_inside_a_tick_becomes_a_fault_not_a_crash(loop, monkeypatch):
+    from controller.errors import RefusedCommand
+
     _fresh(loop)
-    # Sabotage the controller for real: it refuses to run before reset().
-    loop.sim.controller._reset_done = False
+
+    def broken_update(*args, **kwargs):
+        raise RefusedCommand("sabotaged for the test")
+
+    monkeypatch.setattr(loop.sim.controller, "update", broken_update)
     assert _run_until_fault(loop, 5) == 1
+    monkeypatch.undo()
     assert "control error: RefusedCommand" in loop.snapshot().fault
     _assert_safe_hold(loop)
     _assert_resumes_without_torque_jump(loop)  # resume resets the controller
@@ -314,14 +314,25 @@ def test_a_normal_10s_run_with_drags_and_contacts_raises_no_fault(loop):
 # The parts on their own
 # ----------------------------------------------------------------------------
 
-def test_the_default_joint_limits_are_the_urdf_ones():
-    model = nominal_arm_model().model
-    for joint, limit in GEN3_JOINT_LIMITS.items():
-        idx = model.joints[model.getJointId(JOINT_NAMES[joint - 1])].idx_q
-        assert model.upperPositionLimit[idx] == pytest.approx(limit)
-        assert model.lowerPositionLimit[idx] == pytest.approx(-limit)
+def test_the_default_joint_limits_are_the_urdf_file_s_own():
+    import xml.etree.ElementTree as ET
+
+    from controller.model import gen3_urdf_path
+
+    joints = {j.get("name"): j for j in ET.parse(gen3_urdf_path()).getroot().iter("joint")}
     limits = FaultLimits()
-    assert limits.joint_upper[1] == pytest.approx(2.24) and np.isinf(limits.joint_upper[0])
+    limited = []
+    for i, name in enumerate(JOINT_NAMES):
+        joint = joints[name]
+        if joint.get("type") == "continuous":
+            assert np.isinf(limits.joint_lower[i]) and np.isinf(limits.joint_upper[i])
+        else:
+            urdf = joint.find("limit")
+            assert limits.joint_lower[i] == float(urdf.get("lower"))
+            assert limits.joint_upper[i] == float(urdf.get("upper"))
+            limited.append(i + 1)
+    assert tuple(limited) == limits.limited_joints == (2, 4, 6)
+    assert limits.joint_upper[1] == pytest.approx(2.24)
 
 
 @pytest.mark.parametrize("change", [

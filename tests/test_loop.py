@@ -4,7 +4,7 @@ import time
 import numpy as np
 import pytest
 
-from app.runtime.loop import ControlLoop
+from app.runtime import ControlLoop
 from controller.admittance import AdmittanceParameters
 from controller.errors import VdcError
 
@@ -128,7 +128,7 @@ def test_the_thread_advances_simulated_time_in_exact_ticks_and_stops(loop):
 
 # ------------------------------------------------------------ real time
 def test_a_realtime_setting_that_is_not_a_realtime_config_is_refused():
-    from app.runtime.loop import LoopConfig
+    from app.runtime import LoopConfig
 
     with pytest.raises(VdcError, match="realtime"):
         LoopConfig(realtime={"control_priority": 80})
@@ -137,7 +137,7 @@ def test_a_realtime_setting_that_is_not_a_realtime_config_is_refused():
 def test_a_realtime_loop_reports_what_it_got_and_gives_the_threads_back_on_stop():
     import threading
 
-    from app.runtime.loop import LoopConfig
+    from app.runtime import LoopConfig
     from app.runtime.realtime import RealtimeConfig, scheduler_of
 
     before = scheduler_of(threading.get_native_id())
@@ -145,7 +145,7 @@ def test_a_realtime_loop_reports_what_it_got_and_gives_the_threads_back_on_stop(
     lp.start()
     try:
         status = lp.realtime_status
-        tid = lp._thread.native_id
+        tid = lp.thread_id
         if status.realtime:
             assert status.control == "SCHED_FIFO 80"
             assert scheduler_of(tid) == ("SCHED_FIFO", 80)
@@ -166,11 +166,6 @@ def test_a_realtime_loop_reports_what_it_got_and_gives_the_threads_back_on_stop(
     assert scheduler_of(threading.get_native_id()) == before
 
 
-class _Alive:
-    def is_alive(self):
-        return True
-
-
 class _Clock:
     """perf_counter and sleep of a fake time line [s]."""
 
@@ -187,46 +182,88 @@ class _Clock:
 
 
 @pytest.fixture
-def idle_loop(monkeypatch):
-    """A loop that looks running to wait_between_ticks, on a fake clock."""
-    lp = ControlLoop()
+def pacer():
+    """A pacer on a fake clock, as the control thread leaves it between ticks."""
+    from app.runtime import Pacer
+
     clock = _Clock()
-    monkeypatch.setattr("app.runtime.loop.time", clock)
-    lp._thread = _Alive()
-    yield lp, clock
-    lp._thread = None
+    return Pacer(1e-3, 20, clock=clock.perf_counter, sleep=clock.sleep), clock
 
 
-def test_wait_between_ticks_returns_at_once_in_a_long_enough_gap(idle_loop):
-    lp, clock = idle_loop
-    lp._between_ticks, lp._next_tick_at = True, clock.now + 0.0008
-    lp.wait_between_ticks(budget=3e-4)
+def _running():
+    return True
+
+
+def test_wait_between_ticks_returns_at_once_in_a_long_enough_gap(pacer):
+    p, clock = pacer
+    p.between_ticks, p.next_tick_at = True, clock.now + 0.0008
+    p.wait_between_ticks(_running, budget=3e-4)
     assert clock.sleeps == []
 
 
-def test_wait_between_ticks_sleeps_past_the_next_tick_when_the_gap_is_too_short(idle_loop):
-    lp, clock = idle_loop
-    lp._last_tick_s = 2e-4
-    lp._between_ticks, lp._next_tick_at = True, clock.now + 1e-4
-    lp.wait_between_ticks(budget=3e-4, timeout=1e-3)
+def test_wait_between_ticks_sleeps_past_the_next_tick_when_the_gap_is_too_short(pacer):
+    p, clock = pacer
+    p.last_tick_s = 2e-4
+    p.between_ticks, p.next_tick_at = True, clock.now + 1e-4
+    p.wait_between_ticks(_running, budget=3e-4, timeout=1e-3)
     # One sleep to the end of the next tick (start + its length + 20 us), then the timeout.
     assert clock.sleeps[0] == pytest.approx(1e-4 + 2e-4 + 2e-5)
     assert clock.now == pytest.approx(100.0 + 1e-3)
 
 
-def test_wait_between_ticks_gives_up_after_its_timeout_while_the_loop_computes(idle_loop):
-    lp, clock = idle_loop
-    lp._between_ticks = False
-    lp.wait_between_ticks(timeout=0.05)
+def test_wait_between_ticks_gives_up_after_its_timeout_while_the_loop_computes(pacer):
+    p, clock = pacer
+    p.between_ticks = False
+    p.wait_between_ticks(_running, timeout=0.05)
     assert clock.now == pytest.approx(100.05)
     assert len(clock.sleeps) > 1
 
 
-def test_wait_between_ticks_does_not_wait_for_a_stopped_loop(idle_loop):
-    lp, clock = idle_loop
-    lp._thread = None
-    lp.wait_between_ticks(timeout=5.0)
+def test_wait_between_ticks_does_not_wait_for_a_stopped_loop(pacer):
+    p, clock = pacer
+    p.wait_between_ticks(lambda: False, timeout=5.0)
     assert clock.sleeps == [] and clock.now == 100.0
+
+
+def test_the_pacer_counts_late_ticks_and_drops_a_backlog_beyond_max_catch_up(pacer):
+    """Ticks of 0.2 ms, one of 1.9 ms (it and the next end late) and one of
+    30.5 ms (29.5 ms late, beyond 20 periods: dropped) on the fake clock."""
+    import threading
+
+    p, clock = pacer
+    lengths = iter([2e-4] * 5 + [1.9e-3] + [2e-4] * 5 + [30.5e-3] + [2e-4] * 5)
+    stop = threading.Event()
+    seen = []
+    p.observers.append(seen.append)
+
+    def tick():
+        try:
+            clock.now += next(lengths)
+        except StopIteration:
+            stop.set()
+            return False
+        return True
+
+    p.run(tick, stop)
+    assert len(seen) == 17
+    assert [i for i, info in enumerate(seen) if info.missed] == [5, 6, 11]
+    assert p.missed_deadlines == 3 and p.longest_miss_burst == 2
+    assert p.dropped_ticks == 29
+    assert seen[5].compute_s == pytest.approx(1.9e-3)
+
+
+def test_a_tick_observer_sees_every_tick_and_can_be_removed(loop):
+    _fresh(loop)
+    seen = []
+    loop.add_tick_observer(seen.append)
+    loop.run_ticks(25)
+    loop.remove_tick_observer(seen.append)
+    loop.run_ticks(5)
+    assert len(seen) == 25
+    assert all(info.compute_s > 0 and not info.missed for info in seen)
+    assert all(b.end > a.end for a, b in zip(seen, seen[1:]))
+    with pytest.raises(VdcError):
+        loop.add_tick_observer("not callable")
 
 
 def test_snapshot_link_poses_are_the_urdf_link_frames_at_the_snapshot_configuration(loop):

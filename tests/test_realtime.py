@@ -113,11 +113,14 @@ def test_the_cpu_latency_request_writes_the_latency_and_holds_the_file_until_clo
     request = CpuLatencyRequest(7)
     assert request.held and request.reason is None
     assert struct.unpack("i", device.read_bytes()) == (7,)
-    fd = request._fd
+    def open_on_device():
+        return [fd for fd in os.listdir("/proc/self/fd")
+                if os.path.realpath(f"/proc/self/fd/{fd}") == str(device)]
+
+    assert len(open_on_device()) == 1  # the kernel keeps the request while it is open
     request.close()
     assert not request.held
-    with pytest.raises(OSError):
-        os.fstat(fd)
+    assert open_on_device() == []
 
 
 def test_a_missing_latency_device_is_reported_not_raised(tmp_path, monkeypatch):

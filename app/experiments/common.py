@@ -12,32 +12,15 @@ from tqdm import tqdm
 
 from controller.errors import SimulationDiverged
 
+from app.runtime.record import EXPERIMENT_FIELDS, select
 from app.simulation import Simulation
 
 log = logging.getLogger(__name__)
 
-#: Field names and units of every experiment's ``log.npz`` (see the README).
-LOG_FIELDS = {
-    "t": "time [s]",
-    "f_true": "ground-truth external wrench at {E}, world axes [N, N m] (N x 6)",
-    "f_sensor": "wrist F/T sensor reading at {E}, world axes [N, N m] (N x 6)",
-    "f_est": "observer estimate at {E}, world axes [N, N m] (N x 6)",
-    "f_human": "scripted human wrench at {E}, world axes [N, N m] (N x 6)",
-    "x": "tool position {E}, world [m] (N x 3)",
-    "x_d": "desired tool position, world [m] (N x 3)",
-    "v": "tool linear velocity from the encoders (J dq), world [m/s] (N x 3)",
-    "a_ctrl": "the controller's filtered tool acceleration (the x_ddot of eq. 19) [m/s^2] (N x 3)",
-    "xd_dot": "desired tool velocity [m/s] (N x 3)",
-    "xd_ddot": "desired tool acceleration [m/s^2] (N x 3)",
-    "rot": "tool rotation vector from the start orientation, world [rad] (N x 3)",
-    "contact": "tool touches the obstacle (N, bool)",
-    "q": "link-side joint angles [rad] (N x 7)",
-    "dq": "link-side joint velocities [rad/s] (N x 7)",
-    "phi": "motor-side joint angles [rad] (N x 7)",
-    "tau_t": "measured joint torques [N m] (N x 7)",
-    "tau_motor": "commanded motor torques [N m] (N x 7)",
-    "kf_hat": "adapted joint stiffness [N m/rad] (N x 7)",
-}
+#: Field names and units of every experiment's ``log.npz`` (the tick-record
+#: schema, ``app.runtime.record``; the README's table is generated from it).
+LOG_FIELDS = {f.name: f"{f.description} [{f.unit}] ({f.shape_text()})"
+              for f in select(EXPERIMENT_FIELDS)}
 
 
 @dataclass(frozen=True)
@@ -89,9 +72,18 @@ def run_protocol(
     desc: str,
     on_tick: callable | None = None,
 ) -> dict[str, np.ndarray]:
-    """Run ``sim`` for ``duration`` [s] with human wrench ``wrench_at(t)``; log every tick."""
+    """Run ``sim`` for ``duration`` [s] with human wrench ``wrench_at(t)``; log every tick.
+
+    Returns the ``EXPERIMENT_FIELDS`` of the tick-record schema, one row per
+    tick: ``t`` from the protocol's start, ``rot`` from its start orientation.
+    """
+    from scipy.spatial.transform import Rotation
+
     n = int(round(duration / sim.plant.dt))
-    logs = {k: [] for k in LOG_FIELDS}
+    fields = [f for f in select(EXPERIMENT_FIELDS) if f.sample is not None]
+    logs = {f.name: np.zeros((n, *f.shape)) for f in fields}
+    writers = [(logs[f.name], f.sample) for f in fields]
+    rotations = np.zeros((n, 3, 3))
     r0 = sim.meas.tool_rotation.copy()
     t0 = sim.meas.t
     with tqdm(total=n, desc=desc, unit="tick", mininterval=0.5, leave=False) as bar:
@@ -102,28 +94,17 @@ def run_protocol(
             meas = sim.step(wrench_at(t))
             if not np.all(np.isfinite(meas.q)):
                 raise SimulationDiverged(f"{desc}: the simulation diverged at t = {t:.3f} s")
-            logs["t"].append(meas.t - t0)
-            logs["f_true"].append(meas.f_ext_true)
-            logs["f_sensor"].append(meas.ft_wrench)
-            logs["f_est"].append(sim.f_est)
-            logs["f_human"].append(sim.human)
-            logs["x"].append(meas.tool_position)
-            logs["x_d"].append(sim.x_d)
-            logs["v"].append(meas.tool_velocity[:3])
-            logs["a_ctrl"].append(np.array(sim.controller.tool_acceleration[:3]))
-            logs["xd_dot"].append(sim.v_d)
-            logs["xd_ddot"].append(sim.a_d)
-            logs["rot"].append(rotation_vector(r0, meas.tool_rotation))
-            logs["contact"].append(meas.in_contact)
-            logs["q"].append(meas.q)
-            logs["dq"].append(meas.dq)
-            logs["phi"].append(meas.phi)
-            logs["tau_t"].append(meas.tau_t)
-            logs["tau_motor"].append(sim.tau)
-            logs["kf_hat"].append(np.array(sim.controller.kf_hat, dtype=float))
+            for array, sample in writers:
+                array[k] = sample(meas, sim)
+            rotations[k] = meas.tool_rotation
             if k % 100 == 99:
                 bar.update(100)
-    return {k: np.asarray(v) for k, v in logs.items()}
+    logs["t"] -= t0
+    logs["rot"] = Rotation.from_matrix(rotations @ r0.T).as_rotvec().reshape(n, 3)
+    for f in fields:
+        if f.dtype == "bool":
+            logs[f.name] = logs[f.name].astype(bool)
+    return {name: logs[name] for name in EXPERIMENT_FIELDS}
 
 
 def error_stats(estimate: np.ndarray, reference: np.ndarray) -> dict[str, float]:

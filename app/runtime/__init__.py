@@ -1,5 +1,16 @@
-"""The 1 kHz control thread: loop (commands in, snapshots out), real time, faults."""
+"""The 1 kHz control thread: the loop (commands in, snapshots out), its
+configuration, pacing, tick record, real time and faults."""
 
-from .loop import ControlLoop, LoopConfig, Snapshot, fault_limits_for
+from .config import LoopConfig
+from .faults import FaultInjector, FaultLimits, FaultMonitor, InjectedFault, fault_limits_for
+from .loop import ControlLoop
+from .pacing import Pacer, TickInfo
+from .realtime import RealtimeConfig, RealtimeStatus
+from .record import TICK_FIELDS, TickField
+from .snapshot import Snapshot
 
-__all__ = ["ControlLoop", "LoopConfig", "Snapshot", "fault_limits_for"]
+__all__ = [
+    "ControlLoop", "FaultInjector", "FaultLimits", "FaultMonitor", "InjectedFault", "LoopConfig",
+    "Pacer", "RealtimeConfig", "RealtimeStatus", "Snapshot", "TICK_FIELDS", "TickField",
+    "TickInfo", "fault_limits_for",
+]

@@ -42,7 +42,7 @@ import struct
 import threading
 from dataclasses import dataclass
 
-from controller.errors import InvalidParameter
+from controller.validation import whole_number
 
 log = logging.getLogger(__name__)
 
@@ -68,16 +68,13 @@ class RealtimeConfig:
     cpu_latency_us: int | None = 0
 
     def __post_init__(self) -> None:
-        if not _is_int(self.control_priority) or not 1 <= self.control_priority <= 99:
-            raise InvalidParameter(f"control_priority must be an integer in 1..99, got {self.control_priority!r}")
-        if self.companion_priority is not None and not (
-                _is_int(self.companion_priority) and 1 <= self.companion_priority < self.control_priority):
-            raise InvalidParameter("companion_priority must be None or an integer in "
-                           f"1..{self.control_priority - 1}, got {self.companion_priority!r}")
-        if self.cpu_latency_us is not None and not (
-                _is_int(self.cpu_latency_us) and 0 <= self.cpu_latency_us <= 1_000_000):
-            raise InvalidParameter(f"cpu_latency_us must be None or an integer in 0..1000000, "
-                           f"got {self.cpu_latency_us!r}")
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("control_priority", whole_number(self.control_priority, "control_priority", 1, 99))
+        if self.companion_priority is not None:
+            put("companion_priority", whole_number(self.companion_priority, "companion_priority",
+                                                   1, self.control_priority - 1))
+        if self.cpu_latency_us is not None:
+            put("cpu_latency_us", whole_number(self.cpu_latency_us, "cpu_latency_us", 0, 1_000_000))
 
 
 @dataclass(frozen=True)
@@ -215,9 +212,74 @@ class CpuLatencyRequest:
         self.close()
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+class RealtimeSession:
+    """What one run of a control thread asked for and got (``LoopConfig.realtime``).
+
+    ``open()`` before starting the thread (the CPU latency request),
+    ``claim()`` in the thread itself (``SCHED_FIFO``), ``raise_companions()``
+    after other threads have started, ``close()`` after the thread ended:
+    it drops the latency request and gives every raised thread its
+    scheduling back.
+    """
+
+    def __init__(self, config: RealtimeConfig | None) -> None:
+        self.config = config
+        self.status = RealtimeStatus()
+        self._latency: CpuLatencyRequest | None = None
+        self._seen: set[int] = set()  # native ids already looked at
+        self._raised: dict[int, tuple] = {}  # their scheduling before, for close()
+
+    def open(self) -> None:
+        self.status = RealtimeStatus()
+        self._seen = set()
+        rt = self.config
+        if rt is not None and rt.cpu_latency_us is not None:
+            self._latency = CpuLatencyRequest(rt.cpu_latency_us)
+
+    def claim(self) -> None:
+        """Ask for ``SCHED_FIFO`` for the calling thread; record what was granted."""
+        rt = self.config
+        if rt is None:
+            return
+        reasons = []
+        why = set_fifo(0, rt.control_priority)
+        if why is not None:
+            reasons.append(why)
+        latency = self._latency
+        if latency is not None and not latency.held:
+            reasons.append(latency.reason)
+        self.status = RealtimeStatus(
+            control="normal" if why else f"SCHED_FIFO {rt.control_priority}",
+            cpu_latency_us=latency.latency_us if latency is not None and latency.held else None,
+            reasons=tuple(reasons))
+
+    def raise_companions(self, control_tid: int) -> int:
+        """Put the process's Python threads not yet looked at (except
+        ``control_tid``) at ``companion_priority``; returns how many now.
+        Nothing while the control thread itself is not real-time: companions
+        above a normal control thread would starve it."""
+        rt = self.config
+        status = self.status
+        if rt is None or rt.companion_priority is None or not status.realtime:
+            return 0
+        raised, reason = raise_companions(rt.companion_priority, self._seen | {control_tid})
+        self._raised.update(raised)
+        self._seen |= {t.native_id for t in threading.enumerate()} - {control_tid}
+        if raised or reason:
+            reasons = status.reasons + ((reason,) if reason and reason not in status.reasons else ())
+            self.status = RealtimeStatus(
+                control=status.control, companions=status.companions + len(raised),
+                cpu_latency_us=status.cpu_latency_us, reasons=reasons)
+        return len(raised)
+
+    def close(self) -> None:
+        if self._latency is not None:
+            self._latency.close()
+            self._latency = None
+        raised, self._raised = self._raised, {}
+        restore(raised)  # the process's threads are not ours to keep raised
 
 
-__all__ = ["CPU_LATENCY_DEVICE", "CpuLatencyRequest", "RealtimeConfig", "RealtimeStatus",
+__all__ = ["CPU_LATENCY_DEVICE", "CpuLatencyRequest", "RealtimeConfig", "RealtimeSession",
+           "RealtimeStatus",
            "raise_companions", "restore", "scheduler_of", "set_fifo"]

@@ -33,10 +33,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import InvalidParameter, VdcError
+from controller.errors import VdcError
+from controller.validation import positive_number
 
-from app.runtime.loop import ControlLoop, LoopConfig
-from app.simulation import TICK
+from app.plant import CONTROL_PERIOD
+from app.runtime import ControlLoop, LoopConfig
 
 log = logging.getLogger(__name__)
 
@@ -164,15 +165,14 @@ def _finite(*arrays) -> bool:
 def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
              config: LoopConfig | None = None) -> SoakReport:
     """Run the loop headless for ``minutes`` of simulated time (module docstring)."""
-    if not (isinstance(minutes, (int, float)) and np.isfinite(minutes) and minutes > 0):
-        raise InvalidParameter(f"minutes must be a positive number, got {minutes!r}")
+    minutes = positive_number(minutes, "minutes")
     rng = np.random.default_rng(seed)
     errors = _ErrorLog()
     app_log = logging.getLogger("app")
     app_log.addHandler(errors)
     try:
         loop = ControlLoop(config)
-        report = _drive(loop, rng, int(round(minutes * 60.0 / TICK)))
+        report = _drive(loop, rng, int(round(minutes * 60.0 / CONTROL_PERIOD)))
     finally:
         app_log.removeHandler(errors)
     report.exceptions.extend(errors.messages)
@@ -226,7 +226,7 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
         snap = loop.snapshot()
         if invalid is not None:
             _check_unchanged(before, snap, invalid, report)
-        history = loop.history(n * TICK)
+        history = loop.history(n * CONTROL_PERIOD)
         if not (_finite(snap.q, snap.tool_position, snap.f_est, snap.f_true, snap.kf_hat,
                         loop.sim.tau)
                 and all(_finite(v) for v in history.values())):
@@ -244,13 +244,13 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
     report.memory_end_mb = _rss_mb()
     report.memory_growth_mb = report.memory_end_mb - report.memory_start_mb
     report.ticks = int(hist.sum())
-    report.simulated_s = report.ticks * TICK
+    report.simulated_s = report.ticks * CONTROL_PERIOD
     report.wall_s = time.perf_counter() - wall0
     cumulative = np.cumsum(hist)
     report.tick_p50_us = float(np.searchsorted(cumulative, 0.50 * cumulative[-1]))
     report.tick_p99_us = float(np.searchsorted(cumulative, 0.99 * cumulative[-1]))
     report.tick_max_us = float(np.flatnonzero(hist)[-1]) if cumulative[-1] else 0.0
-    report.slow_ticks = int(hist[int(TICK * 1e6):].sum())
+    report.slow_ticks = int(hist[int(CONTROL_PERIOD * 1e6):].sum())
     return report
 
 

@@ -13,21 +13,18 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 import sys
 import time
 
 import numpy as np
 import pytest
 
+# Shared with the browser bench (app/tools/browser_bench/page.py).
+from app.tools.browser_bench.page import (  # noqa: F401
+    CHROMIUM_ARGS, VIEWPORT, chromium_path, dismiss_notifications, open_page, slider_number_input,
+)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CHROMIUM_ARGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
-    # WebGL without a GPU: chromium falls back to SwiftShader (software).
-    "--enable-unsafe-swiftshader",
-]
-VIEWPORT = {"width": 1400, "height": 900}  # the README screenshot
 # The test renders fewer pixels: SwiftShader draws on the CPU, next to the 1 kHz loop.
 TEST_VIEWPORT = {"width": 1100, "height": 750}
 TEST_SCALE = 0.5
@@ -36,13 +33,6 @@ SLIDER_LABELS = [
     for name, unit in (("M_d", "[kg]"), ("D_d", "[N s/m]"), ("K_d", "[N/m]"))
     for axis in "xyz"
 ] + ["M_rot [kg m²]", "D_rot [N m s/rad]", "K_rot [N m/rad]"]
-
-
-def chromium_path() -> str | None:
-    for candidate in (shutil.which("chromium"), "/usr/bin/chromium"):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    return None
 
 
 def start_app():
@@ -60,50 +50,11 @@ def start_app():
     return loop, dash
 
 
-def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
-    """Open the dashboard and wait until it is connected and the robot has arrived."""
-    page = browser.new_page(viewport=viewport, device_scale_factor=scale)
-    page.goto(url)
-    page.get_by_text("Connected", exact=True).first.wait_for(timeout=30_000)
-    page.wait_for_function(
-        "() => window.__viserSceneTree && Object.keys(window.__viserSceneTree.getState())"
-        ".some(k => k.startsWith('/robot/bracelet_link/'))",
-        timeout=30_000,
-    )
-    return page
-
-
 def largest_canvas(page) -> tuple[int, int]:
     return tuple(page.evaluate(
         "() => Array.from(document.querySelectorAll('canvas'))"
         ".map(c => [c.width, c.height]).sort((a, b) => b[0] * b[1] - a[0] * a[1])[0] || [0, 0]"
     ))
-
-
-def dismiss_notifications(page, wait_ms: int = 3_000) -> None:
-    """Close the 'software WebGL' notice (SwiftShader) so it does not cover the scene."""
-    buttons = page.locator(".mantine-Notification-root .mantine-Notification-closeButton")
-    try:
-        buttons.first.wait_for(timeout=wait_ms)
-    except Exception:
-        return  # no notice (a real GPU)
-    for button in buttons.all():
-        try:
-            button.click(timeout=2_000, force=True)
-        except Exception:
-            pass
-    try:
-        buttons.first.wait_for(state="detached", timeout=2_000)
-    except Exception:  # still there: hide it, it is only a notice
-        page.evaluate("() => document.querySelectorAll('.mantine-Notification-root')"
-                      ".forEach(n => n.style.display = 'none')")
-
-
-def slider_number_input(page, label: str):
-    """The number box next to the slider labelled ``label``."""
-    row = page.locator("label", has_text=label).first.locator(
-        "xpath=ancestor::div[.//input[not(@type='hidden')]][1]")
-    return row.locator("input:not([type='hidden'])").first
 
 
 def png_pixels(data: bytes) -> np.ndarray:

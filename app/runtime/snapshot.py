@@ -1,0 +1,93 @@
+"""The read-only picture of the loop that UI threads see (:class:`Snapshot`),
+and the link poses it carries, read from the plant (no kinematics in the tick)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from controller.admittance import AdmittanceParameters
+from controller.errors import InvalidParameter
+from controller.model import LINK_NAMES
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A read-only picture of the loop, published every 10 ticks.
+
+    Wrenches are at {E} in world axes [N, N m]; positions in world [m].
+    ``link_poses`` are the simulated arm's link frames (4x4, world), i.e.
+    where the robot is, even while a sensor fault corrupts ``q``.
+    ``fault`` is the reason of the current fault hold, None while running.
+    """
+
+    t: float
+    q: np.ndarray
+    link_poses: tuple[np.ndarray, ...]
+    tool_position: np.ndarray
+    tool_rotation: np.ndarray
+    x_d: np.ndarray
+    trajectory_points: np.ndarray
+    f_est: np.ndarray
+    f_true: np.ndarray
+    f_sensor: np.ndarray
+    f_human: np.ndarray
+    contact_force: np.ndarray
+    in_contact: bool
+    kf_hat: np.ndarray
+    power_flows: dict
+    admittance: AdmittanceParameters
+    force_source: str
+    scenario: str
+    obstacle_enabled: bool
+    obstacle_height: float
+    dragging: bool
+    paused: bool
+    rate_hz: float
+    tick_p50_us: float
+    tick_p99_us: float
+    real_time_factor: float
+    missed_deadlines: int
+    warnings: tuple[str, ...]
+    fault: str | None
+    injected_faults: tuple[str, ...] = ()
+    longest_miss_burst: int = 0
+    dropped_ticks: int = 0
+
+
+class LinkPoses:
+    """World poses of ``base_link`` and the seven links [m] of a simulation.
+
+    Calling it reads the plant's body poses, which its last step has just
+    computed (the same frames as the URDF's, ``tests/test_loop.py``).
+    """
+
+    def __init__(self, sim) -> None:
+        import mujoco
+
+        model = sim.plant.model
+        ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in LINK_NAMES])
+        if (ids < 0).any():
+            missing = [n for n, i in zip(LINK_NAMES, ids) if i < 0]
+            raise InvalidParameter(f"the plant has no bodies named {missing}")
+        # The base is MuJoCo's world body: pinocchio gives its fixed frame.
+        arm = sim.arm
+        data = arm.model.createData()
+        pin.framesForwardKinematics(arm.model, data, pin.neutral(arm.model))
+        self._base = data.oMf[arm.model.getFrameId("base_link")].homogeneous.copy()
+        self._ids = ids
+        self._plant = sim.plant
+
+    def __call__(self) -> tuple[np.ndarray, ...]:
+        d, ids = self._plant.data, self._ids
+        poses = np.zeros((len(ids) + 1, 4, 4))
+        poses[0] = self._base
+        poses[1:, :3, :3] = d.xmat[ids].reshape(-1, 3, 3)
+        poses[1:, :3, 3] = d.xpos[ids]
+        poses[1:, 3, 3] = 1.0
+        return tuple(poses)
+
+
+__all__ = ["LinkPoses", "Snapshot"]
