@@ -33,3 +33,15 @@ def test_wake_figures_split_misses_into_late_wake_ups_and_long_ticks():
     assert figures["burst_starts"] == 2
     assert figures["burst_starts_compute_dominated"] == 1
     assert figures["burst_starts_compute_over_1ms"] == 1
+
+
+def test_without_chromium_the_browser_bench_is_refused_with_what_to_install(monkeypatch):
+    import pytest
+
+    from app.tools.browser_bench import harness
+    from controller.errors import RefusedCommand
+
+    pytest.importorskip("playwright.sync_api")
+    monkeypatch.setattr(harness, "chromium_path", lambda: None)
+    with pytest.raises(RefusedCommand, match="apt-get install chromium"):
+        harness.run_browser_bench(seconds=1.0)

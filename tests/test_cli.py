@@ -46,3 +46,13 @@ def test_the_dashboard_and_its_benchmark_ask_for_real_time_unless_told_not_to():
     assert parser.parse_args(["bench", "--browser", "--no-realtime"]).no_realtime is True
     assert dashboard_loop_config().realtime == RealtimeConfig()
     assert dashboard_loop_config(realtime=False).realtime is None
+
+
+def test_a_refused_command_is_a_message_and_exit_status_2_not_a_traceback(monkeypatch, capsys):
+    pytest.importorskip("playwright.sync_api")
+    from app.tools.browser_bench import harness
+
+    monkeypatch.setattr(harness, "chromium_path", lambda: None)
+    assert main(["bench", "--browser", "--seconds", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "vdc-lab bench: bench --browser needs Chromium" in err and "apt-get install" in err

@@ -1,36 +1,24 @@
 """Real-time scheduling for the 1 kHz thread (Linux; best effort).
 
-Three things decide whether a Python thread holds a 1 ms period on a small
-machine that also runs a browser (``vdc-lab bench --browser`` measures them
-together, with and without ``--no-realtime``; figures in the README):
+What the loop asks for (:class:`RealtimeConfig`) and got (:class:`RealtimeStatus`),
+and :class:`RealtimeSession`, which asks for it for one run of the thread:
 
-CPU idle states
-    A tick that follows a sleep costs 2-3x a back-to-back one: while the
-    thread sleeps, the idle CPU halts and the tick starts cold.  A PM QoS
-    request (``/dev/cpu_dma_latency`` held open at 0 us, what ``cyclictest``
-    does) keeps idle CPUs polling, and most of that cost goes.
+* a PM QoS CPU latency request (``/dev/cpu_dma_latency`` held open, as
+  ``cyclictest`` does), so that idle CPUs do not halt between ticks;
+* ``SCHED_FIFO`` for the control thread, so that a busy browser cannot delay
+  its wake-up;
+* ``SCHED_FIFO`` just below it for the process's other Python threads
+  ("companions"), which share the GIL with it: at normal priority one of them
+  could be preempted while holding the GIL (priority inversion).
 
-Scheduling class
-    At normal priority a busy browser (software WebGL takes more than a core)
-    delays the thread's wake-up.  ``SCHED_FIFO`` runs it as soon as it wakes.
-
-The GIL (priority inversion)
-    The control thread shares the GIL with the dashboard's threads.  When
-    one of them holds the GIL and the browser preempts it, the control thread
-    waits however long the scheduler keeps that thread off the CPU (tens of
-    milliseconds).  So the other Python threads of the process run at
-    ``SCHED_FIFO`` too, below the control thread (``companion_priority``).
-    They take little CPU (under 0.1 core) and, being real-time, never wait
-    behind the browser while they hold the GIL.
-
-All of it needs privileges (root, ``CAP_SYS_NICE`` or an ``rtprio`` limit for
-the scheduling class, write access to ``/dev/cpu_dma_latency``).  What is
-refused is logged and reported (``RealtimeStatus``); the loop then runs as a
-normal thread.  ``SCHED_RESET_ON_FORK`` keeps child processes (a browser
-started from this process, say) out of the real-time class.  A runaway
-real-time thread cannot lock the machine up: Linux keeps 5 % of every second
-for normal tasks (``/proc/sys/kernel/sched_rt_runtime_us``), and the loop
-drops its backlog rather than compute back to back for long
+Why each matters, measured with ``vdc-lab bench --browser``: the README's
+Performance section. All of it needs privileges (root, ``CAP_SYS_NICE`` or an
+``rtprio`` limit, write access to the latency device); what is refused is
+logged and reported, and the loop then runs as a normal thread.
+``SCHED_RESET_ON_FORK`` keeps child processes out of the real-time class. A
+runaway real-time thread cannot lock the machine up: Linux keeps 5 % of every
+second for normal tasks (``/proc/sys/kernel/sched_rt_runtime_us``), and the
+loop drops its backlog rather than compute back to back for long
 (``LoopConfig.max_catch_up``).
 """
 
