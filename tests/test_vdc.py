@@ -7,14 +7,9 @@ import pytest
 from controller.errors import VdcError
 from controller.model import nominal_arm_model
 from controller.spatial import force_transform, rot_z
-from controller.vdc import (
-    StateVariableFilter,
-    VdcChain,
-    power_flow_names,
-    synthetic_chain,
-    synthetic_chain_benchmark,
-    vdc_inverse_dynamics,
-)
+from controller.state_filter import StateVariableFilter
+from controller.synthetic_chain import synthetic_chain, synthetic_chain_benchmark
+from controller.vdc import VdcChain, power_flow_names, vdc_inverse_dynamics
 
 ARM = nominal_arm_model()
 V, VR, DV, DVR, G = range(5)

@@ -18,7 +18,7 @@ How the tick is measured
     works. The first ``WARMUP_TICKS`` (compilation, caches) are left out.
 
 How the scaling is measured
-    ``controller.vdc.synthetic_chain_benchmark(n, ticks)`` times the VDC core
+    ``controller.synthetic_chain.synthetic_chain_benchmark(n, ticks)`` times the VDC core
     (kinematics with the Jacobian of eq. 3, both recursions, regressors and
     the projection update) on a chain of ``n`` repeated Gen3 links and
     returns the median per tick. The sizes are measured in interleaved
@@ -142,7 +142,7 @@ def bench_scaling(ticks: int = 1500, sizes=CHAIN_SIZES, rounds: int = SCALING_RO
 
     ``ticks`` per size in total, split over ``rounds`` interleaved rounds.
     """
-    from controller.vdc import synthetic_chain_benchmark
+    from controller.synthetic_chain import synthetic_chain_benchmark
 
     per_round = max(1, ticks // rounds)
     runs = {n: [] for n in sizes}

@@ -1,23 +1,13 @@
-"""Least-squares identification: joint friction, inertial parameters, admittance.
+"""Inertial parameters (and friction) by regularised least squares.
 
-* Friction (eq. 8, section 5.1 and footnote 2): the fixed link-side friction
-  the momentum observer subtracts.  The paper tracks predefined trajectories,
-  records q, dq and the joint torque and fits ``f_v dq + f_c sgn(dq)`` by
-  least squares to what the rigid-body model does not explain.  It is *not*
-  the adaptive friction of the VDC joint controller (eq. 38).
-* Inertial parameters: the same data, linear in the 10 parameters per body
-  of pinocchio's joint-torque regressor
-  (``tau = Y(q, dq, ddq) pi``, ``pi_i = [m, m c, I_origin (xx, xy, yy, xz, yz, zz)]``
-  in the joint frame).  Only a subset of the 70 parameters is identifiable
-  (base parameters), so the fit is regularised toward the nominal values
-  (a Gaussian prior, i.e. a MAP estimate): identifiable combinations follow
-  the data, the rest stay nominal.  ``identify_dynamics`` fits the inertial
-  and friction parameters in one least squares, which avoids the bias a
-  two-step fit gets from inertial errors that correlate with dq.
-* Admittance (eq. 18, Table 3): M, D, K of one axis from a recorded motion
-  (wrenches applied to the robot, as in ``controller/admittance.py``).
-
-Pure numpy/scipy + pinocchio; the data come from ``app/identify.py``.
+Linear in the 10 parameters per body of pinocchio's joint-torque regressor
+(``tau = Y(q, dq, ddq) pi``, ``pi_i = [m, m c, I_origin (xx, xy, yy, xz, yz,
+zz)]`` in the joint frame). Only a subset of the 70 parameters is
+identifiable (base parameters), so the fit is regularised toward the nominal
+values (a Gaussian prior, i.e. a MAP estimate): identifiable combinations
+follow the data, the rest stay nominal. ``identify_dynamics`` fits the
+inertial and friction parameters in one least squares, which avoids the bias
+a two-step fit gets from inertial errors that correlate with dq.
 """
 
 from __future__ import annotations
@@ -28,121 +18,15 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
-from scipy import optimize, signal
+from scipy import optimize
 
-from .errors import InvalidParameter
-from .model import ArmModel, RigidBodyParameters
-from .observer import SIGN_SHAPES, JointFriction, smoothed_sign
-
-N_BODY_PARAMETERS = 10
-
-
-def _samples(name: str, value, n_cols: int | None = None) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if n_cols is None:
-        if arr.ndim != 1:
-            raise InvalidParameter(f"{name} must be one-dimensional, got shape {arr.shape}")
-    elif arr.ndim != 2 or arr.shape[1] != n_cols:
-        raise InvalidParameter(f"{name} must have shape (N, {n_cols}), got {arr.shape}")
-    if arr.shape[0] < 3:
-        raise InvalidParameter(f"{name} needs at least 3 samples, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidParameter(f"{name} contains NaN or inf")
-    return arr
+from ..errors import InvalidParameter
+from ..model import ArmModel, RigidBodyParameters
+from ..observer import JointFriction, smoothed_sign
+from ._checks import (N_BODY_PARAMETERS, _check_shape, _compact, _positive, _same_length, _samples,
+                      _smoothing)
 
 
-def _same_length(**arrays: np.ndarray) -> None:
-    lengths = {k: v.shape[0] for k, v in arrays.items()}
-    if len(set(lengths.values())) != 1:
-        raise InvalidParameter(f"all inputs need the same number of samples, got {lengths}")
-
-
-def _positive(name: str, value: float) -> float:
-    if not (np.isfinite(value) and value > 0):
-        raise InvalidParameter(f"{name} must be positive and finite, got {value!r}")
-    return float(value)
-
-
-def _smoothing(value, n: int) -> np.ndarray:
-    """Sign smoothing v_s [rad/s] as an (n,) array (a number means all joints)."""
-    vs = np.asarray(value, dtype=float)
-    if vs.ndim == 0:
-        vs = np.full(n, float(vs))
-    if vs.shape != (n,) or not (np.all(np.isfinite(vs)) and np.all(vs > 0)):
-        raise InvalidParameter(
-            f"smoothing_velocity must be positive, a number or shape ({n},), got {value!r}"
-        )
-    return np.array(vs)
-
-
-def _check_shape(shape: str) -> None:
-    if shape not in SIGN_SHAPES:
-        raise InvalidParameter(f"sign_shape must be one of {SIGN_SHAPES}, got {shape!r}")
-
-
-def _compact(vs: np.ndarray):
-    return float(vs[0]) if np.all(vs == vs[0]) else vs
-
-
-# --------------------------------------------------------------------- friction
-def identify_friction(
-    q: np.ndarray,
-    dq: np.ndarray,
-    tau: np.ndarray,
-    tau_model: np.ndarray | None = None,
-    *,
-    smoothing_velocity: float | np.ndarray = 0.01,
-    min_speed: float = 0.0,
-    sign_shape: str = "tanh",
-) -> JointFriction:
-    """Per-joint least squares of eq. (8) on the unexplained torque.
-
-    Fits ``tau - tau_model = f_v dq + f_c sgn_s(dq)`` joint by joint, with
-    ``f_v, f_c >= 0`` (non-negative least squares) and ``sgn_s`` the
-    smoothed sign of ``JointFriction`` (``sign_shape``, ``smoothing_velocity``).
-
-    Args:
-        q: joint positions (N, n) [rad] (only checked; eq. 8 depends on dq).
-        dq: joint velocities (N, n) [rad/s].
-        tau: measured link-side joint torques (N, n) [N m].
-        tau_model: the rigid-body torque ``M ddq + C dq + G`` of the model at
-            the same samples (N, n) [N m]; zeros if None.
-        smoothing_velocity: the sign smoothing [rad/s] the observer will use
-            (see ``JointFriction``), so that the fit matches the model; a
-            number or one value per joint.
-        min_speed: samples with ``|dq_i| < min_speed`` [rad/s] are left out
-            for joint i (near rest the Coulomb torque is static friction,
-            anything in [-f_c, f_c], which eq. 8 does not describe).
-    """
-    if np.ndim(dq) != 2:
-        raise InvalidParameter(f"dq must have shape (N, n), got {np.shape(dq)}")
-    n = np.shape(dq)[1]
-    dq = _samples("dq", dq, n)
-    q = _samples("q", q, n)
-    tau = _samples("tau", tau, n)
-    tau_model = np.zeros_like(tau) if tau_model is None else _samples("tau_model", tau_model, n)
-    _same_length(q=q, dq=dq, tau=tau, tau_model=tau_model)
-    vs = _smoothing(smoothing_velocity, n)
-    _check_shape(sign_shape)
-    if not (np.isfinite(min_speed) and min_speed >= 0):
-        raise InvalidParameter(f"min_speed must be >= 0, got {min_speed!r}")
-    residual = tau - tau_model
-    viscous = np.zeros(n)
-    coulomb = np.zeros(n)
-    for i in range(n):
-        keep = np.abs(dq[:, i]) >= min_speed
-        if np.count_nonzero(keep) < 3:
-            raise InvalidParameter(f"joint {i + 1}: fewer than 3 samples faster than {min_speed} rad/s")
-        v = dq[keep, i]
-        a = np.column_stack([v, smoothed_sign(v, 1.0 / vs[i], sign_shape)])
-        # Scale the columns so that NNLS sees a well-conditioned problem.
-        scale = np.maximum(np.linalg.norm(a, axis=0), 1e-12)
-        x, _ = optimize.nnls(a / scale, residual[keep, i])
-        viscous[i], coulomb[i] = x / scale
-    return JointFriction(viscous, coulomb, _compact(vs), sign_shape)
-
-
-# ------------------------------------------------------------ inertial params
 def nominal_parameters(arm: ArmModel) -> np.ndarray:
     """The model's inertial parameters (n, 10) in pinocchio's order."""
     model = arm.model
@@ -421,109 +305,3 @@ def model_with_parameters(arm: ArmModel, pi: np.ndarray) -> ArmModel:
     links = [body(model.inertias[i]) for i in range(1, model.njoints - 1)]
     links.append(body(model.inertias[model.njoints - 1] - obj_in_b7))
     return dataclasses.replace(arm, model=model, links=tuple(links))
-
-
-# ------------------------------------------------------------------ admittance
-def identify_admittance(
-    x: np.ndarray,
-    dx: np.ndarray,
-    ddx: np.ndarray,
-    f: np.ndarray,
-    *,
-    fit_stiffness: bool = True,
-    sample_rate_hz: float | None = None,
-    cutoff_hz: float | None = None,
-) -> tuple[float, float, float]:
-    """M, D, K of one axis from ``f = M ddx + D dx + K x`` (eq. 18, Table 3).
-
-    Here the inputs are already *errors* and ``f`` is the force that drives
-    the admittance, ``f_e - f_d`` [N] with ``f_e, f_d`` applied *to the
-    robot* at {E} (the project's convention, ``controller/admittance.py``;
-    the paper's eq. 18 writes the same thing as ``f_d - f_e`` with the
-    opposite sign of F_e).  ``identify_admittance_tracking`` forms the
-    errors from desired and actual trajectories.
-
-    Args:
-        x: position error ``x - x_d`` (N,) [m] (or [rad] for a rotation axis).
-        dx: velocity error (N,) [m/s].
-        ddx: acceleration error (N,) [m/s^2].
-        f: driving force ``f_e - f_d`` (N,) [N] (or [N m]); with ``f_d = 0``
-            simply the external force on the robot (e.g. the F/T reading).
-        fit_stiffness: False fixes K = 0 (free drag, Table 1).
-        sample_rate_hz, cutoff_hz: when both are given, every signal (the
-            regressors *and* f) goes through the same zero-phase 4th-order
-            Butterworth low-pass first: the model is linear, so this keeps
-            the equation exact while removing the differentiation noise that
-            would otherwise bias M and D toward zero (errors in variables).
-            The first and last ``3 / cutoff_hz`` seconds are then left out.
-
-    Returns:
-        (M [kg], D [N s/m], K [N/m]) (K = 0 when not fitted).
-    """
-    x = _samples("x", x)
-    dx = _samples("dx", dx)
-    ddx = _samples("ddx", ddx)
-    f = _samples("f", f)
-    _same_length(x=x, dx=dx, ddx=ddx, f=f)
-    cols = [ddx, dx] + ([x] if fit_stiffness else [])
-    a = np.column_stack(cols)
-    b = f
-    if (sample_rate_hz is None) != (cutoff_hz is None):
-        raise InvalidParameter("give both sample_rate_hz and cutoff_hz, or neither")
-    if cutoff_hz is not None:
-        fs = _positive("sample_rate_hz", sample_rate_hz)
-        fc = _positive("cutoff_hz", cutoff_hz)
-        if fc >= 0.5 * fs:
-            raise InvalidParameter(f"cutoff_hz must be below Nyquist ({0.5 * fs} Hz), got {fc}")
-        sos = signal.butter(4, fc, fs=fs, output="sos")
-        a = signal.sosfiltfilt(sos, a, axis=0)
-        b = signal.sosfiltfilt(sos, b)
-        # filtfilt pads each signal on its own, which breaks the relation
-        # between x, dx and ddx near the ends: drop three filter time scales.
-        edge = int(np.ceil(3.0 * fs / fc))
-        if a.shape[0] <= 2 * edge + 3:
-            raise InvalidParameter(
-                f"need more than {2 * edge + 3} samples to filter at {fc} Hz, got {a.shape[0]}"
-            )
-        a, b = a[edge:-edge], b[edge:-edge]
-    scale = np.maximum(np.linalg.norm(a, axis=0), 1e-300)
-    sol, *_ = np.linalg.lstsq(a / scale, b, rcond=None)
-    sol = sol / scale
-    m, d = float(sol[0]), float(sol[1])
-    k = float(sol[2]) if fit_stiffness else 0.0
-    return m, d, k
-
-
-def identify_admittance_tracking(
-    x: np.ndarray,
-    dx: np.ndarray,
-    ddx: np.ndarray,
-    f_e: np.ndarray,
-    x_d: np.ndarray | None = None,
-    dx_d: np.ndarray | None = None,
-    ddx_d: np.ndarray | None = None,
-    f_d: np.ndarray | None = None,
-    **options,
-) -> tuple[float, float, float]:
-    """M, D, K of one axis from actual and desired trajectories (eq. 18).
-
-    ``f_e - f_d = M (ddx - ddx_d) + D (dx - dx_d) + K (x - x_d)`` (eq. 18 in
-    the project's sign convention: ``f_e, f_d`` [N] are applied to the robot,
-    ``f_e`` estimated or measured); missing desired signals are zero (the
-    Table 1 setting: ``x_d = 0, f_d = 0``).  ``options`` go to
-    ``identify_admittance``.
-    """
-    x = _samples("x", x)
-
-    def desired(name: str, value) -> np.ndarray:
-        return np.zeros_like(x) if value is None else _samples(name, value)
-
-    dx, ddx, f_e = _samples("dx", dx), _samples("ddx", ddx), _samples("f_e", f_e)
-    x_d, dx_d, ddx_d, f_d = (
-        desired("x_d", x_d),
-        desired("dx_d", dx_d),
-        desired("ddx_d", ddx_d),
-        desired("f_d", f_d),
-    )
-    _same_length(x=x, dx=dx, ddx=ddx, f_e=f_e, x_d=x_d, dx_d=dx_d, ddx_d=ddx_d, f_d=f_d)
-    return identify_admittance(x - x_d, dx - dx_d, ddx - ddx_d, f_e - f_d, **options)

@@ -1,0 +1,33 @@
+"""Least-squares identification: joint friction, inertial parameters, admittance.
+
+* :mod:`.friction` — the fixed link-side friction the momentum observer
+  subtracts (eq. 8, footnote 2);
+* :mod:`.inertial` — inertial parameters, regularised toward the nominal
+  model, optionally fitted together with the friction;
+* :mod:`.admittance` — M, D, K of one axis from a recorded motion (eq. 18,
+  Table 3).
+
+Pure numpy/scipy + pinocchio; the data come from ``app/tools/identify.py``
+and the experiments.
+"""
+
+from ._checks import N_BODY_PARAMETERS
+from .admittance import identify_admittance, identify_admittance_tracking
+from .friction import identify_friction
+from .inertial import (
+    DynamicsFit,
+    DynamicsLeastSquares,
+    identify_dynamics,
+    identify_inertial_parameters,
+    model_with_parameters,
+    nominal_parameters,
+    physically_consistent,
+    regressor_rows,
+)
+
+__all__ = [
+    "DynamicsFit", "DynamicsLeastSquares", "N_BODY_PARAMETERS", "identify_admittance",
+    "identify_admittance_tracking", "identify_dynamics", "identify_friction",
+    "identify_inertial_parameters", "model_with_parameters", "nominal_parameters",
+    "physically_consistent", "regressor_rows",
+]
