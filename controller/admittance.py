@@ -36,6 +36,26 @@ Orientation
 Both are the same formula with different rotational Lambdas (hold:
 ``La = K_hold, Lb = Lc = 0``), so one blending mechanism serves both.
 
+Forms
+-----
+* ``"required_velocity"`` (the paper): eq. (19) as above.  Its
+  ``Lb (xd_ddot - x_ddot)`` term feeds back a measured acceleration, which
+  only exists filtered (5 Hz Butterworth): the filter's lag is a phase error
+  of the rendered admittance that grows with frequency and with
+  ``Lambda_b`` (README, "Where we depart from the paper").
+* ``"virtual_model"`` (the standard alternative, as in ros2_controllers'
+  ``admittance_controller``): integrate a virtual mass-spring-damper driven
+  by the measured wrench, per translational axis, one semi-implicit Euler
+  step per tick::
+
+      a_c = xd_ddot + (f_e - f_d - D_d (v_c - xd_dot) - K_d (x_c - x_d)) / M_d
+      v_c <- v_c + dt a_c ,   x_c <- x_c + dt v_c
+
+  and track it: ``xr_dot = v_c + k_t (x_c - x)`` with ``k_t =
+  virtual_tracking_gain``.  When the inner loop tracks, ``x = x_c`` renders
+  eq. (18) exactly, and no measured acceleration enters.  Rotation keeps
+  the law of eq. (19) (``orientation``).  ``M_d > 0`` is required.
+
 Bumpless parameter changes
 --------------------------
 A jump of a Lambda makes ``xr_dot`` jump, and with it the required joint
@@ -59,6 +79,8 @@ from numba import njit
 from .errors import InvalidParameter
 
 ORIENTATION_MODES = ("hold", "compliant")
+#: How the translational admittance is realised (module docstring, "Forms").
+ADMITTANCE_FORMS = ("required_velocity", "virtual_model")
 
 
 def _axes(name: str, value) -> np.ndarray:
@@ -91,6 +113,9 @@ class AdmittanceParameters:
         compliant_axes: in ``"compliant"`` mode, which world rotation axes
             (x, y, z) follow the rotational admittance; the others are held
             with ``hold_gain`` (section 5.2 makes only x compliant).
+        form: ``"required_velocity"`` (eq. 19) or ``"virtual_model"``
+            (module docstring, "Forms"); the latter needs ``M_d > 0``.
+        virtual_tracking_gain: ``k_t`` of the virtual-model form [1/s], > 0.
     """
 
     M_d: np.ndarray
@@ -102,6 +127,8 @@ class AdmittanceParameters:
     orientation: str = "hold"
     hold_gain: np.ndarray = (10.0, 10.0, 10.0)
     compliant_axes: tuple[bool, bool, bool] = (True, True, True)
+    form: str = "required_velocity"
+    virtual_tracking_gain: float = 30.0
 
     def __post_init__(self) -> None:
         axes = tuple(self.compliant_axes)
@@ -120,6 +147,16 @@ class AdmittanceParameters:
             raise InvalidParameter(
                 f"orientation must be one of {ORIENTATION_MODES}, got {self.orientation!r}"
             )
+        if self.form not in ADMITTANCE_FORMS:
+            raise InvalidParameter(f"form must be one of {ADMITTANCE_FORMS}, got {self.form!r}")
+        if self.form == "virtual_model" and np.any(self.M_d <= 0):
+            raise InvalidParameter(f"M_d must be > 0 on every axis for form 'virtual_model', "
+                                   f"got {self.M_d}")
+        k_t = self.virtual_tracking_gain
+        if not (isinstance(k_t, (int, float)) and np.isfinite(k_t) and k_t > 0):
+            raise InvalidParameter(f"virtual_tracking_gain must be a finite number > 0 [1/s], "
+                                   f"got {k_t!r}")
+        object.__setattr__(self, "virtual_tracking_gain", float(k_t))
 
     # Eq. (20), translation.
     @property
@@ -141,12 +178,17 @@ class AdmittanceParameters:
         """(3, 6): rows ``La, Lb, Lc``; columns x, y, z translation then rotation.
 
         The rotational columns follow ``orientation``: ``(hold_gain, 0, 0)``
-        in hold mode, ``(K_rot, M_rot, 1) / D_rot`` in compliant mode.
+        in hold mode, ``(K_rot, M_rot, 1) / D_rot`` in compliant mode.  In
+        the virtual-model form the translational columns are ``(k_t, 0, 0)``
+        (the law then tracks the virtual model's ``x_c``, ``v_c``).
         """
         out = np.zeros((3, 6))
-        out[0, :3] = self.Lambda_a
-        out[1, :3] = self.Lambda_b
-        out[2, :3] = self.Lambda_c
+        if self.form == "virtual_model":  # xr_dot = v_c + k_t (x_c - x)
+            out[0, :3] = self.virtual_tracking_gain
+        else:
+            out[0, :3] = self.Lambda_a
+            out[1, :3] = self.Lambda_b
+            out[2, :3] = self.Lambda_c
         out[0, 3:] = self.hold_gain
         if self.orientation == "compliant":
             c = np.array(self.compliant_axes)
@@ -163,7 +205,7 @@ class AdmittanceParameters:
         """A copy with some fields changed (validated again)."""
         fields = {k: getattr(self, k) for k in (
             "M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "orientation", "hold_gain",
-            "compliant_axes")}
+            "compliant_axes", "form", "virtual_tracking_gain")}
         fields.update(changes)
         return AdmittanceParameters(**fields)
 
@@ -198,6 +240,21 @@ def required_twist(lam, position_error, orientation_error, v_d, w_d, acc_d, acc,
         out[i] += lam[2, i] * wrench_error[i]
 
 
+@njit(cache=True)
+def virtual_model_step(state, m_d, d_d, k_d, x_d, xd_dot, xd_ddot, force_error, dt) -> None:
+    """One tick of the virtual mass-spring-damper (module docstring, "Forms").
+
+    ``state`` (2, 3) rows ``x_c`` [m], ``v_c`` [m/s], advanced in place;
+    ``m_d, d_d, k_d`` (3,) desired admittance; ``force_error`` = the force part
+    of ``f_e - f_d`` (3,) [N]; ``dt`` [s].  Semi-implicit Euler.
+    """
+    for i in range(3):
+        a = xd_ddot[i] + (force_error[i] - d_d[i] * (state[1, i] - xd_dot[i])
+                          - k_d[i] * (state[0, i] - x_d[i])) / m_d[i]
+        state[1, i] += dt * a
+        state[0, i] += dt * state[1, i]
+
+
 def _smoothstep(u: float) -> float:
     u = min(max(u, 0.0), 1.0)
     return u * u * (3.0 - 2.0 * u)
@@ -228,6 +285,26 @@ class AdmittanceLaw:
         self._t = self.blend_time
         self.current = self._from.copy()
         self._v_r = np.zeros(6)
+        self.virtual_state = np.zeros((2, 3))  # x_c [m], v_c [m/s] of the virtual model
+        self._zero3 = np.zeros(3)
+
+    def reset_virtual_model(self, x: np.ndarray, v: np.ndarray) -> None:
+        """Start the virtual model at the tool position ``x`` [m], velocity ``v`` [m/s]."""
+        self.virtual_state[0] = x
+        self.virtual_state[1] = v
+
+    def virtual_target(self, x_d: np.ndarray, xd_dot: np.ndarray, xd_ddot: np.ndarray,
+                       force_error: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance the virtual model one tick; returns ``(x_c, v_c, 0)``, the
+        position, velocity and acceleration the law then tracks [m, m/s, m/s^2].
+
+        Args: desired ``x_d`` [m], ``xd_dot`` [m/s], ``xd_ddot`` [m/s^2] and the
+        force part of ``f_e - f_d`` [N], all (3,) world axes.
+        """
+        p = self.params
+        virtual_model_step(self.virtual_state, p.M_d, p.D_d, p.K_d, x_d, xd_dot, xd_ddot,
+                           force_error, self.dt)
+        return self.virtual_state[0], self.virtual_state[1], self._zero3
 
     def set_parameters(self, params: AdmittanceParameters) -> None:
         """Blend toward new parameters (module docstring)."""

@@ -87,13 +87,19 @@ from .errors import InvalidParameter
 from .vdc import StateVariableFilter, _f64, _shape_error, state_filter_channel
 
 
+#: Velocities the friction columns of Y_a, Y_b are evaluated at in the
+#: adaptation (40), (41): the required ones (the paper) or the measured ones.
+FRICTION_REGRESSORS = ("required", "measured")
+
 #: Columns of the per-joint settings table of the compiled tick.
 _K_VQ, _K_VPHI, _K_PPHI = 0, 1, 2
 _A_LOW, _A_HIGH = 3, 5  # theta_a bounds (2 columns each)
 _B_LOW, _B_HIGH = 7, 10  # theta_b bounds (3 columns each)
 _KF_LOW, _KF_HIGH = 13, 14
 _RHO_A, _RHO_B, _RHO_KF = 15, 17, 20  # 2, 3, 1 columns
-_N_SETTINGS = 21
+_SIG_A, _SIG_B = 21, 23  # leakage rates of theta_a, theta_b (2, 3 columns)
+_DZ_Q, _DZ_PHI = 26, 27  # dead zones of the link and motor velocity errors
+_N_SETTINGS = 28
 #: Rows of the packed per-joint state and outputs.
 _KF, _KF_RATE, _Q_R = 0, 1, 2
 _TAU_TID, _PHI_R, _DPHI_R, _DDPHI_R, _TAU = 0, 1, 2, 3, 4
@@ -106,9 +112,19 @@ def _projected(p: float, rate: float, low: float, high: float) -> float:
 
 
 @njit(cache=True)
+def _dead_zone(e: float, width: float) -> float:
+    """``sign(e) max(|e| - width, 0)``: the error beyond a band of ``width``."""
+    if e > width:
+        return e - width
+    if e < -width:
+        return e + width
+    return 0.0
+
+
+@njit(cache=True)
 def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_a, theta_b,
-                state, out, filt_coef, filt_y, filt_dy, inv_dt, vs, dt, q_r_limit, kf_weight,
-                flexible, adapt) -> bool:
+                theta_a_ref, theta_b_ref, state, out, filt_coef, filt_y, filt_dy, inv_dt, vs, dt,
+                q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor) -> bool:
     """Eqs. (38)-(41) for every joint, in place (see ``FlexibleJointController.torques``).
 
     ``settings`` (n, 21) gains, bounds and rates (columns ``_K_VQ`` ...);
@@ -157,14 +173,23 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
             e_defl = tau_t[i] / k - phi[i] + q[i]
         # q_r integrates dq_r for the next tick, anchored within q_r_limit of q.
         state[_Q_R, i] = q[i] + min(max(q_r + dt * dq_r[i] - q[i], -q_r_limit), q_r_limit)
-        if adapt:
-            # (40), (41) through the projection: s_a = Y_a^T e_q, s_b = Y_b^T e_phi.
+        if adapt and adapt_friction:
+            # (41) through the projection: s_a = Y_a^T e_q, s_b = Y_b^T e_phi,
+            # the errors through their dead zones, minus the leakage
+            # sigma (theta - theta_ref) (module docstring).
+            ez_q, ez_phi = _dead_zone(e_q, c[_DZ_Q]), _dead_zone(e_phi, c[_DZ_PHI])
+            if measured_regressor:
+                # Friction acts on the measured velocities: a joint held by
+                # the environment (dq ~ 0 while dq_r is not) adapts nothing.
+                ya0, ya1 = dq[i], math.tanh(dq[i] / vs)
+                yb1, yb2 = dphi[i], math.tanh(dphi[i] / vs)
             for m, y in enumerate((ya0, ya1)):
-                theta_a[i, m] = _projected(theta_a[i, m], c[_RHO_A + m] * (y * e_q) * dt,
-                                           c[_A_LOW + m], c[_A_HIGH + m])
+                rate = c[_RHO_A + m] * (y * ez_q) - c[_SIG_A + m] * (theta_a[i, m] - theta_a_ref[i, m])
+                theta_a[i, m] = _projected(theta_a[i, m], rate * dt, c[_A_LOW + m], c[_A_HIGH + m])
             for m, y in enumerate((yb0, yb1, yb2)):
-                theta_b[i, m] = _projected(theta_b[i, m], c[_RHO_B + m] * (y * e_phi) * dt,
-                                           c[_B_LOW + m], c[_B_HIGH + m])
+                rate = c[_RHO_B + m] * (y * ez_phi) - c[_SIG_B + m] * (theta_b[i, m] - theta_b_ref[i, m])
+                theta_b[i, m] = _projected(theta_b[i, m], rate * dt, c[_B_LOW + m], c[_B_HIGH + m])
+        if adapt:
             if flexible:
                 # s_kf = (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_defl]
                 s_kf = (t / k) * (e_phi - e_q + kf_weight * e_defl)
@@ -216,6 +241,12 @@ class FlexibleJointController:
         derivative_cutoff_hz: cut-off of the tau_tid differentiator [Hz].
         q_r_limit: clamp of ``|q_r - q|`` [rad].
         kf_position_weight: ``lambda`` of ``s_kf`` [1/s] (0 = eq. 40).
+        leakage_a, leakage_b: sigma-modification rates of theta_a (n, 2) and
+            theta_b (n, 3) [1/s], >= 0 (0 = eq. 41; module docstring).
+        theta_a_ref, theta_b_ref: values the leakage pulls toward (default:
+            the initial estimates) (n, 2), (n, 3).
+        dead_zone_q, dead_zone_phi: half-widths of the dead zones on the link
+            and motor velocity errors in ``s_a``, ``s_b`` (n,) [rad/s], >= 0.
 
     Outputs of the last tick (read-only for callers): ``tau_tid``,
     ``phi_r``, ``dphi_r``, ``ddphi_r``, ``tau``, ``q_r`` and the estimates
@@ -226,7 +257,9 @@ class FlexibleJointController:
                  theta_b0, theta_b_bounds: ParameterBounds, rho_b, kf0,
                  kf_bounds: ParameterBounds, rho_kf, dt: float = 1e-3, flexible: bool = True,
                  sign_velocity_scale: float = 0.01, derivative_cutoff_hz: float = 25.0,
-                 q_r_limit: float = 0.05, kf_position_weight: float = 0.0) -> None:
+                 q_r_limit: float = 0.05, kf_position_weight: float = 0.0,
+                 leakage_a=0.0, leakage_b=0.0, theta_a_ref=None, theta_b_ref=None,
+                 dead_zone_q=0.0, dead_zone_phi=0.0, friction_regressor: str = "required") -> None:
         k_vq = np.asarray(k_vq, dtype=float)
         n = self.n = k_vq.shape[0]
         self.k_vq = _vec("k_vq", k_vq, (n,))
@@ -238,6 +271,19 @@ class FlexibleJointController:
         self.rho_a = _vec("rho_a", rho_a, (n, 2))
         self.rho_b = _vec("rho_b", rho_b, (n, 3))
         self.rho_kf = _vec("rho_kf", rho_kf, (n,))
+        if friction_regressor not in FRICTION_REGRESSORS:
+            raise InvalidParameter(f"friction_regressor must be one of {FRICTION_REGRESSORS}, "
+                                   f"got {friction_regressor!r}")
+        self.friction_regressor = friction_regressor
+        self.measured_regressor = friction_regressor == "measured"
+        self.leakage_a = _vec("leakage_a", leakage_a, (n, 2))
+        self.leakage_b = _vec("leakage_b", leakage_b, (n, 3))
+        self.dead_zone_q = _vec("dead_zone_q", dead_zone_q, (n,))
+        self.dead_zone_phi = _vec("dead_zone_phi", dead_zone_phi, (n,))
+        self.theta_a_ref = _vec("theta_a_ref", self.theta_a0 if theta_a_ref is None
+                                else theta_a_ref, (n, 2))
+        self.theta_b_ref = _vec("theta_b_ref", self.theta_b0 if theta_b_ref is None
+                                else theta_b_ref, (n, 3))
         for name, b, shape in (("theta_a_bounds", theta_a_bounds, (n, 2)),
                                ("theta_b_bounds", theta_b_bounds, (n, 3)),
                                ("kf_bounds", kf_bounds, (n,))):
@@ -274,7 +320,9 @@ class FlexibleJointController:
         table[:, _KF_LOW], table[:, _KF_HIGH] = kf_bounds.lower, kf_bounds.upper
         for name, col, width in (("k_vq", _K_VQ, 1), ("k_vphi", _K_VPHI, 1),
                                  ("k_pphi", _K_PPHI, 1), ("rho_a", _RHO_A, 2),
-                                 ("rho_b", _RHO_B, 3), ("rho_kf", _RHO_KF, 1)):
+                                 ("rho_b", _RHO_B, 3), ("rho_kf", _RHO_KF, 1),
+                                 ("leakage_a", _SIG_A, 2), ("leakage_b", _SIG_B, 3),
+                                 ("dead_zone_q", _DZ_Q, 1), ("dead_zone_phi", _DZ_PHI, 1)):
             view = table[:, col] if width == 1 else table[:, col:col + width]
             view[...] = getattr(self, name)
             setattr(self, name, view)
@@ -306,7 +354,8 @@ class FlexibleJointController:
 
     def torques(self, q: np.ndarray, dq: np.ndarray, phi: np.ndarray, dphi: np.ndarray,
                 dq_r: np.ndarray, ddq_r: np.ndarray, tau_link_required: np.ndarray,
-                adapt: bool = True, tau_t: np.ndarray | None = None) -> np.ndarray:
+                adapt: bool = True, tau_t: np.ndarray | None = None,
+                adapt_friction: bool = True) -> np.ndarray:
         """Motor torques (38) for one tick, then the adaptation (40), (41).
 
         Args:
@@ -315,6 +364,9 @@ class FlexibleJointController:
             dq_r, ddq_r: required joint velocity (35) and its derivative.
             tau_link_required: ``z^T B_i F_r`` from the force recursion (37) [N m].
             adapt: run the parameter update of this tick.
+            adapt_friction: run the update of ``theta_a``, ``theta_b`` (the
+                friction and rotor-inertia estimates) this tick; False pauses
+                it while ``kf_hat`` still adapts (``adapt`` stops both).
             tau_t: measured joint torques [N m] (optional): when given, the
                 deflection-error term of ``s_kf`` uses them (see ``torques``).
 
@@ -325,9 +377,10 @@ class FlexibleJointController:
         inputs = (_f64(q), _f64(dq), _f64(phi), _f64(dphi), _f64(dq_r), _f64(ddq_r),
                   _f64(tau_link_required), None if tau_t is None else _f64(tau_t))
         if not _joint_tick(
-            *inputs, self._settings, self.theta_a_hat, self.theta_b_hat, self._state, self._out,
-            coef, filt_y, filt_dy, inv_dt, self.sign_velocity_scale, self.dt, self.q_r_limit,
-            self.kf_position_weight, self.flexible, bool(adapt),
+            *inputs, self._settings, self.theta_a_hat, self.theta_b_hat, self.theta_a_ref,
+            self.theta_b_ref, self._state, self._out, coef, filt_y, filt_dy, inv_dt,
+            self.sign_velocity_scale, self.dt, self.q_r_limit, self.kf_position_weight,
+            self.flexible, bool(adapt), bool(adapt_friction), self.measured_regressor,
         ):
             raise _shape_error("torques(q, dq, phi, dphi, dq_r, ddq_r, tau_link[, tau_t])",
                                [a for a in inputs if a is not None], [(self.n,)] * 8)

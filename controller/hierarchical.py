@@ -80,7 +80,7 @@ from .adaptation import ParameterBounds, project_step
 from .admittance import AdmittanceLaw, AdmittanceParameters, required_twist
 from .errors import InvalidParameter, RefusedCommand, VdcError
 from .filters import ButterworthLowPass, LowPassParameters, sos_step
-from .flexible_joint import FlexibleJointController
+from .flexible_joint import FRICTION_REGRESSORS, FlexibleJointController
 from .model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, GRAVITY_UP, ArmModel
 from .rigid_body import mass_matrix
 from .small_linalg import cholesky_factor, cholesky_solve, gram
@@ -106,6 +106,10 @@ _ARRAY_SPECS = {
     "k_pphi": ((N,), 0.0, False),
     "rho_a": ((2,), 0.0, False),
     "rho_b": ((3,), 0.0, False),
+    "leakage_a": ((2,), 0.0, False),
+    "leakage_b": ((3,), 0.0, False),
+    "dead_zone_q": ((N,), 0.0, False),
+    "dead_zone_phi": ((N,), 0.0, False),
     "theta_a0": ((N, 2), 0.0, False),
     "theta_a_max": ((N, 2), 0.0, False),
     "theta_b0": ((N, 3), 0.0, False),
@@ -120,6 +124,8 @@ _SCALAR_SPECS = {
     "rho_object": (0.0, False),
     "rho_kf": (0.0, False),
     "kf_position_weight": (0.0, False),
+    "contact_pause_force": (0.0, False),
+    "contact_pause_hold": (0.0, False),
     "inertial_bound_fraction": (0.0, False),
     "kf_bound_fraction": (0.0, False),
     "rotor_inertia_min": (0.0, True),
@@ -172,6 +178,14 @@ class VdcGains:
         rho_kf: gain of ``kf_hat`` (eq. 41) [N m/rad per s and unit of s_kf].
         kf_position_weight: ``lambda`` [1/s] of the deflection-error term
             of ``s_kf`` (``controller.flexible_joint``; 0 = eq. 40).
+        leakage_a, leakage_b: sigma-modification rates pulling theta_a (2,)
+            and theta_b (3,) toward theta_a0, theta_b0 [1/s] (0 = eq. 41).
+        dead_zone_q, dead_zone_phi: dead zones of the link and motor velocity
+            errors in the friction adaptation (7,) [rad/s].
+        contact_pause_force: the friction adaptation (theta_a, theta_b)
+            pauses while ``|f_e - f_d|`` (force part) exceeds this [N]; 0
+            never pauses.
+        contact_pause_hold: and for this long after it drops below [s].
         theta_a0: initial link-side friction estimates (7, 2) [N m s/rad, N m].
         theta_a_max: upper bounds of theta_a (lower bound 0) (7, 2).
         theta_b0: initial motor-side estimates (7, 3) [kg m^2, N m s/rad, N m].
@@ -219,6 +233,15 @@ class VdcGains:
     # the spring transients in contact and the arm chattered at ~40 Hz.
     rho_b: np.ndarray = _default([0.2, 20.0, 10.0])
     rho_kf: float = 3e8
+    # sigma-modification of the link-side friction: the README ("Where we
+    # depart from the paper") has the measurement that chose it.
+    leakage_a: np.ndarray = _default([0.2, 0.2])
+    leakage_b: np.ndarray = _default([0.0, 0.0, 0.0])
+    dead_zone_q: np.ndarray = _default([0.0] * N)
+    dead_zone_phi: np.ndarray = _default([0.0] * N)
+    contact_pause_force: float = 0.0
+    contact_pause_hold: float = 0.2
+    friction_regressor: str = "required"
     kf_position_weight: float = 5.0
     theta_a0: np.ndarray = _default([[0.0, 0.0]] * N)
     theta_a_max: np.ndarray = _default([[10.0, 5.0]] * N)
@@ -276,6 +299,9 @@ class VdcGains:
                 raise InvalidParameter(f"{name} must be finite and {'>' if strict else '>='} {low}, "
                                f"got {raw}")
             object.__setattr__(self, name, val)
+        if self.friction_regressor not in FRICTION_REGRESSORS:
+            raise InvalidParameter(f"friction_regressor must be one of {FRICTION_REGRESSORS}, "
+                                   f"got {self.friction_regressor!r}")
         if self.kf_bound_fraction >= 1.0:
             raise InvalidParameter(f"kf_bound_fraction must be < 1, got {self.kf_bound_fraction}")
         if np.any(self.theta_b_max[:, 0] < self.rotor_inertia_min):
@@ -542,7 +568,12 @@ class AdmittanceVdcController:
             flexible=flexible, sign_velocity_scale=g.sign_velocity_scale,
             derivative_cutoff_hz=g.tau_derivative_cutoff_hz, q_r_limit=g.q_r_limit,
             kf_position_weight=g.kf_position_weight,
+            leakage_a=np.broadcast_to(g.leakage_a, (N, 2)),
+            leakage_b=np.broadcast_to(g.leakage_b, (N, 3)),
+            dead_zone_q=g.dead_zone_q, dead_zone_phi=g.dead_zone_phi,
+            friction_regressor=g.friction_regressor,
         )
+        self._pause_left = 0.0
         # One differentiator for [dq_r, dq] (ddq_r for the control, ddq for
         # the "actual" wrenches of the power flows).
         self._acc_joint_filter = StateVariableFilter(
@@ -579,6 +610,7 @@ class AdmittanceVdcController:
         self._theta_obj = self._theta[N]
         self._tau = np.zeros(N)
         self._zero6 = np.zeros(6)
+        self._force_error = np.zeros(3)
         self.x_d = np.zeros(3)
         self.R_d = np.eye(3)
         self._ticks = 0
@@ -608,6 +640,7 @@ class AdmittanceVdcController:
         self._twist[:3] = r @ ev[:3]
         self._twist[3:] = r @ ev[3:]
         self._twist_prev[:] = self._twist
+        self.admittance.reset_virtual_model(ch.tool_position, self._twist[:3])
         self._acc_filter.reset(0.0)
         self._dq_pair[:N] = 0.0
         self._dq_pair[N:] = dq
@@ -621,6 +654,7 @@ class AdmittanceVdcController:
         self.joints.reset(q, ch.tau_required.copy(), keep_estimates)
         self._power[:] = 0.0
         self._ticks = 0
+        self._pause_left = 0.0
         self._reset_done = True
 
     def check_admittance(self, params: AdmittanceParameters) -> None:
@@ -637,7 +671,8 @@ class AdmittanceVdcController:
              f"must be >= {g.min_damping:g} N s/m (lower damping lets a push run away)"),
             ("K_d / D_d", params.Lambda_a, params.Lambda_a > g.max_lambda_a,
              f"= Lambda_a must be <= {g.max_lambda_a:g} 1/s (stiffer saturates the motors)"),
-            ("M_d / D_d", params.Lambda_b, params.Lambda_b > g.max_lambda_b,
+            ("M_d / D_d", params.Lambda_b,
+             (params.Lambda_b > g.max_lambda_b) & (params.form != "virtual_model"),
              f"= Lambda_b must be <= {g.max_lambda_b:g} s (the filtered-acceleration "
              "feedback goes unstable beyond)"),
         ]
@@ -665,6 +700,9 @@ class AdmittanceVdcController:
         envelope of ``check_admittance``.
         """
         self.check_admittance(params)
+        if params.form == "virtual_model" and self.admittance.params.form != "virtual_model":
+            # Start the virtual model where the tool is, moving as it moves.
+            self.admittance.reset_virtual_model(self.chain.tool_position, self._twist[:3])
         self.admittance.set_parameters(params)
 
     def set_desired_orientation(self, rotation: np.ndarray) -> None:
@@ -722,6 +760,10 @@ class AdmittanceVdcController:
                         *self._acc_sos, self._acc)
         # Admittance (19), E V_r (26), redundancy (35), wrenches at {E}.
         adm = self.admittance
+        if adm.params.form == "virtual_model":
+            # Track the integrated mass-spring-damper instead (controller.admittance).
+            np.subtract(f_e[:3], f_d[:3], out=self._force_error)
+            x_d, xd_dot, xd_ddot = adm.virtual_target(x_d, xd_dot, xd_ddot, self._force_error)
         _required_motion(
             jac, r, ch.tool_position, x_d, self.R_d, xd_dot, xd_ddot, self._acc, f_e, f_d, q,
             self._q_ref, dq, adm.current, g.posture_gain, self._thr2, self._max_damping2,
@@ -735,7 +777,8 @@ class AdmittanceVdcController:
         ch.backward(self._theta_links, self._theta_obj, self.K_B, self.K_O, self._EF_r,
                     self._EF)
         # Joints (38)-(41).
-        tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t)
+        tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t,
+                                  adapt_friction=self._friction_adapts(f_e, f_d))
         # Adaptation of links and object (32), (33).
         theta = self._theta
         project_step(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
@@ -745,6 +788,20 @@ class AdmittanceVdcController:
         _saturate(tau, g.torque_limit, out)
         self._ticks += 1
         return out.copy()
+
+    def _friction_adapts(self, f_e: np.ndarray, f_d: np.ndarray) -> bool:
+        """False while an external force holds the arm (``contact_pause_force``)."""
+        g = self.gains
+        if g.contact_pause_force <= 0.0:
+            return True
+        fx, fy, fz = f_e[0] - f_d[0], f_e[1] - f_d[1], f_e[2] - f_d[2]
+        if fx * fx + fy * fy + fz * fz > g.contact_pause_force ** 2:
+            self._pause_left = g.contact_pause_hold
+            return False
+        if self._pause_left > 0.0:
+            self._pause_left -= self.dt
+            return False
+        return True
 
     # ------------------------------------------------------------------ state
     @property

@@ -126,3 +126,57 @@ def test_kf_hat_with_the_papers_law_alone_does_not_converge_under_a_constant_loa
 def test_bad_joint_settings_are_refused(field, value):
     with pytest.raises(VdcError, match=field):
         _controller(**{field: value})
+
+
+def test_leakage_pulls_an_idle_estimate_toward_its_reference_at_rate_sigma():
+    # No velocity error (everything at rest): only the sigma-modification acts,
+    # so theta - ref decays as exp(-sigma t) (up to the Euler step).
+    sigma, ref, start = 0.5, 0.4, 2.0
+    ctrl = _controller(theta_a0=np.full((1, 2), start), theta_a_ref=np.full((1, 2), ref),
+                       leakage_a=np.full((1, 2), sigma))
+    zero = np.zeros(1)
+    ctrl.reset(zero, tau_tid0=zero)
+    for _ in range(2000):
+        ctrl.torques(zero, zero, zero, zero, zero, zero, zero)
+    expected = ref + (start - ref) * np.exp(-sigma * 2.0)
+    np.testing.assert_allclose(ctrl.theta_a_hat, expected, rtol=1e-3)
+
+
+def test_friction_adaptation_with_leakage_still_learns_the_friction_in_free_motion():
+    # The two-mass joint has link Coulomb 1.0 and motor Coulomb 1.5 N m; the
+    # estimates start at 0 and kf_hat 20 % low.
+    frozen = _controller(kf0=0.8 * K_TRUE, rho_a=np.zeros((1, 2)), rho_b=np.zeros((1, 3)))
+    err_frozen = _simulate_joint(frozen, 20.0)
+    ctrl = _controller(kf0=0.8 * K_TRUE, leakage_a=np.full((1, 2), 0.2))
+    err = _simulate_joint(ctrl, 20.0)
+    rms = lambda e: np.sqrt(np.mean(e[15000:] ** 2))  # noqa: E731
+    assert rms(err) < 0.5 * rms(err_frozen)
+    coulomb_total = ctrl.theta_a_hat[0, 1] + ctrl.theta_b_hat[0, 2]
+    assert coulomb_total == pytest.approx(2.5, rel=0.3)
+    assert abs(ctrl.kf_hat[0] - K_TRUE) < 0.03 * K_TRUE
+    lo, hi = ctrl.theta_a_bounds.lower, ctrl.theta_a_bounds.upper
+    assert np.all(ctrl.theta_a_hat[0, 1] > lo[0, 1] + 0.05 * (hi - lo)[0, 1])
+    assert np.all(ctrl.theta_a_hat[0, 1] < hi[0, 1] - 0.05 * (hi - lo)[0, 1])
+
+
+def test_paused_friction_adaptation_keeps_the_friction_but_still_adapts_kf():
+    ctrl = _controller(kf0=0.8 * K_TRUE)
+    q = np.zeros(1)
+    ctrl.reset(q, tau_tid0=np.array([20.0]))
+    args = (q, np.array([0.1]), np.array([1e-3]), np.array([0.3]), np.array([0.5]),
+            np.array([1.0]), np.array([20.0]))
+    a0, b0, k0 = ctrl.theta_a_hat.copy(), ctrl.theta_b_hat.copy(), ctrl.kf_hat.copy()
+    ctrl.torques(*args, adapt_friction=False)
+    np.testing.assert_array_equal(ctrl.theta_a_hat, a0)
+    np.testing.assert_array_equal(ctrl.theta_b_hat, b0)
+    assert ctrl.kf_hat[0] != k0[0]
+    ctrl.torques(*args)
+    assert not np.array_equal(ctrl.theta_a_hat, a0)
+
+
+@pytest.mark.parametrize("field, value", [
+    ("leakage_a", -np.ones((1, 2))), ("leakage_b", np.full((1, 3), np.nan)),
+    ("dead_zone_q", np.array([-1e-3])), ("friction_regressor", "estimated")])
+def test_bad_robust_adaptation_settings_are_refused(field, value):
+    with pytest.raises(VdcError, match=field):
+        _controller(**{field: value})
