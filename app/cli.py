@@ -7,6 +7,8 @@
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]
     vdc-lab soak --minutes N
+    vdc-lab replay LOG [--host H] [--port P]      watch a log.npz or a recording in the browser
+    vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
     vdc-lab info                  print the simulated robot's parameters
 """
 
@@ -91,6 +93,21 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
 
     sub.add_parser("info", help="print the simulated robot's parameters")
+
+    rep = sub.add_parser("replay", help="replay an experiment's log.npz or a dashboard "
+                         "recording in the browser (no control loop runs)")
+    rep.add_argument("log", help="the .npz log")
+    rep.add_argument("--host", default="127.0.0.1",
+                     help="interface to bind (default 127.0.0.1: this machine only)")
+    rep.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
+
+    export = sub.add_parser("export", help="convert a log.npz or a recording to MCAP "
+                            "with Foxglove schemas")
+    export.add_argument("log", help="the .npz log")
+    export.add_argument("--mcap", required=True, help="the .mcap file to write")
+    export.add_argument("--every", type=int, default=1,
+                        help="export every N-th tick (default 1: all)")
+    export.add_argument("--force", action="store_true", help="overwrite the output file")
     _add_serve_args(parser)
     return parser
 
@@ -144,6 +161,8 @@ def main(argv: list[str] | None = None) -> int:
 
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json)
         return 0 if report.ok else 1
+    if command in ("replay", "export"):
+        return _log_command(args)
     if command == "info":
         from app.plant import describe_plant
 
@@ -151,6 +170,24 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     parser.error(f"unknown command {command!r}")
     return 2
+
+
+def _log_command(args) -> int:
+    """``replay`` and ``export``: a bad log or output is an error message, not a traceback."""
+    from controller.errors import VdcError
+
+    try:
+        if args.command == "replay":
+            from app.dashboard.replay import replay
+
+            return replay(args.log, host=args.host, port=args.port)
+        from app.tools.export_mcap import export
+
+        export(args.log, args.mcap, every=args.every, overwrite=args.force)
+        return 0
+    except VdcError as exc:
+        print(f"vdc-lab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

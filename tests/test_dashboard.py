@@ -34,6 +34,7 @@ from app.dashboard import SUPPORTED_VISER, UnsupportedViser, check_viser_version
 from app.dashboard._viser_guard import dispatch_client_message
 from app.dashboard.scene import ANCHOR_LINKS, load_gen3_visuals
 from controller.admittance import AdmittanceParameters
+from controller.errors import InvalidParameter
 
 TABLE1 = "Table 1: free drag"
 SECTION53 = "Section 5.3: stiff in x-y, compliant in z"
@@ -371,3 +372,102 @@ def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drag
     adm = loop.snapshot().admittance
     for s in PARAMETER_SPECS:
         assert dash.fields[s.label].handle.value == pytest.approx(parameter_value(adm, s)), s.label
+
+
+def test_the_damping_ratio_box_sets_d_d_and_follows_it_and_refuses_an_axis_without_spring(stepped, drags):
+    dash, loop = stepped
+    set_slider(dash, "K_d x [N/m]", 1000.0)
+    set_slider(dash, "M_d x [kg]", 10.0)
+    set_slider(dash, "D_d x [N s/m]", 200.0)
+    loop.run_ticks(10)
+    assert float(dash.fields["zeta_x"].handle.value) == pytest.approx(1.0, rel=1e-6)
+    assert "| ζ [-] | 1 |" in dash.lambdas.content
+    assert "| ω_n [rad/s] | 10 |" in dash.lambdas.content
+    dash.fields["zeta_x"].handle.value = "0.5"
+    wait_for(lambda: dash.fields["D_d x [N s/m]"].good == pytest.approx(100.0), what="D_d x from ζ")
+    loop.run_ticks(10)
+    assert loop.snapshot().admittance.D_d[0] == 2 * 0.5 * np.sqrt(10.0 * 1000.0)
+    assert dash.fields["D_d x [N s/m]"].handle.value == pytest.approx(100.0)
+    # The admittance's own limits hold for a D_d from ζ too (here D_d >= 50 N s/m).
+    field = dash.fields["zeta_x"]
+    field.handle.value = "0.2"
+    wait_for(lambda: field.handle.value == "0.5", what="ζ x reverted")
+    assert "D_d on x is 40; must be >= 50" in dash.status.content
+    # No spring on y (K_d y = 0 after the presets above): ζ is undefined there.
+    set_slider(dash, "K_d y [N/m]", 0.0)
+    loop.run_ticks(10)
+    assert dash.fields["zeta_y"].handle.value.startswith("undefined")
+    before = loop.snapshot().admittance.D_d.copy()
+    field = dash.fields["zeta_y"]
+    for bad, words in (("0.7", "undefined where M_d K_d = 0"), ("fast", "must be a number"),
+                       ("-1", "must be > 0"), ("1e9", "outside the D_d range")):
+        if bad == "1e9":
+            set_slider(dash, "K_d y [N/m]", 100.0)
+        good = field.good
+        field.handle.value = bad
+        wait_for(lambda: field.handle.value == good, what=f"ζ y reverted from {bad!r}")
+        assert words in dash.status.content, dash.status.content
+    loop.run_ticks(10)
+    np.testing.assert_array_equal(loop.snapshot().admittance.D_d, before)
+
+
+def test_a_preset_written_as_a_damping_ratio_sets_d_d_and_both_forms_are_not_accepted(stepped, drags, tmp_path):
+    dash, loop = stepped
+    name = "Critically damped spring (zeta = 1)"
+    dash.fields["preset"].handle.value = name
+    wait_for(lambda: dash.fields["preset"].good == name, what="preset")
+    loop.run_ticks(10)
+    np.testing.assert_allclose(loop.snapshot().admittance.D_d, 400.0, rtol=1e-15)
+    assert [dash.fields[f"zeta_{a}"].handle.value for a in "xyz"] == ["1", "1", "1"]
+    both = tmp_path / "p.json"
+    both.write_text('{"presets": [{"name": "x", "M_d": [1, 1, 1], "K_d": [1, 1, 1], "D_d": [1, 1, 1], "zeta": 1}]}')
+    with pytest.raises(InvalidParameter, match="preset 'x': give D_d or zeta, not both"):
+        load_presets(str(both))
+    both.write_text('{"presets": [{"name": "x", "M_d": [1, 1, 1], "K_d": [1, 0, 1], "zeta": 1}]}')
+    with pytest.raises(InvalidParameter, match="undefined where M_d K_d = 0 \\(axis y"):
+        load_presets(str(both))
+
+
+def test_record_as_mcap_returns_a_file_the_mcap_reader_opens(stepped, drags):
+    from mcap.reader import make_reader
+
+    dash, loop = stepped
+    loop.run_ticks(600)
+    name, content = dash.controls.recording(0.5, "mcap")
+    assert name.endswith("-0.5s.mcap")
+    summary = make_reader(io.BytesIO(content)).get_summary()
+    counts = {c.topic: summary.statistics.channel_message_counts[i] for i, c in summary.channels.items()}
+    assert counts["/tf"] == 500 and counts["/wrench/estimate"] == 500
+
+
+def test_the_live_dashboard_opens_a_recording_pauses_the_loop_and_goes_back_to_live(stepped, drags, tmp_path):
+    from app.dashboard.recording import load_log
+
+    dash, loop = stepped
+    loop.set_drag_target(loop.snapshot().tool_position + PULL)
+    loop.run_ticks(400)
+    loop.set_drag_target(None)
+    path = tmp_path / "rec.npz"
+    path.write_bytes(loop.record(0.4))
+    run = load_log(path)
+    dash.fields["replay_path"].handle.value = str(tmp_path / "missing.npz")
+    wait_for(lambda: dash.fields["replay_path"].good.endswith("missing.npz"), what="path")
+    dash.replayer._open_path(None)
+    assert "no such file" in dash.status.content and not dash.replayer.active
+    dash.replayer.open(str(path))
+    assert dash.controls.paused and not dash.gizmo.visible
+    t_pick = float(run.t[300])
+    dash.fields["replay_time"].handle.value = t_pick
+    wait_for(lambda: dash.replayer.time == t_pick, what="the timeline")
+    dash.replayer.draw()
+    frame = dash.replayer.current_frame()
+    assert frame.t == t_pick
+    np.testing.assert_allclose(frame.tool_position, run.fields["x"][300])
+    f = run.fields["f_est"][300, :3]
+    assert np.linalg.norm(f) > 2.0 and dash.arrows["est"].visible
+    points = dash.arrows["est"].points
+    np.testing.assert_allclose(points[0, 1] - points[0, 0], DEFAULT_ARROW_SCALE * f, atol=1e-5)
+    dash.back_to_live()
+    assert not dash.replayer.active and dash.gizmo.visible
+    dash.controls.toggle_pause()
+    assert not dash.controls.paused

@@ -4,7 +4,9 @@ Contract: every setter validates the value against its widget's range
 (``controller.validation``), builds the new ``AdmittanceParameters`` from
 what the widgets show and posts it with ``ControlLoop.set_admittance``; a
 hand edit turns the preset menu to "(custom)".  A preset outside a slider's
-range is refused as a whole.
+range is refused as a whole.  The ζ boxes (one per axis) show
+D_d / (2√(M_d K_d)) and, typed in, set D_d from ζ (``controller.damping``);
+where M_d K_d = 0 they read "undefined" and refuse a ζ.
 """
 
 from __future__ import annotations
@@ -12,13 +14,20 @@ from __future__ import annotations
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
+from controller.damping import damping_from_ratio
 from controller.errors import InvalidParameter
 from controller.validation import finite_number
 
-from .parameters import (ORIENTATION_LABELS, PARAM_FIELDS, PARAMETER_SPECS, ParameterSpec,
-                         lambda_markdown, parameter_value, with_parameter)
+from .parameters import (AXES, ORIENTATION_LABELS, PARAM_FIELDS, PARAMETER_SPECS, ParameterSpec,
+                         damping_ratios, format_ratio, lambda_markdown, parameter_value, spec_for,
+                         with_parameter)
 from .presets import CUSTOM, Preset
 from .widgets import Widgets
+
+
+def zeta_key(axis: int) -> str:
+    """The widget key of the damping-ratio box of ``axis``."""
+    return f"zeta_{AXES[axis]}"
 
 
 class AdmittancePanel:
@@ -46,6 +55,15 @@ class AdmittancePanel:
             with gui.add_folder("Translation (world x, y, z)"):
                 for spec in PARAMETER_SPECS[:9]:
                     self._add_slider(gui, spec, params)
+            with gui.add_folder("Damping ratio (instead of D_d)"):
+                gui.add_markdown("Type ζ for an axis: D_d = 2 ζ √(M_d K_d) is set "
+                                 "(needs M_d, K_d > 0 on that axis).")
+                zeta = damping_ratios(params)[0]
+                for axis, name in enumerate(AXES):
+                    text = format_ratio(zeta[axis])
+                    self.widgets.add(zeta_key(axis),
+                                     gui.add_text(f"ζ {name} [-]", initial_value=text),
+                                     text, lambda v, a=axis: self._set_ratio(a, v))
             with gui.add_folder("Rotation (all axes)"):
                 label = ORIENTATION_LABELS.get(params.orientation, ORIENTATION_LABELS["hold"])
                 widgets.add("orientation",
@@ -69,8 +87,16 @@ class AdmittancePanel:
 
     def changed_behind_our_back(self, params: AdmittanceParameters) -> None:
         """The loop's parameters changed elsewhere: new gains, preset "(custom)"."""
-        self.lambdas.content = lambda_markdown(params)
+        self._show_derived(params)
         self._mark_custom()
+
+    def _show_derived(self, params: AdmittanceParameters, keep: int | None = None) -> None:
+        """Gains table and ζ boxes for ``params`` (``keep``: the axis being typed in)."""
+        self.lambdas.content = lambda_markdown(params)
+        zeta = damping_ratios(params)[0]
+        for axis in range(3):
+            if axis != keep:
+                self.widgets.show(zeta_key(axis), format_ratio(zeta[axis]))
 
     def _mark_custom(self) -> None:
         if self.widgets["preset"].good != CUSTOM:
@@ -93,11 +119,30 @@ class AdmittancePanel:
             self.widgets["orientation"].good, base.orientation)
         return base.replace(orientation=orientation, **values)
 
-    def _send(self, params: AdmittanceParameters) -> None:
+    def _send(self, params: AdmittanceParameters, keep: int | None = None) -> None:
         """Post hand-edited parameters; the preset menu then reads "(custom)"."""
         self.loop.set_admittance(params)
-        self.lambdas.content = lambda_markdown(params)
+        self._show_derived(params, keep)
         self._mark_custom()
+
+    def _set_ratio(self, axis: int, text) -> str:
+        """ζ typed for ``axis``: set D_d = 2 ζ √(M_d K_d) on that axis."""
+        try:
+            zeta = float(str(text).strip())
+        except ValueError:
+            raise InvalidParameter(f"ζ {AXES[axis]} must be a number, got {text!r}") from None
+        current = self.current()
+        M = float(current.M_d[axis])
+        K = float(current.K_d[axis])
+        D = float(damping_from_ratio([zeta], [M], [K])[0])
+        spec = spec_for("D_d", axis)
+        if not spec.low <= D <= spec.high:
+            raise InvalidParameter(
+                f"ζ {AXES[axis]} = {zeta:g} needs D_d = {D:.6g} N s/m, outside the D_d range "
+                f"[{spec.low:g}, {spec.high:g}]")
+        self._send(with_parameter(current, spec, D), keep=axis)
+        self.widgets.sent_by_us(spec.label, D)
+        return format_ratio(damping_ratios(self.current())[0][axis])
 
     def _set_parameter(self, spec: ParameterSpec, value) -> float:
         x = finite_number(value, spec.label, spec.low, spec.high)
@@ -129,9 +174,9 @@ class AdmittancePanel:
         for spec in PARAMETER_SPECS:
             self.widgets.sent_by_us(spec.label, parameter_value(preset.params, spec))
         self.widgets.sent_by_us("orientation", ORIENTATION_LABELS[preset.params.orientation])
-        self.lambdas.content = lambda_markdown(preset.params)
+        self._show_derived(preset.params)
         self.preset_note.content = preset.note
         return name
 
 
-__all__ = ["AdmittancePanel"]
+__all__ = ["AdmittancePanel", "zeta_key"]

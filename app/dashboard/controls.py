@@ -86,7 +86,10 @@ class Controls:
                 gui.add_number("Last N seconds", initial_value=seconds, min=0.1,
                                max=self.record_limit, step=0.1),
                 seconds, lambda v: finite_number(v, "record length [s]", 0.1, self.record_limit))
-            gui.add_button("Record and download (.npz)").on_click(self._on_record)
+            gui.add_button("Record and download (.npz)").on_click(
+                lambda event: self._on_record(event, "npz"))
+            gui.add_button("Record and download (.mcap, Foxglove)").on_click(
+                lambda event: self._on_record(event, "mcap"))
 
     def view_folder(self, gui) -> None:
         add, scene = self.widgets.add, self.scene
@@ -209,16 +212,25 @@ class Controls:
         if self.pause_button.label != label:
             self.pause_button.label = label
 
-    def recording(self, seconds: float | None = None) -> tuple[str, bytes]:
-        """The last ``seconds`` (default: the widget's) as a file name and ``.npz`` bytes."""
+    def recording(self, seconds: float | None = None, fmt: str = "npz") -> tuple[str, bytes]:
+        """The last ``seconds`` (default: the widget's) as a file name and its
+        bytes: ``npz`` (the loop's record) or ``mcap`` (``app.tools.export_mcap``)."""
+        fmt = choice(fmt, "recording format", ("npz", "mcap"))
         seconds = self.widgets["record_seconds"].good if seconds is None else seconds
         data = self.loop.record(seconds)
-        return f"vdc-lab-{time.strftime('%Y%m%d-%H%M%S')}-{seconds:g}s.npz", data
+        name = f"vdc-lab-{time.strftime('%Y%m%d-%H%M%S')}-{seconds:g}s"
+        if fmt == "mcap":
+            from app.tools.export_mcap import mcap_bytes
 
-    def _on_record(self, event) -> None:
-        # Plain def: compressing the log runs in viser's thread pool.
+            from .recording import load_log
+
+            data = mcap_bytes(load_log(data, name))
+        return f"{name}.{fmt}", data
+
+    def _on_record(self, event, fmt: str) -> None:
+        # Plain def: compressing and converting run in viser's thread pool.
         try:
-            name, data = self.recording()
+            name, data = self.recording(fmt=fmt)
         except VdcError as exc:
             self.widgets.refuse(event.client, "Record refused", str(exc))
             return

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
+from controller.damping import damping_ratio_or_nan, natural_frequency
 
 AXES = "xyz"
 #: Fields of AdmittanceParameters that hold one value per axis.
@@ -82,15 +83,34 @@ def with_parameter(params: AdmittanceParameters, spec: ParameterSpec, value: flo
     return params.replace(**{spec.field: axes})
 
 
+def damping_ratios(params: AdmittanceParameters) -> tuple[np.ndarray, np.ndarray]:
+    """(zeta, omega_n) for x, y, z and rotation (x axis); NaN where undefined."""
+    M = np.append(np.asarray(params.M_d, float).reshape(3), np.asarray(params.M_rot, float).reshape(3)[0])
+    D = np.append(np.asarray(params.D_d, float).reshape(3), np.asarray(params.D_rot, float).reshape(3)[0])
+    K = np.append(np.asarray(params.K_d, float).reshape(3), np.asarray(params.K_rot, float).reshape(3)[0])
+    return damping_ratio_or_nan(M, D, K), natural_frequency(M, K)
+
+
+def format_ratio(z: float) -> str:
+    """A damping ratio as the ζ boxes show it ("undefined" where M K = 0)."""
+    return "undefined (M_d K_d = 0)" if not np.isfinite(z) else f"{z:.6g}"
+
+
 def lambda_markdown(params: AdmittanceParameters) -> str:
-    """The derived Lambda_a, Lambda_b, Lambda_c (eq. 20) as a markdown table."""
+    """The derived Lambda_a, Lambda_b, Lambda_c (eq. 20), the damping ratio
+    and the natural frequency per axis as a markdown table."""
     lam = np.asarray(params.lambdas(), dtype=float)  # rows La, Lb, Lc; x y z then rotation
+    zeta, omega = damping_ratios(params)
     rows = []
     for i, (name, unit) in enumerate((("Λa", "[1/s]"), ("Λb", "[s]"), ("Λc", "[m/(N s)]"))):
         cells = " | ".join(f"{x:.4g}" for x in lam[i, :3])
         rows.append(f"| {name} {unit} | {cells} | {lam[i, 3]:.4g} |")
+    for name, values in (("ζ [-]", zeta), ("ω_n [rad/s]", omega)):
+        rows.append(f"| {name} | " + " | ".join("—" if not np.isfinite(v) else f"{v:.4g}"
+                                                  for v in values) + " |")
     return "\n".join([
-        "Derived gains (eq. 20): Λa = K_d D_d⁻¹, Λb = M_d D_d⁻¹, Λc = D_d⁻¹; "
+        "Derived gains (eq. 20): Λa = K_d D_d⁻¹, Λb = M_d D_d⁻¹, Λc = D_d⁻¹; damping ratio "
+        "ζ = D/(2√(MK)) and natural frequency ω_n = √(K/M) (— where K or M is 0); "
         f"rotation ({params.orientation}, x axis shown)",
         "",
         "| | x | y | z | rot |",
@@ -99,5 +119,5 @@ def lambda_markdown(params: AdmittanceParameters) -> str:
     ])
 
 
-__all__ = ["AXES", "ORIENTATION_LABELS", "PARAMETER_SPECS", "PARAM_FIELDS", "ParameterSpec",
+__all__ = ["AXES", "damping_ratios", "format_ratio", "ORIENTATION_LABELS", "PARAMETER_SPECS", "PARAM_FIELDS", "ParameterSpec",
            "lambda_markdown", "parameter_value", "spec_for", "with_parameter"]

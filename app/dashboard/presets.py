@@ -1,5 +1,9 @@
 """Named admittance parameter sets, read from ``assets/presets.json``.
 
+An entry holds ``name``, ``note``, ``M_d``, ``K_d``, and either ``D_d``
+[N s/m] or the damping ratio ``zeta`` [-] per axis; optionally the
+rotation fields and ``orientation``.
+
 Contract: :func:`load_presets` returns every preset as validated
 ``AdmittanceParameters`` or raises :class:`~controller.errors.InvalidParameter`
 naming the file and the preset that is wrong.
@@ -13,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
+from controller.damping import damping_from_ratio
 from controller.errors import InvalidParameter
 
 from app.paths import asset_path
@@ -34,7 +39,17 @@ class Preset:
 
 
 def _preset_params(entry: dict) -> AdmittanceParameters:
+    """A preset gives D_d directly, or the damping ratio ``zeta`` per axis
+    (then D_d = 2 zeta sqrt(M_d K_d), ``controller.damping``)."""
     values = {k: np.array(entry[k], dtype=float).reshape(3) for k in PARAM_FIELDS if k in entry}
+    if "zeta" in entry:
+        if "D_d" in entry:
+            raise InvalidParameter("give D_d or zeta, not both")
+        for k in ("M_d", "K_d"):
+            if k not in values:
+                raise InvalidParameter(f"zeta needs {k}")
+        values["D_d"] = damping_from_ratio(np.broadcast_to(np.asarray(entry["zeta"], float), (3,)),
+                                           values["M_d"], values["K_d"])
     for k in ("M_d", "D_d", "K_d"):
         if k not in values:
             raise InvalidParameter(f"{k} is missing")

@@ -30,6 +30,7 @@ from .controls import Controls
 from .drag import Drag
 from .plots import Plots
 from .presets import load_presets
+from .replay import Replayer
 from .scene import SceneView
 from .status import StatusLine, status_markdown
 from .styles import legend_markdown
@@ -158,10 +159,31 @@ class Dashboard:
                                               snap.admittance)
             self.controls.simulation_folder(gui, snap)
             self.controls.record_folder(gui)
+            replay_folder = gui.add_folder("Replay a recording", expand_by_default=False)
             self.controls.view_folder(gui)
         with tabs.add_tab("Plots"):
             self.plots = Plots(gui, snap.power_flows.keys(), ring=int(self.plot_seconds * 40),
                                between_ticks=self._between_ticks)
+        with replay_folder:
+            self.replayer = Replayer(gui, self.scene, self.plots, self.widgets,
+                                     plot_seconds=self.plot_seconds, on_open=self._on_replay)
+            self.live_button = gui.add_button("Back to live", visible=False)
+            self.live_button.on_click(lambda event: self.back_to_live())
+
+    def _on_replay(self, run) -> None:
+        """A recording was opened: the loop pauses and the scene shows the log."""
+        if not self.controls.paused:
+            self.controls.toggle_pause()
+        self.drag.gizmo.visible = False
+        self.live_button.visible = True
+
+    def back_to_live(self) -> None:
+        """Leave the replay: the scene shows the (paused) loop again; Resume to go on."""
+        self.replayer.close()
+        self.drag.gizmo.visible = True
+        self.live_button.visible = False
+        self._last_snapshot = None
+        self.scene.redraw_all()
 
     def _raise_threads(self) -> None:
         """Viser's threads and ours share the GIL with the control thread:
@@ -200,9 +222,14 @@ class Dashboard:
         last_raise = next_t
         while not self._stop.is_set():
             try:
-                self.publish()
                 now = time.perf_counter()
-                if now - self._last_plot >= 1.0 / self.plot_hz:
+                plot = now - self._last_plot >= 1.0 / self.plot_hz
+                if self.replayer.active:
+                    self.replayer.advance(period)
+                    self.replayer.draw(plots=plot)
+                else:
+                    self.publish()
+                if plot:
                     self._last_plot = now
                     self.update_plots()
                 if now - last_raise >= 1.0:  # viser starts pool threads on demand
@@ -277,8 +304,9 @@ class Dashboard:
         self.sync_widgets(snap)
         self._between_ticks()
         self._show_status(snap)
-        self._between_ticks()
-        self.plots.show(self.loop.history(self.plot_seconds))
+        if not self.replayer.active:
+            self._between_ticks()
+            self.plots.show(self.loop.history(self.plot_seconds))
 
 
 def dashboard_loop_config(realtime: bool = True):

@@ -1,0 +1,221 @@
+"""Recorded runs (an experiment's ``log.npz`` or a dashboard recording) and
+the arm's pose at logged joint angles: what replay and export read.
+
+Contract.  :func:`load_log` accepts an ``.npz`` path or its bytes holding at
+least ``t`` (N,) [s], strictly increasing, and ``q`` (N, 7) [rad]; every
+other array must have N rows.  Anything else is refused with
+:class:`~controller.errors.InvalidParameter` naming the field and what was
+expected.  Field names are those of the loop's record and the experiments'
+``LOG_FIELDS`` (README, "log.npz fields").
+
+:class:`ArmKinematics` places the links as the control loop does
+(``ControlLoop`` snapshots): the plant's MuJoCo model at link angles ``q``,
+the bodies' ``xpos``/``xmat`` and the ``tool_point`` site for {E}; the base
+frame from pinocchio.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+from controller.errors import InvalidParameter
+from controller.model import LINK_NAMES, N_JOINTS
+
+#: Fields a log must have.
+REQUIRED_FIELDS = ("t", "q")
+#: Wrenches at {E}, world axes [N, N m] (N x 6), drawn as arrows and exported.
+WRENCH_FIELDS = ("f_est", "f_true", "f_sensor", "f_human")
+
+
+class ArmKinematics:
+    """World poses [m] of ``base_link``, the seven links and {E} at link angles ``q``."""
+
+    def __init__(self) -> None:
+        import mujoco
+        import pinocchio as pin
+
+        from app.plant import build_plant_model, load_default_plant_parameters
+        from controller.model import nominal_arm_model
+
+        self._mj = mujoco
+        self.model = build_plant_model(load_default_plant_parameters(), {})
+        self.data = mujoco.MjData(self.model)
+        self._qadr = np.array([self.model.joint(f"joint_{i}").qposadr[0]
+                               for i in range(1, N_JOINTS + 1)])
+        self._bodies = np.array([self.model.body(n).id for n in LINK_NAMES])
+        self._tool_site = self.model.site("tool_point").id
+        arm = nominal_arm_model()
+        pdata = arm.model.createData()
+        pin.framesForwardKinematics(arm.model, pdata, pin.neutral(arm.model))
+        self.base_pose = pdata.oMf[arm.model.getFrameId("base_link")].homogeneous.copy()
+
+    def poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(8, 4, 4) link poses (``Snapshot.link_poses`` order) and the 4x4 pose of {E}."""
+        d = self.data
+        d.qpos[self._qadr] = np.asarray(q, float)
+        self._mj.mj_kinematics(self.model, d)
+        links = np.zeros((len(self._bodies) + 1, 4, 4))
+        links[0] = self.base_pose
+        links[1:, :3, :3] = d.xmat[self._bodies].reshape(-1, 3, 3)
+        links[1:, :3, 3] = d.xpos[self._bodies]
+        links[1:, 3, 3] = 1.0
+        tool = np.eye(4)
+        tool[:3, :3] = d.site_xmat[self._tool_site].reshape(3, 3)
+        tool[:3, 3] = d.site_xpos[self._tool_site]
+        return links, tool
+
+
+@dataclass(frozen=True)
+class ReplayFrame:
+    """One logged tick, with the attributes of a ``Snapshot`` that the scene draws."""
+
+    t: float
+    q: np.ndarray
+    link_poses: np.ndarray
+    tool_position: np.ndarray
+    tool_rotation: np.ndarray
+    x_d: np.ndarray
+    f_est: np.ndarray
+    f_true: np.ndarray
+    f_sensor: np.ndarray
+    f_human: np.ndarray
+    in_contact: bool
+    obstacle_enabled: bool
+    obstacle_height: float
+    trajectory_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+
+@dataclass(frozen=True)
+class RunLog:
+    """A validated log: ``fields`` by name, N rows each (module docstring)."""
+
+    name: str
+    fields: Mapping[str, np.ndarray]
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.fields["t"]
+
+    def __len__(self) -> int:
+        return len(self.fields["t"])
+
+    @property
+    def start(self) -> float:
+        return float(self.t[0])
+
+    @property
+    def end(self) -> float:
+        return float(self.t[-1])
+
+    def get(self, name: str, width: int) -> np.ndarray:
+        """Field ``name`` as (N, width); zeros when the log lacks it."""
+        value = self.fields.get(name)
+        if value is None:
+            return np.zeros((len(self), width))
+        return np.asarray(value, float).reshape(len(self), -1)[:, :width]
+
+    def index_at(self, time: float) -> int:
+        """The last tick at or before ``time`` [s] (to 1 ns; clamped to the log)."""
+        i = int(np.searchsorted(self.t, float(time) + 1e-9, side="right")) - 1  # 1 ns: typed times
+        return min(max(i, 0), len(self) - 1)
+
+    @property
+    def contact(self) -> np.ndarray:
+        c = self.fields.get("contact")
+        return np.zeros(len(self), bool) if c is None else np.asarray(c).reshape(-1).astype(bool)
+
+    @property
+    def obstacle_height(self) -> float | None:
+        """The obstacle's top [m]: logged as ``obstacle_height``, else where the
+        tool touched it (median tool z over the contact ticks), else None."""
+        h = self.fields.get("obstacle_height")
+        if h is not None:
+            return float(np.asarray(h, float).reshape(-1)[-1])
+        contact = self.contact
+        if contact.any() and "x" in self.fields:
+            return float(np.median(self.get("x", 3)[contact, 2]))
+        return None
+
+    def frame(self, i: int, kinematics: ArmKinematics) -> ReplayFrame:
+        """Tick ``i`` as the scene draws it (links from ``q`` by ``kinematics``)."""
+        q = self.get("q", N_JOINTS)[i]
+        links, tool = kinematics.poses(q)
+        x = self.fields.get("x")
+        height = self.obstacle_height
+        return ReplayFrame(
+            t=float(self.t[i]), q=q, link_poses=links,
+            tool_position=tool[:3, 3] if x is None else np.asarray(x[i], float),
+            tool_rotation=tool[:3, :3],
+            x_d=self.get("x_d", 3)[i] if "x_d" in self.fields else np.full(3, np.nan),
+            **{name: self.get(name, 6)[i] for name in WRENCH_FIELDS},
+            in_contact=bool(self.contact[i]),
+            obstacle_enabled=height is not None,
+            obstacle_height=float("nan") if height is None else height,
+        )
+
+    def history(self, i: int, seconds: float, every: int = 10) -> dict[str, np.ndarray]:
+        """The ``seconds`` before tick ``i``, every ``every``-th tick, with the
+        fields of ``ControlLoop.history`` (``plots.Plots.show``).  Without a
+        logged ``contact_force`` it is the external force less the human's
+        during contact; without ``kf_hat`` the plot is empty (NaN)."""
+        first = self.index_at(self.t[i] - seconds)
+        rows = np.arange(first, i + 1)[::-1][::every][::-1]
+        h = {"t": self.t[rows]}
+        for name in ("f_est", "f_true"):
+            h[name] = self.get(name, 6)[rows]
+        for name in ("x", "x_d"):
+            h[name] = self.get(name, 3)[rows]
+        if "contact_force" in self.fields:
+            h["contact_force"] = self.get("contact_force", 3)[rows]
+        else:
+            external = self.get("f_true", 3) - self.get("f_human", 3)
+            h["contact_force"] = external[rows] * self.contact[rows, None]
+        h["kf_hat"] = (self.get("kf_hat", N_JOINTS)[rows] if "kf_hat" in self.fields
+                       else np.full((len(rows), N_JOINTS), np.nan))
+        return h
+
+
+def load_log(source: str | os.PathLike | bytes, name: str | None = None) -> RunLog:
+    """Read and check a log (module docstring).
+
+    Args:
+        source: a path to an ``.npz`` file, or its content.
+        name: what to call it (default: the file name).
+    """
+    label = name or (os.path.basename(str(source)) if not isinstance(source, bytes) else "upload")
+    try:
+        with np.load(io.BytesIO(source) if isinstance(source, bytes) else source,
+                     allow_pickle=False) as npz:
+            fields = {k: np.asarray(npz[k]) for k in npz.files}
+    except FileNotFoundError:
+        raise InvalidParameter(f"log {label}: no such file") from None
+    except Exception as exc:  # not a zip, not npz, pickled objects, ...
+        raise InvalidParameter(f"log {label} is not a readable .npz file ({exc})") from None
+    missing = [k for k in REQUIRED_FIELDS if k not in fields]
+    if missing:
+        raise InvalidParameter(f"log {label} lacks {missing}; a log needs {list(REQUIRED_FIELDS)} "
+                               f"(it has {sorted(fields)})")
+    t = fields["t"]
+    if t.ndim != 1 or len(t) < 1 or t.dtype.kind not in "iuf" or not np.all(np.isfinite(t)):
+        raise InvalidParameter(f"log {label}: t must be a finite 1-D array of times [s], "
+                               f"got shape {t.shape}")
+    if len(t) > 1 and not np.all(np.diff(t) > 0):
+        raise InvalidParameter(f"log {label}: t must be strictly increasing")
+    n = len(t)
+    q = fields["q"]
+    if q.shape != (n, N_JOINTS) or not np.all(np.isfinite(q)):
+        raise InvalidParameter(f"log {label}: q must be finite with shape ({n}, {N_JOINTS}), "
+                               f"got {q.shape}")
+    for key, value in fields.items():
+        if key != "obstacle_height" and (value.ndim == 0 or len(value) != n):
+            raise InvalidParameter(f"log {label}: field {key!r} has shape {value.shape}; "
+                                   f"every field needs {n} rows, one per tick")
+    return RunLog(name=label, fields=fields)
+
+
+__all__ = ["ArmKinematics", "REQUIRED_FIELDS", "ReplayFrame", "RunLog", "WRENCH_FIELDS", "load_log"]
