@@ -471,3 +471,30 @@ def test_the_live_dashboard_opens_a_recording_pauses_the_loop_and_goes_back_to_l
     assert not dash.replayer.active and dash.gizmo.visible
     dash.controls.toggle_pause()
     assert not dash.controls.paused
+
+
+def test_the_default_camera_frames_the_whole_arm_and_keeps_the_tool_near_the_centre(stepped):
+    from app.dashboard.scene import framing_camera
+
+    _, loop = stepped
+    loop.reset()
+    loop.run_ticks(10)
+    snap = loop.snapshot()
+    fov = np.deg2rad(75.0)  # viser's (three.js's) vertical field of view
+    origins = np.asarray(snap.link_poses)[:, :3, 3]
+    position, look_at = framing_camera(origins, snap.tool_position, fov)
+    forward = (look_at - position) / np.linalg.norm(look_at - position)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+
+    def angles(p):  # (horizontal, vertical) angle of p off the view axis [rad]
+        v = p - position
+        return np.arctan2(v @ right, v @ forward), np.arctan2(v @ up, v @ forward)
+
+    pts = np.vstack([origins, snap.tool_position])
+    h, v = np.array([angles(p) for p in pts]).T
+    assert np.all(np.abs(v) < fov / 2) and np.all(np.abs(h) < fov / 2), "every link is in view"
+    assert v.max() - v.min() > 0.5 * fov, "the arm fills at least half the picture's height"
+    th, tv = angles(snap.tool_position)
+    assert abs(th) < 0.25 * fov and abs(tv) < 0.25 * fov, "the tool (and its gizmo) near the centre"

@@ -221,6 +221,7 @@ class ReplayApp:
             self.plots = Plots(gui)
         with replay_tab:
             self.replayer = Replayer(gui, self.scene, self.plots, self.widgets, run)
+        self.scene.frame_camera(self.replayer.current_frame())
         self.replayer.draw()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="vdc-replay", daemon=True)

@@ -24,10 +24,46 @@ from .meshes import ANCHOR_LINKS, load_gen3_visuals
 from .styles import (ARROW_FIELDS, ARROW_STYLE, DEFAULT_ARROW_SCALE, OBSTACLE_COLOR,
                      OBSTACLE_CONTACT_COLOR, XD_COLOR, arrow_points)
 
-#: The default view [m]: from the front right, on the arm and the tool
-#: (the drag gizmo at {E} is in the middle of the picture).
-CAMERA_POSITION = (0.98, -0.82, 0.62)
-CAMERA_LOOK_AT = (0.24, 0.06, 0.26)
+#: The default view looks from the front right and above, along this direction.
+CAMERA_DIRECTION = (1.0, -0.85, 0.6)
+
+
+def view_angles(position: np.ndarray, look_at: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(N, 2) horizontal and vertical angles [rad] of ``points`` off the view
+    axis of a camera at ``position`` looking at ``look_at`` (z up)."""
+    forward = (look_at - position) / np.linalg.norm(look_at - position)
+    right = np.cross(forward, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    v = np.asarray(points, float).reshape(-1, 3) - position
+    depth = v @ forward
+    return np.stack([np.arctan2(v @ right, depth), np.arctan2(v @ up, depth)], axis=1)
+
+
+def framing_camera(points: np.ndarray, tool: np.ndarray, fov: float,
+                   direction=CAMERA_DIRECTION, fill: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
+    """Camera (position, look_at) [m] that frames ``points`` (the link origins)
+    and the tool point ``tool``, with the tool near the picture's centre.
+
+    The look-at point is midway between the arm's bounding-box centre and the
+    tool; the camera stands back along ``direction`` until every point is
+    within ``fill`` of the half field of view ``fov`` / 2 [rad] (vertical and,
+    as the control panel covers part of the width, horizontal alike), which
+    leaves room for the meshes around the origins.
+    """
+    pts = np.vstack([np.asarray(points, float).reshape(-1, 3), np.asarray(tool, float)])
+    center = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    look_at = 0.5 * (center + np.asarray(tool, float))
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    limit = fill * fov / 2.0
+    near, far = 1e-3, 100.0
+    for _ in range(60):  # bisection on the distance: the widest angle falls with it
+        mid = 0.5 * (near + far)
+        if np.abs(view_angles(look_at + mid * d, look_at, pts)).max() > limit:
+            near = mid
+        else:
+            far = mid
+    return look_at + far * d, look_at
 
 
 def _no_wait() -> None:
@@ -39,12 +75,14 @@ class SceneView:
 
     Args:
         server: a started ``viser.ViserServer``.
+        home: a view (module docstring) the default camera frames (None: the
+            loop's start pose).
         meshes: load the Gen3 meshes (False: frames only, for quick tests).
         between_ticks: called between pieces of work (the control loop's
             ``wait_between_ticks``; see ``app.runtime.loop``).
     """
 
-    def __init__(self, server, *, meshes: bool = True,
+    def __init__(self, server, home=None, *, meshes: bool = True,
                  between_ticks: Callable[[], None] = _no_wait) -> None:
         self.server = server
         self.between_ticks = between_ticks
@@ -55,13 +93,22 @@ class SceneView:
         self._base_stale = True  # viser replays the last pose to later clients
         self._trajectory_key = None
         self._build(meshes)
+        if home is not None:
+            self.frame_camera(home)
+
+    def frame_camera(self, view) -> None:
+        """Make the default camera frame the arm and the tool of ``view``
+        (browsers that connect later start there; "Reset view" returns there)."""
+        camera = self.server.initial_camera
+        origins = np.asarray(view.link_poses, float)[:, :3, 3]
+        position, look_at = framing_camera(origins, view.tool_position, camera.fov)
+        camera.position = tuple(position)
+        camera.look_at = tuple(look_at)
+        camera.up = (0.0, 0.0, 1.0)
 
     def _build(self, meshes: bool) -> None:
         server = self.server
         scene = server.scene
-        server.initial_camera.position = CAMERA_POSITION
-        server.initial_camera.look_at = CAMERA_LOOK_AT
-        server.initial_camera.up = (0.0, 0.0, 1.0)
         scene.set_up_direction("+z")
         # Shadow maps render the scene again per light: on a software-WebGL
         # browser (no GPU) that competes with the 1 kHz thread for the CPU.
@@ -174,4 +221,5 @@ class SceneView:
             self.obstacle.visible = visible
 
 
-__all__ = ["ANCHOR_LINKS", "CAMERA_LOOK_AT", "CAMERA_POSITION", "SceneView", "load_gen3_visuals"]
+__all__ = ["ANCHOR_LINKS", "CAMERA_DIRECTION", "SceneView", "framing_camera", "load_gen3_visuals",
+           "view_angles"]

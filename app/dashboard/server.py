@@ -146,7 +146,7 @@ class Dashboard:
 
     def _build(self, snap) -> None:
         server, gui = self.server, self.server.gui
-        self.scene = SceneView(server, meshes=self._meshes, between_ticks=self._between_ticks)
+        self.scene = SceneView(server, snap, meshes=self._meshes, between_ticks=self._between_ticks)
         self.drag = Drag(server, self.loop, self.widgets.refuse, snap.tool_position)
         gui.configure_theme(control_width="large", show_share_button=False)
         self.status = StatusLine(gui)

@@ -63,6 +63,7 @@ def start_app():
 def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
     """Open the dashboard and wait until it is connected and the robot has arrived."""
     page = browser.new_page(viewport=viewport, device_scale_factor=scale)
+    page.set_default_timeout(90_000)  # the machine is shared: a software renderer can be slow
     page.goto(url)
     page.get_by_text("Connected", exact=True).first.wait_for(timeout=30_000)
     page.wait_for_function(
