@@ -6,8 +6,9 @@ x_d, obstacle, arrows), ``meshes`` (the Gen3's visual meshes), ``drag``
 (the gizmo), ``controls`` and ``admittance_panel`` (the folders and their
 setters), ``widgets`` (accepted values, refusal), ``parameters`` and
 ``presets`` (what the admittance widgets set), ``plots``, ``status``,
-``styles`` (colours, arrows, legend) and ``_viser_guard``, the only module
-that touches viser's internals.
+``styles`` (colours, arrows, legend), ``recording`` (logs and the arm's
+pose at logged q), ``replay`` (timeline playback, ``vdc-lab replay``) and
+``_viser_guard``, the only module that touches viser's internals.
 """
 
 from ._viser_guard import SUPPORTED_VISER, UnsupportedViser, check_viser_version

@@ -8,10 +8,10 @@ other array must have N rows.  Anything else is refused with
 expected.  Field names are those of the loop's record and the experiments'
 ``LOG_FIELDS`` (README, "log.npz fields").
 
-:class:`ArmKinematics` places the links as the control loop does
-(``ControlLoop`` snapshots): the plant's MuJoCo model at link angles ``q``,
-the bodies' ``xpos``/``xmat`` and the ``tool_point`` site for {E}; the base
-frame from pinocchio.
+:class:`ArmKinematics` places the links with the control loop's own code
+(``app.runtime.snapshot.LinkPoses``, which fills ``Snapshot.link_poses``)
+on the plant's MuJoCo model posed at link angles ``q``; {E} is the model's
+``tool_point`` site.
 """
 
 from __future__ import annotations
@@ -19,12 +19,13 @@ from __future__ import annotations
 import io
 import os
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Mapping
 
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.model import LINK_NAMES, N_JOINTS
+from controller.model import N_JOINTS
 
 #: Fields a log must have.
 REQUIRED_FIELDS = ("t", "q")
@@ -37,9 +38,9 @@ class ArmKinematics:
 
     def __init__(self) -> None:
         import mujoco
-        import pinocchio as pin
 
         from app.plant import build_plant_model, load_default_plant_parameters
+        from app.runtime.snapshot import LinkPoses
         from controller.model import nominal_arm_model
 
         self._mj = mujoco
@@ -47,27 +48,21 @@ class ArmKinematics:
         self.data = mujoco.MjData(self.model)
         self._qadr = np.array([self.model.joint(f"joint_{i}").qposadr[0]
                                for i in range(1, N_JOINTS + 1)])
-        self._bodies = np.array([self.model.body(n).id for n in LINK_NAMES])
         self._tool_site = self.model.site("tool_point").id
-        arm = nominal_arm_model()
-        pdata = arm.model.createData()
-        pin.framesForwardKinematics(arm.model, pdata, pin.neutral(arm.model))
-        self.base_pose = pdata.oMf[arm.model.getFrameId("base_link")].homogeneous.copy()
+        # LinkPoses reads ``sim.plant.model``/``.data`` and ``sim.arm``: here the
+        # plant is only its model, posed by mj_kinematics instead of a step.
+        posed = SimpleNamespace(model=self.model, data=self.data)
+        self._link_poses = LinkPoses(SimpleNamespace(plant=posed, arm=nominal_arm_model()))
 
     def poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(8, 4, 4) link poses (``Snapshot.link_poses`` order) and the 4x4 pose of {E}."""
         d = self.data
         d.qpos[self._qadr] = np.asarray(q, float)
         self._mj.mj_kinematics(self.model, d)
-        links = np.zeros((len(self._bodies) + 1, 4, 4))
-        links[0] = self.base_pose
-        links[1:, :3, :3] = d.xmat[self._bodies].reshape(-1, 3, 3)
-        links[1:, :3, 3] = d.xpos[self._bodies]
-        links[1:, 3, 3] = 1.0
         tool = np.eye(4)
         tool[:3, :3] = d.site_xmat[self._tool_site].reshape(3, 3)
         tool[:3, 3] = d.site_xpos[self._tool_site]
-        return links, tool
+        return np.array(self._link_poses()), tool
 
 
 @dataclass(frozen=True)

@@ -102,7 +102,8 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
                                          context=ctx), run.get(f, 6)[rows])
                     for f, topic in WRENCH_TOPICS.items() if f in run.fields}
         scalars = {f: (foxglove.Channel(f"/series/{f}", schema=series_schema,
-                                        message_encoding="json", context=ctx),
+                                        message_encoding="json", context=ctx,
+                                        metadata=_units(f)),
                        np.asarray(run.fields[f], float).reshape(len(run), -1)[rows])
                    for f in series}
         side = {name: run.get(name, N_JOINTS)[rows] if name in run.fields else None
@@ -139,6 +140,14 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
     counts.update({WRENCH_TOPICS[f]: n for f in wrenches})
     counts.update({f"/series/{f}": n for f in scalars})
     return counts
+
+
+def _units(name: str) -> dict[str, str]:
+    """The field's unit and meaning from the tick-record schema, as channel metadata."""
+    from app.runtime.record import FIELDS
+
+    field = FIELDS.get(name)
+    return {} if field is None else {"unit": field.unit, "description": field.description}
 
 
 def _joint_states(JointStates, JointState, stamp, position, velocity, effort, k):
