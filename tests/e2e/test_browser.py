@@ -21,8 +21,9 @@ import pytest
 
 # Shared with the browser bench (app/tools/browser_bench/page.py).
 from app.tools.browser_bench.page import (  # noqa: F401
-    CHROMIUM_ARGS, VIEWPORT, chromium_path, dismiss_notifications, open_page, slider_number_input,
+    CHROMIUM_ARGS, VIEWPORT, chromium_path, dismiss_notifications, slider_number_input,
 )
+from app.tools.browser_bench.page import open_page as _open_page
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # The test renders fewer pixels: SwiftShader draws on the CPU, next to the 1 kHz loop.
@@ -48,6 +49,14 @@ def start_app():
     dash = Dashboard(loop, port=0)
     dash.start()
     return loop, dash
+
+
+def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
+    """The browser bench's ``open_page``, with 90 s for every later wait: the
+    machine is shared, and a software renderer can be slow."""
+    page = _open_page(browser, url, viewport, scale)
+    page.set_default_timeout(90_000)
+    return page
 
 
 def page_link_poses(page) -> dict[str, tuple[list, list]]:
