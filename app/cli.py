@@ -2,7 +2,8 @@
 
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
     vdc-lab serve [--host H] [--port P]
-    vdc-lab experiment {estimation,drag,contact,all} --out DIR [--seed N]
+    vdc-lab experiment {estimation,drag,contact,frf,all,report} --out DIR [--seed N]
+                       [--duration S (contact)] [--periods N (frf)]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]
@@ -37,14 +38,23 @@ def _port(text: str) -> int:
     return value
 
 
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"seed must be an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"seed must be >= 0, got {value}")
-    return value
+def _integer_at_least(what: str, low: int, why: str = ""):
+    """An argparse type: an integer >= ``low``, refused with a message naming ``what``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{what} must be >= {low}{why}, got {value}")
+        return value
+
+    return parse
+
+
+_seed = _integer_at_least("seed", 0)
+_periods = _integer_at_least("periods", 3, " (the first period is dropped)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -61,11 +71,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_serve_args(serve)
 
     exp = sub.add_parser("experiment", help="reproduce the paper's tables and figures")
-    exp.add_argument("name", choices=["estimation", "drag", "contact", "all"])
+    exp.add_argument("name", choices=["estimation", "drag", "contact", "frf", "all", "report"],
+                     help="an experiment, all of them (then report.md), or 'report': rebuild "
+                     "report.md from the summaries already in --out")
     exp.add_argument("--out", required=True, help="output folder")
     exp.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     exp.add_argument("--time-scale", type=_positive_float, default=1.0,
                      help="shorten (<1) or stretch the scripted protocols (default 1)")
+    exp.add_argument("--duration", type=_positive_float, default=None,
+                     help="contact only: seconds of the section 5.3 run (default 20: 4 contacts; "
+                     "60 gives 12)")
+    exp.add_argument("--periods", type=_periods, default=None,
+                     help="frf only: multisine periods per run, the first dropped (default 3)")
 
     ident = sub.add_parser("identify", help="identify the observer's friction and inertial model")
     ident.add_argument("--out", default=None, help="JSON file (default assets/observer_model.json)")
@@ -121,7 +138,17 @@ def main(argv: list[str] | None = None) -> int:
     if command == "experiment":
         from app.experiments import run_experiment
 
-        run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale)
+        if args.duration is not None and args.name != "contact":
+            parser.error("--duration applies to 'experiment contact' only")
+        if args.periods is not None and args.name != "frf":
+            parser.error("--periods applies to 'experiment frf' only")
+        from controller.errors import InvalidParameter
+
+        try:
+            run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
+                           duration=args.duration, periods=args.periods)
+        except InvalidParameter as exc:
+            parser.error(str(exc))
         return 0
     if command == "identify":
         from app.tools.identify import main as identify_main

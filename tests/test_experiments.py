@@ -60,6 +60,21 @@ PINS = {
     "table3 observer M %": Pin(8.7, 12.0, (7.7, 8.7)),
     "table3 observer D %": Pin(6.3, 8.5, (5.6, 6.3)),
     "table3 observer K %": Pin(0.9, 1.5, (0.57, 0.89)),
+    # Table 3 over every window (4 contacts and all together, trims 25-200 ms):
+    # the worst error over the 25 windows [%].
+    "table3 spread sensor M %": Pin(50.5, 55.0, (48.9, 50.5)),
+    "table3 spread sensor D %": Pin(13.7, 15.5, (13.4, 13.7)),
+    "table3 spread sensor K %": Pin(13.3, 14.5, (13.0, 13.3)),
+    "table3 spread observer M %": Pin(56.5, 63.0, (56.5, 58.8)),
+    "table3 spread observer D %": Pin(18.9, 23.0, (18.9, 20.5)),
+    "table3 spread observer K %": Pin(13.6, 15.0, (13.6, 13.9)),
+    # Chatter: the largest 20-80 Hz band RMS of the contact force over the 4
+    # contacts, sensor-fed [N] (observer-fed: tests/test_contact_chatter.py).
+    "contact sensor chatter N": Pin(0.35, 0.45, (0.35, 0.36)),
+    # FRF, section 5.3 set in free space fed by the ground truth: worst z
+    # error over 0.1-3 Hz [dB], [deg] (the FRF test runs 3 periods).
+    "frf section53 truth z dB": Pin(2.1, 2.6, (2.1, 2.1)),
+    "frf section53 truth z deg": Pin(74.3, 80.0, (74.3, 74.3)),
 }
 
 
@@ -145,8 +160,16 @@ def test_contact_holds_the_readme_y_error_and_table3(runs, source):
     assert len(run["contact_intervals_s"]) == 4
     check_pin(f"contact {source} y error mm", 1000.0 * run["max_y_error_in_contact"])
     errors = run["table3"]["error_pct"]
+    spread = run["table3_spread"]
+    assert spread["intervals"] == 4 and spread["windows"] == 25
     for name in ("M", "D", "K"):
         check_pin(f"table3 {source} {name} %", errors[name])
+        check_pin(f"table3 spread {source} {name} %", spread["spread"][name]["max_error_pct"])
+    rms = run["chatter_band_rms_per_contact"]
+    assert len(rms) == 4 and min(rms) > 0.1  # every make rings the spring modes a little
+    if source == "sensor":
+        check_pin("contact sensor chatter N", max(rms))
+    assert max(run["max_y_error_per_contact"]) == pytest.approx(run["max_y_error_in_contact"])
     # The obstacle holds the tool back: it stays above the desired dip.
     deepest = run["deepest_point"]
     assert deepest["x_z"] > deepest["x_d_z"] + 0.015
@@ -165,3 +188,39 @@ def test_the_report_holds_our_tables_beside_the_papers_with_figures(runs, tmp_pa
         assert needle in text, needle
     ours = summaries["estimation"]["axes"]["x"]["vs_truth"]["max_error"]
     assert f"| Max. error (ours) | {ours:.2f} N" in text
+
+
+def test_the_frf_of_the_section53_set_in_free_space_holds_its_readme_figures(tmp_path):
+    from app.experiments import frf
+
+    summary = frf.run(str(tmp_path), seed=SEED, sets=["section53"], conditions=["free"],
+                      sources=["truth"], workers=1)
+    z = summary["runs"]["section53"]["free"]["truth"]["z"]
+    assert z["periods_averaged"] == 2
+    assert list(np.round(z["frequency_hz"][:3], 1)) == [0.3, 0.6, 0.9]
+    assert min(z["coherence"]) > 0.99  # noise-free force, linear enough: the lines are clean
+    # The lowest lines are rendered (quasi-static: K_d holds), the error grows with frequency.
+    assert abs(z["magnitude_error_db"][0]) < 0.3 and abs(z["phase_error_deg"][0]) < 5.0
+    check_pin("frf section53 truth z dB", z["max_abs_db_to_3hz"])
+    check_pin("frf section53 truth z deg", z["max_abs_deg_to_3hz"])
+    _figure(tmp_path / "frf_section53_free.png")
+    assert (tmp_path / "runs" / "section53_free_truth.npz").is_file()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["experiment", "drag", "--out", "x", "--duration", "60"], "--duration applies to 'experiment contact'"),
+    (["experiment", "contact", "--out", "x", "--periods", "4"], "--periods applies to 'experiment frf'"),
+    (["experiment", "frf", "--out", "x", "--periods", "2"], "must be >= 3"),
+    (["experiment", "contact", "--out", "x", "--duration", "-1"], "positive finite"),
+])
+def test_bad_experiment_options_are_refused_with_a_message(argv, message, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_the_report_cannot_be_rebuilt_from_a_folder_without_summaries(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["experiment", "report", "--out", str(tmp_path)])
+    assert "no experiment summaries" in capsys.readouterr().err

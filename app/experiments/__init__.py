@@ -1,4 +1,5 @@
-"""Experiments reproducing the paper's Tables 2-3 and Figures 4-11 in simulation."""
+"""Experiments reproducing the paper's Tables 2-3 and Figures 4-11 in simulation,
+plus the admittance's frequency response and a long contact run (issue 14)."""
 
 from __future__ import annotations
 
@@ -7,23 +8,42 @@ import os
 
 log = logging.getLogger(__name__)
 
-EXPERIMENTS = ("estimation", "drag", "contact")
+EXPERIMENTS = ("estimation", "drag", "contact", "frf")
+LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts)
 
 
-def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0) -> dict:
-    """Run one experiment (or ``all``) and write its outputs into ``out``."""
-    from . import contact, drag, estimation
-    from .report import write_report
+def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
+                   duration: float | None = None, periods: int | None = None) -> dict:
+    """Run one experiment (or ``all``) and write its outputs into ``out``.
+
+    ``duration`` [s] applies to ``contact``, ``periods`` to ``frf``; ``report``
+    only rebuilds ``report.md`` from the summaries already in ``out``; ``all``
+    runs every experiment with its defaults, then the contact run for
+    ``LONG_CONTACT_S`` into ``out/contact_long``, then ``report.md``.
+    """
+    from . import contact, drag, estimation, frf
+    from .report import rebuild_report, write_report
+
+    if name == "report":
+        path = rebuild_report(out)
+        print(f"report written to {path}")
+        return {}
     from app.tools.identify import load_observer_model
 
-    modules = {"estimation": estimation, "drag": drag, "contact": contact}
     observer_model = load_observer_model()
+    common = dict(seed=seed, observer_model=observer_model)
+    runners = {
+        "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale, **common),
+        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **common),
+        "contact": lambda o, duration=None: contact.run(o, time_scale=time_scale, duration=duration,
+                                                        **common),
+        "frf": lambda o, **kw: frf.run(o, periods=periods or frf.DEFAULT_PERIODS, **common),
+    }
     if name != "all":
-        return modules[name].run(out, seed=seed, time_scale=time_scale, observer_model=observer_model)
-    summaries = {}
-    for exp in EXPERIMENTS:
-        summaries[exp] = modules[exp].run(os.path.join(out, exp), seed=seed,
-                                          time_scale=time_scale, observer_model=observer_model)
+        return runners[name](out, duration=duration)
+    summaries = {exp: runners[exp](os.path.join(out, exp)) for exp in EXPERIMENTS}
+    summaries["contact_long"] = runners["contact"](os.path.join(out, "contact_long"),
+                                                   duration=LONG_CONTACT_S * time_scale)
     path = write_report(out, summaries)
     log.info("report: %s", path)
     print(f"report written to {path}")

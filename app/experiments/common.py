@@ -141,15 +141,22 @@ def error_stats(estimate: np.ndarray, reference: np.ndarray) -> dict[str, float]
     }
 
 
-def write_outputs(out: str, summary: dict, logs: dict[str, np.ndarray]) -> None:
+def write_summary(out: str, summary: dict) -> None:
+    """``out/summary.json`` (numpy values as plain JSON)."""
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "summary.json"), "w") as fh:
-        json.dump(summary, fh, indent=2, default=_json_default)
+        json.dump(summary, fh, indent=2, default=json_default)
+
+
+def write_outputs(out: str, summary: dict, logs: dict[str, np.ndarray]) -> None:
+    """``summary.json`` and the per-tick ``log.npz`` (generated data, not kept in git)."""
+    write_summary(out, summary)
     np.savez_compressed(os.path.join(out, "log.npz"), **logs)
     log.info("wrote %s", out)
 
 
-def _json_default(obj):
+def json_default(obj):
+    """``json.dump``'s ``default`` for numpy arrays and scalars."""
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if isinstance(obj, (np.floating, np.integer, np.bool_)):

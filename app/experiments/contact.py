@@ -7,9 +7,14 @@ compliant in z (M_d, D_d, K_d = 40, 200, 1200 in z).  A horizontal obstacle
 5.45 cm below x0 stops it in z.  The run is made twice: with the admittance
 fed by the wrist F/T sensor and by the observer.
 
-Table 3: M, D and K in z identified by least squares over the last contact
-interval, from what a real robot measures (encoder positions, differenced and
-filtered as in the controller) and the measured contact force.
+Table 3: M, D and K in z identified by least squares from what a real robot
+measures (encoder positions, differenced and filtered, and the F/T force),
+over every contact interval and all of them at once, at trims of 25-200 ms
+(``contact_analysis.table3_spread``), and over the single window of the
+first version (last contact, 50 ms trim).  Each contact also gets the
+chatter metric (20-80 Hz band RMS of the true contact force) and its max y
+error; the adapted parameters' margins to their bounds are sampled every
+10 ms.  ``--duration 60`` gives the long run of issue 14 (12 contacts).
 """
 
 from __future__ import annotations
@@ -17,12 +22,15 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from scipy import signal
 
 from controller.identification import identify_admittance
+from controller.validation import positive_number
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
-from .common import run_protocol, savefig, write_outputs
+from .common import run_protocol, write_outputs
+from .contact_plots import plot, plot_long_contact
+from .contact_analysis import (CHATTER_BAND_HZ, adapted_parameters, band_rms, bound_margins,
+                               contact_intervals, filtered_errors, table3_spread)
 
 OBSTACLE_DEPTH = 0.0545  # obstacle surface below x0 [m]
 PAPER_TABLE3 = {
@@ -32,22 +40,19 @@ PAPER_TABLE3 = {
 }
 PAPER_MAX_Y_ERROR = 0.0025  # [m]
 PAPER_DEEPEST_FORCE = 30.60  # [N]
+AT_BOUND = 1e-3  # a margin below this fraction of the bound box counts as at the bound
 
 
-def contact_intervals(contact: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges [start, end) where ``contact`` is True."""
-    edges = np.diff(np.concatenate([[0], contact.astype(int), [0]]))
-    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
-
-
-def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -> dict:
+def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
+        duration: float | None = None) -> dict:
+    """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts)."""
     from app.plant import load_default_plant_parameters
 
     adm = section53_admittance()
     base = load_default_plant_parameters().with_seed(seed)
-    duration = 20.0 * time_scale
-    summary = {"experiment": "contact", "seed": seed, "time_scale": time_scale, "runs": {},
-               "desired": PAPER_TABLE3["desired"], "paper": PAPER_TABLE3}
+    duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
+    summary = {"experiment": "contact", "seed": seed, "time_scale": time_scale, "duration_s": duration,
+               "runs": {}, "desired": PAPER_TABLE3["desired"], "paper": PAPER_TABLE3}
     all_logs = {}
     for source in ("sensor", "observer"):
         sim = Simulation(
@@ -57,40 +62,89 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None) -
         if time_scale != 1.0:
             sim.trajectory = type(sim.trajectory)(x0=sim.trajectory.x0, period=10.0 * time_scale)
         sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - OBSTACLE_DEPTH)
-        logs = run_protocol(sim, duration, lambda t: None, f"contact/{source}")
+        recorder = AdaptationRecorder(sim.controller)
+        logs = run_protocol(sim, duration, lambda t: None, f"contact/{source}", recorder.on_tick)
+        logs.update(recorder.arrays())
         result = analyse(logs, sim.plant.dt, adm)
+        result["adaptation"] = recorder.summary()
         summary["runs"][source] = result
         write_outputs(os.path.join(out, source), result, logs)
         plot(os.path.join(out, source), logs, source)
+        plot_long_contact(os.path.join(out, source), logs, result, source)
         all_logs[source] = logs
     write_outputs(out, summary, all_logs["observer"])
     return summary
 
 
-def identify_in_contact(logs: dict, sl: slice, dt: float, cutoff_hz: float = 5.0):
-    """M, D, K in z over ``sl`` from what the robot itself measures (Table 3).
+class AdaptationRecorder:
+    """Samples the adapted parameters' margins to their bounds every ``every`` ticks.
 
-    The z error ``e = x - x_d`` comes from the encoders' forward kinematics;
-    its velocity and acceleration from differencing it, as the controller
-    does; the force from the F/T sensor.  Offline, like the paper's least
-    squares, every one of these signals goes through the same zero-phase
-    4th-order Butterworth low-pass at the paper's 5 Hz over the whole run
-    before the contact interval is cut out: eq. (18) is linear, so filtering
-    all signals alike keeps it exact while it removes the differentiation
-    noise (which would otherwise bias M and D toward zero), and filtering
-    the whole run keeps the filter's edge effects away from the interval.
+    Margins are fractions of each parameter's bound box (``bound_margins``),
+    kept per family and per side: a drift toward the upper bound (what the
+    limit cycle of issue 14 does to the Coulomb friction) and sitting on the
+    lower one (the friction estimates start at their physical floor, 0) are
+    different findings.
     """
-    e = logs["x"][:, 2] - logs["x_d"][:, 2]
-    de = np.gradient(e, dt)
-    dde = np.gradient(de, dt)
-    sos = signal.butter(4, cutoff_hz, fs=1.0 / dt, output="sos")
-    z = signal.sosfiltfilt(sos, np.column_stack([e, de, dde, logs["f_sensor"][:, 2]]), axis=0)
+
+    def __init__(self, controller, every: int = 10) -> None:
+        self.controller = controller
+        self.every = every
+        self._k = 0
+        self.start = {k: np.array(v[0]) for k, v in adapted_parameters(controller).items()}
+        self.t, self.lower, self.upper, self.link_coulomb = [], {}, {}, []
+
+    def on_tick(self, t: float) -> None:
+        self._k += 1
+        if self._k % self.every:
+            return
+        self.t.append(t)
+        for name, (value, lo, hi) in adapted_parameters(self.controller).items():
+            to_lower, to_upper = bound_margins(value, lo, hi)
+            self.lower.setdefault(name, []).append(np.nanmin(to_lower))
+            self.upper.setdefault(name, []).append(np.nanmin(to_upper))
+        self.link_coulomb.append(np.array(self.controller.joints.theta_a_hat[:, 1]))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {"adapt_t": np.asarray(self.t), "adapt_link_coulomb": np.asarray(self.link_coulomb)}
+        out.update({f"adapt_upper_margin_{k}": np.asarray(v) for k, v in self.upper.items()})
+        out.update({f"adapt_lower_margin_{k}": np.asarray(v) for k, v in self.lower.items()})
+        return out
+
+    def summary(self) -> dict:
+        """Per family: smallest margins over the run; entries at a bound at the end."""
+        result = {"families": {}, "at_bound_at_end": []}
+        for name, (value, lo, hi) in adapted_parameters(self.controller).items():
+            to_lower, to_upper = bound_margins(value, lo, hi)
+            result["families"][name] = {
+                "min_upper_margin_over_run": float(np.min(self.upper[name])) if self.t else None,
+                "min_lower_margin_over_run": float(np.min(self.lower[name])) if self.t else None,
+                "upper_margin_at_end": float(np.nanmin(to_upper)),
+                "lower_margin_at_end": float(np.nanmin(to_lower)),
+            }
+            for side, margin in (("lower", to_lower), ("upper", to_upper)):
+                for index in zip(*np.nonzero(margin < AT_BOUND)):
+                    result["at_bound_at_end"].append({
+                        "family": name, "index": [int(i) for i in index], "side": side,
+                        "value": float(np.asarray(value)[index]),
+                        "start": float(self.start[name][index]),
+                    })
+        joints = self.controller.joints
+        result["link_coulomb_at_end"] = np.asarray(joints.theta_a_hat[:, 1]).tolist()
+        result["link_coulomb_upper"] = np.asarray(joints.theta_a_bounds.upper[:, 1]).tolist()
+        result["any_at_upper_bound_over_run"] = bool(
+            self.t and min(np.min(v) for v in self.upper.values()) < AT_BOUND)
+        return result
+
+
+def identify_in_contact(logs: dict, sl: slice, dt: float):
+    """M, D, K in z over ``sl`` (Table 3) from the encoders and the F/T sensor."""
+    z = filtered_errors(logs, dt)
     return identify_admittance(z[sl, 0], z[sl, 1], z[sl, 2], z[sl, 3])
 
 
 def analyse(logs: dict, dt: float, adm) -> dict:
     contact = logs["contact"].astype(bool)
-    intervals = [iv for iv in contact_intervals(contact) if iv[1] - iv[0] > 50]
+    intervals = contact_intervals(contact)
     result: dict = {"contact_intervals_s": [(float(logs["t"][a]), float(logs["t"][b - 1]))
                                             for a, b in intervals]}
     if not intervals:
@@ -98,14 +152,17 @@ def analyse(logs: dict, dt: float, adm) -> dict:
         return result
     y_err = logs["x"][:, 1] - logs["x_d"][:, 1]
     result["max_y_error_in_contact"] = float(np.max(np.abs(y_err[contact])))
+    result["max_y_error_per_contact"] = [float(np.max(np.abs(y_err[a:b]))) for a, b in intervals]
     result["paper_max_y_error"] = PAPER_MAX_Y_ERROR
-    # Last interval, trimmed by 50 ms at each end to keep the impact transients out.
+    result["chatter_band_rms_per_contact"] = band_rms(logs["f_true"][:, 2], intervals, dt).tolist()
+    result["chatter_band_hz"] = list(CHATTER_BAND_HZ)
+    desired_mdk = {"M": float(adm.M_d[2]), "D": float(adm.D_d[2]), "K": float(adm.K_d[2])}
+    # The single window of the first version of this table: the last
+    # interval, trimmed by 50 ms at each end (kept to compare with).
     a, b = intervals[-1]
     trim = int(0.05 / dt)
     sl = slice(a + trim, b - trim)
-    f_meas = logs["f_sensor"][:, 2]
     m, d, k = identify_in_contact(logs, sl, dt)
-    desired_mdk = {"M": float(adm.M_d[2]), "D": float(adm.D_d[2]), "K": float(adm.K_d[2])}
     result["table3"] = {
         "identified": {"M": m, "D": d, "K": k},
         "error_pct": {
@@ -115,6 +172,8 @@ def analyse(logs: dict, dt: float, adm) -> dict:
         },
         "interval_s": [float(logs["t"][sl.start]), float(logs["t"][sl.stop - 1])],
     }
+    result["table3_spread"] = table3_spread(logs, dt, desired_mdk)
+    f_meas = logs["f_sensor"][:, 2]
     # The paper's 30.60 N check at the deepest desired point of that interval.
     i = a + int(np.argmin(logs["x_d"][a:b, 2]))
     predicted = desired_mdk["K"] * (logs["x"][i, 2] - logs["x_d"][i, 2])
@@ -131,36 +190,3 @@ def analyse(logs: dict, dt: float, adm) -> dict:
         "paper_predicted": PAPER_DEEPEST_FORCE,
     }
     return result
-
-
-def plot(out: str, logs: dict, source: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = logs["t"]
-    fig = plt.figure(figsize=(11, 5))
-    ax_path = fig.add_subplot(1, 2, 1)
-    ax_path.plot(100 * logs["x_d"][:, 1], 100 * logs["x_d"][:, 2], "k--", lw=1, label="desired")
-    ax_path.plot(100 * logs["x"][:, 1], 100 * logs["x"][:, 2], "tab:blue", lw=1.2, label="actual")
-    ax_path.set_xlabel("y [cm]")
-    ax_path.set_ylabel("z [cm]")
-    ax_path.set_aspect("equal", adjustable="datalim")
-    ax_path.legend(fontsize=8)
-    ax_path.grid(alpha=0.3)
-    ax_err = fig.add_subplot(2, 2, 2)
-    ax_err.plot(t, 1000 * (logs["x"][:, 1] - logs["x_d"][:, 1]), "tab:blue")
-    ax_err.set_ylabel("y error [mm]")
-    ax_err.grid(alpha=0.3)
-    ax_f = fig.add_subplot(2, 2, 4, sharex=ax_err)
-    ax_f.plot(t, logs["f_sensor"][:, 2], color="0.5", lw=0.8, label="F/T sensor")
-    ax_f.plot(t, logs["f_est"][:, 2], "tab:red", lw=1.0, label="estimated")
-    ax_f.plot(t, logs["f_true"][:, 2], "k", lw=0.8, ls=":", label="ground truth")
-    ax_f.set_ylabel("contact force z [N]")
-    ax_f.set_xlabel("t [s]")
-    ax_f.legend(fontsize=8)
-    ax_f.grid(alpha=0.3)
-    fig_no = 10 if source == "sensor" else 11
-    fig.suptitle(f"Compliant motion/force with the {source}'s force (cf. Fig. {fig_no})")
-    savefig(fig, out, f"fig{fig_no}_contact_{source}.png")

@@ -5,6 +5,14 @@ from __future__ import annotations
 import json
 import os
 
+from controller.errors import InvalidParameter
+
+from .common import json_default
+from .report_sections import frf_lines, long_contact_lines, table3_spread_lines
+
+#: The sub-folders ``experiment all`` writes, in report order.
+PARTS = ("estimation", "drag", "contact", "frf", "contact_long")
+
 
 def _f(x, digits=2) -> str:
     return "n/a" if x is None else f"{x:.{digits}f}"
@@ -69,9 +77,29 @@ def write_report(out: str, summaries: dict) -> str:
                          f"{_f(paper['M'], 1)} | {_f(paper['D'], 1)} | {_f(paper['K'], 1)} | < 2.5 mm | 30.60 N |")
         lines += ["", "![contact sensor](contact/sensor/fig10_contact_sensor.png)", "",
                   "![contact observer](contact/observer/fig11_contact_observer.png)"]
+        if any("table3_spread" in r for r in con["runs"].values()):
+            lines += table3_spread_lines(con, summaries.get("frf"))
+    if summaries.get("frf"):
+        lines += frf_lines(summaries["frf"])
+    if summaries.get("contact_long"):
+        lines += long_contact_lines(summaries["contact_long"])
     path = os.path.join(out, "report.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     with open(os.path.join(out, "summary.json"), "w") as fh:
-        json.dump(summaries, fh, indent=2)
+        json.dump(summaries, fh, indent=2, default=json_default)
     return path
+
+
+def rebuild_report(out: str) -> str:
+    """``report.md`` again from the ``summary.json`` files already in ``out``'s sub-folders."""
+    summaries = {}
+    for part in PARTS:
+        path = os.path.join(out, part, "summary.json")
+        if os.path.exists(path):
+            with open(path) as fh:
+                summaries[part] = json.load(fh)
+    if not summaries:
+        raise InvalidParameter(f"no experiment summaries under {out!r}: expected "
+                               f"{', '.join(p + '/summary.json' for p in PARTS)}")
+    return write_report(out, summaries)

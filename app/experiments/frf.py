@@ -1,0 +1,274 @@
+"""``vdc-lab experiment frf``: the rendered admittance's frequency response, per axis.
+
+Protocol (``/work/shared/notes/measuring-admittance.md``): the human applies
+a periodic multisine force at {E}, 0.1-5 Hz on lines every 1 / T_p
+(T_p = 10 s), each axis on its own interleaved lines (k mod 3) with random
+phases, for several periods; the first period (start-up, and in contact the
+preload ramp) is dropped.  The FRF is ``X / F`` per axis, X the true tool
+position and F the true external force (human + contact), by the H1 estimate
+of ``frf_analysis``, compared line by line with ``1 / (K_d - M_d w^2 + j D_d w)``.
+
+Conditions: in free space, and in contact: the obstacle's surface just
+under the tool, and a constant human push down (``CONTACT_PRELOAD`` times the
+z multisine's RMS, ramped in during the first period) that keeps the tool
+on it.  Every admittance set of ``ADMITTANCE_SETS`` runs with the admittance
+fed by the observer, the F/T sensor and the ground truth.  The runs are
+independent and go to Ray workers (one per core).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from controller.admittance import AdmittanceParameters
+from controller.errors import InvalidParameter
+
+from .frf_analysis import Multisine, compare, estimate_frf, fit_mdk, interleaved_lines
+
+log = logging.getLogger(__name__)
+
+PERIOD = 10.0  # T_p [s]: lines every 0.1 Hz
+DEFAULT_PERIODS = 3  # per run; the first is dropped, two are averaged
+LINES = (1, 50)  # k_min, k_max: 0.1-5 Hz
+TARGET_BAND_HZ = (0.1, 3.0)  # where issue 14 asks for 1 dB / 5 deg
+FIT_BAND_HZ = (0.1, 3.0)
+CONDITIONS = ("free", "contact")
+SOURCES = ("observer", "sensor", "truth")
+CONTACT_PRELOAD = 4.0  # constant push in contact, in units of the z multisine's RMS (+ 5 N)
+SURFACE_BELOW_TOOL = 2e-4  # obstacle surface below the tool's start [m]
+AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class AdmittanceSet:
+    """One admittance to measure, and the multisine RMS per axis that drives it [N]."""
+
+    name: str
+    note: str
+    M_d: tuple[float, float, float]
+    D_d: tuple[float, float, float]
+    K_d: tuple[float, float, float]
+    force_rms: tuple[float, float, float]
+
+    def admittance(self) -> AdmittanceParameters:
+        return AdmittanceParameters(M_d=self.M_d, D_d=self.D_d, K_d=self.K_d)
+
+
+#: Across the realizable envelope (``VdcGains``: M/D <= 0.2 s, K/D <= 60 1/s, D >= 50).
+#: The force RMS moves the tool by a few mm where the set is soft and a few
+#: tenths of a mm where it is stiff, and keeps the peak force under ~60 N.
+ADMITTANCE_SETS = {
+    s.name: s for s in (
+        AdmittanceSet("table1", "Table 1, free drag (K_d = 0)",
+                      (25.0, 25.0, 12.5), (250.0, 250.0, 125.0), (0.0, 0.0, 0.0), (3.0, 3.0, 2.0)),
+        AdmittanceSet("section53", "section 5.3: stiff in x-y, compliant in z",
+                      (200.0, 200.0, 40.0), (1000.0, 1000.0, 200.0), (15000.0, 15000.0, 1200.0),
+                      (15.0, 15.0, 3.0)),
+        AdmittanceSet("stiff", "stiff: Lambda_a = 40 1/s, Lambda_b = 0.1 s",
+                      (40.0, 40.0, 40.0), (400.0, 400.0, 400.0), (16000.0, 16000.0, 16000.0),
+                      (15.0, 15.0, 10.0)),
+        AdmittanceSet("light", "light: D_d at its 50 N s/m floor, Lambda_b = 0.04 s",
+                      (2.0, 2.0, 2.0), (50.0, 50.0, 50.0), (250.0, 250.0, 250.0), (1.5, 1.5, 1.5)),
+    )
+}
+
+
+def axis_lines() -> list[np.ndarray]:
+    """The harmonic numbers of x, y and z (interleaved, k mod 3)."""
+    return interleaved_lines(LINES[0], LINES[1], 3)
+
+
+def excitation(adm_set: AdmittanceSet, seed: int) -> list[Multisine]:
+    """The three axes' multisines (phases from ``seed``)."""
+    rng = np.random.default_rng(seed)
+    return [Multisine.random_phases(PERIOD, k, rms, rng)
+            for k, rms in zip(axis_lines(), adm_set.force_rms)]
+
+
+def preload(adm_set: AdmittanceSet) -> float:
+    """The constant downward push in contact [N]."""
+    return CONTACT_PRELOAD * adm_set.force_rms[2] + 5.0
+
+
+def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
+                  observer_model=None) -> dict[str, np.ndarray]:
+    """One closed-loop run; returns the per-tick arrays the analysis needs."""
+    from app.plant import load_default_plant_parameters
+    from app.simulation import Simulation, SimulationConfig
+
+    from .common import run_protocol
+
+    adm_set = ADMITTANCE_SETS[set_name]
+    plant = load_default_plant_parameters().with_seed(seed)
+    sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(),
+                                      force_source=source), observer_model=observer_model)
+    sines = excitation(adm_set, seed)
+    push = preload(adm_set) if condition == "contact" else 0.0
+    if condition == "contact":
+        sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - SURFACE_BELOW_TOOL)
+    ramp = 0.5 * PERIOD
+
+    def wrench(t: float) -> np.ndarray:
+        w = np.zeros(6)
+        for a, ms in enumerate(sines):
+            w[a] = ms.value(t)
+        if push:
+            s = min(t / ramp, 1.0)
+            w[2] -= push * (3 * s * s - 2 * s**3)
+        return w
+
+    logs = run_protocol(sim, periods * PERIOD, wrench, f"frf/{set_name}/{condition}/{source}")
+    keep = ("t", "f_true", "f_human", "x", "contact")
+    return {k: logs[k] for k in keep}
+
+
+def applied_force(logs: dict) -> np.ndarray:
+    """The force that acted over each tick, aligned with the position at its end (N, 3).
+
+    The human wrench logged at tick k acted over the tick that ends there; the
+    plant's contact wrench is evaluated at the state of tick k and acts over
+    the *next* tick, so it is shifted by one.
+    """
+    human = logs["f_human"][:, :3]
+    contact = logs["f_true"][:, :3] - human
+    shifted = np.vstack([contact[:1], contact[:-1]])
+    return human + shifted
+
+
+def analyse(logs: dict, adm_set: AdmittanceSet, dt: float) -> dict:
+    """Per axis: lines, rendered and desired H, errors, coherence, fitted M/D/K."""
+    force = applied_force(logs)
+    result = {}
+    for a, lines in enumerate(axis_lines()):
+        frf = estimate_frf(force[:, a], logs["x"][:, a], dt, PERIOD, lines)
+        m, d, k = adm_set.M_d[a], adm_set.D_d[a], adm_set.K_d[a]
+        cmp = compare(frf, m, d, k)
+        fit = fit_mdk(frf, FIT_BAND_HZ)
+        band = (frf.frequency >= TARGET_BAND_HZ[0]) & (frf.frequency <= TARGET_BAND_HZ[1] + 1e-9)
+        result[AXES[a]] = {
+            "frequency_hz": frf.frequency,
+            "response_re": frf.response.real,
+            "response_im": frf.response.imag,
+            "magnitude_error_db": cmp.magnitude_error_db,
+            "phase_error_deg": cmp.phase_error_deg,
+            "coherence": frf.coherence,
+            "valid_up_to_hz": cmp.valid_up_to_hz,
+            "max_abs_db_to_3hz": float(np.max(np.abs(cmp.magnitude_error_db[band]))),
+            "max_abs_deg_to_3hz": float(np.max(np.abs(cmp.phase_error_deg[band]))),
+            "min_coherence_to_3hz": float(np.min(frf.coherence[band])),
+            "fit": {"M": fit.M, "D": fit.D, "K": fit.K, "band_hz": list(fit.band_hz)},
+            "desired": {"M": m, "D": d, "K": k},
+            "periods_averaged": frf.periods,
+        }
+    result["contact_fraction"] = float(np.mean(logs["contact"][int(PERIOD / dt):]))
+    return result
+
+
+def _jobs(sets, conditions, sources):
+    for s in sets:
+        for c in conditions:
+            for src in sources:
+                yield s, c, src
+
+
+def _check(name, values, options):
+    bad = [v for v in values if v not in options]
+    if bad:
+        raise InvalidParameter(f"unknown {name} {bad}; valid: {', '.join(options)}")
+
+
+def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=None, sets=None,
+        conditions=CONDITIONS, sources=SOURCES, workers: int | None = None,
+        reuse_logs: bool = False) -> dict:
+    """Every (set, condition, source) run, analysed, plotted, summarised in ``out``.
+
+    Each run's log goes to ``out/runs/<set>_<condition>_<source>.npz``
+    (generated data, not in git).
+
+    Args:
+        periods: periods per run (the first is dropped); at least 3.
+        sets, conditions, sources: subsets (default: all).
+        workers: Ray workers (default: one per core; 1 runs in this process).
+        reuse_logs: analyse the logs already in ``out/runs`` (same seed and
+            periods) instead of simulating them again.
+    """
+    from .common import savefig, write_summary
+
+    sets = list(ADMITTANCE_SETS) if sets is None else list(sets)
+    _check("admittance set", sets, list(ADMITTANCE_SETS))
+    _check("condition", conditions, CONDITIONS)
+    _check("force source", sources, SOURCES)
+    if not (isinstance(periods, int) and periods >= 3):
+        raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
+    jobs = list(_jobs(sets, conditions, sources))
+    results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs)
+    dt = 1e-3
+    summary = {"experiment": "frf", "seed": seed, "periods": periods, "period_s": PERIOD,
+               "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
+               "sets": {s: {"note": ADMITTANCE_SETS[s].note,
+                            "force_rms": list(ADMITTANCE_SETS[s].force_rms),
+                            "preload_in_contact": preload(ADMITTANCE_SETS[s])} for s in sets},
+               "runs": {}}
+    for (s, c, src), logs in zip(jobs, results):
+        summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(logs, ADMITTANCE_SETS[s], dt)
+    write_summary(out, summary)
+    from .frf_plots import plot_bode
+
+    for s in sets:
+        for c in conditions:
+            fig = plot_bode(ADMITTANCE_SETS[s], c, summary["runs"][s][c])
+            savefig(fig, out, f"frf_{s}_{c}.png")
+    return summary
+
+
+def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs):
+    folder = os.path.join(out, "runs")
+    os.makedirs(folder, exist_ok=True)
+    paths = [os.path.join(folder, f"{s}_{c}_{src}.npz") for s, c, src in jobs]
+    results: list = [None] * len(jobs)
+    if reuse_logs:
+        for i, path in enumerate(paths):
+            if os.path.exists(path):
+                with np.load(path) as data:
+                    if int(data["seed"]) == seed and int(data["periods"]) == periods:
+                        results[i] = {k: data[k] for k in data.files}
+    todo = [i for i, r in enumerate(results) if r is None]
+    fresh = _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers)
+    for i, logs in zip(todo, fresh):
+        np.savez_compressed(paths[i], seed=seed, periods=periods, **logs)
+        results[i] = logs
+    return results
+
+
+def _run_jobs(jobs, seed, periods, observer_model, workers):
+    if not jobs:
+        return []
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if workers <= 1 or len(jobs) <= 1:
+        if observer_model is None:
+            from app.tools.identify import load_observer_model
+
+            observer_model = load_observer_model()
+        return [run_condition(s, c, src, seed, periods, observer_model) for s, c, src in jobs]
+    # Under ``uv run`` Ray would otherwise package the tree and build a fresh
+    # environment for its workers (slow enough to time out on a loaded
+    # machine); Ray reads this when it is imported.
+    os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
+    import ray
+
+    started = not ray.is_initialized()
+    if started:
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                 logging_level=logging.WARNING, configure_logging=False)
+    try:
+        remote = ray.remote(num_cpus=1)(run_condition)
+        refs = [remote.remote(s, c, src, seed, periods) for s, c, src in jobs]
+        return ray.get(refs)
+    finally:
+        if started:
+            ray.shutdown()

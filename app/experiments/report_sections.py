@@ -1,0 +1,147 @@
+"""Report sections of issue 14: Table 3 over every window, the FRF, the long contact run.
+
+Each function takes the experiments' summaries (``summary.json`` contents)
+and returns Markdown lines; ``report.write_report`` strings them together.
+"""
+
+from __future__ import annotations
+
+#: Issue 14's Table 3 targets over the whole spread [%].
+TABLE3_TARGETS = {"sensor": {"M": 5.0, "D": 2.0, "K": 1.0},
+                  "observer": {"M": 10.0, "D": 4.0, "K": 2.0}}
+CHATTER_TARGET_N = 0.5
+Y_ERROR_TARGET_MM = 1.0
+
+
+def _f(x, digits=1) -> str:
+    return "n/a" if x is None else f"{x:.{digits}f}"
+
+
+def _met(value: float, target: float) -> str:
+    return "met" if value <= target else "**missed**"
+
+
+def table3_spread_lines(contact: dict, frf: dict | None, prefix: str = "") -> list[str]:
+    """Table 3 as min-max (median) over every window, the single window, and the FRF fit."""
+    desired = contact["desired"]
+    any_run = next(iter(contact["runs"].values()))
+    spread0 = any_run["table3_spread"]
+    trims = ", ".join(f"{1000 * t:g}" for t in spread0["trims_s"])
+    lines = ["", f"## Table 3 over every window ({spread0['intervals']} contacts, trims {trims} ms)", "",
+             f"Least squares of eq. 18 in z over each contact and over all of them at once, at every "
+             f"trim ({spread0['windows']} windows per force source): min-max (median) of the "
+             "identified values, the largest error over the windows against the target; then "
+             "the single window of the first version (last contact, 50 ms trim) and the fit of "
+             "the in-contact FRF (`experiment frf`, section 5.3 set, 0.1-3 Hz), which depends on "
+             "no window.", "",
+             "| | M_d (N s²/m) | D_d (N s/m) | K_d (N/m) | worst error M / D / K (target) |",
+             "|---|---|---|---|---|",
+             f"| Desired | {_f(desired['M'])} | {_f(desired['D'])} | {_f(desired['K'])} | |"]
+    for src in ("sensor", "observer"):
+        run = contact["runs"].get(src)
+        if not run or "table3_spread" not in run:
+            continue
+        sp = run["table3_spread"]["spread"]
+        tgt = TABLE3_TARGETS[src]
+        cells = [f"{_f(sp[p]['min'])}-{_f(sp[p]['max'])} ({_f(sp[p]['median'])})" for p in ("M", "D", "K")]
+        worst = " / ".join(f"{_f(sp[p]['max_error_pct'])} % ({tgt[p]:g} %, {_met(sp[p]['max_error_pct'], tgt[p])})"
+                           for p in ("M", "D", "K"))
+        lines.append(f"| {src}, every window | " + " | ".join(cells) + f" | {worst} |")
+        one = run["table3"]
+        lines.append(f"| {src}, last contact, 50 ms | " + " | ".join(
+            f"{_f(one['identified'][p])} ({_f(one['error_pct'][p])} %)" for p in ("M", "D", "K")) + " | |")
+        fit = _frf_fit(frf, src)
+        if fit:
+            err = {p: 100 * abs(fit[p] - desired[p]) / desired[p] for p in ("M", "D", "K")}
+            lines.append(f"| {src}, in-contact FRF fit | " + " | ".join(
+                f"{_f(fit[p])} ({_f(err[p])} %)" for p in ("M", "D", "K")) + " | |")
+    return lines
+
+
+def _frf_fit(frf: dict | None, source: str) -> dict | None:
+    try:
+        return frf["runs"]["section53"]["contact"][source]["z"]["fit"]
+    except (KeyError, TypeError):
+        return None
+
+
+def frf_lines(frf: dict, prefix: str = "frf/") -> list[str]:
+    """Per set, condition and source: per axis, the band within 1 dB and 5 deg, and the worst line."""
+    lo, hi = frf["target_band_hz"]
+    lines = ["", "## Rendered admittance: frequency response (`experiment frf`)", "",
+             f"Multisine human force, lines every {1 / frf['period_s']:g} Hz over 0.1-5 Hz (x, y, z on "
+             f"interleaved lines), {frf['periods']} periods of {frf['period_s']:g} s, the first dropped; "
+             "H1 estimate of X/F (true tool position over true external force). Per axis: the "
+             "frequency up to which every line is within 1 dB and 5° of the desired "
+             f"1/(K - M w² + j D w), then the worst magnitude and phase error over {lo:g}-{hi:g} Hz "
+             "and the lowest coherence there. Target (issue 14): within 1 dB and 5° up to 3 Hz, "
+             "observer-fed.", "",
+             "| set | condition | source | x | y | z |", "|---|---|---|---|---|---|"]
+    for set_name, conditions in frf["runs"].items():
+        for cond, sources in conditions.items():
+            for src, run in sources.items():
+                cells = []
+                for ax in "xyz":
+                    a = run[ax]
+                    cells.append(f"{_f(a['valid_up_to_hz'])} Hz; {_f(a['max_abs_db_to_3hz'])} dB, "
+                                 f"{_f(a['max_abs_deg_to_3hz'], 0)}°; γ² {_f(a['min_coherence_to_3hz'], 2)}")
+                note = ""
+                if cond == "contact" and run.get("contact_fraction", 1.0) < 0.999:
+                    note = f" (in contact {100 * run['contact_fraction']:.0f} % of the time)"
+                lines.append(f"| {set_name} | {cond}{note} | {src} | " + " | ".join(cells) + " |")
+    lines += ["", "Fitted M, D, K (least squares on 1/H over "
+              f"{frf['fit_band_hz'][0]:g}-{frf['fit_band_hz'][1]:g} Hz), observer-fed:", "",
+              "| set | condition | x: M / D / K | y | z | desired x | y | z |",
+              "|---|---|---|---|---|---|---|---|"]
+    for set_name, conditions in frf["runs"].items():
+        for cond, sources in conditions.items():
+            run = sources.get("observer")
+            if not run:
+                continue
+            fits = [f"{_f(run[a]['fit']['M'])} / {_f(run[a]['fit']['D'])} / {_f(run[a]['fit']['K'], 0)}" for a in "xyz"]
+            want = [f"{run[a]['desired']['M']:g} / {run[a]['desired']['D']:g} / {run[a]['desired']['K']:g}" for a in "xyz"]
+            lines.append(f"| {set_name} | {cond} | " + " | ".join(fits + want) + " |")
+    lines.append("")
+    for set_name, conditions in frf["runs"].items():
+        for cond in conditions:
+            lines += [f"![frf {set_name} {cond}]({prefix}frf_{set_name}_{cond}.png)", ""]
+    return lines
+
+
+def long_contact_lines(long: dict, prefix: str = "contact_long/") -> list[str]:
+    """Chatter per contact, y error, adapted parameters against their bounds."""
+    lines = ["", f"## Long contact: section 5.3 for {long['duration_s']:g} s", "",
+             "Chatter metric: RMS of the zero-phase 20-80 Hz band-pass of the true contact force "
+             f"(z), contact by contact (target < {CHATTER_TARGET_N} N in every contact). Margins: "
+             "the smallest distance of any adapted parameter of a family to its upper bound over "
+             "the run, as a fraction of its bound box (0 = at the bound).", "",
+             "| source | band RMS per contact [N] | max y error [mm] | link friction | motor side | "
+             "link/object inertia | joint stiffness | joint-2 f_cq at end / bound [N m] |",
+             "|---|---|---|---|---|---|---|---|"]
+    for src, run in long["runs"].items():
+        rms = run["chatter_band_rms_per_contact"]
+        fam = run["adaptation"]["families"]
+        margins = [_f(fam[k]["min_upper_margin_over_run"], 3) for k in
+                   ("link_friction", "motor_side", "link_object_inertia", "joint_stiffness")]
+        y = 1000 * run["max_y_error_in_contact"]
+        coulomb = run["adaptation"]["link_coulomb_at_end"][1]
+        bound = run["adaptation"]["link_coulomb_upper"][1]
+        lines.append(f"| {src} | {', '.join(_f(r, 2) for r in rms)} (max {_f(max(rms), 2)}, "
+                     f"{_met(max(rms), CHATTER_TARGET_N)}) | {_f(y, 2)} ({_met(y, Y_ERROR_TARGET_MM)}) | "
+                     + " | ".join(margins) + f" | {_f(coulomb, 2)} / {_f(bound, 1)} |")
+    lines.append("")
+    for src, run in long["runs"].items():
+        at = run["adaptation"]["at_bound_at_end"]
+        upper = [a for a in at if a["side"] == "upper"]
+        lower = [a for a in at if a["side"] == "lower"]
+        lines.append(f"- {src}: at the end {len(upper)} parameter(s) at an upper bound"
+                     + (" (" + ", ".join(f"{a['family']}{a['index']} = {a['value']:.3g}" for a in upper) + ")"
+                        if upper else "")
+                     + f", {len(lower)} at a lower bound"
+                     + (" (" + ", ".join(f"{a['family']}{a['index']} = {a['value']:.2g}, started at {a['start']:.2g}"
+                                         for a in lower) + ")" if lower else "") + ".")
+    lines.append("")
+    for src in long["runs"]:
+        lines += [f"![long contact {src}]({prefix}{src}/contact_chatter_{src}.png)", ""]
+    return lines
+

@@ -1,0 +1,58 @@
+"""Long contact against the obstacle (section 5.3, admittance fed by the observer): issue 14.
+
+Three contacts (15 s) of the section 5.3 run.  On the controller of this
+commit the adapted Coulomb friction of joint 2 climbs contact by contact
+and from the third contact the contact force carries a 20-80 Hz limit
+cycle (band RMS 0.35, 0.36, 1.76 N; the friction reaches 4.98 of its
+5.0 N m bound).  The controller fix of issue 14 item 1 is to remove both;
+until it lands these two tests are strict xfails, so that they turn into
+failures (XPASS) the moment the fix makes them pass and must be un-marked.
+"""
+
+import numpy as np
+import pytest
+
+from app.experiments.common import run_protocol
+from app.experiments.contact import OBSTACLE_DEPTH, AdaptationRecorder, analyse
+from app.plant import load_default_plant_parameters
+from app.simulation import Simulation, SimulationConfig, section53_admittance
+
+CHATTER_LIMIT_N = 0.5  # issue 14: 20-80 Hz band RMS of the true contact force, every contact
+MIN_UPPER_MARGIN = 0.1  # adapted parameters stay 10 % of their box away from an upper bound
+LIMIT_CYCLE = "controller fix pending (issue 14 item 1): the limit cycle starts at the 3rd contact"
+
+
+@pytest.fixture(scope="module")
+def three_contacts():
+    adm = section53_admittance()
+    sim = Simulation(SimulationConfig(plant=load_default_plant_parameters(), admittance=adm,
+                                      force_source="observer", scenario="trajectory"))
+    sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - OBSTACLE_DEPTH)
+    recorder = AdaptationRecorder(sim.controller)
+    logs = run_protocol(sim, 15.0, lambda t: None, "contact/observer", recorder.on_tick)
+    result = analyse(logs, sim.plant.dt, adm)
+    result["adaptation"] = recorder.summary()
+    result["within_bounds"] = sim.controller.parameters_within_bounds()
+    return result
+
+
+def test_three_contacts_happen_and_the_y_error_stays_below_1_mm(three_contacts):
+    assert len(three_contacts["contact_intervals_s"]) == 3
+    assert max(three_contacts["max_y_error_per_contact"]) < 1e-3
+
+
+@pytest.mark.xfail(strict=True, reason=LIMIT_CYCLE)
+def test_band_energy_of_the_contact_force_does_not_grow_from_contact_to_contact(three_contacts):
+    rms = np.array(three_contacts["chatter_band_rms_per_contact"])
+    print(f"\n20-80 Hz band RMS per contact: {np.round(rms, 3)} N")
+    assert np.all(rms < CHATTER_LIMIT_N)
+    assert rms[-1] < 1.5 * rms[0]
+
+
+@pytest.mark.xfail(strict=True, reason=LIMIT_CYCLE + "; the joint-2 Coulomb friction nears its bound")
+def test_adapted_parameters_stay_inside_and_away_from_their_upper_bounds(three_contacts):
+    assert three_contacts["within_bounds"]
+    families = three_contacts["adaptation"]["families"]
+    margins = {k: v["min_upper_margin_over_run"] for k, v in families.items()}
+    print(f"\nsmallest margins to an upper bound: {margins}")
+    assert min(margins.values()) > MIN_UPPER_MARGIN
