@@ -83,6 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "60 gives 12)")
     exp.add_argument("--periods", type=_periods, default=None,
                      help="frf only: multisine periods per run, the first dropped (default 3)")
+    exp.add_argument("--from-logs", action="store_true",
+                     help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
 
     ident = sub.add_parser("identify", help="identify the observer's friction and inertial model")
     ident.add_argument("--out", default=None, help="JSON file (default assets/observer_model.json)")
@@ -140,13 +142,13 @@ def main(argv: list[str] | None = None) -> int:
 
         if args.duration is not None and args.name != "contact":
             parser.error("--duration applies to 'experiment contact' only")
-        if args.periods is not None and args.name != "frf":
-            parser.error("--periods applies to 'experiment frf' only")
+        if (args.periods is not None or args.from_logs) and args.name != "frf":
+            parser.error("--periods and --from-logs apply to 'experiment frf' only")
         from controller.errors import InvalidParameter
 
         try:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
-                           duration=args.duration, periods=args.periods)
+                           duration=args.duration, periods=args.periods, from_logs=args.from_logs)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

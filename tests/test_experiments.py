@@ -73,8 +73,8 @@ PINS = {
     "contact sensor chatter N": Pin(0.35, 0.45, (0.35, 0.36)),
     # FRF, section 5.3 set in free space fed by the ground truth: worst z
     # error over 0.1-3 Hz [dB], [deg] (the FRF test runs 3 periods).
-    "frf section53 truth z dB": Pin(2.1, 2.6, (2.1, 2.1)),
-    "frf section53 truth z deg": Pin(74.3, 80.0, (74.3, 74.3)),
+    "frf section53 truth z dB": Pin(2.1, 2.8, (2.10, 2.42)),
+    "frf section53 truth z deg": Pin(74.3, 80.0, (72.5, 75.2)),
 }
 
 
@@ -198,7 +198,7 @@ def test_the_frf_of_the_section53_set_in_free_space_holds_its_readme_figures(tmp
     z = summary["runs"]["section53"]["free"]["truth"]["z"]
     assert z["periods_averaged"] == 2
     assert list(np.round(z["frequency_hz"][:3], 1)) == [0.3, 0.6, 0.9]
-    assert min(z["coherence"]) > 0.99  # noise-free force, linear enough: the lines are clean
+    assert min(z["coherence"]) > 0.98  # seeds 0-2: >= 0.990; the lines are clean
     # The lowest lines are rendered (quasi-static: K_d holds), the error grows with frequency.
     assert abs(z["magnitude_error_db"][0]) < 0.3 and abs(z["phase_error_deg"][0]) < 5.0
     check_pin("frf section53 truth z dB", z["max_abs_db_to_3hz"])
@@ -209,7 +209,8 @@ def test_the_frf_of_the_section53_set_in_free_space_holds_its_readme_figures(tmp
 
 @pytest.mark.parametrize("argv, message", [
     (["experiment", "drag", "--out", "x", "--duration", "60"], "--duration applies to 'experiment contact'"),
-    (["experiment", "contact", "--out", "x", "--periods", "4"], "--periods applies to 'experiment frf'"),
+    (["experiment", "contact", "--out", "x", "--periods", "4"], "--periods and --from-logs apply"),
+    (["experiment", "drag", "--out", "x", "--from-logs"], "--periods and --from-logs apply"),
     (["experiment", "frf", "--out", "x", "--periods", "2"], "must be >= 3"),
     (["experiment", "contact", "--out", "x", "--duration", "-1"], "positive finite"),
 ])

@@ -13,10 +13,12 @@ LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts
 
 
 def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
-                   duration: float | None = None, periods: int | None = None) -> dict:
+                   duration: float | None = None, periods: int | None = None,
+                   from_logs: bool = False) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
-    ``duration`` [s] applies to ``contact``, ``periods`` to ``frf``; ``report``
+    ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
+    (analyse ``out/runs`` only) to ``frf``; ``report``
     only rebuilds ``report.md`` from the summaries already in ``out``; ``all``
     runs every experiment with its defaults, then the contact run for
     ``LONG_CONTACT_S`` into ``out/contact_long``, then ``report.md``.
@@ -24,6 +26,8 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     from . import contact, drag, estimation, frf
     from .report import rebuild_report, write_report
 
+    if name == "frf" and from_logs:
+        return frf.summarise_logs(out)
     if name == "report":
         path = rebuild_report(out)
         print(f"report written to {path}")

@@ -169,9 +169,10 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float) -> dict:
 
 
 def _jobs(sets, conditions, sources):
-    for s in sets:
-        for c in conditions:
-            for src in sources:
+    # Source by source (the observer first: issue 14's target is observer-fed).
+    for src in sources:
+        for s in sets:
+            for c in conditions:
                 yield s, c, src
 
 
@@ -196,8 +197,6 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
         reuse_logs: analyse the logs already in ``out/runs`` (same seed and
             periods) instead of simulating them again.
     """
-    from .common import savefig, write_summary
-
     sets = list(ADMITTANCE_SETS) if sets is None else list(sets)
     _check("admittance set", sets, list(ADMITTANCE_SETS))
     _check("condition", conditions, CONDITIONS)
@@ -206,7 +205,41 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
         raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
     jobs = list(_jobs(sets, conditions, sources))
     results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs)
+    return summarise(out, jobs, results, seed, periods)
+
+
+def summarise_logs(out: str) -> dict:
+    """Analyse every run log already in ``out/runs`` (one seed and period count) into ``out``.
+
+    For a report assembled from runs made by several ``run`` calls (copied
+    into one ``runs`` folder): nothing is simulated.
+    """
+    folder = os.path.join(out, "runs")
+    names = sorted(f for f in os.listdir(folder) if f.endswith(".npz")) if os.path.isdir(folder) else []
+    if not names:
+        raise InvalidParameter(f"no run logs in {folder!r}; run 'vdc-lab experiment frf' first")
+    jobs, results, meta = [], [], set()
+    for name in names:
+        s, c, src = name[:-4].rsplit("_", 2)
+        with np.load(os.path.join(folder, name)) as data:
+            results.append({k: data[k] for k in data.files})
+        meta.add((int(results[-1]["seed"]), int(results[-1]["periods"])))
+        jobs.append((s, c, src))
+    if len(meta) != 1:
+        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods: {sorted(meta)}")
+    (seed, periods), = meta
+    order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS, SOURCES))}
+    ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
+    return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods)
+
+
+def summarise(out: str, jobs, results, seed: int, periods: int) -> dict:
+    """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
+    from .common import savefig, write_summary
+    from .frf_plots import plot_bode
+
     dt = 1e-3
+    sets = list(dict.fromkeys(s for s, _, _ in jobs))
     summary = {"experiment": "frf", "seed": seed, "periods": periods, "period_s": PERIOD,
                "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
                "sets": {s: {"note": ADMITTANCE_SETS[s].note,
@@ -216,16 +249,14 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     for (s, c, src), logs in zip(jobs, results):
         summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(logs, ADMITTANCE_SETS[s], dt)
     write_summary(out, summary)
-    from .frf_plots import plot_bode
-
-    for s in sets:
-        for c in conditions:
-            fig = plot_bode(ADMITTANCE_SETS[s], c, summary["runs"][s][c])
-            savefig(fig, out, f"frf_{s}_{c}.png")
+    for s, conditions in summary["runs"].items():
+        for c, runs in conditions.items():
+            savefig(plot_bode(ADMITTANCE_SETS[s], c, runs), out, f"frf_{s}_{c}.png")
     return summary
 
 
 def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs):
+    """The runs' logs, from ``out/runs`` where allowed, else simulated and saved as each ends."""
     folder = os.path.join(out, "runs")
     os.makedirs(folder, exist_ok=True)
     paths = [os.path.join(folder, f"{s}_{c}_{src}.npz") for s, c, src in jobs]
@@ -237,16 +268,20 @@ def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs):
                     if int(data["seed"]) == seed and int(data["periods"]) == periods:
                         results[i] = {k: data[k] for k in data.files}
     todo = [i for i, r in enumerate(results) if r is None]
-    fresh = _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers)
-    for i, logs in zip(todo, fresh):
+
+    def done(k: int, logs: dict) -> None:
+        i = todo[k]
         np.savez_compressed(paths[i], seed=seed, periods=periods, **logs)
         results[i] = logs
+
+    _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done)
     return results
 
 
-def _run_jobs(jobs, seed, periods, observer_model, workers):
+def _run_jobs(jobs, seed, periods, observer_model, workers, done) -> None:
+    """Run every job, calling ``done(index, logs)`` as each finishes."""
     if not jobs:
-        return []
+        return
     if workers is None:
         workers = os.cpu_count() or 1
     if workers <= 1 or len(jobs) <= 1:
@@ -254,21 +289,45 @@ def _run_jobs(jobs, seed, periods, observer_model, workers):
             from app.tools.identify import load_observer_model
 
             observer_model = load_observer_model()
-        return [run_condition(s, c, src, seed, periods, observer_model) for s, c, src in jobs]
+        for k, (s, c, src) in enumerate(jobs):
+            done(k, run_condition(s, c, src, seed, periods, observer_model))
+        return
     # Under ``uv run`` Ray would otherwise package the tree and build a fresh
     # environment for its workers (slow enough to time out on a loaded
-    # machine); Ray reads this when it is imported.
+    # machine); Ray reads this when it is imported.  Its workers are niced to
+    # 15 by default, which on a shared machine starves a compute-bound run.
     os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
+    os.environ.setdefault("RAY_worker_niceness", "0")
     import ray
 
     started = not ray.is_initialized()
-    if started:
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
-                 logging_level=logging.WARNING, configure_logging=False)
+    if started and not _start_ray(ray, workers):
+        log.warning("frf: Ray did not start; running the %d runs in this process", len(jobs))
+        _run_jobs(jobs, seed, periods, observer_model, 1, done)
+        return
     try:
         remote = ray.remote(num_cpus=1)(run_condition)
-        refs = [remote.remote(s, c, src, seed, periods) for s, c, src in jobs]
-        return ray.get(refs)
+        pending = {remote.remote(s, c, src, seed, periods): k for k, (s, c, src) in enumerate(jobs)}
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            k = pending.pop(ready[0])
+            done(k, ray.get(ready[0]))
+            log.info("frf: %s finished (%d to go)", "/".join(jobs[k]), len(pending))
     finally:
         if started:
             ray.shutdown()
+
+
+def _start_ray(ray, workers: int, attempts: int = 3) -> bool:
+    """A local Ray with ``workers`` CPUs; False if its raylet keeps timing out (a loaded machine)."""
+    for _ in range(attempts):
+        try:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                     logging_level=logging.WARNING, configure_logging=False)
+            return True
+        except Exception as exc:  # Ray raises a bare Exception when its raylet starts too slowly
+            if "timed out during startup" not in str(exc):
+                raise
+            log.warning("frf: Ray did not start in time; trying again")
+            ray.shutdown()
+    return False
