@@ -1,36 +1,24 @@
 """Real-time scheduling for the 1 kHz thread (Linux; best effort).
 
-Three things decide whether a Python thread holds a 1 ms period on a small
-machine that also runs a browser (``vdc-lab bench --browser`` measures them
-together, with and without ``--no-realtime``; figures in the README):
+What the loop asks for (:class:`RealtimeConfig`) and got (:class:`RealtimeStatus`),
+and :class:`RealtimeSession`, which asks for it for one run of the thread:
 
-CPU idle states
-    A tick that follows a sleep costs 2-3x a back-to-back one: while the
-    thread sleeps, the idle CPU halts and the tick starts cold.  A PM QoS
-    request (``/dev/cpu_dma_latency`` held open at 0 us, what ``cyclictest``
-    does) keeps idle CPUs polling, and most of that cost goes.
+* a PM QoS CPU latency request (``/dev/cpu_dma_latency`` held open, as
+  ``cyclictest`` does), so that idle CPUs do not halt between ticks;
+* ``SCHED_FIFO`` for the control thread, so that a busy browser cannot delay
+  its wake-up;
+* ``SCHED_FIFO`` just below it for the process's other Python threads
+  ("companions"), which share the GIL with it: at normal priority one of them
+  could be preempted while holding the GIL (priority inversion).
 
-Scheduling class
-    At normal priority a busy browser (software WebGL takes more than a core)
-    delays the thread's wake-up.  ``SCHED_FIFO`` runs it as soon as it wakes.
-
-The GIL (priority inversion)
-    The control thread shares the GIL with the dashboard's threads.  When
-    one of them holds the GIL and the browser preempts it, the control thread
-    waits however long the scheduler keeps that thread off the CPU (tens of
-    milliseconds).  So the other Python threads of the process run at
-    ``SCHED_FIFO`` too, below the control thread (``companion_priority``).
-    They take little CPU (under 0.1 core) and, being real-time, never wait
-    behind the browser while they hold the GIL.
-
-All of it needs privileges (root, ``CAP_SYS_NICE`` or an ``rtprio`` limit for
-the scheduling class, write access to ``/dev/cpu_dma_latency``).  What is
-refused is logged and reported (``RealtimeStatus``); the loop then runs as a
-normal thread.  ``SCHED_RESET_ON_FORK`` keeps child processes (a browser
-started from this process, say) out of the real-time class.  A runaway
-real-time thread cannot lock the machine up: Linux keeps 5 % of every second
-for normal tasks (``/proc/sys/kernel/sched_rt_runtime_us``), and the loop
-drops its backlog rather than compute back to back for long
+Why each matters, measured with ``vdc-lab bench --browser``: the README's
+Performance section. All of it needs privileges (root, ``CAP_SYS_NICE`` or an
+``rtprio`` limit, write access to the latency device); what is refused is
+logged and reported, and the loop then runs as a normal thread.
+``SCHED_RESET_ON_FORK`` keeps child processes out of the real-time class. A
+runaway real-time thread cannot lock the machine up: Linux keeps 5 % of every
+second for normal tasks (``/proc/sys/kernel/sched_rt_runtime_us``), and the
+loop drops its backlog rather than compute back to back for long
 (``LoopConfig.max_catch_up``).
 """
 
@@ -42,7 +30,7 @@ import struct
 import threading
 from dataclasses import dataclass
 
-from controller.errors import InvalidParameter
+from controller.validation import whole_number
 
 log = logging.getLogger(__name__)
 
@@ -68,16 +56,13 @@ class RealtimeConfig:
     cpu_latency_us: int | None = 0
 
     def __post_init__(self) -> None:
-        if not _is_int(self.control_priority) or not 1 <= self.control_priority <= 99:
-            raise InvalidParameter(f"control_priority must be an integer in 1..99, got {self.control_priority!r}")
-        if self.companion_priority is not None and not (
-                _is_int(self.companion_priority) and 1 <= self.companion_priority < self.control_priority):
-            raise InvalidParameter("companion_priority must be None or an integer in "
-                           f"1..{self.control_priority - 1}, got {self.companion_priority!r}")
-        if self.cpu_latency_us is not None and not (
-                _is_int(self.cpu_latency_us) and 0 <= self.cpu_latency_us <= 1_000_000):
-            raise InvalidParameter(f"cpu_latency_us must be None or an integer in 0..1000000, "
-                           f"got {self.cpu_latency_us!r}")
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("control_priority", whole_number(self.control_priority, "control_priority", 1, 99))
+        if self.companion_priority is not None:
+            put("companion_priority", whole_number(self.companion_priority, "companion_priority",
+                                                   1, self.control_priority - 1))
+        if self.cpu_latency_us is not None:
+            put("cpu_latency_us", whole_number(self.cpu_latency_us, "cpu_latency_us", 0, 1_000_000))
 
 
 @dataclass(frozen=True)
@@ -215,9 +200,74 @@ class CpuLatencyRequest:
         self.close()
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+class RealtimeSession:
+    """What one run of a control thread asked for and got (``LoopConfig.realtime``).
+
+    ``open()`` before starting the thread (the CPU latency request),
+    ``claim()`` in the thread itself (``SCHED_FIFO``), ``raise_companions()``
+    after other threads have started, ``close()`` after the thread ended:
+    it drops the latency request and gives every raised thread its
+    scheduling back.
+    """
+
+    def __init__(self, config: RealtimeConfig | None) -> None:
+        self.config = config
+        self.status = RealtimeStatus()
+        self._latency: CpuLatencyRequest | None = None
+        self._seen: set[int] = set()  # native ids already looked at
+        self._raised: dict[int, tuple] = {}  # their scheduling before, for close()
+
+    def open(self) -> None:
+        self.status = RealtimeStatus()
+        self._seen = set()
+        rt = self.config
+        if rt is not None and rt.cpu_latency_us is not None:
+            self._latency = CpuLatencyRequest(rt.cpu_latency_us)
+
+    def claim(self) -> None:
+        """Ask for ``SCHED_FIFO`` for the calling thread; record what was granted."""
+        rt = self.config
+        if rt is None:
+            return
+        reasons = []
+        why = set_fifo(0, rt.control_priority)
+        if why is not None:
+            reasons.append(why)
+        latency = self._latency
+        if latency is not None and not latency.held:
+            reasons.append(latency.reason)
+        self.status = RealtimeStatus(
+            control="normal" if why else f"SCHED_FIFO {rt.control_priority}",
+            cpu_latency_us=latency.latency_us if latency is not None and latency.held else None,
+            reasons=tuple(reasons))
+
+    def raise_companions(self, control_tid: int) -> int:
+        """Put the process's Python threads not yet looked at (except
+        ``control_tid``) at ``companion_priority``; returns how many now.
+        Nothing while the control thread itself is not real-time: companions
+        above a normal control thread would starve it."""
+        rt = self.config
+        status = self.status
+        if rt is None or rt.companion_priority is None or not status.realtime:
+            return 0
+        raised, reason = raise_companions(rt.companion_priority, self._seen | {control_tid})
+        self._raised.update(raised)
+        self._seen |= {t.native_id for t in threading.enumerate()} - {control_tid}
+        if raised or reason:
+            reasons = status.reasons + ((reason,) if reason and reason not in status.reasons else ())
+            self.status = RealtimeStatus(
+                control=status.control, companions=status.companions + len(raised),
+                cpu_latency_us=status.cpu_latency_us, reasons=reasons)
+        return len(raised)
+
+    def close(self) -> None:
+        if self._latency is not None:
+            self._latency.close()
+            self._latency = None
+        raised, self._raised = self._raised, {}
+        restore(raised)  # the process's threads are not ours to keep raised
 
 
-__all__ = ["CPU_LATENCY_DEVICE", "CpuLatencyRequest", "RealtimeConfig", "RealtimeStatus",
+__all__ = ["CPU_LATENCY_DEVICE", "CpuLatencyRequest", "RealtimeConfig", "RealtimeSession",
+           "RealtimeStatus",
            "raise_companions", "restore", "scheduler_of", "set_fifo"]
