@@ -24,18 +24,25 @@ from controller.errors import InvalidParameter
 
 from .runner import run_tasks, start_ray
 
-#: The experiments this runs (``app.experiments``; frf when it lands there).
-EXPERIMENTS = ("estimation", "drag", "contact")
 #: Summary keys that are settings or references, not measurements.
 SKIPPED_KEYS = {"seed", "time_scale", "paper", "desired", "paper_max_y_error", "paper_predicted",
                 "interval_s", "contact_intervals_s", "t", "peak", "x_d_z"}
 
 
 def available_experiments() -> tuple[str, ...]:
+    """The experiments of ``app.experiments`` whose ``run`` takes a model-error
+    seed and a time scale (frf does not yet: it runs its own Ray workers)."""
+    import importlib
+    import inspect
+
     import app.experiments as ex
 
-    extra = tuple(n for n in ("frf",) if n in getattr(ex, "EXPERIMENTS", ()))
-    return EXPERIMENTS + extra
+    out = []
+    for name in ex.EXPERIMENTS:
+        params = inspect.signature(importlib.import_module(f"app.experiments.{name}").run).parameters
+        if "model_error_seed" in params and "time_scale" in params:
+            out.append(name)
+    return tuple(out)
 
 
 def montecarlo_task(item: dict) -> dict:
