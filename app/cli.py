@@ -2,7 +2,7 @@
 
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
     vdc-lab serve [--host H] [--port P]
-    vdc-lab experiment {estimation,drag,contact,all} --out DIR [--seed N]
+    vdc-lab experiment {estimation,drag,contact,estimation6,all} --out DIR [--seed N]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]
@@ -61,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_serve_args(serve)
 
     exp = sub.add_parser("experiment", help="reproduce the paper's tables and figures")
-    exp.add_argument("name", choices=["estimation", "drag", "contact", "all"])
+    exp.add_argument("name", choices=["estimation", "drag", "contact", "estimation6", "all"])
     exp.add_argument("--out", required=True, help="output folder")
     exp.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     exp.add_argument("--time-scale", type=_positive_float, default=1.0,

@@ -8,7 +8,11 @@ true parameters, only this file.
 File format (``FORMAT``), all arrays per joint 1..7:
 
 * ``friction``: ``viscous`` [N m s/rad], ``coulomb`` [N m],
-  ``smoothing_velocity`` [rad/s] (``controller.observer.JointFriction``).
+  ``smoothing_velocity`` [rad/s] (``controller.observer.JointFriction``),
+  fitted jointly with the inertial parameters (recipe ``"identified"``).
+* ``friction_nominal_inertia``: the same, fitted on the torque left over by
+  the nominal rigid-body model (recipe ``"paper"``: section 5.1 of the paper
+  takes the dynamics from the vendor and identifies the friction only).
 * ``inertial_parameters``: 7 rows of pinocchio's 10 dynamic parameters of
   each joint body, ``[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz,
   I_zz]`` in the joint frame, inertia about the joint origin
@@ -38,8 +42,15 @@ from controller.errors import InvalidParameter
 from controller.identification import model_with_parameters
 from controller.model import ArmModel, nominal_arm_model
 from controller.observer import JointFriction
+from controller.validation import choice
 
 FORMAT = "vdc-lab observer model 1"
+#: The observer's model recipes: ``"paper"`` (nominal inertia + friction
+#: identified against it) and ``"identified"`` (identified inertia + friction).
+OBSERVER_RECIPES = ("paper", "identified")
+#: The default recipe: the one with the smaller errors on the six-axis
+#: interaction (README, "estimation6").
+DEFAULT_OBSERVER_RECIPE = "identified"
 DEFAULT_MODEL_PATH = asset_path("observer_model.json")
 #: Order of pinocchio's 10 dynamic parameters in ``inertial_parameters``.
 PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -77,16 +88,21 @@ def _rounded(obj: Any) -> Any:
     return obj
 
 
-def load_observer_model(path: str | Path | None = None) -> tuple[ArmModel, JointFriction]:
-    """The observer's model: (ArmModel with identified inertia, JointFriction).
+def load_observer_model(path: str | Path | None = None,
+                        recipe: str = DEFAULT_OBSERVER_RECIPE) -> tuple[ArmModel, JointFriction]:
+    """The observer's model (ArmModel, JointFriction) for one recipe.
 
     Args:
         path: JSON written by ``vdc-lab identify``; ``assets/observer_model.json``
             by default.
+        recipe: ``"identified"``: identified inertia and friction;
+            ``"paper"``: the nominal URDF and the friction fitted against it.
 
     Raises:
-        InvalidParameter: the file is missing, malformed or of another format.
+        InvalidParameter: an unknown recipe, or the file is missing,
+            malformed or of another format.
     """
+    choice(recipe, "observer recipe", OBSERVER_RECIPES)
     path = Path(path) if path is not None else DEFAULT_MODEL_PATH
     try:
         doc = json.loads(path.read_text())
@@ -99,12 +115,16 @@ def load_observer_model(path: str | Path | None = None) -> tuple[ArmModel, Joint
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InvalidParameter(f"{path} is not a '{FORMAT}' file")
     try:
+        if recipe == "paper":
+            return nominal_arm_model(), JointFriction.from_dict(doc["friction_nominal_inertia"])
         friction = JointFriction.from_dict(doc["friction"])
         pi = np.asarray(doc["inertial_parameters"], dtype=float)
     except (KeyError, TypeError, ValueError) as exc:
-        raise InvalidParameter(f"{path}: malformed observer model: {exc}") from exc
+        raise InvalidParameter(
+            f"{path}: malformed observer model for recipe {recipe!r}: {exc} "
+            "(re-run `vdc-lab identify`)") from exc
     return model_with_parameters(nominal_arm_model(), pi), friction
 
 
-__all__ = ["DEFAULT_MODEL_PATH", "FORMAT", "PARAMETER_ORDER", "load_observer_model",
-           "save_observer_model"]
+__all__ = ["DEFAULT_MODEL_PATH", "DEFAULT_OBSERVER_RECIPE", "FORMAT", "OBSERVER_RECIPES",
+           "PARAMETER_ORDER", "load_observer_model", "save_observer_model"]

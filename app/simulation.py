@@ -18,15 +18,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
-from controller.validation import choice, finite_vector, positive_number
+from controller.validation import choice, finite_number, finite_vector, positive_number
 
-from app.observer_model import load_observer_model
+from app.observer_model import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES, load_observer_model
 from app.plant import (
     CONTROL_PERIOD,
     Gen3Plant,
@@ -81,6 +82,14 @@ class SimulationConfig:
         force_source: where the admittance reads f_e: "observer", "sensor" or "truth".
         scenario: "free_drag" (hold x_d where the tool is) or "trajectory" (section 5.3 path).
         q0: initial configuration [rad].
+        observer_recipe: the observer's model, ``"paper"`` (nominal inertia +
+            identified friction) or ``"identified"`` (identified inertia +
+            friction); used when ``Simulation`` is given no ``observer_model``.
+        torque_tare_s: length [s] of the torque-sensor zeroing at ``reset``,
+            >= 0: the arm is held at rest at q0 for this long and the mean of
+            ``tau_t - G_obs(q0)`` (the observer model's gravity) becomes an
+            offset taken off every later torque reading, as an integrator
+            zeroes the sensors at a known pose. 0: no zeroing, no ticks.
     """
 
     plant: PlantParameters = field(default_factory=load_default_plant_parameters)
@@ -91,6 +100,8 @@ class SimulationConfig:
     force_source: str = "observer"
     scenario: str = "free_drag"
     q0: tuple[float, ...] = tuple(GEN3_HOME)
+    observer_recipe: str = DEFAULT_OBSERVER_RECIPE
+    torque_tare_s: float = 0.2
 
     def __post_init__(self) -> None:
         if not isinstance(self.plant, PlantParameters):
@@ -98,6 +109,9 @@ class SimulationConfig:
                 f"plant must be PlantParameters, got {type(self.plant).__name__}")
         choice(self.force_source, "force_source", FORCE_SOURCES)
         choice(self.scenario, "scenario", SCENARIOS)
+        choice(self.observer_recipe, "observer_recipe", OBSERVER_RECIPES)
+        object.__setattr__(self, "torque_tare_s",
+                           finite_number(self.torque_tare_s, "torque_tare_s [s]", 0.0, 10.0))
         object.__setattr__(self, "observer_gain",
                            positive_number(self.observer_gain, "observer_gain [1/s]"))
         q0 = finite_vector(self.q0, "q0 [rad] (one angle per joint)", N_JOINTS)
@@ -115,7 +129,9 @@ class Simulation:
         self.config = config = config or SimulationConfig()
         self.arm = nominal_arm_model()
         self.plant = Gen3Plant(config.plant, q0=np.asarray(config.q0))
-        obs_arm, friction = observer_model or load_observer_model()
+        obs_arm, friction = observer_model or load_observer_model(recipe=config.observer_recipe)
+        self._obs_data = obs_arm.model.createData()
+        self._obs_model = obs_arm.model
         self.observer = MomentumObserver(
             obs_arm, ObserverParameters(gain=config.observer_gain, dt=CONTROL_PERIOD), friction
         )
@@ -130,8 +146,9 @@ class Simulation:
         self.reset()
 
     def reset(self) -> Measurement:
-        """Back to rest at q0; the desired point is the tool position there."""
-        meas = self.plant.reset(np.asarray(self.config.q0))
+        """Back to rest at q0 (torque sensors zeroed, see ``torque_tare_s``);
+        the desired point is the tool position there."""
+        meas = self._tare(self.plant.reset(np.asarray(self.config.q0)))
         self.meas = meas
         self.observer.reset(meas.q, meas.dq)
         self.x_home = meas.tool_position.copy()
@@ -144,6 +161,21 @@ class Simulation:
         self.f_est = np.zeros(6)
         self.f_e = np.zeros(6)
         self.human = np.zeros(6)
+        return meas
+
+    def _tare(self, meas: Measurement) -> Measurement:
+        """Hold still for ``torque_tare_s`` and set ``torque_offset``; the last sample."""
+        n = int(round(self.config.torque_tare_s / CONTROL_PERIOD))
+        self.torque_offset = np.zeros(N_JOINTS)
+        if n == 0:
+            return meas
+        hold = self.plant.gravity_torque()
+        readings = np.empty((n, N_JOINTS))
+        for k in range(n):
+            meas = self.plant.step(hold)
+            readings[k] = meas.tau_t
+        gravity = pin.computeGeneralizedGravity(self._obs_model, self._obs_data, meas.q)
+        self.torque_offset = readings.mean(axis=0) - gravity
         return meas
 
     def set_scenario(self, scenario: str) -> None:
@@ -181,7 +213,10 @@ class Simulation:
         ``step`` calls it right after the plant; the dashboard's loop calls it
         after its fault monitor has looked at ``meas``.
         """
-        self.observer.update(meas.q, meas.dq, meas.tau_t)
+        # The zeroed reading feeds the observer only: the offset also holds the
+        # observer model's gravity error at q0, which the controller's stiffness
+        # adaptation (tau_t against kf_hat (phi - q)) must not see.
+        self.observer.update(meas.q, meas.dq, meas.tau_t - self.torque_offset)
         self.f_est = self.observer.wrench(meas.q)
         source = self.force_source
         if source == "observer":

@@ -213,10 +213,12 @@ def test_filtered_differentiation_noise_does_not_leak_into_the_fit_as_bias():
 def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path):
     from app.observer_model import load_observer_model, save_observer_model
     from app.tools.identify import run_identification
-    from app.plant import load_default_plant_parameters
+    from app.plant import LEGACY_PLANT, PlantParameters
 
-    truth = load_default_plant_parameters()  # read here only to grade the fit
-    result = run_identification(duration_s=14.0, seed=3)
+    # The plant before issue 13 (eq. 8 friction, ideal sensors): the fit must
+    # find the true values. The realistic plant is the next test's.
+    truth = PlantParameters(**LEGACY_PLANT)  # read here only to grade the fit
+    result = run_identification(duration_s=14.0, seed=3, plant_parameters=truth)
     fr = result.friction
     np.testing.assert_allclose(fr.viscous, truth.link_viscous, rtol=0.1)
     np.testing.assert_allclose(fr.coulomb, truth.link_coulomb, rtol=0.05)
@@ -236,6 +238,26 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
         rtol=1e-9,
     )
     assert result.document["provenance"]["seed"] == 3
+
+
+def test_identification_on_the_realistic_plant_faces_friction_its_model_lacks():
+    from app.plant import load_default_plant_parameters
+    from app.tools.identify import run_identification
+
+    truth = load_default_plant_parameters()
+    result = run_identification(duration_s=12.0, seed=4)
+    doc = result.document
+    assert doc["provenance"]["plant"]["ideal_sensors"] is False
+    # Both recipes' friction: eq. 8 fitted jointly with the inertia, and on
+    # the nominal model. The Stribeck excess and the load term show as a
+    # higher Coulomb level than the plant's f_c (never above f_c + f_st +
+    # 2 % of a 40 N m load), and the fit residual stays above the noise.
+    for friction in (result.friction.to_dict(), doc["friction_nominal_inertia"]):
+        coulomb = np.array(friction["coulomb"])
+        assert np.all(coulomb > 0.9 * truth.link_coulomb)
+        assert np.all(coulomb < truth.link_coulomb + truth.link_stribeck + 0.8)
+        assert np.mean(coulomb / truth.link_coulomb) > 1.05
+    assert min(doc["fit"]["residual_rms_identified"]) > truth.torque_sensor_noise / 2
 
 
 def test_shipped_observer_model_loads_and_records_its_provenance():

@@ -27,7 +27,8 @@ def test_the_torque_of_one_tick_is_applied_in_the_next(sim):
     sim.step()
     planned = sim.tau.copy()
     meas = sim.step()
-    np.testing.assert_allclose(meas.tau_motor, np.clip(planned, -105, 105))
+    limit = sim.plant.params.torque_limit
+    np.testing.assert_allclose(meas.tau_motor, np.clip(planned, -limit, limit))
 
 
 def test_the_trajectory_scenario_follows_the_section_5_3_path(sim):
@@ -53,7 +54,41 @@ def test_table1_and_section_5_3_presets_give_the_papers_lambdas():
 
 
 @pytest.mark.parametrize("kwargs", [{"force_source": "psychic"}, {"scenario": "mars"},
-                                    {"observer_gain": -1.0}, {"q0": (0.0,) * 6}])
+                                    {"observer_gain": -1.0}, {"q0": (0.0,) * 6},
+                                    {"observer_recipe": "vendor"}, {"torque_tare_s": -1.0}])
 def test_bad_simulation_settings_are_refused(kwargs):
     with pytest.raises(VdcError):
         SimulationConfig(**kwargs)
+
+
+@pytest.mark.parametrize("recipe", ["paper", "identified"])
+def test_both_observer_recipes_run_and_estimate_a_push(recipe):
+    from app.observer_model import load_observer_model
+    from controller.identification import nominal_parameters
+    from controller.model import nominal_arm_model
+
+    sim = Simulation(SimulationConfig(observer_recipe=recipe))
+    arm, friction = load_observer_model(recipe=recipe)
+    assert sim.observer.friction.to_dict() == friction.to_dict()
+    nominal = np.array_equal(nominal_parameters(sim.observer.arm),
+                             nominal_parameters(nominal_arm_model()))
+    assert nominal == (recipe == "paper")
+    push = np.array([0.0, 0.0, 8.0, 0.0, 0.0, 0.0])
+    for _ in range(400):
+        meas = sim.step(push)
+    # Within 20 % of an 8 N step push after 0.4 s (observer bandwidth 100 1/s;
+    # the friction model's mismatch with the plant's is the rest).
+    assert abs(sim.f_est[2] - meas.f_ext_true[2]) < 1.6
+
+
+def test_torque_zeroing_at_reset_takes_the_sensor_bias_out_of_the_estimate_at_rest():
+    errors = {}
+    for tare in (0.0, 0.2):
+        sim = Simulation(SimulationConfig(torque_tare_s=tare))
+        assert sim.meas.t == pytest.approx(tare)
+        for _ in range(300):
+            sim.step()
+        errors[tare] = np.abs(sim.f_est[:3]).max()
+    # The default plant's torque sensors carry up to 0.2 N m of bias.
+    assert errors[0.0] > 0.3
+    assert errors[0.2] < 0.25 * errors[0.0]

@@ -7,16 +7,17 @@ import os
 
 log = logging.getLogger(__name__)
 
-EXPERIMENTS = ("estimation", "drag", "contact")
+EXPERIMENTS = ("estimation", "drag", "contact", "estimation6")
 
 
 def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``."""
-    from . import contact, drag, estimation
+    from . import contact, drag, estimation, estimation6
     from .report import write_report
     from app.tools.identify import load_observer_model
 
-    modules = {"estimation": estimation, "drag": drag, "contact": contact}
+    modules = {"estimation": estimation, "drag": drag, "contact": contact,
+               "estimation6": estimation6}
     observer_model = load_observer_model()
     if name != "all":
         return modules[name].run(out, seed=seed, time_scale=time_scale, observer_model=observer_model)

@@ -69,9 +69,30 @@ def write_report(out: str, summaries: dict) -> str:
                          f"{_f(paper['M'], 1)} | {_f(paper['D'], 1)} | {_f(paper['K'], 1)} | < 2.5 mm | 30.60 N |")
         lines += ["", "![contact sensor](contact/sensor/fig10_contact_sensor.png)", "",
                   "![contact observer](contact/observer/fig11_contact_observer.png)"]
+    est6 = summaries.get("estimation6")
+    if est6:
+        lines += _estimation6_lines(est6)
     path = os.path.join(out, "report.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     with open(os.path.join(out, "summary.json"), "w") as fh:
         json.dump(summaries, fh, indent=2)
     return path
+
+
+def _estimation6_lines(est6: dict) -> list[str]:
+    """Six-axis interaction: worst model-error seed per axis, both observer recipes."""
+    axes = ["fx", "fy", "fz", "nx", "ny", "nz"]
+    seeds = ", ".join(next(iter(est6["recipes"].values()))["per_seed"])
+    lines = ["", "## Six-axis multisine interaction while moving (worst of model-error seeds "
+             f"{seeds})", "", "| | " + " | ".join(axes) + " |", "|---" * 7 + "|"]
+    for recipe, r in est6["recipes"].items():
+        w = r["worst"]
+        lines.append(f"| RMS % of peak, {recipe} | " + " | ".join(
+            f"{_f(w[a]['rms_error_pct'])} % (seed {r['worst_seed'][a]})" for a in axes) + " |")
+        lines.append(f"| max error, {recipe} | " + " | ".join(
+            f"{_f(w[a]['max_error'], 3)}" for a in axes) + " |")
+    lines += ["", f"Better recipe (smaller worst RMS %): **{est6['better_recipe']}**. "
+              "Targets: forces <= 3 %, moments <= 5 %.", "",
+              "![estimation6](estimation6/estimation6.png)"]
+    return lines

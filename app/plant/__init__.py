@@ -15,6 +15,7 @@ from .describe import describe_plant
 from .parameters import (
     CONTROL_PERIOD,
     DEFAULT_PARAMETERS_PATH,
+    LEGACY_PLANT,
     MODEL_ERROR_COM,
     MODEL_ERROR_MASS,
     PlantParameters,
@@ -24,7 +25,7 @@ from .plant import Gen3Plant
 from .sensors import Measurement
 
 __all__ = [
-    "CONTROL_PERIOD", "DEFAULT_PARAMETERS_PATH", "MODEL_ERROR_COM", "MODEL_ERROR_MASS",
+    "CONTROL_PERIOD", "DEFAULT_PARAMETERS_PATH", "LEGACY_PLANT", "MODEL_ERROR_COM", "MODEL_ERROR_MASS",
     "OBSTACLE_CENTER_XY", "OBSTACLE_HALF_SIZE", "Gen3Plant", "Measurement", "ObstacleSettings",
     "PlantParameters", "SimulationDiverged", "build_plant_model", "describe_plant",
     "load_default_plant_parameters", "sample_model_error",

@@ -83,9 +83,20 @@ def sample_model_error(seed: int) -> dict[str, InertialPerturbation]:
     return out
 
 
+def sample_stiffness_error(seed: int, error: float) -> np.ndarray:
+    """Factors (7,) on the nominal ``k_f``: ``1 + U(-error, error)`` per joint [-].
+
+    Drawn from ``np.random.default_rng([seed, 1])``, a stream of its own, so
+    that the inertial perturbation of the same seed is unchanged.
+    """
+    rng = np.random.default_rng([seed, 1])
+    return 1.0 + rng.uniform(-error, error, len(JOINT_NAMES))
+
+
 def build_plant_model(
     params: PlantParameters,
     perturbation: Mapping[str, InertialPerturbation] | None = None,
+    joint_stiffness: np.ndarray | None = None,
 ) -> mujoco.MjModel:
     """Compile the flexible-joint Gen3 (see the module docstring).
 
@@ -94,7 +105,11 @@ def build_plant_model(
     ``flange`` ({T_O}) and ``tool_point`` ({E}) on ``bracelet_link``, visual
     geom ``obstacle``. Native contacts are disabled: the obstacle is a
     penalty force computed by the plant (``app.plant.contact``).
+    ``joint_stiffness`` [N m/rad] (7,) is the true ``k_f`` of the springs
+    (``params.joint_stiffness`` if None).
     """
+    if joint_stiffness is None:
+        joint_stiffness = params.joint_stiffness
     urdf = rigid_gen3_urdf(dict(perturbation or {}), keep_geometry=False)
     spec = mujoco.MjSpec.from_string(urdf)
     # Keep the visual-only obstacle geom (the URDF importer discards
@@ -146,7 +161,7 @@ def build_plant_model(
         # L = q - phi, force -k L: +k (phi - q) on q and -k (phi - q) on phi.
         spring = spec.add_tendon(
             name=f"spring_{i + 1}",
-            stiffness=[params.joint_stiffness[i], 0.0, 0.0],
+            stiffness=[float(joint_stiffness[i]), 0.0, 0.0],
             springlength=[0.0, 0.0],
         )
         spring.wrap_joint(name, 1.0)

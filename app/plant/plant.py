@@ -19,13 +19,29 @@ import mujoco
 import numpy as np
 
 from controller.errors import InvalidParameter, SimulationDiverged
-from controller.model import GEN3_HOME, JOINT_NAMES, N_JOINTS, TOOL_POINT_OFFSET
+from controller.model import (
+    GEN3_HOME,
+    JOINT_NAMES,
+    N_JOINTS,
+    TOOL_POINT_OFFSET,
+    build_arm_model,
+    nominal_arm_model,
+    rigid_gen3_urdf,
+)
 from controller.validation import finite_vector
 
-from .build import OBSTACLE_HALF_SIZE, build_plant_model, sample_model_error, stiffest_mode
+from .build import (
+    OBSTACLE_HALF_SIZE,
+    build_plant_model,
+    sample_model_error,
+    sample_stiffness_error,
+    stiffest_mode,
+)
 from .contact import ObstacleSettings
+from .friction import StribeckLoadFriction
 from .kernels import all_finite, apply_inputs, read_sensors
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
+from .sensor_models import RealisticSensors
 from .sensors import BUFFER_SIZE, SLICES, Measurement, measurement_from_buffer
 
 #: Limit on ``omega_max * h`` accepted at construction (explicit stiffness is
@@ -58,6 +74,10 @@ class Gen3Plant:
             changed with ``set_obstacle``; see ``obstacle``).
         perturbation: applied model error, URDF link name ->
             ``InertialPerturbation`` (empty when ``model_error`` is False).
+        joint_stiffness: the true ``k_f`` [N m/rad] (7,): the nominal
+            ``params.joint_stiffness`` times the seeded stiffness error.
+        sensors: the ``RealisticSensors`` (None with ``ideal_sensors``).
+        friction: the ``StribeckLoadFriction`` (None if eq. 8 alone).
         model, data: the MuJoCo model and data (treat as read-only).
         omega_max: stiffest mode at ``q0`` [rad/s] (``build.stiffest_mode``).
         q_qposadr, phi_qposadr, q_dofadr, phi_dofadr: MuJoCo indices of the
@@ -76,7 +96,11 @@ class Gen3Plant:
         self.perturbation = MappingProxyType(
             sample_model_error(params.model_error_seed) if params.model_error else {}
         )
-        m = self.model = build_plant_model(params, self.perturbation)
+        scale = (sample_stiffness_error(params.model_error_seed, params.stiffness_error)
+                 if params.model_error and params.stiffness_error > 0 else np.ones(N_JOINTS))
+        self.joint_stiffness = np.array(params.joint_stiffness) * scale
+        self.joint_stiffness.flags.writeable = False
+        m = self.model = build_plant_model(params, self.perturbation, self.joint_stiffness)
         d = self.data = mujoco.MjData(m)
         self._scratch = mujoco.MjData(m)
         self._substeps = params.physics_substeps
@@ -111,7 +135,7 @@ class Gen3Plant:
         self._jac = np.zeros((6, m.nv))
         self._jacp, self._jacr = self._jac[:3], self._jac[3:]
         self._zero6 = np.zeros(6)
-        self._stiffness = np.array(params.joint_stiffness)
+        self._stiffness = np.array(self.joint_stiffness)
         self._limit = np.array(params.torque_limit)
         self._noise_scale = np.concatenate(
             [
@@ -133,6 +157,14 @@ class Gen3Plant:
             friction=params.obstacle_friction,
         )
         self._in_contact = False
+        self.friction = (StribeckLoadFriction(params, m, self._adr)
+                         if StribeckLoadFriction.needed(params) else None)
+        self.sensors = None
+        if not params.ideal_sensors:
+            nominal = nominal_arm_model().obj
+            true = (build_arm_model(rigid_gen3_urdf(dict(self.perturbation), keep_geometry=False)).obj
+                    if self.perturbation else nominal)
+            self.sensors = RealisticSensors(params, true, nominal, CONTROL_PERIOD)
         self._q0 = self._check_configuration(q0)
         self.reset()
         self.omega_max = stiffest_mode(m, self._scratch_at(self._q0))
@@ -194,6 +226,10 @@ class Gen3Plant:
         self._rng = np.random.default_rng(self.params.noise_seed)
         self._noise_block_index = -1
         self._buf[:] = 0.0
+        if self.friction is not None:
+            self.friction.reset()
+        if self.sensors is not None:
+            self.sensors.reset()
         self._sense()
         return self._snapshot()
 
@@ -263,13 +299,15 @@ class Gen3Plant:
                 self._qfrc_applied,
             )
             self._wrench_applied = human_wrench is not None or self._in_contact
+        if self.friction is not None:
+            self.friction.update(self._qvel, self._buf)
         mujoco.mj_step(m, d, self._substeps)
         self._tick += 1
         if not all_finite(self._qvel):
             raise SimulationDiverged(
                 f"non-finite state at t={self.time:.3f} s; call reset()"
             )
-        self._sense()
+        self._sense(advance=True)
         return self._snapshot()
 
     def measure(self) -> Measurement:
@@ -278,8 +316,12 @@ class Gen3Plant:
         self._sense()
         return self._snapshot()
 
-    def _sense(self) -> None:
-        """Refresh kinematics, contact and sensors from ``data`` into the buffer."""
+    def _sense(self, advance: bool = False) -> None:
+        """Refresh kinematics, contact and sensors from ``data`` into the buffer.
+
+        ``advance``: a new tick (the realistic sensors' filters and drift move
+        on); otherwise the last tick's sample is re-read.
+        """
         m, d = self.model, self.data
         # mj_step leaves xpos/site_xpos at the start of its last sub-step;
         # mj_jacSite needs mj_comPos's cdof and subtree_com.
@@ -295,6 +337,8 @@ class Gen3Plant:
             self._noise_tool, row, obs.enabled, obs.height, obs.stiffness, obs.damping,
             obs.friction, self._buf,
         )
+        if self.sensors is not None:
+            self.sensors.read(self._buf, self._tick, advance)
 
     def _noise_row(self) -> int:
         block, row = divmod(self._tick, NOISE_BLOCK)

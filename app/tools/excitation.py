@@ -124,15 +124,41 @@ class JointTracker:
         return tau_ff + self.kp * (phi_d - phi) + self.kd * (dq_d - dphi)
 
 
+#: Torque-sensor zeroing before the excitation [s]: held at rest at q_c.
+ZEROING_S = 0.5
+
+
 def record_excitation(
     plant,
     trajectory: ExcitationTrajectory,
     tracker: JointTracker | None = None,
     progress: bool = False,
+    zeroing_s: float = ZEROING_S,
 ):
-    """Track ``trajectory`` on ``plant`` from rest; returns arrays (N, 7) q, dq, tau_t."""
+    """Track ``trajectory`` on ``plant`` from rest; returns arrays (N, 7) q, dq, tau_t.
+
+    The torque sensors are zeroed first, as on a real arm: held still at the
+    centre ``q_c`` for ``zeroing_s`` [s], the mean of ``tau_t - G_nominal(q_c)``
+    is taken off every returned torque (the sensors' bias, plus the nominal
+    model's gravity error at ``q_c``; ``Simulation`` zeroes the same way at
+    the same pose). ``zeroing_s=0``: raw readings.
+    """
     tracker = tracker or JointTracker()
     meas = plant.reset(trajectory.sample(0.0)[0])
+    q_c = trajectory.sample(0.0)[0]
+    offset = np.zeros(N_JOINTS)
+    hold = int(round(zeroing_s / plant.dt))
+    if hold:
+        readings = np.empty((hold, N_JOINTS))
+        zero = np.zeros(N_JOINTS)
+        for k in range(hold):
+            meas = plant.step(tracker.torque(q_c, zero, zero, meas.phi, meas.dphi))
+            readings[k] = meas.tau_t
+        model = tracker.arm.model
+        gravity = pin.computeGeneralizedGravity(model, model.createData(), meas.q)
+        # The second half: the hold's start-up transient has died out by then.
+        offset = readings[hold // 2:].mean(axis=0) - gravity
+    t0 = meas.t
     n = int(round(trajectory.duration / plant.dt))
     q, dq, tau = (np.empty((n, N_JOINTS)) for _ in range(3))
     ticks = range(n)
@@ -141,7 +167,7 @@ def record_excitation(
 
         ticks = tqdm(ticks, desc="excitation", unit="tick", mininterval=0.5)
     for k in ticks:
-        q_d, dq_d, ddq_d = trajectory.sample(meas.t)
+        q_d, dq_d, ddq_d = trajectory.sample(meas.t - t0)
         meas = plant.step(tracker.torque(q_d, dq_d, ddq_d, meas.phi, meas.dphi))
-        q[k], dq[k], tau[k] = meas.q, meas.dq, meas.tau_t
+        q[k], dq[k], tau[k] = meas.q, meas.dq, meas.tau_t - offset
     return q, dq, tau

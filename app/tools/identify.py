@@ -37,6 +37,7 @@ from app.tools.excitation import (  # re-exported for compatibility
     PD_DAMPING,
     PD_STIFFNESS,
     RAMP_S,
+    ZEROING_S,
     ExcitationTrajectory,
     JointTracker,
     record_excitation,
@@ -44,12 +45,13 @@ from app.tools.excitation import (  # re-exported for compatibility
 from controller.identification import (
     DynamicsFit,
     DynamicsLeastSquares,
+    identify_friction,
     model_with_parameters,
     nominal_parameters,
     physically_consistent,
 )
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
-from controller.observer import SIGN_SHAPES, JointFriction
+from controller.observer import SIGN_SHAPES, JointFriction, smoothed_sign
 from controller.validation import finite_number
 
 log = logging.getLogger(__name__)
@@ -108,8 +110,34 @@ class IdentificationResult:
         return self.fit.friction
 
 
+def smoothing_candidates(min_smoothing: float = 0.0) -> np.ndarray:
+    """``SMOOTHING_CANDIDATES`` at or above ``min_smoothing`` [rad/s] (at least one)."""
+    grid = np.asarray(SMOOTHING_CANDIDATES)
+    kept = grid[grid >= min_smoothing]
+    return kept if kept.size else grid[-1:]
+
+
+def velocity_quantum(q: np.ndarray, dt: float = CONTROL_PERIOD) -> float:
+    """The smallest velocity step the encoders resolve [rad/s]: the smallest
+    non-zero change of ``q`` between ticks over ``dt`` (0 for smooth data).
+
+    A sign smoothing ``v_s`` below it would flip the observer's Coulomb term
+    on single encoder counts, so the fit keeps ``v_s`` at or above it.
+    """
+    steps = np.abs(np.diff(q, axis=0)).ravel()
+    steps = steps[steps > 0.0]
+    if steps.size == 0:
+        return 0.0
+    # Counts: steps cluster at multiples of the resolution; smooth data has none.
+    smallest = float(np.percentile(steps, 0.1))
+    return smallest / dt if np.mean(np.isclose(steps % smallest, 0.0, atol=1e-3 * smallest)
+                                    | np.isclose(steps % smallest, smallest,
+                                                 atol=1e-3 * smallest)) > 0.9 else 0.0
+
+
 def fit_observer_model(
-    nominal: ArmModel, q, dq, ddq, tau, torque_noise_std: float = 0.1
+    nominal: ArmModel, q, dq, ddq, tau, torque_noise_std: float = 0.1,
+    min_smoothing: float = 0.0,
 ) -> tuple[DynamicsFit, dict]:
     """Joint inertial + friction fit; friction structure chosen by residual.
 
@@ -129,12 +157,13 @@ def fit_observer_model(
         residuals = [fit(vs, shape).residual_rms for vs in candidates]
         return candidates[np.argmin(np.array(residuals), axis=0), np.arange(candidates.shape[1])]
 
-    coarse = np.asarray(SMOOTHING_CANDIDATES)
-    step = coarse[1] / coarse[0]
+    coarse = smoothing_candidates(min_smoothing)
+    step = SMOOTHING_CANDIDATES[1] / SMOOTHING_CANDIDATES[0]
     fits, summary = {}, {}
     for shape in SIGN_SHAPES:
         best = best_of(np.repeat(coarse[:, None], nominal.nv, axis=1), shape)
-        best = best_of(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)[:, None], shape)
+        best = best_of(np.maximum(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)[:, None],
+                                  min_smoothing), shape)
         fits[shape] = fit(best, shape)
         summary[shape] = {
             "smoothing_velocity": best.tolist(),
@@ -147,20 +176,72 @@ def fit_observer_model(
     return fits[chosen], summary
 
 
-def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: int = 40) -> dict:
-    """RMS gravity-torque error [N m] vs the plant's truth at random poses."""
+def fit_friction_on_nominal(
+    nominal: ArmModel, q, dq, ddq, tau, min_smoothing: float = 0.0
+) -> tuple[JointFriction, dict]:
+    """The paper's recipe: eq. 8 fitted on ``tau - RNEA_nominal(q, dq, ddq)``.
+
+    Section 5.1: the dynamics come from the vendor (here the nominal URDF)
+    and only the friction is identified, by least squares
+    (``controller.identification.identify_friction``). Sign shape and per-joint
+    ``v_s`` are chosen by residual over ``SMOOTHING_CANDIDATES`` as in
+    ``fit_observer_model``. Returns the friction and a summary.
+    """
+    data = nominal.model.createData()
+    tau_model = np.array([pin.rnea(nominal.model, data, q[k], dq[k], ddq[k])
+                          for k in range(q.shape[0])])
+    left = tau - tau_model
+
+    def residual(fr: JointFriction) -> np.ndarray:
+        sign = smoothed_sign(dq, 1.0 / fr.smoothing_velocity, fr.sign_shape)
+        return np.sqrt(np.mean((left - fr.viscous * dq - fr.coulomb * sign) ** 2, axis=0))
+
+    best, summary = {}, {}
+    for shape in SIGN_SHAPES:
+        grid = smoothing_candidates(min_smoothing)
+        fits = [identify_friction(q, dq, tau, tau_model, smoothing_velocity=vs, sign_shape=shape)
+                for vs in grid]
+        res = np.array([residual(fr) for fr in fits])
+        vs = grid[np.argmin(res, axis=0)]
+        best[shape] = identify_friction(q, dq, tau, tau_model, smoothing_velocity=vs,
+                                        sign_shape=shape)
+        summary[shape] = {"smoothing_velocity": vs.tolist(),
+                          "residual_rms": residual(best[shape]).tolist()}
+    chosen = min(best, key=lambda k: float(np.sum(np.square(summary[k]["residual_rms"]))))
+    summary["chosen"] = chosen
+    log.info("paper recipe (nominal inertia): %s sign, residual RMS %s N m", chosen,
+             np.round(summary[chosen]["residual_rms"], 3))
+    return best[chosen], summary
+
+
+def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: int = 40,
+                        zeroed: bool = False) -> dict:
+    """RMS gravity-torque error [N m] vs the plant's truth at random poses.
+
+    ``zeroed``: the torque sensors were zeroed at ``GEN3_HOME``
+    (``record_excitation``), so a model's gravity is only defined up to its
+    value there, and what is graded is the change ``G(q) - G(GEN3_HOME)``
+    against the truth's.
+    """
     rng = np.random.default_rng(seed + 1)
     d_id, d_nom = arm.model.createData(), nominal.model.createData()
+
+    def gravities(q):
+        plant.reset(q)
+        return (pin.computeGeneralizedGravity(arm.model, d_id, q).copy(),
+                pin.computeGeneralizedGravity(nominal.model, d_nom, q).copy(),
+                plant.gravity_torque())
+
+    g_id0, g_nom0, truth0 = gravities(GEN3_HOME) if zeroed else (0.0, 0.0, 0.0)
     err_id, err_nom = [], []
     for _ in range(n):
-        q = GEN3_HOME + rng.uniform(-0.6, 0.6, N_JOINTS)
-        plant.reset(q)
-        truth = plant.gravity_torque()
-        err_id.append(pin.computeGeneralizedGravity(arm.model, d_id, q) - truth)
-        err_nom.append(pin.computeGeneralizedGravity(nominal.model, d_nom, q) - truth)
+        g_id, g_nom, truth = gravities(GEN3_HOME + rng.uniform(-0.6, 0.6, N_JOINTS))
+        err_id.append((g_id - g_id0) - (truth - truth0))
+        err_nom.append((g_nom - g_nom0) - (truth - truth0))
     rms = lambda e: np.sqrt(np.mean(np.square(e), axis=0)).tolist()  # noqa: E731
     return {
         "poses": n,
+        "relative_to": "GEN3_HOME (the torque-sensor zeroing pose)" if zeroed else "absolute",
         "gravity_error_rms_identified_Nm": rms(err_id),
         "gravity_error_rms_nominal_Nm": rms(err_nom),
     }
@@ -194,15 +275,30 @@ def run_identification(
     nominal = nominal_arm_model()
     log.info("excitation: %.0f s on the plant (model_error=%s, torque noise %.3g N m)",
              duration_s, params.model_error, params.torque_sensor_noise)
-    q, dq, tau = record_excitation(plant, trajectory, progress=progress)
+    # Ideal sensors have no bias to zero (and the zeroing would only move the
+    # nominal model's gravity error at q_c into the data).
+    zeroing_s = 0.0 if params.ideal_sensors else ZEROING_S
+    q, dq, tau = record_excitation(plant, trajectory, progress=progress, zeroing_s=zeroing_s)
     if np.abs(dq).max() > 1.2:
         log.warning("excitation reached %.2f rad/s", np.abs(dq).max())
     qs, dqs, ddqs, taus = process(q, dq, tau, plant.dt)
+    quantum = velocity_quantum(q, plant.dt)
+    log.info("encoder velocity quantum %.3g rad/s (smallest v_s tried)", quantum)
+    # The joint fit keeps the full grid: with v_s held above the quantum the
+    # inertial block absorbed the friction misfit (a negative link-3 mass on
+    # the default plant); only the paper recipe's friction gets the floor.
     best, selection = fit_observer_model(nominal, qs, dqs, ddqs, taus)
+    paper_friction, paper_selection = fit_friction_on_nominal(nominal, qs, dqs, ddqs, taus,
+                                                              min_smoothing=quantum)
     arm = model_with_parameters(nominal, best.inertial)
     document = _document(best, nominal, params, trajectory, duration_s, seed, command)
+    document["friction_nominal_inertia"] = paper_friction.to_dict()
     document["fit"]["friction_structure_selection"] = selection
-    document["validation"] = _gravity_validation(plant, arm, nominal, seed)
+    document["fit"]["friction_nominal_inertia_selection"] = paper_selection
+    document["validation"] = _gravity_validation(plant, arm, nominal, seed,
+                                                 zeroed=zeroing_s > 0)
+    document["provenance"]["torque_zeroing_s"] = zeroing_s
+    document["provenance"]["processing"]["velocity_quantum_rad_s"] = quantum
     return IdentificationResult(fit=best, arm=arm, document=document)
 
 
@@ -213,7 +309,7 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
     provenance_plant = {
         k: plant_settings[k]
         for k in ("model_error", "model_error_seed", "noise_seed", "torque_sensor_noise",
-                  "physics_substeps")
+                  "ideal_sensors", "physics_substeps")
     }
     return {
         "format": FORMAT,

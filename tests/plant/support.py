@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from app.plant import (
+    LEGACY_PLANT,
     Gen3Plant,
     PlantParameters,
 )
@@ -18,8 +19,13 @@ Q_LOW = np.array([-np.pi, -2.2, -np.pi, -2.5, -np.pi, -2.0, -np.pi])
 Q_HIGH = -Q_LOW
 
 
+#: The plant as it was before realistic sensing (issue 13).
+LEGACY = dict(LEGACY_PLANT)
+
+
 def nominal_plant(**changes) -> Gen3Plant:
-    return Gen3Plant(PlantParameters(model_error=False, **changes))
+    """The legacy plant without model error (physics checked against pinocchio)."""
+    return Gen3Plant(PlantParameters(**{**LEGACY, "model_error": False, **changes}))
 
 
 def random_configurations(n: int, seed: int = 0) -> np.ndarray:

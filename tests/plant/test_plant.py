@@ -18,6 +18,7 @@ from controller.model import (
 )
 
 from .support import (
+    LEGACY,
     NO_COULOMB,
     QUIET,
     hold_torque,
@@ -28,8 +29,11 @@ from .support import (
 def test_static_deflection_under_a_known_wrench_equals_load_over_stiffness():
     # No Coulomb friction (it would leave a stiction band of f_c / k_f) and a
     # heavy link damping so that the springs settle quickly.
+    # Ideal encoders, eq. 8 friction, but the true k_f off the nominal one.
+    legacy = {**LEGACY, "stiffness_error": 0.1}
     params = PlantParameters(
-        model_error=True, model_error_seed=3, link_viscous=[40.0] * 7, **NO_COULOMB, **QUIET
+        model_error=True, model_error_seed=3, link_viscous=[40.0] * 7,
+        **{**legacy, **NO_COULOMB, **QUIET},
     )
     plant = Gen3Plant(params)
     truth = build_arm_model(rigid_gen3_urdf(dict(plant.perturbation), keep_geometry=False))
@@ -44,28 +48,45 @@ def test_static_deflection_under_a_known_wrench_equals_load_over_stiffness():
     q = meas.q
     load = pin.computeGeneralizedGravity(truth.model, data, q) - tool_jacobian(truth, data, q).T @ wrench
     deflection = meas.phi - meas.q
-    np.testing.assert_allclose(deflection, load / params.joint_stiffness, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(deflection, load / plant.joint_stiffness, rtol=0, atol=1e-8)
+    assert np.all(np.abs(plant.joint_stiffness / params.joint_stiffness - 1.0) > 1e-3)
     # The load is far from trivial: ~0.6 mrad of spring deflection, and the
     # wrench changes it by more than the 1e-8 rad tolerance on every joint.
     assert np.abs(deflection).max() > 5e-4
-    unloaded = pin.computeGeneralizedGravity(truth.model, data, q) / params.joint_stiffness
+    unloaded = pin.computeGeneralizedGravity(truth.model, data, q) / plant.joint_stiffness
     assert np.all(np.abs(deflection - unloaded) > 1e-6)
 
 
+#: The default (richer) friction with ideal encoders and the nominal k_f.
+RICH_FRICTION = {**LEGACY, "link_stribeck": PlantParameters().link_stribeck.tolist(),
+                 "motor_stribeck": PlantParameters().motor_stribeck.tolist(),
+                 "link_load_friction": PlantParameters().link_load_friction,
+                 "motor_load_friction": PlantParameters().motor_load_friction}
+
+
+def _coulomb_level(f_c, f_st, mu, params, v, tau_t):
+    """f_c + f_st exp(-(v / v_st)^2) + mu |tau_t| (the plant's documented friction)."""
+    return f_c + f_st * np.exp(-((v / params.stribeck_velocity) ** 2)) + mu * np.abs(tau_t)
+
+
 @pytest.mark.parametrize("direction", [1.0, -1.0])
-def test_friction_follows_eq8_on_both_sides_of_every_joint(direction):
-    """All joints are driven at a held 0.4 rad/s (motor PD on a ramp).
+@pytest.mark.parametrize("friction, speed", [(LEGACY, 0.4), (RICH_FRICTION, 0.4),
+                                             (RICH_FRICTION, 0.06)])
+def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, friction, speed):
+    """All joints are driven at a held speed (motor PD on a ramp).
 
     Link side: resisting torque = tau_t - RNEA(q, dq, ddq) (pinocchio);
     motor side: tau_motor - tau_t - I_m ddphi; both averaged over 0.3 s
-    of steady motion and compared with f_v dq + f_c sign(dq).
+    of steady motion and compared with f_v dq + f_c sign(dq) (eq. 8, legacy),
+    or with the Stribeck and load terms added (default friction): at 0.06 rad/s
+    the Stribeck excess is exp(-1.44) = 24 % of f_st, at 0.4 rad/s nothing.
     """
-    params = PlantParameters(model_error=False, **QUIET)
+    params = PlantParameters(**{**friction, "model_error": False, **QUIET})
     plant = Gen3Plant(params)
     arm = nominal_arm_model()
     data = arm.model.createData()
     signs = direction * np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
-    speed, t_ramp, dt = 0.4, 0.1, plant.dt
+    t_ramp, dt = 0.1, plant.dt
     meas = plant.reset()
     phi0 = meas.phi.copy()
     samples, applied = [meas], []  # applied[k]: tau_motor from samples[k] on
@@ -91,10 +112,13 @@ def test_friction_follows_eq8_on_both_sides_of_every_joint(direction):
         ddphi = (nxt.dphi - prev.dphi) / (2 * dt)
         link.append(now.tau_t - pin.rnea(arm.model, data, now.q, now.dq, ddq))
         motor.append(applied[k] - now.tau_t - params.rotor_inertia * ddphi)
-        expected_link.append(params.link_viscous * now.dq + params.link_coulomb * np.sign(now.dq))
-        expected_motor.append(
-            params.motor_viscous * now.dphi + params.motor_coulomb * np.sign(now.dphi)
-        )
+        # The friction of this tick was set from the state at its start.
+        level_q = _coulomb_level(params.link_coulomb, params.link_stribeck,
+                                 params.link_load_friction, params, prev.dq, prev.tau_t_true)
+        level_phi = _coulomb_level(params.motor_coulomb, params.motor_stribeck,
+                                   params.motor_load_friction, params, prev.dphi, prev.tau_t_true)
+        expected_link.append(params.link_viscous * now.dq + level_q * np.sign(now.dq))
+        expected_motor.append(params.motor_viscous * now.dphi + level_phi * np.sign(now.dphi))
         assert np.all(np.sign(now.dq) == signs)
     link, expected_link = np.mean(link, axis=0), np.mean(expected_link, axis=0)
     motor, expected_motor = np.mean(motor, axis=0), np.mean(expected_motor, axis=0)
@@ -107,7 +131,7 @@ def test_arm_holds_its_pose_on_the_spring_preload_under_gravity_torques():
     # (a pre-load from the nominal model would sag ~25 um with model error).
     # Constant torques have no position feedback, so this equilibrium is only
     # marginally stable without stiction: 5 s here, 60 s below with friction.
-    plant = Gen3Plant(PlantParameters(model_error=True, **NO_COULOMB))
+    plant = Gen3Plant(PlantParameters(**{**LEGACY, "model_error": True, **NO_COULOMB}))
     meas = plant.reset()
     start = meas.tool_position.copy()
     tau = plant.gravity_torque()

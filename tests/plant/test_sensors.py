@@ -47,7 +47,7 @@ def test_joint_torque_sensor_reads_the_mujoco_spring_torque():
 
 
 def test_joint_torque_sensor_noise_has_the_configured_spread():
-    plant = Gen3Plant(PlantParameters(torque_sensor_noise=0.2))
+    plant = Gen3Plant(PlantParameters(torque_sensor_noise=0.2, ideal_sensors=True))
     meas = plant.reset()
     gravity = plant.gravity_torque()
     errors = []
@@ -60,7 +60,8 @@ def test_joint_torque_sensor_noise_has_the_configured_spread():
 
 
 def test_human_wrench_at_the_tool_point_is_ground_truth_and_read_by_the_ft_sensor():
-    params = PlantParameters(model_error=False, ft_force_noise=0.1, ft_torque_noise=0.005)
+    params = PlantParameters(model_error=False, ft_force_noise=0.1, ft_torque_noise=0.005,
+                             ideal_sensors=True)
     plant = Gen3Plant(params)
     arm = nominal_arm_model()
     data = arm.model.createData()

@@ -1,0 +1,249 @@
+"""Realistic sensing of the plant (``ideal_sensors=False``).
+
+``RealisticSensors`` holds the sensors' state; its compiled kernel
+``realistic_readings`` runs on the plant's per-tick buffer (``sensors.SLICES``) and turns the ideal sample written by
+``kernels.read_sensors`` into what a Gen3 with an Axia80 reports:
+
+* encoders: ``q``, ``phi`` quantised at the encoder resolution; ``dq``,
+  ``dphi`` differenced from the quantised positions over one tick and
+  low-passed (first order, ``velocity_cutoff_hz``), as a drive computes them;
+* joint torque sensors: the true spring torque plus a seeded constant bias,
+  a slow first-order Gauss-Markov drift and the white noise, quantised;
+* wrist F/T sensor: the wrench the gripper really puts on the flange,
+  ``F_ext + m g - m a_c`` (and its moment, with ``I alpha + w x I w``), minus
+  a *static* load compensation with the nominal gripper mass and centre of
+  mass, plus a seeded bias and the noise, quantised and low-passed. The
+  gripper's inertial force and its mass error therefore show in the reading.
+
+State (filters, previous samples, drift) advances only when ``advance`` is
+True (``Gen3Plant.step``); ``measure()`` re-reads the same sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from controller.model import N_JOINTS, TOOL_POINT_OFFSET, RigidBodyParameters
+
+from .parameters import PlantParameters
+from .sensors import SLICES
+
+_Q, _PHI = SLICES["q"].start, SLICES["phi"].start
+_DQ, _DPHI = SLICES["dq"].start, SLICES["dphi"].start
+_TAU_T, _TAU_TRUE = SLICES["tau_t"].start, SLICES["tau_t_true"].start
+_FT_WRENCH, _FT_FLANGE = SLICES["ft_wrench"].start, SLICES["ft_flange"].start
+_TOOL_ROT = SLICES["tool_rotation"].start
+_TOOL_VEL = SLICES["tool_velocity"].start
+#: Gravity [m/s^2] in world axes (z up).
+_GRAVITY_Z = -9.81
+
+#: Random rows drawn at once for the drift (one row of 7 per tick).
+DRIFT_BLOCK = 1000
+
+
+@njit(cache=True)
+def quantise(x: float, step: float) -> float:
+    """``x`` rounded to the nearest multiple of ``step`` (unchanged if ``step <= 0``)."""
+    if step <= 0.0:
+        return x
+    return step * math.floor(x / step + 0.5)
+
+
+@njit(cache=True)
+def first_order_alpha(cutoff_hz: float, dt: float) -> float:
+    """Gain ``a`` of ``y += a (x - y)``: the exact discretisation of ``1 / (1 + s / w_c)``."""
+    return 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)
+
+
+@njit(cache=True)
+def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, advance,
+                       encoder_resolution, velocity_alpha, torque_resolution, drift_decay,
+                       drift_scale, drift_noise, row, grip_mass, grip_com, grip_inertia,
+                       nominal_mass, nominal_com, ft_resolution, ft_alpha, dt):
+    """Overwrite the ideal encoders, torque sensors and F/T reading in ``buf``.
+
+    Args:
+        buf: the per-tick buffer after ``read_sensors`` (true positions and
+            velocities, ``tau_t`` = true + white noise, ``ft_flange`` = the
+            external wrench at the flange + white noise).
+        joint_state: (2, 7) rows bias [N m], drift [N m] of the torque sensors.
+        enc_prev, enc_filt: (2, 7) previous quantised ``q``/``phi`` [rad]
+            and filtered ``dq``/``dphi`` [rad/s].
+        ft_state: (4, 6) rows F/T bias, filter output (flange axes), previous
+            COM velocity and angular velocity, their differences (world axes).
+        primed: (1,) 0 right after a reset (the filters start from the
+            current sample), set to 1 here.
+        advance: advance filters and drift (a new tick) or re-read.
+        encoder_resolution: (2,) link and motor steps [rad].
+        velocity_alpha, ft_alpha: first-order filter gains [-].
+        torque_resolution: (7,) [N m]; drift_decay, drift_scale: Gauss-Markov
+            ``d = decay d + scale w`` with ``w = drift_noise[row]``.
+        grip_mass, grip_com, grip_inertia: the true gripper [kg], its COM in
+            the flange frame [m] (3,), inertia about the COM, flange axes
+            [kg m^2] (3, 3); nominal_mass, nominal_com: the compensated load.
+        ft_resolution: (2,) force [N] and moment [N m] steps.
+        dt: the tick [s].
+    """
+    first = primed[0] == 0.0
+    step = advance and not first
+    # -- encoders: quantised positions, differenced and low-passed velocities
+    for side in range(2):
+        pos0 = _Q if side == 0 else _PHI
+        vel0 = _DQ if side == 0 else _DPHI
+        for i in range(7):
+            measured = quantise(buf[pos0 + i], encoder_resolution[side])
+            if first:
+                enc_filt[side, i] = buf[vel0 + i]
+            elif step:
+                raw = (measured - enc_prev[side, i]) / dt
+                enc_filt[side, i] += velocity_alpha * (raw - enc_filt[side, i])
+            enc_prev[side, i] = measured
+            buf[pos0 + i] = measured
+            buf[vel0 + i] = enc_filt[side, i]
+    # -- joint torque sensors: bias + drift + noise, quantised
+    for i in range(7):
+        if step:
+            joint_state[1, i] = drift_decay * joint_state[1, i] + drift_scale * drift_noise[row, i]
+        buf[_TAU_T + i] = quantise(buf[_TAU_T + i] + joint_state[0, i] + joint_state[1, i],
+                                   torque_resolution[i])
+    # -- F/T sensor: the gripper's true load minus a static compensation
+    rot = buf[_TOOL_ROT:_TOOL_ROT + 9]  # world_R_flange, row-major
+    arm = np.empty(3)  # from {E} to the gripper COM, world axes
+    for j in range(3):
+        arm[j] = (rot[3 * j] * grip_com[0] + rot[3 * j + 1] * grip_com[1]
+                  + rot[3 * j + 2] * (grip_com[2] - TOOL_POINT_OFFSET))
+    w = buf[_TOOL_VEL + 3:_TOOL_VEL + 6]
+    kin = np.empty(6)
+    kin[0] = buf[_TOOL_VEL + 0] + w[1] * arm[2] - w[2] * arm[1]
+    kin[1] = buf[_TOOL_VEL + 1] + w[2] * arm[0] - w[0] * arm[2]
+    kin[2] = buf[_TOOL_VEL + 2] + w[0] * arm[1] - w[1] * arm[0]
+    for j in range(3):
+        kin[3 + j] = w[j]
+    for j in range(6):
+        if first:
+            ft_state[3, j] = 0.0
+        elif step:
+            ft_state[3, j] = (kin[j] - ft_state[2, j]) / dt
+        ft_state[2, j] = kin[j]
+    # Flange axes: gravity, COM acceleration, angular velocity and acceleration.
+    g_f, a_f, w_f, al_f = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for j in range(3):
+        g_f[j] = rot[3 * 2 + j] * _GRAVITY_Z
+        a_f[j] = rot[j] * ft_state[3, 0] + rot[3 + j] * ft_state[3, 1] + rot[6 + j] * ft_state[3, 2]
+        w_f[j] = rot[j] * w[0] + rot[3 + j] * w[1] + rot[6 + j] * w[2]
+        al_f[j] = rot[j] * ft_state[3, 3] + rot[3 + j] * ft_state[3, 4] + rot[6 + j] * ft_state[3, 5]
+    load = np.empty(6)
+    comp = np.empty(3)
+    iw, ial = grip_inertia @ w_f, grip_inertia @ al_f
+    for j in range(3):
+        load[j] = grip_mass * (g_f[j] - a_f[j])
+        comp[j] = nominal_mass * g_f[j]
+    for j in range(3):
+        k, m = (j + 1) % 3, (j + 2) % 3
+        # Moment about the flange: c x f - (I alpha + w x I w), minus c_nom x f_comp.
+        load[3 + j] = (grip_com[k] * load[m] - grip_com[m] * load[k]
+                       - ial[j] - (w_f[k] * iw[m] - w_f[m] * iw[k])
+                       - (nominal_com[k] * comp[m] - nominal_com[m] * comp[k]))
+    for j in range(3):
+        load[j] -= comp[j]
+    for j in range(6):
+        raw = quantise(buf[_FT_FLANGE + j] + load[j] + ft_state[0, j], ft_resolution[j // 3])
+        if first:
+            ft_state[1, j] = raw
+        elif step:
+            ft_state[1, j] += ft_alpha * (raw - ft_state[1, j])
+        buf[_FT_FLANGE + j] = ft_state[1, j]
+    # The same reading at {E}, world axes: f = R f_s, n = R (n_s + [L f_sy, -L f_sx, 0]).
+    fs = ft_state[1]
+    n_e = np.empty(3)
+    n_e[0] = fs[3] + TOOL_POINT_OFFSET * fs[1]
+    n_e[1] = fs[4] - TOOL_POINT_OFFSET * fs[0]
+    n_e[2] = fs[5]
+    for j in range(3):
+        f = 0.0
+        n = 0.0
+        for k in range(3):
+            f += rot[3 * j + k] * fs[k]
+            n += rot[3 * j + k] * n_e[k]
+        buf[_FT_WRENCH + j] = f
+        buf[_FT_WRENCH + 3 + j] = n
+    primed[0] = 1.0
+
+
+class RealisticSensors:
+    """State and settings of the realistic sensors of one plant.
+
+    Random numbers come from streams of their own, seeded by ``noise_seed``:
+    the torque-sensor bias from ``default_rng([seed, 2])`` and the F/T bias
+    from ``default_rng([seed, 3])`` (drawn at ``reset``), the drift from
+    ``default_rng([seed, 1])`` in blocks, so tick k's drift depends only on the
+    seed and k (as the white noise does).
+
+    Args:
+        params: the plant's parameters.
+        gripper: the true gripper (mass, COM, inertia in the flange frame).
+        gripper_nominal: the nominal gripper the static compensation uses.
+        dt: the tick [s].
+    """
+
+    def __init__(self, params: PlantParameters, gripper: RigidBodyParameters,
+                 gripper_nominal: RigidBodyParameters, dt: float) -> None:
+        p = self.params = params
+        self.dt = dt
+        self._encoder_resolution = np.array([p.link_encoder_resolution, p.motor_encoder_resolution])
+        self._velocity_alpha = first_order_alpha(p.velocity_cutoff_hz, dt)
+        self._ft_alpha = first_order_alpha(p.ft_cutoff_hz, dt)
+        self._torque_resolution = np.array(p.torque_sensor_resolution)
+        self._drift_decay = math.exp(-dt / p.torque_sensor_drift_time)
+        self._drift_scale = p.torque_sensor_drift * math.sqrt(1.0 - self._drift_decay**2)
+        self._ft_resolution = np.array([p.ft_force_resolution, p.ft_torque_resolution])
+        self._grip = (float(gripper.mass), np.array(gripper.com, dtype=float),
+                      np.array(gripper.inertia_com, dtype=float))
+        self._nominal = (float(gripper_nominal.mass), np.array(gripper_nominal.com, dtype=float))
+        self._joint_state = np.zeros((2, N_JOINTS))
+        self._enc_prev = np.zeros((2, N_JOINTS))
+        self._enc_filt = np.zeros((2, N_JOINTS))
+        self._ft_state = np.zeros((4, 6))
+        self._primed = np.zeros(1)
+        self.reset()
+
+    @property
+    def torque_bias(self) -> np.ndarray:
+        """The torque sensors' constant bias [N m] (7,) (a copy)."""
+        return self._joint_state[0].copy()
+
+    @property
+    def ft_bias(self) -> np.ndarray:
+        """The F/T sensor's bias, flange axes [N, N m] (6,) (a copy)."""
+        return self._ft_state[0].copy()
+
+    def reset(self) -> None:
+        """New power-up: biases drawn, drift at its stationary spread, filters empty."""
+        p = self.params
+        seed = p.noise_seed
+        self._joint_state[0] = np.random.default_rng([seed, 2]).uniform(
+            -p.torque_sensor_bias, p.torque_sensor_bias, N_JOINTS)
+        self._drift_rng = np.random.default_rng([seed, 1])
+        self._joint_state[1] = p.torque_sensor_drift * self._drift_rng.standard_normal(N_JOINTS)
+        ft = np.random.default_rng([seed, 3]).uniform(-1.0, 1.0, 6)
+        self._ft_state[:] = 0.0
+        self._ft_state[0, :3] = ft[:3] * p.ft_force_bias
+        self._ft_state[0, 3:] = ft[3:] * p.ft_torque_bias
+        self._primed[0] = 0.0
+        self._block = -1
+
+    def read(self, buf: np.ndarray, tick: int, advance: bool) -> None:
+        """Turn the ideal sample of tick ``tick`` in ``buf`` into the realistic one."""
+        block, row = divmod(tick, DRIFT_BLOCK)
+        while self._block < block:
+            self._drift = self._drift_rng.standard_normal((DRIFT_BLOCK, N_JOINTS))
+            self._block += 1
+        realistic_readings(
+            buf, self._joint_state, self._enc_prev, self._enc_filt, self._ft_state,
+            self._primed, advance, self._encoder_resolution, self._velocity_alpha,
+            self._torque_resolution, self._drift_decay, self._drift_scale, self._drift, row,
+            *self._grip, *self._nominal, self._ft_resolution, self._ft_alpha, self.dt,
+        )
