@@ -49,8 +49,8 @@ FORMAT = "vdc-lab observer model 1"
 #: identified against it) and ``"identified"`` (identified inertia + friction).
 OBSERVER_RECIPES = ("paper", "identified")
 #: The default recipe: the one with the smaller errors on the six-axis
-#: interaction (README, "estimation6").
-DEFAULT_OBSERVER_RECIPE = "identified"
+#: interaction on the realistic plant (README, "Six-axis interaction").
+DEFAULT_OBSERVER_RECIPE = "paper"
 DEFAULT_MODEL_PATH = asset_path("observer_model.json")
 #: Order of pinocchio's 10 dynamic parameters in ``inertial_parameters``.
 PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
