@@ -146,7 +146,11 @@ class Simulation:
         self.observer = MomentumObserver(
             obs_arm, ObserverParameters(gain=config.observer_gain, dt=CONTROL_PERIOD), friction
         )
-        gains = config.gains if config.gains is not None else VdcGains(envelope=measured_envelope())
+        # By default the controller saturates where the plant's actuators do
+        # (39 / 9 N m), not at VdcGains' 105 / 52 N m reading thresholds.
+        gains = (config.gains if config.gains is not None
+                 else VdcGains(envelope=measured_envelope(),
+                               torque_limit=np.array(config.plant.torque_limit)))
         self.controller = AdmittanceVdcController(
             self.arm, gains, config.admittance, flexible=config.flexible
         )
