@@ -2,7 +2,7 @@
 
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
     vdc-lab serve [--host H] [--port P]
-    vdc-lab experiment {estimation,drag,contact,frf,all,report} --out DIR [--seed N]
+    vdc-lab experiment {estimation,drag,contact,frf,estimation6,all,report} --out DIR [--seed N]
                        [--duration S (contact)] [--periods N (frf)]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
@@ -76,7 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_serve_args(serve)
 
     exp = sub.add_parser("experiment", help="reproduce the paper's tables and figures")
-    exp.add_argument("name", choices=["estimation", "drag", "contact", "frf", "all", "report"],
+    exp.add_argument("name", choices=["estimation", "drag", "contact", "frf", "estimation6",
+                                      "all", "report"],
                      help="an experiment, all of them (then report.md), or 'report': rebuild "
                      "report.md from the summaries already in --out")
     exp.add_argument("--out", required=True, help="output folder")

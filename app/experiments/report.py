@@ -11,7 +11,7 @@ from .common import json_default
 from .report_sections import frf_lines, long_contact_lines, table3_spread_lines
 
 #: The sub-folders ``experiment all`` writes, in report order.
-PARTS = ("estimation", "drag", "contact", "frf", "contact_long")
+PARTS = ("estimation", "drag", "contact", "frf", "contact_long", "estimation6")
 
 
 def _f(x, digits=2) -> str:
@@ -83,12 +83,32 @@ def write_report(out: str, summaries: dict) -> str:
         lines += frf_lines(summaries["frf"])
     if summaries.get("contact_long"):
         lines += long_contact_lines(summaries["contact_long"])
+    if summaries.get("estimation6"):
+        lines += _estimation6_lines(summaries["estimation6"])
     path = os.path.join(out, "report.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     with open(os.path.join(out, "summary.json"), "w") as fh:
         json.dump(summaries, fh, indent=2, default=json_default)
     return path
+
+
+def _estimation6_lines(est6: dict) -> list[str]:
+    """Six-axis interaction: worst model-error seed per axis, both observer recipes."""
+    axes = ["fx", "fy", "fz", "nx", "ny", "nz"]
+    seeds = ", ".join(next(iter(est6["recipes"].values()))["per_seed"])
+    lines = ["", "## Six-axis multisine interaction while moving (worst of model-error seeds "
+             f"{seeds})", "", "| | " + " | ".join(axes) + " |", "|---" * 7 + "|"]
+    for recipe, r in est6["recipes"].items():
+        w = r["worst"]
+        lines.append(f"| RMS % of peak, {recipe} | " + " | ".join(
+            f"{_f(w[a]['rms_error_pct'])} % (seed {r['worst_seed'][a]})" for a in axes) + " |")
+        lines.append(f"| max error, {recipe} | " + " | ".join(
+            f"{_f(w[a]['max_error'], 3)}" for a in axes) + " |")
+    lines += ["", f"Better recipe (smaller worst RMS %): **{est6['better_recipe']}**. "
+              "Targets: forces <= 3 %, moments <= 5 %.", "",
+              "![estimation6](estimation6/estimation6.png)"]
+    return lines
 
 
 def rebuild_report(out: str) -> str:
