@@ -50,7 +50,7 @@ FORMAT = "vdc-lab observer model 1"
 OBSERVER_RECIPES = ("paper", "identified")
 #: The default recipe: the one with the smaller errors on the six-axis
 #: interaction on the realistic plant (README, "Six-axis interaction").
-DEFAULT_OBSERVER_RECIPE = "paper"
+DEFAULT_OBSERVER_RECIPE = "identified"
 DEFAULT_MODEL_PATH = asset_path("observer_model.json")
 #: Order of pinocchio's 10 dynamic parameters in ``inertial_parameters``.
 PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
