@@ -153,3 +153,48 @@ def test_rotation_compliance_about_x_only_keeps_the_other_axes_held():
 def test_compliant_axes_must_be_three_booleans():
     with pytest.raises(VdcError, match="compliant_axes"):
         AdmittanceParameters(M_d=[1, 1, 1], D_d=[1, 1, 1], K_d=[0, 0, 0], compliant_axes=(1, 0))
+
+
+@pytest.mark.parametrize("freq_hz", [0.1, 0.5, 0.87, 1.5, 3.0])
+def test_virtual_model_form_renders_the_analytic_admittance(freq_hz):
+    # Independent reference: H(jw) = 1 / (-M w^2 + j D w + K) of eq. (18).
+    p = AdmittanceParameters(**SECTION53, form="virtual_model")
+    law = AdmittanceLaw(p, dt=1e-3)
+    law.reset_virtual_model(np.zeros(3), np.zeros(3))
+    w = 2 * np.pi * freq_hz
+    t = np.arange(int(round(10.0 / freq_hz * 1000))) * 1e-3  # ten periods
+    z3 = np.zeros(3)
+    xs = np.empty((t.size, 3))
+    for k, tk in enumerate(t):
+        x_c, _, _ = law.virtual_target(z3, z3, z3, np.full(3, 10.0 * np.sin(w * tk)))
+        xs[k] = x_c
+    keep = t > t[-1] / 2  # steady state
+    t_state = t[keep] + 1e-3  # the step at t_k gives the model's state at t_k + dt
+    basis = np.column_stack([np.sin(w * t_state), np.cos(w * t_state), np.ones(keep.sum())])
+    for axis in range(3):
+        a, b, _ = np.linalg.lstsq(basis, xs[keep, axis], rcond=None)[0]
+        # x_c(t) = 10 |H| sin(w t + arg H): a = 10 |H| cos(arg), b = 10 |H| sin(arg)
+        rendered = (a + 1j * b) / 10.0
+        desired = 1.0 / (-p.M_d[axis] * w * w + 1j * p.D_d[axis] * w + p.K_d[axis])
+        assert 20 * np.log10(abs(rendered / desired)) == pytest.approx(0.0, abs=0.05)
+        assert np.degrees(np.angle(rendered / desired)) == pytest.approx(0.0, abs=0.5)
+
+
+def test_virtual_model_form_tracks_the_model_with_the_tracking_gain_only():
+    p = AdmittanceParameters(**SECTION53, form="virtual_model", virtual_tracking_gain=25.0)
+    lam = p.lambdas()
+    np.testing.assert_allclose(lam[:, :3], [[25.0] * 3, [0.0] * 3, [0.0] * 3])
+    np.testing.assert_allclose(lam[:, 3:], AdmittanceParameters(**SECTION53).lambdas()[:, 3:])
+
+
+@pytest.mark.parametrize("changes, field", [
+    (dict(form="integrated"), "form"),
+    (dict(form="virtual_model", M_d=[0.0, 1.0, 1.0]), "M_d"),
+    (dict(form="virtual_model", virtual_tracking_gain=0.0), "virtual_tracking_gain"),
+    (dict(virtual_tracking_gain=float("nan")), "virtual_tracking_gain"),
+])
+def test_bad_admittance_forms_are_refused_naming_the_field(changes, field):
+    args = dict(SECTION53)
+    args.update(changes)
+    with pytest.raises(VdcError, match=field):
+        AdmittanceParameters(**args)

@@ -183,3 +183,28 @@ def test_an_admittance_outside_the_realizable_envelope_is_refused_and_changes_no
     with pytest.raises(VdcError, match=needle):
         ctrl.set_admittance(bad)
     assert ctrl.admittance.params is TABLE1
+
+
+def test_virtual_model_form_requires_the_model_velocity_plus_its_tracking_term():
+    virtual = TABLE1.replace(form="virtual_model", virtual_tracking_gain=20.0)
+    c = _controller(admittance=virtual)
+    x0 = c.tool_position.copy()
+    push = np.array([10.0, -5.0, 3.0, 0.0, 0.0, 0.0])
+    v_c = np.zeros(3)
+    x_c = x0.copy()
+    for _ in range(5):  # the arm does not move: x stays x0
+        c.update(GEN3_HOME, Z7, GEN3_HOME, Z7, push, x0, Z3, Z3)
+        # Independent step of M x'' + D x' = f (K_d = 0 in Table 1).
+        v_c = v_c + 1e-3 * (push[:3] - TABLE1.D_d * v_c) / TABLE1.M_d
+        x_c = x_c + 1e-3 * v_c
+    tw = np.asarray(c.required_tool_velocity)
+    np.testing.assert_allclose(tw[:3], v_c + 20.0 * (x_c - x0), rtol=1e-9, atol=1e-12)
+    # No measured acceleration, no Lc f_e term: a different eq. (19) result.
+    assert not np.allclose(tw[:3], TABLE1.Lambda_c * push[:3])
+
+
+def test_switching_to_the_virtual_model_form_starts_it_at_the_tool():
+    c = _controller()
+    c.set_admittance(TABLE1.replace(form="virtual_model"))
+    np.testing.assert_allclose(c.admittance.virtual_state[0], c.tool_position)
+    np.testing.assert_allclose(c.admittance.virtual_state[1], 0.0, atol=1e-12)
