@@ -13,21 +13,19 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 import sys
 import time
 
 import numpy as np
 import pytest
 
+# Shared with the browser bench (app/tools/browser_bench/page.py).
+from app.tools.browser_bench.page import (  # noqa: F401
+    CHROMIUM_ARGS, VIEWPORT, chromium_path, dismiss_notifications, slider_number_input,
+)
+from app.tools.browser_bench.page import open_page as _open_page
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CHROMIUM_ARGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
-    # WebGL without a GPU: chromium falls back to SwiftShader (software).
-    "--enable-unsafe-swiftshader",
-]
-VIEWPORT = {"width": 1400, "height": 900}  # the README screenshot
 # The test renders fewer pixels: SwiftShader draws on the CPU, next to the 1 kHz loop.
 TEST_VIEWPORT = {"width": 1100, "height": 750}
 TEST_SCALE = 0.5
@@ -36,13 +34,6 @@ SLIDER_LABELS = [
     for name, unit in (("M_d", "[kg]"), ("D_d", "[N s/m]"), ("K_d", "[N/m]"))
     for axis in "xyz"
 ] + ["M_rot [kg m²]", "D_rot [N m s/rad]", "K_rot [N m/rad]"]
-
-
-def chromium_path() -> str | None:
-    for candidate in (shutil.which("chromium"), "/usr/bin/chromium"):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    return None
 
 
 def start_app():
@@ -61,16 +52,46 @@ def start_app():
 
 
 def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
-    """Open the dashboard and wait until it is connected and the robot has arrived."""
-    page = browser.new_page(viewport=viewport, device_scale_factor=scale)
-    page.goto(url)
-    page.get_by_text("Connected", exact=True).first.wait_for(timeout=30_000)
-    page.wait_for_function(
-        "() => window.__viserSceneTree && Object.keys(window.__viserSceneTree.getState())"
-        ".some(k => k.startsWith('/robot/bracelet_link/'))",
-        timeout=30_000,
-    )
+    """The browser bench's ``open_page``, with 90 s for every later wait: the
+    machine is shared, and a software renderer can be slow."""
+    page = _open_page(browser, url, viewport, scale)
+    page.set_default_timeout(90_000)
     return page
+
+
+def page_link_poses(page) -> dict[str, tuple[list, list]]:
+    """(wxyz, position) of every ``/robot/<link>`` frame as the page's scene holds it."""
+    return page.evaluate(
+        "() => { const d = window.__viserMutable.nodePoseData; const out = {};"
+        " for (const k of Object.keys(d)) if (/^\\/robot\\/[^/]+$/.test(k) && d[k])"
+        " out[k.slice(7)] = [d[k].wxyz, d[k].position]; return out; }")
+
+
+def poses_match(page, snap, atol: float = 1e-6) -> bool:
+    """The page shows the arm of ``snap``: every link's position and rotation
+    (the page's quaternion turned into a matrix by scipy, an independent reference)."""
+    from scipy.spatial.transform import Rotation
+
+    from app.dashboard.scene import ANCHOR_LINKS
+
+    shown = page_link_poses(page)
+    if set(shown) != set(ANCHOR_LINKS):
+        return False
+    for name, T in zip(ANCHOR_LINKS, snap.link_poses):
+        wxyz, position = shown[name]
+        R = Rotation.from_quat([*wxyz[1:], wxyz[0]]).as_matrix()
+        if not (np.allclose(position, T[:3, 3], atol=atol) and np.allclose(R, T[:3, :3], atol=atol)):
+            return False
+    return True
+
+
+def wait_until(condition, timeout: float = 15.0, what: str = "condition") -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
 
 
 def largest_canvas(page) -> tuple[int, int]:
@@ -80,96 +101,106 @@ def largest_canvas(page) -> tuple[int, int]:
     ))
 
 
-def dismiss_notifications(page, wait_ms: int = 3_000) -> None:
-    """Close the 'software WebGL' notice (SwiftShader) so it does not cover the scene."""
-    buttons = page.locator(".mantine-Notification-root .mantine-Notification-closeButton")
-    try:
-        buttons.first.wait_for(timeout=wait_ms)
-    except Exception:
-        return  # no notice (a real GPU)
-    for button in buttons.all():
-        try:
-            button.click(timeout=2_000, force=True)
-        except Exception:
-            pass
-    try:
-        buttons.first.wait_for(state="detached", timeout=2_000)
-    except Exception:  # still there: hide it, it is only a notice
-        page.evaluate("() => document.querySelectorAll('.mantine-Notification-root')"
-                      ".forEach(n => n.style.display = 'none')")
-
-
-def slider_number_input(page, label: str):
-    """The number box next to the slider labelled ``label``."""
-    row = page.locator("label", has_text=label).first.locator(
-        "xpath=ancestor::div[.//input[not(@type='hidden')]][1]")
-    return row.locator("input:not([type='hidden'])").first
-
-
 def png_pixels(data: bytes) -> np.ndarray:
     from PIL import Image
 
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
 
 
-def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_controller(tmp_path):
+@pytest.fixture()
+def live():
+    """The app with its loop paused (SwiftShader compiles its shaders on the
+    CPU while a page loads, which the 1 kHz thread would otherwise share on 2
+    cores), and a function that launches one more headless Chromium; all
+    closed at the end."""
     chromium = chromium_path()
     if chromium is None:
         pytest.skip("Chromium not found: apt-get install chromium (see .ci/run); "
                     "playwright's own browser download is not used")
     sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
     loop, dash = start_app()
-    # Paused while the page loads: SwiftShader compiles its shaders on the CPU,
-    # which the 1 kHz thread would otherwise share (2 cores); resumed below.
     loop.pause()
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
-            try:
-                page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
-                assert page.get_by_text("Connecting...").count() == 0
-
-                width, height = largest_canvas(page)
-                assert width > 100 and height > 100, (width, height)
-                page.wait_for_timeout(1_000)  # let the renderer draw a few frames
-                shot = page.screenshot(path=str(tmp_path / "dashboard.png"))
-                pixels = png_pixels(shot)
-                assert pixels.std() > 10.0
-                assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 100
-                # The scene part (left of the control panel) is not blank either.
-                scene = pixels[:, : pixels.shape[1] // 2]
-                assert scene.std() > 5.0
-
-                labels = page.evaluate(
-                    "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
-                missing = [label for label in SLIDER_LABELS if label not in labels]
-                assert not missing, missing
-
-                loop.resume()
-                t_resumed = loop.snapshot().t
-                box = slider_number_input(page, "D_d y [N s/m]")
-                assert box.input_value() == "250"
-                box.fill("400")
-                deadline = time.monotonic() + 10.0
-                while time.monotonic() < deadline:
-                    if loop.snapshot().admittance.D_d[1] == 400.0:
-                        break
-                    time.sleep(0.05)
-                np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
-
-                # A damping of 0 typed in the browser is refused, visibly, and reverted.
-                box = slider_number_input(page, "D_d x [N s/m]")
-                box.fill("0")
-                page.get_by_text("D_d x [N s/m]: refused").first.wait_for(timeout=15_000)
-                np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
-                assert dash.fields["D_d x [N s/m]"].handle.value == 250.0
-                snap = loop.snapshot()
-                assert loop.running and snap.fault is None and snap.t > t_resumed
-            finally:
-                browser.close()
+            yield loop, dash, lambda: p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
     finally:
         dash.stop()
         loop.stop()
+
+
+def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_controller(live, tmp_path):
+    loop, dash, launch = live
+    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    assert page.get_by_text("Connecting...").count() == 0
+
+    width, height = largest_canvas(page)
+    assert width > 100 and height > 100, (width, height)
+    page.wait_for_timeout(1_000)  # let the renderer draw a few frames
+    shot = page.screenshot(path=str(tmp_path / "dashboard.png"), timeout=120_000)  # a loaded CPU
+    pixels = png_pixels(shot)
+    assert pixels.std() > 10.0
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 100
+    # The scene part (left of the control panel) is not blank either.
+    scene = pixels[:, : pixels.shape[1] // 2]
+    assert scene.std() > 5.0
+
+    labels = page.evaluate(
+        "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
+    missing = [label for label in SLIDER_LABELS if label not in labels]
+    assert not missing, missing
+
+    loop.resume()
+    t_resumed = loop.snapshot().t
+    box = slider_number_input(page, "D_d y [N s/m]")
+    assert box.input_value() == "250"
+    box.fill("400")
+    wait_until(lambda: loop.snapshot().admittance.D_d[1] == 400.0, 10.0, "D_d y = 400")
+    np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
+
+    # A damping of 0 typed in the browser is refused, visibly, and reverted.
+    box = slider_number_input(page, "D_d x [N s/m]")
+    box.fill("0")
+    page.get_by_text("D_d x [N s/m]: refused").first.wait_for(timeout=15_000)
+    np.testing.assert_allclose(loop.snapshot().admittance.D_d, [250.0, 400.0, 125.0])
+    wait_until(lambda: box.input_value() == "250", what="the box to show the kept 250")
+    snap = loop.snapshot()
+    assert loop.running and snap.fault is None and snap.t > t_resumed
+
+
+def test_a_second_browser_sees_the_same_arm_and_closing_it_leaves_the_first_working(live):
+    loop, dash, launch = live
+    first_browser, second_browser = launch(), launch()
+    first = open_page(first_browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+    second = open_page(second_browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+    # Move the arm somewhere else than its start, then hold it still.
+    start = loop.snapshot().link_poses[-1][:3, 3].copy()
+    loop.resume()
+    loop.set_drag_target(loop.snapshot().tool_position + [0.0, 0.06, 0.03])
+    wait_until(lambda: loop.snapshot().t > 0.5, what="the loop to run")
+    loop.set_drag_target(None)
+    loop.pause()
+    time.sleep(0.2)  # the last snapshot of the paused loop
+    snap = loop.snapshot()
+    assert np.linalg.norm(snap.link_poses[-1][:3, 3] - start) > 0.005, "the arm moved"
+    for page, who in ((first, "first"), (second, "second")):
+        wait_until(lambda: poses_match(page, snap), what=f"the {who} browser's arm")
+    loop.resume()
+    # A value set in the first browser shows in the second.
+    slider_number_input(first, "D_d y [N s/m]").fill("400")
+    wait_until(lambda: loop.snapshot().admittance.D_d[1] == 400.0, what="D_d y = 400")
+    wait_until(lambda: slider_number_input(second, "D_d y [N s/m]").input_value() == "400",
+               what="the second browser's D_d y")
+    second_browser.close()
+    # The first browser still drives the loop.
+    t_closed = loop.snapshot().t
+    slider_number_input(first, "D_d y [N s/m]").fill("300")
+    wait_until(lambda: loop.snapshot().admittance.D_d[1] == 300.0, what="D_d y = 300")
+    wait_until(lambda: loop.snapshot().t > t_closed + 0.2, what="the loop to keep ticking")
+    wait_until(lambda: len(dash.server.get_clients()) == 1, what="the server to drop the second")
+    assert first.get_by_text("Connected", exact=True).count() >= 1
+    assert loop.running and loop.snapshot().fault is None
+    wait_until(lambda: poses_match(first, loop.snapshot(), atol=5e-3),
+               what="the first browser to follow the arm")
 
 
 def write_readme_screenshot(path: str = os.path.join(ROOT, "static", "dashboard.png")) -> str:
