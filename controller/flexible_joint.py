@@ -124,7 +124,8 @@ def _dead_zone(e: float, width: float) -> float:
 @njit(cache=True)
 def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_a, theta_b,
                 theta_a_ref, theta_b_ref, state, out, filt_coef, filt_y, filt_dy, inv_dt, vs, dt,
-                q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor) -> bool:
+                q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor,
+                leak) -> bool:
     """Eqs. (38)-(41) for every joint, in place (see ``FlexibleJointController.torques``).
 
     ``settings`` (n, 21) gains, bounds and rates (columns ``_K_VQ`` ...);
@@ -184,10 +185,10 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
                 ya0, ya1 = dq[i], math.tanh(dq[i] / vs)
                 yb1, yb2 = dphi[i], math.tanh(dphi[i] / vs)
             for m, y in enumerate((ya0, ya1)):
-                rate = c[_RHO_A + m] * (y * ez_q) - c[_SIG_A + m] * (theta_a[i, m] - theta_a_ref[i, m])
+                rate = c[_RHO_A + m] * (y * ez_q) - leak * c[_SIG_A + m] * (theta_a[i, m] - theta_a_ref[i, m])
                 theta_a[i, m] = _projected(theta_a[i, m], rate * dt, c[_A_LOW + m], c[_A_HIGH + m])
             for m, y in enumerate((yb0, yb1, yb2)):
-                rate = c[_RHO_B + m] * (y * ez_phi) - c[_SIG_B + m] * (theta_b[i, m] - theta_b_ref[i, m])
+                rate = c[_RHO_B + m] * (y * ez_phi) - leak * c[_SIG_B + m] * (theta_b[i, m] - theta_b_ref[i, m])
                 theta_b[i, m] = _projected(theta_b[i, m], rate * dt, c[_B_LOW + m], c[_B_HIGH + m])
         if adapt:
             if flexible:
@@ -355,7 +356,7 @@ class FlexibleJointController:
     def torques(self, q: np.ndarray, dq: np.ndarray, phi: np.ndarray, dphi: np.ndarray,
                 dq_r: np.ndarray, ddq_r: np.ndarray, tau_link_required: np.ndarray,
                 adapt: bool = True, tau_t: np.ndarray | None = None,
-                adapt_friction: bool = True) -> np.ndarray:
+                adapt_friction: bool = True, leak: bool = True) -> np.ndarray:
         """Motor torques (38) for one tick, then the adaptation (40), (41).
 
         Args:
@@ -381,6 +382,7 @@ class FlexibleJointController:
             self.theta_b_ref, self._state, self._out, coef, filt_y, filt_dy, inv_dt,
             self.sign_velocity_scale, self.dt, self.q_r_limit, self.kf_position_weight,
             self.flexible, bool(adapt), bool(adapt_friction), self.measured_regressor,
+            1.0 if leak else 0.0,
         ):
             raise _shape_error("torques(q, dq, phi, dphi, dq_r, ddq_r, tau_link[, tau_t])",
                                [a for a in inputs if a is not None], [(self.n,)] * 8)

@@ -126,6 +126,7 @@ _SCALAR_SPECS = {
     "rho_kf": (0.0, False),
     "kf_position_weight": (0.0, False),
     "contact_pause_force": (0.0, False),
+    "leakage_force": (0.0, False),
     "contact_pause_hold": (0.0, False),
     "inertial_bound_fraction": (0.0, False),
     "kf_bound_fraction": (0.0, False),
@@ -187,6 +188,8 @@ class VdcGains:
             pauses while ``|f_e - f_d|`` (force part) exceeds this [N]; 0
             never pauses.
         contact_pause_hold: and for this long after it drops below [s].
+        leakage_force: the leakage acts only while ``|f_e - f_d|`` (force
+            part) exceeds this [N]; 0: always.
         theta_a0: initial link-side friction estimates (7, 2) [N m s/rad, N m].
         theta_a_max: upper bounds of theta_a (lower bound 0) (7, 2).
         theta_b0: initial motor-side estimates (7, 3) [kg m^2, N m s/rad, N m].
@@ -245,6 +248,7 @@ class VdcGains:
     dead_zone_q: np.ndarray = _default([0.0] * N)
     dead_zone_phi: np.ndarray = _default([0.0] * N)
     contact_pause_force: float = 0.0
+    leakage_force: float = 0.0
     contact_pause_hold: float = 0.2
     friction_regressor: str = "required"
     kf_position_weight: float = 5.0
@@ -791,7 +795,8 @@ class AdmittanceVdcController:
                     self._EF)
         # Joints (38)-(41).
         tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t,
-                                  adapt_friction=self._friction_adapts(f_e, f_d))
+                                  adapt_friction=self._friction_adapts(f_e, f_d),
+                                  leak=self._leaks(f_e, f_d))
         # Adaptation of links and object (32), (33).
         theta = self._theta
         project_step(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
@@ -801,6 +806,14 @@ class AdmittanceVdcController:
         _saturate(tau, g.torque_limit, out)
         self._ticks += 1
         return out.copy()
+
+    def _leaks(self, f_e: np.ndarray, f_d: np.ndarray) -> bool:
+        """True while the leakage acts (``leakage_force``)."""
+        lim = self.gains.leakage_force
+        if lim <= 0.0:
+            return True
+        fx, fy, fz = f_e[0] - f_d[0], f_e[1] - f_d[1], f_e[2] - f_d[2]
+        return fx * fx + fy * fy + fz * fz > lim * lim
 
     def _friction_adapts(self, f_e: np.ndarray, f_d: np.ndarray) -> bool:
         """False while an external force holds the arm (``contact_pause_force``)."""
