@@ -5,7 +5,7 @@ One tick (``AdmittanceVdcController.update``)::
     kinematics at q: {B_i} transforms, tool pose x, R, Jacobian J (eq. 3)
     x_ddot: finite difference of the tool twist, Butterworth low-pass 5 Hz (5.1)
     admittance (19): required tool twist [xr_dot; w_r] (world) -> E V_r (26)
-    redundancy (35): dq_r = J# E V_r + null-space posture term
+    redundancy (35): dq_r = J# E V_r + null-space posture term, soft joint limits
     recursions (36), (2): V_r, V and their derivatives for links and object
     object/link control (29), (34), (37): F_r* = Y theta_hat + K (V_r - V)
     joints (38)-(41): tau_motor (saturated), then every adaptation
@@ -78,6 +78,7 @@ from numba import literal_unroll, njit
 
 from .adaptation import ParameterBounds, project_step
 from .admittance import AdmittanceLaw, AdmittanceParameters, required_twist
+from .joint_limits import JointLimitParameters, clamp_to_limits, limit_barrier
 from .errors import InvalidParameter, RefusedCommand, VdcError
 from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
@@ -419,7 +420,7 @@ def _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, a, low, sol) -> float:
 def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d, q, q_ref,
                      dq, lam, posture_gain, thr2, max_damping2, work, post, twist_r, ev_r, dq_r,
                      ef_r, ef, pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
-                     svf_out_ddy) -> None:
+                     svf_out_ddy, lim_stops, lim_params) -> None:
     """From the measured state to the required joint velocity, in place.
 
     The admittance (19) in world axes (``admittance.required_twist``, with
@@ -429,7 +430,9 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     the wrenches the object exerts on the environment in {E} axes
     ``E F = -[R^T f; R^T n]`` (28, 5), and ``pair = [dq_r, dq]`` through the
     differentiator ``svf_*`` (a ``StateVariableFilter``: ``svf_out_dy`` holds
-    ``[ddq_r, ddq]``).  ``work`` (5, 6, 6) scratch, ``post`` (n,).
+    ``[ddq_r, ddq]``).  ``work`` (5, 6, 6) scratch, ``post`` (n,).  Joint
+    limits (``controller.joint_limits``, ``lim_*``): a barrier in ``post`` and
+    the velocity damper on ``dq_r``, before the differentiator.
     """
     n = q.shape[0]
     pos_err, ori_err, w_d = work[0, 0, :3], work[0, 1, :3], work[0, 2, :3]
@@ -459,6 +462,7 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     rhs, sol = work[1, :, :2], work[2, :, :2]
     for c in range(n):
         post[c] = posture_gain * (q_ref[c] - q[c])
+    limit_barrier(q, lim_stops, lim_params, post)
     for r in range(6):
         acc_jp = 0.0
         for c in range(n):
@@ -471,6 +475,8 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
         for r in range(6):
             acc_q += jac[r, c] * (sol[r, 0] - sol[r, 1])
         dq_r[c] = acc_q + post[c]
+    clamp_to_limits(q, lim_stops, lim_params, dq_r)
+    for c in range(n):
         pair[c] = dq_r[c]
         pair[n + c] = dq[c]
     state_filter_step(pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
@@ -494,11 +500,14 @@ class AdmittanceVdcController:
             rigid-joint VDC (the motor commanded as if ``phi = q``).
         dt: control period [s].
         gravity: upward gravity in world axes [m/s^2].
+        joint_limits: soft joint limits in (35) (``controller.joint_limits``);
+            None takes the defaults.
     """
 
     def __init__(self, arm: ArmModel, gains: VdcGains, admittance: AdmittanceParameters,
                  flexible: bool = True, dt: float = 1e-3,
-                 gravity: np.ndarray = GRAVITY_UP) -> None:
+                 gravity: np.ndarray = GRAVITY_UP,
+                 joint_limits: JointLimitParameters | None = None) -> None:
         if not isinstance(gains, VdcGains):
             raise InvalidParameter(f"gains must be VdcGains, got {type(gains).__name__}")
         if not isinstance(admittance, AdmittanceParameters):
@@ -575,6 +584,13 @@ class AdmittanceVdcController:
         self._work = np.zeros((5, 6, 6))
         self._thr2 = g.singular_threshold ** 2
         self._max_damping2 = g.pinv_damping ** 2
+        # Soft joint limits in (35) (controller.joint_limits).
+        self.joint_limits = JointLimitParameters() if joint_limits is None else joint_limits
+        if not isinstance(self.joint_limits, JointLimitParameters):
+            raise InvalidParameter(f"joint_limits must be JointLimitParameters, "
+                                   f"got {type(joint_limits).__name__}")
+        self._lim_stops = self.joint_limits.stops(arm.model)
+        self._lim_params = self.joint_limits.kernel_parameters()
         self._theta_links = self._theta[:N]  # views: adapted in place
         self._theta_obj = self._theta[N]
         self._tau = np.zeros(N)
@@ -726,7 +742,7 @@ class AdmittanceVdcController:
             jac, r, ch.tool_position, x_d, self.R_d, xd_dot, xd_ddot, self._acc, f_e, f_d, q,
             self._q_ref, dq, adm.current, g.posture_gain, self._thr2, self._max_damping2,
             self._work, self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
-            self._dq_pair, *self._acc_joint_state,
+            self._dq_pair, *self._acc_joint_state, self._lim_stops, self._lim_params,
         )
         adm.advance()
         dq_r, ddq_r, ddq = self._dq_r, self._ddq_r, self._ddq

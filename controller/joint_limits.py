@@ -1,16 +1,43 @@
-"""Joint position limits of the arm, read from its URDF through the pinocchio model.
+"""Joint position limits: read from the URDF, and kept by the controller as soft
+constraints on the required joint velocity (eq. 35).
 
 Contract
     :func:`position_limits` returns the lower and upper limit of every joint
     [rad], with -inf/+inf for the URDF's continuous joints (``controller.model``
     turns them into revolute joints with +-4 pi limits, so that pinocchio keeps
     one coordinate per joint; a range wider than a full turn marks them).
+
+    :class:`JointLimitParameters` and the two kernels shape the required
+    joint velocity ``dq_r`` of the redundancy resolution (35):
+
+    * **null-space barrier** (:func:`limit_barrier`): within ``activation``
+      of a joint's stop position ``q_stop = limit -+ stop_margin``, the
+      null-space velocity gets ``barrier_gain (activation - d)`` away from the
+      limit (``d`` the distance to ``q_stop``): the redundant arm turns its
+      elbow away without moving the tool;
+    * **velocity damper** (:func:`clamp_to_limits`): every component of
+      ``dq_r`` stays within ``[-rate (q - q_stop_low), rate (q_stop_high - q)]``,
+      the continuous-time form of mink's ``ConfigurationLimit``
+      (``gain * (q_max - q)`` per step), so a joint slows down exponentially
+      (time constant ``1 / rate``) and stops at ``q_stop`` instead of hitting
+      the limit; a joint already past its stop is led back at most at
+      ``max_return_speed``.
+
+    The fault monitor (``app.runtime.faults``) trips at its own margin, inside
+    ``stop_margin``: it stays the last line of defence for what the
+    controller does not command (a runaway motor, a collision).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pinocchio as pin
+from numba import njit
+
+from .errors import InvalidParameter
+from .validation import finite_number, positive_number
 
 #: A joint whose range exceeds this is continuous [rad].
 CONTINUOUS_RANGE = 2.0 * np.pi
@@ -32,4 +59,79 @@ def limited_joints(model: pin.Model) -> tuple[int, ...]:
     return tuple(int(i) + 1 for i in np.flatnonzero(np.isfinite(lower) & np.isfinite(upper)))
 
 
-__all__ = ["CONTINUOUS_RANGE", "limited_joints", "position_limits"]
+@dataclass(frozen=True)
+class JointLimitParameters:
+    """How the controller keeps the joints inside their limits (module docstring).
+
+    Attributes:
+        stop_margin: the arm stops this far inside each limit [rad], >= 0
+            (the fault monitor's margin, 0.05 rad, must lie beyond it).
+        rate: velocity-damper gain [1/s], > 0: the allowed speed toward a
+            limit is ``rate`` times the distance to the stop.
+        activation: distance to the stop within which the null-space barrier
+            acts [rad], > 0.
+        barrier_gain: null-space speed per radian inside ``activation`` [1/s], >= 0.
+        max_return_speed: fastest required motion back out of the stop zone
+            [rad/s], > 0.
+    """
+
+    stop_margin: float = 0.12
+    rate: float = 4.0
+    activation: float = 0.3
+    barrier_gain: float = 2.0
+    max_return_speed: float = 0.2
+
+    def __post_init__(self) -> None:
+        finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
+        positive_number(self.rate, "rate [1/s]")
+        positive_number(self.activation, "activation [rad]")
+        finite_number(self.barrier_gain, "barrier_gain [1/s]", 0.0)
+        positive_number(self.max_return_speed, "max_return_speed [rad/s]")
+
+    def stops(self, model: pin.Model) -> np.ndarray:
+        """(2, nq) stop positions [rad]: lower + margin, upper - margin (+-inf
+        for continuous joints)."""
+        lower, upper = position_limits(model)
+        if np.any(upper - lower <= 2.0 * self.stop_margin):
+            raise InvalidParameter(f"stop_margin {self.stop_margin:g} rad leaves no range on "
+                                   f"some joint: ranges {(upper - lower).tolist()}")
+        return np.stack([lower + self.stop_margin, upper - self.stop_margin])
+
+    def kernel_parameters(self) -> np.ndarray:
+        """[rate, activation, barrier_gain, max_return_speed] for the kernels."""
+        return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed])
+
+
+@njit(cache=True)
+def limit_barrier(q, stops, params, post) -> None:
+    """Add the null-space barrier velocity [rad/s] to ``post`` (n,), in place.
+
+    ``stops`` (2, n) from :meth:`JointLimitParameters.stops`, ``params`` from
+    :meth:`JointLimitParameters.kernel_parameters`.
+    """
+    activation, gain = params[1], params[2]
+    for c in range(q.shape[0]):
+        d_low = q[c] - stops[0, c]
+        d_high = stops[1, c] - q[c]
+        if d_low < activation:
+            post[c] += gain * (activation - d_low)
+        if d_high < activation:
+            post[c] -= gain * (activation - d_high)
+
+
+@njit(cache=True)
+def clamp_to_limits(q, stops, params, dq) -> None:
+    """Clamp the required joint velocity ``dq`` (n,) [rad/s] to the velocity
+    damper's bounds, in place (module docstring)."""
+    rate, back = params[0], params[3]
+    for c in range(q.shape[0]):
+        high = max(rate * (stops[1, c] - q[c]), -back)
+        low = min(-rate * (q[c] - stops[0, c]), back)
+        if dq[c] > high:
+            dq[c] = high
+        elif dq[c] < low:
+            dq[c] = low
+
+
+__all__ = ["CONTINUOUS_RANGE", "JointLimitParameters", "clamp_to_limits", "limit_barrier",
+           "limited_joints", "position_limits"]

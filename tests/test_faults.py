@@ -159,9 +159,25 @@ def test_an_impossibly_fast_joint_counts_as_divergence():
     assert "non-finite" in monitor.check(nan, plant.gravity_torque(), "observer")
 
 
-def test_dragging_into_the_elbow_limit_is_caught_at_the_margin_and_can_be_undone(loop):
+@pytest.fixture(scope="module")
+def wide_margin_loop():
+    """A loop whose monitor watches joint limits from 0.2 rad: wider than the
+    controller's own stop (``JointLimitParameters.stop_margin``), so that a
+    drag reaches the monitor's margin before the controller stops it (the
+    monitor as the last line of defence)."""
+    from app.runtime import LoopConfig
+
+    probe = ControlLoop()
+    lp = ControlLoop(LoopConfig(faults=fault_limits_for(probe.sim).replace(joint_limit_margin=0.2)))
+    assert lp.sim.controller.joint_limits.stop_margin < 0.2
+    yield lp
+    lp.stop()
+
+
+def test_dragging_into_the_elbow_limit_is_caught_at_the_margin_and_can_be_undone(wide_margin_loop):
+    loop = wide_margin_loop
     _fresh(loop)
-    limits = fault_limits_for(loop.sim)
+    limits = loop.config.faults
     lower = limits.joint_lower[3] + limits.joint_limit_margin
     loop.set_drag_target(loop.snapshot().tool_position + np.array([-0.35, 0.0, -0.15]))
     crossed = None
@@ -189,7 +205,8 @@ def test_dragging_into_the_elbow_limit_is_caught_at_the_margin_and_can_be_undone
     loop.set_drag_target(None)
 
 
-def test_resuming_at_the_joint_limit_does_not_jerk(loop):
+def test_resuming_at_the_joint_limit_does_not_jerk(wide_margin_loop):
+    loop = wide_margin_loop
     _fresh(loop)
     loop.set_drag_target(loop.snapshot().tool_position + np.array([-0.35, 0.0, -0.15]))
     assert _run_until_fault(loop, 4000) < 4000
