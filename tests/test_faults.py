@@ -423,3 +423,34 @@ def test_the_torque_cross_check_tolerates_an_uncertain_stiffness_but_not_a_spike
     spike = dataclasses.replace(meas, tau_t=meas.tau_t + np.eye(7)[1] * 25.0)
     assert "joint 2" in monitor.check(spike, tau, "observer")
     assert monitor.kind == "torque_sensor"
+
+
+def test_a_reset_after_a_divergence_starts_clean_even_under_a_raised_obstacle(loop):
+    """An obstacle set while the tool was dragged up would cut through the
+    tool's start position: the reset after a divergence disables it, and the
+    simulation restarts at rest instead of diverging again at once."""
+    _fresh(loop)
+    home = loop.snapshot().tool_position.copy()
+    loop.set_drag_target(home + np.array([0.0, 0.0, 0.25]))
+    loop.run_ticks(2500)
+    raised = loop.snapshot().tool_position[2]
+    assert raised > home[2] + 0.15
+    loop.set_obstacle(True, float(raised - 0.03))  # under the tool: valid
+    loop.run_ticks(10)
+    assert loop.snapshot().fault is None
+    loop.inject_fault("divergence")
+    assert _run_until_fault(loop, 5) == 1
+    assert "divergence" in loop.snapshot().fault
+    loop.resume()
+    speeds = []
+    for _ in range(1000):
+        loop.run_ticks(1)
+        speeds.append(np.abs(loop.sim.meas.dq).max())
+        assert loop.snapshot().fault is None or "divergence" in loop.snapshot().fault
+    snap = loop.snapshot()
+    assert snap.fault is None
+    assert max(speeds) < 0.05  # at rest from the start pose: nothing threw the arm
+    np.testing.assert_allclose(snap.tool_position, home, atol=2e-3)
+    assert not snap.obstacle_enabled
+    assert any("obstacle at" in w and "disabled" in w for w in snap.warnings)
+    loop.set_obstacle(False, 0.22)

@@ -99,7 +99,18 @@ class ControlLoop:
         self._reset_state()
 
     def _reset_state(self) -> None:
-        self.sim.reset()
+        sim = self.sim
+        sim.reset()
+        if sim.meas.in_contact:
+            # The obstacle's surface is above the tool's start position (it
+            # was set while the tool was dragged up): the penalty contact
+            # would throw the arm out of it at once, a divergence on every
+            # reset. Start clean without it.
+            height = sim.plant.obstacle_height
+            sim.plant.set_obstacle(enabled=False)
+            sim.reset()
+            self._warnings.append(f"obstacle at {height:.3f} m disabled: it cuts through the "
+                                  f"tool's start position at {sim.meas.tool_position[2]:.3f} m")
         self._history.clear()
         self._record.clear()
         self._drag.clear()
