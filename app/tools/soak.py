@@ -9,7 +9,10 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
   are checked (``nan_checks_failed`` counts the checks that saw one);
 * exceptions: raised to the soak by the loop's API, or swallowed by the loop
   (logged at ERROR level by ``app.*`` loggers: a failed command or tick);
-* faults the loop's monitor raised (each is resumed, and counted);
+* faults the loop's monitor raised (each is resumed, and counted; ``divergences``
+  and ``joint_limit_holds`` count the two kinds that valid input must never cause);
+* random admittances the controller refuses as outside its envelope
+  (``envelope_refusals``: refused, not accepted, so not errors);
 * invalid inputs: each must raise ``VdcError`` (the one error type) and
   change nothing; ``invalid_accepted`` lists those that did not;
 * deadline misses: the run is headless (``run_ticks``, as fast as possible,
@@ -33,7 +36,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import VdcError
+from controller.errors import RefusedCommand, VdcError
 from controller.validation import positive_number
 
 from app.plant import CONTROL_PERIOD
@@ -57,9 +60,12 @@ class SoakReport:
     nan_checks_failed: int = 0
     exceptions: list[str] = field(default_factory=list)
     faults: list[str] = field(default_factory=list)
+    divergences: int = 0
+    joint_limit_holds: int = 0
     refused_inputs: int = 0
     invalid_accepted: list[str] = field(default_factory=list)
     accepted_inputs: int = 0
+    envelope_refusals: int = 0
     drags: int = 0
     scenario_switches: int = 0
     obstacle_changes: int = 0
@@ -233,6 +239,8 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
             report.nan_checks_failed += 1
         if snap.fault:
             report.faults.append(f"t={snap.t:.1f}s {snap.fault}")
+            report.divergences += "divergence" in snap.fault
+            report.joint_limit_holds += "joint-limit" in snap.fault
             loop.resume()
         if not loop.sim.controller.parameters_within_bounds():
             if report.adapted_within_bounds:
@@ -266,8 +274,12 @@ def _random_event(loop: ControlLoop, rng: np.random.Generator, report: SoakRepor
         loop.set_drag_target(snap.tool_position + rng.uniform(-0.12, 0.12, 3))
         return "drag"
     if event < 0.08:
-        loop.set_admittance(_random_admittance(rng))
-        report.accepted_inputs += 1
+        try:
+            loop.set_admittance(_random_admittance(rng))
+        except RefusedCommand:  # well-formed, outside the measured envelope
+            report.envelope_refusals += 1
+        else:
+            report.accepted_inputs += 1
     elif event < 0.10:
         report.scenario_switches += 1
         loop.set_scenario(str(rng.choice(["free_drag", "trajectory"])))
