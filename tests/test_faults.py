@@ -159,9 +159,25 @@ def test_an_impossibly_fast_joint_counts_as_divergence():
     assert "non-finite" in monitor.check(nan, plant.gravity_torque(), "observer")
 
 
-def test_dragging_into_the_elbow_limit_is_caught_at_the_margin_and_can_be_undone(loop):
+@pytest.fixture(scope="module")
+def wide_margin_loop():
+    """A loop whose monitor watches joint limits from 0.2 rad: wider than the
+    controller's own stop (``JointLimitParameters.stop_margin``), so that a
+    drag reaches the monitor's margin before the controller stops it (the
+    monitor as the last line of defence)."""
+    from app.runtime import LoopConfig
+
+    probe = ControlLoop()
+    lp = ControlLoop(LoopConfig(faults=fault_limits_for(probe.sim).replace(joint_limit_margin=0.2)))
+    assert lp.sim.controller.joint_limits.stop_margin < 0.2
+    yield lp
+    lp.stop()
+
+
+def test_dragging_into_the_elbow_limit_is_caught_at_the_margin_and_can_be_undone(wide_margin_loop):
+    loop = wide_margin_loop
     _fresh(loop)
-    limits = fault_limits_for(loop.sim)
+    limits = loop.config.faults
     lower = limits.joint_lower[3] + limits.joint_limit_margin
     loop.set_drag_target(loop.snapshot().tool_position + np.array([-0.35, 0.0, -0.15]))
     crossed = None
@@ -189,7 +205,8 @@ def test_dragging_into_the_elbow_limit_is_caught_at_the_margin_and_can_be_undone
     loop.set_drag_target(None)
 
 
-def test_resuming_at_the_joint_limit_does_not_jerk(loop):
+def test_resuming_at_the_joint_limit_does_not_jerk(wide_margin_loop):
+    loop = wide_margin_loop
     _fresh(loop)
     loop.set_drag_target(loop.snapshot().tool_position + np.array([-0.35, 0.0, -0.15]))
     assert _run_until_fault(loop, 4000) < 4000
@@ -406,3 +423,34 @@ def test_the_torque_cross_check_tolerates_an_uncertain_stiffness_but_not_a_spike
     spike = dataclasses.replace(meas, tau_t=meas.tau_t + np.eye(7)[1] * 25.0)
     assert "joint 2" in monitor.check(spike, tau, "observer")
     assert monitor.kind == "torque_sensor"
+
+
+def test_a_reset_after_a_divergence_starts_clean_even_under_a_raised_obstacle(loop):
+    """An obstacle set while the tool was dragged up would cut through the
+    tool's start position: the reset after a divergence disables it, and the
+    simulation restarts at rest instead of diverging again at once."""
+    _fresh(loop)
+    home = loop.snapshot().tool_position.copy()
+    loop.set_drag_target(home + np.array([0.0, 0.0, 0.25]))
+    loop.run_ticks(2500)
+    raised = loop.snapshot().tool_position[2]
+    assert raised > home[2] + 0.15
+    loop.set_obstacle(True, float(raised - 0.03))  # under the tool: valid
+    loop.run_ticks(10)
+    assert loop.snapshot().fault is None
+    loop.inject_fault("divergence")
+    assert _run_until_fault(loop, 5) == 1
+    assert "divergence" in loop.snapshot().fault
+    loop.resume()
+    speeds = []
+    for _ in range(1000):
+        loop.run_ticks(1)
+        speeds.append(np.abs(loop.sim.meas.dq).max())
+        assert loop.snapshot().fault is None or "divergence" in loop.snapshot().fault
+    snap = loop.snapshot()
+    assert snap.fault is None
+    assert max(speeds) < 0.05  # at rest from the start pose: nothing threw the arm
+    np.testing.assert_allclose(snap.tool_position, home, atol=2e-3)
+    assert not snap.obstacle_enabled
+    assert any("obstacle at" in w and "disabled" in w for w in snap.warnings)
+    loop.set_obstacle(False, 0.22)
