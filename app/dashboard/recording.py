@@ -127,13 +127,14 @@ class RunLog:
     @property
     def obstacle_height(self) -> float | None:
         """The obstacle's top [m]: logged as ``obstacle_height``, else where the
-        tool touched it (median tool z over the contact ticks), else None."""
+        tool touched it (the highest tool z while in contact: the penalty
+        contact lets a pressing tool sink a few mm), else None."""
         h = self.fields.get("obstacle_height")
         if h is not None:
             return float(np.asarray(h, float).reshape(-1)[-1])
         contact = self.contact
         if contact.any() and "x" in self.fields:
-            return float(np.median(self.get("x", 3)[contact, 2]))
+            return float(np.max(self.get("x", 3)[contact, 2]))
         return None
 
     def frame(self, i: int, kinematics: ArmKinematics) -> ReplayFrame:

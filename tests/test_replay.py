@@ -1,0 +1,82 @@
+"""Replay without a browser: the log reader, the arm's pose at logged q, and
+the timeline's state machine (play, speed, end, refusals)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.cli import main
+from app.dashboard.recording import ArmKinematics, load_log
+from app.dashboard.replay import ReplayApp
+from app.runtime.loop import ControlLoop
+from controller.errors import InvalidParameter, VdcError
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """0.5 s of the loop pressing the tool onto the obstacle, and the last snapshot."""
+    loop = ControlLoop()
+    height = float(loop.snapshot().tool_position[2]) - 0.01
+    loop.set_obstacle(True, height)
+    loop.set_drag_target(loop.snapshot().tool_position - [0.0, 0.0, 0.08])
+    loop.run_ticks(500)
+    path = tmp_path_factory.mktemp("replay") / "rec.npz"
+    path.write_bytes(loop.record(0.5))
+    return path, loop.snapshot(), height
+
+
+def test_the_arm_at_logged_q_is_where_the_loop_had_it(recorded):
+    path, snap, _ = recorded
+    run = load_log(path)
+    i = run.index_at(snap.t)
+    assert run.t[i] == pytest.approx(snap.t, abs=1e-9)
+    frame = run.frame(i, ArmKinematics())
+    np.testing.assert_allclose(frame.link_poses, np.asarray(snap.link_poses), atol=1e-12)
+    np.testing.assert_allclose(frame.tool_rotation, snap.tool_rotation, atol=1e-12)
+    np.testing.assert_allclose(frame.f_est, snap.f_est)
+    assert run.index_at(-5.0) == 0 and run.index_at(99.0) == len(run) - 1
+
+
+def test_the_obstacle_is_drawn_where_the_tool_touched_it(recorded):
+    path, _, height = recorded
+    run = load_log(path)
+    assert run.contact.any()
+    assert run.obstacle_height == pytest.approx(height, abs=0.001)
+    h = run.history(len(run) - 1, 0.2)
+    assert len(h["t"]) == 21 and h["t"][-1] == run.end
+    assert h["contact_force"][-1, 2] > 1.0  # the obstacle pushes the tool up
+    assert np.isnan(h["kf_hat"]).all()  # the loop's record has no k_f_hat
+
+
+def test_the_timeline_plays_at_its_speed_stops_at_the_end_and_refuses_bad_input(recorded):
+    path, _, _ = recorded
+    app = ReplayApp(load_log(path), port=0, meshes=False)
+    try:
+        r = app.replayer
+        assert r.time == r.run.start and not r.playing
+        r._set_speed(2.0)
+        r.toggle_play()
+        r.advance(0.1)  # 0.1 s of wall time at 2x
+        assert r.time == pytest.approx(r.run.start + 0.2)
+        r.advance(10.0)
+        assert r.time == r.run.end and not r.playing and r.play_button.label == "Play"
+        for bad in (0.0, 5.0, float("nan")):
+            with pytest.raises(InvalidParameter, match="replay speed"):
+                r._set_speed(bad)
+        with pytest.raises(InvalidParameter, match="replay time"):
+            r.seek(r.run.end + 1.0)
+        r.seek(r.run.start + 0.1)
+        assert r.current_frame().t == pytest.approx(r.run.start + 0.1, abs=1e-9)
+        with pytest.raises(VdcError, match="no such file"):
+            r.open(str(path) + ".missing")
+        assert r.run.name == "rec.npz"  # the open log stays
+    finally:
+        app.stop()
+
+
+def test_the_replay_command_refuses_a_file_that_is_no_log(tmp_path, capsys):
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, t=np.arange(3.0), q=np.zeros((3, 6)))
+    assert main(["replay", str(bad), "--port", "0"]) == 2
+    assert "q must be finite with shape (3, 7)" in capsys.readouterr().err
