@@ -2,13 +2,15 @@
 
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
     vdc-lab serve [--host H] [--port P]
-    vdc-lab experiment {estimation,drag,contact,all} --out DIR [--seed N]
+    vdc-lab experiment {estimation,drag,contact,frf,all,report} --out DIR [--seed N]
+                       [--duration S (contact)] [--periods N (frf)]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]
     vdc-lab soak --minutes N
     vdc-lab replay LOG [--host H] [--port P]      watch a log.npz or a recording in the browser
     vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
+    vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab info                  print the simulated robot's parameters
 """
 
@@ -17,6 +19,8 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+
+from controller.errors import VdcError
 
 
 def _positive_float(text: str) -> float:
@@ -39,14 +43,23 @@ def _port(text: str) -> int:
     return value
 
 
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"seed must be an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"seed must be >= 0, got {value}")
-    return value
+def _integer_at_least(what: str, low: int, why: str = ""):
+    """An argparse type: an integer >= ``low``, refused with a message naming ``what``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{what} must be >= {low}{why}, got {value}")
+        return value
+
+    return parse
+
+
+_seed = _integer_at_least("seed", 0)
+_periods = _integer_at_least("periods", 3, " (the first period is dropped)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -63,11 +76,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_serve_args(serve)
 
     exp = sub.add_parser("experiment", help="reproduce the paper's tables and figures")
-    exp.add_argument("name", choices=["estimation", "drag", "contact", "all"])
+    exp.add_argument("name", choices=["estimation", "drag", "contact", "frf", "all", "report"],
+                     help="an experiment, all of them (then report.md), or 'report': rebuild "
+                     "report.md from the summaries already in --out")
     exp.add_argument("--out", required=True, help="output folder")
     exp.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     exp.add_argument("--time-scale", type=_positive_float, default=1.0,
                      help="shorten (<1) or stretch the scripted protocols (default 1)")
+    exp.add_argument("--duration", type=_positive_float, default=None,
+                     help="contact only: seconds of the section 5.3 run (default 20: 4 contacts; "
+                     "60 gives 12)")
+    exp.add_argument("--periods", type=_periods, default=None,
+                     help="frf only: multisine periods per run, the first dropped (default 3)")
+    exp.add_argument("--from-logs", action="store_true",
+                     help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
 
     ident = sub.add_parser("identify", help="identify the observer's friction and inertial model")
     ident.add_argument("--out", default=None, help="JSON file (default assets/observer_model.json)")
@@ -92,6 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--seed", type=_seed, default=0)
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
 
+    _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
+                                   "envelope, Monte Carlo spread, throughput"))
+
     sub.add_parser("info", help="print the simulated robot's parameters")
 
     rep = sub.add_parser("replay", help="replay an experiment's log.npz or a dashboard "
@@ -110,6 +135,49 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--force", action="store_true", help="overwrite the output file")
     _add_serve_args(parser)
     return parser
+
+
+def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
+    kinds = sweep.add_subparsers(dest="sweep", required=True)
+    env = kinds.add_parser("envelope", help="map which admittances stay stable (z axis; "
+                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json")
+    env.add_argument("--out", required=True, help="output folder (resumes what is there)")
+    env.add_argument("--no-assets", action="store_true",
+                     help="do not replace assets/envelope.json")
+    mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
+    mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
+    mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
+    mc.add_argument("--out", default=None, help="output folder (default static/report/montecarlo/"
+                    "EXPERIMENT)")
+    mc.add_argument("--time-scale", type=_positive_float, default=1.0)
+    tp = kinds.add_parser("throughput", help="simulated s per wall s with 1 and 2 Ray workers")
+    tp.add_argument("--runs", type=int, default=4, help="runs per worker (default 4)")
+    tp.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    for p in (env, mc):
+        p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
+                       "Ray with one worker per core)")
+        p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+
+
+def _run_sweep(args) -> int:
+    if args.sweep == "envelope":
+        from app.paths import asset_path
+        from app.tools.sweep import run_envelope_sweep
+
+        run_envelope_sweep(args.out, address=args.address, workers=args.workers,
+                           assets_path=None if args.no_assets else str(asset_path("envelope.json")),
+                           command=f"vdc-lab sweep envelope --out {args.out}")
+    elif args.sweep == "montecarlo":
+        from app.tools.sweep import run_montecarlo
+
+        out = args.out or f"static/report/montecarlo/{args.experiment}"
+        run_montecarlo(args.experiment, args.seeds, out, address=args.address,
+                       workers=args.workers, time_scale=args.time_scale)
+    else:
+        from app.tools.sweep import measure_throughput
+
+        measure_throughput(runs_per_worker=args.runs, json_path=args.json)
+    return 0
 
 
 def _add_serve_args(p: argparse.ArgumentParser) -> None:
@@ -150,7 +218,17 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "experiment":
         from app.experiments import run_experiment
 
-        run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale)
+        if args.duration is not None and args.name != "contact":
+            parser.error("--duration applies to 'experiment contact' only")
+        if (args.periods is not None or args.from_logs) and args.name != "frf":
+            parser.error("--periods and --from-logs apply to 'experiment frf' only")
+        from controller.errors import InvalidParameter
+
+        try:
+            run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
+                           duration=args.duration, periods=args.periods, from_logs=args.from_logs)
+        except InvalidParameter as exc:
+            parser.error(str(exc))
         return 0
     if command == "identify":
         from app.tools.identify import main as identify_main
@@ -175,6 +253,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         return 0 if report.ok else 1
     if command in ("replay", "export"):
         return _log_command(args)
+    if command == "sweep":
+        try:
+            return _run_sweep(args)
+        except VdcError as exc:
+            parser.error(str(exc))
     if command == "info":
         from app.plant import describe_plant
 
