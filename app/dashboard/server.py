@@ -294,8 +294,13 @@ class Dashboard:
         realtime = None
         if getattr(getattr(self.loop, "config", None), "realtime", None) is not None:
             realtime = getattr(self.loop, "realtime_status", None)
-        self.status.show(status_markdown(snap, paused=self.controls.paused, realtime=realtime,
-                                         error=self.widgets.recent_error()))
+        text = status_markdown(snap, paused=self.controls.paused, realtime=realtime,
+                               error=self.widgets.recent_error())
+        replayer = getattr(self, "replayer", None)
+        if replayer is not None and replayer.active:
+            text = (f"**Replay** of `{replayer.run.name}` at t = {replayer.time:.3f} s "
+                    "(the loop is paused; Back to live to leave)  \n" + text)
+        self.status.show(text)
 
     def update_plots(self) -> None:
         """Resend the plot windows and the status (10-20 Hz)."""

@@ -66,3 +66,34 @@ def test_replay_moves_the_arm_and_the_timeline_puts_it_at_the_logged_pose(record
             browser.close()
     finally:
         app.stop()
+
+
+def test_the_running_dashboard_opens_an_uploaded_recording_and_goes_back_to_live(recording):
+    chromium = chromium_path()
+    if chromium is None:
+        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    from tests.e2e.test_browser import start_app
+
+    path, snaps = recording
+    loop, dash = start_app()
+    loop.pause()  # while the page loads (see test_browser.py)
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+            page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+            loop.resume()
+            page.get_by_text("Replay a recording").first.click()
+            page.locator("input[type=file]").first.set_input_files(str(path))
+            wait_until(lambda: dash.replayer.active, 60.0, "the upload to open")
+            assert dash.replayer.run.name == "recording.npz"
+            assert loop.snapshot().paused, "the loop pauses for the replay"
+            slider_number_input(page, "Time [s]").fill("1.7")
+            wait_until(lambda: poses_match(page, snaps[1.7]), what="the logged arm at t = 1.7 s")
+            page.get_by_role("button", name="Back to live").click()
+            wait_until(lambda: not dash.replayer.active, what="back to live")
+            wait_until(lambda: poses_match(page, loop.snapshot()), what="the live arm again")
+            browser.close()
+    finally:
+        dash.stop()
+        loop.stop()
