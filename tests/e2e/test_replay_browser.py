@@ -31,11 +31,17 @@ def recording(tmp_path_factory):
     return path, snaps
 
 
-def test_replay_moves_the_arm_and_the_timeline_puts_it_at_the_logged_pose(recording):
-    chromium = chromium_path()
-    if chromium is None:
+@pytest.fixture()
+def chromium():
+    """(Debian's chromium path, playwright's sync_playwright), or skip."""
+    path = chromium_path()
+    if path is None:
         pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
-    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    return path, pytest.importorskip("playwright.sync_api").sync_playwright
+
+
+def test_replay_moves_the_arm_and_the_timeline_puts_it_at_the_logged_pose(recording, chromium):
+    chromium, sync_playwright = chromium
     from app.dashboard.recording import load_log
     from app.dashboard.replay import ReplayApp
 
@@ -68,11 +74,8 @@ def test_replay_moves_the_arm_and_the_timeline_puts_it_at_the_logged_pose(record
         app.stop()
 
 
-def test_the_running_dashboard_opens_an_uploaded_recording_and_goes_back_to_live(recording):
-    chromium = chromium_path()
-    if chromium is None:
-        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
-    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+def test_the_running_dashboard_opens_an_uploaded_recording_and_goes_back_to_live(recording, chromium):
+    chromium, sync_playwright = chromium
     from tests.e2e.test_browser import start_app
 
     path, snaps = recording
