@@ -8,7 +8,7 @@ import os
 
 log = logging.getLogger(__name__)
 
-EXPERIMENTS = ("estimation", "drag", "contact", "frf")
+EXPERIMENTS = ("estimation", "drag", "contact", "frf", "estimation6")
 LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts)
 
 
@@ -23,7 +23,7 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     runs every experiment with its defaults, then the contact run for
     ``LONG_CONTACT_S`` into ``out/contact_long``, then ``report.md``.
     """
-    from . import contact, drag, estimation, frf
+    from . import contact, drag, estimation, estimation6, frf
     from .report import rebuild_report, write_report
 
     if name == "frf" and from_logs:
@@ -42,6 +42,7 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
         "contact": lambda o, duration=None: contact.run(o, time_scale=time_scale, duration=duration,
                                                         **common),
         "frf": lambda o, **kw: frf.run(o, periods=periods or frf.DEFAULT_PERIODS, **common),
+        "estimation6": lambda o, **kw: estimation6.run(o, time_scale=time_scale, **common),
     }
     if name != "all":
         return runners[name](out, duration=duration)
