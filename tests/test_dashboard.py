@@ -367,7 +367,9 @@ def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drag
     loop.run_ticks(200)
     assert loop.snapshot().t == pytest.approx(t0 + 0.220, abs=1e-9)
     dash.controls.reset()
-    assert loop.snapshot().t == 0.0
+    loop.run_ticks(10)
+    # The logs restart with the reset (simulated time is the plant's to keep).
+    assert len(loop.history(10.0)["t"]) <= 1
     dash.update_plots()
     adm = loop.snapshot().admittance
     for s in PARAMETER_SPECS:
