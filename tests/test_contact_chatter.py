@@ -41,7 +41,7 @@ def test_three_contacts_happen_and_the_y_error_stays_below_1_mm(three_contacts):
     assert max(three_contacts["max_y_error_per_contact"]) < 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason=LIMIT_CYCLE)
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=LIMIT_CYCLE)
 def test_band_energy_of_the_contact_force_does_not_grow_from_contact_to_contact(three_contacts):
     rms = np.array(three_contacts["chatter_band_rms_per_contact"])
     print(f"\n20-80 Hz band RMS per contact: {np.round(rms, 3)} N")
@@ -49,7 +49,8 @@ def test_band_energy_of_the_contact_force_does_not_grow_from_contact_to_contact(
     assert rms[-1] < 1.5 * rms[0]
 
 
-@pytest.mark.xfail(strict=True, reason=LIMIT_CYCLE + "; the joint-2 Coulomb friction nears its bound")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason=LIMIT_CYCLE + "; the joint-2 Coulomb friction nears its bound")
 def test_adapted_parameters_stay_inside_and_away_from_their_upper_bounds(three_contacts):
     assert three_contacts["within_bounds"]
     families = three_contacts["adaptation"]["families"]
