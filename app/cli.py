@@ -8,6 +8,9 @@
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]
     vdc-lab soak --minutes N
+    vdc-lab replay LOG [--host H] [--port P]      watch a log.npz or a recording in the browser
+    vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
+    vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab info                  print the simulated robot's parameters
 """
 
@@ -16,6 +19,8 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+
+from controller.errors import VdcError
 
 
 def _positive_float(text: str) -> float:
@@ -109,9 +114,70 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--seed", type=_seed, default=0)
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
 
+    _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
+                                   "envelope, Monte Carlo spread, throughput"))
+
     sub.add_parser("info", help="print the simulated robot's parameters")
+
+    rep = sub.add_parser("replay", help="replay an experiment's log.npz or a dashboard "
+                         "recording in the browser (no control loop runs)")
+    rep.add_argument("log", help="the .npz log")
+    rep.add_argument("--host", default="127.0.0.1",
+                     help="interface to bind (default 127.0.0.1: this machine only)")
+    rep.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
+
+    export = sub.add_parser("export", help="convert a log.npz or a recording to MCAP "
+                            "with Foxglove schemas")
+    export.add_argument("log", help="the .npz log")
+    export.add_argument("--mcap", required=True, help="the .mcap file to write")
+    export.add_argument("--every", type=int, default=1,
+                        help="export every N-th tick (default 1: all)")
+    export.add_argument("--force", action="store_true", help="overwrite the output file")
     _add_serve_args(parser)
     return parser
+
+
+def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
+    kinds = sweep.add_subparsers(dest="sweep", required=True)
+    env = kinds.add_parser("envelope", help="map which admittances stay stable (z axis; "
+                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json")
+    env.add_argument("--out", required=True, help="output folder (resumes what is there)")
+    env.add_argument("--no-assets", action="store_true",
+                     help="do not replace assets/envelope.json")
+    mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
+    mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
+    mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
+    mc.add_argument("--out", default=None, help="output folder (default static/report/montecarlo/"
+                    "EXPERIMENT)")
+    mc.add_argument("--time-scale", type=_positive_float, default=1.0)
+    tp = kinds.add_parser("throughput", help="simulated s per wall s with 1 and 2 Ray workers")
+    tp.add_argument("--runs", type=int, default=4, help="runs per worker (default 4)")
+    tp.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    for p in (env, mc):
+        p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
+                       "Ray with one worker per core)")
+        p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+
+
+def _run_sweep(args) -> int:
+    if args.sweep == "envelope":
+        from app.paths import asset_path
+        from app.tools.sweep import run_envelope_sweep
+
+        run_envelope_sweep(args.out, address=args.address, workers=args.workers,
+                           assets_path=None if args.no_assets else str(asset_path("envelope.json")),
+                           command=f"vdc-lab sweep envelope --out {args.out}")
+    elif args.sweep == "montecarlo":
+        from app.tools.sweep import run_montecarlo
+
+        out = args.out or f"static/report/montecarlo/{args.experiment}"
+        run_montecarlo(args.experiment, args.seeds, out, address=args.address,
+                       workers=args.workers, time_scale=args.time_scale)
+    else:
+        from app.tools.sweep import measure_throughput
+
+        measure_throughput(runs_per_worker=args.runs, json_path=args.json)
+    return 0
 
 
 def _add_serve_args(p: argparse.ArgumentParser) -> None:
@@ -128,9 +194,21 @@ def _add_realtime_arg(p: argparse.ArgumentParser, prefix: str = "") -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; a refused or invalid request (``VdcError``) prints
+    its message and exits with status 2."""
+    from controller.errors import VdcError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=args.log_level, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return _run(parser, args)
+    except VdcError as exc:
+        print(f"vdc-lab {args.command or 'serve'}: {exc}", file=sys.stderr)
+        return 2
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
     if command == "serve":
         from app.dashboard import serve
@@ -158,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
         extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
         return int(identify_main(extra) or 0)
     if command == "bench" and args.browser:
-        from app.tools.bench_browser import run_browser_bench
+        from app.tools.browser_bench import run_browser_bench
 
         run_browser_bench(seconds=args.seconds, json_path=args.json, realtime=not args.no_realtime,
                           machine_noise=args.cyclictest)
@@ -173,6 +251,13 @@ def main(argv: list[str] | None = None) -> int:
 
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json)
         return 0 if report.ok else 1
+    if command in ("replay", "export"):
+        return _log_command(args)
+    if command == "sweep":
+        try:
+            return _run_sweep(args)
+        except VdcError as exc:
+            parser.error(str(exc))
     if command == "info":
         from app.plant import describe_plant
 
@@ -180,6 +265,24 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     parser.error(f"unknown command {command!r}")
     return 2
+
+
+def _log_command(args) -> int:
+    """``replay`` and ``export``: a bad log or output is an error message, not a traceback."""
+    from controller.errors import VdcError
+
+    try:
+        if args.command == "replay":
+            from app.dashboard.replay import replay
+
+            return replay(args.log, host=args.host, port=args.port)
+        from app.tools.export_mcap import export
+
+        export(args.log, args.mcap, every=args.every, overwrite=args.force)
+        return 0
+    except VdcError as exc:
+        print(f"vdc-lab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -15,11 +15,13 @@ real robot whose controller reads the sensors and then writes the motors.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
+from controller.envelope import AdmittanceEnvelope, load_envelope
 from controller.errors import InvalidParameter
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
@@ -27,6 +29,7 @@ from controller.observer import JointFriction, MomentumObserver, ObserverParamet
 from controller.validation import choice, finite_vector, positive_number
 
 from app.observer_model import load_observer_model
+from app.paths import asset_path
 from app.plant import (
     CONTROL_PERIOD,
     Gen3Plant,
@@ -41,6 +44,13 @@ SCENARIOS = ("free_drag", "trajectory")
 #: Deprecated alias of ``app.plant.CONTROL_PERIOD`` [s], kept while other
 #: modules still import it; use CONTROL_PERIOD.
 TICK = CONTROL_PERIOD
+
+
+@functools.lru_cache(maxsize=1)
+def measured_envelope() -> AdmittanceEnvelope | None:
+    """``assets/envelope.json`` (made by ``vdc-lab sweep envelope``), None if absent."""
+    path = asset_path("envelope.json")
+    return load_envelope(path) if path.exists() else None
 
 
 def table1_admittance() -> AdmittanceParameters:
@@ -75,7 +85,8 @@ class SimulationConfig:
     Attributes:
         plant: plant parameters (model error and noise included).
         admittance: initial admittance parameters.
-        gains: low-level VDC gains (None: the controller's defaults).
+        gains: low-level VDC gains (None: the controller's defaults with the
+            measured envelope, ``measured_envelope``).
         flexible: use the flexible-joint layer of the VDC (eqs. 38-41).
         observer_gain: K_I of the momentum observer [1/s].
         force_source: where the admittance reads f_e: "observer", "sensor" or "truth".
@@ -119,7 +130,7 @@ class Simulation:
         self.observer = MomentumObserver(
             obs_arm, ObserverParameters(gain=config.observer_gain, dt=CONTROL_PERIOD), friction
         )
-        gains = config.gains if config.gains is not None else VdcGains()
+        gains = config.gains if config.gains is not None else VdcGains(envelope=measured_envelope())
         self.controller = AdmittanceVdcController(
             self.arm, gains, config.admittance, flexible=config.flexible
         )

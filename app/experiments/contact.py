@@ -27,7 +27,7 @@ from controller.identification import identify_admittance
 from controller.validation import positive_number
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
-from .common import run_protocol, write_outputs
+from .common import plant_parameters, run_protocol, write_outputs
 from .contact_plots import plot, plot_long_contact
 from .contact_analysis import (CHATTER_BAND_HZ, adapted_parameters, band_rms, bound_margins,
                                contact_intervals, filtered_errors, table3_spread)
@@ -44,12 +44,10 @@ AT_BOUND = 1e-3  # a margin below this fraction of the bound box counts as at th
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
-        duration: float | None = None) -> dict:
+        duration: float | None = None, model_error_seed: int | None = None) -> dict:
     """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts)."""
-    from app.plant import load_default_plant_parameters
-
     adm = section53_admittance()
-    base = load_default_plant_parameters().with_seed(seed)
+    base = plant_parameters(seed, model_error_seed)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
     summary = {"experiment": "contact", "seed": seed, "time_scale": time_scale, "duration_s": duration,
                "runs": {}, "desired": PAPER_TABLE3["desired"], "paper": PAPER_TABLE3}
