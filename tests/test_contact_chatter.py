@@ -1,12 +1,12 @@
 """Long contact against the obstacle (section 5.3, admittance fed by the observer): issue 14.
 
-Three contacts (15 s) of the section 5.3 run.  On the controller of this
-commit the adapted Coulomb friction of joint 2 climbs contact by contact
-and from the third contact the contact force carries a 20-80 Hz limit
-cycle (band RMS 0.35, 0.36, 1.76 N; the friction reaches 4.98 of its
-5.0 N m bound).  The controller fix of issue 14 item 1 is to remove both;
-until it lands these two tests are strict xfails, so that they turn into
-failures (XPASS) the moment the fix makes them pass and must be un-marked.
+Three contacts (15 s) of the section 5.3 run.  Before the robust friction
+adaptation of issue 14 item 1 (sigma-modification of theta_a) the adapted
+Coulomb friction of joint 2 climbed contact by contact and from the third
+contact the contact force carried a 20-80 Hz limit cycle (band RMS 0.35,
+0.36, 1.76 N; the friction reached 4.98 of its 5.0 N m bound).  These
+tests were strict xfails until that fix landed; with it, 0.354, 0.360,
+0.363 N and every family's margin to its upper bound above 0.49.
 """
 
 import numpy as np
@@ -19,7 +19,6 @@ from app.simulation import Simulation, SimulationConfig, section53_admittance
 
 CHATTER_LIMIT_N = 0.5  # issue 14: 20-80 Hz band RMS of the true contact force, every contact
 MIN_UPPER_MARGIN = 0.1  # adapted parameters stay 10 % of their box away from an upper bound
-LIMIT_CYCLE = "controller fix pending (issue 14 item 1): the limit cycle starts at the 3rd contact"
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +40,6 @@ def test_three_contacts_happen_and_the_y_error_stays_below_1_mm(three_contacts):
     assert max(three_contacts["max_y_error_per_contact"]) < 1e-3
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=LIMIT_CYCLE)
 def test_band_energy_of_the_contact_force_does_not_grow_from_contact_to_contact(three_contacts):
     rms = np.array(three_contacts["chatter_band_rms_per_contact"])
     print(f"\n20-80 Hz band RMS per contact: {np.round(rms, 3)} N")
@@ -49,8 +47,6 @@ def test_band_energy_of_the_contact_force_does_not_grow_from_contact_to_contact(
     assert rms[-1] < 1.5 * rms[0]
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason=LIMIT_CYCLE + "; the joint-2 Coulomb friction nears its bound")
 def test_adapted_parameters_stay_inside_and_away_from_their_upper_bounds(three_contacts):
     assert three_contacts["within_bounds"]
     families = three_contacts["adaptation"]["families"]
