@@ -1,11 +1,12 @@
 """Long contact against the obstacle (section 5.3, admittance fed by the observer): issue 14.
 
-Three contacts (15 s) of the section 5.3 run.  With eq. (41) as published
-the adapted Coulomb friction of joint 2 climbed contact by contact and from
-the third contact the contact force carried a 20-80 Hz limit cycle (band
-RMS 0.35, 0.36, 1.76 N; the friction reached 4.98 of its 5.0 N m bound).
-The sigma-modification of the friction adaptation (``VdcGains.leakage_a``,
-issue 14 item 1) removes both.
+Three contacts (15 s) of the section 5.3 run.  Before the robust friction
+adaptation of issue 14 item 1 (sigma-modification of theta_a) the adapted
+Coulomb friction of joint 2 climbed contact by contact and from the third
+contact the contact force carried a 20-80 Hz limit cycle (band RMS 0.35,
+0.36, 1.76 N; the friction reached 4.98 of its 5.0 N m bound).  These
+tests were strict xfails until that fix landed; with it, 0.354, 0.360,
+0.363 N and every family's margin to its upper bound above 0.49.
 """
 
 import numpy as np
