@@ -140,9 +140,10 @@ def test_a_diverging_simulation_is_reset_to_its_start_pose_and_held(loop):
     assert _run_until_fault(loop, 5) == 1
     snap = loop.snapshot()
     assert "simulation divergence" in snap.fault and "reset" in snap.fault
-    # The plant is back at rest at its start pose (time restarted, like reset()).
+    # The plant is back at rest at its start pose (time restarted, like reset():
+    # the reset's torque-sensor zeroing runs first, torque_tare_s of simulated time).
     np.testing.assert_allclose(loop.sim.meas.q, loop.sim.config.q0, atol=1e-3)
-    assert snap.t < 0.01
+    assert snap.t < loop.sim.config.torque_tare_s + 0.01
     _assert_safe_hold(loop)
     _assert_resumes_without_torque_jump(loop)
 

@@ -241,11 +241,11 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
 
 
 def test_identification_on_the_realistic_plant_faces_friction_its_model_lacks():
-    from app.plant import load_default_plant_parameters
+    from app.plant import load_realistic_plant_parameters
     from app.tools.identify import run_identification
 
-    truth = load_default_plant_parameters()
-    result = run_identification(duration_s=12.0, seed=4)
+    truth = load_realistic_plant_parameters()
+    result = run_identification(duration_s=12.0, seed=4, plant_parameters=truth)
     doc = result.document
     assert doc["provenance"]["plant"]["ideal_sensors"] is False
     # Both recipes' friction: eq. 8 fitted jointly with the inertia, and on

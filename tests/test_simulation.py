@@ -1,6 +1,8 @@
 import numpy as np
 import pytest
 
+from app.plant import load_realistic_plant_parameters
+
 from app.simulation import Simulation, SimulationConfig, section53_admittance, table1_admittance
 from controller.errors import VdcError
 
@@ -84,11 +86,11 @@ def test_both_observer_recipes_run_and_estimate_a_push(recipe):
 def test_torque_zeroing_at_reset_takes_the_sensor_bias_out_of_the_estimate_at_rest():
     errors = {}
     for tare in (0.0, 0.2):
-        sim = Simulation(SimulationConfig(torque_tare_s=tare))
+        sim = Simulation(SimulationConfig(plant=load_realistic_plant_parameters(), torque_tare_s=tare))
         assert sim.meas.t == pytest.approx(tare)
         for _ in range(300):
             sim.step()
         errors[tare] = np.abs(sim.f_est[:3]).max()
-    # The default plant's torque sensors carry up to 0.2 N m of bias.
+    # The realistic plant's torque sensors carry up to 0.2 N m of bias.
     assert errors[0.0] > 0.3
     assert errors[0.2] < 0.25 * errors[0.0]

@@ -37,6 +37,7 @@ MAX_OBSTACLE_STIFFNESS = 2e5
 MAX_OBSTACLE_DAMPING = 300.0
 
 DEFAULT_PARAMETERS_PATH = asset_path("plant.json")
+REALISTIC_PARAMETERS_PATH = asset_path("plant_realistic.json")
 
 #: Resolutions of the encoders [rad] at the joint output (stated assumptions;
 #: Kinova publishes none): a 20-bit absolute encoder on the link side, and on
@@ -351,5 +352,17 @@ LEGACY_PLANT = MappingProxyType(dict(
 
 
 def load_default_plant_parameters() -> PlantParameters:
-    """The default plant, read from ``assets/plant.json``."""
+    """The default plant, read from ``assets/plant.json``.
+
+    Until the controller is tuned on the realistic plant, this file holds
+    ``PlantParameters(**LEGACY_PLANT)``: ideal sensors, eq. 8 friction,
+    nominal k_f and the 105 / 52 N m limits (README, "The simulated robot").
+    """
     return PlantParameters.from_file(DEFAULT_PARAMETERS_PATH)
+
+
+def load_realistic_plant_parameters() -> PlantParameters:
+    """The realistic plant (issue 13), read from ``assets/plant_realistic.json``:
+    the class defaults of :class:`PlantParameters` (imperfect sensors, Stribeck
+    and load-dependent friction, a k_f error, the URDF's torque limits)."""
+    return PlantParameters.from_file(REALISTIC_PARAMETERS_PATH)
