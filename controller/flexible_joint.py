@@ -84,7 +84,8 @@ from numba import njit
 
 from .adaptation import ParameterBounds
 from .errors import InvalidParameter
-from .vdc import StateVariableFilter, _f64, _shape_error, state_filter_channel
+from .state_filter import StateVariableFilter, _f64, state_filter_channel
+from .vdc import _shape_error
 
 
 #: Velocities the friction columns of Y_a, Y_b are evaluated at in the

@@ -81,7 +81,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from .errors import InvalidParameter, RefusedCommand, VdcError
+from .errors import InvalidParameter, RefusedCommand
 from .filters import ButterworthLowPass, LowPassParameters
 from .model import ArmModel
 from .small_linalg import cholesky_det, cholesky_factor, cholesky_solve, gram

@@ -71,8 +71,7 @@ from .errors import InvalidParameter
 from .model import GRAVITY_UP, ArmModel
 from .rigid_body import N_THETA
 from .spatial import force_transform, skew
-# Re-exported: the joint layer and the controller import the filter from here.
-from .state_filter import StateVariableFilter, _f64, state_filter_channel, state_filter_step  # noqa: F401
+from .state_filter import _f64
 from .vdc_kernels import _G, _joint_kinematics, _power_flows, _velocity_recursion, _wrench_recursion
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from controller.adaptation import ParameterBounds
 from controller.flexible_joint import FlexibleJointController
-from controller.hierarchical import _damped_pseudo_inverse, _orientation_error
+from controller.hierarchical_kernels import _damped_pseudo_inverse, _orientation_error
 from controller.observer import _damped_wrench
 from controller.rigid_body import _net_wrench_into
 from controller.small_linalg import cholesky_det, cholesky_factor, cholesky_solve
@@ -152,7 +152,7 @@ def _joint_reference(c, svf, q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t):
 @pytest.mark.parametrize("flexible", [True, False])
 @pytest.mark.parametrize("with_torque_sensor", [True, False])
 def test_joint_kernel_is_eqs_38_to_41_term_by_term(flexible, with_torque_sensor):
-    from controller.vdc import StateVariableFilter
+    from controller.state_filter import StateVariableFilter
 
     rng = np.random.default_rng(5)
     n = 4
