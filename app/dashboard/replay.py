@@ -258,12 +258,10 @@ def replay(path: str, host: str = "127.0.0.1", port: int = 8080,
     """Serve the replay of the log at ``path`` until Ctrl-C (``vdc-lab replay``)."""
     app = ReplayApp(load_log(path), host=host, port=port)
     print(f"vdc-lab replay: {app.url}", flush=True)
+    from .server import wait_until_interrupted
+
     try:
-        deadline = None if open_seconds is None else time.monotonic() + open_seconds
-        while deadline is None or time.monotonic() < deadline:
-            time.sleep(0.2)
-    except KeyboardInterrupt:
-        pass
+        wait_until_interrupted(open_seconds)
     finally:
         app.stop()
     return 0

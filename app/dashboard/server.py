@@ -323,6 +323,16 @@ def dashboard_loop_config(realtime: bool = True):
     return LoopConfig(realtime=RealtimeConfig() if realtime else None)
 
 
+def wait_until_interrupted(open_seconds: float | None = None) -> None:
+    """Block until Ctrl-C, or for ``open_seconds`` [s] if given (tests, benchmarks)."""
+    deadline = None if open_seconds is None else time.monotonic() + open_seconds
+    try:
+        while deadline is None or time.monotonic() < deadline:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+
+
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
           realtime: bool = True) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
@@ -343,11 +353,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
     try:
         dashboard.start()
         print(f"vdc-lab dashboard: {dashboard.url}", flush=True)
-        deadline = None if open_seconds is None else time.monotonic() + open_seconds
-        while deadline is None or time.monotonic() < deadline:
-            time.sleep(0.2)
-    except KeyboardInterrupt:
-        pass
+        wait_until_interrupted(open_seconds)
     finally:
         dashboard.stop()
         loop.stop()
