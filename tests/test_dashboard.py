@@ -328,8 +328,10 @@ def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_
         good = field.good
         field.handle.value = bad
         wait_for(lambda: field.handle.value == good, what=f"{start} reverted from {bad}")
-        assert "refused" in dash.status.content, dash.status.content
-        assert spec(start).label in dash.status.content
+        # The status line is rewritten by the publisher (10 Hz): it may still
+        # show the previous refusal for a moment.
+        wait_for(lambda: "refused" in dash.status.content and spec(start).label in dash.status.content,
+                 what=f"the status line to name the refused {start}")
     for key, bad in (("force_source", "plasma"), ("scenario", "<script>"),
                      ("obstacle_height", float("nan")), ("drag_stiffness", -3.0)):
         field = dash.fields[key]

@@ -100,17 +100,17 @@ class ControlLoop:
 
     def _reset_state(self) -> None:
         sim = self.sim
-        sim.reset()
-        if sim.meas.in_contact:
-            # The obstacle's surface is above the tool's start position (it
-            # was set while the tool was dragged up): the penalty contact
-            # would throw the arm out of it at once, a divergence on every
-            # reset. Start clean without it.
+        # Look at the start pose before the reset's torque zeroing runs: an
+        # obstacle whose surface is above the tool there (set while the tool
+        # was dragged up) would throw the arm out at once, a divergence on
+        # every reset. Start clean without it.
+        start = sim.plant.reset(np.asarray(sim.config.q0))
+        if start.in_contact:
             height = sim.plant.obstacle_height
             sim.plant.set_obstacle(enabled=False)
-            sim.reset()
             self._warnings.append(f"obstacle at {height:.3f} m disabled: it cuts through the "
-                                  f"tool's start position at {sim.meas.tool_position[2]:.3f} m")
+                                  f"tool's start position at {start.tool_position[2]:.3f} m")
+        sim.reset()
         self._history.clear()
         self._record.clear()
         self._drag.clear()

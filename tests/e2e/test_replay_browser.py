@@ -14,20 +14,26 @@ from tests.e2e.test_browser import (CHROMIUM_ARGS, TEST_SCALE, TEST_VIEWPORT, ch
                                     open_page, poses_match, slider_number_input, wait_until)
 
 
+#: First and last logged time [s] of the recording: 0.2 s of torque zeroing, then 200 ticks.
+START, END = 0.4, 1.9
+
+
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
-    """1.5 s of the loop pulled toward +y+z from t = 0.2 s, and its snapshots every 0.1 s."""
+    """1.5 s of the loop pulled toward +y+z from t = START, and its snapshots every 0.1 s
+    (the loop starts at t = 0.2 s, after the reset's torque-sensor zeroing)."""
     from app.runtime.loop import ControlLoop
 
     loop = ControlLoop()
     loop.run_ticks(200)
+    assert loop.snapshot().t == pytest.approx(START)
     snaps = {round(loop.snapshot().t, 3): loop.snapshot()}
     loop.set_drag_target(loop.snapshot().tool_position + [0.0, 0.08, 0.04])
     for _ in range(15):
         loop.run_ticks(100)
         snaps[round(loop.snapshot().t, 3)] = loop.snapshot()
     path = tmp_path_factory.mktemp("replay") / "recording.npz"
-    path.write_bytes(loop.record(1.5015))  # 1501 ticks: t = 0.200 ... 1.700 s
+    path.write_bytes(loop.record(1.5015))  # 1501 ticks: t = START ... END
     return path, snaps
 
 
@@ -47,22 +53,22 @@ def test_replay_moves_the_arm_and_the_timeline_puts_it_at_the_logged_pose(record
 
     path, snaps = recording
     run = load_log(path)
-    assert run.start == pytest.approx(0.2) and run.end == pytest.approx(1.7)
-    moved = np.linalg.norm(snaps[1.7].link_poses[-1][:3, 3] - snaps[0.2].link_poses[-1][:3, 3])
+    assert run.start == pytest.approx(START) and run.end == pytest.approx(END)
+    moved = np.linalg.norm(snaps[END].link_poses[-1][:3, 3] - snaps[START].link_poses[-1][:3, 3])
     assert moved > 0.02, "the recording moves the arm"
     app = ReplayApp(run, port=0)
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
             page = open_page(browser, app.url, TEST_VIEWPORT, TEST_SCALE)
-            wait_until(lambda: poses_match(page, snaps[0.2]), what="the arm at the log's start")
+            wait_until(lambda: poses_match(page, snaps[START]), what="the arm at the log's start")
             # Play at 4x: the arm moves through the run to its last pose.
             slider_number_input(page, "Speed [×]").fill("4")
             wait_until(lambda: app.replayer.speed == 4.0, what="speed 4x")
             page.get_by_role("button", name="Play").click()
             wait_until(lambda: app.replayer.playing, what="playing")
-            wait_until(lambda: not poses_match(page, snaps[0.2], atol=1e-3), what="the arm to move")
-            wait_until(lambda: poses_match(page, snaps[1.7]), what="the arm at the log's end")
+            wait_until(lambda: not poses_match(page, snaps[START], atol=1e-3), what="the arm to move")
+            wait_until(lambda: poses_match(page, snaps[END]), what="the arm at the log's end")
             assert not app.replayer.playing  # it stops at the end
             # The timeline: type a time, the arm goes where the loop had it then.
             for t in (0.9, 0.5, 1.3):
@@ -91,8 +97,8 @@ def test_the_running_dashboard_opens_an_uploaded_recording_and_goes_back_to_live
             wait_until(lambda: dash.replayer.active, 60.0, "the upload to open")
             assert dash.replayer.run.name == "recording.npz"
             assert loop.snapshot().paused, "the loop pauses for the replay"
-            slider_number_input(page, "Time [s]").fill("1.7")
-            wait_until(lambda: poses_match(page, snaps[1.7]), what="the logged arm at t = 1.7 s")
+            slider_number_input(page, "Time [s]").fill(f"{END:g}")
+            wait_until(lambda: poses_match(page, snaps[END]), what=f"the logged arm at t = {END:g} s")
             page.get_by_role("button", name="Back to live").click()
             wait_until(lambda: not dash.replayer.active, what="back to live")
             wait_until(lambda: poses_match(page, loop.snapshot()), what="the live arm again")
