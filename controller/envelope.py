@@ -26,7 +26,6 @@ keeps its hand-set limits for those.
 from __future__ import annotations
 
 import itertools
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +33,7 @@ import numpy as np
 
 from .admittance import AdmittanceParameters
 from .errors import InvalidParameter, RefusedCommand
+from .validation import read_json_file
 
 VERDICTS = ("stable", "limit_cycle", "saturated", "diverged")
 AXES = ("x", "y", "z")
@@ -269,14 +269,7 @@ class AdmittanceEnvelope:
 
 def load_envelope(path: str | Path) -> AdmittanceEnvelope:
     """Read an envelope JSON file (as written by ``vdc-lab sweep envelope``)."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise InvalidParameter(f"cannot read the envelope {path}: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
-    return AdmittanceEnvelope.from_dict(data)
+    return AdmittanceEnvelope.from_dict(read_json_file(path, "the envelope"))
 
 
 __all__ = ["AdmittanceEnvelope", "AxisEnvelope", "EnvelopeMap", "EnvelopeVerdict",

@@ -107,4 +107,20 @@ def whole_number(value: Any, what: str, low: int | None = None, high: int | None
     return n
 
 
-__all__ = ["choice", "finite_number", "finite_vector", "positive_number", "whole_number"]
+
+
+
+def read_json_file(path, what: str):
+    """The parsed JSON document at ``path``; unreadable or invalid files raise
+    :class:`~controller.errors.InvalidParameter` naming ``what`` and the path."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except OSError as exc:
+        raise InvalidParameter(f"cannot read {what} {path}: {exc}") from exc
+    except json.JSONDecodeError as exc:
+        raise InvalidParameter(f"{path} is not valid JSON ({what}): {exc}") from exc
+__all__ = ["choice", "finite_number", "finite_vector", "positive_number", "read_json_file", "whole_number"]

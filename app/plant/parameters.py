@@ -9,7 +9,6 @@ and ``to_dict`` writes it back. Nothing here touches MuJoCo.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
@@ -24,7 +23,7 @@ import numpy as np
 from app.paths import asset_path
 from controller.errors import InvalidParameter
 from controller.model import GEN3_JOINT_STIFFNESS, JOINT_NAMES, N_JOINTS, gen3_urdf_path
-from controller.validation import finite_number, finite_vector, whole_number
+from controller.validation import finite_number, finite_vector, read_json_file, whole_number
 
 #: Control period [s]: one ``Gen3Plant.step`` is one tick of the 1 kHz loop.
 CONTROL_PERIOD = 1e-3
@@ -241,14 +240,7 @@ class PlantParameters:
     @classmethod
     def from_file(cls, path: str | Path) -> "PlantParameters":
         """Parameters from a JSON file such as ``assets/plant.json``."""
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except OSError as exc:
-            raise InvalidParameter(f"cannot read plant parameters {path}: {exc}") from exc
-        except json.JSONDecodeError as exc:
-            raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
-        return cls.from_dict(data)
+        return cls.from_dict(read_json_file(path, "plant parameters"))
 
     def with_seed(self, seed: int) -> "PlantParameters":
         """The same robot with another sensor-noise seed.
