@@ -36,6 +36,13 @@ class ObstacleSettings:
     damping: float
     friction: float
 
+    @classmethod
+    def of(cls, params) -> "ObstacleSettings":
+        """The obstacle described by a (validated) ``PlantParameters``."""
+        return cls(enabled=params.obstacle_enabled, height=params.obstacle_height,
+                   stiffness=params.obstacle_stiffness, damping=params.obstacle_damping,
+                   friction=params.obstacle_friction)
+
 
 @njit(cache=True)
 def penalty_contact(pos: np.ndarray, vel: np.ndarray, enabled: bool, height: float,

@@ -149,13 +149,7 @@ class Gen3Plant:
         self._qfrc_applied = d.qfrc_applied
         self._site_xpos, self._site_xmat = d.site_xpos, d.site_xmat
 
-        self._obstacle = ObstacleSettings(
-            enabled=params.obstacle_enabled,
-            height=params.obstacle_height,
-            stiffness=params.obstacle_stiffness,
-            damping=params.obstacle_damping,
-            friction=params.obstacle_friction,
-        )
+        self._obstacle = ObstacleSettings.of(params)
         self._in_contact = False
         self.friction = (StribeckLoadFriction(params, m, self._adr)
                          if StribeckLoadFriction.needed(params) else None)
@@ -385,13 +379,7 @@ class Gen3Plant:
             obstacle_damping=o.damping if damping is None else damping,
             obstacle_friction=o.friction if friction is None else friction,
         )
-        self._obstacle = ObstacleSettings(
-            enabled=checked.obstacle_enabled,
-            height=checked.obstacle_height,
-            stiffness=checked.obstacle_stiffness,
-            damping=checked.obstacle_damping,
-            friction=checked.obstacle_friction,
-        )
+        self._obstacle = ObstacleSettings.of(checked)
         g = self._obstacle_geom
         self.model.geom_pos[g, 2] = self._obstacle.height - OBSTACLE_HALF_SIZE[2]
         self.model.geom_rgba[g, 3] = 0.6 if self._obstacle.enabled else 0.0
