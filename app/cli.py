@@ -89,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
                      "60 gives 12)")
     exp.add_argument("--periods", type=_periods, default=None,
                      help="frf only: multisine periods per run, the first dropped (default 3)")
+    exp.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+                     help="contact and frf: the paper's rendering (eqs. 19, 28; default) or the "
+                     "compensated one (app/rendering.py)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
 
@@ -196,6 +199,9 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
+    p.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+                   help="how the admittance is rendered: the paper's (eqs. 19, 28; default) or "
+                   "the compensated one (app/rendering.py)")
     _add_realtime_arg(p)
 
 
@@ -225,7 +231,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "serve":
         from app.dashboard import serve
 
-        serve(host=args.host, port=args.port, realtime=not args.no_realtime)
+        serve(host=args.host, port=args.port, realtime=not args.no_realtime,
+              rendering=args.rendering)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment
@@ -234,11 +241,15 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             parser.error("--duration applies to 'experiment contact' only")
         if (args.periods is not None or args.from_logs) and args.name != "frf":
             parser.error("--periods and --from-logs apply to 'experiment frf' only")
+        if args.rendering != "paper" and args.name not in ("contact", "frf"):
+            parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
+                         "('all' runs both renderings)")
         from controller.errors import InvalidParameter
 
         try:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
-                           duration=args.duration, periods=args.periods, from_logs=args.from_logs)
+                           duration=args.duration, periods=args.periods, from_logs=args.from_logs,
+                           rendering=args.rendering)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

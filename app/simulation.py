@@ -24,7 +24,7 @@ import pinocchio as pin
 
 from controller.admittance import AdmittanceParameters
 from controller.envelope import AdmittanceEnvelope, load_envelope
-from controller.errors import InvalidParameter
+from controller.errors import InvalidParameter, RefusedCommand
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
@@ -32,6 +32,7 @@ from controller.validation import choice, finite_number, finite_vector, positive
 
 from app.observer_model import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES, load_observer_model
 from app.paths import asset_path
+from app.rendering import rendering
 from app.plant import (
     CONTROL_PERIOD,
     Gen3Plant,
@@ -94,7 +95,8 @@ class SimulationConfig:
         gains: low-level VDC gains (None: the controller's defaults with the
             measured envelope, ``measured_envelope``).
         flexible: use the flexible-joint layer of the VDC (eqs. 38-41).
-        observer_gain: K_I of the momentum observer [1/s].
+        observer_gain: K_I of the momentum observer [1/s]; None: the
+            rendering's (100 for the paper's, 200 compensated).
         force_source: where the admittance reads f_e: "observer", "sensor" or "truth".
         scenario: "free_drag" (hold x_d where the tool is) or "trajectory" (section 5.3 path).
         q0: initial configuration [rad].
@@ -104,6 +106,8 @@ class SimulationConfig:
         observer_model_path: the observer model file (``vdc-lab identify``
             writes it); None: ``assets/observer_model.json``, identified on the
             default plant. ``ideal_config`` pairs the ideal plant with its own.
+        rendering: how the admittance is rendered, ``"paper"`` (eqs. 19, 28)
+            or ``"compensated"`` (``app.rendering``).
         torque_tare_s: length [s] of the torque-sensor zeroing at ``reset``,
             >= 0: the arm is held at rest at q0 for this long and the mean of
             ``tau_t - G_obs(q0)`` (the observer model's gravity) becomes an
@@ -115,13 +119,14 @@ class SimulationConfig:
     admittance: AdmittanceParameters = field(default_factory=table1_admittance)
     gains: VdcGains | None = None
     flexible: bool = True
-    observer_gain: float = 100.0
+    observer_gain: float | None = None
     force_source: str = "observer"
     scenario: str = "free_drag"
     q0: tuple[float, ...] = tuple(GEN3_HOME)
     observer_recipe: str = DEFAULT_OBSERVER_RECIPE
     observer_model_path: str | None = None
     torque_tare_s: float = 0.2
+    rendering: str = "paper"
 
     def __post_init__(self) -> None:
         if not isinstance(self.plant, PlantParameters):
@@ -132,8 +137,10 @@ class SimulationConfig:
         choice(self.observer_recipe, "observer_recipe", OBSERVER_RECIPES)
         object.__setattr__(self, "torque_tare_s",
                            finite_number(self.torque_tare_s, "torque_tare_s [s]", 0.0, 10.0))
-        object.__setattr__(self, "observer_gain",
-                           positive_number(self.observer_gain, "observer_gain [1/s]"))
+        rendering(self.rendering)
+        if self.observer_gain is not None:
+            object.__setattr__(self, "observer_gain",
+                               positive_number(self.observer_gain, "observer_gain [1/s]"))
         q0 = finite_vector(self.q0, "q0 [rad] (one angle per joint)", N_JOINTS)
         object.__setattr__(self, "q0", tuple(float(v) for v in q0))
         if self.observer_model_path is not None and not isinstance(self.observer_model_path,
@@ -179,17 +186,20 @@ class Simulation:
             config.observer_model_path, recipe=config.observer_recipe)
         self._obs_data = obs_arm.model.createData()
         self._obs_model = obs_arm.model
-        self.observer = MomentumObserver(
-            obs_arm, observer_parameters(config.plant, config.observer_gain), friction)
+        self.rendering = rendering(config.rendering)
+        gain = config.observer_gain or self.rendering.observer_gain
+        self.observer = MomentumObserver(obs_arm, observer_parameters(config.plant, gain), friction)
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
         gains = (config.gains if config.gains is not None
                  else VdcGains(envelope=measured_envelope(),
                                torque_limit=np.array(config.plant.torque_limit)))
+        admittance = self.rendering.admittance(config.admittance)
         self.controller = AdmittanceVdcController(
-            self.arm, gains, config.admittance, flexible=config.flexible
+            self.arm, self.rendering.gains(gains, config.force_source), admittance,
+            flexible=config.flexible
         )
-        self.admittance = config.admittance
+        self.admittance = admittance
         self.force_source = config.force_source
         self.scenario = config.scenario
         self._zero3 = np.zeros(3)
@@ -244,10 +254,23 @@ class Simulation:
 
     def set_force_source(self, source: str) -> None:
         """Feed the admittance from ``source`` (one of ``FORCE_SOURCES``)."""
-        choice(source, "force source", FORCE_SOURCES)
+        self.check_force_source(source)
         self.force_source = source
 
+    def check_force_source(self, source: str) -> None:
+        """Raise (``InvalidParameter``, ``RefusedCommand``) unless ``source`` can feed this loop."""
+        choice(source, "force source", FORCE_SOURCES)
+        built = self.config.force_source
+        if (self.rendering.sensor_wrench_cutoff_hz is not None and source != built
+                and "sensor" in (source, built)):
+            raise RefusedCommand(
+                f"the {self.rendering.name} rendering filters the F/T sensor's wrench apart "
+                f"(app.rendering): this loop was built for {built!r}; start it with "
+                f"force_source={source!r} to use {source!r}")
+
     def set_admittance(self, params: AdmittanceParameters) -> None:
+        """New admittance parameters, in this simulation's rendering (``app.rendering``)."""
+        params = self.rendering.admittance(params)
         self.controller.set_admittance(params)
         self.admittance = params
 

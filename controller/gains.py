@@ -74,6 +74,7 @@ _SCALAR_SPECS = {
     "task_acceleration_filter_order": (0.0, True),
     "admittance_blend_time": (0.0, False),
     "wrench_cutoff_hz": (0.0, False),
+    "wrench_feedforward": (0.0, False),
     "max_lambda_a": (0.0, True),
     "max_lambda_b": (0.0, True),
     "min_damping": (0.0, True),
@@ -142,6 +143,13 @@ class VdcGains:
         task_acceleration_cutoff_hz: Butterworth cut-off for x_ddot [Hz] (5.1: 5 Hz).
         task_acceleration_filter_order: its order [-] (module docstring; paper: 4).
         admittance_blend_time: duration of bumpless admittance changes [s].
+        wrench_feedforward: ``c`` in the object's required wrench at {E},
+            ``E F_r = -(f_d + c (f_e - f_d))`` [-], in [0, 1].  0 is eq. (28),
+            ``E F_r = T f_d``: the measured wrench then acts on the arm only
+            through the admittance, and the human's push is a disturbance
+            for the velocity feedback to reject.  1 compensates it, so the
+            arm moves only as the admittance asks (``app.rendering``,
+            "compensated"; README, "Rendered admittance").
         wrench_cutoff_hz: cut-off [Hz] of the 2nd-order Butterworth low-pass
             on the wrench ``f_e`` the admittance reads (observer, F/T sensor
             or truth), in [0, 500); 0: none.  The admittance (19) passes
@@ -215,6 +223,7 @@ class VdcGains:
     task_acceleration_filter_order: int = 3
     admittance_blend_time: float = 0.08
     wrench_cutoff_hz: float = 10.0
+    wrench_feedforward: float = 0.0
     max_lambda_a: float = 60.0
     max_lambda_b: float = 0.2
     min_damping: float = 50.0
@@ -256,6 +265,8 @@ class VdcGains:
         if self.friction_regressor not in FRICTION_REGRESSORS:
             raise InvalidParameter(f"friction_regressor must be one of {FRICTION_REGRESSORS}, "
                                    f"got {self.friction_regressor!r}")
+        if self.wrench_feedforward > 1.0:
+            raise InvalidParameter(f"wrench_feedforward must be in [0, 1], got {self.wrench_feedforward}")
         if self.kf_bound_fraction >= 1.0:
             raise InvalidParameter(f"kf_bound_fraction must be < 1, got {self.kf_bound_fraction}")
         if np.any(self.theta_b_max[:, 0] < self.rotor_inertia_min):

@@ -169,6 +169,7 @@ class AdmittanceVdcController:
         self._wrench_filter = (None if g.wrench_cutoff_hz == 0.0 else ButterworthLowPass(
             LowPassParameters(g.wrench_cutoff_hz, 1.0 / dt, order=2), 6))
         self._wrench_primed = False
+        self._wrench_feedforward = g.wrench_feedforward
         # Inertial parameters of links 1..7 and the object (row 7), eq. (33).
         nominal = np.vstack([np.stack([lk.theta() for lk in arm.links]), arm.obj.theta()])
         self.theta_nominal = nominal
@@ -413,6 +414,9 @@ class AdmittanceVdcController:
             self._dq_pair, *self._acc_joint_state, self._lim_stops, self._lim_params,
         )
         adm.advance()
+        if self._wrench_feedforward:
+            # E F_r = -(f_d + c (f_e - f_d)) instead of -f_d (eq. 28; VdcGains.wrench_feedforward).
+            self._EF_r += self._wrench_feedforward * (self._EF - self._EF_r)
         dq_r, ddq_r, ddq = self._dq_r, self._ddq_r, self._ddq
         # Recursions (2), (36) and object/link control (29), (34), (37), (5).
         ch.forward(dq, ddq, dq_r, ddq_r)

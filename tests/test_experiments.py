@@ -213,6 +213,7 @@ def test_the_frf_of_the_section53_set_in_free_space_holds_its_readme_figures(tmp
     (["experiment", "drag", "--out", "x", "--duration", "60"], "--duration applies to 'experiment contact'"),
     (["experiment", "contact", "--out", "x", "--periods", "4"], "--periods and --from-logs apply"),
     (["experiment", "drag", "--out", "x", "--from-logs"], "--periods and --from-logs apply"),
+    (["experiment", "drag", "--out", "x", "--rendering", "compensated"], "--rendering applies"),
     (["experiment", "frf", "--out", "x", "--periods", "2"], "must be >= 3"),
     (["experiment", "contact", "--out", "x", "--duration", "-1"], "positive finite"),
 ])
@@ -227,3 +228,21 @@ def test_the_report_cannot_be_rebuilt_from_a_folder_without_summaries(tmp_path, 
     with pytest.raises(SystemExit):
         main(["experiment", "report", "--out", str(tmp_path)])
     assert "no experiment summaries" in capsys.readouterr().err
+
+
+def test_the_compensated_rendering_meets_the_frf_target_to_2p5_hz_on_the_stiff_set(tmp_path):
+    # README, "The compensated rendering": observer-fed, free space, seed 0
+    # measured 3.1 / 2.9 / 3.3 Hz (paper rendering: 0.1 / 0.0 / 0.0 Hz).
+    from app.experiments import frf
+
+    summary = frf.run(str(tmp_path), seed=SEED, sets=["stiff"], conditions=["free", "held"],
+                      sources=["observer"], workers=1, rendering="compensated")
+    assert summary["rendering"] == "compensated"
+    run = summary["runs"]["stiff"]["free"]["observer"]
+    for axis in "xyz":
+        assert run[axis]["valid_up_to_hz"] >= 2.5, (axis, run[axis]["valid_up_to_hz"])
+        fit = run[axis]["fit"]
+        assert abs(fit["M"] - 40.0) < 4.0 and abs(fit["K"] - 16000.0) < 1000.0, (axis, fit)
+    held = summary["runs"]["stiff"]["held"]["observer"]
+    assert held["x"]["limit_up_to_hz"] >= 2.5 and held["z"]["limit_up_to_hz"] >= 2.5
+    assert run.get("saturated_tick_fraction", 0.0) < 0.001

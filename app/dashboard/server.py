@@ -321,13 +321,16 @@ class Dashboard:
             self.plots.show(self.loop.history(self.plot_seconds))
 
 
-def dashboard_loop_config(realtime: bool = True):
+def dashboard_loop_config(realtime: bool = True, rendering: str = "paper"):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
-    defaults, plus real-time scheduling unless ``realtime`` is False."""
+    defaults, plus real-time scheduling unless ``realtime`` is False, with the
+    admittance rendered as ``rendering`` (``app.rendering``)."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
+    from app.simulation import SimulationConfig
 
-    return LoopConfig(realtime=RealtimeConfig() if realtime else None)
+    return LoopConfig(simulation=SimulationConfig(rendering=rendering),
+                      realtime=RealtimeConfig() if realtime else None)
 
 
 def wait_until_interrupted(open_seconds: float | None = None) -> None:
@@ -341,7 +344,7 @@ def wait_until_interrupted(open_seconds: float | None = None) -> None:
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
-          realtime: bool = True) -> int:
+          realtime: bool = True, rendering: str = "paper") -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -351,10 +354,12 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
         open_seconds: stop after this long (None: run until interrupted).
         realtime: ask for real-time scheduling (``app.runtime.realtime``;
             ignored with ``loop``).
+        rendering: ``"paper"`` or ``"compensated"`` (``app.rendering``;
+            ignored with ``loop``).
     """
     from app.runtime.loop import ControlLoop
 
-    loop = loop or ControlLoop(dashboard_loop_config(realtime))
+    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port)
     try:

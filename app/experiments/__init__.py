@@ -14,14 +14,17 @@ LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts
 
 def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    duration: float | None = None, periods: int | None = None,
-                   from_logs: bool = False) -> dict:
+                   from_logs: bool = False, rendering: str = "paper") -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
     ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
-    (analyse ``out/runs`` only) to ``frf``; ``report``
-    only rebuilds ``report.md`` from the summaries already in ``out``; ``all``
-    runs every experiment with its defaults, then the contact run for
-    ``LONG_CONTACT_S`` into ``out/contact_long``, then ``report.md``.
+    (analyse ``out/runs`` only) to ``frf``, ``rendering`` (``app.rendering``)
+    to ``contact`` and ``frf``; ``report`` only rebuilds ``report.md`` from
+    the summaries already in ``out``; ``all`` runs every experiment with its
+    defaults, then the contact run for ``LONG_CONTACT_S`` into
+    ``out/contact_long``, then ``frf`` and ``contact`` in the compensated
+    rendering into ``out/frf_compensated`` and ``out/contact_compensated``,
+    then ``report.md``.
     """
     from . import contact, drag, estimation, estimation6, frf
     from .report import rebuild_report, write_report
@@ -39,9 +42,10 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     runners = {
         "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale, **common),
         "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **common),
-        "contact": lambda o, duration=None: contact.run(o, time_scale=time_scale, duration=duration,
-                                                        **common),
-        "frf": lambda o, **kw: frf.run(o, periods=periods or frf.DEFAULT_PERIODS, **common),
+        "contact": lambda o, duration=None, rendering=rendering: contact.run(
+            o, time_scale=time_scale, duration=duration, rendering=rendering, **common),
+        "frf": lambda o, rendering=rendering, **kw: frf.run(
+            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, **common),
         "estimation6": lambda o, **kw: estimation6.run(o, time_scale=time_scale, **common),
     }
     if name != "all":
@@ -49,6 +53,9 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     summaries = {exp: runners[exp](os.path.join(out, exp)) for exp in EXPERIMENTS}
     summaries["contact_long"] = runners["contact"](os.path.join(out, "contact_long"),
                                                    duration=LONG_CONTACT_S * time_scale)
+    for exp in ("frf", "contact"):
+        summaries[f"{exp}_compensated"] = runners[exp](os.path.join(out, f"{exp}_compensated"),
+                                                       rendering="compensated")
     path = write_report(out, summaries)
     log.info("report: %s", path)
     print(f"report written to {path}")

@@ -26,8 +26,10 @@ import numpy as np
 
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
+from controller.gains import VdcGains
 
-from .frf_analysis import Multisine, compare, estimate_frf, fit_mdk, interleaved_lines
+from .frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
+                           interleaved_lines)
 
 log = logging.getLogger(__name__)
 
@@ -37,6 +39,15 @@ LINES = (1, 50)  # k_min, k_max: 0.1-5 Hz
 TARGET_BAND_HZ = (0.1, 3.0)  # where issue 14 asks for 1 dB / 5 deg
 FIT_BAND_HZ = (0.1, 3.0)
 CONDITIONS = ("free", "contact")
+#: The inner loop's own compliance: free space with the desired admittance
+#: scaled by ``HELD_SCALE`` (M_d, D_d, K_d x 1000), so that the admittance
+#: barely moves the target and X / F is what the arm yields around it.
+HELD = "held"
+HELD_SCALE = 1000.0
+HELD_SOURCES = ("observer", "truth")
+#: |X/F| of the held arm below this fraction of |H_d| keeps the rendering
+#: within 5 deg (and 0.4 dB) whatever the phase of the two: tan(5 deg).
+LIMIT_RATIO = float(np.tan(np.radians(5.0)))
 SOURCES = ("observer", "sensor", "truth")
 CONTACT_PRELOAD = 4.0  # constant push in contact, in units of the z multisine's RMS (+ 5 N)
 SURFACE_BELOW_TOOL = 2e-4  # obstacle surface below the tool's start [m]
@@ -54,8 +65,10 @@ class AdmittanceSet:
     K_d: tuple[float, float, float]
     force_rms: tuple[float, float, float]
 
-    def admittance(self) -> AdmittanceParameters:
-        return AdmittanceParameters(M_d=self.M_d, D_d=self.D_d, K_d=self.K_d)
+    def admittance(self, scale: float = 1.0) -> AdmittanceParameters:
+        """M_d, D_d, K_d, all times ``scale`` (``HELD_SCALE`` for the held condition)."""
+        return AdmittanceParameters(M_d=np.multiply(self.M_d, scale), D_d=np.multiply(self.D_d, scale),
+                                    K_d=np.multiply(self.K_d, scale))
 
 
 #: Across the realizable range (``assets/envelope.json``; the light set's K_d/D_d
@@ -96,7 +109,7 @@ def preload(adm_set: AdmittanceSet) -> float:
 
 
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
-                  observer_model=None) -> dict[str, np.ndarray]:
+                  observer_model=None, rendering: str = "paper") -> dict[str, np.ndarray]:
     """One closed-loop run; returns the per-tick arrays the analysis needs."""
     from app.plant import load_default_plant_parameters
     from app.simulation import Simulation, SimulationConfig
@@ -105,8 +118,12 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
 
     adm_set = ADMITTANCE_SETS[set_name]
     plant = load_default_plant_parameters().with_seed(seed)
-    sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(),
-                                      force_source=source), observer_model=observer_model)
+    scale = HELD_SCALE if condition == HELD else 1.0
+    # Held, the admittance is far outside the measured envelope on purpose.
+    gains = (VdcGains(torque_limit=np.array(plant.torque_limit)) if condition == HELD else None)
+    sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(scale), gains=gains,
+                                      force_source=source, rendering=rendering),
+                     observer_model=observer_model)
     sines = excitation(adm_set, seed)
     push = preload(adm_set) if condition == "contact" else 0.0
     if condition == "contact":
@@ -122,9 +139,12 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
             w[2] -= push * (3 * s * s - 2 * s**3)
         return w
 
-    logs = run_protocol(sim, periods * PERIOD, wrench, f"frf/{set_name}/{condition}/{source}")
-    keep = ("t", "f_true", "f_human", "x", "contact")
-    return {k: logs[k] for k in keep}
+    logs = run_protocol(sim, periods * PERIOD, wrench, f"frf/{rendering}/{set_name}/{condition}/{source}")
+    keep = ("t", "f_true", "f_human", "f_est", "f_sensor", "x", "contact")
+    out = {k: logs[k] for k in keep}
+    limit = np.asarray(plant.torque_limit)
+    out["saturated"] = np.any(np.abs(logs["tau_motor"]) >= limit - 1e-9, axis=1)
+    return out
 
 
 def applied_force(logs: dict) -> np.ndarray:
@@ -140,9 +160,23 @@ def applied_force(logs: dict) -> np.ndarray:
     return human + shifted
 
 
-def analyse(logs: dict, adm_set: AdmittanceSet, dt: float) -> dict:
-    """Per axis: lines, rendered and desired H, errors, coherence, fitted M/D/K."""
+def used_force(logs: dict, source: str) -> np.ndarray:
+    """The force the admittance read, per tick (N, 3): observer, sensor or truth."""
+    return logs[{"observer": "f_est", "sensor": "f_sensor", "truth": "f_true"}[source]][:, :3]
+
+
+def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "free",
+            source: str = "truth") -> dict:
+    """Per axis: lines, rendered and desired H, errors, coherence, fitted M/D/K.
+
+    Also, per axis, the FRF of the force the admittance read over the true
+    force (``force_read_*``: the estimate's lag and gain). In the ``held``
+    condition the desired admittance is the set's own (not scaled): the
+    ``limit_ratio`` per line is |X/F| / |H_d|, and ``limit_up_to_hz`` the
+    frequency up to which it stays below ``LIMIT_RATIO``.
+    """
     force = applied_force(logs)
+    read = used_force(logs, source) if "f_est" in logs else None
     result = {}
     for a, lines in enumerate(axis_lines()):
         frf = estimate_frf(force[:, a], logs["x"][:, a], dt, PERIOD, lines)
@@ -150,7 +184,7 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float) -> dict:
         cmp = compare(frf, m, d, k)
         fit = fit_mdk(frf, FIT_BAND_HZ)
         band = (frf.frequency >= TARGET_BAND_HZ[0]) & (frf.frequency <= TARGET_BAND_HZ[1] + 1e-9)
-        result[AXES[a]] = {
+        axis = result[AXES[a]] = {
             "frequency_hz": frf.frequency,
             "response_re": frf.response.real,
             "response_im": frf.response.imag,
@@ -165,7 +199,19 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float) -> dict:
             "desired": {"M": m, "D": d, "K": k},
             "periods_averaged": frf.periods,
         }
+        if read is not None:
+            est = estimate_frf(force[:, a], read[:, a], dt, PERIOD, lines)
+            axis["force_read_db"] = 20 * np.log10(np.abs(est.response))
+            axis["force_read_deg"] = np.degrees(np.angle(est.response))
+        if condition == HELD:
+            ratio = np.abs(frf.response) / np.abs(admittance_response(frf.frequency, m, d, k))
+            bad = np.flatnonzero(ratio >= LIMIT_RATIO)
+            axis["limit_ratio"] = ratio
+            axis["limit_up_to_hz"] = float(frf.frequency[bad[0] - 1]) if bad.size and bad[0] > 0 \
+                else (0.0 if bad.size else float(frf.frequency[-1]))
     result["contact_fraction"] = float(np.mean(logs["contact"][int(PERIOD / dt):]))
+    if "saturated" in logs:  # ticks with a motor at its peak torque
+        result["saturated_tick_fraction"] = float(np.mean(logs["saturated"]))
     return result
 
 
@@ -174,7 +220,8 @@ def _jobs(sets, conditions, sources):
     for src in sources:
         for s in sets:
             for c in conditions:
-                yield s, c, src
+                if c != HELD or src in HELD_SOURCES:
+                    yield s, c, src
 
 
 def _check(name, values, options):
@@ -184,9 +231,12 @@ def _check(name, values, options):
 
 
 def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=None, sets=None,
-        conditions=CONDITIONS, sources=SOURCES, workers: int | None = None,
-        reuse_logs: bool = False) -> dict:
+        conditions=CONDITIONS + (HELD,), sources=SOURCES, workers: int | None = None,
+        reuse_logs: bool = False, rendering: str = "paper") -> dict:
     """Every (set, condition, source) run, analysed, plotted, summarised in ``out``.
+
+    The ``held`` condition runs only with the ``HELD_SOURCES``; ``rendering``
+    is ``app.rendering``'s (``"paper"`` or ``"compensated"``).
 
     Each run's log goes to ``out/runs/<set>_<condition>_<source>.npz``
     (generated data, not in git).
@@ -200,13 +250,16 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     """
     sets = list(ADMITTANCE_SETS) if sets is None else list(sets)
     _check("admittance set", sets, list(ADMITTANCE_SETS))
-    _check("condition", conditions, CONDITIONS)
+    _check("condition", conditions, CONDITIONS + (HELD,))
+    from app.rendering import rendering as check_rendering
+
+    check_rendering(rendering)
     _check("force source", sources, SOURCES)
     if not (isinstance(periods, int) and periods >= 3):
         raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
     jobs = list(_jobs(sets, conditions, sources))
-    results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs)
-    return summarise(out, jobs, results, seed, periods)
+    results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering)
+    return summarise(out, jobs, results, seed, periods, rendering)
 
 
 def summarise_logs(out: str) -> dict:
@@ -219,44 +272,50 @@ def summarise_logs(out: str) -> dict:
     names = sorted(f for f in os.listdir(folder) if f.endswith(".npz")) if os.path.isdir(folder) else []
     if not names:
         raise InvalidParameter(f"no run logs in {folder!r}; run 'vdc-lab experiment frf' first")
-    jobs, results, meta = [], [], set()
+    jobs, results, meta, renderings = [], [], set(), set()
     for name in names:
         s, c, src = name[:-4].rsplit("_", 2)
         with np.load(os.path.join(folder, name)) as data:
             results.append({k: data[k] for k in data.files})
         meta.add((int(results[-1]["seed"]), int(results[-1]["periods"])))
+        renderings.add(str(results[-1].get("rendering", "paper")))
         jobs.append((s, c, src))
-    if len(meta) != 1:
-        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods: {sorted(meta)}")
+    if len(meta) != 1 or len(renderings) != 1:
+        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods/renderings: "
+                               f"{sorted(meta)}, {sorted(renderings)}")
     (seed, periods), = meta
-    order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS, SOURCES))}
+    order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), SOURCES))}
     ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
-    return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods)
+    return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods,
+                     renderings.pop())
 
 
-def summarise(out: str, jobs, results, seed: int, periods: int) -> dict:
+def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = "paper") -> dict:
     """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
     from .common import savefig, write_summary
     from .frf_plots import plot_bode
 
     dt = 1e-3
     sets = list(dict.fromkeys(s for s, _, _ in jobs))
-    summary = {"experiment": "frf", "seed": seed, "periods": periods, "period_s": PERIOD,
+    summary = {"experiment": "frf", "rendering": rendering, "seed": seed, "periods": periods, "period_s": PERIOD,
                "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
                "sets": {s: {"note": ADMITTANCE_SETS[s].note,
                             "force_rms": list(ADMITTANCE_SETS[s].force_rms),
                             "preload_in_contact": preload(ADMITTANCE_SETS[s])} for s in sets},
                "runs": {}}
     for (s, c, src), logs in zip(jobs, results):
-        summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(logs, ADMITTANCE_SETS[s], dt)
+        summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(
+            logs, ADMITTANCE_SETS[s], dt, c, src)
     write_summary(out, summary)
     for s, conditions in summary["runs"].items():
         for c, runs in conditions.items():
+            if c == HELD:
+                continue
             savefig(plot_bode(ADMITTANCE_SETS[s], c, runs), out, f"frf_{s}_{c}.png")
     return summary
 
 
-def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs):
+def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering):
     """The runs' logs, from ``out/runs`` where allowed, else simulated and saved as each ends."""
     folder = os.path.join(out, "runs")
     os.makedirs(folder, exist_ok=True)
@@ -266,20 +325,23 @@ def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs):
         for i, path in enumerate(paths):
             if os.path.exists(path):
                 with np.load(path) as data:
-                    if int(data["seed"]) == seed and int(data["periods"]) == periods:
+                    same = (int(data["seed"]) == seed and int(data["periods"]) == periods
+                            and str(data["rendering"]) == rendering if "rendering" in data.files
+                            else False)
+                    if same:
                         results[i] = {k: data[k] for k in data.files}
     todo = [i for i, r in enumerate(results) if r is None]
 
     def done(k: int, logs: dict) -> None:
         i = todo[k]
-        np.savez_compressed(paths[i], seed=seed, periods=periods, **logs)
+        np.savez_compressed(paths[i], seed=seed, periods=periods, rendering=rendering, **logs)
         results[i] = logs
 
-    _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done)
+    _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done, rendering)
     return results
 
 
-def _run_jobs(jobs, seed, periods, observer_model, workers, done) -> None:
+def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering="paper") -> None:
     """Run every job, calling ``done(index, logs)`` as each finishes."""
     if not jobs:
         return
@@ -291,7 +353,7 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done) -> None:
 
             observer_model = load_observer_model()
         for k, (s, c, src) in enumerate(jobs):
-            done(k, run_condition(s, c, src, seed, periods, observer_model))
+            done(k, run_condition(s, c, src, seed, periods, observer_model, rendering))
         return
     # Under ``uv run`` Ray would otherwise package the tree and build a fresh
     # environment for its workers (slow enough to time out on a loaded
@@ -304,11 +366,12 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done) -> None:
     started = not ray.is_initialized()
     if started and not _start_ray(ray, workers):
         log.warning("frf: Ray did not start; running the %d runs in this process", len(jobs))
-        _run_jobs(jobs, seed, periods, observer_model, 1, done)
+        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering)
         return
     try:
         remote = ray.remote(num_cpus=1)(run_condition)
-        pending = {remote.remote(s, c, src, seed, periods): k for k, (s, c, src) in enumerate(jobs)}
+        pending = {remote.remote(s, c, src, seed, periods, None, rendering): k
+                   for k, (s, c, src) in enumerate(jobs)}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             k = pending.pop(ready[0])

@@ -11,7 +11,8 @@ from .common import json_default
 from .report_sections import frf_lines, long_contact_lines, table3_spread_lines
 
 #: The sub-folders ``experiment all`` writes, in report order.
-PARTS = ("estimation", "drag", "contact", "frf", "contact_long", "estimation6")
+PARTS = ("estimation", "drag", "contact", "frf", "contact_long", "estimation6",
+         "frf_compensated", "contact_compensated")
 
 
 def _f(x, digits=2) -> str:
@@ -90,6 +91,15 @@ def write_report(out: str, summaries: dict) -> str:
         lines += long_contact_lines(summaries["contact_long"])
     if summaries.get("estimation6"):
         lines += _estimation6_lines(summaries["estimation6"])
+    if summaries.get("frf_compensated") or summaries.get("contact_compensated"):
+        lines += ["", "# The compensated rendering (`app.rendering`)", "",
+                  "The same measurements with the virtual-model admittance, the measured wrench "
+                  "compensated, no wrench filter and the observer at K_I = 200 1/s."]
+    if summaries.get("contact_compensated"):
+        lines += table3_spread_lines(summaries["contact_compensated"],
+                                     summaries.get("frf_compensated"))
+    if summaries.get("frf_compensated"):
+        lines += frf_lines(summaries["frf_compensated"], prefix="frf_compensated/")
     path = os.path.join(out, "report.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -66,9 +66,12 @@ def _frf_fit(frf: dict | None, source: str) -> dict | None:
 
 
 def frf_lines(frf: dict, prefix: str = "frf/") -> list[str]:
-    """Per set, condition and source: per axis, the band within 1 dB and 5 deg, and the worst line."""
+    """Per set, condition and source: per axis, the band within 1 dB and 5 deg, and the worst line;
+    then the fitted M, D, K, the held arm's limit and the lag of the force the admittance read."""
     lo, hi = frf["target_band_hz"]
-    lines = ["", "## Rendered admittance: frequency response (`experiment frf`)", "",
+    name = frf.get("rendering", "paper")
+    lines = ["", f"## Rendered admittance: frequency response, the {name} rendering "
+             f"(`experiment frf --rendering {name}`)", "",
              f"Multisine human force, lines every {1 / frf['period_s']:g} Hz over 0.1-5 Hz (x, y, z on "
              f"interleaved lines), {frf['periods']} periods of {frf['period_s']:g} s, the first dropped; "
              "H1 estimate of X/F (true tool position over true external force). Per axis: the "
@@ -78,7 +81,7 @@ def frf_lines(frf: dict, prefix: str = "frf/") -> list[str]:
              "observer-fed.", "",
              "| set | condition | source | x | y | z |", "|---|---|---|---|---|---|"]
     for set_name, conditions in frf["runs"].items():
-        for cond, sources in conditions.items():
+        for cond, sources in _measured(conditions):
             for src, run in sources.items():
                 cells = []
                 for ax in "xyz":
@@ -88,23 +91,80 @@ def frf_lines(frf: dict, prefix: str = "frf/") -> list[str]:
                 note = ""
                 if cond == "contact" and run.get("contact_fraction", 1.0) < 0.999:
                     note = f" (in contact {100 * run['contact_fraction']:.0f} % of the time)"
+                if run.get("saturated_tick_fraction", 0.0) >= 0.001:
+                    note += f" (a motor at peak torque in {100 * run['saturated_tick_fraction']:.1f} % of ticks)"
                 lines.append(f"| {set_name} | {cond}{note} | {src} | " + " | ".join(cells) + " |")
     lines += ["", "Fitted M, D, K (least squares on 1/H over "
               f"{frf['fit_band_hz'][0]:g}-{frf['fit_band_hz'][1]:g} Hz), observer-fed:", "",
               "| set | condition | x: M / D / K | y | z | desired x | y | z |",
               "|---|---|---|---|---|---|---|---|"]
     for set_name, conditions in frf["runs"].items():
-        for cond, sources in conditions.items():
+        for cond, sources in _measured(conditions):
             run = sources.get("observer")
             if not run:
                 continue
             fits = [f"{_f(run[a]['fit']['M'])} / {_f(run[a]['fit']['D'])} / {_f(run[a]['fit']['K'], 0)}" for a in "xyz"]
             want = [f"{run[a]['desired']['M']:g} / {run[a]['desired']['D']:g} / {run[a]['desired']['K']:g}" for a in "xyz"]
             lines.append(f"| {set_name} | {cond} | " + " | ".join(fits + want) + " |")
+    lines += _held_lines(frf) + _force_read_lines(frf)
     lines.append("")
     for set_name, conditions in frf["runs"].items():
-        for cond in conditions:
+        for cond, _ in _measured(conditions):
             lines += [f"![frf {set_name} {cond}]({prefix}frf_{set_name}_{cond}.png)", ""]
+    return lines
+
+
+def _measured(conditions: dict):
+    return [(c, runs) for c, runs in conditions.items() if c != "held"]
+
+
+def _held_lines(frf: dict) -> list[str]:
+    """The inner loop's own compliance against each set's desired admittance."""
+    rows = [(s, src, run) for s, conds in frf["runs"].items()
+            for src, run in conds.get("held", {}).items()]
+    if not rows:
+        return []
+    lines = ["", "The held arm (free space, M_d, D_d, K_d x 1000, so the admittance barely moves "
+             "the target): |X/F| is what the arm yields around its target. Per axis, the "
+             "frequency up to which it stays below tan 5° = 0.087 of the set's |H_d| (then "
+             "no phase of the two can put the rendering 5° off), and the largest ratio over "
+             f"{frf['target_band_hz'][0]:g}-{frf['target_band_hz'][1]:g} Hz:", "",
+             "| set | source | x | y | z |", "|---|---|---|---|---|"]
+    lo, hi = frf["target_band_hz"]
+    for s, src, run in rows:
+        cells = []
+        for ax in "xyz":
+            a = run[ax]
+            f = a["frequency_hz"]
+            band = [r for fr, r in zip(f, a["limit_ratio"]) if lo <= fr <= hi + 1e-9]
+            cells.append(f"{_f(a['limit_up_to_hz'])} Hz; max {_f(max(band), 2)}")
+        lines.append(f"| {s} | {src} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _force_read_lines(frf: dict) -> list[str]:
+    """Gain and lag of the force the admittance read, against the true force (free space)."""
+    rows = []
+    for s, conds in frf["runs"].items():
+        run = conds.get("free", {}).get("observer")
+        if run and "force_read_deg" in run["x"]:
+            rows.append((s, run))
+    if not rows:
+        return []
+    lines = ["", "The force the admittance read against the true force, observer-fed, free "
+             "space (its error at 1 Hz and 3 Hz, the line nearest each):", "",
+             "| set | x at 1 / 3 Hz | y | z |", "|---|---|---|---|"]
+    for s, run in rows:
+        cells = []
+        for ax in "xyz":
+            a = run[ax]
+            f = list(a["frequency_hz"])
+            parts = []
+            for want in (1.0, 3.0):
+                i = min(range(len(f)), key=lambda j: abs(f[j] - want))
+                parts.append(f"{_f(a['force_read_db'][i])} dB, {_f(a['force_read_deg'][i], 0)}°")
+            cells.append(" / ".join(parts))
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
     return lines
 
 

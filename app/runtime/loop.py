@@ -49,7 +49,7 @@ from controller.errors import InvalidParameter, SimulationDiverged
 from controller.validation import choice, finite_number, finite_vector, whole_number
 
 from app.plant import CONTROL_PERIOD
-from app.simulation import FORCE_SOURCES, SCENARIOS, Simulation
+from app.simulation import SCENARIOS, Simulation
 
 from .config import LoopConfig
 from .drag import HumanDrag
@@ -143,11 +143,11 @@ class ControlLoop:
         if not isinstance(params, AdmittanceParameters):
             raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         # Refuse here, in the caller's thread, so the UI can show why.
-        self.sim.controller.check_admittance(params)
+        self.sim.controller.check_admittance(self.sim.rendering.admittance(params))
         self._post(lambda: self.sim.set_admittance(params))
 
     def set_force_source(self, source: str) -> None:
-        choice(source, "force source", FORCE_SOURCES)
+        self.sim.check_force_source(source)  # refused in the caller's thread, like set_admittance
         self._post(lambda: self.sim.set_force_source(source))
 
     def set_scenario(self, scenario: str) -> None:

@@ -1,0 +1,98 @@
+"""How the admittance is rendered: the paper's structure, or the compensated one.
+
+``"paper"`` is the controller as the paper builds it: the admittance of
+eq. (19) gives the required velocity, and the object's required wrench at
+{E} is the *desired* one, ``E F_r = T f_d`` (eq. 28).  The measured wrench
+then reaches the arm only through the admittance; the human's push itself is
+a disturbance that the VDC's velocity feedback must reject.  The frequency
+response (README, "Rendered admittance") measured what that costs: with the
+desired tool motion frozen, the arm still gives 2e-5 to 7e-5 m per newton
+over 0.4-3 Hz, more than the section 5.3 set's desired 200 kg / 15 kN/m
+allows, so the desired mass is barely rendered.
+
+``"compensated"`` changes four things, each measured in the README:
+
+* the virtual mass-spring-damper form of the admittance
+  (``AdmittanceParameters.form = "virtual_model"``) instead of eq. (19): no
+  measured acceleration is fed back, and the force noise is integrated by
+  the virtual mass rather than passed on;
+* the measured wrench is compensated: ``E F_r = -(f_e - f_d) - f_d`` instead
+  of eq. (28) (``VdcGains.wrench_feedforward = 1``), so the motors hold the
+  human's push and the arm moves only as the admittance asks;
+* the wrench reaches the admittance unfiltered (``wrench_cutoff_hz = 0``):
+  the 10 Hz low-pass alone is 8° of phase at 1 Hz.  Fed by the wrist F/T
+  sensor it is low-passed at 30 Hz instead: the sensor also reads the
+  gripper's inertial force, and compensating that unfiltered put a motor at
+  its peak torque in 98 % of the ticks of every FRF run;
+* the momentum observer runs at ``K_I = 200 1/s`` (its first-order lag is
+  ``atan(w / K_I)``: 5° at 2.8 Hz instead of 1.4 Hz at 100 1/s).
+
+The paper's rendering stays the default: the paper's experiments reproduce
+the paper's controller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from controller.admittance import AdmittanceParameters
+from controller.errors import InvalidParameter
+from controller.gains import VdcGains
+
+
+@dataclass(frozen=True)
+class Rendering:
+    """One way of rendering the admittance (module docstring).
+
+    Attributes:
+        name: ``"paper"`` or ``"compensated"``.
+        form: ``AdmittanceParameters.form`` imposed on every admittance, or
+            None to keep the one given.
+        virtual_tracking_gain: ``k_t`` of the virtual-model form [1/s].
+        wrench_feedforward: ``VdcGains.wrench_feedforward`` [-], or None to keep.
+        wrench_cutoff_hz: ``VdcGains.wrench_cutoff_hz`` [Hz], or None to keep.
+        sensor_wrench_cutoff_hz: the same when the F/T sensor feeds the
+            admittance [Hz], or None for ``wrench_cutoff_hz``.
+        observer_gain: the momentum observer's ``K_I`` [1/s] when the
+            configuration gives none.
+    """
+
+    name: str
+    form: str | None
+    virtual_tracking_gain: float | None
+    wrench_feedforward: float | None
+    wrench_cutoff_hz: float | None
+    sensor_wrench_cutoff_hz: float | None
+    observer_gain: float
+
+    def admittance(self, params: AdmittanceParameters) -> AdmittanceParameters:
+        """``params`` in this rendering's form (unchanged for the paper's)."""
+        if self.form is None:
+            return params
+        return params.replace(form=self.form, virtual_tracking_gain=self.virtual_tracking_gain)
+
+    def gains(self, gains: VdcGains, source: str = "observer") -> VdcGains:
+        """``gains`` with this rendering's wrench settings for the force ``source``
+        (unchanged for the paper's)."""
+        cutoff = self.wrench_cutoff_hz
+        if source == "sensor" and self.sensor_wrench_cutoff_hz is not None:
+            cutoff = self.sensor_wrench_cutoff_hz
+        changes = {k: v for k, v in (("wrench_feedforward", self.wrench_feedforward),
+                                     ("wrench_cutoff_hz", cutoff)) if v is not None}
+        return gains.replace(**changes) if changes else gains
+
+
+RENDERINGS = {
+    r.name: r for r in (
+        Rendering("paper", None, None, None, None, None, observer_gain=100.0),
+        Rendering("compensated", "virtual_model", 45.0, 1.0, 0.0, 30.0, observer_gain=200.0),
+    )
+}
+
+
+def rendering(name: str) -> Rendering:
+    """The rendering called ``name``; ``InvalidParameter`` lists the valid ones."""
+    try:
+        return RENDERINGS[name]
+    except (KeyError, TypeError):
+        raise InvalidParameter(f"rendering must be one of {tuple(RENDERINGS)}, got {name!r}") from None

@@ -1,0 +1,72 @@
+"""The paper's and the compensated rendering of the admittance (app/rendering.py)."""
+
+import numpy as np
+import pytest
+
+from app.experiments.frf import ADMITTANCE_SETS, HELD_SCALE
+from app.rendering import RENDERINGS, rendering
+from app.simulation import Simulation, SimulationConfig, section53_admittance
+from controller.errors import InvalidParameter
+from controller.gains import VdcGains
+
+
+def test_an_unknown_rendering_is_refused_with_the_valid_names():
+    with pytest.raises(InvalidParameter, match="paper.*compensated"):
+        rendering("fast")
+    with pytest.raises(InvalidParameter, match="rendering must be one of"):
+        SimulationConfig(rendering="fast")
+
+
+def test_the_paper_rendering_changes_neither_the_admittance_nor_the_gains():
+    adm, gains = section53_admittance(), VdcGains()
+    assert RENDERINGS["paper"].admittance(adm) is adm
+    assert RENDERINGS["paper"].gains(gains) is gains
+
+
+def test_the_compensated_rendering_tracks_a_virtual_model_and_compensates_the_wrench():
+    sim = Simulation(SimulationConfig(admittance=section53_admittance(), rendering="compensated"))
+    g = sim.controller.gains
+    assert sim.controller.admittance.params.form == "virtual_model"
+    assert (g.wrench_feedforward, g.wrench_cutoff_hz) == (1.0, 0.0)
+    assert sim.observer.params.gain == pytest.approx(200.0)
+    # A later admittance (a slider, a preset) keeps the rendering's form.
+    sim.set_admittance(section53_admittance().replace(K_d=(1e4, 1e4, 1e3)))
+    assert sim.controller.admittance.params.form == "virtual_model"
+    # The configuration's own observer gain wins over the rendering's.
+    sim = Simulation(SimulationConfig(rendering="compensated", observer_gain=150.0))
+    assert sim.observer.params.gain == pytest.approx(150.0)
+
+
+@pytest.mark.parametrize("value", [-0.1, 1.5, float("nan")])
+def test_a_wrench_feedforward_outside_0_to_1_is_refused(value):
+    with pytest.raises(InvalidParameter, match="wrench_feedforward"):
+        VdcGains(wrench_feedforward=value)
+
+
+def _held_motion(name: str) -> float:
+    """Amplitude [m] of the 2 Hz x motion under a 10 N, 2 Hz push with the admittance
+    held (x 1000: the target barely moves), truth-fed, over the last second of 2 s."""
+    stiff = ADMITTANCE_SETS["stiff"]
+    sim = Simulation(SimulationConfig(admittance=stiff.admittance(HELD_SCALE), force_source="truth",
+                                      gains=VdcGains(), rendering=name))
+    push = np.zeros(6)
+    xs, ts = [], []
+    for k in range(2000):
+        push[0] = 10.0 * np.sin(2 * np.pi * 2.0 * k * 1e-3)
+        meas = sim.step(push)
+        if k >= 1000:
+            xs.append(meas.tool_position[0])
+            ts.append(k * 1e-3)
+    # The 2 Hz component over two whole periods (a slow drift does not count).
+    phasor = 2 * np.mean((np.array(xs) - np.mean(xs)) * np.exp(-2j * np.pi * 2.0 * np.array(ts)))
+    return float(abs(phasor))
+
+
+def test_compensating_the_measured_wrench_makes_the_held_arm_yield_far_less():
+    # The paper's E F_r = T f_d leaves the push to the velocity feedback; the
+    # compensated rendering holds it with the motors (README, "Rendered admittance").
+    paper, compensated = _held_motion("paper"), _held_motion("compensated")
+    print(f"held motion under 10 N at 2 Hz: paper {paper * 1e3:.3f} mm, "
+          f"compensated {compensated * 1e3:.3f} mm amplitude")
+    assert paper > 2e-4
+    assert compensated < 0.35 * paper  # measured: 0.68 mm against 0.14 mm
