@@ -70,3 +70,17 @@ def test_compensating_the_measured_wrench_makes_the_held_arm_yield_far_less():
           f"compensated {compensated * 1e3:.3f} mm amplitude")
     assert paper > 2e-4
     assert compensated < 0.35 * paper  # measured: 0.68 mm against 0.14 mm
+
+
+def test_a_compensated_loop_refuses_to_switch_to_the_sensor_and_keeps_its_source():
+    from controller.errors import RefusedCommand
+
+    sim = Simulation(SimulationConfig(rendering="compensated", force_source="observer"))
+    with pytest.raises(RefusedCommand, match="force_source='sensor'"):
+        sim.set_force_source("sensor")
+    assert sim.force_source == "observer"
+    sim.set_force_source("truth")  # same filter: allowed
+    assert sim.force_source == "truth"
+    paper = Simulation(SimulationConfig(force_source="observer"))
+    paper.set_force_source("sensor")  # the paper rendering filters every source alike
+    assert paper.force_source == "sensor"
