@@ -117,6 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="simulated minutes to run")
     soak.add_argument("--seed", type=_seed, default=0)
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
+    soak.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+                      help="how the admittance is rendered (app/rendering.py; default: the paper's)")
 
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
                                    "envelope, Monte Carlo spread, throughput"))
@@ -158,7 +160,10 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
                            "free space and 1-50 kN/m surfaces); writes assets/envelope.json")
     env.add_argument("--out", required=True, help="output folder (resumes what is there)")
     env.add_argument("--no-assets", action="store_true",
-                     help="do not replace assets/envelope.json")
+                     help="do not replace assets/envelope.json (or envelope_<rendering>.json)")
+    env.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+                     help="sweep this rendering (app/rendering.py); 'compensated' writes "
+                     "assets/envelope_compensated.json")
     mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
     mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
     mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
@@ -179,9 +184,12 @@ def _run_sweep(args) -> int:
         from app.paths import asset_path
         from app.tools.sweep import run_envelope_sweep
 
+        name = "envelope.json" if args.rendering == "paper" else f"envelope_{args.rendering}.json"
+        flag = "" if args.rendering == "paper" else f" --rendering {args.rendering}"
         run_envelope_sweep(args.out, address=args.address, workers=args.workers,
-                           assets_path=None if args.no_assets else str(asset_path("envelope.json")),
-                           command=f"vdc-lab sweep envelope --out {args.out}")
+                           assets_path=None if args.no_assets else str(asset_path(name)),
+                           command=f"vdc-lab sweep envelope --out {args.out}{flag}",
+                           rendering=args.rendering)
     elif args.sweep == "montecarlo":
         from app.tools.sweep import run_montecarlo
 
@@ -272,7 +280,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "soak":
         from app.tools.soak import run_soak
 
-        report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json)
+        from app.runtime import LoopConfig
+        from app.simulation import SimulationConfig
+
+        config = LoopConfig(simulation=SimulationConfig(rendering=args.rendering))
+        report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json, config=config)
         return 0 if report.ok else 1
     if command in ("replay", "export"):
         return _log_command(args)

@@ -25,7 +25,11 @@ allows, so the desired mass is barely rendered.
   gripper's inertial force, and compensating that unfiltered put a motor at
   its peak torque in 98 % of the ticks of every FRF run;
 * the momentum observer runs at ``K_I = 200 1/s`` (its first-order lag is
-  ``atan(w / K_I)``: 5° at 2.8 Hz instead of 1.4 Hz at 100 1/s).
+  ``atan(w / K_I)``: 5° at 2.8 Hz instead of 1.4 Hz at 100 1/s);
+* the virtual model is tracked ahead by the force path's known delay at low
+  frequency (``AdmittanceParameters.virtual_lead``, ``force_delay``):
+  ``1 / K_I`` fed by the observer, the 30 Hz Butterworth's group delay
+  ``sqrt(2) / (2 pi 30 Hz)`` fed by the sensor, 0 by the ground truth.
 
 The paper's rendering stays the default: the paper's experiments reproduce
 the paper's controller.
@@ -33,6 +37,7 @@ the paper's controller.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from controller.admittance import AdmittanceParameters
@@ -55,6 +60,7 @@ class Rendering:
             admittance [Hz], or None for ``wrench_cutoff_hz``.
         observer_gain: the momentum observer's ``K_I`` [1/s] when the
             configuration gives none.
+        lead_force_delay: track the virtual model ahead by ``force_delay``.
     """
 
     name: str
@@ -64,28 +70,48 @@ class Rendering:
     wrench_cutoff_hz: float | None
     sensor_wrench_cutoff_hz: float | None
     observer_gain: float
+    lead_force_delay: bool = False
 
-    def admittance(self, params: AdmittanceParameters) -> AdmittanceParameters:
-        """``params`` in this rendering's form (unchanged for the paper's)."""
+    def admittance(self, params: AdmittanceParameters, lead: float = 0.0) -> AdmittanceParameters:
+        """``params`` in this rendering's form, tracked ``lead`` [s] ahead
+        (``force_delay``); unchanged for the paper's."""
         if self.form is None:
             return params
-        return params.replace(form=self.form, virtual_tracking_gain=self.virtual_tracking_gain)
+        return params.replace(form=self.form, virtual_tracking_gain=self.virtual_tracking_gain,
+                              virtual_lead=lead if self.lead_force_delay else 0.0)
+
+    def wrench_cutoff(self, gains: VdcGains, source: str) -> float:
+        """The wrench low-pass [Hz] this rendering applies for ``source`` (0: none)."""
+        if source == "sensor" and self.sensor_wrench_cutoff_hz is not None:
+            return self.sensor_wrench_cutoff_hz
+        return gains.wrench_cutoff_hz if self.wrench_cutoff_hz is None else self.wrench_cutoff_hz
+
+    def force_delay(self, source: str, observer_gain: float, wrench_cutoff_hz: float) -> float:
+        """Low-frequency delay [s] of the force the admittance reads from ``source``:
+        the observer's first-order lag ``1 / K_I`` (``observer_gain`` [1/s]), plus the
+        2nd-order Butterworth's group delay ``sqrt(2) / (2 pi f_c)`` when filtered."""
+        delay = 1.0 / observer_gain if source == "observer" else 0.0
+        if wrench_cutoff_hz > 0:
+            delay += math.sqrt(2.0) / (2.0 * math.pi * wrench_cutoff_hz)
+        return delay
 
     def gains(self, gains: VdcGains, source: str = "observer") -> VdcGains:
         """``gains`` with this rendering's wrench settings for the force ``source``
         (unchanged for the paper's)."""
-        cutoff = self.wrench_cutoff_hz
-        if source == "sensor" and self.sensor_wrench_cutoff_hz is not None:
-            cutoff = self.sensor_wrench_cutoff_hz
-        changes = {k: v for k, v in (("wrench_feedforward", self.wrench_feedforward),
-                                     ("wrench_cutoff_hz", cutoff)) if v is not None}
+        changes = {}
+        if self.wrench_feedforward is not None:
+            changes["wrench_feedforward"] = self.wrench_feedforward
+        if self.wrench_cutoff_hz is not None or (source == "sensor"
+                                                  and self.sensor_wrench_cutoff_hz is not None):
+            changes["wrench_cutoff_hz"] = self.wrench_cutoff(gains, source)
         return gains.replace(**changes) if changes else gains
 
 
 RENDERINGS = {
     r.name: r for r in (
         Rendering("paper", None, None, None, None, None, observer_gain=100.0),
-        Rendering("compensated", "virtual_model", 45.0, 1.0, 0.0, 30.0, observer_gain=200.0),
+        Rendering("compensated", "virtual_model", 45.0, 1.0, 0.0, 30.0, observer_gain=200.0,
+                  lead_force_delay=True),
     )
 }
 

@@ -49,10 +49,12 @@ SCENARIOS = ("free_drag", "trajectory")
 TICK = CONTROL_PERIOD
 
 
-@functools.lru_cache(maxsize=1)
-def measured_envelope() -> AdmittanceEnvelope | None:
-    """``assets/envelope.json`` (made by ``vdc-lab sweep envelope``), None if absent."""
-    path = asset_path("envelope.json")
+@functools.lru_cache(maxsize=4)
+def measured_envelope(rendering: str = "paper") -> AdmittanceEnvelope | None:
+    """The envelope ``vdc-lab sweep envelope [--rendering R]`` measured for a
+    rendering: ``assets/envelope.json`` for the paper's,
+    ``assets/envelope_<rendering>.json`` for another; None if absent."""
+    path = asset_path("envelope.json" if rendering == "paper" else f"envelope_{rendering}.json")
     return load_envelope(path) if path.exists() else None
 
 
@@ -187,17 +189,18 @@ class Simulation:
         self._obs_data = obs_arm.model.createData()
         self._obs_model = obs_arm.model
         self.rendering = rendering(config.rendering)
-        gain = config.observer_gain or self.rendering.observer_gain
+        self._observer_gain = gain = config.observer_gain or self.rendering.observer_gain
         self.observer = MomentumObserver(obs_arm, observer_parameters(config.plant, gain), friction)
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
         gains = (config.gains if config.gains is not None
-                 else VdcGains(envelope=measured_envelope(),
+                 else VdcGains(envelope=measured_envelope(config.rendering),
                                torque_limit=np.array(config.plant.torque_limit)))
-        admittance = self.rendering.admittance(config.admittance)
+        gains = self.rendering.gains(gains, config.force_source)
+        self._wrench_cutoff_hz = gains.wrench_cutoff_hz
+        admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
         self.controller = AdmittanceVdcController(
-            self.arm, self.rendering.gains(gains, config.force_source), admittance,
-            flexible=config.flexible
+            self.arm, gains, admittance, flexible=config.flexible
         )
         self.admittance = admittance
         self.force_source = config.force_source
@@ -255,7 +258,14 @@ class Simulation:
     def set_force_source(self, source: str) -> None:
         """Feed the admittance from ``source`` (one of ``FORCE_SOURCES``)."""
         self.check_force_source(source)
+        changed = source != self.force_source
         self.force_source = source
+        if changed and self.rendering.lead_force_delay:  # the lead follows the force path
+            self.set_admittance(self.admittance)
+
+    def _lead(self, source: str) -> float:
+        """How far ahead the virtual model is tracked for ``source`` [s] (``app.rendering``)."""
+        return self.rendering.force_delay(source, self._observer_gain, self._wrench_cutoff_hz)
 
     def check_force_source(self, source: str) -> None:
         """Raise (``InvalidParameter``, ``RefusedCommand``) unless ``source`` can feed this loop."""
@@ -270,7 +280,7 @@ class Simulation:
 
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """New admittance parameters, in this simulation's rendering (``app.rendering``)."""
-        params = self.rendering.admittance(params)
+        params = self.rendering.admittance(params, self._lead(self.force_source))
         self.controller.set_admittance(params)
         self.admittance = params
 

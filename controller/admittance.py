@@ -55,6 +55,10 @@ Forms
   virtual_tracking_gain``.  When the inner loop tracks, ``x = x_c`` renders
   eq. (18) exactly, and no measured acceleration enters.  Rotation keeps
   the law of eq. (19) (``orientation``).  ``M_d > 0`` is required.
+  With ``virtual_lead = tau > 0`` the law tracks the model's first-order
+  prediction ``tau`` ahead, ``x_c + tau v_c`` and ``v_c + tau a_c``: a force
+  that reaches the model ``tau`` late (an observer's ``1 / K_I``, a
+  filter's group delay) then moves the tool on time at low frequency.
 
 Bumpless parameter changes
 --------------------------
@@ -116,6 +120,10 @@ class AdmittanceParameters:
         form: ``"required_velocity"`` (eq. 19) or ``"virtual_model"``
             (module docstring, "Forms"); the latter needs ``M_d > 0``.
         virtual_tracking_gain: ``k_t`` of the virtual-model form [1/s], > 0.
+        virtual_lead: ``tau`` [s] in [0, 0.05): the virtual-model form tracks
+            the model's state ``tau`` ahead, ``x_c + tau v_c`` and
+            ``v_c + tau a_c``, to cancel a known lag of the force estimate
+            and of the tracking (module docstring, "Forms").
     """
 
     M_d: np.ndarray
@@ -129,6 +137,7 @@ class AdmittanceParameters:
     compliant_axes: tuple[bool, bool, bool] = (True, True, True)
     form: str = "required_velocity"
     virtual_tracking_gain: float = 30.0
+    virtual_lead: float = 0.0
 
     def __post_init__(self) -> None:
         axes = tuple(self.compliant_axes)
@@ -157,6 +166,10 @@ class AdmittanceParameters:
             raise InvalidParameter(f"virtual_tracking_gain must be a finite number > 0 [1/s], "
                                    f"got {k_t!r}")
         object.__setattr__(self, "virtual_tracking_gain", float(k_t))
+        lead = self.virtual_lead
+        if not (isinstance(lead, (int, float)) and np.isfinite(lead) and 0.0 <= lead < 0.05):
+            raise InvalidParameter(f"virtual_lead must be a number in [0, 0.05) [s], got {lead!r}")
+        object.__setattr__(self, "virtual_lead", float(lead))
 
     # Eq. (20), translation.
     @property
@@ -205,7 +218,7 @@ class AdmittanceParameters:
         """A copy with some fields changed (validated again)."""
         fields = {k: getattr(self, k) for k in (
             "M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot", "orientation", "hold_gain",
-            "compliant_axes", "form", "virtual_tracking_gain")}
+            "compliant_axes", "form", "virtual_tracking_gain", "virtual_lead")}
         fields.update(changes)
         return AdmittanceParameters(**fields)
 
@@ -244,13 +257,15 @@ def required_twist(lam, position_error, orientation_error, v_d, w_d, acc_d, acc,
 def virtual_model_step(state, m_d, d_d, k_d, x_d, xd_dot, xd_ddot, force_error, dt) -> None:
     """One tick of the virtual mass-spring-damper (module docstring, "Forms").
 
-    ``state`` (2, 3) rows ``x_c`` [m], ``v_c`` [m/s], advanced in place;
+    ``state`` (3, 3) rows ``x_c`` [m], ``v_c`` [m/s], advanced in place, and
+    ``a_c`` [m/s^2], the acceleration of the step;
     ``m_d, d_d, k_d`` (3,) desired admittance; ``force_error`` = the force part
     of ``f_e - f_d`` (3,) [N]; ``dt`` [s].  Semi-implicit Euler.
     """
     for i in range(3):
         a = xd_ddot[i] + (force_error[i] - d_d[i] * (state[1, i] - xd_dot[i])
                           - k_d[i] * (state[0, i] - x_d[i])) / m_d[i]
+        state[2, i] = a
         state[1, i] += dt * a
         state[0, i] += dt * state[1, i]
 
@@ -285,26 +300,34 @@ class AdmittanceLaw:
         self._t = self.blend_time
         self.current = self._from.copy()
         self._v_r = np.zeros(6)
-        self.virtual_state = np.zeros((2, 3))  # x_c [m], v_c [m/s] of the virtual model
+        self.virtual_state = np.zeros((3, 3))  # x_c [m], v_c [m/s], a_c [m/s^2]
+        self._target = np.zeros((2, 3))  # what the law tracks: x_c, v_c led by virtual_lead
         self._zero3 = np.zeros(3)
 
     def reset_virtual_model(self, x: np.ndarray, v: np.ndarray) -> None:
         """Start the virtual model at the tool position ``x`` [m], velocity ``v`` [m/s]."""
         self.virtual_state[0] = x
         self.virtual_state[1] = v
+        self.virtual_state[2] = 0.0
 
     def virtual_target(self, x_d: np.ndarray, xd_dot: np.ndarray, xd_ddot: np.ndarray,
                        force_error: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Advance the virtual model one tick; returns ``(x_c, v_c, 0)``, the
-        position, velocity and acceleration the law then tracks [m, m/s, m/s^2].
+        """Advance the virtual model one tick; returns ``(x_c + tau v_c, v_c + tau a_c, 0)``
+        (``tau = virtual_lead``), the position, velocity and acceleration the
+        law then tracks [m, m/s, m/s^2].
 
         Args: desired ``x_d`` [m], ``xd_dot`` [m/s], ``xd_ddot`` [m/s^2] and the
         force part of ``f_e - f_d`` [N], all (3,) world axes.
         """
         p = self.params
-        virtual_model_step(self.virtual_state, p.M_d, p.D_d, p.K_d, x_d, xd_dot, xd_ddot,
-                           force_error, self.dt)
-        return self.virtual_state[0], self.virtual_state[1], self._zero3
+        state = self.virtual_state
+        virtual_model_step(state, p.M_d, p.D_d, p.K_d, x_d, xd_dot, xd_ddot, force_error, self.dt)
+        if p.virtual_lead == 0.0:
+            return state[0], state[1], self._zero3
+        target = self._target
+        np.multiply(state[1:3], p.virtual_lead, out=target)
+        target += state[0:2]
+        return target[0], target[1], self._zero3
 
     def set_parameters(self, params: AdmittanceParameters) -> None:
         """Blend toward new parameters (module docstring)."""

@@ -35,15 +35,9 @@ from ``E V_r``.
 Task-space acceleration
 -----------------------
 ``x_ddot`` is the finite difference of the measured tool twist, low-passed
-as in section 5.1 at 5 Hz, but with a **3rd-order** Butterworth by default
-instead of the paper's 4th order: the ``Lambda_b (xd_ddot - x_ddot)`` term
-is a feedback of the filtered acceleration, and with the 4th-order filter's
-phase lag the loop ``s + Lambda_a + Lambda_b s^2 H(s)`` closed through an
-inner loop of 30-100 rad/s bandwidth has poles at about +5 1/s for
-``Lambda_b = 0.2`` (section 5.3); the arm diverged in this simulation.  The
-2nd order is stable at low frequency but passes too much of the 30-40 Hz
-spring modes; the 3rd order is stable on both ends
-(``task_acceleration_filter_order`` selects it).
+as in section 5.1 at 5 Hz, with a 3rd-order Butterworth by default instead
+of the paper's 4th order (``task_acceleration_filter_order``; why: README,
+"Where we depart from the paper").
 
 Cost of a tick
 --------------
@@ -55,22 +49,18 @@ filters, ``FlexibleJointController`` and ``adaptation.project_step``.  The
 Jacobian is the chain's own (eq. 3): no pinocchio call per tick
 (``vdc-lab bench`` reports the cost).
 
-Gains (``VdcGains``), tuned on the flexible MuJoCo plant
---------------------------------------------------------
-Link-side feedback acts on the links through the springs (non-collocated):
-a link gain far above the link's inertia times ~40 1/s makes a light link
-(joint 7: 0.0014 kg m^2 behind 7.1 kN m/rad) oscillate.  Hence ``K_Bi``
-and ``K_O`` default to ``velocity_bandwidth * diag(M_A)`` (30 1/s) and
-``k_vq`` is small on the wrist, while the collocated motor-side gains
-``k_vphi``, ``k_pphi`` do most of the work.  Each link/object inertial
-parameter gets ``rho_g = rate * h_g^2`` with ``h_g`` the half-width of its
-box: in coordinates normalised by the bounds the gradient law is isotropic,
-so one ``rate`` per body type is enough.
+Gains (``VdcGains``)
+--------------------
+Link-side feedback acts on the links through the springs (non-collocated),
+so ``K_Bi`` and ``K_O`` default to ``velocity_bandwidth * diag(M_A)`` and
+the collocated motor-side gains ``k_vphi``, ``k_pphi`` do most of the work.
+Each link/object inertial parameter gets ``rho_g = rate * h_g^2`` with
+``h_g`` the half-width of its box: in coordinates normalised by the bounds
+the gradient law is isotropic, so one ``rate`` per body type is enough.
+How they were tuned: README, "Where we depart from the paper".
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -85,34 +75,12 @@ from .joint_limits import JointLimitParameters
 from .model import GRAVITY_UP, ArmModel
 from .rigid_body import mass_matrix
 from .state_filter import StateVariableFilter
+from .inputs import checked_inputs, checked_state, readonly
+from .realizable import check_realizable
 from .vdc import VdcChain, power_flow_names
 
 
 N = 7
-
-
-def _state(name: str, value, n: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (n,):
-        raise InvalidParameter(f"{name} must have shape ({n},), got {arr.shape}")
-    # One reduction instead of isfinite + all: NaN and inf propagate into the sum.
-    if not math.isfinite(arr.sum()):
-        raise InvalidParameter(f"{name} must be finite, got {arr}")
-    return arr
-
-
-def _inputs(specs) -> list[np.ndarray]:
-    """Shape-check every ``(name, value, n)`` and test finiteness once for all."""
-    arrays = []
-    for name, value, n in specs:
-        arr = np.asarray(value, dtype=float)
-        if arr.shape != (n,):
-            raise InvalidParameter(f"{name} must have shape ({n},), got {arr.shape}")
-        arrays.append(arr)
-    if not math.isfinite(np.concatenate(arrays).sum()):
-        for (name, _, n), arr in zip(specs, arrays):
-            _state(name, arr, n)
-    return arrays
 
 
 #: Names and sizes of ``update``'s vector inputs, in argument order.
@@ -120,11 +88,6 @@ _UPDATE_INPUTS = (("q", N), ("dq", N), ("phi", N), ("dphi", N), ("f_e", 6), ("f_
                   ("x_d", 3), ("xd_dot", 3), ("xd_ddot", 3))
 _UPDATE_SIZES = tuple(n for _, n in _UPDATE_INPUTS)
 
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    v = a.view()
-    v.flags.writeable = False
-    return v
 
 
 class AdmittanceVdcController:
@@ -256,15 +219,15 @@ class AdmittanceVdcController:
         The desired orientation becomes the tool orientation at ``q``; the
         reference posture of the null-space term becomes ``q``.
         """
-        q = _state("q", q, N)
-        dq = _state("dq", dq, N)
-        _state("phi", phi, N)
-        _state("dphi", dphi, N)
+        q = checked_state("q", q, N)
+        dq = checked_state("dq", dq, N)
+        checked_state("phi", phi, N)
+        checked_state("dphi", dphi, N)
         ch = self.chain
         ch.kinematics(q)
         self._wrench_primed = False
         self.R_d = ch.tool_rotation.copy()
-        self.x_d = ch.tool_position.copy() if x_d is None else _state("x_d", x_d, 3).copy()
+        self.x_d = ch.tool_position.copy() if x_d is None else checked_state("x_d", x_d, 3).copy()
         self._q_ref[:] = q
         self._dq_r[:] = 0.0
         if not keep_estimates:
@@ -292,44 +255,9 @@ class AdmittanceVdcController:
         self._reset_done = True
 
     def check_admittance(self, params: AdmittanceParameters) -> None:
-        """Refuse an admittance this inner loop cannot realize (``VdcGains``).
-
-        Raises ``VdcError`` naming the axis and the limit; changes nothing.
-        Pure and cheap: callers in other threads may call it before posting.
-        """
-        if not isinstance(params, AdmittanceParameters):
-            raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
-        g = self.gains
-        # Axes the measured envelope covers are judged by it (after these checks).
-        hand = np.array([g.envelope is None or a not in g.envelope.covers for a in "xyz"])
-        checks = [
-            ("D_d", params.D_d, hand & (params.D_d < g.min_damping),
-             f"must be >= {g.min_damping:g} N s/m (lower damping lets a push run away)"),
-            ("K_d / D_d", params.Lambda_a, hand & (params.Lambda_a > g.max_lambda_a),
-             f"= Lambda_a must be <= {g.max_lambda_a:g} 1/s (stiffer saturates the motors)"),
-            ("M_d / D_d", params.Lambda_b,
-             hand & (params.Lambda_b > g.max_lambda_b) & (params.form != "virtual_model"),
-             f"= Lambda_b must be <= {g.max_lambda_b:g} s (the filtered-acceleration "
-             "feedback goes unstable beyond)"),
-        ]
-        if params.orientation == "compliant":
-            axes = np.array(params.compliant_axes)
-            checks += [
-                ("D_rot", params.D_rot, axes & (params.D_rot < g.min_rotational_damping),
-                 f"must be >= {g.min_rotational_damping:g} N m s/rad"),
-                ("K_rot / D_rot", params.K_rot / params.D_rot,
-                 axes & (params.K_rot / params.D_rot > g.max_lambda_a),
-                 f"must be <= {g.max_lambda_a:g} 1/s"),
-                ("M_rot / D_rot", params.M_rot / params.D_rot,
-                 axes & (params.M_rot / params.D_rot > g.max_lambda_b),
-                 f"must be <= {g.max_lambda_b:g} s"),
-            ]
-        for name, values, bad, rule in checks:
-            if np.any(bad):
-                axis = "xyz"[int(np.flatnonzero(bad)[0])]
-                raise InvalidParameter(f"{name} on {axis} is {float(values[int(np.flatnonzero(bad)[0])]):.4g}; {rule}")
-        if g.envelope is not None:
-            g.envelope.check(params)
+        """Refuse an admittance this inner loop cannot realize
+        (``controller.realizable.check_realizable``); changes nothing."""
+        check_realizable(params, self.gains)
 
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """New M_d, D_d, K_d (and orientation settings), blended bumplessly.
@@ -354,7 +282,7 @@ class AdmittanceVdcController:
 
     def set_posture_reference(self, q_ref: np.ndarray) -> None:
         """Reference posture of the null-space term [rad] (7,)."""
-        self._q_ref[:] = _state("q_ref", q_ref, N)
+        self._q_ref[:] = checked_state("q_ref", q_ref, N)
 
     # ------------------------------------------------------------------ tick
     def update(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d=None,
@@ -386,7 +314,7 @@ class AdmittanceVdcController:
                 and type(xd_dot) is nd and type(xd_ddot) is nd
                 and _vectors_ok(arrays, _UPDATE_SIZES)):
             # Not plain finite vectors: convert, and raise naming the bad one.
-            q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot = _inputs(
+            q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot = checked_inputs(
                 [(name, a, n) for (name, n), a in zip(_UPDATE_INPUTS, arrays)])
         self.x_d = x_d
         if self._wrench_filter is not None:
@@ -467,67 +395,67 @@ class AdmittanceVdcController:
     @property
     def power_flow_array(self) -> np.ndarray:
         """The same as an array, ordered as ``power_flow_names``."""
-        return _readonly(self._power)
+        return readonly(self._power)
 
     @property
     def kf_hat(self) -> np.ndarray:
         """Adapted joint stiffness (7,) [N m/rad]."""
-        return _readonly(self.joints.kf_hat)
+        return readonly(self.joints.kf_hat)
 
     @property
     def theta_a_hat(self) -> np.ndarray:
         """Adapted link-side friction ``[f_vq, f_cq]`` (7, 2)."""
-        return _readonly(self.joints.theta_a_hat)
+        return readonly(self.joints.theta_a_hat)
 
     @property
     def theta_b_hat(self) -> np.ndarray:
         """Adapted motor-side ``[I_m, f_vphi, f_cphi]`` (7, 3)."""
-        return _readonly(self.joints.theta_b_hat)
+        return readonly(self.joints.theta_b_hat)
 
     @property
     def theta_links_hat(self) -> np.ndarray:
         """Adapted inertial parameters of links 1..7 (7, 13) (eq. 29 order)."""
-        return _readonly(self._theta[:N])
+        return readonly(self._theta[:N])
 
     @property
     def theta_object_hat(self) -> np.ndarray:
         """Adapted inertial parameters of the object (13,)."""
-        return _readonly(self._theta[N])
+        return readonly(self._theta[N])
 
     @property
     def required_tool_velocity(self) -> np.ndarray:
         """Required tool twist ``[xr_dot; w_r]`` of eq. (19), world axes (6,)."""
-        return _readonly(self._twist_r)
+        return readonly(self._twist_r)
 
     @property
     def tool_position(self) -> np.ndarray:
         """Tool position x in world [m] (3,), from the controller's kinematics."""
-        return _readonly(self.chain.tool_position)
+        return readonly(self.chain.tool_position)
 
     @property
     def tool_rotation(self) -> np.ndarray:
         """World rotation of {E} (3, 3)."""
-        return _readonly(self.chain.tool_rotation)
+        return readonly(self.chain.tool_rotation)
 
     @property
     def tool_acceleration(self) -> np.ndarray:
         """Filtered measured ``[x_ddot; al]`` (6,) used by (19)."""
-        return _readonly(self._acc)
+        return readonly(self._acc)
 
     @property
     def required_joint_velocity(self) -> np.ndarray:
         """``dq_r`` of the last tick (7,) [rad/s]."""
-        return _readonly(self._dq_r)
+        return readonly(self._dq_r)
 
     @property
     def required_joint_position(self) -> np.ndarray:
         """``q_ir``, the integral of ``dq_r`` (7,) [rad] (see ``controller.flexible_joint``)."""
-        return _readonly(self.joints.q_r)
+        return readonly(self.joints.q_r)
 
     @property
     def tau_tid(self) -> np.ndarray:
         """Desired joint (spring) torque of eq. (38) (7,) [N m]."""
-        return _readonly(self.joints.tau_tid)
+        return readonly(self.joints.tau_tid)
 
     def parameters_within_bounds(self) -> bool:
         """True if every adapted parameter is inside its bounds."""

@@ -187,11 +187,32 @@ def test_virtual_model_form_tracks_the_model_with_the_tracking_gain_only():
     np.testing.assert_allclose(lam[:, 3:], AdmittanceParameters(**SECTION53).lambdas()[:, 3:])
 
 
+def test_the_virtual_model_is_tracked_ahead_by_its_lead():
+    # x_c + tau v_c and v_c + tau a_c: a first-order prediction of the model tau later.
+    tau, dt = 0.005, 1e-3
+    plain = AdmittanceLaw(AdmittanceParameters(**SECTION53, form="virtual_model"), dt=dt)
+    led = AdmittanceLaw(AdmittanceParameters(**SECTION53, form="virtual_model", virtual_lead=tau),
+                        dt=dt)
+    zero, push = np.zeros(3), np.array([0.0, 0.0, 10.0])
+    for law in (plain, led):
+        law.reset_virtual_model(zero, zero)
+    for _ in range(200):
+        x0, v0, _ = plain.virtual_target(zero, zero, zero, push)
+        x1, v1, _ = led.virtual_target(zero, zero, zero, push)
+        a_c = plain.virtual_state[2].copy()
+        np.testing.assert_allclose(x1, x0 + tau * v0, atol=1e-15)
+        np.testing.assert_allclose(v1, v0 + tau * a_c, atol=1e-15)
+    assert v0[2] > 0 and x1[2] > x0[2]  # ahead along the push
+
+
 @pytest.mark.parametrize("changes, field", [
     (dict(form="integrated"), "form"),
     (dict(form="virtual_model", M_d=[0.0, 1.0, 1.0]), "M_d"),
     (dict(form="virtual_model", virtual_tracking_gain=0.0), "virtual_tracking_gain"),
     (dict(virtual_tracking_gain=float("nan")), "virtual_tracking_gain"),
+    (dict(virtual_lead=-0.001), "virtual_lead"),
+    (dict(virtual_lead=0.05), "virtual_lead"),
+    (dict(virtual_lead=float("nan")), "virtual_lead"),
 ])
 def test_bad_admittance_forms_are_refused_naming_the_field(changes, field):
     args = dict(SECTION53)

@@ -76,6 +76,18 @@ PINS = {
     # of the full run only, this round).
     "frf section53 truth z dB": Pin(2.8, 3.5, (2.8, 2.8)),
     "frf section53 truth z deg": Pin(60.0, 68.0, (60.0, 60.0)),
+    # Compensated rendering (app/rendering.py), stiff set, free space,
+    # observer-fed: the worst line over 0.1-3 Hz and x, y, z [dB], [deg]
+    # (issue 14's target, 1 dB and 5 deg, is the limit).
+    "frf compensated stiff observer dB": Pin(0.74, 1.0, (0.74, 0.85)),
+    "frf compensated stiff observer deg": Pin(4.75, 5.0, (4.31, 4.77)),
+    # Compensated rendering, Table 3 over every window: worst error [%].
+    "table3 compensated spread sensor M %": Pin(17.9, 19.5, (17.9, 17.9)),
+    "table3 compensated spread sensor D %": Pin(12.9, 14.5, (12.8, 12.9)),
+    "table3 compensated spread sensor K %": Pin(4.0, 4.6, (4.0, 4.0)),
+    "table3 compensated spread observer M %": Pin(21.5, 23.5, (21.4, 21.9)),
+    "table3 compensated spread observer D %": Pin(12.9, 14.5, (12.6, 13.1)),
+    "table3 compensated spread observer K %": Pin(4.2, 5.0, (4.2, 4.5)),
 }
 
 
@@ -231,14 +243,16 @@ def test_the_report_cannot_be_rebuilt_from_a_folder_without_summaries(tmp_path, 
 
 
 def test_the_compensated_rendering_meets_the_frf_target_to_2p5_hz_on_the_stiff_set(tmp_path):
-    # README, "The compensated rendering": observer-fed, free space, seed 0
-    # measured 3.1 / 2.9 / 3.3 Hz (paper rendering: 0.1 / 0.0 / 0.0 Hz).
+    # README, "The compensated rendering": observer-fed, free space, seeds 0-2
+    # measured 2.9-4.5 Hz on every axis (paper rendering: 0.0-0.1 Hz).
     from app.experiments import frf
 
     summary = frf.run(str(tmp_path), seed=SEED, sets=["stiff"], conditions=["free", "held"],
                       sources=["observer"], workers=1, rendering="compensated")
     assert summary["rendering"] == "compensated"
     run = summary["runs"]["stiff"]["free"]["observer"]
+    check_pin("frf compensated stiff observer dB", max(run[a]["max_abs_db_to_3hz"] for a in "xyz"))
+    check_pin("frf compensated stiff observer deg", max(run[a]["max_abs_deg_to_3hz"] for a in "xyz"))
     for axis in "xyz":
         assert run[axis]["valid_up_to_hz"] >= 2.5, (axis, run[axis]["valid_up_to_hz"])
         fit = run[axis]["fit"]
@@ -246,3 +260,24 @@ def test_the_compensated_rendering_meets_the_frf_target_to_2p5_hz_on_the_stiff_s
     held = summary["runs"]["stiff"]["held"]["observer"]
     assert held["x"]["limit_up_to_hz"] >= 2.5 and held["z"]["limit_up_to_hz"] >= 2.5
     assert run.get("saturated_tick_fraction", 0.0) < 0.001
+
+
+def test_table3_with_the_compensated_rendering_holds_its_readme_spread(tmp_path):
+    from app.experiments import contact
+    from app.tools.identify import load_observer_model
+
+    summary = contact.run(str(tmp_path), seed=SEED, observer_model=load_observer_model(),
+                          rendering="compensated")
+    assert summary["rendering"] == "compensated"
+    for src in ("sensor", "observer"):
+        run = summary["runs"][src]
+        spread = run["table3_spread"]["spread"]
+        for p in ("M", "D", "K"):
+            check_pin(f"table3 compensated spread {src} {p} %", spread[p]["max_error_pct"])
+        # The medians sit near the desired 40 / 200 / 1200 (README), and the
+        # single window of the first version meets issue 14's targets.
+        assert abs(spread["K"]["median"] - 1200.0) < 24.0
+        one = run["table3"]["error_pct"]
+        assert one["M"] < 5.0 and one["D"] < 2.5 and one["K"] < 1.0, one
+        assert max(run["chatter_band_rms_per_contact"]) < 0.5
+        assert run["max_y_error_in_contact"] < 1e-3

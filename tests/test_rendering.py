@@ -32,6 +32,15 @@ def test_the_compensated_rendering_tracks_a_virtual_model_and_compensates_the_wr
     # A later admittance (a slider, a preset) keeps the rendering's form.
     sim.set_admittance(section53_admittance().replace(K_d=(1e4, 1e4, 1e3)))
     assert sim.controller.admittance.params.form == "virtual_model"
+    # Tracked ahead by the force path's delay: the observer's 1 / K_I here,
+    # nothing from the ground truth, the 30 Hz filter's group delay from the sensor.
+    assert sim.controller.admittance.params.virtual_lead == pytest.approx(1.0 / 200.0)
+    sim.set_force_source("truth")
+    assert sim.controller.admittance.params.virtual_lead == 0.0
+    fed = Simulation(SimulationConfig(rendering="compensated", force_source="sensor"))
+    assert fed.controller.gains.wrench_cutoff_hz == 30.0
+    assert fed.controller.admittance.params.virtual_lead == pytest.approx(
+        np.sqrt(2.0) / (2 * np.pi * 30.0))
     # The configuration's own observer gain wins over the rendering's.
     sim = Simulation(SimulationConfig(rendering="compensated", observer_gain=150.0))
     assert sim.observer.params.gain == pytest.approx(150.0)
@@ -84,3 +93,27 @@ def test_a_compensated_loop_refuses_to_switch_to_the_sensor_and_keeps_its_source
     paper = Simulation(SimulationConfig(force_source="observer"))
     paper.set_force_source("sensor")  # the paper rendering filters every source alike
     assert paper.force_source == "sensor"
+
+
+def test_a_sweep_run_names_a_rendering_other_than_the_papers_in_its_key():
+    from app.tools.sweep.scenario import RunSpec
+
+    paper = RunSpec("z", 200.0, 0.2, 6.0, 0.0, 0)
+    compensated = RunSpec("z", 200.0, 0.2, 6.0, 0.0, 0, rendering="compensated")
+    assert "|r=" not in paper.key  # the paper envelope's resume keys are unchanged
+    assert compensated.key == paper.key + "|r=compensated"
+    with pytest.raises(InvalidParameter, match="rendering must be one of"):
+        RunSpec("z", 200.0, 0.2, 6.0, 0.0, 0, rendering="fast")
+
+
+def test_the_compensated_loop_reads_its_own_measured_envelope_and_needs_a_mass():
+    from app.simulation import measured_envelope
+
+    sim = Simulation(SimulationConfig(rendering="compensated"))
+    assert measured_envelope("compensated") is not None
+    assert sim.controller.gains.envelope is measured_envelope("compensated")
+    assert sim.controller.gains.envelope is not measured_envelope("paper")
+    before = sim.controller.admittance.params
+    with pytest.raises(InvalidParameter, match="M_d must be > 0"):
+        sim.set_admittance(section53_admittance().replace(M_d=(0.0, 0.0, 0.0)))
+    assert sim.controller.admittance.params is before  # unharmed

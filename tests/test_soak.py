@@ -100,3 +100,16 @@ def test_a_fault_entry_says_what_the_loop_was_doing():
     finally:
         loop.stop()
     assert text == "free_drag, observer, no drag, free, z M/D/K = 12.5/125/0"
+
+
+def test_a_compensated_soak_counts_refused_sensor_switches_and_stays_ok(tmp_path):
+    # The compensated rendering keeps the F/T sensor apart (app/rendering.py):
+    # a switch to or from it is refused, counted, and harms nothing.
+    path = tmp_path / "c.json"
+    assert main(["soak", "--minutes", "0.3", "--seed", "2", "--rendering", "compensated",
+                 "--json", str(path)]) == 0
+    report = json.loads(path.read_text())
+    assert report["ok"] and report["exceptions"] == [] and report["divergences"] == 0
+    # Seed 2 switches scenario (and source) 5 times; one switch touches the sensor.
+    assert report["scenario_switches"] >= 3
+    assert report["source_refusals"] >= 1

@@ -21,6 +21,8 @@ def status_markdown(snap, *, paused: bool, realtime=None, error: str | None = No
         f"p99 **{snap.tick_p99_us:.0f} µs** · real-time factor **{snap.real_time_factor:.2f}** · "
         f"t = {snap.t:.2f} s" + (" · **paused**" if paused else ""),
     ]
+    if snap.rendering != "paper":
+        parts.append(f"rendering: **{snap.rendering}** (`app/rendering.py`)")
     if snap.missed_deadlines:
         parts.append(f"missed deadlines: {snap.missed_deadlines}")
     if realtime is not None:

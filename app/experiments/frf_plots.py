@@ -30,8 +30,12 @@ def plot_bode(adm_set, condition: str, runs: dict):
             label = f"{source} (|err| <= 1 dB, 5 deg to {r['valid_up_to_hz']:.1f} Hz)"
             mag_ax.semilogx(r["frequency_hz"], 20 * np.log10(np.abs(h)), marker, color=color,
                             ms=4, mfc="none", label=label)
-            ph_ax.semilogx(r["frequency_hz"], np.rad2deg(np.angle(h)), marker, color=color,
-                           ms=4, mfc="none")
+            # Drawn as the desired phase plus the (wrapped) error, so a line
+            # near -180 deg does not jump to +180.
+            f = np.asarray(r["frequency_hz"])
+            desired = admittance_response(f, adm_set.M_d[a], adm_set.D_d[a], adm_set.K_d[a])
+            phase = np.rad2deg(np.angle(desired) + np.angle(h / desired))
+            ph_ax.semilogx(f, phase, marker, color=color, ms=4, mfc="none")
         mag_ax.set_title(f"{name}: M {adm_set.M_d[a]:g}, D {adm_set.D_d[a]:g}, K {adm_set.K_d[a]:g}")
         mag_ax.legend(fontsize=7)
         ph_ax.set_xlabel("frequency [Hz]")

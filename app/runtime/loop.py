@@ -339,6 +339,7 @@ class ControlLoop:
             power_flows=dict(sim.controller.power_flows),
             admittance=sim.admittance,
             force_source=sim.force_source,
+            rendering=sim.rendering.name,
             scenario=sim.scenario,
             obstacle_enabled=bool(sim.plant.obstacle_enabled),
             obstacle_height=float(sim.plant.obstacle_height),

@@ -21,6 +21,7 @@ class Snapshot:
     ``link_poses`` are the simulated arm's link frames (4x4, world), i.e.
     where the robot is, even while a sensor fault corrupts ``q``.
     ``fault`` is the reason of the current fault hold, None while running.
+    ``rendering`` names how the admittance is rendered (``app.rendering``).
     """
 
     t: float
@@ -55,6 +56,7 @@ class Snapshot:
     injected_faults: tuple[str, ...] = ()
     longest_miss_burst: int = 0
     dropped_ticks: int = 0
+    rendering: str = "paper"
 
 
 class LinkPoses:

@@ -62,6 +62,7 @@ class SoakReport:
     ticks: int = 0
     nan_checks_failed: int = 0
     exceptions: list[str] = field(default_factory=list)
+    source_refusals: int = 0
     faults: list[str] = field(default_factory=list)
     divergences: int = 0
     joint_limit_holds: int = 0
@@ -298,7 +299,10 @@ def _random_event(loop: ControlLoop, rng: np.random.Generator, report: SoakRepor
     elif event < 0.10:
         report.scenario_switches += 1
         loop.set_scenario(str(rng.choice(["free_drag", "trajectory"])))
-        loop.set_force_source(str(rng.choice(["observer", "sensor", "truth"])))
+        try:
+            loop.set_force_source(str(rng.choice(["observer", "sensor", "truth"])))
+        except RefusedCommand:  # the compensated rendering keeps the sensor apart
+            report.source_refusals += 1
     elif event < 0.12:
         report.obstacle_changes += 1
         z = snap.tool_position[2] - rng.uniform(0.0, 0.06)

@@ -16,6 +16,7 @@ Writes into ``out``:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import os
@@ -135,17 +136,24 @@ def summarize(grid: EnvelopeGrid, points: list[dict], verdict: np.ndarray, throu
 def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str | None = None,
                        workers: int | None = None, assets_path: str | None = None,
                        progress: bool = True, limit: int | None = None,
-                       command: str = "vdc-lab sweep envelope") -> dict | None:
-    """Run (or resume) the sweep and write its outputs (module docstring).
+                       command: str = "vdc-lab sweep envelope",
+                       rendering: str = "paper") -> dict | None:
+    """Run (or resume) the sweep and write its outputs (module docstring), every
+    run with the admittance rendered as ``rendering`` (``app.rendering``).
 
     Returns the summary, or None if ``limit`` stopped it before the end.
     """
     from .maps import plot_maps
 
     grid = grid or EnvelopeGrid()
+    from app.rendering import rendering as named_rendering
+
+    if named_rendering(rendering).form == "virtual_model" and 0.0 in grid.Lambda_b:
+        # A virtual model needs a mass: M_d = 0 is refused before any run.
+        grid = dataclasses.replace(grid, Lambda_b=tuple(lb for lb in grid.Lambda_b if lb > 0))
     os.makedirs(out, exist_ok=True)
     start_ray(address, workers)
-    specs = grid.specs()
+    specs = [dataclasses.replace(s, rendering=rendering) for s in grid.specs()]
     records, throughput = run_tasks(envelope_task, [s.to_dict() for s in specs],
                                     [s.key for s in specs], os.path.join(out, "runs.jsonl"),
                                     desc=f"envelope {grid.axis}", progress=progress, limit=limit)

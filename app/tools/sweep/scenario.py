@@ -77,6 +77,7 @@ class RunSpec:
             the plant's surface is horizontal).
         seed: model-error and sensor-noise seed of the plant, >= 0.
         time_scale: all phases scaled by this factor [-], > 0.
+        rendering: how the admittance is rendered (``app.rendering``).
     """
 
     axis: str
@@ -86,6 +87,7 @@ class RunSpec:
     stiffness: float
     seed: int
     time_scale: float = 1.0
+    rendering: str = "paper"
 
     def __post_init__(self) -> None:
         put = functools.partial(object.__setattr__, self)
@@ -96,6 +98,9 @@ class RunSpec:
         put("stiffness", finite_number(self.stiffness, "surface stiffness [N/m]", 0.0, 2e5))
         put("seed", whole_number(self.seed, "seed", 0))
         put("time_scale", finite_number(self.time_scale, "time_scale", 0.0, 10.0, low_open=True))
+        from app.rendering import rendering
+
+        rendering(self.rendering)
         if self.stiffness > 0 and self.axis != "z":
             raise InvalidParameter(f"a surface exists only for axis 'z' (the plant's obstacle is "
                                    f"horizontal); got axis {self.axis!r} with {self.stiffness:g} N/m")
@@ -111,8 +116,9 @@ class RunSpec:
     @property
     def key(self) -> str:
         """A string naming the run, unique within a sweep (resume uses it)."""
-        return (f"{self.axis}|D={self.D_d:.6g}|Lb={self.Lambda_b:.6g}|La={self.Lambda_a:.6g}"
-                f"|k={self.stiffness:.6g}|s={self.seed}|ts={self.time_scale:.6g}")
+        key = (f"{self.axis}|D={self.D_d:.6g}|Lb={self.Lambda_b:.6g}|La={self.Lambda_a:.6g}"
+               f"|k={self.stiffness:.6g}|s={self.seed}|ts={self.time_scale:.6g}")
+        return key if self.rendering == "paper" else f"{key}|r={self.rendering}"
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -205,7 +211,8 @@ def build_simulation(spec: RunSpec):
     plant = dataclasses.replace(load_default_plant_parameters(), model_error_seed=spec.seed,
                                 noise_seed=spec.seed)
     config = SimulationConfig(plant=plant, admittance=base.replace(M_d=M_d, D_d=D_d, K_d=K_d),
-                              gains=VdcGains(**SWEEP_GAINS_LIMITS), force_source="observer")
+                              gains=VdcGains(**SWEEP_GAINS_LIMITS), force_source="observer",
+                              rendering=spec.rendering)
     return Simulation(config, observer_model=_observer_model())
 
 
