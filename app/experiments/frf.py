@@ -71,8 +71,10 @@ class AdmittanceSet:
                                     K_d=np.multiply(self.K_d, scale))
 
 
-#: Across the realizable range (``assets/envelope.json``; the light set's K_d/D_d
-#: of 5 1/s at D_d = 50 N s/m limit-cycled against the 20 kN/m surface, 2 1/s is stable).
+#: Across the realizable range (``assets/envelope.json`` and
+#: ``assets/envelope_compensated.json``: the light set's K_d/D_d of 5 1/s at
+#: D_d = 50 N s/m limit-cycled against the 20 kN/m surface, 2 1/s is stable;
+#: its M_d/D_d of 0.05 s is the smallest the compensated rendering's sweep measured).
 #: The force RMS moves the tool by a few mm where the set is soft and a few
 #: tenths of a mm where it is stiff, and keeps the peak force under ~60 N.
 ADMITTANCE_SETS = {
@@ -85,8 +87,8 @@ ADMITTANCE_SETS = {
         AdmittanceSet("stiff", "stiff: Lambda_a = 40 1/s, Lambda_b = 0.1 s",
                       (40.0, 40.0, 40.0), (400.0, 400.0, 400.0), (16000.0, 16000.0, 16000.0),
                       (15.0, 15.0, 10.0)),
-        AdmittanceSet("light", "light: D_d = 50 N s/m, Lambda_b = 0.04 s, Lambda_a = 2 1/s",
-                      (2.0, 2.0, 2.0), (50.0, 50.0, 50.0), (100.0, 100.0, 100.0), (1.5, 1.5, 1.5)),
+        AdmittanceSet("light", "light: D_d = 50 N s/m, Lambda_b = 0.05 s, Lambda_a = 2 1/s",
+                      (2.5, 2.5, 2.5), (50.0, 50.0, 50.0), (100.0, 100.0, 100.0), (1.5, 1.5, 1.5)),
     )
 }
 
