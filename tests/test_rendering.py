@@ -117,3 +117,12 @@ def test_the_compensated_loop_reads_its_own_measured_envelope_and_needs_a_mass()
     with pytest.raises(InvalidParameter, match="M_d must be > 0"):
         sim.set_admittance(section53_admittance().replace(M_d=(0.0, 0.0, 0.0)))
     assert sim.controller.admittance.params is before  # unharmed
+
+
+def test_a_virtual_model_envelope_sweeps_small_mass_ratios_instead_of_none():
+    from app.tools.sweep.envelope_sweep import grid_for_rendering
+    from app.tools.sweep.grid import EnvelopeGrid
+
+    grid = EnvelopeGrid()
+    assert grid_for_rendering(grid, "paper") is grid
+    assert grid_for_rendering(grid, "compensated").Lambda_b == (0.01, 0.02, 0.05, 0.1, 0.2, 0.4)

@@ -36,15 +36,15 @@ SLIDER_LABELS = [
 ] + ["M_rot [kg m²]", "D_rot [N m s/rad]", "K_rot [N m/rad]"]
 
 
-def start_app():
-    """The real control loop on its thread (with ``vdc-lab``'s settings) and
-    the dashboard on a free port."""
+def start_app(rendering: str = "paper"):
+    """The real control loop on its thread (with ``vdc-lab``'s settings, the
+    admittance rendered as ``rendering``) and the dashboard on a free port."""
     if ROOT not in sys.path:
         sys.path.insert(0, ROOT)
     from app.dashboard import Dashboard, dashboard_loop_config
     from app.runtime.loop import ControlLoop
 
-    loop = ControlLoop(dashboard_loop_config())
+    loop = ControlLoop(dashboard_loop_config(rendering=rendering))
     loop.start()
     dash = Dashboard(loop, port=0)
     dash.start()
@@ -245,3 +245,24 @@ def write_readme_screenshot(path: str = os.path.join(ROOT, "static", "dashboard.
 
 if __name__ == "__main__":
     print(write_readme_screenshot(*sys.argv[1:2]))
+
+
+def test_a_compensated_dashboard_names_its_rendering_and_a_slider_still_reaches_the_controller():
+    # `vdc-lab --rendering compensated` (app/rendering.py): the page says so,
+    # and a slider change arrives in the virtual-model form.
+    chromium = chromium_path()
+    if chromium is None:
+        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    loop, dash = start_app("compensated")
+    try:
+        with sync_playwright() as p:
+            page = open_page(p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS),
+                             dash.url, TEST_VIEWPORT, TEST_SCALE)
+            page.get_by_text("compensated").first.wait_for()
+            slider_number_input(page, "D_d z [N s/m]").fill("200")
+            wait_until(lambda: loop.snapshot().admittance.D_d[2] == 200.0, what="D_d z = 200")
+            assert loop.sim.controller.admittance.params.form == "virtual_model"
+    finally:
+        dash.stop()
+        loop.stop()

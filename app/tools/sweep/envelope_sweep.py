@@ -133,6 +133,27 @@ def summarize(grid: EnvelopeGrid, points: list[dict], verdict: np.ndarray, throu
     return summary, "\n".join(lines) + "\n"
 
 
+#: M_d/D_d [s] a virtual-model rendering sweeps instead of 0.
+VIRTUAL_MODEL_SMALL_LAMBDA_B = (0.01, 0.02)
+
+
+def grid_for_rendering(grid: EnvelopeGrid, rendering: str) -> EnvelopeGrid:
+    """``grid`` as ``rendering`` (``app.rendering``) can run it.
+
+    A virtual model needs a mass (M_d = 0 is refused before any run), so for
+    a virtual-model rendering ``VIRTUAL_MODEL_SMALL_LAMBDA_B`` take the place
+    of M_d/D_d = 0: a damping raised at a small M_d then stays inside the
+    swept range.
+    """
+    from app.rendering import rendering as named_rendering
+
+    if named_rendering(rendering).form != "virtual_model" or 0.0 not in grid.Lambda_b:
+        return grid
+    light = tuple(lb for lb in VIRTUAL_MODEL_SMALL_LAMBDA_B if lb not in grid.Lambda_b)
+    return dataclasses.replace(grid, Lambda_b=tuple(sorted(
+        light + tuple(lb for lb in grid.Lambda_b if lb > 0))))
+
+
 def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str | None = None,
                        workers: int | None = None, assets_path: str | None = None,
                        progress: bool = True, limit: int | None = None,
@@ -145,12 +166,7 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
     """
     from .maps import plot_maps
 
-    grid = grid or EnvelopeGrid()
-    from app.rendering import rendering as named_rendering
-
-    if named_rendering(rendering).form == "virtual_model" and 0.0 in grid.Lambda_b:
-        # A virtual model needs a mass: M_d = 0 is refused before any run.
-        grid = dataclasses.replace(grid, Lambda_b=tuple(lb for lb in grid.Lambda_b if lb > 0))
+    grid = grid_for_rendering(grid or EnvelopeGrid(), rendering)
     os.makedirs(out, exist_ok=True)
     start_ray(address, workers)
     specs = [dataclasses.replace(s, rendering=rendering) for s in grid.specs()]
