@@ -259,7 +259,16 @@ def test_the_compensated_rendering_meets_the_frf_target_to_2p5_hz_on_the_stiff_s
         assert abs(fit["M"] - 40.0) < 4.0 and abs(fit["K"] - 16000.0) < 1000.0, (axis, fit)
     held = summary["runs"]["stiff"]["held"]["observer"]
     assert held["x"]["limit_up_to_hz"] >= 2.5 and held["z"]["limit_up_to_hz"] >= 2.5
-    assert run.get("saturated_tick_fraction", 0.0) < 0.001
+    assert run["saturated_tick_fraction"] < 0.001
+    # The force the admittance read follows the true force at the lowest lines.
+    assert abs(run["x"]["force_read_db"][0]) < 0.5 and abs(run["x"]["force_read_deg"][0]) < 3.0
+    # The report names the rendering, the held arm and the force read.
+    from app.experiments.report_sections import frf_lines
+
+    text = "\n".join(frf_lines(summary, prefix=""))
+    for needle in ("the compensated rendering", "The held arm", "| stiff | observer |",
+                   "The force the admittance read"):
+        assert needle in text, needle
 
 
 def test_table3_with_the_compensated_rendering_holds_its_readme_spread(tmp_path):
