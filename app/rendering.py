@@ -40,6 +40,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
@@ -61,6 +63,9 @@ class Rendering:
         observer_gain: the momentum observer's ``K_I`` [1/s] when the
             configuration gives none.
         lead_force_delay: track the virtual model ahead by ``force_delay``.
+        sensor_min_mass: the smallest M_d [kg] on any axis this rendering
+            accepts when the F/T sensor feeds it, or None for no limit
+            (``refusal``).
     """
 
     name: str
@@ -71,6 +76,22 @@ class Rendering:
     sensor_wrench_cutoff_hz: float | None
     observer_gain: float
     lead_force_delay: bool = False
+    sensor_min_mass: float | None = None
+
+    def refusal(self, params: AdmittanceParameters, source: str) -> str | None:
+        """Why this rendering cannot render ``params`` fed by ``source``, or None.
+
+        Compensated and fed by the F/T sensor, a light virtual mass lets the
+        gripper's inertial force in the reading drive the loop: measured
+        (one-off probes, light set's D_d / K_d, README) a motor sat at its
+        peak torque in 57-96 % of the ticks at M_d = 5 kg and in none at 7.5 kg.
+        """
+        if source == "sensor" and self.sensor_min_mass is not None \
+                and float(np.min(params.M_d)) < self.sensor_min_mass:
+            return (f"M_d = {float(np.min(params.M_d)):g} kg is below the {self.sensor_min_mass:g} kg "
+                    f"the {self.name} rendering needs when the F/T sensor feeds it "
+                    f"(use the observer, or a heavier M_d)")
+        return None
 
     def admittance(self, params: AdmittanceParameters, lead: float = 0.0) -> AdmittanceParameters:
         """``params`` in this rendering's form, tracked ``lead`` [s] ahead
@@ -111,7 +132,7 @@ RENDERINGS = {
     r.name: r for r in (
         Rendering("paper", None, None, None, None, None, observer_gain=100.0),
         Rendering("compensated", "virtual_model", 45.0, 1.0, 0.0, 30.0, observer_gain=200.0,
-                  lead_force_delay=True),
+                  lead_force_delay=True, sensor_min_mass=7.5),
     )
 }
 

@@ -198,6 +198,9 @@ class Simulation:
                                torque_limit=np.array(config.plant.torque_limit)))
         gains = self.rendering.gains(gains, config.force_source)
         self._wrench_cutoff_hz = gains.wrench_cutoff_hz
+        reason = self.rendering.refusal(config.admittance, config.force_source)
+        if reason is not None:
+            raise RefusedCommand(reason)
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
         self.controller = AdmittanceVdcController(
             self.arm, gains, admittance, flexible=config.flexible
@@ -278,8 +281,22 @@ class Simulation:
                 f"(app.rendering): this loop was built for {built!r}; start it with "
                 f"force_source={source!r} to use {source!r}")
 
+    def check_admittance(self, params: AdmittanceParameters) -> None:
+        """Raise ``VdcError`` unless ``params`` can be rendered here: the
+        rendering's own limits (``Rendering.refusal``), then the controller's
+        (``AdmittanceVdcController.check_admittance``). Changes nothing."""
+        if not isinstance(params, AdmittanceParameters):
+            raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
+        reason = self.rendering.refusal(params, self.force_source)
+        if reason is not None:
+            raise RefusedCommand(reason)
+        self.controller.check_admittance(self.rendering.admittance(params))
+
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """New admittance parameters, in this simulation's rendering (``app.rendering``)."""
+        reason = self.rendering.refusal(params, self.force_source)
+        if reason is not None:
+            raise RefusedCommand(reason)
         params = self.rendering.admittance(params, self._lead(self.force_source))
         self.controller.set_admittance(params)
         self.admittance = params

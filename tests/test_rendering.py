@@ -126,3 +126,26 @@ def test_a_virtual_model_envelope_sweeps_small_mass_ratios_instead_of_none():
     grid = EnvelopeGrid()
     assert grid_for_rendering(grid, "paper") is grid
     assert grid_for_rendering(grid, "compensated").Lambda_b == (0.01, 0.02, 0.05, 0.1, 0.2, 0.4)
+
+
+def test_fed_by_the_sensor_the_compensated_rendering_refuses_a_light_virtual_mass():
+    from app.experiments.frf import refused_jobs
+    from controller.errors import RefusedCommand
+
+    light = ADMITTANCE_SETS["light"].admittance()  # M_d = 2.5 kg
+    with pytest.raises(RefusedCommand, match="below the 7.5 kg"):
+        Simulation(SimulationConfig(admittance=light, force_source="sensor", rendering="compensated"))
+    Simulation(SimulationConfig(admittance=light, force_source="observer", rendering="compensated"))
+    sim = Simulation(SimulationConfig(admittance=section53_admittance(), force_source="sensor",
+                                      rendering="compensated"))
+    before = sim.controller.admittance.params
+    for call in (sim.check_admittance, sim.set_admittance):
+        with pytest.raises(RefusedCommand, match="7.5 kg"):
+            call(light)
+    assert sim.controller.admittance.params is before  # unharmed
+    # The FRF reports such a run as refused instead of running it.
+    jobs, refused = refused_jobs([("light", "free", "sensor"), ("light", "free", "observer")],
+                                 "compensated")
+    assert jobs == [("light", "free", "observer")]
+    assert "7.5 kg" in refused["light/free/sensor"]
+    assert refused_jobs([("light", "free", "sensor")], "paper") == ([("light", "free", "sensor")], {})

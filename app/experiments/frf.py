@@ -259,9 +259,25 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     _check("force source", sources, SOURCES)
     if not (isinstance(periods, int) and periods >= 3):
         raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
-    jobs = list(_jobs(sets, conditions, sources))
+    jobs, refused = refused_jobs(list(_jobs(sets, conditions, sources)), rendering)
     results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering)
-    return summarise(out, jobs, results, seed, periods, rendering)
+    return summarise(out, jobs, results, seed, periods, rendering, refused)
+
+
+def refused_jobs(jobs, rendering: str):
+    """``jobs`` split into the runnable ones and ``{"set/condition/source": reason}``
+    for those the rendering refuses (``Rendering.refusal``): not run, reported."""
+    from app.rendering import rendering as named_rendering
+
+    r = named_rendering(rendering)
+    keep, refused = [], {}
+    for s, c, src in jobs:
+        reason = r.refusal(ADMITTANCE_SETS[s].admittance(), src)
+        if reason is None:
+            keep.append((s, c, src))
+        else:
+            refused[f"{s}/{c}/{src}"] = reason
+    return keep, refused
 
 
 def summarise_logs(out: str) -> dict:
@@ -288,11 +304,14 @@ def summarise_logs(out: str) -> dict:
     (seed, periods), = meta
     order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), SOURCES))}
     ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
-    return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods,
-                     renderings.pop())
+    name = renderings.pop()
+    _, refused = refused_jobs(list(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), SOURCES)), name)
+    return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods, name,
+                     refused)
 
 
-def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = "paper") -> dict:
+def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = "paper",
+              refused: dict | None = None) -> dict:
     """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
     from .common import savefig, write_summary
     from .frf_plots import plot_bode
@@ -304,7 +323,7 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
                "sets": {s: {"note": ADMITTANCE_SETS[s].note,
                             "force_rms": list(ADMITTANCE_SETS[s].force_rms),
                             "preload_in_contact": preload(ADMITTANCE_SETS[s])} for s in sets},
-               "runs": {}}
+               "runs": {}, "refused": dict(refused or {})}
     for (s, c, src), logs in zip(jobs, results):
         summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(
             logs, ADMITTANCE_SETS[s], dt, c, src)

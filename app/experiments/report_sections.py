@@ -94,6 +94,9 @@ def frf_lines(frf: dict, prefix: str = "frf/") -> list[str]:
                 if run.get("saturated_tick_fraction", 0.0) >= 0.001:
                     note += f" (a motor at peak torque in {100 * run['saturated_tick_fraction']:.1f} % of ticks)"
                 lines.append(f"| {set_name} | {cond}{note} | {src} | " + " | ".join(cells) + " |")
+    for key, reason in frf.get("refused", {}).items():
+        set_name, cond, src = key.split("/")
+        lines.append(f"| {set_name} | {cond} | {src} | refused: {reason} | | |")
     lines += ["", "Fitted M, D, K (least squares on 1/H over "
               f"{frf['fit_band_hz'][0]:g}-{frf['fit_band_hz'][1]:g} Hz), observer-fed:", "",
               "| set | condition | x: M / D / K | y | z | desired x | y | z |",

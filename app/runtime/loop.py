@@ -143,7 +143,7 @@ class ControlLoop:
         if not isinstance(params, AdmittanceParameters):
             raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
         # Refuse here, in the caller's thread, so the UI can show why.
-        self.sim.controller.check_admittance(self.sim.rendering.admittance(params))
+        self.sim.check_admittance(params)
         self._post(lambda: self.sim.set_admittance(params))
 
     def set_force_source(self, source: str) -> None:
