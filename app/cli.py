@@ -23,6 +23,9 @@ import sys
 from controller.errors import VdcError
 
 
+#: ``app.rendering.RENDERINGS`` by name (not imported here: the CLI starts fast).
+RENDERING_NAMES = ("paper", "compensated")
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -89,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "60 gives 12)")
     exp.add_argument("--periods", type=_periods, default=None,
                      help="frf only: multisine periods per run, the first dropped (default 3)")
-    exp.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+    exp.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
                      help="contact and frf: the paper's rendering (eqs. 19, 28; default) or the "
                      "compensated one (app/rendering.py)")
     exp.add_argument("--from-logs", action="store_true",
@@ -117,7 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="simulated minutes to run")
     soak.add_argument("--seed", type=_seed, default=0)
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
-    soak.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+    soak.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
                       help="how the admittance is rendered (app/rendering.py; default: the paper's)")
 
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
@@ -161,7 +164,7 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
     env.add_argument("--out", required=True, help="output folder (resumes what is there)")
     env.add_argument("--no-assets", action="store_true",
                      help="do not replace assets/envelope.json (or envelope_<rendering>.json)")
-    env.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+    env.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
                      help="sweep this rendering (app/rendering.py); 'compensated' writes "
                      "assets/envelope_compensated.json")
     mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
@@ -207,7 +210,7 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
-    p.add_argument("--rendering", choices=["paper", "compensated"], default="paper",
+    p.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
                    help="how the admittance is rendered: the paper's (eqs. 19, 28; default) or "
                    "the compensated one (app/rendering.py)")
     _add_realtime_arg(p)

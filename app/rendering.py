@@ -10,7 +10,7 @@ desired tool motion frozen, the arm still gives 2e-5 to 7e-5 m per newton
 over 0.4-3 Hz, more than the section 5.3 set's desired 200 kg / 15 kN/m
 allows, so the desired mass is barely rendered.
 
-``"compensated"`` changes four things, each measured in the README:
+``"compensated"`` changes five things, each measured in the README:
 
 * the virtual mass-spring-damper form of the admittance
   (``AdmittanceParameters.form = "virtual_model"``) instead of eq. (19): no

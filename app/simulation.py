@@ -198,9 +198,7 @@ class Simulation:
                                torque_limit=np.array(config.plant.torque_limit)))
         gains = self.rendering.gains(gains, config.force_source)
         self._wrench_cutoff_hz = gains.wrench_cutoff_hz
-        reason = self.rendering.refusal(config.admittance, config.force_source)
-        if reason is not None:
-            raise RefusedCommand(reason)
+        self._refuse(config.admittance, config.force_source)
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
         self.controller = AdmittanceVdcController(
             self.arm, gains, admittance, flexible=config.flexible
@@ -287,16 +285,18 @@ class Simulation:
         (``AdmittanceVdcController.check_admittance``). Changes nothing."""
         if not isinstance(params, AdmittanceParameters):
             raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
-        reason = self.rendering.refusal(params, self.force_source)
+        self._refuse(params, self.force_source)
+        self.controller.check_admittance(self.rendering.admittance(params))
+
+    def _refuse(self, params: AdmittanceParameters, source: str) -> None:
+        """``RefusedCommand`` if the rendering cannot render ``params`` fed by ``source``."""
+        reason = self.rendering.refusal(params, source)
         if reason is not None:
             raise RefusedCommand(reason)
-        self.controller.check_admittance(self.rendering.admittance(params))
 
     def set_admittance(self, params: AdmittanceParameters) -> None:
         """New admittance parameters, in this simulation's rendering (``app.rendering``)."""
-        reason = self.rendering.refusal(params, self.force_source)
-        if reason is not None:
-            raise RefusedCommand(reason)
+        self._refuse(params, self.force_source)
         params = self.rendering.admittance(params, self._lead(self.force_source))
         self.controller.set_admittance(params)
         self.admittance = params

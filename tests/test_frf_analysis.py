@@ -96,3 +96,12 @@ def test_too_short_a_record_or_a_line_beyond_nyquist_is_refused():
         estimate_frf(f, x, DT, PERIOD, [10_000])
     with pytest.raises(InvalidParameter, match="period"):
         Multisine.random_phases(-1.0, [1], 1.0, np.random.default_rng(0))
+
+
+def test_the_valid_band_ends_before_the_first_failing_line():
+    from app.experiments.frf_analysis import valid_up_to
+
+    f = np.array([0.1, 0.2, 0.3])
+    assert valid_up_to(f, [True, True, True]) == pytest.approx(0.3)
+    assert valid_up_to(f, [True, False, True]) == pytest.approx(0.1)
+    assert valid_up_to(f, [False, True, True]) == 0.0

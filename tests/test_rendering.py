@@ -149,3 +149,9 @@ def test_fed_by_the_sensor_the_compensated_rendering_refuses_a_light_virtual_mas
     assert jobs == [("light", "free", "observer")]
     assert "7.5 kg" in refused["light/free/sensor"]
     assert refused_jobs([("light", "free", "sensor")], "paper") == ([("light", "free", "sensor")], {})
+
+
+def test_the_command_line_offers_every_rendering():
+    from app.cli import RENDERING_NAMES
+
+    assert RENDERING_NAMES == tuple(RENDERINGS)

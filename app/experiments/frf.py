@@ -29,7 +29,7 @@ from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 
 from .frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
-                           interleaved_lines)
+                           interleaved_lines, valid_up_to)
 
 log = logging.getLogger(__name__)
 
@@ -207,10 +207,8 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "fre
             axis["force_read_deg"] = np.degrees(np.angle(est.response))
         if condition == HELD:
             ratio = np.abs(frf.response) / np.abs(admittance_response(frf.frequency, m, d, k))
-            bad = np.flatnonzero(ratio >= LIMIT_RATIO)
             axis["limit_ratio"] = ratio
-            axis["limit_up_to_hz"] = float(frf.frequency[bad[0] - 1]) if bad.size and bad[0] > 0 \
-                else (0.0 if bad.size else float(frf.frequency[-1]))
+            axis["limit_up_to_hz"] = valid_up_to(frf.frequency, ratio < LIMIT_RATIO)
     result["contact_fraction"] = float(np.mean(logs["contact"][int(PERIOD / dt):]))
     if "saturated" in logs:  # ticks with a motor at its peak torque
         result["saturated_tick_fraction"] = float(np.mean(logs["saturated"]))

@@ -226,11 +226,13 @@ def compare(frf: FrequencyResponse, m: float, d: float, k: float,
     mag = 20.0 * np.log10(np.abs(ratio))
     phase = np.rad2deg(np.angle(ratio))
     ok = (np.abs(mag) <= max_db) & (np.abs(phase) <= max_deg)
-    bad = np.flatnonzero(~ok)
+    return FrfComparison(frf.frequency, mag, phase, frf.coherence, valid_up_to(frf.frequency, ok))
+
+
+def valid_up_to(frequency, ok) -> float:
+    """The last frequency [Hz] before the first line where ``ok`` is False
+    (0 if the first line fails, the last line if none does)."""
+    bad = np.flatnonzero(~np.asarray(ok, dtype=bool))
     if bad.size == 0:
-        valid = float(frf.frequency[-1])
-    elif bad[0] == 0:
-        valid = 0.0
-    else:
-        valid = float(frf.frequency[bad[0] - 1])
-    return FrfComparison(frf.frequency, mag, phase, frf.coherence, valid)
+        return float(frequency[-1])
+    return 0.0 if bad[0] == 0 else float(frequency[bad[0] - 1])

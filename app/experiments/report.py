@@ -93,8 +93,9 @@ def write_report(out: str, summaries: dict) -> str:
         lines += _estimation6_lines(summaries["estimation6"])
     if summaries.get("frf_compensated") or summaries.get("contact_compensated"):
         lines += ["", "# The compensated rendering (`app.rendering`)", "",
-                  "The same measurements with the virtual-model admittance, the measured wrench "
-                  "compensated, no wrench filter and the observer at K_I = 200 1/s."]
+                  "The same measurements with the virtual-model admittance tracked ahead by the "
+                  "force path's delay, the measured wrench compensated, no wrench filter (30 Hz "
+                  "fed by the F/T sensor) and the observer at K_I = 200 1/s."]
     if summaries.get("contact_compensated"):
         lines += table3_spread_lines(summaries["contact_compensated"],
                                      summaries.get("frf_compensated"))
