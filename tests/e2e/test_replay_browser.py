@@ -100,7 +100,8 @@ def test_the_running_dashboard_opens_an_uploaded_recording_and_goes_back_to_live
             page.locator("input[type=file]").first.set_input_files(str(path))
             wait_until(lambda: dash.replayer.active, 60.0, "the upload to open")
             assert dash.replayer.run.name == "recording.npz"
-            assert loop.snapshot().paused, "the loop pauses for the replay"
+            # The pause is a posted command: the 1 kHz thread applies it between ticks.
+            wait_until(lambda: loop.snapshot().paused, what="the loop to pause for the replay")
             slider_number_input(page, "Time [s]").fill(f"{END:g}")
             wait_until(lambda: poses_match(page, snaps[END]), what=f"the logged arm at t = {END:g} s")
             page.get_by_role("button", name="Back to live").click()
