@@ -3,7 +3,7 @@
 Pure numpy + pinocchio: no threads, no UI, no simulator.
 """
 
-from .errors import InvalidParameter, RefusedCommand, SimulationDiverged, VdcError
+from .errors import InvalidParameter, RefusedCommand, SimulationDiverged, StaleResults, VdcError
 from .model import ArmModel, build_arm_model, nominal_arm_model
 
-__all__ = ["ArmModel", "InvalidParameter", "RefusedCommand", "SimulationDiverged", "VdcError", "build_arm_model", "nominal_arm_model"]
+__all__ = ["ArmModel", "InvalidParameter", "RefusedCommand", "SimulationDiverged", "StaleResults", "VdcError", "build_arm_model", "nominal_arm_model"]

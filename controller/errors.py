@@ -9,7 +9,9 @@ subclasses say what went wrong:
   now or here, for example an admittance outside the realizable envelope
   (also a ``ValueError``);
 * :class:`SimulationDiverged` — the plant's state became non-finite or left
-  its physical range (also a ``RuntimeError``).
+  its physical range (also a ``RuntimeError``);
+* :class:`StaleResults` — saved results to resume were made by other code or
+  data (also a ``RuntimeError``).
 
 Messages name the offending value and, where there is a finite set of valid
 options, list them. Library code raises these; only the CLI turns them into
@@ -33,4 +35,8 @@ class SimulationDiverged(VdcError, RuntimeError):
     """The simulation's state became non-finite or physically implausible."""
 
 
-__all__ = ["InvalidParameter", "RefusedCommand", "SimulationDiverged", "VdcError"]
+class StaleResults(VdcError, RuntimeError):
+    """Saved results to resume were made by other code or data."""
+
+
+__all__ = ["InvalidParameter", "RefusedCommand", "SimulationDiverged", "StaleResults", "VdcError"]

@@ -5,8 +5,9 @@ adaptation of issue 14 item 1 (sigma-modification of theta_a) the adapted
 Coulomb friction of joint 2 climbed contact by contact and from the third
 contact the contact force carried a 20-80 Hz limit cycle (band RMS 0.35,
 0.36, 1.76 N; the friction reached 4.98 of its 5.0 N m bound).  These
-tests were strict xfails until that fix landed; with it, 0.354, 0.360,
-0.363 N and every family's margin to its upper bound above 0.49.
+tests were strict xfails until that fix landed.  On the default plant
+(realistic sensing) now: 0.19-0.20 N, every family's margin to its upper
+bound above 0.4, and each estimate off its bounds from t = 0.1 s on.
 """
 
 import numpy as np
@@ -19,6 +20,9 @@ from app.simulation import Simulation, SimulationConfig, section53_admittance
 
 CHATTER_LIMIT_N = 0.5  # issue 14: 20-80 Hz band RMS of the true contact force, every contact
 MIN_UPPER_MARGIN = 0.1  # adapted parameters stay 10 % of their box away from an upper bound
+#: The Coulomb estimates start at their lower bound 0; each leaves it within this [s]
+#: (measured: 0.1 s) and no estimate comes back to either bound.
+LEAVE_BOUNDS_S = 0.5
 
 
 @pytest.fixture(scope="module")
@@ -53,3 +57,11 @@ def test_adapted_parameters_stay_inside_and_away_from_their_upper_bounds(three_c
     margins = {k: v["min_upper_margin_over_run"] for k, v in families.items()}
     print(f"\nsmallest margins to an upper bound: {margins}")
     assert min(margins.values()) > MIN_UPPER_MARGIN
+
+
+def test_every_estimate_leaves_its_bounds_at_once_and_never_returns(three_contacts):
+    families = three_contacts["adaptation"]["families"]
+    last = {k: v["last_at_bound_s"] for k, v in families.items()}
+    print(f"\nlast sample at a bound [s]: {last}")
+    assert all(t is None or t < LEAVE_BOUNDS_S for t in last.values()), last
+    assert three_contacts["adaptation"]["at_bound_at_end"] == []

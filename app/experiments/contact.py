@@ -83,8 +83,8 @@ class AdaptationRecorder:
     Margins are fractions of each parameter's bound box (``bound_margins``),
     kept per family and per side: a drift toward the upper bound (what the
     limit cycle of issue 14 does to the Coulomb friction) and sitting on the
-    lower one (the friction estimates start at their physical floor, 0) are
-    different findings.
+    lower one (the Coulomb friction estimates start at their physical floor,
+    0, and must leave it) are different findings.
     """
 
     def __init__(self, controller, every: int = 10) -> None:
@@ -116,9 +116,12 @@ class AdaptationRecorder:
         result = {"families": {}, "at_bound_at_end": []}
         for name, (value, lo, hi) in adapted_parameters(self.controller).items():
             to_lower, to_upper = bound_margins(value, lo, hi)
+            at = np.minimum(self.lower[name], self.upper[name]) < AT_BOUND if self.t else []
             result["families"][name] = {
                 "min_upper_margin_over_run": float(np.min(self.upper[name])) if self.t else None,
                 "min_lower_margin_over_run": float(np.min(self.lower[name])) if self.t else None,
+                # the last sample with an entry at a bound [s] (None: never)
+                "last_at_bound_s": float(np.asarray(self.t)[at][-1]) if np.any(at) else None,
                 "upper_margin_at_end": float(np.nanmin(to_upper)),
                 "lower_margin_at_end": float(np.nanmin(to_lower)),
             }

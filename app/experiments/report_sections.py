@@ -202,9 +202,18 @@ def long_contact_lines(long: dict, prefix: str = "contact_long/") -> list[str]:
                         if upper else "")
                      + f", {len(lower)} at a lower bound"
                      + (" (" + ", ".join(f"{a['family']}{a['index']} = {a['value']:.2g}, started at {a['start']:.2g}"
-                                         for a in lower) + ")" if lower else "") + ".")
+                                         for a in lower) + ")" if lower else "") + "; "
+                     + _last_at_bound(run["adaptation"]["families"]) + ".")
     lines.append("")
     for src in long["runs"]:
         lines += [f"![long contact {src}]({prefix}{src}/contact_chatter_{src}.png)", ""]
     return lines
 
+
+
+def _last_at_bound(families: dict) -> str:
+    """When the last adapted parameter left its bounds, in words."""
+    last = [v.get("last_at_bound_s") for v in families.values()]
+    if all(t is None for t in last):
+        return "no estimate touched a bound during the run"
+    return f"every estimate off its bounds from t = {max(t for t in last if t is not None):.2f} s on"

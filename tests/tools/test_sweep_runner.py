@@ -49,3 +49,23 @@ def test_a_tiny_sweep_runs_on_ray_and_an_interrupted_one_resumes_to_the_same_map
     run_envelope_sweep(str(part), TINY, progress=False)
     assert len(read_results(part / "runs.jsonl")) == 4
     assert _points(part) == points
+
+
+def test_a_sweep_refuses_to_resume_results_that_other_code_made_and_leaves_them_alone(
+        ray_session, tmp_path):
+    from app.tools.sweep.fingerprint import code_fingerprint
+    from controller.errors import StaleResults
+
+    record = {"key": TINY.specs()[0].key, "sim_seconds": 1.0, "compute_seconds": 1.0}
+    for header in ({"fingerprint": "0123456789abcdef"}, None):  # other code; an older file
+        runs = tmp_path / "runs.jsonl"
+        runs.write_text((json.dumps(header) + "\n" if header else "") + json.dumps(record) + "\n")
+        before = runs.read_text()
+        with pytest.raises(StaleResults, match="runs.jsonl holds 1 run.*move it away"):
+            run_envelope_sweep(str(tmp_path), TINY, progress=False)
+        assert runs.read_text() == before
+    # A fresh file starts with this code's fingerprint.
+    fresh = tmp_path / "fresh"
+    assert run_envelope_sweep(str(fresh), TINY, progress=False, limit=1) is None
+    header = json.loads((fresh / "runs.jsonl").read_text().splitlines()[0])
+    assert header == {"fingerprint": code_fingerprint()}

@@ -30,6 +30,7 @@ from controller.envelope import AdmittanceEnvelope, environment
 
 from .classifier import VERDICTS, Thresholds, classify
 from .grid import SECTION53_Z, EnvelopeGrid, aggregate
+from .fingerprint import code_fingerprint
 from .runner import run_tasks, start_ray
 from .scenario import RunSpec, timed_run
 
@@ -172,7 +173,8 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
     specs = [dataclasses.replace(s, rendering=rendering) for s in grid.specs()]
     records, throughput = run_tasks(envelope_task, [s.to_dict() for s in specs],
                                     [s.key for s in specs], os.path.join(out, "runs.jsonl"),
-                                    desc=f"envelope {grid.axis}", progress=progress, limit=limit)
+                                    desc=f"envelope {grid.axis}", progress=progress, limit=limit,
+                                    fingerprint=code_fingerprint())
     if any(r is None for r in records):
         return None
     points, verdict = aggregate(grid, records)

@@ -22,6 +22,7 @@ import numpy as np
 
 from controller.errors import InvalidParameter
 
+from .fingerprint import code_fingerprint
 from .runner import run_tasks, start_ray
 
 #: Summary keys that are settings or references, not measurements.
@@ -106,7 +107,7 @@ def run_montecarlo(experiment: str, seeds: int, out: str, address: str | None = 
     keys = [f"{experiment}|s={s}|ts={time_scale:g}" for s in range(seeds)]
     records, throughput = run_tasks(montecarlo_task, items, keys,
                                     os.path.join(out, "runs.jsonl"), desc=f"montecarlo {experiment}",
-                                    progress=progress)
+                                    progress=progress, fingerprint=code_fingerprint())
     result = {"experiment": experiment, "seeds": seeds, "time_scale": time_scale,
               "vary": "model_error_seed = seed = 0 .. N-1",
               "spread": spread([r["summary"] for r in records])}

@@ -10,6 +10,8 @@
   with the same file skips what is there (a half-written last line is
   dropped and its run repeated). Results come back in the items' order, so
   the same items give the same output however the tasks were scheduled.
+  With a ``fingerprint`` (``fingerprint.code_fingerprint``) the file's first
+  line holds it, and a file made by other code is refused (``StaleResults``).
 * ``Throughput``: what a batch cost, from each task's own compute time
   (``time.perf_counter`` inside the task) against the batch's wall time.
 
@@ -30,6 +32,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tqdm import tqdm
+
+from controller.errors import StaleResults
 
 # Under ``uv run`` Ray (>= 2.43) would otherwise package the working tree
 # and build a fresh virtual environment for its workers (slow, and without
@@ -81,13 +85,37 @@ def read_results(path: str | os.PathLike) -> dict[str, dict]:
         except json.JSONDecodeError:
             log.warning("%s: dropping an incomplete line (interrupted write)", p)
             continue
-        out[rec["key"]] = rec
+        if "key" in rec:  # not the header
+            out[rec["key"]] = rec
     return out
+
+
+def _header_fingerprint(path: Path) -> str | None:
+    """The fingerprint in a results file's header line (None: no header)."""
+    with open(path) as fh:
+        first = fh.readline()
+    try:
+        return json.loads(first).get("fingerprint")
+    except (json.JSONDecodeError, AttributeError):
+        return None
+
+
+def _check_resumable(path: Path, done: dict, fingerprint: str | None) -> None:
+    """Refuse to add to results that other code made (before anything is written)."""
+    if fingerprint is None or not done:
+        return
+    found = _header_fingerprint(path)
+    if found != fingerprint:
+        raise StaleResults(
+            f"{path} holds {len(done)} run(s) made by other code or data (fingerprint "
+            f"{found or 'none: an older file'}, this code {fingerprint}); move it away or "
+            "choose another --out to run the sweep afresh")
 
 
 def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequence[str],
               results_path: str | os.PathLike, desc: str = "runs",
               progress: bool = True, limit: int | None = None,
+              fingerprint: str | None = None,
               ) -> tuple[list[dict | None], Throughput | None]:
     """Run ``task(item)`` as Ray tasks for every item whose key is not in ``results_path``.
 
@@ -97,6 +125,8 @@ def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequenc
         keys: one unique string per item (what resume matches on).
         results_path: JSON-lines file the results are appended to.
         limit: stop after this many new results (as an interruption would).
+        fingerprint: what the results depend on; written as the file's header,
+            and a file with another one raises ``StaleResults`` (None: no check).
 
     Returns:
         The results of all items in ``items`` order (``None`` where not done),
@@ -106,7 +136,10 @@ def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequenc
 
     done = read_results(results_path)
     path = Path(results_path)
+    _check_resumable(path, done, fingerprint)
     path.parent.mkdir(parents=True, exist_ok=True)
+    if fingerprint is not None and not done:
+        path.write_text(json.dumps({"fingerprint": fingerprint}) + "\n")
     if path.exists() and path.stat().st_size and not path.read_bytes().endswith(b"\n"):
         with open(path, "a") as fh:  # end a torn last line, so the next record starts clean
             fh.write("\n")

@@ -1,0 +1,45 @@
+"""What a sweep's results depend on, as one hash: resume only what this code made.
+
+A results file (``runs.jsonl``) starts with a header line holding the
+fingerprint of the code and data its runs came from. Resuming a file made by
+other code (a changed gain default, plant file or controller) would mix two
+controllers in one map, so ``runner.run_tasks`` refuses it instead.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from app.paths import ASSETS_DIR
+
+_APP = Path(__file__).resolve().parents[2]
+_ROOT = _APP.parent
+#: Sources whose change changes a closed-loop run (the controller, the plant,
+#: the simulation that wires them, the sweep's scenario and classifier).
+_SOURCES = ("controller", "app/plant", "app/simulation.py", "app/rendering.py",
+            "app/observer_model.py", "app/trajectory.py", "app/experiments", "app/tools/sweep")
+#: Data the runs read. Not the envelope files: the sweep writes them.
+_ASSETS = ("plant.json", "plant_ideal.json", "observer_model.json", "observer_model_ideal.json",
+           "presets.json")
+
+
+def _files() -> list[Path]:
+    out = []
+    for name in _SOURCES:
+        path = _ROOT / name
+        out += sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    return out + [ASSETS_DIR / name for name in _ASSETS]
+
+
+def code_fingerprint() -> str:
+    """SHA-256 (hex, first 16 digits) over the sources and data of ``_SOURCES``, ``_ASSETS``."""
+    digest = hashlib.sha256()
+    for path in _files():
+        if path.is_file():
+            digest.update(str(path.relative_to(_ROOT) if path.is_relative_to(_ROOT) else path.name).encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+__all__ = ["code_fingerprint"]
