@@ -69,3 +69,16 @@ def test_a_sweep_refuses_to_resume_results_that_other_code_made_and_leaves_them_
     assert run_envelope_sweep(str(fresh), TINY, progress=False, limit=1) is None
     header = json.loads((fresh / "runs.jsonl").read_text().splitlines()[0])
     assert header == {"fingerprint": code_fingerprint()}
+
+
+def test_the_cli_reports_a_stale_results_file_and_exits_with_status_2(ray_session, tmp_path, capsys):
+    from app.cli import main
+
+    runs = tmp_path / "runs.jsonl"
+    runs.write_text(json.dumps({"key": "z|D=50", "sim_seconds": 1.0}) + "\n")  # no header: older code
+    with pytest.raises(SystemExit) as exit_:
+        main(["sweep", "envelope", "--out", str(tmp_path)])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "holds 1 run(s) made by other code" in err and "choose another --out" in err
+    assert runs.read_text().count("\n") == 1
