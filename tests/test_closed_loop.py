@@ -34,13 +34,13 @@ KF_START = 0.8  # kf_hat starts 20 % below the nominal (= the plant's) stiffness
 #: held to; the comment gives the spread over sensor-noise seeds 0-2 (f_e is the
 #: ground truth here, so the seed moves them by under 1e-6 mm).  Update
 #: the README and this table together.
-README_RMS_FLEXIBLE_MM = 0.46   # realistic sensing (ideal plant: 0.41)
+README_RMS_FLEXIBLE_MM = 0.47   # realistic sensing (ideal plant: 0.41)
 README_RMS_RIGID_MM = 3.6       # the same without the flexible-joint terms (ideal: 6.1)
-LIMIT_RMS_FLEXIBLE_MM = 0.52    # seed 0: 0.461 mm (10-20 s)
-MIN_RIGID_OVER_FLEXIBLE = 6.0   # README: 7.8x (ideal plant: 19x)
+LIMIT_RMS_FLEXIBLE_MM = 0.52    # seed 0: 0.472 mm (10-20 s)
+MIN_RIGID_OVER_FLEXIBLE = 6.0   # README: 7.6x (ideal plant: 19x)
 README_KF_RATIO = {1: 1.00, 3: 0.92}  # kf_hat / k_f after 60 s, joints 2 and 4
 KF_RATIO_TOLERANCE = 0.05
-#: Push statics off f / K_d (README: ideal -2.7 / -0.3 / +0.6 %, default -0.4 / -2.3 / +1.0 %).
+#: Push statics off f / K_d (README: ideal -2.5 / -0.4 / +0.6 %, default -0.4 / -2.6 / +1.0 %).
 PUSH_REL_TOLERANCE = {"ideal": 0.05, "default": 0.05}
 
 
