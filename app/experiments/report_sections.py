@@ -210,10 +210,10 @@ def long_contact_lines(long: dict, prefix: str = "contact_long/") -> list[str]:
     return lines
 
 
-
 def _last_at_bound(families: dict) -> str:
-    """When the last adapted parameter left its bounds, in words."""
-    last = [v.get("last_at_bound_s") for v in families.values()]
-    if all(t is None for t in last):
+    """The last sample each family had an entry at a bound, in words."""
+    last = {k: v.get("last_at_bound_s") for k, v in families.items()}
+    touched = {k: t for k, t in last.items() if t is not None}
+    if not touched:
         return "no estimate touched a bound during the run"
-    return f"every estimate off its bounds from t = {max(t for t in last if t is not None):.2f} s on"
+    return "last sample at a bound: " + ", ".join(f"{k} {t:.2f} s" for k, t in touched.items())
