@@ -75,3 +75,29 @@ def test_estimates_leave_their_bounds_at_once_and_only_unexcited_motor_viscous_o
     for entry in adaptation["at_bound_at_end"]:
         assert entry["family"] == "motor_side" and entry["index"][1] == 1, entry  # f_vphi
         assert entry["side"] == "lower" and entry["value"] >= entry["start"], entry
+
+
+def test_the_recorder_reports_the_last_sample_an_estimate_sat_at_a_bound():
+    from app.experiments.report_sections import _last_at_bound
+    from controller.admittance import AdmittanceParameters
+    from controller.hierarchical import AdmittanceVdcController, VdcGains
+    from controller.model import GEN3_HOME, nominal_arm_model
+
+    ctrl = AdmittanceVdcController(nominal_arm_model(), VdcGains(), AdmittanceParameters(
+        M_d=[25.0] * 3, D_d=[250.0] * 3, K_d=[0.0] * 3))
+    ctrl.reset(GEN3_HOME, np.zeros(7), GEN3_HOME, np.zeros(7))
+    theta_a = ctrl.joints.theta_a_hat
+    recorder = AdaptationRecorder(ctrl, every=1)
+    theta_a[:, 1] = 1.0  # the Coulomb estimates (which start at 0) inside their box
+    theta_a[2, 0] = 0.0  # joint 3's viscous estimate on its lower bound for t = 0.01 ... 0.05 s
+    for k in range(1, 6):
+        recorder.on_tick(k * 1e-2)
+    theta_a[2, 0] = 1.0  # inside again
+    for k in range(6, 11):
+        recorder.on_tick(k * 1e-2)
+    families = recorder.summary()["families"]
+    assert families["link_friction"]["last_at_bound_s"] == pytest.approx(0.05)
+    assert families["link_object_inertia"]["last_at_bound_s"] is None
+    assert _last_at_bound(families).startswith("last sample at a bound: link_friction 0.05 s")
+    assert _last_at_bound({"link_friction": {"last_at_bound_s": None}}) == \
+        "no estimate touched a bound during the run"

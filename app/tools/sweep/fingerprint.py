@@ -13,10 +13,9 @@ from pathlib import Path
 
 from app.paths import ASSETS_DIR
 
-_APP = Path(__file__).resolve().parents[2]
-_ROOT = _APP.parent
-#: Sources whose change changes a closed-loop run (the controller, the plant,
-#: the simulation that wires them, the sweep's scenario and classifier).
+_ROOT = Path(__file__).resolve().parents[3]  # the folder holding app/ and controller/
+#: Sources whose change changes a run (the controller, the plant, the
+#: simulation that wires them, the experiments and the sweep's own code).
 _SOURCES = ("controller", "app/plant", "app/simulation.py", "app/rendering.py",
             "app/observer_model.py", "app/trajectory.py", "app/experiments", "app/tools/sweep")
 #: Data the runs read. Not the envelope files: the sweep writes them.
