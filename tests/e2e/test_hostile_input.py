@@ -31,6 +31,7 @@ import sys
 import threading
 import time
 
+import numpy as np
 import pytest
 
 msgspec = pytest.importorskip("msgspec")
@@ -379,7 +380,8 @@ def test_a_malformed_gizmo_pose_is_refused_and_the_scene_keeps_updating(app, url
 def test_the_loop_keeps_its_rate_while_hostile_messages_arrive(app, url, bystander):
     """Quiet and hostile half-seconds alternate, so that the load of the
     shared machine weighs on both alike; simulated time over wall time is
-    compared between them."""
+    compared between them, as the median over each kind's windows (one stall
+    of the shared machine in one window, seen once in CI, does not decide)."""
     loop, dash = app
     before = loop.snapshot()
     hostile = RawClient(url)
@@ -392,7 +394,7 @@ def test_the_loop_keeps_its_rate_while_hostile_messages_arrive(app, url, bystand
     frames = [v for k, v in GARBAGE.items() if not k.startswith("8 MB")]
     start = hostile.count()
     sent = reconnects = 0
-    sim = {"quiet": 0.0, "hostile": 0.0}
+    rates = {"quiet": [], "hostile": []}
     wall = {"quiet": 0.0, "hostile": 0.0}
     missed0 = loop.snapshot().missed_deadlines
     for window in range(12):
@@ -408,15 +410,16 @@ def test_the_loop_keeps_its_rate_while_hostile_messages_arrive(app, url, bystand
                     reconnects += 1
             k += 1
             time.sleep(0.01)
-        sim[mode] += loop.snapshot().t - t0
-        wall[mode] += time.perf_counter() - w0
-    quiet = sim["quiet"] / wall["quiet"]
-    during = sim["hostile"] / wall["hostile"]
+        elapsed = time.perf_counter() - w0
+        rates[mode].append((loop.snapshot().t - t0) / elapsed)
+        wall[mode] += elapsed
+    quiet, during = (float(np.median(rates[m])) for m in ("quiet", "hostile"))
     wait(lambda: len(hostile.notifications(start)) > 0, what="refusals")
     refused = len(hostile.notifications(start))
     missed = loop.snapshot().missed_deadlines - missed0
-    print(f"\nreal-time factor {quiet:.2f} quiet, {during:.2f} during {sent} hostile messages "
-          f"and {reconnects} dropped connections ({wall['hostile']:.1f} s); {refused} refusal "
+    print(f"\nreal-time factor (median of 6 windows) {quiet:.2f} quiet, {during:.2f} during {sent} "
+          f"hostile messages (per window: {np.round(rates['hostile'], 2)})"
+          f" and {reconnects} dropped connections ({wall['hostile']:.1f} s); {refused} refusal "
           f"notifications; {missed} ticks dropped by the catch-up policy in "
           f"{wall['quiet'] + wall['hostile']:.1f} s")
     assert loop.snapshot().admittance is before.admittance
