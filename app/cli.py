@@ -173,6 +173,9 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
     mc.add_argument("--out", default=None, help="output folder (default static/report/montecarlo/"
                     "EXPERIMENT)")
     mc.add_argument("--time-scale", type=_positive_float, default=1.0)
+    mc.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
+                    help="contact only: the rendering every robot runs (app/rendering.py); "
+                    "the default folder gets a _<rendering> suffix for 'compensated'")
     tp = kinds.add_parser("throughput", help="simulated s per wall s with 1 and 2 Ray workers")
     tp.add_argument("--runs", type=int, default=4, help="runs per worker (default 4)")
     tp.add_argument("--json", default=None, help="also write the figures to this JSON file")
@@ -196,9 +199,10 @@ def _run_sweep(args) -> int:
     elif args.sweep == "montecarlo":
         from app.tools.sweep import run_montecarlo
 
-        out = args.out or f"static/report/montecarlo/{args.experiment}"
+        suffix = "" if args.rendering == "paper" else f"_{args.rendering}"
+        out = args.out or f"static/report/montecarlo/{args.experiment}{suffix}"
         run_montecarlo(args.experiment, args.seeds, out, address=args.address,
-                       workers=args.workers, time_scale=args.time_scale)
+                       workers=args.workers, time_scale=args.time_scale, rendering=args.rendering)
     else:
         from app.tools.sweep import measure_throughput
 

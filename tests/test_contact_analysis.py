@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from app.experiments.contact_analysis import (band_rms, bound_margins, contact_intervals,
-                                              table3_spread)
+                                              oscillation_peak_hz, oscillation_rms, table3_spread)
 
 DT = 1e-3
 
@@ -51,6 +51,20 @@ def test_the_slow_force_and_a_100_hz_line_stay_out_of_the_band():
     t, contact = _contacts(2)
     force = 25.0 * np.sin(2 * np.pi * 1.0 * t) + 1.0 * np.sin(2 * np.pi * 150.0 * t)
     assert np.all(band_rms(force, contact_intervals(contact), DT) < 0.05)
+
+
+def test_the_tool_oscillation_metric_tells_a_start_transient_from_a_sustained_18_hz_cycle():
+    t = np.arange(int(6.0 / DT)) * DT
+    slow = 0.01 * np.sin(2 * np.pi * 0.1 * t)  # the section 5.3 path's own motion [m]
+    transient = slow + 1e-3 * np.exp(-t / 0.2) * np.sin(2 * np.pi * 17.6 * t)
+    cycle = slow + 2e-3 * np.sin(2 * np.pi * 17.6 * t)
+    error = np.column_stack([slow, transient, cycle])
+    rms = oscillation_rms(error, DT)
+    assert rms.shape == (6, 3)
+    assert np.all(rms[:, 0] < 5e-6)  # 0.1 Hz of 10 mm: out of the 10-40 Hz band
+    assert rms[0, 1] > 1e-4 and np.all(rms[1:, 1] < 1e-5)  # gone after the first second
+    assert np.allclose(rms[1:-1, 2], 2e-3 / np.sqrt(2), rtol=0.02)  # the edges aside
+    assert oscillation_peak_hz(cycle, DT) == pytest.approx(17.6, abs=0.3)
 
 
 def test_table3_spread_recovers_an_exact_admittance_in_every_window():

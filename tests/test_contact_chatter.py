@@ -101,3 +101,34 @@ def test_the_recorder_reports_the_last_sample_an_estimate_sat_at_a_bound():
     assert _last_at_bound(families).startswith("last sample at a bound: link_friction 0.05 s")
     assert _last_at_bound({"link_friction": {"last_at_bound_s": None}}) == \
         "no estimate touched a bound during the run"
+
+
+def test_the_tool_error_carries_no_oscillation_after_the_start_transient(three_contacts):
+    osc = three_contacts["tool_oscillation"]
+    print(f"\n10-40 Hz tool error after 2 s, per second: {np.round(1e3 * np.array(osc['rms_per_s_max_axis']), 3)} mm")
+    assert osc["max_rms_after_start"] < 0.1e-3
+
+
+def _robot_run(robot: int, rendering: str, duration: float = 5.0) -> dict:
+    from app.experiments.common import plant_parameters
+
+    adm = section53_admittance()
+    sim = Simulation(SimulationConfig(plant=plant_parameters(robot, robot), admittance=adm,
+                                      force_source="observer", scenario="trajectory",
+                                      rendering=rendering))
+    sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - OBSTACLE_DEPTH)
+    logs = run_protocol(sim, duration, lambda t: None, f"robot {robot}/{rendering}")
+    return analyse(logs, sim.plant.dt, adm)["tool_oscillation"]
+
+
+def test_monte_carlo_robot_3_falls_into_the_18_hz_cycle_with_eq_19_and_not_compensated():
+    """README "Robustness": eq. 19's measured-acceleration term (M_d / D_d x_ddot)
+    closes an 18 Hz loop that robot 3's model error leaves undamped; the
+    virtual-model form has no such term."""
+    paper, compensated = _robot_run(3, "paper"), _robot_run(3, "compensated")
+    print(f"\nrobot 3, 10-40 Hz tool error after 2 s: paper {1e3 * paper['max_rms_after_start']:.3f} mm "
+          f"at {paper['peak_hz']:.1f} Hz ({paper['worst_axis']}), compensated "
+          f"{1e3 * compensated['max_rms_after_start']:.3f} mm")
+    assert paper["max_rms_after_start"] > 1e-3 and paper["worst_axis"] == "y"
+    assert 15.0 < paper["peak_hz"] < 20.0
+    assert compensated["max_rms_after_start"] < 0.1e-3

@@ -29,9 +29,13 @@ from controller.validation import positive_number
 from app.simulation import Simulation, SimulationConfig, section53_admittance
 from .common import plant_parameters, run_protocol, write_outputs
 from .contact_plots import plot, plot_long_contact
-from .contact_analysis import (CHATTER_BAND_HZ, adapted_parameters, band_rms, bound_margins,
-                               contact_intervals, filtered_errors, table3_spread)
+from .contact_analysis import (CHATTER_BAND_HZ, OSCILLATION_BAND_HZ, adapted_parameters, band_rms,
+                               bound_margins, contact_intervals, filtered_errors,
+                               oscillation_peak_hz, oscillation_rms, table3_spread)
 
+#: The start's transient [s] (whole seconds): the first contact run rings an 18 Hz
+#: mode for up to 2 s (0.25 mm in 1-2 s, then under 0.05 mm, robot 0, paper rendering).
+START_TRANSIENT_S = 2.0
 OBSTACLE_DEPTH = 0.0545  # obstacle surface below x0 [m]
 PAPER_TABLE3 = {
     "desired": {"M": 40.0, "D": 200.0, "K": 1200.0},
@@ -146,6 +150,23 @@ def identify_in_contact(logs: dict, sl: slice, dt: float):
     return identify_admittance(z[sl, 0], z[sl, 1], z[sl, 2], z[sl, 3])
 
 
+def _tool_oscillation(logs: dict, osc: np.ndarray, dt: float) -> dict:
+    """The tool error's 10-40 Hz oscillation (``contact_analysis.oscillation_rms``
+    1 s windows ``osc``) [m], after ``START_TRANSIENT_S``."""
+    skip = int(START_TRANSIENT_S)
+    after = osc[skip:]
+    worst = int(np.argmax(after.max(axis=0)))
+    return {
+        "band_hz": list(OSCILLATION_BAND_HZ),
+        "rms_per_s_max_axis": after.max(axis=1).tolist(),
+        "after_s": START_TRANSIENT_S,
+        "max_rms_after_start": float(after.max()),
+        "last_s_rms": dict(zip("xyz", osc[-1].tolist())),
+        "worst_axis": "xyz"[worst],
+        "peak_hz": oscillation_peak_hz((logs["x"] - logs["x_d"])[int(round(START_TRANSIENT_S / dt)):, worst], dt),
+    }
+
+
 def analyse(logs: dict, dt: float, adm) -> dict:
     contact = logs["contact"].astype(bool)
     intervals = contact_intervals(contact)
@@ -160,6 +181,9 @@ def analyse(logs: dict, dt: float, adm) -> dict:
     result["paper_max_y_error"] = PAPER_MAX_Y_ERROR
     result["chatter_band_rms_per_contact"] = band_rms(logs["f_true"][:, 2], intervals, dt).tolist()
     result["chatter_band_hz"] = list(CHATTER_BAND_HZ)
+    osc = oscillation_rms(logs["x"] - logs["x_d"], dt)
+    if len(osc) > START_TRANSIENT_S:
+        result["tool_oscillation"] = _tool_oscillation(logs, osc, dt)
     desired_mdk = {"M": float(adm.M_d[2]), "D": float(adm.D_d[2]), "K": float(adm.K_d[2])}
     # The single window of the first version of this table: the last
     # interval, trimmed by 50 ms at each end (kept to compare with).

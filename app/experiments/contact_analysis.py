@@ -12,6 +12,11 @@ Pure numpy/scipy on logged arrays (``contact.py`` runs the closed loop).
   band-pass (``scipy.signal.sosfiltfilt``) of a force over each interval.
   A limit cycle of the spring and motor modes sits in that band; the
   admittance's own dynamics (< 5 Hz) and the sensor noise mostly do not.
+* ``oscillation_rms``: the RMS of a zero-phase 10-40 Hz band-pass of the
+  tool's position error ``x - x_d`` per axis over consecutive 1 s windows,
+  in free space and in contact alike. The chatter metric looks at the
+  contact force only; a limit cycle of the tool off the surface (Monte
+  Carlo robot 3's 18 Hz one, README "Robustness") shows here instead.
 * ``bound_margins``: how far each adapted parameter is from its lower and
   upper bound, as a fraction of the bound box's width (0 = at the bound).
 """
@@ -25,6 +30,7 @@ from controller.identification import identify_admittance
 
 TRIMS_S = (0.025, 0.05, 0.1, 0.15, 0.2)  # make/break transients left out [s]
 CHATTER_BAND_HZ = (20.0, 80.0)
+OSCILLATION_BAND_HZ = (10.0, 40.0)
 MIN_CONTACT_TICKS = 50
 
 
@@ -96,6 +102,28 @@ def band_rms(force: np.ndarray, intervals: list[tuple[int, int]], dt: float,
     sos = signal.butter(4, band_hz, btype="bandpass", fs=1.0 / dt, output="sos")
     filtered = signal.sosfiltfilt(sos, np.asarray(force, dtype=float))
     return np.array([np.sqrt(np.mean(filtered[a:b] ** 2)) for a, b in intervals])
+
+
+def oscillation_rms(error: np.ndarray, dt: float, window_s: float = 1.0,
+                    band_hz: tuple[float, float] = OSCILLATION_BAND_HZ) -> np.ndarray:
+    """RMS [m] of the zero-phase band-passed tool error ``error`` (N, 3) over
+    consecutive ``window_s`` windows, per axis (n_windows, 3); a last partial
+    window is dropped."""
+    error = np.asarray(error, dtype=float)
+    n = int(round(window_s / dt))
+    windows = error.shape[0] // n
+    sos = signal.butter(4, band_hz, btype="bandpass", fs=1.0 / dt, output="sos")
+    filtered = signal.sosfiltfilt(sos, error, axis=0)[: windows * n]
+    return np.sqrt(np.mean(filtered.reshape(windows, n, -1) ** 2, axis=1))
+
+
+def oscillation_peak_hz(error: np.ndarray, dt: float,
+                        band_hz: tuple[float, float] = OSCILLATION_BAND_HZ) -> float:
+    """Frequency [Hz] of the largest Welch line of ``error`` (N,) inside ``band_hz``."""
+    f, p = signal.welch(np.asarray(error, dtype=float), fs=1.0 / dt,
+                        nperseg=min(4096, len(error)))
+    inside = (f >= band_hz[0]) & (f <= band_hz[1])
+    return float(f[inside][np.argmax(p[inside])])
 
 
 def adapted_parameters(controller) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:

@@ -205,9 +205,22 @@ def long_contact_lines(long: dict, prefix: str = "contact_long/") -> list[str]:
                                          for a in lower) + ")" if lower else "") + "; "
                      + _last_at_bound(run["adaptation"]["families"]) + ".")
     lines.append("")
+    for src, run in long["runs"].items():
+        if "tool_oscillation" in run:
+            lines.append(f"- {src}: " + tool_oscillation_words(run["tool_oscillation"]) + ".")
+    lines.append("")
     for src in long["runs"]:
         lines += [f"![long contact {src}]({prefix}{src}/contact_chatter_{src}.png)", ""]
     return lines
+
+
+def tool_oscillation_words(osc: dict) -> str:
+    """The tool error's band-passed oscillation (``contact.analyse``) in words."""
+    lo, hi = osc["band_hz"]
+    return (f"tool error {lo:g}-{hi:g} Hz, RMS per second after {osc['after_s']:g} s, at most "
+            f"{_f(1000 * osc['max_rms_after_start'], 3)} mm ({osc['worst_axis']}, largest line "
+            f"{_f(osc['peak_hz'], 1)} Hz), in the last second "
+            + " / ".join(_f(1000 * v, 3) for v in osc["last_s_rms"].values()) + " mm (x / y / z)")
 
 
 def _last_at_bound(families: dict) -> str:

@@ -31,3 +31,32 @@ def test_an_unknown_experiment_or_too_few_seeds_is_refused_before_ray_starts(tmp
         run_montecarlo("nope", 4, str(tmp_path))
     with pytest.raises(InvalidParameter, match="seeds must be"):
         run_montecarlo("contact", 1, str(tmp_path))
+
+
+def test_a_rendering_is_refused_when_unknown_or_for_an_experiment_that_takes_none(tmp_path):
+    with pytest.raises(InvalidParameter, match="rendering"):
+        run_montecarlo("contact", 4, str(tmp_path), rendering="fancy")
+    with pytest.raises(InvalidParameter, match="only \\('contact',\\) take a rendering"):
+        run_montecarlo("estimation", 4, str(tmp_path), rendering="compensated")
+    assert not any(tmp_path.iterdir())  # refused before anything was written
+
+
+def test_the_montecarlo_task_runs_the_robot_with_the_rendering_it_is_given(tmp_path, monkeypatch):
+    import app.experiments.contact as contact
+    from app.tools.sweep.montecarlo import montecarlo_task
+
+    seen = {}
+
+    def fake_run(out, **kwargs):  # records the call; the real run is 20 s of simulation
+        import json
+        import os
+
+        seen.update(kwargs)
+        os.makedirs(out, exist_ok=True)
+        with open(os.path.join(out, "summary.json"), "w") as fh:
+            json.dump({"runs": {}}, fh)
+
+    monkeypatch.setattr(contact, "run", fake_run)
+    montecarlo_task({"experiment": "contact", "seed": 3, "out": str(tmp_path), "time_scale": 1.0,
+                     "rendering": "compensated"})
+    assert seen["rendering"] == "compensated" and seen["model_error_seed"] == 3

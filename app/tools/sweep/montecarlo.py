@@ -46,6 +46,16 @@ def available_experiments() -> tuple[str, ...]:
     return tuple(out)
 
 
+def rendering_experiments() -> tuple[str, ...]:
+    """The experiments of ``available_experiments`` whose ``run`` takes a ``rendering``."""
+    import importlib
+    import inspect
+
+    return tuple(name for name in available_experiments()
+                 if "rendering" in inspect.signature(
+                     importlib.import_module(f"app.experiments.{name}").run).parameters)
+
+
 def montecarlo_task(item: dict) -> dict:
     """One seed of one experiment (a Ray task): its summary and timing."""
     import importlib
@@ -56,8 +66,9 @@ def montecarlo_task(item: dict) -> dict:
     seed = item["seed"]
     out = os.path.join(item["out"], f"seed_{seed}")
     start = time.perf_counter()
+    extra = {"rendering": item["rendering"]} if item.get("rendering", "paper") != "paper" else {}
     module.run(out, seed=seed, time_scale=item["time_scale"], observer_model=load_observer_model(),
-               model_error_seed=seed)
+               model_error_seed=seed, **extra)
     seconds = time.perf_counter() - start
     with open(os.path.join(out, "summary.json")) as fh:  # the summary as the experiment wrote it
         summary = json.load(fh)
@@ -93,27 +104,37 @@ def spread(summaries: list[dict]) -> dict[str, dict[str, float]]:
 
 def run_montecarlo(experiment: str, seeds: int, out: str, address: str | None = None,
                    workers: int | None = None, time_scale: float = 1.0,
-                   progress: bool = True) -> dict:
-    """Run ``experiment`` over ``seeds`` seeds on Ray; write and return the spread."""
+                   progress: bool = True, rendering: str = "paper") -> dict:
+    """Run ``experiment`` over ``seeds`` seeds on Ray, each robot with the
+    admittance rendered as ``rendering`` (``app.rendering``; another than the
+    paper's only for experiments whose ``run`` takes one); write and return
+    the spread."""
     names = available_experiments()
     if experiment not in names:
         raise InvalidParameter(f"experiment must be one of {names}, got {experiment!r}")
+    from app.rendering import rendering as check_rendering
+
+    check_rendering(rendering)
+    if rendering != "paper" and experiment not in rendering_experiments():
+        raise InvalidParameter(f"rendering {rendering!r}: only {rendering_experiments()} take a "
+                               f"rendering, got experiment {experiment!r}")
     if not isinstance(seeds, int) or seeds < 2:
         raise InvalidParameter(f"seeds must be a whole number >= 2 (a spread needs two), got {seeds!r}")
     os.makedirs(out, exist_ok=True)
     start_ray(address, workers)
     items = [{"experiment": experiment, "seed": s, "out": os.path.abspath(out),
-              "time_scale": time_scale} for s in range(seeds)]
-    keys = [f"{experiment}|s={s}|ts={time_scale:g}" for s in range(seeds)]
+              "time_scale": time_scale, "rendering": rendering} for s in range(seeds)]
+    tag = "" if rendering == "paper" else f"|r={rendering}"
+    keys = [f"{experiment}{tag}|s={s}|ts={time_scale:g}" for s in range(seeds)]
     records, throughput = run_tasks(montecarlo_task, items, keys,
                                     os.path.join(out, "runs.jsonl"), desc=f"montecarlo {experiment}",
                                     progress=progress, fingerprint=code_fingerprint())
-    result = {"experiment": experiment, "seeds": seeds, "time_scale": time_scale,
+    result = {"experiment": experiment, "rendering": rendering, "seeds": seeds, "time_scale": time_scale,
               "vary": "model_error_seed = seed = 0 .. N-1",
               "spread": spread([r["summary"] for r in records])}
     with open(os.path.join(out, "montecarlo.json"), "w") as fh:
         json.dump(result, fh, indent=1)
-    lines = [f"# {experiment} over {seeds} seeds (model error and noise)", "",
+    lines = [f"# {experiment} over {seeds} seeds (model error and noise), {rendering} rendering", "",
              "| figure | mean | 5 % | 95 % |", "|---|---|---|---|"]
     lines += [f"| {k} | {v['mean']:.4g} | {v['p5']:.4g} | {v['p95']:.4g} |"
               for k, v in result["spread"].items()]
