@@ -167,6 +167,10 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
     env.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
                      help="sweep this rendering (app/rendering.py); 'compensated' writes "
                      "assets/envelope_compensated.json")
+    env.add_argument("--force-source", choices=("observer", "sensor"), default="observer",
+                     help="what feeds the admittance (default: the observer); 'sensor' writes "
+                     "assets/envelope[_<rendering>]_sensor.json, which a loop built sensor-fed "
+                     "with a rendering that keeps its source uses")
     mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
     mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
     mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
@@ -190,12 +194,15 @@ def _run_sweep(args) -> int:
         from app.paths import asset_path
         from app.tools.sweep import run_envelope_sweep
 
-        name = "envelope.json" if args.rendering == "paper" else f"envelope_{args.rendering}.json"
+        from app.simulation import envelope_asset_name
+
+        name = envelope_asset_name(args.rendering, args.force_source)
         flag = "" if args.rendering == "paper" else f" --rendering {args.rendering}"
+        flag += "" if args.force_source == "observer" else f" --force-source {args.force_source}"
         run_envelope_sweep(args.out, address=args.address, workers=args.workers,
                            assets_path=None if args.no_assets else str(asset_path(name)),
                            command=f"vdc-lab sweep envelope --out {args.out}{flag}",
-                           rendering=args.rendering)
+                           rendering=args.rendering, force_source=args.force_source)
     elif args.sweep == "montecarlo":
         from app.tools.sweep import run_montecarlo
 

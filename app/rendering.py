@@ -78,19 +78,26 @@ class Rendering:
     lead_force_delay: bool = False
     sensor_min_mass: float | None = None
 
-    def refusal(self, params: AdmittanceParameters, source: str) -> str | None:
+    def refusal(self, params: AdmittanceParameters, source: str,
+                measured_axes: tuple[str, ...] = ()) -> str | None:
         """Why this rendering cannot render ``params`` fed by ``source``, or None.
 
         Compensated and fed by the F/T sensor, a light virtual mass lets the
         gripper's inertial force in the reading drive the loop: measured
         (one-off probes, light set's D_d / K_d, README) a motor sat at its
         peak torque in 57-96 % of the ticks at M_d = 5 kg and in none at 7.5 kg.
+        ``measured_axes`` are those a sensor-fed envelope sweep measured
+        (``Simulation`` passes them): there the envelope decides, not this limit.
         """
-        if source == "sensor" and self.sensor_min_mass is not None \
-                and float(np.min(params.M_d)) < self.sensor_min_mass:
-            return (f"M_d = {float(np.min(params.M_d)):g} kg is below the {self.sensor_min_mass:g} kg "
-                    f"the {self.name} rendering needs when the F/T sensor feeds it "
-                    f"(use the observer, or a heavier M_d)")
+        if source != "sensor" or self.sensor_min_mass is None:
+            return None
+        for axis, mass in zip("xyz", np.asarray(params.M_d, dtype=float)):
+            if axis not in measured_axes and mass < self.sensor_min_mass:
+                return (f"M_d = {mass:g} kg on {axis} is below the {self.sensor_min_mass:g} kg "
+                        f"the {self.name} rendering needs when the F/T sensor feeds it "
+                        f"(use the observer, or a heavier M_d"
+                        + (f"; {', '.join(measured_axes)} follow the measured envelope"
+                           if measured_axes else "") + ")")
         return None
 
     def admittance(self, params: AdmittanceParameters, lead: float = 0.0) -> AdmittanceParameters:

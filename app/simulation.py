@@ -49,12 +49,29 @@ SCENARIOS = ("free_drag", "trajectory")
 TICK = CONTROL_PERIOD
 
 
-@functools.lru_cache(maxsize=4)
-def measured_envelope(rendering: str = "paper") -> AdmittanceEnvelope | None:
-    """The envelope ``vdc-lab sweep envelope [--rendering R]`` measured for a
-    rendering: ``assets/envelope.json`` for the paper's,
-    ``assets/envelope_<rendering>.json`` for another; None if absent."""
-    path = asset_path("envelope.json" if rendering == "paper" else f"envelope_{rendering}.json")
+def envelope_asset_name(rendering: str = "paper", force_source: str = "observer") -> str:
+    """File name in ``assets/`` of the envelope ``vdc-lab sweep envelope``
+    measures for ``rendering`` fed by ``force_source``: ``envelope.json`` for
+    the paper's rendering fed by the observer, ``envelope_<rendering>.json``
+    for another rendering, ``_sensor`` before ``.json`` when the sensor feeds it."""
+    stem = "envelope" if rendering == "paper" else f"envelope_{rendering}"
+    return stem + ("" if force_source == "observer" else f"_{force_source}") + ".json"
+
+
+def measured_envelope(rendering: str = "paper", force_source: str = "observer") -> AdmittanceEnvelope | None:
+    """The envelope measured for ``rendering`` fed by ``force_source``
+    (``envelope_asset_name``); the observer-fed one when none was measured for
+    that source; None if neither exists. Each file is read once per process."""
+    for source in dict.fromkeys((force_source, "observer")):
+        envelope = _envelope_asset(envelope_asset_name(rendering, source))
+        if envelope is not None:
+            return envelope
+    return None
+
+
+@functools.lru_cache(maxsize=8)
+def _envelope_asset(name: str) -> AdmittanceEnvelope | None:
+    path = asset_path(name)
     return load_envelope(path) if path.exists() else None
 
 
@@ -115,6 +132,9 @@ class SimulationConfig:
             ``tau_t - G_obs(q0)`` (the observer model's gravity) becomes an
             offset taken off every later torque reading, as an integrator
             zeroes the sensors at a known pose. 0: no zeroing, no ticks.
+        rendering_limits: apply the rendering's own refusals
+            (``Rendering.refusal``). False only for the envelope sweep, which
+            measures what such a limit would refuse.
     """
 
     plant: PlantParameters = field(default_factory=load_default_plant_parameters)
@@ -129,6 +149,7 @@ class SimulationConfig:
     observer_model_path: str | None = None
     torque_tare_s: float = 0.2
     rendering: str = "paper"
+    rendering_limits: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.plant, PlantParameters):
@@ -194,7 +215,7 @@ class Simulation:
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
         gains = (config.gains if config.gains is not None
-                 else VdcGains(envelope=measured_envelope(config.rendering),
+                 else VdcGains(envelope=measured_envelope(config.rendering, self._envelope_source()),
                                torque_limit=np.array(config.plant.torque_limit)))
         gains = self.rendering.gains(gains, config.force_source)
         self._wrench_cutoff_hz = gains.wrench_cutoff_hz
@@ -288,9 +309,26 @@ class Simulation:
         self._refuse(params, self.force_source)
         self.controller.check_admittance(self.rendering.admittance(params))
 
+    def _envelope_source(self) -> str:
+        """The force source whose envelope applies: the one the loop is built
+        for when the rendering keeps it for the loop's life (``check_force_source``),
+        else the observer's (a source switched at run time keeps the envelope)."""
+        pinned = self.rendering.sensor_wrench_cutoff_hz is not None
+        return self.config.force_source if pinned else "observer"
+
+    def _sensor_measured_axes(self, source: str) -> tuple[str, ...]:
+        """The axes a sensor-fed envelope sweep measured for this loop (() if none)."""
+        if source != "sensor" or self._envelope_source() != "sensor":
+            return ()
+        name = envelope_asset_name(self.config.rendering, "sensor")
+        envelope = _envelope_asset(name)
+        return envelope.covers if envelope is not None else ()
+
     def _refuse(self, params: AdmittanceParameters, source: str) -> None:
         """``RefusedCommand`` if the rendering cannot render ``params`` fed by ``source``."""
-        reason = self.rendering.refusal(params, source)
+        if not self.config.rendering_limits:
+            return
+        reason = self.rendering.refusal(params, source, self._sensor_measured_axes(source))
         if reason is not None:
             raise RefusedCommand(reason)
 

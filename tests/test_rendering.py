@@ -106,6 +106,20 @@ def test_a_sweep_run_names_a_rendering_other_than_the_papers_in_its_key():
         RunSpec("z", 200.0, 0.2, 6.0, 0.0, 0, rendering="fast")
 
 
+def test_a_sweep_run_fed_by_the_sensor_says_so_in_its_key_and_skips_the_renderings_refusal():
+    from app.tools.sweep.scenario import RunSpec, build_simulation
+
+    observer = RunSpec("z", 50.0, 0.05, 2.0, 0.0, 0, rendering="compensated")
+    sensor = RunSpec("z", 50.0, 0.05, 2.0, 0.0, 0, rendering="compensated", force_source="sensor")
+    assert "|f=" not in observer.key  # the observer-fed envelopes' resume keys are unchanged
+    assert sensor.key == observer.key + "|f=sensor"
+    with pytest.raises(InvalidParameter, match="force source must be one of"):
+        RunSpec("z", 50.0, 0.05, 2.0, 0.0, 0, force_source="truth")
+    # M_d = 2.5 kg fed by the sensor: refused by the rendering, but the sweep measures it.
+    sim = build_simulation(sensor)
+    assert sim.force_source == "sensor" and sim.admittance.M_d[2] == pytest.approx(2.5)
+
+
 def test_the_compensated_loop_reads_its_own_measured_envelope_and_needs_a_mass():
     from app.simulation import measured_envelope
 
@@ -149,6 +163,32 @@ def test_fed_by_the_sensor_the_compensated_rendering_refuses_a_light_virtual_mas
     assert jobs == [("light", "free", "observer")]
     assert "7.5 kg" in refused["light/free/sensor"]
     assert refused_jobs([("light", "free", "sensor")], "paper") == ([("light", "free", "sensor")], {})
+
+
+def test_fed_by_the_sensor_the_measured_envelope_decides_z_and_the_mass_limit_the_other_axes():
+    from app.simulation import envelope_asset_name, measured_envelope
+    from controller.errors import RefusedCommand
+
+    sensor_env = measured_envelope("compensated", "sensor")
+    assert sensor_env.source.endswith("--rendering compensated --force-source sensor")
+    assert envelope_asset_name("compensated", "sensor") == "envelope_compensated_sensor.json"
+    sim = Simulation(SimulationConfig(admittance=section53_admittance(), force_source="sensor",
+                                      rendering="compensated"))
+    assert sim.controller.gains.envelope is sensor_env
+    # Observer-fed, and the paper rendering (whose source can switch), keep the observer's map.
+    assert Simulation(SimulationConfig(rendering="compensated")).controller.gains.envelope \
+        is measured_envelope("compensated")
+    assert Simulation(SimulationConfig(force_source="sensor")).controller.gains.envelope \
+        is measured_envelope("paper")
+    s53 = section53_admittance()
+    z_light = s53.replace(M_d=(200.0, 200.0, 5.0), D_d=(1000.0, 1000.0, 50.0),
+                          K_d=(15000.0, 15000.0, 100.0))
+    sim.check_admittance(z_light)  # 5 kg on z: below 7.5 kg, but the sweep measured it stable
+    with pytest.raises(RefusedCommand, match="on z: limit cycle in free space in the sweep"):
+        sim.check_admittance(z_light.replace(M_d=(200.0, 200.0, 2.5)))
+    with pytest.raises(RefusedCommand, match="M_d = 5 kg on x is below the 7.5 kg.*z follow"):
+        sim.check_admittance(z_light.replace(M_d=(5.0, 200.0, 40.0), D_d=(50.0, 1000.0, 200.0),
+                                             K_d=(100.0, 15000.0, 1200.0)))
 
 
 def test_the_command_line_offers_every_rendering():

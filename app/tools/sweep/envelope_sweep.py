@@ -159,9 +159,10 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
                        workers: int | None = None, assets_path: str | None = None,
                        progress: bool = True, limit: int | None = None,
                        command: str = "vdc-lab sweep envelope",
-                       rendering: str = "paper") -> dict | None:
+                       rendering: str = "paper", force_source: str = "observer") -> dict | None:
     """Run (or resume) the sweep and write its outputs (module docstring), every
-    run with the admittance rendered as ``rendering`` (``app.rendering``).
+    run with the admittance rendered as ``rendering`` (``app.rendering``) and
+    fed by ``force_source`` ("observer" or "sensor").
 
     Returns the summary, or None if ``limit`` stopped it before the end.
     """
@@ -170,7 +171,8 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
     grid = grid_for_rendering(grid or EnvelopeGrid(), rendering)
     os.makedirs(out, exist_ok=True)
     start_ray(address, workers)
-    specs = [dataclasses.replace(s, rendering=rendering) for s in grid.specs()]
+    specs = [dataclasses.replace(s, rendering=rendering, force_source=force_source)
+             for s in grid.specs()]
     records, throughput = run_tasks(envelope_task, [s.to_dict() for s in specs],
                                     [s.key for s in specs], os.path.join(out, "runs.jsonl"),
                                     desc=f"envelope {grid.axis}", progress=progress, limit=limit,

@@ -4,9 +4,10 @@ A run is one admittance on one axis (``RunSpec``: D_d, Lambda_b = M_d/D_d,
 Lambda_a = K_d/D_d), against one environment (free space, or the plant's
 horizontal surface of a given stiffness) with one model-error seed. The other
 two axes keep the section 5.3 values. The closed loop is the real one
-(``app.simulation.Simulation``: MuJoCo plant, momentum observer as the force
-source, VDC + admittance), run headless without the fault monitor's hold, so
-that what happens is recorded, not stopped.
+(``app.simulation.Simulation``: MuJoCo plant, momentum observer or F/T
+sensor as the force source, VDC + admittance), run headless without the fault
+monitor's hold and without the rendering's own refusals, so that what happens
+is recorded, not stopped.
 
 Phases (seconds at ``time_scale`` 1; all scale together)::
 
@@ -41,6 +42,8 @@ from controller.hierarchical import VdcGains
 from controller.validation import choice, finite_number, whole_number
 
 AXES = ("x", "y", "z")
+#: What can feed the admittance in a sweep (the ground truth is no sensor).
+FORCE_SOURCES = ("observer", "sensor")
 #: Surface below the tool at the start [m].
 GAP = 0.01
 #: Largest commanded depth beyond the surface [m].
@@ -78,6 +81,7 @@ class RunSpec:
         seed: model-error and sensor-noise seed of the plant, >= 0.
         time_scale: all phases scaled by this factor [-], > 0.
         rendering: how the admittance is rendered (``app.rendering``).
+        force_source: what feeds the admittance, "observer" or "sensor".
     """
 
     axis: str
@@ -88,6 +92,7 @@ class RunSpec:
     seed: int
     time_scale: float = 1.0
     rendering: str = "paper"
+    force_source: str = "observer"
 
     def __post_init__(self) -> None:
         put = functools.partial(object.__setattr__, self)
@@ -101,6 +106,7 @@ class RunSpec:
         from app.rendering import rendering
 
         rendering(self.rendering)
+        put("force_source", choice(self.force_source, "force source", FORCE_SOURCES))
         if self.stiffness > 0 and self.axis != "z":
             raise InvalidParameter(f"a surface exists only for axis 'z' (the plant's obstacle is "
                                    f"horizontal); got axis {self.axis!r} with {self.stiffness:g} N/m")
@@ -118,7 +124,8 @@ class RunSpec:
         """A string naming the run, unique within a sweep (resume uses it)."""
         key = (f"{self.axis}|D={self.D_d:.6g}|Lb={self.Lambda_b:.6g}|La={self.Lambda_a:.6g}"
                f"|k={self.stiffness:.6g}|s={self.seed}|ts={self.time_scale:.6g}")
-        return key if self.rendering == "paper" else f"{key}|r={self.rendering}"
+        key = key if self.rendering == "paper" else f"{key}|r={self.rendering}"
+        return key if self.force_source == "observer" else f"{key}|f={self.force_source}"
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -211,8 +218,8 @@ def build_simulation(spec: RunSpec):
     plant = dataclasses.replace(load_default_plant_parameters(), model_error_seed=spec.seed,
                                 noise_seed=spec.seed)
     config = SimulationConfig(plant=plant, admittance=base.replace(M_d=M_d, D_d=D_d, K_d=K_d),
-                              gains=VdcGains(**SWEEP_GAINS_LIMITS), force_source="observer",
-                              rendering=spec.rendering)
+                              gains=VdcGains(**SWEEP_GAINS_LIMITS), force_source=spec.force_source,
+                              rendering=spec.rendering, rendering_limits=False)
     return Simulation(config, observer_model=_observer_model())
 
 
