@@ -82,3 +82,15 @@ def test_the_cli_reports_a_stale_results_file_and_exits_with_status_2(ray_sessio
     err = capsys.readouterr().err
     assert "holds 1 run(s) made by other code" in err and "choose another --out" in err
     assert runs.read_text().count("\n") == 1
+
+
+def test_the_fingerprint_changes_with_a_physics_package_version(monkeypatch):
+    import app.tools.sweep.fingerprint as fp
+
+    before = fp.code_fingerprint()
+    assert fp.package_versions()["mujoco"] != "absent"
+    real = fp.metadata.version
+    monkeypatch.setattr(fp.metadata, "version",
+                        lambda name: "0.0.1" if name == "mujoco" else real(name))
+    assert fp.package_versions()["mujoco"] == "0.0.1"
+    assert fp.code_fingerprint() != before

@@ -1,14 +1,18 @@
 """What a sweep's results depend on, as one hash: resume only what this code made.
 
 A results file (``runs.jsonl``) starts with a header line holding the
-fingerprint of the code and data its runs came from. Resuming a file made by
-other code (a changed gain default, plant file or controller) would mix two
-controllers in one map, so ``runner.run_tasks`` refuses it instead.
+fingerprint of the code and data its runs came from, and of the versions of
+the packages that compute them (another MuJoCo steps the plant differently).
+Resuming a file made by other code (a changed gain default, plant file,
+controller or physics engine) would mix two controllers in one map, so
+``runner.run_tasks`` refuses it instead.
 """
 
 from __future__ import annotations
 
 import hashlib
+import platform
+from importlib import metadata
 from pathlib import Path
 
 from app.paths import ASSETS_DIR
@@ -22,6 +26,20 @@ _SOURCES = ("controller", "app/plant", "app/simulation.py", "app/rendering.py",
 _ASSETS = ("plant.json", "plant_ideal.json", "observer_model.json", "observer_model_ideal.json",
            "presets.json")
 
+#: Distributions whose version changes a run's numbers (physics, dynamics, kernels, filters).
+_PACKAGES = ("mujoco", "pin", "numpy", "scipy", "numba")
+
+
+def package_versions() -> dict[str, str]:
+    """Python's and each of ``_PACKAGES``' version ("absent" if not installed)."""
+    out = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
 
 def _files() -> list[Path]:
     out = []
@@ -32,8 +50,11 @@ def _files() -> list[Path]:
 
 
 def code_fingerprint() -> str:
-    """SHA-256 (hex, first 16 digits) over the sources and data of ``_SOURCES``, ``_ASSETS``."""
+    """SHA-256 (hex, first 16 digits) over the sources and data of ``_SOURCES``,
+    ``_ASSETS`` and the ``package_versions``."""
     digest = hashlib.sha256()
+    for name, version in sorted(package_versions().items()):
+        digest.update(f"{name}=={version}\n".encode())
     for path in _files():
         if path.is_file():
             digest.update(str(path.relative_to(_ROOT) if path.is_relative_to(_ROOT) else path.name).encode())
@@ -41,4 +62,4 @@ def code_fingerprint() -> str:
     return digest.hexdigest()[:16]
 
 
-__all__ = ["code_fingerprint"]
+__all__ = ["code_fingerprint", "package_versions"]
