@@ -129,15 +129,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("info", help="print the simulated robot's parameters")
 
     study = sub.add_parser("study", help="measurements behind the README's explanations")
-    study.add_argument("kind", choices=("sensing", "saturation"),
+    study.add_argument("kind", choices=("sensing", "saturation", "robustness"),
                        help="sensing: what realistic sensing does to the loop; saturation: "
-                       "what the torque limits did to each run of an experiment report")
-    study.add_argument("--out", required=True, help="sensing: output folder "
-                       "(sensing_study.json); saturation: the report folder to read")
+                       "what the torque limits did to each run of an experiment report; "
+                       "robustness: less friction, stiffer joints, Monte Carlo robot 3")
+    study.add_argument("--out", required=True, help="sensing, robustness: output folder "
+                       "(sensing_study.json, robustness_study.json); saturation: the report "
+                       "folder to read")
     study.add_argument("--only", default=None,
-                       help="comma-separated studies (default all: drive_velocity, "
-                       "wrench_filter, friction_budget, link_stribeck)")
-    study.add_argument("--seed", type=_seed, default=0)
+                       help="comma-separated studies (default all; sensing: drive_velocity, "
+                       "wrench_filter, friction_budget, link_stribeck; robustness: "
+                       "friction_scale, joint_springs, robot_oscillation)")
+    study.add_argument("--seed", type=_seed, default=None,
+                       help="default 0 (robustness: robot 3 for robot_oscillation)")
 
     rep = sub.add_parser("replay", help="replay an experiment's log.npz or a dashboard "
                          "recording in the browser (no control loop runs)")
@@ -316,11 +320,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             parser.error(str(exc))
         return 0
     if command == "study":
-        from app.tools.sensing_study import STUDIES, run_study
-
+        if args.kind == "robustness":
+            from app.tools.robustness_study import STUDIES, run_study
+        else:
+            from app.tools.sensing_study import STUDIES, run_study
         only = STUDIES if args.only is None else tuple(s.strip() for s in args.only.split(","))
+        seed = args.seed if args.seed is not None or args.kind == "robustness" else 0
         try:
-            run_study(args.out, only, seed=args.seed)
+            run_study(args.out, only, seed=seed)
         except VdcError as exc:
             parser.error(str(exc))
         return 0

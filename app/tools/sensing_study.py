@@ -24,9 +24,7 @@ sensing), the numbers the README's "Realistic sensing" section quotes:
 from __future__ import annotations
 
 import dataclasses
-import json
 import logging
-import os
 
 import numpy as np
 import pinocchio as pin
@@ -174,17 +172,7 @@ def link_stribeck(seed: int = 0) -> dict:
 
 def run_study(out: str, studies=STUDIES, seed: int = 0) -> dict:
     """Run ``studies``; writes ``out/sensing_study.json``, returns the results."""
-    unknown = sorted(set(studies) - set(STUDIES))
-    if unknown:
-        from controller.errors import InvalidParameter
+    from .study_runner import run_named_studies
 
-        raise InvalidParameter(f"unknown studies {unknown}; choose from {STUDIES}")
-    results = {"seed": seed}
-    for name in studies:
-        log.info("sensing study: %s", name)
-        results[name] = globals()[name](seed)
-        print(f"{name}: {json.dumps(results[name])}")
-    os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "sensing_study.json"), "w") as fh:
-        json.dump(results, fh, indent=1)
-    return results
+    return run_named_studies(out, studies, STUDIES, lambda name: globals()[name](seed),
+                             "sensing_study.json", {"seed": seed})

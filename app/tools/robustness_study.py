@@ -1,0 +1,178 @@
+"""How the loop fares away from the default plant, measured: ``vdc-lab study robustness``.
+
+The numbers behind the README's "Robustness" (Monte Carlo, less friction)
+and "The compensated rendering" (where the held arm's yield comes from):
+
+* ``friction_scale``: the FRF's 30 s multisine on a set's three axes,
+  truth-fed, with every joint friction term of the plant (and the link-side
+  prior) scaled by one factor: ticks with a motor at >= 99 % of its peak
+  torque, the 10-40 Hz joint speed, the tool's largest excursion.
+* ``joint_springs``: the FRF's held arm (section 5.3 set, compensated,
+  truth-fed) on plants whose joints are 1, 3 and 30 times stiffer: the
+  yield on each axis's own lines at 2-3 Hz, and the response at the
+  unexcited lines 5-10 Hz (what is not linear).
+* ``robot_oscillation``: Monte Carlo robot ``seed`` (default 3) in the
+  section 5.3 contact run, observer-fed, under one change at a time: the
+  10-40 Hz RMS of the tool error in the first and the last second.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+
+import numpy as np
+from scipy import signal
+
+from app.experiments import frf
+from app.experiments.common import plant_parameters, run_protocol
+from app.experiments.contact import OBSTACLE_DEPTH
+from app.experiments.contact_analysis import oscillation_peak_hz, oscillation_rms
+from app.simulation import Simulation, SimulationConfig, measured_envelope, section53_admittance
+from controller.errors import InvalidParameter
+from controller.gains import VdcGains
+
+from .study_runner import run_named_studies
+
+log = logging.getLogger(__name__)
+
+STUDIES = ("friction_scale", "joint_springs", "robot_oscillation")
+#: (set, rendering, friction factors) of ``friction_scale``.
+FRICTION_CELLS = (("section53", "compensated", (1.0, 0.5, 0.25, 0.1, 0.05, 0.0)),
+                  ("stiff", "compensated", (0.1, 0.0)),
+                  ("table1", "compensated", (0.05, 0.0)),
+                  ("light", "compensated", (0.05, 0.0)),
+                  ("section53", "paper", (1.0, 0.5, 0.25, 0.0)))
+STIFFNESS_FACTORS = (1.0, 3.0, 30.0)
+#: MuJoCo steps per tick for stiffer joints (the plant refuses omega h > 1).
+STIFF_SUBSTEPS = 60
+MULTISINE_S = 30.0
+ROBOT_RUN_S = 5.0
+_FRICTION_FIELDS = ("link_viscous", "link_coulomb", "motor_viscous", "motor_coulomb",
+                    "link_stribeck", "motor_stribeck", "link_load_friction", "motor_load_friction")
+
+
+def scaled_friction(plant, factor: float):
+    """``plant`` with every joint friction term times ``factor`` (>= 0)."""
+    if not np.isfinite(factor) or factor < 0:
+        raise InvalidParameter(f"friction factor must be a finite number >= 0, got {factor!r}")
+    return dataclasses.replace(plant, **{k: np.asarray(getattr(plant, k)) * factor
+                                         for k in _FRICTION_FIELDS})
+
+
+def _multisine(sim: Simulation, adm_set, seconds: float, seed: int):
+    """Drive ``sim`` with the set's FRF multisine; (F, X, dq, saturated tick fraction)."""
+    sines = frf.excitation(adm_set, seed)
+    n = int(round(seconds / sim.plant.dt))
+    limit = 0.99 * np.asarray(sim.config.plant.torque_limit)
+    F, X, dq = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 7))
+    w, saturated = np.zeros(6), 0
+    for k in range(n):
+        for a, ms in enumerate(sines):
+            w[a] = ms.value(k * sim.plant.dt)
+        meas = sim.plant.step(sim.tau, w)
+        sim.control(meas)
+        saturated += bool(np.any(np.abs(sim.tau) >= limit))
+        F[k], X[k], dq[k] = w[:3], meas.tool_position, meas.dq
+    return F, X, dq, saturated / n
+
+
+def _friction_cell(set_name: str, rendering: str, factor: float, seed: int) -> dict:
+    plant = scaled_friction(plant_parameters(seed, seed), factor)
+    gains = VdcGains(envelope=measured_envelope(rendering), torque_limit=np.array(plant.torque_limit),
+                     theta_a0=np.asarray(VdcGains().theta_a0) * factor)
+    adm_set = frf.ADMITTANCE_SETS[set_name]
+    sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(), gains=gains,
+                                      force_source="truth", rendering=rendering))
+    _, X, dq, saturated = _multisine(sim, adm_set, MULTISINE_S, seed)
+    sos = signal.butter(4, (10.0, 40.0), btype="bandpass", fs=1.0 / sim.plant.dt, output="sos")
+    fast = signal.sosfiltfilt(sos, dq, axis=0)[-int(round(10.0 / sim.plant.dt)):]
+    return {"set": set_name, "rendering": rendering, "friction_factor": factor,
+            "saturated_tick_fraction": saturated,
+            "joint_speed_10_40hz_rms_last_10s": float(fast.std(axis=0).max()),
+            "max_excursion_m": float(np.abs(X - X[0]).max())}
+
+
+def friction_scale(seed: int = 0) -> dict:
+    return {"cells": [_friction_cell(s, r, f, seed) for s, r, factors in FRICTION_CELLS
+                      for f in factors]}
+
+
+def _held_yield(stiffness_factor: float, seed: int) -> dict:
+    plant = plant_parameters(seed, seed)
+    if stiffness_factor != 1.0:
+        plant = dataclasses.replace(plant, physics_substeps=STIFF_SUBSTEPS,
+                                    joint_stiffness=np.asarray(plant.joint_stiffness) * stiffness_factor)
+    adm_set = frf.ADMITTANCE_SETS["section53"]
+    sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(frf.HELD_SCALE),
+                                      gains=VdcGains(torque_limit=np.array(plant.torque_limit)),
+                                      force_source="truth", rendering="compensated"))
+    periods = 3
+    F, X, _, _ = _multisine(sim, adm_set, periods * frf.PERIOD, seed)
+    n_per = int(round(frf.PERIOD / sim.plant.dt))
+    out = {}
+    for a, lines in enumerate(frf.axis_lines()):
+        spec = [np.fft.rfft(v[n_per:, a].reshape(periods - 1, n_per).mean(axis=0)) * 2 / n_per
+                for v in (X, F)]
+        own = lines[(lines >= 20) & (lines <= 30)]  # 2-3 Hz at 0.1 Hz per line
+        ratio = np.abs(spec[0][own]) / np.abs(spec[1][own])
+        out["xyz"[a]] = {"lines_hz": (own / frf.PERIOD).tolist(), "yield_m_per_n": ratio.tolist(),
+                         "mean_yield_m_per_n": float(ratio.mean()),
+                         "own_line_amplitude_m": float(np.abs(spec[0][own]).mean()),
+                         "unexcited_5_10hz_amplitude_m": float(np.abs(spec[0][51:101]).mean())}
+    return out
+
+
+def joint_springs(seed: int = 0) -> dict:
+    return {"stiffness_factors": list(STIFFNESS_FACTORS),
+            "runs": {f"{f:g}": _held_yield(f, seed) for f in STIFFNESS_FACTORS}}
+
+
+#: name -> (SimulationConfig changes, VdcGains changes, admittance M_d factor).
+ROBOT_VARIANTS = {
+    "as shipped": ({}, {}, 1.0),
+    "observer K_I 50 1/s": ({"observer_gain": 50.0}, {}, 1.0),
+    "observer K_I 200 1/s": ({"observer_gain": 200.0}, {}, 1.0),
+    "link/object inertia frozen": ({}, {"rho_link": 0.0, "rho_object": 0.0}, 1.0),
+    "motor side frozen": ({}, {"rho_b": np.zeros(3)}, 1.0),
+    "every adaptation frozen": ({}, {"rho_link": 0.0, "rho_object": 0.0, "rho_a": np.zeros(2),
+                                     "rho_b": np.zeros(3), "rho_kf": 0.0}, 1.0),
+    "M_d x 0.25": ({}, {}, 0.25),
+    "x_ddot filter 2.5 Hz": ({}, {"task_acceleration_cutoff_hz": 2.5}, 1.0),
+    "fed by the F/T sensor": ({"force_source": "sensor"}, {}, 1.0),
+    "compensated rendering": ({"rendering": "compensated"}, {}, 1.0),
+}
+
+
+def _robot_run(robot: int, config_changes: dict, gain_changes: dict, mass_factor: float) -> dict:
+    plant = plant_parameters(robot, robot)
+    adm = section53_admittance()
+    adm = adm.replace(M_d=tuple(np.asarray(adm.M_d) * mass_factor))
+    values = {"plant": plant, "admittance": adm, "force_source": "observer",
+              "scenario": "trajectory", **config_changes}
+    rendering = values.get("rendering", "paper")
+    values["gains"] = VdcGains(envelope=measured_envelope(rendering),
+                               torque_limit=np.array(plant.torque_limit), **gain_changes)
+    sim = Simulation(SimulationConfig(**values))
+    sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - OBSTACLE_DEPTH)
+    logs = run_protocol(sim, ROBOT_RUN_S, lambda t: None, f"robot {robot}")
+    error = logs["x"] - logs["x_d"]
+    rms = oscillation_rms(error, sim.plant.dt)
+    return {"first_s_rms_m": dict(zip("xyz", rms[0].tolist())),
+            "last_s_rms_m": dict(zip("xyz", rms[-1].tolist())),
+            "peak_hz_y_last_half": oscillation_peak_hz(error[len(error) // 2:, 1], sim.plant.dt)}
+
+
+def robot_oscillation(seed: int = 3) -> dict:
+    return {"robot": seed, "duration_s": ROBOT_RUN_S,
+            "variants": {name: _robot_run(seed, *v) for name, v in ROBOT_VARIANTS.items()}}
+
+
+def run_study(out: str, studies=STUDIES, seed: int | None = None) -> dict:
+    """Run ``studies`` (robot_oscillation on robot ``seed``, default 3; the
+    others on seed ``seed``, default 0); writes ``out/robustness_study.json``."""
+    def one(name: str) -> dict:
+        default = 3 if name == "robot_oscillation" else 0
+        return globals()[name](default if seed is None else seed)
+
+    return run_named_studies(out, studies, STUDIES, one, "robustness_study.json", {"seed": seed})
