@@ -228,6 +228,10 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rendering", choices=RENDERING_NAMES, default="paper",
                    help="how the admittance is rendered: the paper's (eqs. 19, 28; default) or "
                    "the compensated one (app/rendering.py)")
+    p.add_argument("--force-source", choices=("observer", "sensor", "truth"), default="observer",
+                   help="what feeds the admittance at start (default: the observer); the "
+                   "compensated rendering keeps the F/T sensor for the loop's life, so start "
+                   "with 'sensor' to use it")
     _add_realtime_arg(p)
 
 
@@ -258,7 +262,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         from app.dashboard import serve
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
-              rendering=args.rendering)
+              rendering=args.rendering, force_source=args.force_source)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment

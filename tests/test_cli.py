@@ -21,6 +21,8 @@ def test_defaults_bind_the_dashboard_to_this_machine_only():
         ["experiment", "drag", "--out", "x", "--time-scale", "nan"],
         ["soak", "--minutes", "0"],
         ["soak", "--minutes", "inf"],
+        ["--force-source", "gravity"],
+        ["serve", "--force-source", ""],
     ],
 )
 def test_bad_flags_are_refused_with_a_message(argv, capsys):
@@ -56,3 +58,16 @@ def test_a_refused_command_is_a_message_and_exit_status_2_not_a_traceback(monkey
     assert main(["bench", "--browser", "--seconds", "1"]) == 2
     err = capsys.readouterr().err
     assert "vdc-lab bench: bench --browser needs Chromium" in err and "apt-get install" in err
+
+
+def test_the_dashboard_can_start_fed_by_the_sensor_and_then_reads_the_sensor_fed_envelope():
+    from app.dashboard import dashboard_loop_config
+    from app.simulation import Simulation, measured_envelope
+
+    args = build_parser().parse_args(["--rendering", "compensated", "--force-source", "sensor"])
+    assert (args.rendering, args.force_source) == ("compensated", "sensor")
+    assert build_parser().parse_args([]).force_source == "observer"
+    config = dashboard_loop_config(False, args.rendering, args.force_source).simulation
+    sim = Simulation(config)
+    assert sim.force_source == "sensor"
+    assert sim.controller.gains.envelope is measured_envelope("compensated", "sensor")

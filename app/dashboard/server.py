@@ -321,15 +321,17 @@ class Dashboard:
             self.plots.show(self.loop.history(self.plot_seconds))
 
 
-def dashboard_loop_config(realtime: bool = True, rendering: str = "paper"):
+def dashboard_loop_config(realtime: bool = True, rendering: str = "paper",
+                          force_source: str = "observer"):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
     defaults, plus real-time scheduling unless ``realtime`` is False, with the
-    admittance rendered as ``rendering`` (``app.rendering``)."""
+    admittance rendered as ``rendering`` (``app.rendering``) and fed by
+    ``force_source`` at start ("observer", "sensor" or "truth")."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
 
-    return LoopConfig(simulation=SimulationConfig(rendering=rendering),
+    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source),
                       realtime=RealtimeConfig() if realtime else None)
 
 
@@ -344,7 +346,7 @@ def wait_until_interrupted(open_seconds: float | None = None) -> None:
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
-          realtime: bool = True, rendering: str = "paper") -> int:
+          realtime: bool = True, rendering: str = "paper", force_source: str = "observer") -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -356,10 +358,12 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
             ignored with ``loop``).
         rendering: ``"paper"`` or ``"compensated"`` (``app.rendering``;
             ignored with ``loop``).
+        force_source: what feeds the admittance at start (ignored with
+            ``loop``); a compensated loop keeps the F/T sensor apart for its life.
     """
     from app.runtime.loop import ControlLoop
 
-    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering))
+    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port)
     try:
