@@ -198,7 +198,7 @@ def _run_sweep(args) -> int:
         from app.paths import asset_path
         from app.tools.sweep import run_envelope_sweep
 
-        from app.simulation import envelope_asset_name
+        from app.envelope_assets import envelope_asset_name
 
         name = envelope_asset_name(args.rendering, args.force_source)
         flag = "" if args.rendering == "paper" else f" --rendering {args.rendering}"

@@ -15,7 +15,6 @@ real robot whose controller reads the sensors and then writes the motors.
 
 from __future__ import annotations
 
-import functools
 import os
 from dataclasses import dataclass, field
 
@@ -23,15 +22,14 @@ import numpy as np
 import pinocchio as pin
 
 from controller.admittance import AdmittanceParameters
-from controller.envelope import AdmittanceEnvelope, load_envelope
 from controller.errors import InvalidParameter, RefusedCommand
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 
+from app.envelope_assets import envelope_measured_for, measured_envelope
 from app.observer_model import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES, load_observer_model
-from app.paths import asset_path
 from app.rendering import rendering
 from app.plant import (
     CONTROL_PERIOD,
@@ -47,32 +45,6 @@ SCENARIOS = ("free_drag", "trajectory")
 #: Deprecated alias of ``app.plant.CONTROL_PERIOD`` [s], kept while other
 #: modules still import it; use CONTROL_PERIOD.
 TICK = CONTROL_PERIOD
-
-
-def envelope_asset_name(rendering: str = "paper", force_source: str = "observer") -> str:
-    """File name in ``assets/`` of the envelope ``vdc-lab sweep envelope``
-    measures for ``rendering`` fed by ``force_source``: ``envelope.json`` for
-    the paper's rendering fed by the observer, ``envelope_<rendering>.json``
-    for another rendering, ``_sensor`` before ``.json`` when the sensor feeds it."""
-    stem = "envelope" if rendering == "paper" else f"envelope_{rendering}"
-    return stem + ("" if force_source == "observer" else f"_{force_source}") + ".json"
-
-
-def measured_envelope(rendering: str = "paper", force_source: str = "observer") -> AdmittanceEnvelope | None:
-    """The envelope measured for ``rendering`` fed by ``force_source``
-    (``envelope_asset_name``); the observer-fed one when none was measured for
-    that source; None if neither exists. Each file is read once per process."""
-    for source in dict.fromkeys((force_source, "observer")):
-        envelope = _envelope_asset(envelope_asset_name(rendering, source))
-        if envelope is not None:
-            return envelope
-    return None
-
-
-@functools.lru_cache(maxsize=8)
-def _envelope_asset(name: str) -> AdmittanceEnvelope | None:
-    path = asset_path(name)
-    return load_envelope(path) if path.exists() else None
 
 
 def table1_admittance() -> AdmittanceParameters:
@@ -320,8 +292,7 @@ class Simulation:
         """The axes a sensor-fed envelope sweep measured for this loop (() if none)."""
         if source != "sensor" or self._envelope_source() != "sensor":
             return ()
-        name = envelope_asset_name(self.config.rendering, "sensor")
-        envelope = _envelope_asset(name)
+        envelope = envelope_measured_for(self.config.rendering, "sensor")
         return envelope.covers if envelope is not None else ()
 
     def _refuse(self, params: AdmittanceParameters, source: str) -> None:

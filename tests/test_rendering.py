@@ -166,7 +166,7 @@ def test_fed_by_the_sensor_the_compensated_rendering_refuses_a_light_virtual_mas
 
 
 def test_fed_by_the_sensor_the_measured_envelope_decides_z_and_the_mass_limit_the_other_axes():
-    from app.simulation import envelope_asset_name, measured_envelope
+    from app.envelope_assets import envelope_asset_name, measured_envelope
     from controller.errors import RefusedCommand
 
     sensor_env = measured_envelope("compensated", "sensor")
