@@ -70,7 +70,10 @@ def test_replay_moves_the_arm_and_the_timeline_puts_it_at_the_logged_pose(record
             slider_number_input(page, "Speed [×]").fill("4")
             wait_until(lambda: app.replayer.speed == 4.0, what="speed 4x")
             page.get_by_role("button", name="Play").click()
-            wait_until(lambda: app.replayer.playing, what="playing")
+            # At 4x the 1.5 s log plays in 0.4 s: on a loaded machine it may be over
+            # before the first poll, so "playing or already further on" is the sign.
+            wait_until(lambda: app.replayer.playing or app.replayer.time > START + 1e-6,
+                       what="playing")
             wait_until(lambda: not poses_match(page, snaps[START], atol=1e-3), what="the arm to move")
             wait_until(lambda: poses_match(page, snaps[END]), what="the arm at the log's end")
             assert not app.replayer.playing  # it stops at the end
