@@ -11,7 +11,7 @@ import pytest
 from scipy import signal
 
 from app.experiments.frf_analysis import (Multisine, admittance_response, compare, estimate_frf,
-                                          fit_mdk, interleaved_lines)
+                                          fit_mdk, interleaved_lines, response_to_force_error)
 from controller.errors import InvalidParameter
 
 DT = 1e-3
@@ -105,3 +105,28 @@ def test_the_valid_band_ends_before_the_first_failing_line():
     assert valid_up_to(f, [True, True, True]) == pytest.approx(0.3)
     assert valid_up_to(f, [True, False, True]) == pytest.approx(0.1)
     assert valid_up_to(f, [False, True, True]) == 0.0
+
+
+def test_the_response_to_a_constant_force_error_is_the_closed_form_spring_or_drift():
+    t = np.arange(int(60.0 / DT)) * DT
+    bias = np.full(t.size, 0.1)  # N
+    # With a spring it settles at e / K; without one it drifts at e / D after M / D.
+    assert response_to_force_error(bias, DT, M, D, K)[-1] == pytest.approx(0.1 / K, rel=1e-4)
+    drift = response_to_force_error(bias, DT, 25.0, 250.0, 0.0)
+    assert np.gradient(drift, DT)[-1] == pytest.approx(0.1 / 250.0, rel=1e-4)
+    assert drift[-1] == pytest.approx(0.1 / 250.0 * (60.0 - 25.0 / 250.0), rel=1e-3)
+
+
+def test_a_force_bias_ruins_a_free_drag_frf_and_taking_its_response_out_restores_it():
+    """K_d = 0: an exact rendering of a force read 0.1 N off drifts, and the
+    drift shows at every line; less the error's response it is exact again."""
+    m, d, k = 25.0, 250.0, 0.0
+    ms, t, f, _ = _msd_run(m, d, k)
+    read = f + 0.1
+    _, x, _ = signal.lsim(signal.lti([1.0], [m, d, k]), read, t)
+    biased = compare(estimate_frf(f, x, DT, PERIOD, ms.lines), m, d, k)
+    assert biased.valid_up_to_hz < 1.0
+    fixed = compare(estimate_frf(f, x - response_to_force_error(read - f, DT, m, d, k), DT, PERIOD,
+                                 ms.lines), m, d, k)
+    assert np.max(np.abs(fixed.magnitude_error_db)) < 0.1
+    assert np.max(np.abs(fixed.phase_error_deg)) < 0.5

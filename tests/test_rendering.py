@@ -195,3 +195,13 @@ def test_the_command_line_offers_every_rendering():
     from app.cli import RENDERING_NAMES
 
     assert RENDERING_NAMES == tuple(RENDERINGS)
+
+
+@pytest.mark.parametrize("source", ["observer", "sensor", "truth"])
+def test_the_frf_takes_out_the_force_error_with_the_lead_the_loop_actually_tracks(source):
+    from app.experiments.frf import _virtual_lead
+
+    assert _virtual_lead("paper", source) is None  # no lead: no decomposition
+    sim = Simulation(SimulationConfig(admittance=section53_admittance(), force_source=source,
+                                      rendering="compensated"))
+    assert _virtual_lead("compensated", source) == pytest.approx(sim.admittance.virtual_lead)

@@ -29,7 +29,7 @@ from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 
 from .frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
-                           interleaved_lines, valid_up_to)
+                           interleaved_lines, response_to_force_error, valid_up_to)
 
 log = logging.getLogger(__name__)
 
@@ -168,14 +168,17 @@ def used_force(logs: dict, source: str) -> np.ndarray:
 
 
 def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "free",
-            source: str = "truth") -> dict:
+            source: str = "truth", lead_s: float | None = None) -> dict:
     """Per axis: lines, rendered and desired H, errors, coherence, fitted M/D/K.
 
     Also, per axis, the FRF of the force the admittance read over the true
     force (``force_read_*``: the estimate's lag and gain). In the ``held``
     condition the desired admittance is the set's own (not scaled): the
     ``limit_ratio`` per line is |X/F| / |H_d|, and ``limit_up_to_hz`` the
-    frequency up to which it stays below ``LIMIT_RATIO``.
+    frequency up to which it stays below ``LIMIT_RATIO``. With ``lead_s``
+    (the virtual model's lead over the force path [s], a rendering that has
+    one), observer-fed, ``given_force_read`` is the rendering with the force
+    estimate's error taken out (``_given_force_read``).
     """
     force = applied_force(logs)
     read = used_force(logs, source) if "f_est" in logs else None
@@ -205,6 +208,11 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "fre
             est = estimate_frf(force[:, a], read[:, a], dt, PERIOD, lines)
             axis["force_read_db"] = 20 * np.log10(np.abs(est.response))
             axis["force_read_deg"] = np.degrees(np.angle(est.response))
+            # Observer-fed only: the F/T reading carries the gripper's inertial
+            # force, itself a response of the motion, so its "error" is not an input.
+            if lead_s is not None and source == "observer" and condition != HELD:
+                axis["given_force_read"] = _given_force_read(
+                    force[:, a], read[:, a], logs["x"][:, a], dt, lines, (m, d, k), band, lead_s)
         if condition == HELD:
             ratio = np.abs(frf.response) / np.abs(admittance_response(frf.frequency, m, d, k))
             axis["limit_ratio"] = ratio
@@ -213,6 +221,26 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "fre
     if "saturated" in logs:  # ticks with a motor at its peak torque
         result["saturated_tick_fraction"] = float(np.mean(logs["saturated"]))
     return result
+
+
+def _given_force_read(force, read, x, dt, lines, mdk, band, lead_s: float) -> dict:
+    """The rendering with the force estimate's error taken out: ``x`` less the
+    desired admittance's response to ``read`` advanced by ``lead_s`` (the
+    virtual model is tracked that far ahead, so that is the force it renders)
+    minus ``force`` (``response_to_force_error``), against the true force,
+    compared with the desired admittance. Exact where the arm's own yield to
+    the part of the push the estimate missed (the ``held`` condition) is
+    small next to |H_d|."""
+    n = int(round(lead_s / dt))
+    led = np.concatenate([read[n:], np.repeat(read[-1:], n)]) if n > 0 else read
+    error = led - force
+    m, d, k = mdk
+    frf = estimate_frf(force, x - response_to_force_error(error, dt, m, d, k), dt, PERIOD, lines)
+    cmp = compare(frf, m, d, k)
+    return {"magnitude_error_db": cmp.magnitude_error_db, "phase_error_deg": cmp.phase_error_deg,
+            "valid_up_to_hz": cmp.valid_up_to_hz,
+            "max_abs_db_to_3hz": float(np.max(np.abs(cmp.magnitude_error_db[band]))),
+            "max_abs_deg_to_3hz": float(np.max(np.abs(cmp.phase_error_deg[band])))}
 
 
 def _jobs(sets, conditions, sources):
@@ -308,6 +336,17 @@ def summarise_logs(out: str) -> dict:
                      refused)
 
 
+def _virtual_lead(rendering_name: str, source: str) -> float | None:
+    """The lead [s] ``rendering_name`` tracks its virtual model with, fed by
+    ``source`` (as ``Simulation`` sets it), or None for a rendering without one."""
+    from app.rendering import rendering
+
+    r = rendering(rendering_name)
+    if not r.lead_force_delay:
+        return None
+    return r.force_delay(source, r.observer_gain, r.wrench_cutoff(VdcGains(), source)) if source != "truth" else 0.0
+
+
 def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = "paper",
               refused: dict | None = None) -> dict:
     """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
@@ -324,7 +363,7 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
                "runs": {}, "refused": dict(refused or {})}
     for (s, c, src), logs in zip(jobs, results):
         summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(
-            logs, ADMITTANCE_SETS[s], dt, c, src)
+            logs, ADMITTANCE_SETS[s], dt, c, src, _virtual_lead(rendering, src))
     write_summary(out, summary)
     for s, conditions in summary["runs"].items():
         for c, runs in conditions.items():

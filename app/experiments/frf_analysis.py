@@ -17,6 +17,12 @@ Contract (see ``/work/shared/notes/measuring-admittance.md``):
 * ``compare`` gives, per line, the magnitude error [dB], the phase error
   [deg] of ``H / H_d`` against ``H_d = 1 / (K - M w^2 + j D w)``, and the
   frequency up to which both stay within given limits.
+* ``response_to_force_error`` is the motion the desired admittance itself
+  gives a force error (``scipy.signal.lsim`` from rest): taken off the
+  measured motion, what is left is what the arm did with the true force,
+  had the force estimate been exact.  Its slow part matters most where
+  ``K_d = 0``: a bias of the estimate is integrated into a drift, which a
+  period-long window sees at every line.
 
 Nothing here knows about the robot: the same functions are checked on a
 simulated mass-spring-damper in ``tests/test_frf_analysis.py``.
@@ -227,6 +233,15 @@ def compare(frf: FrequencyResponse, m: float, d: float, k: float,
     phase = np.rad2deg(np.angle(ratio))
     ok = (np.abs(mag) <= max_db) & (np.abs(phase) <= max_deg)
     return FrfComparison(frf.frequency, mag, phase, frf.coherence, valid_up_to(frf.frequency, ok))
+
+
+def response_to_force_error(error, dt: float, m: float, d: float, k: float) -> np.ndarray:
+    """Position [m] (N,) of ``1 / (M s^2 + D s + K)`` driven by ``error`` [N] (N,)
+    from rest, sampled every ``dt`` [s] (``M`` > 0, ``D`` > 0, ``K`` >= 0)."""
+    e = np.asarray(error, dtype=float)
+    t = np.arange(e.size) * positive_number(dt, "dt")
+    _, x, _ = signal.lsim(signal.lti([1.0], [m, d, k]), e, t)
+    return np.asarray(x, dtype=float)
 
 
 def valid_up_to(frequency, ok) -> float:
