@@ -133,6 +133,8 @@ class SimulationConfig:
         object.__setattr__(self, "torque_tare_s",
                            finite_number(self.torque_tare_s, "torque_tare_s [s]", 0.0, 10.0))
         rendering(self.rendering)
+        if not isinstance(self.rendering_limits, bool):
+            raise InvalidParameter(f"rendering_limits must be True or False, got {self.rendering_limits!r}")
         if self.observer_gain is not None:
             object.__setattr__(self, "observer_gain",
                                positive_number(self.observer_gain, "observer_gain [1/s]"))

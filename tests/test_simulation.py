@@ -57,7 +57,8 @@ def test_table1_and_section_5_3_presets_give_the_papers_lambdas():
 
 @pytest.mark.parametrize("kwargs", [{"force_source": "psychic"}, {"scenario": "mars"},
                                     {"observer_gain": -1.0}, {"q0": (0.0,) * 6},
-                                    {"observer_recipe": "vendor"}, {"torque_tare_s": -1.0}])
+                                    {"observer_recipe": "vendor"}, {"torque_tare_s": -1.0},
+                                    {"rendering_limits": "no"}])
 def test_bad_simulation_settings_are_refused(kwargs):
     with pytest.raises(VdcError):
         SimulationConfig(**kwargs)
