@@ -30,30 +30,26 @@ SKIPPED_KEYS = {"seed", "time_scale", "paper", "desired", "paper_max_y_error", "
                 "interval_s", "contact_intervals_s", "t", "peak", "x_d_z"}
 
 
-def available_experiments() -> tuple[str, ...]:
-    """The experiments of ``app.experiments`` whose ``run`` takes a model-error
-    seed and a time scale (frf does not yet: it runs its own Ray workers)."""
+def _run_parameters(name: str):
+    """The parameter names of ``app.experiments.<name>.run``."""
     import importlib
     import inspect
 
+    return inspect.signature(importlib.import_module(f"app.experiments.{name}").run).parameters
+
+
+def available_experiments() -> tuple[str, ...]:
+    """The experiments of ``app.experiments`` whose ``run`` takes a model-error
+    seed and a time scale (frf does not yet: it runs its own Ray workers)."""
     import app.experiments as ex
 
-    out = []
-    for name in ex.EXPERIMENTS:
-        params = inspect.signature(importlib.import_module(f"app.experiments.{name}").run).parameters
-        if "model_error_seed" in params and "time_scale" in params:
-            out.append(name)
-    return tuple(out)
+    return tuple(name for name in ex.EXPERIMENTS
+                 if {"model_error_seed", "time_scale"} <= set(_run_parameters(name)))
 
 
 def rendering_experiments() -> tuple[str, ...]:
     """The experiments of ``available_experiments`` whose ``run`` takes a ``rendering``."""
-    import importlib
-    import inspect
-
-    return tuple(name for name in available_experiments()
-                 if "rendering" in inspect.signature(
-                     importlib.import_module(f"app.experiments.{name}").run).parameters)
+    return tuple(name for name in available_experiments() if "rendering" in _run_parameters(name))
 
 
 def montecarlo_task(item: dict) -> dict:
