@@ -132,14 +132,16 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("kind", choices=("sensing", "saturation", "robustness"),
                        help="sensing: what realistic sensing does to the loop; saturation: "
                        "what the torque limits did to each run of an experiment report; "
-                       "robustness: less friction, stiffer joints, Monte Carlo robot 3")
+                       "robustness: less friction, stiffer joints, Monte Carlo robot 3, the "
+                       "observer's friction")
     study.add_argument("--out", required=True, help="sensing, robustness: output folder "
                        "(sensing_study.json, robustness_study.json); saturation: the report "
                        "folder to read")
     study.add_argument("--only", default=None,
                        help="comma-separated studies (default all; sensing: drive_velocity, "
                        "wrench_filter, friction_budget, link_stribeck; robustness: "
-                       "friction_scale, joint_springs, robot_oscillation)")
+                       "friction_scale, joint_springs, robot_oscillation, observer_friction; "
+                       "the folder's other studies are kept)")
     study.add_argument("--seed", type=_seed, default=None,
                        help="default 0 (robustness: robot 3 for robot_oscillation)")
 

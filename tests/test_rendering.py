@@ -199,9 +199,9 @@ def test_the_command_line_offers_every_rendering():
 
 @pytest.mark.parametrize("source", ["observer", "sensor", "truth"])
 def test_the_frf_takes_out_the_force_error_with_the_lead_the_loop_actually_tracks(source):
-    from app.experiments.frf import _virtual_lead
+    from app.experiments.frf import virtual_lead
 
-    assert _virtual_lead("paper", source) is None  # no lead: no decomposition
+    assert virtual_lead("paper", source) is None  # no lead: no decomposition
     sim = Simulation(SimulationConfig(admittance=section53_admittance(), force_source=source,
                                       rendering="compensated"))
-    assert _virtual_lead("compensated", source) == pytest.approx(sim.admittance.virtual_lead)
+    assert virtual_lead("compensated", source) == pytest.approx(sim.admittance.virtual_lead)

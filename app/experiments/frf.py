@@ -111,8 +111,13 @@ def preload(adm_set: AdmittanceSet) -> float:
 
 
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
-                  observer_model=None, rendering: str = "paper") -> dict[str, np.ndarray]:
-    """One closed-loop run; returns the per-tick arrays the analysis needs."""
+                  observer_model=None, rendering: str = "paper",
+                  configure=None) -> dict[str, np.ndarray]:
+    """One closed-loop run; returns the per-tick arrays the analysis needs.
+
+    ``configure(sim)``, if given, is called once on the built ``Simulation``
+    before the run (a study's change to it, e.g. ``vdc-lab study robustness``).
+    """
     from app.plant import load_default_plant_parameters
     from app.simulation import Simulation, SimulationConfig
 
@@ -126,6 +131,8 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
     sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(scale), gains=gains,
                                       force_source=source, rendering=rendering),
                      observer_model=observer_model)
+    if configure is not None:
+        configure(sim)
     sines = excitation(adm_set, seed)
     push = preload(adm_set) if condition == "contact" else 0.0
     if condition == "contact":
@@ -336,7 +343,7 @@ def summarise_logs(out: str) -> dict:
                      refused)
 
 
-def _virtual_lead(rendering_name: str, source: str) -> float | None:
+def virtual_lead(rendering_name: str, source: str) -> float | None:
     """The lead [s] ``rendering_name`` tracks its virtual model with, fed by
     ``source`` (as ``Simulation`` sets it), or None for a rendering without one."""
     from app.rendering import rendering
@@ -363,7 +370,7 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
                "runs": {}, "refused": dict(refused or {})}
     for (s, c, src), logs in zip(jobs, results):
         summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(
-            logs, ADMITTANCE_SETS[s], dt, c, src, _virtual_lead(rendering, src))
+            logs, ADMITTANCE_SETS[s], dt, c, src, virtual_lead(rendering, src))
     write_summary(out, summary)
     for s, conditions in summary["runs"].items():
         for c, runs in conditions.items():

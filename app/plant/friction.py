@@ -45,6 +45,23 @@ def update_friction(qvel, adr, buf, coulomb, stribeck, load, inv_stribeck_veloci
                                  + load[side] * abs(buf[_TAU_TRUE + i]))
 
 
+def dof_friction_torque(model: mujoco.MjModel, data: mujoco.MjData, dofs: np.ndarray) -> np.ndarray:
+    """The friction torque resisting each of ``dofs`` in MuJoCo's last step [N m].
+
+    Joint damping (``qfrc_damper``) plus the force of each dof's
+    ``frictionloss`` constraint (``efc_force`` of the rows of type
+    ``mjCNSTR_FRICTION_DOF``; their Jacobian is the unit vector of the dof),
+    with the sign of eq. (8): positive against positive motion. At rest it is
+    the static friction the constraint holds, which no model of the velocity
+    gives.
+    """
+    force = data.qfrc_damper.copy()
+    n = data.nefc
+    rows = np.flatnonzero(data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+    np.add.at(force, data.efc_id[rows], data.efc_force[rows])
+    return -force[dofs]
+
+
 class StribeckLoadFriction:
     """The per-tick friction update of one plant (see the module docstring).
 

@@ -38,7 +38,7 @@ from .build import (
     stiffest_mode,
 )
 from .contact import ObstacleSettings
-from .friction import StribeckLoadFriction
+from .friction import StribeckLoadFriction, dof_friction_torque
 from .kernels import all_finite, apply_inputs, read_sensors
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
 from .sensor_models import RealisticSensors
@@ -392,6 +392,13 @@ class Gen3Plant:
         s = self._scratch_at()
         mujoco.mj_forward(self.model, s)
         return s.qfrc_bias[self.q_dofadr].copy()
+
+    def link_friction_torque(self) -> np.ndarray:
+        """The true link-side friction torque (7,) [N m] of the last physics
+        step, against positive motion as in eq. (8): what the observer's model
+        of eq. 8 stands for, static friction included. Ground truth for
+        studies (``vdc-lab study robustness``); no sensor reports it."""
+        return dof_friction_torque(self.model, self.data, self.q_dofadr)
 
     def rigid_mass_matrix(self) -> np.ndarray:
         """The 7x7 link block of the plant's full mass matrix [kg m^2] at the

@@ -14,6 +14,12 @@ and "The compensated rendering" (where the held arm's yield comes from):
 * ``robot_oscillation``: Monte Carlo robot ``seed`` (default 3) in the
   section 5.3 contact run, observer-fed, under one change at a time: the
   10-40 Hz RMS of the tool error in the first and the last second.
+* ``observer_friction``: the compensated rendering's free-space FRF,
+  observer-fed, with the observer's link friction (eq. 8) as identified,
+  replaced by the plant's own friction law and parameters at the true
+  velocity, or by the plant's true link friction torque (an oracle: static
+  friction included): per set and axis, the frequency up to which the
+  target (1 dB, 5 deg) holds and the worst line to 3 Hz.
 """
 
 from __future__ import annotations
@@ -28,15 +34,18 @@ from app.experiments import frf
 from app.experiments.common import plant_parameters, run_protocol
 from app.experiments.contact import OBSTACLE_DEPTH
 from app.experiments.contact_analysis import oscillation_peak_hz, oscillation_rms
+from app.observer_model import load_observer_model
+from app.plant import CONTROL_PERIOD
 from app.simulation import Simulation, SimulationConfig, measured_envelope, section53_admittance
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
+from controller.joint_friction import JointFriction, smoothed_sign
 
 from .study_runner import run_named_studies
 
 log = logging.getLogger(__name__)
 
-STUDIES = ("friction_scale", "joint_springs", "robot_oscillation")
+STUDIES = ("friction_scale", "joint_springs", "robot_oscillation", "observer_friction")
 #: (set, rendering, friction factors) of ``friction_scale``.
 FRICTION_CELLS = (("section53", "compensated", (1.0, 0.5, 0.25, 0.1, 0.05, 0.0)),
                   ("stiff", "compensated", (0.1, 0.0)),
@@ -166,6 +175,70 @@ def _robot_run(robot: int, config_changes: dict, gain_changes: dict, mass_factor
 def robot_oscillation(seed: int = 3) -> dict:
     return {"robot": seed, "duration_s": ROBOT_RUN_S,
             "variants": {name: _robot_run(seed, *v) for name, v in ROBOT_VARIANTS.items()}}
+
+
+#: The observer's link friction in ``observer_friction``.
+OBSERVER_FRICTION_VARIANTS = ("identified (as shipped)", "the plant's law at the true velocity",
+                              "the plant's true friction torque")
+OBSERVER_FRICTION_SETS = ("table1", "section53", "stiff", "light")
+
+
+class _FrictionGiven:
+    """The observer with ``friction(dq, tau_t)`` [N m] taken off the torque
+    it is given, its own friction model being zero: the same balance as
+    eq. 8's ``tau_t - tau_f``, with ``tau_f`` from elsewhere."""
+
+    def __init__(self, observer, friction) -> None:
+        self._observer, self._friction = observer, friction
+
+    def update(self, q, dq, tau_t):
+        return self._observer.update(q, dq, tau_t - self._friction(dq, tau_t))
+
+    def __getattr__(self, name):
+        return getattr(self._observer, name)
+
+
+def _give_friction(variant: str):
+    """``configure(sim)`` for ``frf.run_condition`` that gives the observer
+    the link friction of ``variant`` (None for the identified model)."""
+    if variant == OBSERVER_FRICTION_VARIANTS[0]:
+        return None
+    _, identified = load_observer_model(None, recipe="paper")
+
+    def configure(sim: Simulation) -> None:
+        plant, p = sim.plant, sim.config.plant
+        if variant == OBSERVER_FRICTION_VARIANTS[2]:
+            def friction(dq, tau_t):
+                return plant.link_friction_torque()
+        else:  # eq. 8 with the plant's viscous, Coulomb and load terms, identified sign smoothing
+            inv_vs = 1.0 / np.broadcast_to(identified.smoothing_velocity, (7,))
+            viscous, coulomb = np.asarray(p.link_viscous), np.asarray(p.link_coulomb)
+
+            def friction(dq, tau_t):
+                v = plant.data.qvel[plant.q_dofadr]
+                level = coulomb + p.link_load_friction * np.abs(tau_t)
+                return viscous * v + level * smoothed_sign(v, inv_vs, identified.sign_shape)
+        sim.observer = _FrictionGiven(sim.observer, friction)
+    return configure
+
+
+def observer_friction(seed: int = 0) -> dict:
+    arm, identified = load_observer_model(None, recipe="paper")
+    lead = frf.virtual_lead("compensated", "observer")
+    cells = []
+    for set_name in OBSERVER_FRICTION_SETS:
+        for variant in OBSERVER_FRICTION_VARIANTS:
+            model = (arm, identified if variant == OBSERVER_FRICTION_VARIANTS[0]
+                     else JointFriction.zero())
+            logs = frf.run_condition(set_name, "free", "observer", seed, frf.DEFAULT_PERIODS,
+                                     observer_model=model, rendering="compensated",
+                                     configure=_give_friction(variant))
+            result = frf.analyse(logs, frf.ADMITTANCE_SETS[set_name], CONTROL_PERIOD, "free",
+                                 "observer", lead)
+            cells.append({"set": set_name, "friction": variant, **{
+                a: {k: result[a][k] for k in ("valid_up_to_hz", "max_abs_db_to_3hz",
+                                              "max_abs_deg_to_3hz")} for a in "xyz"}})
+    return {"rendering": "compensated", "condition": "free", "source": "observer", "cells": cells}
 
 
 def run_study(out: str, studies=STUDIES, seed: int | None = None) -> dict:

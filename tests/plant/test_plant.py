@@ -90,6 +90,7 @@ def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, fric
     meas = plant.reset()
     phi0 = meas.phi.copy()
     samples, applied = [meas], []  # applied[k]: tau_motor from samples[k] on
+    reported = [plant.link_friction_torque()]  # what the plant says resisted, per sample
     for k in range(500):
         t = k * dt
         if t < t_ramp:  # smooth start: velocity 0.5 (1 - cos) up to `speed`
@@ -105,8 +106,10 @@ def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, fric
         meas = plant.step(tau)
         samples.append(meas)
         applied.append(meas.tau_motor)
+        reported.append(plant.link_friction_torque())
     link, motor, expected_link, expected_motor = [], [], [], []
-    for k in range(len(samples) - 300, len(samples) - 1):
+    window = range(len(samples) - 300, len(samples) - 1)
+    for k in window:
         prev, now, nxt = samples[k - 1], samples[k], samples[k + 1]
         ddq = (nxt.dq - prev.dq) / (2 * dt)
         ddphi = (nxt.dphi - prev.dphi) / (2 * dt)
@@ -124,6 +127,9 @@ def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, fric
     motor, expected_motor = np.mean(motor, axis=0), np.mean(expected_motor, axis=0)
     np.testing.assert_allclose(link, expected_link, rtol=0.05)
     np.testing.assert_allclose(motor, expected_motor, rtol=0.05)
+    # The ground truth the plant reports (MuJoCo's damping and frictionloss
+    # forces) is the friction the link dynamics (pinocchio) show.
+    np.testing.assert_allclose(np.mean([reported[k] for k in window], axis=0), link, rtol=0.05)
 
 
 def test_arm_holds_its_pose_on_the_spring_preload_under_gravity_torques():

@@ -29,3 +29,63 @@ def test_an_unknown_study_is_refused_with_the_valid_names_before_anything_runs(t
     with pytest.raises(InvalidParameter, match="choose from .*friction_scale"):
         run_study(str(tmp_path / "out"), ("friction_scale", "weather"))
     assert not (tmp_path / "out").exists()
+
+
+def _estimate_error_rms(variant: str) -> np.ndarray:
+    """RMS [N] of the observer's force error over 0.5-2 s of a truth-fed run (the
+    motion does not depend on the estimate), exact inertia and ideal sensors."""
+    import dataclasses
+
+    from app.experiments import frf
+    from app.experiments.common import run_protocol
+    from app.observer_model import load_observer_model
+    from app.simulation import Simulation, SimulationConfig
+    from app.tools.robustness_study import OBSERVER_FRICTION_VARIANTS, _give_friction
+    from controller.joint_friction import JointFriction
+    from controller.model import nominal_arm_model
+
+    _, identified = load_observer_model(None, recipe="paper")
+    plant = dataclasses.replace(load_default_plant_parameters(), model_error=False, ideal_sensors=True)
+    shipped = variant == OBSERVER_FRICTION_VARIANTS[0]
+    sim = Simulation(SimulationConfig(plant=plant, admittance=frf.ADMITTANCE_SETS["light"].admittance(),
+                                      force_source="truth", rendering="compensated"),
+                     observer_model=(nominal_arm_model(),
+                                     identified if shipped else JointFriction.zero()))
+    configure = _give_friction(variant)
+    assert (configure is None) == shipped
+    if configure is not None:
+        configure(sim)
+    push = lambda t: np.array([4 * np.sin(2 * np.pi * 0.7 * t), 0.0, 3 * np.sin(2 * np.pi * 0.4 * t),  # noqa: E731
+                               0.0, 0.0, 0.0])
+    logs = run_protocol(sim, 2.0, push, "observer friction")
+    error = logs["f_est"][500:, :3] - logs["f_true"][500:, :3]
+    return np.sqrt(np.mean(error**2, axis=0))
+
+
+def test_the_observer_given_the_plants_true_link_friction_reads_the_push_its_model_misses():
+    """What ``observer_friction`` rests on: with the inertia exact and ideal
+    sensors, what the identified eq. 8 model leaves of the observer's error
+    (0.3-0.5 N) is the link friction, static part included; given the
+    plant's true friction torque the error falls under 0.1 N (the lag)."""
+    from app.tools.robustness_study import OBSERVER_FRICTION_VARIANTS
+
+    identified = _estimate_error_rms(OBSERVER_FRICTION_VARIANTS[0])
+    given = _estimate_error_rms(OBSERVER_FRICTION_VARIANTS[2])
+    print(f"\nforce error RMS x/y/z [N]: identified {identified.round(3)}, true friction {given.round(3)}")
+    assert np.all(given < 0.1)
+    assert np.all(identified > 3 * given)
+
+
+def test_a_study_run_alone_keeps_the_folders_other_studies_of_the_same_settings(tmp_path):
+    from app.tools.study_runner import run_named_studies
+
+    names = ("a", "b")
+    run_named_studies(str(tmp_path), names, names, lambda n: {"value": n + "1"}, "s.json", {"seed": 0})
+    kept = run_named_studies(str(tmp_path), ("b",), names, lambda n: {"value": n + "2"}, "s.json",
+                             {"seed": 0})
+    assert kept == {"seed": 0, "a": {"value": "a1"}, "b": {"value": "b2"}}
+    other = run_named_studies(str(tmp_path), ("b",), names, lambda n: {"value": n + "3"}, "s.json",
+                              {"seed": 1})
+    assert other == {"seed": 1, "b": {"value": "b3"}}  # another seed's results are not mixed in
+    import json
+    assert json.loads((tmp_path / "s.json").read_text()) == other
