@@ -14,8 +14,8 @@ and "The compensated rendering" (where the held arm's yield comes from):
 * ``robot_oscillation``: Monte Carlo robot ``seed`` (default 3) in the
   section 5.3 contact run, observer-fed, under one change at a time: the
   10-40 Hz RMS of the tool error in the first and the last second.
-* ``observer_friction``: the compensated rendering's free-space FRF,
-  observer-fed, with the observer's link friction (eq. 8) as identified,
+* ``observer_friction``: the compensated rendering's FRF (free space and
+  in contact), observer-fed, with the observer's link friction (eq. 8) as identified,
   replaced by the plant's own friction law and parameters at the true
   velocity, or by the plant's true link friction torque (an oracle: static
   friction included): per set and axis, the frequency up to which the
@@ -226,19 +226,20 @@ def observer_friction(seed: int = 0) -> dict:
     arm, identified = load_observer_model(None, recipe="paper")
     lead = frf.virtual_lead("compensated", "observer")
     cells = []
-    for set_name in OBSERVER_FRICTION_SETS:
-        for variant in OBSERVER_FRICTION_VARIANTS:
-            model = (arm, identified if variant == OBSERVER_FRICTION_VARIANTS[0]
-                     else JointFriction.zero())
-            logs = frf.run_condition(set_name, "free", "observer", seed, frf.DEFAULT_PERIODS,
-                                     observer_model=model, rendering="compensated",
-                                     configure=_give_friction(variant))
-            result = frf.analyse(logs, frf.ADMITTANCE_SETS[set_name], CONTROL_PERIOD, "free",
-                                 "observer", lead)
-            cells.append({"set": set_name, "friction": variant, **{
-                a: {k: result[a][k] for k in ("valid_up_to_hz", "max_abs_db_to_3hz",
-                                              "max_abs_deg_to_3hz")} for a in "xyz"}})
-    return {"rendering": "compensated", "condition": "free", "source": "observer", "cells": cells}
+    for condition in ("free", "contact"):
+        for set_name in OBSERVER_FRICTION_SETS:
+            for variant in OBSERVER_FRICTION_VARIANTS:
+                model = (arm, identified if variant == OBSERVER_FRICTION_VARIANTS[0]
+                         else JointFriction.zero())
+                logs = frf.run_condition(set_name, condition, "observer", seed,
+                                         frf.DEFAULT_PERIODS, observer_model=model,
+                                         rendering="compensated", configure=_give_friction(variant))
+                result = frf.analyse(logs, frf.ADMITTANCE_SETS[set_name], CONTROL_PERIOD,
+                                     condition, "observer", lead)
+                cells.append({"set": set_name, "condition": condition, "friction": variant, **{
+                    a: {k: result[a][k] for k in ("valid_up_to_hz", "max_abs_db_to_3hz",
+                                                  "max_abs_deg_to_3hz")} for a in "xyz"}})
+    return {"rendering": "compensated", "source": "observer", "cells": cells}
 
 
 def run_study(out: str, studies=STUDIES, seed: int | None = None) -> dict:
