@@ -144,8 +144,12 @@ RENDERINGS = {
 }
 
 
-def rendering(name: str) -> Rendering:
-    """The rendering called ``name``; ``InvalidParameter`` lists the valid ones."""
+def rendering(name: "str | Rendering") -> Rendering:
+    """The rendering called ``name`` (a ``Rendering`` itself, e.g. a study's
+    variant of one, is returned as it is); ``InvalidParameter`` lists the
+    valid names."""
+    if isinstance(name, Rendering):
+        return name
     try:
         return RENDERINGS[name]
     except (KeyError, TypeError):

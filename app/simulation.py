@@ -30,7 +30,7 @@ from controller.validation import choice, finite_number, finite_vector, positive
 
 from app.envelope_assets import envelope_measured_for, measured_envelope
 from app.observer_model import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES, load_observer_model
-from app.rendering import rendering
+from app.rendering import Rendering, rendering
 from app.plant import (
     CONTROL_PERIOD,
     Gen3Plant,
@@ -98,7 +98,8 @@ class SimulationConfig:
             writes it); None: ``assets/observer_model.json``, identified on the
             default plant. ``ideal_config`` pairs the ideal plant with its own.
         rendering: how the admittance is rendered, ``"paper"`` (eqs. 19, 28)
-            or ``"compensated"`` (``app.rendering``).
+            or ``"compensated"`` (``app.rendering``), or a ``Rendering``
+            (a study's variant of one; its ``name`` picks the envelope).
         torque_tare_s: length [s] of the torque-sensor zeroing at ``reset``,
             >= 0: the arm is held at rest at q0 for this long and the mean of
             ``tau_t - G_obs(q0)`` (the observer model's gravity) becomes an
@@ -120,7 +121,7 @@ class SimulationConfig:
     observer_recipe: str = DEFAULT_OBSERVER_RECIPE
     observer_model_path: str | None = None
     torque_tare_s: float = 0.2
-    rendering: str = "paper"
+    rendering: str | Rendering = "paper"
     rendering_limits: bool = True
 
     def __post_init__(self) -> None:
@@ -189,7 +190,7 @@ class Simulation:
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
         gains = (config.gains if config.gains is not None
-                 else VdcGains(envelope=measured_envelope(config.rendering, self._envelope_source()),
+                 else VdcGains(envelope=measured_envelope(self.rendering.name, self._envelope_source()),
                                torque_limit=np.array(config.plant.torque_limit)))
         gains = self.rendering.gains(gains, config.force_source)
         self._wrench_cutoff_hz = gains.wrench_cutoff_hz
@@ -294,7 +295,7 @@ class Simulation:
         """The axes a sensor-fed envelope sweep measured for this loop (() if none)."""
         if source != "sensor" or self._envelope_source() != "sensor":
             return ()
-        envelope = envelope_measured_for(self.config.rendering, "sensor")
+        envelope = envelope_measured_for(self.rendering.name, "sensor")
         return envelope.covers if envelope is not None else ()
 
     def _refuse(self, params: AdmittanceParameters, source: str) -> None:

@@ -23,6 +23,8 @@ def test_defaults_bind_the_dashboard_to_this_machine_only():
         ["soak", "--minutes", "inf"],
         ["--force-source", "gravity"],
         ["serve", "--force-source", ""],
+        ["study", "rendering", "--out", "x", "--only", "weather"],
+        ["study", "robustness", "--out", "x", "--only", "observer_friction,weather"],
     ],
 )
 def test_bad_flags_are_refused_with_a_message(argv, capsys):

@@ -148,7 +148,8 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
             w[2] -= push * (3 * s * s - 2 * s**3)
         return w
 
-    logs = run_protocol(sim, periods * PERIOD, wrench, f"frf/{rendering}/{set_name}/{condition}/{source}")
+    logs = run_protocol(sim, periods * PERIOD, wrench,
+                        f"frf/{sim.rendering.name}/{set_name}/{condition}/{source}")
     keep = ("t", "f_true", "f_human", "f_est", "f_sensor", "x", "contact")
     out = {k: logs[k] for k in keep}
     limit = np.asarray(plant.torque_limit)
@@ -343,9 +344,10 @@ def summarise_logs(out: str) -> dict:
                      refused)
 
 
-def virtual_lead(rendering_name: str, source: str) -> float | None:
-    """The lead [s] ``rendering_name`` tracks its virtual model with, fed by
-    ``source`` (as ``Simulation`` sets it), or None for a rendering without one."""
+def virtual_lead(rendering_name, source: str) -> float | None:
+    """The lead [s] ``rendering_name`` (a name or a ``Rendering``) tracks its
+    virtual model with, fed by ``source`` (as ``Simulation`` sets it), or None
+    for a rendering without one."""
     from app.rendering import rendering
 
     r = rendering(rendering_name)
