@@ -101,7 +101,6 @@ def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
 
     arm, fr = sim.observer.arm, sim.observer.friction
     data = arm.model.createData()
-    d, dofs = sim.plant.data, sim.plant.q_dofadr
     inv_vs = 1.0 / np.broadcast_to(np.asarray(fr.smoothing_velocity, dtype=float), (7,))
     n = int(round(duration / sim.plant.dt))
     err, mismatch, truth = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6))
@@ -111,8 +110,7 @@ def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
         if on_tick is not None:
             on_tick(t)
         meas = sim.step(wrench_at(t))
-        # Link friction the plant applied this tick (damping + frictionloss rows).
-        true_friction = -(d.qfrc_damper[dofs] + d.qfrc_constraint[dofs])
+        true_friction = sim.plant.link_friction_torque()
         model = fr.viscous * meas.dq + fr.coulomb * smoothed_sign(meas.dq, inv_vs, fr.sign_shape)
         jac = pin.computeFrameJacobian(arm.model, data, meas.q, arm.tool_frame_id,
                                        pin.LOCAL_WORLD_ALIGNED)
