@@ -15,7 +15,7 @@ import dataclasses
 
 from app.experiments import frf
 from app.plant import CONTROL_PERIOD
-from app.rendering import RENDERINGS
+from app.rendering import RENDERINGS, Rendering
 
 from .study_runner import run_named_studies
 
@@ -31,10 +31,9 @@ ABLATIONS = {
     "no lead": {"lead_force_delay": False},
     "paper (all five taken back)": None,
 }
-ABLATION_SETS = ("table1", "section53", "stiff", "light")
 
 
-def ablation_rendering(variant: str):
+def ablation_rendering(variant: str) -> Rendering:
     """The ``Rendering`` of ``variant`` (a key of ``ABLATIONS``)."""
     changes = ABLATIONS[variant]
     if changes is None:
@@ -44,8 +43,7 @@ def ablation_rendering(variant: str):
 
 def ablation(seed: int = 0) -> dict:
     cells = []
-    for set_name in ABLATION_SETS:
-        adm_set = frf.ADMITTANCE_SETS[set_name]
+    for set_name, adm_set in frf.ADMITTANCE_SETS.items():
         for variant in ABLATIONS:
             rendering = ablation_rendering(variant)
             logs = frf.run_condition(set_name, "free", "observer", seed, frf.DEFAULT_PERIODS,

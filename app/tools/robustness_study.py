@@ -180,7 +180,6 @@ def robot_oscillation(seed: int = 3) -> dict:
 #: The observer's link friction in ``observer_friction``.
 OBSERVER_FRICTION_VARIANTS = ("identified (as shipped)", "the plant's law at the true velocity",
                               "the plant's true friction torque")
-OBSERVER_FRICTION_SETS = ("table1", "section53", "stiff", "light")
 
 
 class _FrictionGiven:
@@ -227,7 +226,7 @@ def observer_friction(seed: int = 0) -> dict:
     lead = frf.virtual_lead("compensated", "observer")
     cells = []
     for condition in ("free", "contact"):
-        for set_name in OBSERVER_FRICTION_SETS:
+        for set_name in frf.ADMITTANCE_SETS:
             for variant in OBSERVER_FRICTION_VARIANTS:
                 model = (arm, identified if variant == OBSERVER_FRICTION_VARIANTS[0]
                          else JointFriction.zero())
