@@ -75,6 +75,10 @@ def test_estimates_leave_their_bounds_at_once_and_only_unexcited_motor_viscous_o
     for entry in adaptation["at_bound_at_end"]:
         assert entry["family"] == "motor_side" and entry["index"][1] == 1, entry  # f_vphi
         assert entry["side"] == "lower" and entry["value"] >= entry["start"], entry
+    # ... and the projection does not hold it there: its margin grows.
+    motor = adaptation["families"]["motor_side"]
+    if adaptation["at_bound_at_end"]:
+        assert motor["lower_margin_at_end"] > motor["lower_margin_at_half_run"], motor
 
 
 def test_the_recorder_reports_the_last_sample_an_estimate_sat_at_a_bound():
@@ -97,6 +101,10 @@ def test_the_recorder_reports_the_last_sample_an_estimate_sat_at_a_bound():
         recorder.on_tick(k * 1e-2)
     families = recorder.summary()["families"]
     assert families["link_friction"]["last_at_bound_s"] == pytest.approx(0.05)
+    # Sample 5 of 10 (t = 0.06 s) is the half of the run: joint 3 inside again.
+    assert families["link_friction"]["lower_margin_at_half_run"] > 0.0
+    assert families["link_friction"]["lower_margin_at_end"] == pytest.approx(
+        families["link_friction"]["lower_margin_at_half_run"])
     assert families["link_object_inertia"]["last_at_bound_s"] is None
     assert _last_at_bound(families).startswith("last sample at a bound: link_friction 0.05 s")
     assert _last_at_bound({"link_friction": {"last_at_bound_s": None}}) == \

@@ -128,6 +128,10 @@ class AdaptationRecorder:
                 "last_at_bound_s": float(np.asarray(self.t)[at][-1]) if np.any(at) else None,
                 "upper_margin_at_end": float(np.nanmin(to_upper)),
                 "lower_margin_at_end": float(np.nanmin(to_lower)),
+                # halfway through the run: an estimate near its lower bound at
+                # the end whose margin grew since is leaving it, not held there
+                "lower_margin_at_half_run": (float(self.lower[name][len(self.t) // 2])
+                                             if self.t else None),
             }
             for side, margin in (("lower", to_lower), ("upper", to_upper)):
                 for index in zip(*np.nonzero(margin < AT_BOUND)):

@@ -202,7 +202,9 @@ def long_contact_lines(long: dict, prefix: str = "contact_long/") -> list[str]:
                         if upper else "")
                      + f", {len(lower)} at a lower bound"
                      + (" (" + ", ".join(f"{a['family']}{a['index']} = {a['value']:.2g}, started at {a['start']:.2g}"
-                                         for a in lower) + ")" if lower else "") + "; "
+                                         for a in lower) + ")" if lower else "")
+                     + "".join(_lower_margin_trend(k, run["adaptation"]["families"][k])
+                               for k in dict.fromkeys(a["family"] for a in lower)) + "; "
                      + _last_at_bound(run["adaptation"]["families"]) + ".")
     lines.append("")
     for src, run in long["runs"].items():
@@ -221,6 +223,16 @@ def tool_oscillation_words(osc: dict) -> str:
             f"{_f(1000 * osc['max_rms_after_start'], 3)} mm ({osc['worst_axis']}, largest line "
             f"{_f(osc['peak_hz'], 1)} Hz), in the last second "
             + " / ".join(_f(1000 * v, 3) for v in osc["last_s_rms"].values()) + " mm (x / y / z)")
+
+
+def _lower_margin_trend(name: str, family: dict) -> str:
+    """How ``name``'s smallest margin to a lower bound moved over the second half, in words."""
+    half, end = family.get("lower_margin_at_half_run"), family["lower_margin_at_end"]
+    if half is None:
+        return ""
+    verb = "rising" if end > half else "not rising"
+    return (f"; {name}'s smallest margin to a lower bound {verb} from {half:.2g} of its box "
+            f"at half the run to {end:.2g} at the end")
 
 
 def _last_at_bound(families: dict) -> str:
