@@ -140,3 +140,17 @@ def test_monte_carlo_robot_3_falls_into_the_18_hz_cycle_with_eq_19_and_not_compe
     assert paper["max_rms_after_start"] > 1e-3 and paper["worst_axis"] == "y"
     assert 15.0 < paper["peak_hz"] < 20.0
     assert compensated["max_rms_after_start"] < 0.1e-3
+
+
+def test_the_report_says_whether_an_estimate_near_its_lower_bound_is_leaving_it():
+    from app.experiments.report_sections import _lower_margin_trend
+
+    rising = _lower_margin_trend("motor_side", {"lower_margin_at_half_run": 0.00046,
+                                                "lower_margin_at_end": 0.00082})
+    assert "motor_side's smallest margin to a lower bound rising from 0.00046" in rising
+    assert "to 0.00082 at the end" in rising
+    held = _lower_margin_trend("motor_side", {"lower_margin_at_half_run": 0.0005,
+                                              "lower_margin_at_end": 0.0005})
+    assert "not rising" in held
+    # summaries written before the field existed: nothing said
+    assert _lower_margin_trend("motor_side", {"lower_margin_at_end": 0.0}) == ""
