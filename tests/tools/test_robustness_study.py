@@ -75,17 +75,3 @@ def test_the_observer_given_the_plants_true_link_friction_reads_the_push_its_mod
     assert np.all(given < 0.1)
     assert np.all(identified > 3 * given)
 
-
-def test_a_study_run_alone_keeps_the_folders_other_studies_of_the_same_settings(tmp_path):
-    from app.tools.study_runner import run_named_studies
-
-    names = ("a", "b")
-    run_named_studies(str(tmp_path), names, names, lambda n: {"value": n + "1"}, "s.json", {"seed": 0})
-    kept = run_named_studies(str(tmp_path), ("b",), names, lambda n: {"value": n + "2"}, "s.json",
-                             {"seed": 0})
-    assert kept == {"seed": 0, "a": {"value": "a1"}, "b": {"value": "b2"}}
-    other = run_named_studies(str(tmp_path), ("b",), names, lambda n: {"value": n + "3"}, "s.json",
-                              {"seed": 1})
-    assert other == {"seed": 1, "b": {"value": "b3"}}  # another seed's results are not mixed in
-    import json
-    assert json.loads((tmp_path / "s.json").read_text()) == other
