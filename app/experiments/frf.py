@@ -111,9 +111,12 @@ def preload(adm_set: AdmittanceSet) -> float:
 
 
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
-                  observer_model=None, rendering: str = "paper",
+                  observer_model=None, rendering="paper",
                   configure=None) -> dict[str, np.ndarray]:
     """One closed-loop run; returns the per-tick arrays the analysis needs.
+
+    ``rendering`` is a name of ``app.rendering`` or a ``Rendering`` (a
+    study's variant, ``vdc-lab study rendering``).
 
     ``configure(sim)``, if given, is called once on the built ``Simulation``
     before the run (a study's change to it, e.g. ``vdc-lab study robustness``).
