@@ -129,23 +129,28 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("info", help="print the simulated robot's parameters")
 
     study = sub.add_parser("study", help="measurements behind the README's explanations")
-    study.add_argument("kind", choices=("sensing", "saturation", "robustness", "rendering"),
+    study.add_argument("kind", choices=("sensing", "saturation", "robustness", "rendering",
+                                                "statics"),
                        help="sensing: what realistic sensing does to the loop; saturation: "
                        "what the torque limits did to each run of an experiment report; "
                        "robustness: less friction, stiffer joints, Monte Carlo robot 3, the "
                        "observer's friction; rendering: the compensated rendering's "
-                       "changes taken back one at a time")
-    study.add_argument("--out", required=True, help="sensing, robustness, rendering: output folder "
-                       "(sensing_study.json, robustness_study.json, rendering_study.json); "
+                       "changes taken back one at a time; statics: the constant push "
+                       "over robots and friction")
+    study.add_argument("--out", required=True, help="sensing, robustness, rendering, statics: output folder "
+                       "(sensing_study.json, robustness_study.json, rendering_study.json, "
+                       "statics_study.json); "
                        "saturation: the report "
                        "folder to read")
     study.add_argument("--only", default=None,
                        help="comma-separated studies (default all; sensing: drive_velocity, "
                        "wrench_filter, friction_budget, link_stribeck; robustness: "
                        "friction_scale, joint_springs, robot_oscillation, observer_friction; "
-                       "rendering: ablation; the folder's other studies are kept)")
+                       "rendering: ablation; statics: robots, friction; the folder's other "
+                       "studies are kept)")
     study.add_argument("--seed", type=_seed, default=None,
-                       help="default 0 (robustness: robot 3 for robot_oscillation)")
+                       help="default 0 (robustness: robot 3 for robot_oscillation; statics: "
+                       "robot 1 for friction)")
 
     rep = sub.add_parser("replay", help="replay an experiment's log.npz or a dashboard "
                          "recording in the browser (no control loop runs)")
@@ -332,10 +337,13 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             from app.tools.robustness_study import STUDIES, run_study
         elif args.kind == "rendering":
             from app.tools.rendering_study import STUDIES, run_study
+        elif args.kind == "statics":
+            from app.tools.statics_study import STUDIES, run_study
         else:
             from app.tools.sensing_study import STUDIES, run_study
         only = STUDIES if args.only is None else tuple(s.strip() for s in args.only.split(","))
-        seed = args.seed if args.seed is not None or args.kind == "robustness" else 0
+        seed = (args.seed if args.seed is not None or args.kind in ("robustness", "statics")
+                else 0)
         try:
             run_study(args.out, only, seed=seed)
         except VdcError as exc:

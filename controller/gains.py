@@ -200,16 +200,16 @@ class VdcGains:
     contact_pause_hold: float = 0.2
     friction_regressor: str = "required"
     kf_position_weight: float = 5.0
-    # Link-side viscous prior inside the bound box, 40 % of a Gen3 joint's
-    # viscous friction: a joint that barely moves keeps its prior instead of
-    # resting on the lower bound 0. The Coulomb and motor-side friction
+    # Viscous priors inside the bound box, 40 % (link side) and 2 % (motor
+    # side) of a Gen3 joint's viscous friction: a joint that barely moves
+    # keeps its prior instead of resting on the lower bound 0. The Coulomb
     # estimates start at 0: a Coulomb prior made the arm creep under a
-    # constant push, a 40 % motor-side prior drove other robots' estimates to
-    # their bounds, and 5-20 % ones moved the push statics off axis (README,
-    # "Long contact").
+    # constant push. The motor side has no leakage, so its prior is small: a
+    # 40 % one drove other robots' estimates to their bounds (README, "Long
+    # contact").
     theta_a0: np.ndarray = _default([[1.0, 0.0]] * 4 + [[0.6, 0.0]] * 3)
     theta_a_max: np.ndarray = _default([[10.0, 5.0]] * N)
-    theta_b0: np.ndarray = _default([[0.25, 0.0, 0.0]] * 4 + [[0.15, 0.0, 0.0]] * 3)
+    theta_b0: np.ndarray = _default([[0.25, 0.1, 0.0]] * 4 + [[0.15, 0.06, 0.0]] * 3)
     theta_b_max: np.ndarray = _default([[0.6, 15.0, 5.0]] * 4 + [[0.4, 10.0, 3.0]] * 3)
     rotor_inertia_min: float = 0.1
     kf_nominal: np.ndarray = _default(GEN3_JOINT_STIFFNESS)

@@ -25,6 +25,7 @@ def test_defaults_bind_the_dashboard_to_this_machine_only():
         ["serve", "--force-source", ""],
         ["study", "rendering", "--out", "x", "--only", "weather"],
         ["study", "robustness", "--out", "x", "--only", "observer_friction,weather"],
+        ["study", "statics", "--out", "x", "--only", "robots,weather"],
     ],
 )
 def test_bad_flags_are_refused_with_a_message(argv, capsys):

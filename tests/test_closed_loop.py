@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from app.plant import Gen3Plant, load_default_plant_parameters, load_ideal_plant_parameters
+from app.tools.statics_study import PUSH_N, constant_push
 from app.trajectory import SineTrajectory
 from controller.admittance import AdmittanceParameters
 from controller.hierarchical import AdmittanceVdcController, VdcGains
@@ -40,8 +41,8 @@ LIMIT_RMS_FLEXIBLE_MM = 0.52    # seed 0: 0.472 mm (10-20 s)
 MIN_RIGID_OVER_FLEXIBLE = 6.0   # README: 7.6x (ideal plant: 19x)
 README_KF_RATIO = {1: 1.00, 3: 0.92}  # kf_hat / k_f after 60 s, joints 2 and 4
 KF_RATIO_TOLERANCE = 0.05
-#: Push statics off f / K_d (README: ideal -2.5 / -0.4 / +0.6 %, default -0.4 / -2.6 / +1.0 %).
-PUSH_REL_TOLERANCE = {"ideal": 0.05, "default": 0.05}
+#: Push statics off f / K_d, the mean over 10-30 s (README: robots 0-4 within 1.0 %).
+PUSH_REL_TOLERANCE = {"ideal": 0.02, "default": 0.02}
 
 
 def _start(flexible, gains=None, which="default"):
@@ -128,31 +129,15 @@ def test_adapted_parameters_stay_in_bounds_and_kf_hat_moves_toward_the_true_stif
 @pytest.mark.parametrize("which", ["ideal", "default"])
 @pytest.mark.parametrize("axis", [0, 1, 2])
 def test_a_constant_push_settles_at_f_over_k_d(axis, which):
-    plant, ctrl, meas, tau = _start(True, which=which)
-    x_d = meas.tool_position.copy()
-    push = np.zeros(6)
-    push[axis] = 10.0  # [N], applied to the tool from t = 2 s to the end (10 s)
-    zero = np.zeros(3)
-    before, tail = [], []
-    for k in range(10000):
-        meas = plant.step(tau, push if k >= 2000 else None)
-        tau = ctrl.update(meas.q, meas.dq, meas.phi, meas.dphi, meas.f_ext_true, x_d, zero, zero)
-        if 1800 <= k < 2000:
-            before.append(meas.tool_position.copy())
-        elif k >= 9000:
-            tail.append(meas.tool_position.copy())
-    # Displacement caused by the push, from the rest position just before it
-    # (friction leaves that a few tens of micrometres from x_d).  Friction
-    # also makes the arm creep around its final position for seconds (stick-
-    # slip of the integrated q_r against Coulomb friction), hence the average
-    # over the last second of 8 s of push.
-    displacement = np.mean(tail, axis=0) - np.mean(before, axis=0)
-    expected = push[axis] / SECTION53.K_d[axis]
-    print(f"\n{which} plant, axis {axis}: displacement {displacement[axis] * 1e3:.4f} mm, "
-          f"f / K_d = {expected * 1e3:.4f} mm")
-    assert displacement[axis] == pytest.approx(expected, rel=PUSH_REL_TOLERANCE[which])
-    # Off the pushed axis, the displacement times that axis's K_d is the force
-    # the admittance renders there: under 2 % of the push (measured: up to
-    # 0.13 N in z, the soft axis, under the x and y pushes).
-    others = np.delete(displacement * SECTION53.K_d, axis)
-    assert np.all(np.abs(others) < 0.02 * push[axis]), others
+    # A 10 N push from 2 s to 30 s; the static friction of the joints leaves
+    # the arm hunting around f / K_d (stick-slip, 1 s means up to 7 % off on
+    # x), so the statics are the mean over 10-30 s, four or more periods
+    # (README, "Free-space tracking"; robots 0-4: `vdc-lab study statics`).
+    params = load_default_plant_parameters() if which == "default" else load_ideal_plant_parameters()
+    result = constant_push(replace(params, model_error=True, obstacle_enabled=False), axis)
+    print(f"\n{which} plant, axis {axis}: {result}")
+    assert abs(result["statics_error"]) < PUSH_REL_TOLERANCE[which], result
+    # Off the pushed axis, the mean displacement times that axis's K_d is the
+    # force the admittance renders there: under 2 % of the push (measured:
+    # up to 0.11 N, robots 0-4).
+    assert result["off_axis_n"] < 0.02 * PUSH_N, result

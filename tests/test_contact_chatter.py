@@ -7,8 +7,7 @@ contact the contact force carried a 20-80 Hz limit cycle (band RMS 0.35,
 0.36, 1.76 N; the friction reached 4.98 of its 5.0 N m bound).  These
 tests were strict xfails until that fix landed.  On the default plant
 (realistic sensing) now: 0.19-0.20 N, every family's margin to its upper
-bound above 0.4, and each estimate off its bounds from t = 0.1 s on but the
-motor-side viscous friction of a barely moving joint, which starts at 0.
+bound above 0.4, and each estimate off its bounds from t = 0.1 s on.
 """
 
 import numpy as np
@@ -22,7 +21,7 @@ from app.simulation import Simulation, SimulationConfig, section53_admittance
 CHATTER_LIMIT_N = 0.5  # issue 14: 20-80 Hz band RMS of the true contact force, every contact
 MIN_UPPER_MARGIN = 0.1  # adapted parameters stay 10 % of their box away from an upper bound
 #: The Coulomb estimates start at their lower bound 0; each leaves it within this [s]
-#: (measured: 0.1 s) and no estimate but a motor-side viscous one comes back to a bound.
+#: (measured: 0.1 s) and no estimate comes back to a bound.
 LEAVE_BOUNDS_S = 0.5
 
 
@@ -60,25 +59,18 @@ def test_adapted_parameters_stay_inside_and_away_from_their_upper_bounds(three_c
     assert min(margins.values()) > MIN_UPPER_MARGIN
 
 
-def test_estimates_leave_their_bounds_at_once_and_only_unexcited_motor_viscous_ones_stay_near(
-        three_contacts):
-    """The link-side friction starts at a prior inside its box, the Coulomb
-    estimates at 0: all leave their bounds at once. The motor-side viscous
-    estimates start at 0 (no prior, README "Long contact"); one of a barely
-    moving joint may end near it, but none is driven below where it started."""
+def test_every_estimate_leaves_its_bounds_at_once_and_none_comes_back(three_contacts):
+    """The viscous estimates start at priors inside their boxes (link side
+    40 %, motor side 2 % of a Gen3 joint's viscous friction), the Coulomb
+    estimates at 0: all are off their bounds from 0.1 s on, to the end
+    (before the motor-side prior, that of barely moving joint 5 stayed on
+    its bound)."""
     adaptation = three_contacts["adaptation"]
     last = {k: v["last_at_bound_s"] for k, v in adaptation["families"].items()}
     print(f"\nlast sample at a bound [s]: {last}; at a bound at the end: "
           f"{adaptation['at_bound_at_end']}")
-    others = {k: t for k, t in last.items() if k != "motor_side"}
-    assert all(t is None or t < LEAVE_BOUNDS_S for t in others.values()), others
-    for entry in adaptation["at_bound_at_end"]:
-        assert entry["family"] == "motor_side" and entry["index"][1] == 1, entry  # f_vphi
-        assert entry["side"] == "lower" and entry["value"] >= entry["start"], entry
-    # ... and the projection does not hold it there: its margin grows.
-    motor = adaptation["families"]["motor_side"]
-    if adaptation["at_bound_at_end"]:
-        assert motor["lower_margin_at_end"] > motor["lower_margin_at_half_run"], motor
+    assert all(t is None or t < LEAVE_BOUNDS_S for t in last.values()), last
+    assert adaptation["at_bound_at_end"] == []
 
 
 def test_the_recorder_reports_the_last_sample_an_estimate_sat_at_a_bound():

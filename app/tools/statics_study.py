@@ -1,0 +1,156 @@
+"""The constant push's statics over robots and friction: ``vdc-lab study statics``.
+
+A 10 N push on the tool, along x, y or z in turn, from 2 s on, against the
+section 5.3 admittance held at its rest position (truth-fed, free space, the
+default plant with its model error): ``tests/test_closed_loop.py``'s
+protocol, run long enough to average over the slow stick-slip hunting that
+the joints' static friction leaves around ``f / K_d`` (README, "Free-space
+tracking"). Every force here is ``K_d`` times the tool's displacement from
+its rest position just before the push: the force the admittance renders.
+
+* ``robots``: Monte Carlo robots 0-4 (``model_error_seed``).
+* ``friction``: robot ``seed`` (default 1) with one plant change at a time:
+  no motor-side static friction (Coulomb, Stribeck and load terms), no
+  link-side Coulomb friction, and the controller's motor-side viscous prior
+  at 0 instead of ``VdcGains.theta_b0``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+
+import numpy as np
+from scipy import signal
+
+from app.plant import CONTROL_PERIOD, Gen3Plant, PlantParameters, load_default_plant_parameters
+from controller.admittance import AdmittanceParameters
+from controller.errors import InvalidParameter
+from controller.gains import VdcGains
+from controller.hierarchical import AdmittanceVdcController
+from controller.model import GEN3_HOME, nominal_arm_model
+
+from .study_runner import run_named_studies
+
+log = logging.getLogger(__name__)
+
+STUDIES = ("robots", "friction")
+#: Section 5.3's admittance (tests/test_closed_loop.py).
+SECTION53 = AdmittanceParameters(M_d=[200.0, 200.0, 40.0], D_d=[1000.0, 1000.0, 200.0],
+                                 K_d=[15000.0, 15000.0, 1200.0])
+PUSH_N = 10.0
+PUSH_START_S = 2.0
+PUSH_END_S = 30.0
+#: Statics are averaged from here to the end: four or more hunting periods.
+SETTLED_FROM_S = 10.0
+ROBOTS = (0, 1, 2, 3, 4)
+_ZERO = np.zeros(7)
+PLANT_CHANGES = {
+    "default": {},
+    "no_motor_static_friction": {"motor_coulomb": _ZERO, "motor_stribeck": _ZERO,
+                                 "motor_load_friction": 0.0},
+    "no_link_coulomb": {"link_coulomb": _ZERO, "link_load_friction": 0.0},
+}
+
+
+def constant_push(params: PlantParameters, axis: int, gains: VdcGains | None = None,
+                  seconds: float = PUSH_END_S, settled_from_s: float = SETTLED_FROM_S) -> dict:
+    """Push the tool with ``PUSH_N`` along ``axis`` (0-2) from ``PUSH_START_S`` to ``seconds``.
+
+    Returns (forces are ``K_d`` times displacements [N]):
+        ``statics_error``: the mean over ``[settled_from_s, seconds]`` of the
+        pushed axis's force over ``PUSH_N``, less 1 [-];
+        ``one_second_range``: the smallest and largest 1 s mean of it, the same way [-];
+        ``off_axis_n``: the largest mean force on the other two axes [N];
+        ``hunting_p2p_n``: the pushed axis's peak-to-peak over the window [N];
+        ``hunting_hz``: the largest Welch line of the pushed axis below 2 Hz [Hz].
+    """
+    if seconds - settled_from_s < 2.0 or settled_from_s < PUSH_START_S:
+        raise InvalidParameter(f"the window [{settled_from_s}, {seconds}] s must lie after the push "
+                         f"starts ({PUSH_START_S} s) and last 2 s or more")
+    plant = Gen3Plant(params, GEN3_HOME)
+    meas = plant.reset()
+    ctrl = AdmittanceVdcController(nominal_arm_model(), gains or VdcGains(), SECTION53,
+                                   flexible=True)
+    ctrl.reset(meas.q, meas.dq, meas.phi, meas.dphi)
+    tau = plant.gravity_torque()
+    x_d = meas.tool_position.copy()
+    zero = np.zeros(3)
+    push = np.zeros(6)
+    push[axis] = PUSH_N
+    n, k_push = round(seconds / CONTROL_PERIOD), round(PUSH_START_S / CONTROL_PERIOD)
+    x = np.empty((n, 3))
+    for k in range(n):
+        meas = plant.step(tau, push if k >= k_push else None)
+        tau = ctrl.update(meas.q, meas.dq, meas.phi, meas.dphi, meas.f_ext_true, x_d, zero, zero)
+        x[k] = meas.tool_position
+    per_s = round(1.0 / CONTROL_PERIOD)
+    rest = x[k_push - per_s // 5:k_push].mean(axis=0)
+    force = (x[round(settled_from_s / CONTROL_PERIOD):] - rest) * SECTION53.K_d
+    seconds_mean = force[:len(force) // per_s * per_s].reshape(-1, per_s, 3).mean(axis=1)
+    f, p = signal.welch(force[:, axis] - force[:, axis].mean(), fs=1.0 / CONTROL_PERIOD,
+                        nperseg=len(force))
+    low = (f > 0) & (f < 2.0)
+    return {
+        "statics_error": float(force[:, axis].mean() / PUSH_N - 1.0),
+        "one_second_range": [float(seconds_mean[:, axis].min() / PUSH_N - 1.0),
+                             float(seconds_mean[:, axis].max() / PUSH_N - 1.0)],
+        "off_axis_n": float(np.max(np.abs(np.delete(force.mean(axis=0), axis)))),
+        "hunting_p2p_n": float(np.ptp(force[:, axis])),
+        "hunting_hz": float(f[low][np.argmax(p[low])]),
+    }
+
+
+def _cell(robot: int, plant_change: str, motor_viscous_prior: bool, axis: int) -> dict:
+    params = dataclasses.replace(load_default_plant_parameters(), model_error=True,
+                                 obstacle_enabled=False, model_error_seed=robot,
+                                 **PLANT_CHANGES[plant_change])
+    gains = VdcGains()
+    if not motor_viscous_prior:
+        theta_b0 = np.array(gains.theta_b0)
+        theta_b0[:, 1] = 0.0
+        gains = gains.replace(theta_b0=theta_b0)
+    log.info("statics: robot %d, %s, prior %s, axis %d", robot, plant_change,
+             motor_viscous_prior, axis)
+    return constant_push(params, axis, gains)
+
+
+def _run_cells(cells: list[tuple]) -> list[dict]:
+    """``_cell(*c)`` for each cell, as Ray tasks on this machine's cores."""
+    from app.tools.sweep.runner import start_ray, stop_ray
+    import ray
+
+    start_ray()
+    try:
+        remote = ray.remote(num_cpus=1)(_cell)
+        return ray.get([remote.remote(*c) for c in cells])
+    finally:
+        stop_ray()
+
+
+def _by_axis(results: list[dict]) -> dict:
+    return {"xyz"[axis]: r for axis, r in enumerate(results)}
+
+
+def robots(seed: int = 0) -> dict:
+    """The default plant and gains on robots ``ROBOTS`` (``seed`` unused: they are the seeds)."""
+    cells = [(robot, "default", True, axis) for robot in ROBOTS for axis in range(3)]
+    out = _run_cells(cells)
+    return {str(robot): _by_axis(out[3 * i:3 * i + 3]) for i, robot in enumerate(ROBOTS)}
+
+
+def friction(seed: int = 1) -> dict:
+    """Robot ``seed`` with each of ``PLANT_CHANGES``, and without the motor-side viscous prior."""
+    variants = [(name, True) for name in PLANT_CHANGES] + [("default", False)]
+    cells = [(seed, change, prior, axis) for change, prior in variants for axis in range(3)]
+    out = _run_cells(cells)
+    names = list(PLANT_CHANGES) + ["no_motor_viscous_prior"]
+    return {"robot": seed, **{name: _by_axis(out[3 * i:3 * i + 3]) for i, name in enumerate(names)}}
+
+
+def run_study(out: str, studies=STUDIES, seed: int | None = None) -> dict:
+    """Run ``studies`` (``friction`` on robot ``seed``, default 1); writes ``out/statics_study.json``."""
+    def one(name: str) -> dict:
+        return robots() if name == "robots" else friction(1 if seed is None else seed)
+
+    return run_named_studies(out, studies, STUDIES, one, "statics_study.json", {"seed": seed})

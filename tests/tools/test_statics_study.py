@@ -1,0 +1,34 @@
+"""The constant push's statics study (``vdc-lab study statics``)."""
+
+from dataclasses import replace
+
+import pytest
+
+from app.plant import load_default_plant_parameters
+from app.tools.statics_study import PLANT_CHANGES, constant_push
+from controller.errors import InvalidParameter
+
+
+def _robot(robot: int, change: str = "default"):
+    return replace(load_default_plant_parameters(), model_error=True, obstacle_enabled=False,
+                   model_error_seed=robot, **PLANT_CHANGES[change])
+
+
+def test_the_hunting_around_f_over_k_d_is_the_motors_static_friction():
+    """Robot 1 pushed along x hunts around f / K_d (README: 1 s means -7 to
+    +7 %, 0.2-0.3 Hz); without the motor-side Coulomb and Stribeck friction
+    the same arm settles."""
+    hunting = constant_push(_robot(1), 0, seconds=20.0)
+    settled = constant_push(_robot(1, "no_motor_static_friction"), 0, seconds=20.0)
+    print(f"\nrobot 1, x push: {hunting}\nwithout motor static friction: {settled}")
+    spread = hunting["one_second_range"][1] - hunting["one_second_range"][0]
+    assert spread > 0.05, hunting
+    assert settled["one_second_range"][1] - settled["one_second_range"][0] < spread / 4, settled
+    assert abs(settled["statics_error"]) < 0.02, settled
+
+
+@pytest.mark.parametrize("window", [(2.0, 3.0), (1.0, 30.0), (29.0, 30.0)])
+def test_a_window_that_does_not_follow_the_push_or_is_too_short_is_refused(window):
+    settled_from, seconds = window
+    with pytest.raises(InvalidParameter, match="window"):
+        constant_push(_robot(0), 0, seconds=seconds, settled_from_s=settled_from)
