@@ -132,8 +132,8 @@ def _by_axis(results: list[dict]) -> dict:
     return {"xyz"[axis]: r for axis, r in enumerate(results)}
 
 
-def robots(seed: int = 0) -> dict:
-    """The default plant and gains on robots ``ROBOTS`` (``seed`` unused: they are the seeds)."""
+def robots() -> dict:
+    """The default plant and gains on each of ``ROBOTS``."""
     cells = [(robot, "default", True, axis) for robot in ROBOTS for axis in range(3)]
     out = _run_cells(cells)
     return {str(robot): _by_axis(out[3 * i:3 * i + 3]) for i, robot in enumerate(ROBOTS)}
