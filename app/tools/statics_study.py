@@ -65,9 +65,11 @@ def constant_push(params: PlantParameters, axis: int, gains: VdcGains | None = N
         ``hunting_p2p_n``: the pushed axis's peak-to-peak over the window [N];
         ``hunting_hz``: the largest Welch line of the pushed axis below 2 Hz [Hz].
     """
+    if axis not in (0, 1, 2):
+        raise InvalidParameter(f"axis must be 0, 1 or 2 (x, y, z), got {axis!r}")
     if seconds - settled_from_s < 2.0 or settled_from_s < PUSH_START_S:
-        raise InvalidParameter(f"the window [{settled_from_s}, {seconds}] s must lie after the push "
-                         f"starts ({PUSH_START_S} s) and last 2 s or more")
+        raise InvalidParameter(f"the window [{settled_from_s}, {seconds}] s must lie after the "
+                               f"push starts ({PUSH_START_S} s) and last 2 s or more")
     plant = Gen3Plant(params, GEN3_HOME)
     meas = plant.reset()
     ctrl = AdmittanceVdcController(nominal_arm_model(), gains or VdcGains(), SECTION53,
@@ -85,6 +87,8 @@ def constant_push(params: PlantParameters, axis: int, gains: VdcGains | None = N
         tau = ctrl.update(meas.q, meas.dq, meas.phi, meas.dphi, meas.f_ext_true, x_d, zero, zero)
         x[k] = meas.tool_position
     per_s = round(1.0 / CONTROL_PERIOD)
+    # The rest position is the last 0.2 s before the push: friction leaves it
+    # a few micrometres off x_d, which is not the push's doing.
     rest = x[k_push - per_s // 5:k_push].mean(axis=0)
     force = (x[round(settled_from_s / CONTROL_PERIOD):] - rest) * SECTION53.K_d
     seconds_mean = force[:len(force) // per_s * per_s].reshape(-1, per_s, 3).mean(axis=1)

@@ -32,3 +32,9 @@ def test_a_window_that_does_not_follow_the_push_or_is_too_short_is_refused(windo
     settled_from, seconds = window
     with pytest.raises(InvalidParameter, match="window"):
         constant_push(_robot(0), 0, seconds=seconds, settled_from_s=settled_from)
+
+
+@pytest.mark.parametrize("axis", [3, -1, 1.5])
+def test_an_axis_other_than_x_y_or_z_is_refused_with_the_valid_ones(axis):
+    with pytest.raises(InvalidParameter, match="0, 1 or 2"):
+        constant_push(_robot(0), axis)
