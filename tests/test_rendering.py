@@ -184,7 +184,10 @@ def test_fed_by_the_sensor_the_measured_envelope_decides_z_and_the_mass_limit_th
     z_light = s53.replace(M_d=(200.0, 200.0, 5.0), D_d=(1000.0, 1000.0, 50.0),
                           K_d=(15000.0, 15000.0, 100.0))
     sim.check_admittance(z_light)  # 5 kg on z: below 7.5 kg, but the sweep measured it stable
-    with pytest.raises(RefusedCommand, match="on z: limit cycle in free space in the sweep"):
+    # ... and 2.5 kg it measured failing (saturated since the motor-side prior,
+    # a limit cycle before): the map refuses it, not the 7.5 kg limit.
+    with pytest.raises(RefusedCommand,
+                       match="on z: (saturated|limit cycle) in free space in the sweep"):
         sim.check_admittance(z_light.replace(M_d=(200.0, 200.0, 2.5)))
     with pytest.raises(RefusedCommand, match="M_d = 5 kg on x is below the 7.5 kg.*z follow"):
         sim.check_admittance(z_light.replace(M_d=(5.0, 200.0, 40.0), D_d=(50.0, 1000.0, 200.0),
