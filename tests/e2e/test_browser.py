@@ -176,7 +176,11 @@ def test_a_second_browser_sees_the_same_arm_and_closing_it_leaves_the_first_work
     start = loop.snapshot().link_poses[-1][:3, 3].copy()
     loop.resume()
     loop.set_drag_target(loop.snapshot().tool_position + [0.0, 0.06, 0.03])
-    wait_until(lambda: loop.snapshot().t > 0.5, what="the loop to run")
+    # Wait for the motion itself: the loop's clock may already be past any
+    # time (the fixture's loop ran in the test before), and the posted drag
+    # target takes effect between ticks.
+    wait_until(lambda: np.linalg.norm(loop.snapshot().link_poses[-1][:3, 3] - start) > 0.01,
+               what="the dragged arm to move")
     loop.set_drag_target(None)
     loop.pause()
     time.sleep(0.2)  # the last snapshot of the paused loop
