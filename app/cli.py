@@ -129,19 +129,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("info", help="print the simulated robot's parameters")
 
     study = sub.add_parser("study", help="measurements behind the README's explanations")
-    study.add_argument("kind", choices=("sensing", "saturation", "robustness", "rendering",
-                                                "statics"),
+    study.add_argument("kind",
+                       choices=("sensing", "saturation", "robustness", "rendering", "statics"),
                        help="sensing: what realistic sensing does to the loop; saturation: "
                        "what the torque limits did to each run of an experiment report; "
                        "robustness: less friction, stiffer joints, Monte Carlo robot 3, the "
                        "observer's friction; rendering: the compensated rendering's "
                        "changes taken back one at a time; statics: the constant push "
                        "over robots and friction")
-    study.add_argument("--out", required=True, help="sensing, robustness, rendering, statics: output folder "
+    study.add_argument("--out", required=True,
+                       help="sensing, robustness, rendering, statics: output folder "
                        "(sensing_study.json, robustness_study.json, rendering_study.json, "
-                       "statics_study.json); "
-                       "saturation: the report "
-                       "folder to read")
+                       "statics_study.json); saturation: the report folder to read")
     study.add_argument("--only", default=None,
                        help="comma-separated studies (default all; sensing: drive_velocity, "
                        "wrench_filter, friction_budget, link_stribeck; robustness: "

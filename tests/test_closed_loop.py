@@ -133,7 +133,8 @@ def test_a_constant_push_settles_at_f_over_k_d(axis, which):
     # the arm hunting around f / K_d (stick-slip, 1 s means up to 7 % off on
     # x), so the statics are the mean over 10-30 s, four or more periods
     # (README, "Free-space tracking"; robots 0-4: `vdc-lab study statics`).
-    params = load_default_plant_parameters() if which == "default" else load_ideal_plant_parameters()
+    load = load_default_plant_parameters if which == "default" else load_ideal_plant_parameters
+    params = load()
     result = constant_push(replace(params, model_error=True, obstacle_enabled=False), axis)
     print(f"\n{which} plant, axis {axis}: {result}")
     assert abs(result["statics_error"]) < PUSH_REL_TOLERANCE[which], result

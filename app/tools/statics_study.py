@@ -153,7 +153,8 @@ def friction(seed: int = 1) -> dict:
 
 
 def run_study(out: str, studies=STUDIES, seed: int | None = None) -> dict:
-    """Run ``studies`` (``friction`` on robot ``seed``, default 1); writes ``out/statics_study.json``."""
+    """Run ``studies`` (``friction`` on robot ``seed``, default 1); writes
+    ``out/statics_study.json``."""
     def one(name: str) -> dict:
         return robots() if name == "robots" else friction(1 if seed is None else seed)
 
