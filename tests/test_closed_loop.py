@@ -20,15 +20,11 @@ import numpy as np
 import pytest
 
 from app.plant import Gen3Plant, load_default_plant_parameters, load_ideal_plant_parameters
-from app.tools.statics_study import PUSH_N, constant_push
+from app.tools.statics_study import PUSH_N, SECTION53, constant_push
 from app.trajectory import SineTrajectory
-from controller.admittance import AdmittanceParameters
 from controller.hierarchical import AdmittanceVdcController, VdcGains
 from controller.model import GEN3_HOME, nominal_arm_model
 
-SECTION53 = AdmittanceParameters(
-    M_d=[200.0, 200.0, 40.0], D_d=[1000.0, 1000.0, 200.0], K_d=[15000.0, 15000.0, 1200.0]
-)
 KF_START = 0.8  # kf_hat starts 20 % below the nominal (= the plant's) stiffness
 
 #: The README's figures ("Free-space tracking ..."), each with the limit it is

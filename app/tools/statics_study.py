@@ -35,7 +35,8 @@ from .study_runner import run_named_studies
 log = logging.getLogger(__name__)
 
 STUDIES = ("robots", "friction")
-#: Section 5.3's admittance (tests/test_closed_loop.py).
+#: Section 5.3's translational admittance (rotation at AdmittanceParameters' defaults);
+#: tests/test_closed_loop.py uses it too.
 SECTION53 = AdmittanceParameters(M_d=[200.0, 200.0, 40.0], D_d=[1000.0, 1000.0, 200.0],
                                  K_d=[15000.0, 15000.0, 1200.0])
 PUSH_N = 10.0
