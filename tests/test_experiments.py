@@ -35,63 +35,61 @@ class Pin:
     seeds: tuple[float, float]
 
 
-#: README value, limit and the seed 0-2 spread of each headline figure.  The
-#: README values are this code's (seed 0); the spreads were measured at commit
-#: cf0a186, before the 2 % motor-side viscous prior, which moved seed 0 by up
-#: to 4.1 points (the worst Table 3 window's M, sensor-fed: 65.7 -> 69.8 %),
-#: within every limit.
+#: README value, limit and the seed 0-2 spread of each headline figure (the
+#: spread: `vdc-lab experiment all --seed 1` and `--seed 2` beside the README's
+#: seed 0, on the code with the 2 % motor-side viscous prior).
 PINS = {
     # Table 2: observer vs ground truth, RMS error as % of the peak force.
-    "estimation x rms %": Pin(4.88, 5.6, (4.61, 4.82)),
-    "estimation y rms %": Pin(1.65, 2.1, (1.56, 1.72)),
-    "estimation z rms %": Pin(5.56, 6.5, (5.45, 5.54)),
-    "estimation rx rms %": Pin(5.94, 7.0, (5.74, 5.97)),
+    "estimation x rms %": Pin(4.88, 5.6, (4.723, 4.885)),
+    "estimation y rms %": Pin(1.65, 2.1, (1.57, 1.654)),
+    "estimation z rms %": Pin(5.56, 6.5, (5.333, 5.556)),
+    "estimation rx rms %": Pin(5.94, 7.0, (5.735, 5.941)),
     # Table 2: max error [N], [N m].
-    "estimation x max": Pin(5.92, 7.2, (4.61, 6.01)),
-    "estimation rx max": Pin(0.78, 0.95, (0.53, 0.77)),
+    "estimation x max": Pin(5.92, 7.2, (4.689, 5.921)),
+    "estimation rx max": Pin(0.78, 0.95, (0.58, 0.783)),
     # Section 5.2: RMS of estimated minus fitted (eq. 18) force [N], [N m].
-    "drag x rms": Pin(1.542, 1.80, (1.500, 1.524)),
-    "drag y rms": Pin(0.59, 0.70, (0.570, 0.576)),
-    "drag z rms": Pin(0.947, 1.12, (0.923, 0.941)),
-    "drag rx rms": Pin(0.126, 0.155, (0.126, 0.129)),
+    "drag x rms": Pin(1.542, 1.80, (1.443, 1.542)),
+    "drag y rms": Pin(0.59, 0.70, (0.576, 0.59)),
+    "drag z rms": Pin(0.947, 1.12, (0.931, 0.947)),
+    "drag rx rms": Pin(0.126, 0.155, (0.126, 0.13)),
     # Section 5.3: max |y - y_d| in contact [mm].
-    "contact sensor y error mm": Pin(0.47, 0.60, (0.474, 0.499)),
-    "contact observer y error mm": Pin(0.5, 0.60, (0.496, 0.500)),
+    "contact sensor y error mm": Pin(0.47, 0.60, (0.475, 0.497)),
+    "contact observer y error mm": Pin(0.5, 0.60, (0.492, 0.499)),
     # Table 3: identified M, D, K errors [%] against the desired 40, 200, 1200.
-    "table3 sensor M %": Pin(11.9, 14.0, (11.0, 11.6)),
-    "table3 sensor D %": Pin(15.8, 18.0, (15.8, 15.9)),
-    "table3 sensor K %": Pin(0.4, 1.2, (0.54, 0.63)),
-    "table3 observer M %": Pin(9.2, 11.5, (8.8, 9.2)),
-    "table3 observer D %": Pin(19.6, 22.5, (19.3, 19.8)),
-    "table3 observer K %": Pin(0.1, 0.8, (0.08, 0.35)),
+    "table3 sensor M %": Pin(11.9, 14.0, (11.6, 12.1)),
+    "table3 sensor D %": Pin(15.8, 18.0, (15.7, 15.8)),
+    "table3 sensor K %": Pin(0.4, 1.2, (0.414, 0.502)),
+    "table3 observer M %": Pin(9.2, 11.5, (9.176, 9.376)),
+    "table3 observer D %": Pin(19.6, 22.5, (19.2, 19.6)),
+    "table3 observer K %": Pin(0.1, 0.8, (0.064, 0.595)),
     # Table 3 over every window (4 contacts and all together, trims 25-200 ms):
     # the worst error over the 25 windows [%].
-    "table3 spread sensor M %": Pin(69.8, 72.0, (66.2, 67.5)),
-    "table3 spread sensor D %": Pin(30.0, 32.0, (29.3, 29.5)),
-    "table3 spread sensor K %": Pin(14.6, 16.0, (14.5, 14.7)),
-    "table3 spread observer M %": Pin(47.8, 50.0, (44.9, 45.3)),
-    "table3 spread observer D %": Pin(32.6, 34.5, (31.6, 31.8)),
-    "table3 spread observer K %": Pin(9.7, 11.0, (9.1, 9.6)),
+    "table3 spread sensor M %": Pin(69.8, 72.0, (65.0, 69.8)),
+    "table3 spread sensor D %": Pin(30.0, 32.0, (29.2, 30.0)),
+    "table3 spread sensor K %": Pin(14.6, 16.0, (14.2, 14.6)),
+    "table3 spread observer M %": Pin(47.8, 50.0, (42.8, 47.8)),
+    "table3 spread observer D %": Pin(32.6, 34.5, (31.1, 32.6)),
+    "table3 spread observer K %": Pin(9.7, 11.0, (8.709, 9.715)),
     # Chatter: the largest 20-80 Hz band RMS of the contact force over the 4
     # contacts, sensor-fed [N] (observer-fed: tests/test_contact_chatter.py).
     "contact sensor chatter N": Pin(0.22, 0.30, (0.217, 0.223)),
     # FRF, section 5.3 set in free space fed by the ground truth: worst z
     # error over 0.1-3 Hz [dB], [deg] (the FRF test runs 3 periods; seed 0
     # of the full run only, this round).
-    "frf section53 truth z dB": Pin(2.8, 3.5, (2.8, 2.8)),
-    "frf section53 truth z deg": Pin(56.8, 68.0, (60.0, 60.0)),
+    "frf section53 truth z dB": Pin(2.8, 3.5, (2.752, 3.156)),
+    "frf section53 truth z deg": Pin(56.8, 68.0, (55.3, 63.0)),
     # Compensated rendering (app/rendering.py), stiff set, free space,
     # observer-fed: the worst line over 0.1-3 Hz and x, y, z [dB], [deg]
     # (issue 14's target, 1 dB and 5 deg, is the limit).
-    "frf compensated stiff observer dB": Pin(0.73, 1.0, (0.74, 0.85)),
-    "frf compensated stiff observer deg": Pin(4.8, 5.0, (4.31, 4.77)),
+    "frf compensated stiff observer dB": Pin(0.73, 1.0, (0.733, 0.837)),
+    "frf compensated stiff observer deg": Pin(4.8, 5.0, (4.35, 4.802)),
     # Compensated rendering, Table 3 over every window: worst error [%].
-    "table3 compensated spread sensor M %": Pin(17.6, 19.5, (17.9, 17.9)),
-    "table3 compensated spread sensor D %": Pin(12.6, 14.5, (12.8, 12.9)),
-    "table3 compensated spread sensor K %": Pin(4.0, 4.6, (4.0, 4.0)),
-    "table3 compensated spread observer M %": Pin(21.6, 23.5, (21.4, 21.9)),
-    "table3 compensated spread observer D %": Pin(12.7, 14.5, (12.6, 13.1)),
-    "table3 compensated spread observer K %": Pin(4.1, 5.0, (4.2, 4.5)),
+    "table3 compensated spread sensor M %": Pin(17.6, 19.5, (17.6, 17.6)),
+    "table3 compensated spread sensor D %": Pin(12.6, 14.5, (12.5, 12.6)),
+    "table3 compensated spread sensor K %": Pin(4.0, 4.6, (3.956, 3.965)),
+    "table3 compensated spread observer M %": Pin(21.6, 23.5, (21.2, 21.6)),
+    "table3 compensated spread observer D %": Pin(12.7, 14.5, (12.2, 13.0)),
+    "table3 compensated spread observer K %": Pin(4.1, 5.0, (4.122, 4.432)),
 }
 
 
