@@ -30,5 +30,13 @@ OBSERVER_RECIPES = ("nominal_inertia", "identified")
 #: realistic plant (``vdc-lab experiment estimation6``).
 DEFAULT_OBSERVER_RECIPE = "nominal_inertia"
 
-__all__ = ["DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
+#: The control laws a loop can run (``app.controllers``): the paper's VDC,
+#: the same VDC without its flexible-joint layer (eqs. 38-41), and three
+#: baselines a lab would otherwise run on a torque-controlled arm.
+CONTROLLER_NAMES = ("vdc", "vdc_rigid", "torque_feedback_impedance", "position_admittance",
+                    "operational_space_impedance")
+#: The law a loop runs unless told otherwise: the paper's.
+DEFAULT_CONTROLLER = "vdc"
+
+__all__ = ["CONTROLLER_NAMES", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
            "FORCE_SOURCES", "OBSERVER_RECIPES", "RENDERING_NAMES"]

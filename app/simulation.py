@@ -30,8 +30,8 @@ from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 
-from app.choices import (DEFAULT_FORCE_SOURCE, DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING,
-                         FORCE_SOURCES, OBSERVER_RECIPES)
+from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
+                         DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
 from app.envelope_assets import envelope_measured_for, measured_envelope
 from app.observer_model import load_observer_model
 from app.rendering import Rendering, rendering
@@ -86,7 +86,9 @@ class SimulationConfig:
         gains: low-level VDC gains (None: the controller's defaults with the
             measured envelope, ``measured_envelope``, and the plant's torque
             limit).
-        flexible: use the flexible-joint layer of the VDC (eqs. 38-41).
+        controller: the control law, one of ``app.choices.CONTROLLER_NAMES``:
+            ``"vdc"`` (eqs. 24-41, the default) or ``"vdc_rigid"`` (the same
+            VDC without the flexible-joint layer, eqs. 38-41).
         observer_gain: K_I of the momentum observer [1/s]; None: the
             rendering's (100 for the paper's, 200 compensated).
         force_source: where the admittance reads f_e, one of
@@ -128,7 +130,7 @@ class SimulationConfig:
     plant: PlantParameters = field(default_factory=load_default_plant_parameters)
     admittance: AdmittanceParameters = field(default_factory=table1_admittance)
     gains: VdcGains | None = None
-    flexible: bool = True
+    controller: str = DEFAULT_CONTROLLER
     observer_gain: float | None = None
     force_source: str = DEFAULT_FORCE_SOURCE
     scenario: str = "free_drag"
@@ -144,6 +146,7 @@ class SimulationConfig:
             raise InvalidParameter(
                 f"plant must be PlantParameters, got {type(self.plant).__name__}")
         choice(self.force_source, "force_source", FORCE_SOURCES)
+        choice(self.controller, "controller", CONTROLLER_NAMES)
         choice(self.scenario, "scenario", SCENARIOS)
         choice(self.observer_recipe, "observer_recipe", OBSERVER_RECIPES)
         object.__setattr__(self, "torque_tare_s",
@@ -216,8 +219,11 @@ class Simulation:
         self._wrench_cutoff_hz = gains.filters.effective_wrench_cutoff_hz
         self._refuse(config.admittance, config.force_source)
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
+        if config.controller not in ("vdc", "vdc_rigid"):
+            raise InvalidParameter(f"controller {config.controller!r} is not built yet; "
+                                   f"valid: 'vdc', 'vdc_rigid'")
         self.controller = AdmittanceVdcController(
-            self.arm, gains, admittance, flexible=config.flexible
+            self.arm, gains, admittance, flexible=config.controller == "vdc"
         )
         self.admittance = admittance
         self.force_source = config.force_source
