@@ -1,6 +1,6 @@
 """The measured admittance envelope: which (M_d, D_d, K_d) this arm renders stably.
 
-``assets/envelope.json`` is written by ``vdc-lab sweep envelope`` (issue 16):
+``assets/envelope.json`` is written by ``vdc-lab sweep envelope``:
 per swept axis, a grid over ``D_d``, ``Lambda_b = M_d / D_d`` and
 ``Lambda_a = K_d / D_d`` (eq. 20), and for every grid node and environment
 stiffness the worst verdict over the model-error seeds ("stable",

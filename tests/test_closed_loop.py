@@ -1,4 +1,4 @@
-"""The controller on the flexible-joint MuJoCo plant (issue 3's closed-loop claims).
+"""The controller on the flexible-joint MuJoCo plant (the closed-loop claims).
 
 Section 5.3 admittance: Lambda_a = diag(15, 15, 6), Lambda_b = 0.2,
 Lambda_c = diag(1e-3, 1e-3, 5e-3), i.e. D_d = (1000, 1000, 200) N s/m,

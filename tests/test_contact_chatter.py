@@ -1,7 +1,7 @@
-"""Long contact against the obstacle (section 5.3, admittance fed by the observer): issue 14.
+"""Long contact against the obstacle (section 5.3, admittance fed by the observer).
 
 Three contacts (15 s) of the section 5.3 run.  Before the robust friction
-adaptation of issue 14 item 1 (sigma-modification of theta_a) the adapted
+adaptation (sigma-modification of theta_a) the adapted
 Coulomb friction of joint 2 climbed contact by contact and from the third
 contact the contact force carried a 20-80 Hz limit cycle (band RMS 0.35,
 0.36, 1.76 N; the friction reached 4.98 of its 5.0 N m bound).  These
@@ -18,7 +18,7 @@ from app.experiments.contact import OBSTACLE_DEPTH, AdaptationRecorder, analyse
 from app.plant import load_default_plant_parameters
 from app.simulation import Simulation, SimulationConfig, section53_admittance
 
-CHATTER_LIMIT_N = 0.5  # issue 14: 20-80 Hz band RMS of the true contact force, every contact
+CHATTER_LIMIT_N = 0.5  # target: 20-80 Hz band RMS of the true contact force, every contact
 MIN_UPPER_MARGIN = 0.1  # adapted parameters stay 10 % of their box away from an upper bound
 #: The Coulomb estimates start at their lower bound 0; each leaves it within this [s]
 #: (measured: 0.1 s) and no estimate comes back to a bound.

@@ -1,4 +1,4 @@
-"""The whole controller on the MuJoCo plant in repeated contact (section 5.3, issue 14).
+"""The whole controller on the MuJoCo plant in repeated contact (section 5.3).
 
 The friction adaptation of eq. (41) alone drifts in contact (the environment,
 not friction, holds the joints back) and from the 3rd contact on the arm

@@ -217,7 +217,7 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
     from app.identification import run_identification
     from app.plant import LEGACY_PLANT, PlantParameters
 
-    # The plant before issue 13 (eq. 8 friction, ideal sensors): the fit must
+    # The plant before realistic sensing (eq. 8 friction, ideal sensors): the fit must
     # find the true values. The realistic plant is the next test's.
     truth = PlantParameters.from_dict(LEGACY_PLANT)  # read here only to grade the fit
     result = run_identification(duration_s=14.0, seed=3, plant_parameters=truth)

@@ -1,5 +1,5 @@
 """Experiments reproducing the paper's Tables 2-3 and Figures 4-11 in simulation,
-plus the admittance's frequency response and a long contact run (issue 14)."""
+plus the admittance's frequency response and a long contact run."""
 
 from __future__ import annotations
 

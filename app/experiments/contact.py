@@ -14,7 +14,7 @@ over every contact interval and all of them at once, at trims of 25-200 ms
 first version (last contact, 50 ms trim).  Each contact also gets the
 chatter metric (20-80 Hz band RMS of the true contact force) and its max y
 error; the adapted parameters' margins to their bounds are sampled every
-10 ms.  ``--duration 60`` gives the long run of issue 14 (12 contacts).
+10 ms.  ``--duration 60`` gives the long contact run (12 contacts).
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ class AdaptationRecorder:
 
     Margins are fractions of each parameter's bound box (``bound_margins``),
     kept per family and per side: a drift toward the upper bound (what the
-    limit cycle of issue 14 does to the Coulomb friction) and sitting on the
+    limit cycle of the paper rendering does to the Coulomb friction) and sitting on the
     lower one (the Coulomb friction estimates start at their physical floor,
     0, and must leave it) are different findings.
     """

@@ -6,7 +6,7 @@ import numpy as np
 
 from .common import savefig
 
-CHATTER_TARGET_N = 0.5  # issue 14: band RMS below this in every contact
+CHATTER_TARGET_N = 0.5  # target: band RMS below this in every contact
 
 
 def plot(out: str, logs: dict, source: str) -> None:

@@ -38,7 +38,7 @@ FADE_S = 1.0
 DURATION_S = 30.0
 #: Model-error seeds (robots) of the full run.
 MODEL_ERROR_SEEDS = (0, 1, 2, 3, 4)
-#: Targets (issue 13): RMS error as % of the peak, forces and moments.
+#: Targets: RMS error as % of the peak, forces and moments.
 TARGET_PCT = {"force": 3.0, "moment": 5.0}
 
 

@@ -38,7 +38,7 @@ log = logging.getLogger(__name__)
 PERIOD = 10.0  # T_p [s]: lines every 0.1 Hz
 DEFAULT_PERIODS = 3  # per run; the first is dropped, two are averaged
 LINES = (1, 50)  # k_min, k_max: 0.1-5 Hz
-TARGET_BAND_HZ = (0.1, 3.0)  # where issue 14 asks for 1 dB / 5 deg
+TARGET_BAND_HZ = (0.1, 3.0)  # where the target is 1 dB / 5 deg
 FIT_BAND_HZ = (0.1, 3.0)
 CONDITIONS = ("free", "contact")
 #: The inner loop's own compliance: free space with the desired admittance
@@ -256,7 +256,7 @@ def _given_force_read(force, read, x, dt, lines, mdk, band, lead_s: float) -> di
 
 
 def _jobs(sets, conditions, sources):
-    # Source by source (the observer first: issue 14's target is observer-fed).
+    # Source by source (the observer first: the target is observer-fed).
     for src in sources:
         for s in sets:
             for c in conditions:

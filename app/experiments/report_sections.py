@@ -1,4 +1,4 @@
-"""Report sections of issue 14: Table 3 over every window, the FRF, the long contact run.
+"""Report sections beyond the paper's: Table 3 over every window, the FRF, the long contact run.
 
 Each function takes the experiments' summaries (``summary.json`` contents)
 and returns Markdown lines; ``report.write_report`` strings them together.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from app.choices import DEFAULT_RENDERING
 
-#: Issue 14's Table 3 targets over the whole spread [%].
+#: The project's Table 3 targets over the whole spread [%].
 TABLE3_TARGETS = {"sensor": {"M": 5.0, "D": 2.0, "K": 1.0},
                   "observer": {"M": 10.0, "D": 4.0, "K": 2.0}}
 CHATTER_TARGET_N = 0.5
@@ -84,7 +84,7 @@ def frf_lines(frf: dict, prefix: str = "frf/") -> list[str]:
              "H1 estimate of X/F (true tool position over true external force). Per axis: the "
              "frequency up to which every line is within 1 dB and 5° of the desired "
              f"1/(K - M w² + j D w), then the worst magnitude and phase error over {lo:g}-{hi:g} Hz "
-             "and the lowest coherence there. Target (issue 14): within 1 dB and 5° up to 3 Hz, "
+             "and the lowest coherence there. Target: within 1 dB and 5° up to 3 Hz, "
              "observer-fed.", ""] + frf_band_table(frf)
     lines += ["", "Fitted M, D, K (least squares on 1/H over "
               f"{frf['fit_band_hz'][0]:g}-{frf['fit_band_hz'][1]:g} Hz), observer-fed:", ""]

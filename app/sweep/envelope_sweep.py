@@ -64,7 +64,7 @@ def envelope_document(grid: EnvelopeGrid, verdict: np.ndarray, command: str,
                       design_stiffness: float = DESIGN_STIFFNESS) -> dict:
     """The JSON the controller reads (``controller.envelope.AdmittanceEnvelope.from_dict``)."""
     return {
-        "about": "Measured admittance envelope (issue 16). Per axis: grid over D_d [N s/m], "
+        "about": "Measured admittance envelope. Per axis: grid over D_d [N s/m], "
                  "Lambda_b = M_d/D_d [s], Lambda_a = K_d/D_d [1/s]; verdict[stiffness][D_d]"
                  "[Lambda_b][Lambda_a] is the worst over the seeds of 'stable', 'limit_cycle', "
                  "'saturated', 'diverged'. The controller accepts an admittance when every grid "

@@ -7,7 +7,7 @@ MuJoCo model), then ``W * runs_per_worker`` identical sweep runs (section
 driver. Reported: simulated seconds per wall second, the speed-up of W
 workers over one, and Ray's overhead, ``1 - sum(task compute) / (W * wall)``
 (``runner.Throughput``), with the per-task overhead in milliseconds.
-Targets (issue 16): 2 workers >= 1.8x one, overhead <= 5 %.
+Targets (docs, "Envelope"): 2 workers >= 1.8x one, overhead <= 5 %.
 """
 
 from __future__ import annotations
