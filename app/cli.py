@@ -1,12 +1,13 @@
 """The ``vdc-lab`` command.
 
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
-    vdc-lab serve [--host H] [--port P]
+    vdc-lab serve [--host H] [--port P] [--foxglove [PORT]]
     vdc-lab experiment {estimation,drag,contact,frf,estimation6,all,report} --out DIR [--seed N]
                        [--duration S (contact)] [--periods N (frf)]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]   (source checkout: benchmarks/)
+    vdc-lab bench --foxglove [--seconds S] [--json FILE]  (source checkout: benchmarks/)
     vdc-lab soak --minutes N
     vdc-lab replay LOG [--host H] [--port P]      watch a log.npz or a recording in the browser
     vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
@@ -108,9 +109,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--browser", action="store_true",
                        help="instead: the live loop without and with a real browser "
                        "(headless chromium) dragging a slider")
+    bench.add_argument("--foxglove", dest="foxglove_bench", action="store_true",
+                       help="instead: the live loop streaming to Foxglove without and with a "
+                       "subscribed websocket client")
     bench.add_argument("--seconds", type=_positive_float, default=20.0,
-                       help="with --browser: seconds per window (default 20)")
-    _add_realtime_arg(bench, "with --browser: ")
+                       help="with --browser or --foxglove: seconds per window (default 20)")
+    _add_realtime_arg(bench, "with --browser or --foxglove: ")
     bench.add_argument("--cyclictest", action="store_true",
                        help="with --browser: also run cyclictest (apt-get install rt-tests) beside "
                        "the loop, to show what the machine itself delays a real-time thread")
@@ -242,6 +246,9 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "
                    "with 'sensor' to use it")
+    p.add_argument("--foxglove", nargs="?", type=_port, const=8765, default=None, metavar="PORT",
+                   help="also stream the loop live to Foxglove (foxglove-sdk's WebSocket server "
+                   "on --host, PORT default 8765, 0 = any free port; docs/dashboard.md)")
     _add_realtime_arg(p)
 
 
@@ -272,7 +279,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         from app.dashboard import serve
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
-              rendering=args.rendering, force_source=args.force_source)
+              rendering=args.rendering, force_source=args.force_source,
+              foxglove_port=args.foxglove)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment
@@ -298,6 +306,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
         return int(identify_main(extra) or 0)
+    if command == "bench" and args.foxglove_bench:
+        run_foxglove_bench = _from_source_checkout("benchmarks.foxglove_bench",
+                                                   "run_foxglove_bench", "bench --foxglove")
+        run_foxglove_bench(seconds=args.seconds, json_path=args.json, realtime=not args.no_realtime)
+        return 0
     if command == "bench" and args.browser:
         run_browser_bench = _from_source_checkout("benchmarks.browser_bench", "run_browser_bench",
                                                   "bench --browser")

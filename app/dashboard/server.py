@@ -21,6 +21,7 @@ import logging
 import threading
 import time
 
+from controller.errors import InvalidParameter
 from controller.validation import finite_number
 
 from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
@@ -302,7 +303,7 @@ def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDER
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
           realtime: bool = True, rendering: str = DEFAULT_RENDERING,
-          force_source: str = DEFAULT_FORCE_SOURCE) -> int:
+          force_source: str = DEFAULT_FORCE_SOURCE, foxglove_port: int | None = None) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -316,18 +317,33 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
             ignored with ``loop``).
         force_source: what feeds the admittance at start (ignored with
             ``loop``); a compensated loop keeps the F/T sensor apart for its life.
+        foxglove_port: also stream the loop to Foxglove on this port
+            (``app.foxglove_live``; None: no stream).
     """
+    from app.foxglove_live import FoxgloveStream, check_port
     from app.runtime.loop import ControlLoop
 
+    if foxglove_port is not None:
+        check_port(foxglove_port)
+        if foxglove_port == port and port != 0:
+            raise InvalidParameter(f"--foxglove {foxglove_port} is the dashboard's --port: "
+                                   "give Foxglove another port (default 8765)")
     loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port)
+    stream = None if foxglove_port is None else FoxgloveStream(loop, host=host, port=foxglove_port)
     try:
+        if stream is not None:
+            stream.start()
+            print(f"vdc-lab Foxglove stream: {stream.url} (Foxglove: Open connection, "
+                  "Foxglove WebSocket)", flush=True)
         dashboard.start()
         print(f"vdc-lab dashboard: {dashboard.url}", flush=True)
         wait_until_interrupted(open_seconds)
     finally:
         dashboard.stop()
+        if stream is not None:
+            stream.stop()
         loop.stop()
     return 0
 

@@ -64,6 +64,8 @@ log = logging.getLogger(__name__)
 
 _SNAPSHOT_EVERY = 10  # ticks between published snapshots (100 Hz)
 _HISTORY_EVERY = 10  # ticks between history samples (100 Hz)
+#: Snapshots kept for ``recent_snapshots`` (0.64 s at 100 Hz).
+RECENT_SNAPSHOTS = 64
 
 
 class ControlLoop:
@@ -75,6 +77,7 @@ class ControlLoop:
             raise InvalidParameter(f"config must be LoopConfig, got {type(self.config).__name__}")
         self._commands: queue.SimpleQueue[Callable[[], None]] = queue.SimpleQueue()
         self._snapshot_lock = threading.Lock()
+        self._recent: collections.deque[Snapshot] = collections.deque(maxlen=RECENT_SNAPSHOTS)
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self._pacer = Pacer(CONTROL_PERIOD, self.config.max_catch_up)
@@ -355,9 +358,14 @@ class ControlLoop:
             warnings=tuple(self._warnings),
             fault=self._hold.reason,
             injected_faults=tuple(f.kind for f in self._injector.active),
+            dq=meas.dq.copy(),
+            phi=meas.phi.copy(),
+            tau_t=meas.tau_t.copy(),
+            tau_motor=np.array(sim.tau, dtype=float),
         )
         with self._snapshot_lock:
             self._snapshot = snap
+            self._recent.append(snap)
 
     def _trajectory_points(self) -> np.ndarray:
         if self.sim.scenario != "trajectory":
@@ -369,6 +377,12 @@ class ControlLoop:
     def snapshot(self) -> Snapshot:
         with self._snapshot_lock:
             return self._snapshot
+
+    def recent_snapshots(self) -> tuple[Snapshot, ...]:
+        """The last ``RECENT_SNAPSHOTS`` published snapshots, oldest first
+        (a reader that polls less often than 100 Hz still sees each one)."""
+        with self._snapshot_lock:
+            return tuple(self._recent)
 
     def history(self, seconds: float) -> dict[str, np.ndarray]:
         """Recent 100 Hz samples for plots (a copy; ``record.HISTORY_FIELDS``)."""

@@ -24,6 +24,8 @@ class Snapshot:
     where the robot is, even while a sensor fault corrupts ``q``.
     ``fault`` is the reason of the current fault hold, None while running.
     ``rendering`` names how the admittance is rendered (``app.rendering``).
+    ``dq`` [rad/s], ``phi`` [rad], ``tau_t`` and ``tau_motor`` [N m] are the
+    tick record's joint fields (``app.runtime.record``; None: not filled).
     """
 
     t: float
@@ -59,6 +61,10 @@ class Snapshot:
     longest_miss_burst: int = 0
     dropped_ticks: int = 0
     rendering: str = DEFAULT_RENDERING
+    dq: np.ndarray | None = None
+    phi: np.ndarray | None = None
+    tau_t: np.ndarray | None = None
+    tau_motor: np.ndarray | None = None
 
 
 class LinkPoses:
