@@ -5,9 +5,9 @@ and the dashboard page, in a child process), ``machine`` (CPU use, GC pauses,
 cyclictest), ``report`` (window figures, verdicts, the printed table).
 """
 
-from .harness import SLIDER_LABEL, TickRecorder, run_browser_bench
+from .harness import SLIDER_LABEL, TickRecorder, measure_window, run_browser_bench
 from .machine import MachineNoise
 from .report import TARGETS, WINDOWS, format_report, wake_figures
 
 __all__ = ["SLIDER_LABEL", "TARGETS", "WINDOWS", "MachineNoise", "TickRecorder", "format_report",
-           "run_browser_bench", "wake_figures"]
+           "measure_window", "run_browser_bench", "wake_figures"]

@@ -113,7 +113,7 @@ class TickRecorder:
         self.recording = False
 
 
-def _measure(loop, rec: TickRecorder, seconds: float, during=None,
+def measure_window(loop, rec: TickRecorder, seconds: float, during=None,
              noise: MachineNoise | None = None) -> dict:
     """Record ``seconds`` of ticks; ``during(deadline, end_window)`` runs
     meanwhile (else sleep) and calls ``end_window()`` at the deadline if it
@@ -162,7 +162,7 @@ def _measure(loop, rec: TickRecorder, seconds: float, during=None,
 
 # ------------------------------------------------------------------ browser
 def _slider_window(proc: BrowserProcess, loop):
-    """``during(deadline)`` for :func:`_measure`: the child drags the slider
+    """``during(deadline)`` for :func:`measure_window`: the child drags the slider
     while this process watches the controller's D_d y (every 5 ms), until
     the deadline and then until the child has finished its moves and the
     controller holds the value the page shows (a loaded machine can still be
@@ -288,10 +288,10 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         time.sleep(WARMUP_S)
         result["load_average_1min_at_start"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
         result["threads_in_process_at_start"] = thread_count()
-        result["loop_only"] = _measure(loop, rec, seconds, noise=noise)
+        result["loop_only"] = measure_window(loop, rec, seconds, noise=noise)
         dash.start()
         time.sleep(WARMUP_S)
-        result["no_browser"] = _measure(loop, rec, seconds, noise=noise)
+        result["no_browser"] = measure_window(loop, rec, seconds, noise=noise)
         status = loop.realtime_status
         result["realtime"] = {"requested": realtime, "control": status.control,
                               "companions": status.companions,
@@ -300,7 +300,7 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
         proc = BrowserProcess(dash.url, chromium, viewport, scale, moves_per_s, SLIDER_LABEL)
         try:
             version = proc.expect("ready", timeout=READY_TIMEOUT_S)
-            window = _measure(loop, rec, seconds, _slider_window(proc, loop), noise=noise)
+            window = measure_window(loop, rec, seconds, _slider_window(proc, loop), noise=noise)
             _final_slider_check(proc, loop, window["slider"])
             result["browser"] = window
             result["environment"] = environment(switch_interval, viewport, scale, version)
@@ -331,4 +331,4 @@ def run_browser_bench(seconds: float = 20.0, json_path: str | None = None, port:
     return result
 
 
-__all__ = ["SLIDER_LABEL", "TickRecorder", "run_browser_bench"]
+__all__ = ["SLIDER_LABEL", "TickRecorder", "measure_window", "run_browser_bench"]
