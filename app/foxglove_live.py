@@ -132,6 +132,8 @@ class FoxgloveStream:
         self._stop = threading.Event()
         self._last_snap = None
         self._last_tick = dict.fromkeys(self._periods, -1)
+        #: Snapshots the stream thread has taken.
+        self.seen = 0
         #: Ticks streamed per group (to at least one subscribed client).
         self.sent = dict.fromkeys(self._periods, 0)
         self.errors = 0
@@ -208,6 +210,7 @@ class FoxgloveStream:
             try:
                 for snap in self._new_snapshots():
                     self.stream(snap)
+                    self.seen += 1
             except Exception:  # the stream must outlive any bad snapshot
                 self.errors += 1
                 if self.errors <= 5 or self.errors % 100 == 0:

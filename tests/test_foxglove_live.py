@@ -202,6 +202,17 @@ def _schema(channel: dict):
     return SimpleNamespace(name=channel["schemaName"], data=base64.b64decode(channel["schema"]))
 
 
+def test_without_a_subscriber_the_stream_builds_no_message():
+    loop = ControlLoop(LoopConfig(simulation=ideal_config()))
+    with FoxgloveStream(loop, port=0) as stream:
+        deadline = time.monotonic() + GIVE_UP_S
+        while stream.seen < 20:  # the stream thread took 20 snapshots
+            assert time.monotonic() < deadline
+            loop.run_ticks(10)
+            time.sleep(0.001)
+        assert stream.sent == dict.fromkeys(stream.sent, 0)
+
+
 # ----------------------------------------------------------------- refusals
 @pytest.mark.parametrize("port, message", [("abc", "not an integer port: 'abc'"),
                                            ("70000", "port must be in 0..65535, got 70000")])

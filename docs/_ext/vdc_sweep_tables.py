@@ -109,6 +109,42 @@ def browser_bench(*runs: dict) -> list[str]:
     return lines
 
 
+def foxglove_bench(*runs: dict) -> list[str]:
+    """`vdc-lab bench --foxglove`: the three windows of each run, as columns per run."""
+    windows = (("loop_only", "loop alone"), ("no_subscriber", "streaming, no subscriber"),
+               ("subscriber", "streaming, a subscriber on every topic"))
+    names = [f"run {i + 1}" for i in range(len(runs))]
+    head = "|---" * (len(runs) + 1) + "|"
+    lines = [f"| tick compute p50 / p99 [µs], {runs[0]['seconds']:g} s each | "
+             + " | ".join(names) + " |", head]
+    for key, title in windows:
+        lines.append(f"| {title} | " + " | ".join(
+            f"{r[key]['tick_p50_us']:.0f} / {r[key]['tick_p99_us']:.0f}" for r in runs) + " |")
+    for label, field in (("missed deadlines", "missed_deadlines"),
+                         ("longest burst of misses", "longest_miss_burst"),
+                         ("dropped ticks", "dropped_ticks")):
+        lines.append(f"| {label} (alone / no subscriber / subscriber) | " + " | ".join(
+            " / ".join(str(r[key][field]) for key, _ in windows) for r in runs) + " |")
+    lines.append("| control rate with the subscriber [Hz] | " + " | ".join(
+        f"{r['subscriber']['rate_hz']:.1f}" for r in runs) + " |")
+
+    def received(r, tf: bool) -> str:
+        rates = [t["rate_hz_simulated"] for name, t in r["subscriber"]["client"]["topics"].items()
+                 if (name == "/tf") == tf]
+        return f"{min(rates):.1f}" if min(rates) == max(rates) else f"{min(rates):.1f}-{max(rates):.1f}"
+
+    lines.append("| received `/tf` [Hz of simulated time] | " + " | ".join(
+        received(r, True) for r in runs) + " |")
+    lines.append("| received, each other topic [Hz of simulated time] | " + " | ".join(
+        received(r, False) for r in runs) + " |")
+    lines.append("| messages received [1/s] | " + " | ".join(
+        f"{r['subscriber']['client']['messages'] / r['seconds']:.0f}" for r in runs) + " |")
+    lines.append("| load average at start / end (1 min) | " + " | ".join(
+        f"{r['load_average_1min_at_start']:.1f} / {r['load_average_1min_at_end']:.1f}"
+        for r in runs) + " |")
+    return lines
+
+
 def tick_bench(*runs: dict) -> list[str]:
     """`vdc-lab bench`: each stage's median / p99 per run, the ratio, the scaling, against the targets."""
     labels = {"plant_step": "plant step (10 physics sub-steps, sensor models)", "observer": "observer",

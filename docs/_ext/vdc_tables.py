@@ -98,6 +98,10 @@ TABLES: dict[str, Table] = {
          "static/bench_browser_no_realtime.json"),
         "uv run vdc-lab bench --browser --json FILE (three runs; the last with --no-realtime)",
         sweeps.browser_bench),
+    "foxglove-bench": Table(
+        ("static/bench_foxglove.json", "static/bench_foxglove_run2.json", "static/bench_foxglove_run3.json"),
+        "uv run vdc-lab bench --foxglove --json FILE (three runs, one after the other)",
+        sweeps.foxglove_bench),
     "rendering-ablation": Table(
         tuple(f"{REPORT}/rendering{d}/rendering_study.json" for d in ("", "_seed1", "_seed2")),
         "uv run vdc-lab study rendering --out static/report/rendering (and --seed 1, --seed 2)",
