@@ -131,7 +131,8 @@ def foxglove_bench(*runs: dict) -> list[str]:
     def received(r, tf: bool) -> str:
         rates = [t["rate_hz_simulated"] for name, t in r["subscriber"]["client"]["topics"].items()
                  if (name == "/tf") == tf]
-        return f"{min(rates):.1f}" if min(rates) == max(rates) else f"{min(rates):.1f}-{max(rates):.1f}"
+        low, high = f"{min(rates):.1f}", f"{max(rates):.1f}"
+        return low if low == high else f"{low}-{high}"
 
     lines.append("| received `/tf` [Hz of simulated time] | " + " | ".join(
         received(r, True) for r in runs) + " |")
