@@ -45,7 +45,7 @@ async def _watch(url: str, topics: set[str]):
     deadline = time.monotonic() + GIVE_UP_S
     async with websockets.connect(url, subprotocols=[SUBPROTOCOL], max_size=None) as ws:
         advertised: dict[str, dict] = {}
-        while set(advertised) < topics:
+        while not topics <= set(advertised):
             message = json.loads(await asyncio.wait_for(ws.recv(), GIVE_UP_S))
             if message["op"] == "advertise":
                 advertised.update({c["topic"]: c for c in message["channels"]})
@@ -211,6 +211,23 @@ def test_without_a_subscriber_the_stream_builds_no_message():
             loop.run_ticks(10)
             time.sleep(0.001)
         assert stream.sent == dict.fromkeys(stream.sent, 0)
+
+
+def test_the_command_prints_the_stream_address_and_streams_beside_the_dashboard(monkeypatch,
+                                                                              capsys):
+    import re
+
+    from app.dashboard import server
+
+    seen = {}
+
+    def watch_instead_of_waiting(open_seconds=None):
+        url = re.search(r"Foxglove stream: (ws://\S+)", capsys.readouterr().out).group(1)
+        seen.update(asyncio.run(_watch(url, {"/tf", "/joint_states"}))[1])
+
+    monkeypatch.setattr(server, "wait_until_interrupted", watch_instead_of_waiting)
+    assert main(["--port", "0", "--foxglove", "0", "--no-realtime"]) == 0
+    assert len(seen["/tf"]) > 1 and len(seen["/joint_states"]) > 1
 
 
 # ----------------------------------------------------------------- refusals
