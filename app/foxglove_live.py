@@ -145,10 +145,9 @@ class FoxgloveStream:
 
     @property
     def url(self) -> str:
-        """The address to give Foxglove's "Open connection" (Foxglove WebSocket)."""
-        from app.dashboard.hosting import url_for
-
-        return "ws" + url_for(self.host, self.port)[4:]
+        """``ws://HOST:PORT`` of the server, as bound (Foxglove: "Open connection")."""
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"ws://{host}:{self.port}"
 
     @property
     def topics(self) -> list[str]:
@@ -165,11 +164,6 @@ class FoxgloveStream:
             return
         import foxglove
 
-        from app.dashboard.hosting import is_public_host
-
-        if is_public_host(self.host):
-            log.warning("Foxglove stream bound to %s (all interfaces): anyone on the network can "
-                        "watch the loop; the stream has no token", self.host or "''")
         context = foxglove.Context()
         try:
             self._server = foxglove.start_server(name="vdc-lab", host=self.host, port=self._port,

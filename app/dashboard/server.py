@@ -31,7 +31,7 @@ from .admittance_panel import AdmittancePanel
 from .controls import Controls
 from .drag import Drag
 from .envelope_panel import EnvelopePanel
-from .hosting import start_viser, url_for, wait_until_interrupted
+from .hosting import is_public_host, start_viser, url_for, wait_until_interrupted
 from .plots import Plots
 from .presets import load_presets
 from .replay import Replayer
@@ -334,8 +334,12 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
     stream = None if foxglove_port is None else FoxgloveStream(loop, host=host, port=foxglove_port)
     try:
         if stream is not None:
+            if is_public_host(host):
+                log.warning("Foxglove stream bound to %s (all interfaces): anyone on the network "
+                            "can watch the loop; the stream has no token", host or "''")
             stream.start()
-            print(f"vdc-lab Foxglove stream: {stream.url} (Foxglove: Open connection, "
+            url = "ws" + url_for(host, stream.port)[len("http"):]
+            print(f"vdc-lab Foxglove stream: {url} (Foxglove: Open connection, "
                   "Foxglove WebSocket)", flush=True)
         dashboard.start()
         print(f"vdc-lab dashboard: {dashboard.url}", flush=True)
