@@ -2,8 +2,8 @@
 
 Contract: every setter validates the value against its widget's range
 (``controller.validation``), builds the new ``AdmittanceParameters`` from
-what the widgets show and posts it with ``ControlLoop.set_admittance``; a
-hand edit turns the preset menu to "(custom)".  A preset outside a slider's
+what the widgets show and posts it with ``ControlLoop.set_admittance``.  The preset menu names the preset
+whose values the widgets hold (at start too), "(custom)" when none matches.  A preset outside a slider's
 range is refused as a whole.  The ζ boxes (one per axis) show
 D_d / (2√(M_d K_d)) and, typed in, set D_d from ζ (``controller.damping``);
 where M_d K_d = 0 they read "undefined" and refuse a ζ.  When the loop
@@ -24,7 +24,7 @@ from controller.validation import finite_number
 from .parameters import (AXES, ORIENTATION_LABELS, PARAM_FIELDS, PARAMETER_SPECS, ParameterSpec,
                          damping_ratios, format_ratio, lambda_markdown, parameter_value, spec_for,
                          with_parameter)
-from .presets import CUSTOM, Preset
+from .presets import CUSTOM, Preset, matching_preset
 from .widgets import Widgets
 
 
@@ -54,9 +54,11 @@ class AdmittancePanel:
         self.presets = presets
         with gui.add_folder("Admittance"):
             names = (CUSTOM, *(p.name for p in presets))
-            preset = gui.add_dropdown("Preset", names, initial_value=CUSTOM)
-            self.preset_note = gui.add_markdown("")
-            widgets.add("preset", preset, CUSTOM, self._apply_preset)
+            match = matching_preset(presets, params)
+            name = CUSTOM if match is None else match.name
+            preset = gui.add_dropdown("Preset", names, initial_value=name)
+            self.preset_note = gui.add_markdown("" if match is None else match.note)
+            widgets.add("preset", preset, name, self._apply_preset)
             self.lambdas = gui.add_markdown(lambda_markdown(params))
             with gui.add_folder("Translation (world x, y, z)"):
                 for spec in PARAMETER_SPECS[:9]:
@@ -92,9 +94,9 @@ class AdmittancePanel:
         return values
 
     def changed_behind_our_back(self, params: AdmittanceParameters) -> None:
-        """The loop's parameters changed elsewhere: new gains, preset "(custom)"."""
+        """The loop's parameters changed elsewhere: new gains, the preset they match."""
         self._show_derived(params)
-        self._mark_custom()
+        self._name_preset(params)
 
     def _show_derived(self, params: AdmittanceParameters, keep: int | None = None) -> None:
         """Gains table and ζ boxes for ``params`` (``keep``: the axis being typed in)."""
@@ -104,10 +106,13 @@ class AdmittancePanel:
             if axis != keep:
                 self.widgets.show(zeta_key(axis), format_ratio(zeta[axis]))
 
-    def _mark_custom(self) -> None:
-        if self.widgets["preset"].good != CUSTOM:
-            self.widgets.show("preset", CUSTOM)
-            self.preset_note.content = ""
+    def _name_preset(self, params: AdmittanceParameters) -> None:
+        """The preset menu names the preset ``params`` match, else "(custom)"."""
+        match = matching_preset(self.presets, params)
+        name = CUSTOM if match is None else match.name
+        if self.widgets["preset"].good != name:
+            self.widgets.show("preset", name)
+            self.preset_note.content = "" if match is None else match.note
 
     # Each setter validates, posts to the loop and returns the accepted value,
     # or raises VdcError (then the widget is reverted).
@@ -134,10 +139,11 @@ class AdmittancePanel:
             raise
 
     def _send(self, params: AdmittanceParameters, keep: int | None = None) -> None:
-        """Post hand-edited parameters; the preset menu then reads "(custom)"."""
+        """Post hand-edited parameters; the preset menu names the preset they
+        match ("(custom)" for none)."""
         self._post(params)
         self._show_derived(params, keep)
-        self._mark_custom()
+        self._name_preset(params)
 
     def _set_ratio(self, axis: int, text) -> str:
         """ζ typed for ``axis``: set D_d = 2 ζ √(M_d K_d) on that axis."""

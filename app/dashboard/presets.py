@@ -6,7 +6,9 @@ rotation fields and ``orientation``.
 
 Contract: :func:`load_presets` returns every preset as validated
 ``AdmittanceParameters`` or raises :class:`~controller.errors.InvalidParameter`
-naming the file and the preset that is wrong.
+naming the file and the preset that is wrong; :func:`matching_preset` names
+the first preset whose values the dashboard's admittance widgets would show
+for given parameters, or :data:`CUSTOM`.
 """
 
 from __future__ import annotations
@@ -90,4 +92,16 @@ def load_presets(path: str | None = None) -> tuple[Preset, ...]:
     return tuple(presets)
 
 
-__all__ = ["CUSTOM", "PRESETS_PATH", "Preset", "load_presets"]
+def matching_preset(presets: tuple[Preset, ...], params: AdmittanceParameters) -> Preset | None:
+    """The first of ``presets`` whose per-axis fields (``PARAM_FIELDS``) and
+    orientation mode equal those of ``params`` (to 1e-9 relative: values
+    that went through a slider's float), or None."""
+    for preset in presets:
+        if preset.params.orientation == params.orientation and all(
+                np.allclose(getattr(preset.params, k), getattr(params, k), rtol=1e-9, atol=1e-12)
+                for k in PARAM_FIELDS):
+            return preset
+    return None
+
+
+__all__ = ["CUSTOM", "PRESETS_PATH", "Preset", "load_presets", "matching_preset"]
