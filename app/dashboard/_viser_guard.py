@@ -1,4 +1,4 @@
-"""The one place that touches viser's internals: a guard on incoming browser messages.
+"""The one place that touches viser's internals: guards on incoming requests and browser messages.
 
 viser has no public hook in front of its message dispatch, and viser 1.1
 trusts the browser (``tests/e2e/test_hostile_input.py``):
@@ -12,7 +12,16 @@ trusts the browser (``tests/e2e/test_hostile_input.py``):
   ``gizmo.position`` assignment raises (the publisher would stop).
 
 The real client only ever sends ``{"value": ...}`` and well-formed poses, so
-:func:`install_message_guard` refuses everything else before viser sees it.
+:func:`install_message_guard` refuses everything else before viser sees it;
+given an upload limit, it also refuses an upload declared larger, or whose
+parts add up to more than it declared.
+
+viser has no authentication either: :func:`start_guarded_viser` starts a
+``ViserServer`` whose websockets server checks every HTTP request and
+websocket handshake with a given function before viser's own
+``process_request`` (websockets' public hook; viser 1.1 builds the server
+inside its background thread with ``websockets.asyncio.server.serve``,
+which is wrapped while, and only while, the ``ViserServer`` is constructed).
 
 Contract: :func:`check_viser_version` raises :class:`UnsupportedViser`,
 naming the supported range, on any viser outside :data:`SUPPORTED_VISER`;
@@ -23,6 +32,7 @@ private attribute of viser.
 from __future__ import annotations
 
 import asyncio
+import threading
 from typing import Any, Callable
 
 from controller.errors import VdcError
@@ -95,28 +105,116 @@ def refusal_reason(message, client_id, registered_clients) -> str | None:
     return None
 
 
-def install_message_guard(server, refuse: Callable[[Any, str, str], None]) -> None:
+class UploadBudget:
+    """Refuses uploads over ``limit`` [bytes]: declared larger, or parts beyond what was declared."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = int(limit)
+        self._left: dict[str, int] = {}  # transfer uuid -> bytes it may still send
+
+    def refusal_reason(self, message) -> str | None:
+        from viser import _messages as vmsg
+
+        if isinstance(message, vmsg.FileTransferStartUpload):
+            size = message.size_bytes
+            if not isinstance(size, int) or isinstance(size, bool) or not 0 <= size <= self.limit:
+                return (f"an upload of {size!r} bytes is over the {self.limit / 2**20:g} MiB "
+                        "limit of a dashboard served beyond this machine")
+            self._left[str(message.transfer_uuid)] = size
+        elif isinstance(message, vmsg.FileTransferPart):
+            left = self._left.get(str(message.transfer_uuid))
+            size = len(message.content) if isinstance(message.content, bytes) else None
+            if left is None or size is None or size > left:
+                return "upload data beyond what the upload declared"
+            self._left[str(message.transfer_uuid)] = left - size
+            if left == size:
+                del self._left[str(message.transfer_uuid)]
+        return None
+
+
+def install_message_guard(server, refuse: Callable[[Any, str, str], None],
+                          upload_limit: int | None = None) -> None:
     """Put the guard in front of ``server``'s dispatch of client messages.
 
     Args:
         server: a started ``viser.ViserServer``.
         refuse: ``refuse(client_handle_or_None, title, body)`` is called for
             every refused message (the dashboard notifies and shows it).
+        upload_limit: the largest upload [bytes] (None: viser's own limits).
     """
     check_viser_version()
     websock = server._websock_server  # no public hook (module docstring)
     dispatch = websock._handle_incoming_message
+    uploads = None if upload_limit is None else UploadBudget(upload_limit)
 
     async def guarded(client_id, message) -> None:
         clients = server.get_clients()
-        reason = refusal_reason(message, client_id, clients)
+        title, reason = "Malformed message refused", refusal_reason(message, client_id, clients)
+        if reason is None and uploads is not None:
+            title, reason = "Upload refused", uploads.refusal_reason(message)
         if reason is None:
             await dispatch(client_id, message)
             return
-        refuse(clients.get(client_id), "Malformed message refused",
-               f"{type(message).__name__}: {reason}")
+        refuse(clients.get(client_id), title, f"{type(message).__name__}: {reason}")
 
     websock._handle_incoming_message = guarded
+
+
+_START_LOCK = threading.Lock()
+#: The handler viser 1.1 gives ``websockets.asyncio.server.serve``.
+_VISER_HANDLER = "WebsockServer._background_worker.<locals>.ws_handler"
+
+
+def start_guarded_viser(host: str, port: int, check: Callable[[str, Any], Any]):
+    """A started ``viser.ViserServer`` whose every request passes ``check`` first.
+
+    Args:
+        host, port: where to listen (as ``viser.ViserServer``).
+        check: ``check(path, headers)`` for every HTTP request and websocket
+            handshake: None lets viser handle it, else a
+            :class:`~app.dashboard.access.Decision` (status, body, headers)
+            is sent instead and no websocket is opened.
+
+    Raises:
+        UnsupportedViser: viser is outside :data:`SUPPORTED_VISER`, or did not
+            start its server the way this guard expects (then it is stopped).
+    """
+    check_viser_version()
+    import viser
+    import websockets.asyncio.server as ws_server
+
+    def guarded_request(inner):
+        def process_request(connection, request):
+            decision = check(request.path, request.headers)
+            if decision is None:
+                return None if inner is None else inner(connection, request)
+            response = connection.respond(decision.status, decision.body)
+            for name, value in decision.headers:
+                response.headers[name] = value
+            return response
+        return process_request
+
+    original = ws_server.serve
+    wrapped: list[bool] = []
+
+    def serve(handler, *args, **kwargs):
+        if getattr(handler, "__qualname__", "") == _VISER_HANDLER:
+            kwargs["process_request"] = guarded_request(kwargs.get("process_request"))
+            wrapped.append(True)
+        return original(handler, *args, **kwargs)
+
+    with _START_LOCK:
+        ws_server.serve = serve
+        try:
+            server = viser.ViserServer(host=host, port=port, verbose=False)
+        finally:
+            ws_server.serve = original
+    if not wrapped:
+        server.stop()
+        raise UnsupportedViser(f"viser {viser.__version__} did not start its websocket server "
+                               "through websockets.asyncio.server.serve: the token check "
+                               "(app/dashboard/_viser_guard.py) cannot be installed; port it")
+    return server
 
 
 def dispatch_client_message(server, client_id: int, message, timeout: float = 5.0) -> None:
@@ -129,5 +227,5 @@ def dispatch_client_message(server, client_id: int, message, timeout: float = 5.
     future.result(timeout=timeout)
 
 
-__all__ = ["SUPPORTED_VISER", "UnsupportedViser", "check_viser_version",
-           "dispatch_client_message", "install_message_guard"]
+__all__ = ["SUPPORTED_VISER", "UnsupportedViser", "UploadBudget", "check_viser_version",
+           "dispatch_client_message", "install_message_guard", "start_guarded_viser"]

@@ -1,8 +1,9 @@
 """Where a viser server listens: the bound address, its warning, the browser's URL.
 
 Shared by the live dashboard (``server``) and the replay (``replay``), so
-neither imports the other. Binding every interface logs a warning: there is
-no authentication.
+neither imports the other. Binding every interface logs a warning; a
+server with a token (``access``: any host beyond loopback) checks it on
+every request before viser sees one.
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ import logging
 import sys
 import time
 
-from ._viser_guard import check_viser_version
+from ._viser_guard import check_viser_version, start_guarded_viser
+from .access import OPEN, AccessPolicy, check_request
 
 log = logging.getLogger(__name__)
 
@@ -25,32 +27,36 @@ def warn_if_public(host: str) -> bool:
     """Log a warning when ``host`` exposes the dashboard beyond this machine."""
     if is_public_host(host):
         log.warning(
-            "dashboard bound to %s (all interfaces): anyone on the network can drive the "
-            "simulated robot; there is no authentication. Use --host 127.0.0.1 to keep it local.",
+            "dashboard bound to %s (all interfaces): anyone on the network who has the "
+            "token can drive the simulated robot. Use --host 127.0.0.1 to keep it local.",
             host or "''",
         )
         return True
     return False
 
 
-def url_for(host: str, port: int) -> str:
-    """The address to open in a browser for a server bound to ``host``."""
+def url_for(host: str, port: int, access: AccessPolicy = OPEN) -> str:
+    """The address to open in a browser for a server bound to ``host`` (with
+    the token ``access`` needs, if any)."""
     if is_public_host(host):
         host = "127.0.0.1"
     if ":" in host:
         host = f"[{host}]"
-    return f"http://{host}:{port}"
+    return access.url(f"http://{host}:{port}")
 
 
-def start_viser(host: str, port: int, switch_interval: float | None):
-    """A started ``viser.ViserServer`` (version-checked), logging a warning for a public host."""
+def start_viser(host: str, port: int, switch_interval: float | None, access: AccessPolicy = OPEN):
+    """A started ``viser.ViserServer`` (version-checked), logging a warning for
+    a public host; with a token in ``access``, every request is checked first."""
     check_viser_version()
     import viser
 
     warn_if_public(host)
     if switch_interval is not None and sys.getswitchinterval() > switch_interval:
         sys.setswitchinterval(switch_interval)
-    return viser.ViserServer(host=host, port=port, verbose=False)
+    if access.token is None:
+        return viser.ViserServer(host=host, port=port, verbose=False)
+    return start_guarded_viser(host, port, lambda path, headers: check_request(access, path, headers))
 
 
 def wait_until_interrupted(open_seconds: float | None = None) -> None:

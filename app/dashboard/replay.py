@@ -7,8 +7,9 @@ log's tick at the timeline's time with the live dashboard's own
 :class:`~app.runtime.recording.ArmKinematics`, as the loop places it).
 Playing advances the time by ``speed`` × the wall-clock time (0.1× to 4×)
 and stops at the end.  Another log is opened from a path on the server's
-machine or uploaded from the browser; a bad file is refused with a
-notification and the current log stays.  :func:`replay` is ``vdc-lab
+machine (beyond loopback: only under the recordings folder, ``access``) or
+uploaded from the browser; a bad file is refused with a notification and
+the current log stays.  :func:`replay` is ``vdc-lab
 replay LOG``; the live dashboard embeds a :class:`Replayer` too.
 """
 
@@ -23,6 +24,7 @@ from controller.errors import VdcError
 from controller.validation import finite_number
 
 from ._viser_guard import install_message_guard
+from .access import OPEN, AccessPolicy, access_policy, replay_path
 from .hosting import start_viser, url_for, wait_until_interrupted
 from .plots import Plots
 from app.runtime.recording import ArmKinematics, RunLog, load_log
@@ -46,12 +48,15 @@ class Replayer:
         run: the log to show first (None: nothing until one is opened).
         plot_seconds: the plots' window [s].
         on_open: called after a log was opened (the live dashboard pauses).
+        access: limits the path box to the recordings folder, if it names one.
     """
 
     def __init__(self, gui, scene: SceneView, plots: Plots, widgets: Widgets,
                  run: RunLog | None = None, *, plot_seconds: float = 10.0,
-                 on_open: Callable[[RunLog], None] | None = None) -> None:
+                 on_open: Callable[[RunLog], None] | None = None,
+                 access: AccessPolicy = OPEN) -> None:
         self.scene, self.plots, self.widgets = scene, plots, widgets
+        self.access = access
         self.plot_seconds = plot_seconds
         self.on_open = on_open
         self.kinematics = ArmKinematics()
@@ -64,7 +69,9 @@ class Replayer:
         self._plotted = None
         add = widgets.add
         self.title = gui.add_markdown("No log open.")
-        add("replay_path", gui.add_text("Log file (.npz) on this machine", initial_value=""),
+        where = ("on this machine" if access.recordings_dir is None
+                 else f"in {access.recordings_dir}")
+        add("replay_path", gui.add_text(f"Log file (.npz) {where}", initial_value=""),
             "", lambda v: v if isinstance(v, str) else "")
         gui.add_button("Open file").on_click(lambda event: self._open_path(event.client))
         self.upload = gui.add_upload_button("Upload a log (.npz)", mime_type="*/*")
@@ -120,7 +127,7 @@ class Replayer:
         try:
             if not path:
                 raise VdcError("type the path of a log.npz first")
-            self.open(path)
+            self.open(replay_path(self.access, path))
         except VdcError as exc:
             self.widgets.refuse(client, "Open refused", str(exc))
 
@@ -198,16 +205,19 @@ class ReplayApp:
         host, port: where to serve (127.0.0.1 keeps it on this machine).
         fps: redraw rate [Hz].
         meshes: load the Gen3 meshes.
+        access: who may connect (default ``access_policy(host)``).
     """
 
     def __init__(self, run: RunLog, host: str = "127.0.0.1", port: int = 8080, *,
-                 fps: float = 30.0, plot_hz: float = 5.0, meshes: bool = True) -> None:
+                 fps: float = 30.0, plot_hz: float = 5.0, meshes: bool = True,
+                 access: AccessPolicy | None = None) -> None:
         self.fps = finite_number(fps, "fps", 1.0, 120.0)
         self.plot_hz = finite_number(plot_hz, "plot_hz", 0.5, 30.0)
-        self.server = start_viser(host, port, None)
-        self.url = url_for(host, self.server.get_port())
+        self.access = access_policy(host) if access is None else access
+        self.server = start_viser(host, port, None, self.access)
+        self.url = url_for(host, self.server.get_port(), self.access)
         self.widgets = Widgets()
-        install_message_guard(self.server, self.widgets.refuse)
+        install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit)
         gui = self.server.gui
         self.scene = SceneView(self.server, meshes=meshes)
         gui.configure_theme(control_width="large", show_share_button=False)
@@ -219,7 +229,8 @@ class ReplayApp:
         with tabs.add_tab("Plots"):
             self.plots = Plots(gui)
         with replay_tab:
-            self.replayer = Replayer(gui, self.scene, self.plots, self.widgets, run)
+            self.replayer = Replayer(gui, self.scene, self.plots, self.widgets, run,
+                                     access=self.access)
         self.scene.frame_camera(self.replayer.current_frame())
         self.replayer.draw()
         self._stop = threading.Event()
@@ -253,9 +264,12 @@ class ReplayApp:
 
 
 def replay(path: str, host: str = "127.0.0.1", port: int = 8080,
-           open_seconds: float | None = None) -> int:
-    """Serve the replay of the log at ``path`` until Ctrl-C (``vdc-lab replay``)."""
-    app = ReplayApp(load_log(path), host=host, port=port)
+           open_seconds: float | None = None, token: str | None = None,
+           recordings: str | None = None) -> int:
+    """Serve the replay of the log at ``path`` until Ctrl-C (``vdc-lab
+    replay``); ``token``, ``recordings``: as ``access.access_policy``."""
+    app = ReplayApp(load_log(path), host=host, port=port,
+                    access=access_policy(host, token=token, recordings=recordings))
     print(f"vdc-lab replay: {app.url}", flush=True)
     try:
         wait_until_interrupted(open_seconds)

@@ -9,10 +9,11 @@ Threads and data flow::
 
 Contract: the dashboard never touches the plant or the controller; it only
 posts commands to :class:`app.runtime.loop.ControlLoop` and reads its
-snapshots.  It binds 127.0.0.1 unless told otherwise; binding every
-interface logs a warning (:func:`~app.dashboard.hosting.warn_if_public`: there is no
-authentication).  Malformed browser messages are refused before viser
-applies them (``_viser_guard``).
+snapshots.  It binds 127.0.0.1 unless told otherwise; bound beyond
+loopback it needs a token and limits the replay box and uploads
+(``access``), and binding every interface logs a warning
+(:func:`~app.dashboard.hosting.warn_if_public`).  Malformed browser messages
+are refused before viser applies them (``_viser_guard``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from controller.validation import finite_number
 from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 
 from ._viser_guard import install_message_guard
+from .access import AccessPolicy, access_policy
 from .admittance_panel import AdmittancePanel
 from .controls import Controls
 from .drag import Drag
@@ -58,13 +60,16 @@ class Dashboard:
             (None leaves it); a short one bounds how long the publisher and
             viser's threads hold the GIL while the 1 kHz thread waits
             (README, "Real time").
+        access: who may connect and what the replay box opens (default
+            ``access_policy(host)``: open on loopback, a random token beyond).
     """
 
     def __init__(self, loop, host: str = "127.0.0.1", port: int = 8080, *,
                  publish_hz: float = 30.0, plot_hz: float = 10.0, plot_seconds: float = 10.0,
                  presets_path: str | None = None, meshes: bool = True,
-                 switch_interval: float | None = 5e-4) -> None:
+                 switch_interval: float | None = 5e-4, access: AccessPolicy | None = None) -> None:
         self.loop = loop
+        self.access = access_policy(host) if access is None else access
         self.switch_interval = (None if switch_interval is None
                                 else finite_number(switch_interval, "switch_interval", 1e-5, 0.1))
         self.host = str(host)
@@ -87,14 +92,15 @@ class Dashboard:
     @property
     def url(self) -> str:
         """Address to open in a browser."""
-        return url_for(self.host, self.server.get_port() if self.server is not None else self.port)
+        return url_for(self.host, self.server.get_port() if self.server is not None else self.port,
+                       self.access)
 
     def start(self) -> None:
         """Start the viser server, build the scene and GUI, start publishing."""
         if self.server is not None:
             return
-        self.server = start_viser(self.host, self.port, self.switch_interval)
-        install_message_guard(self.server, self.widgets.refuse)
+        self.server = start_viser(self.host, self.port, self.switch_interval, self.access)
+        install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit)
         try:
             snap = self.loop.snapshot()
             self._build(snap)
@@ -135,7 +141,8 @@ class Dashboard:
                                between_ticks=self._between_ticks)
         with replay_folder:
             self.replayer = Replayer(gui, self.scene, self.plots, self.widgets,
-                                     plot_seconds=self.plot_seconds, on_open=self._on_replay)
+                                     plot_seconds=self.plot_seconds, on_open=self._on_replay,
+                                     access=self.access)
             self.live_button = gui.add_button("Back to live", visible=False)
             self.live_button.on_click(lambda event: self.back_to_live())
 
@@ -302,7 +309,8 @@ def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDER
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
           realtime: bool = True, rendering: str = DEFAULT_RENDERING,
-          force_source: str = DEFAULT_FORCE_SOURCE) -> int:
+          force_source: str = DEFAULT_FORCE_SOURCE, token: str | None = None,
+          recordings: str | None = None) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -316,12 +324,16 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
             ignored with ``loop``).
         force_source: what feeds the admittance at start (ignored with
             ``loop``); a compensated loop keeps the F/T sensor apart for its life.
+        token, recordings: the token to require and the replay folder
+            (``access.access_policy``; by default a random token and
+            ``./recordings`` beyond loopback, neither on loopback).
     """
     from app.runtime.loop import ControlLoop
 
     loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
     loop.start()
-    dashboard = Dashboard(loop, host=host, port=port)
+    dashboard = Dashboard(loop, host=host, port=port,
+                          access=access_policy(host, token=token, recordings=recordings))
     try:
         dashboard.start()
         print(f"vdc-lab dashboard: {dashboard.url}", flush=True)

@@ -1,0 +1,153 @@
+"""Beyond loopback the dashboard needs its token, over a real network address of this machine.
+
+The real ``Dashboard`` and ``ControlLoop`` serve on a non-loopback IPv4
+address of this machine (read from the kernel with ``SIOCGIFADDR``), with
+the policy ``vdc-lab serve --host <that address>`` builds.  A raw websocket
+client (``websockets``) without the token, or with a wrong one, is refused in
+the opening handshake (HTTP 403: no websocket exists, so no message can
+come); with the token in its address it receives the scene.  A real Chromium
+opening the URL the dashboard prints connects and shows the sliders, and the
+replay box refuses a path outside the recordings folder where the page can see it.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import socket
+import struct
+import urllib.error
+import urllib.request
+
+import pytest
+
+viser = pytest.importorskip("viser")
+from websockets.exceptions import InvalidStatus  # noqa: E402
+from websockets.sync.client import connect  # noqa: E402
+
+from tests.e2e.test_browser import (CHROMIUM_ARGS, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT,  # noqa: E402
+                                    chromium_path, open_page, slider_number_input, wait_until)
+from tests.e2e.test_hostile_input import RawClient  # noqa: E402
+
+SIOCGIFADDR = 0x8915
+
+
+def non_loopback_ipv4() -> str | None:
+    """An IPv4 address of one of this machine's interfaces other than loopback."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        for _, name in socket.if_nameindex():
+            try:
+                packed = fcntl.ioctl(s.fileno(), SIOCGIFADDR, struct.pack("256s", name[:15].encode()))
+            except OSError:
+                continue  # no IPv4 address on it
+            address = socket.inet_ntoa(packed[20:24])
+            if not address.startswith("127."):
+                return address
+    return None
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """(loop, dashboard, address, recordings folder): served on a non-loopback address."""
+    from app.dashboard import Dashboard
+    from app.dashboard.access import access_policy
+    from app.runtime.loop import ControlLoop
+
+    address = non_loopback_ipv4()
+    if address is None:
+        pytest.skip("this machine has no non-loopback IPv4 address")
+    recordings = tmp_path_factory.mktemp("recordings")
+    loop = ControlLoop()
+    loop.start()
+    dash = Dashboard(loop, host=address, port=0,
+                     access=access_policy(address, recordings=str(recordings)))
+    dash.start()
+    yield loop, dash, address, recordings
+    dash.stop()
+    loop.stop()
+
+
+def ws_url(dash, address: str, query: str = "") -> str:
+    return f"ws://{address}:{dash.server.get_port()}/{query}"
+
+
+def handshake_status(url: str) -> int:
+    """The HTTP status a websocket handshake to ``url`` is refused with (fails if accepted)."""
+    with pytest.raises(InvalidStatus) as refused:
+        connect(url, subprotocols=[f"viser-v{viser.__version__}"], open_timeout=60)
+    return refused.value.response.status_code
+
+
+def test_the_printed_url_carries_a_random_token_for_the_non_loopback_address(served):
+    _, dash, address, _ = served
+    token = dash.access.token
+    assert token and len(token) >= 32
+    assert dash.url == f"http://{address}:{dash.server.get_port()}/?token={token}"
+
+
+def test_without_the_token_a_websocket_is_refused_in_the_handshake_before_any_message(served):
+    _, dash, address, _ = served
+    assert handshake_status(ws_url(dash, address)) == 403
+    assert handshake_status(ws_url(dash, address, "?token=" + "x" * 32)) == 403
+    assert handshake_status(ws_url(dash, address, f"?token={dash.access.token}x")) == 403
+    # A cookie with a wrong token is no better.
+    with pytest.raises(InvalidStatus) as refused:
+        connect(ws_url(dash, address), subprotocols=[f"viser-v{viser.__version__}"],
+                additional_headers={"Cookie": f"{dash.access.cookie_name}=wrong"})
+    assert refused.value.response.status_code == 403
+    assert b"needs the token" in refused.value.response.body
+    assert dash.server.get_clients() == {}
+    # The page itself is refused too, with a line saying what to open.
+    with pytest.raises(urllib.error.HTTPError) as page:
+        urllib.request.urlopen(f"http://{address}:{dash.server.get_port()}/", timeout=60)
+    assert page.value.code == 403 and b"?token=" in page.value.read()
+
+
+def test_with_the_token_a_websocket_is_served_the_scene_and_the_sliders(served):
+    _, dash, address, _ = served
+    client = RawClient(ws_url(dash, address, f"?token={dash.access.token}"))
+    try:
+        client.uuid("D_d x [N s/m]")  # waits for the slider in the stream
+        assert client.closed is None
+    finally:
+        client.close()
+
+
+def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_replay_limit(served):
+    chromium = chromium_path()
+    if chromium is None:
+        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    loop, dash, address, recordings = served
+    upload = recordings.parent / "upload.npz"  # uploads need not be in the folder
+    upload.write_bytes(loop.record(0.2))
+    loop.pause()  # while SwiftShader compiles its shaders (see test_browser.py)
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+            # Without the token: the refusal, never "Connected".
+            bare = browser.new_page()
+            response = bare.goto(f"http://{address}:{dash.server.get_port()}/")
+            assert response.status == 403 and "needs the token" in bare.content()
+            bare.close()
+            page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+            assert "token=" not in page.url  # the cookie carries it from here on
+            labels = page.evaluate(
+                "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
+            assert [label for label in SLIDER_LABELS if label not in labels] == []
+            # The replay box: a file outside the recordings folder is refused on the page.
+            page.get_by_text("Replay a recording").first.click()
+            box = slider_number_input(page, f"Log file (.npz) in {recordings}")  # its row's box
+            box.fill("/etc/passwd")
+            box.press("Enter")
+            wait_until(lambda: dash.fields["replay_path"].good == "/etc/passwd",
+                       what="the typed path to reach the server")
+            page.get_by_role("button", name="Open file").click()
+            page.get_by_text("outside the recordings folder").first.wait_for()
+            assert not dash.replayer.active
+            # An upload under the size limit goes through the limit's accounting and opens.
+            page.locator("input[type=file]").first.set_input_files(str(upload))
+            wait_until(lambda: dash.replayer.active, what="the uploaded recording to open")
+            assert dash.replayer.run.name == "upload.npz"
+            browser.close()
+    finally:
+        loop.resume()
