@@ -1,18 +1,22 @@
 """The ``vdc-lab`` command.
 
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
-    vdc-lab serve [--host H] [--port P]
+    vdc-lab serve [--host H] [--port P] [--token T] [--recordings DIR]
     vdc-lab experiment {estimation,drag,contact,frf,estimation6,all,report} --out DIR [--seed N]
                        [--duration S (contact)] [--periods N (frf)]
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]   (source checkout: benchmarks/)
     vdc-lab soak --minutes N
-    vdc-lab replay LOG [--host H] [--port P]      watch a log.npz or a recording in the browser
+    vdc-lab replay LOG [--host H] [--port P] [--token T] [--recordings DIR]
+                                  watch a log.npz or a recording in the browser
     vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
     vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab study KIND --out DIR [--only A,B] [--seed N]  (source checkout: studies/)
     vdc-lab info                  print the simulated robot's parameters
+
+Serving options given before the command are the command's own, or refused
+when it has none of that name (``app.cli_options``).
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import argparse
 import logging
 import sys
 
+from app.cli_options import CommandParser, parse_command_line
 from app.choices import (DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
                          RENDERING_NAMES)
 from controller.errors import VdcError
@@ -62,11 +67,13 @@ def _integer_at_least(what: str, low: int, why: str = ""):
 
 
 _seed = _integer_at_least("seed", 0)
+_BENCH_TICKS = 3000  # bench: ticks per measurement
+_BROWSER_SECONDS = 20.0  # bench --browser: seconds per window
 _periods = _integer_at_least("periods", 3, " (the first period is dropped)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+def build_parser() -> CommandParser:
+    parser = CommandParser(
         prog="vdc-lab",
         description="VDC-based admittance control of a flexible-joint Kinova Gen3 "
         "(MuJoCo plant, VDC controller, momentum observer, browser dashboard).",
@@ -104,11 +111,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser("bench", help="benchmark the 1 kHz tick (prints medians and p99s)")
     bench.add_argument("--json", default=None, help="also write the figures to this JSON file")
-    bench.add_argument("--ticks", type=int, default=3000, help="ticks per measurement")
+    bench.add_argument("--ticks", type=int, default=_BENCH_TICKS, help="ticks per measurement")
     bench.add_argument("--browser", action="store_true",
                        help="instead: the live loop without and with a real browser "
                        "(headless chromium) dragging a slider")
-    bench.add_argument("--seconds", type=_positive_float, default=20.0,
+    bench.add_argument("--seconds", type=_positive_float, default=_BROWSER_SECONDS,
                        help="with --browser: seconds per window (default 20)")
     _add_realtime_arg(bench, "with --browser: ")
     bench.add_argument("--cyclictest", action="store_true",
@@ -148,6 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--host", default="127.0.0.1",
                      help="interface to bind (default 127.0.0.1: this machine only)")
     rep.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
+    _add_access_args(rep)
 
     export = sub.add_parser("export", help="convert a log.npz or a recording to MCAP "
                             "with Foxglove schemas")
@@ -242,7 +250,17 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "
                    "with 'sensor' to use it")
+    _add_access_args(p)
     _add_realtime_arg(p)
+
+
+def _add_access_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--token", default=None,
+                   help="the token a browser needs (default: a random one, printed in the URL, "
+                   "when --host is not loopback; none on loopback)")
+    p.add_argument("--recordings", default=None, metavar="DIR",
+                   help="beyond loopback, the replay box opens only files under DIR "
+                   "(default ./recordings)")
 
 
 def _add_realtime_arg(p: argparse.ArgumentParser, prefix: str = "") -> None:
@@ -256,8 +274,7 @@ def main(argv: list[str] | None = None) -> int:
     its message and exits with status 2."""
     from controller.errors import VdcError
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    parser, args = parse_command_line(build_parser, list(sys.argv[1:] if argv is None else argv))
     logging.basicConfig(level=args.log_level, format="%(levelname)s %(name)s: %(message)s")
     try:
         return _run(parser, args)
@@ -272,7 +289,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         from app.dashboard import serve
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
-              rendering=args.rendering, force_source=args.force_source)
+              rendering=args.rendering, force_source=args.force_source, token=args.token,
+              recordings=args.recordings)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment
@@ -298,6 +316,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
         return int(identify_main(extra) or 0)
+    if command == "bench" and not args.browser and (
+            args.seconds != _BROWSER_SECONDS or args.cyclictest or args.no_realtime):
+        parser.error("--seconds, --cyclictest and --no-realtime apply to 'bench --browser' only")
+    if command == "bench" and args.browser and args.ticks != _BENCH_TICKS:
+        parser.error("--ticks applies to 'bench' without --browser only")
     if command == "bench" and args.browser:
         run_browser_bench = _from_source_checkout("benchmarks.browser_bench", "run_browser_bench",
                                                   "bench --browser")
@@ -369,7 +392,8 @@ def _log_command(args) -> int:
         if args.command == "replay":
             from app.dashboard.replay import replay
 
-            return replay(args.log, host=args.host, port=args.port)
+            return replay(args.log, host=args.host, port=args.port, token=args.token,
+                          recordings=args.recordings)
         from app.export_mcap import export
 
         export(args.log, args.mcap, every=args.every, overwrite=args.force)

@@ -330,10 +330,10 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
     """
     from app.runtime.loop import ControlLoop
 
+    access = access_policy(host, token=token, recordings=recordings)  # a bad token: before any loop
     loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
     loop.start()
-    dashboard = Dashboard(loop, host=host, port=port,
-                          access=access_policy(host, token=token, recordings=recordings))
+    dashboard = Dashboard(loop, host=host, port=port, access=access)
     try:
         dashboard.start()
         print(f"vdc-lab dashboard: {dashboard.url}", flush=True)
