@@ -38,7 +38,7 @@ from controller.errors import InvalidParameter, RefusedCommand
 #: Where the replay box looks when the dashboard is served beyond loopback
 #: (relative to the working directory; ``--recordings``).
 DEFAULT_RECORDINGS_DIR = "recordings"
-#: The largest upload beyond loopback [bytes] (a 30 s recording is about 10 MB).
+#: The largest upload beyond loopback [bytes] (docs/dashboard.md: what a recording weighs).
 DEFAULT_UPLOAD_LIMIT = 64 * 1024 * 1024
 _TOKEN_CHARS = re.compile(r"[A-Za-z0-9_.~-]{16,256}")
 

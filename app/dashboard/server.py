@@ -19,6 +19,7 @@ are refused before viser applies them (``_viser_guard``).
 from __future__ import annotations
 
 import logging
+import socket
 import threading
 import time
 
@@ -32,7 +33,7 @@ from .admittance_panel import AdmittancePanel
 from .controls import Controls
 from .drag import Drag
 from .envelope_panel import EnvelopePanel
-from .hosting import start_viser, url_for, wait_until_interrupted
+from .hosting import is_public_host, start_viser, url_for, wait_until_interrupted
 from .plots import Plots
 from .presets import load_presets
 from .replay import Replayer
@@ -337,6 +338,9 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
     try:
         dashboard.start()
         print(f"vdc-lab dashboard: {dashboard.url}", flush=True)
+        if is_public_host(host):  # every interface: the URL from elsewhere
+            elsewhere = url_for(socket.gethostname(), dashboard.server.get_port(), access)
+            print(f"  from another machine: {elsewhere}", flush=True)
         wait_until_interrupted(open_seconds)
     finally:
         dashboard.stop()

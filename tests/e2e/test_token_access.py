@@ -151,3 +151,48 @@ def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_r
             browser.close()
     finally:
         loop.resume()
+
+
+def test_the_real_command_on_every_interface_prints_a_token_url_and_refuses_connections_without_it():
+    """``vdc-lab serve --host 0.0.0.0`` in a subprocess, reached at this machine's non-loopback address."""
+    import os
+    import subprocess
+    import sys
+    import threading
+    import time
+    from urllib.parse import urlsplit
+
+    address = non_loopback_ipv4()
+    if address is None:
+        pytest.skip("this machine has no non-loopback IPv4 address")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from app.cli import main; sys.exit(main())",
+         "--host", "0.0.0.0", "serve", "--port", str(port), "--no-realtime"],
+        cwd=root, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()
+    try:
+        end = time.monotonic() + 300
+        while not any("from another machine:" in line for line in lines):
+            assert proc.poll() is None and time.monotonic() < end, "".join(lines)
+            time.sleep(0.1)
+        url = next(line for line in lines if "vdc-lab dashboard:" in line).split(": ", 1)[1].strip()
+        parts = urlsplit(url)
+        assert parts.port == port and parts.query.startswith("token=")
+        token = parts.query[len("token="):]
+        assert len(token) >= 32
+        assert any(f"?token={token}" in line for line in lines if "from another machine" in line)
+        assert handshake_status(f"ws://{address}:{port}/") == 403
+        assert handshake_status(f"ws://127.0.0.1:{port}/") == 403  # bound beyond: everywhere
+        client = RawClient(f"ws://{address}:{port}/?token={token}")
+        try:
+            client.uuid("D_d x [N s/m]")
+        finally:
+            client.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
