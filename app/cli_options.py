@@ -50,7 +50,8 @@ class CommandParser(argparse.ArgumentParser):
         return action
 
 
-def _walk(parser: CommandParser, path: tuple[str, ...] = ()) -> Iterator[tuple[tuple[str, ...], CommandParser]]:
+def _walk(parser: CommandParser,
+          path: tuple[str, ...] = ()) -> Iterator[tuple[tuple[str, ...], CommandParser]]:
     """Every command below ``parser`` with its path, e.g. (("sweep", "envelope"), parser)."""
     for name, sub in parser.commands.items():
         yield (*path, name), sub

@@ -9,7 +9,6 @@ limit run through the real dashboard and viser's own message dispatch.
 from __future__ import annotations
 
 import os
-import time
 
 import pytest
 from viser import _messages as msg
@@ -21,6 +20,7 @@ from app.dashboard.access import (DEFAULT_UPLOAD_LIMIT, AccessPolicy, access_pol
                                   is_loopback_host, replay_path)
 from app.runtime.loop import ControlLoop
 from controller.errors import InvalidParameter, RefusedCommand
+from tests.test_dashboard import wait_for
 
 TOKEN = "a-test-token-of-32-characters-xx"
 
@@ -131,15 +131,6 @@ def test_an_upload_over_the_limit_or_beyond_what_it_declared_is_refused():
     assert "beyond what the upload declared" in part("ok", 1, 401)
     assert part("ok", 1, 400) is None
     assert part("ok", 2, 1) is not None  # complete: nothing more
-
-
-def wait_for(condition, timeout=120.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def test_the_dashboard_refuses_a_replay_path_outside_the_folder_and_shows_why(tmp_path):

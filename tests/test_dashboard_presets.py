@@ -2,34 +2,12 @@
 
 from __future__ import annotations
 
-import time
-
-import pytest
-
-from app.dashboard import Dashboard, load_presets
+from app.dashboard import load_presets
 from app.dashboard.presets import CUSTOM, matching_preset
-from app.runtime.loop import ControlLoop
+from tests.test_dashboard import TABLE1, wait_for
+from tests.test_dashboard import stepped as dash  # noqa: F401  (a fresh dashboard for this module)
 
-TABLE1 = "Table 1: free drag"
 D_X = "D_d x [N s/m]"
-
-
-def wait_for(condition, timeout=120.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
-@pytest.fixture(scope="module")
-def dash():
-    loop = ControlLoop()
-    dash = Dashboard(loop, port=0, meshes=False)
-    dash.start()
-    yield dash, loop
-    dash.stop()
 
 
 def test_the_preset_a_set_of_parameters_matches_is_found_and_others_are_none():

@@ -106,7 +106,7 @@ def refusal_reason(message, client_id, registered_clients) -> str | None:
 
 
 class UploadBudget:
-    """Refuses uploads over ``limit`` [bytes]: declared larger, or parts beyond what was declared."""
+    """Refuses uploads over ``limit`` [bytes]: declared larger, or sending more than declared."""
 
     def __init__(self, limit: int) -> None:
         self.limit = int(limit)

@@ -1,4 +1,4 @@
-"""Who may use a dashboard served beyond this machine: the token, the replay folder, the upload limit.
+"""Who may use a dashboard served beyond this machine: token, replay folder, upload limit.
 
 A server bound to a loopback address (127.0.0.0/8, ::1, ``localhost``) is
 open, as before.  Bound to anything else it needs a token, as Jupyter

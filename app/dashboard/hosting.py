@@ -56,7 +56,8 @@ def start_viser(host: str, port: int, switch_interval: float | None, access: Acc
         sys.setswitchinterval(switch_interval)
     if access.token is None:
         return viser.ViserServer(host=host, port=port, verbose=False)
-    return start_guarded_viser(host, port, lambda path, headers: check_request(access, path, headers))
+    return start_guarded_viser(host, port,
+                               lambda path, headers: check_request(access, path, headers))
 
 
 def wait_until_interrupted(open_seconds: float | None = None) -> None:

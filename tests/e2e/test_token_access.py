@@ -24,8 +24,9 @@ viser = pytest.importorskip("viser")
 from websockets.exceptions import InvalidStatus  # noqa: E402
 from websockets.sync.client import connect  # noqa: E402
 
-from tests.e2e.test_browser import (CHROMIUM_ARGS, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT,  # noqa: E402
-                                    chromium_path, open_page, slider_number_input, wait_until)
+from tests.e2e.test_browser import (  # noqa: E402
+    CHROMIUM_ARGS, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT, chromium_path, open_page,
+    slider_number_input, wait_until)
 from tests.e2e.test_hostile_input import RawClient  # noqa: E402
 
 SIOCGIFADDR = 0x8915
@@ -36,7 +37,8 @@ def non_loopback_ipv4() -> str | None:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         for _, name in socket.if_nameindex():
             try:
-                packed = fcntl.ioctl(s.fileno(), SIOCGIFADDR, struct.pack("256s", name[:15].encode()))
+                request = struct.pack("256s", name[:15].encode())
+                packed = fcntl.ioctl(s.fileno(), SIOCGIFADDR, request)
             except OSError:
                 continue  # no IPv4 address on it
             address = socket.inet_ntoa(packed[20:24])
@@ -153,8 +155,8 @@ def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_r
         loop.resume()
 
 
-def test_the_real_command_on_every_interface_prints_a_token_url_and_refuses_connections_without_it():
-    """``vdc-lab serve --host 0.0.0.0`` in a subprocess, reached at this machine's non-loopback address."""
+def test_the_real_command_on_every_interface_prints_a_token_url_and_refuses_others():
+    """``vdc-lab serve --host 0.0.0.0`` in a subprocess, reached at a non-loopback address."""
     import os
     import subprocess
     import sys
