@@ -1,7 +1,8 @@
 """The viser dashboard: the arm live, wrench arrows, drag, admittance controls, plots.
 
 Modules, one concern each: ``server`` (lifecycle, publisher thread,
-``serve()``), ``hosting`` (address, URL, network exposure), ``scene``
+``serve()``), ``hosting`` (address, URL, network exposure), ``access`` (the
+token beyond loopback, the replay folder, the upload limit), ``scene``
 (meshes on link frames, tool, x_d, obstacle, arrows), ``meshes`` (the Gen3's
 visual meshes), ``drag`` (the gizmo), ``controls`` and ``admittance_panel``
 (the folders and their setters), ``widgets`` (accepted values, refusal),
@@ -17,10 +18,12 @@ from .parameters import (ORIENTATION_LABELS, PARAMETER_SPECS, ParameterSpec, lam
                          parameter_value, with_parameter)
 from .presets import PRESETS_PATH, Preset, load_presets
 from .hosting import is_public_host, warn_if_public
+from .access import AccessPolicy, access_policy, is_loopback_host
 from .server import Dashboard, dashboard_loop_config, serve
 from .styles import ARROW_OFFSET, ARROW_STYLE, DEFAULT_ARROW_SCALE, legend_markdown
 
 __all__ = [
+    "AccessPolicy", "access_policy", "is_loopback_host",
     "ARROW_OFFSET", "ARROW_STYLE", "DEFAULT_ARROW_SCALE", "Dashboard", "ORIENTATION_LABELS",
     "PARAMETER_SPECS", "PRESETS_PATH", "ParameterSpec", "Preset", "SUPPORTED_VISER",
     "UnsupportedViser", "check_viser_version", "dashboard_loop_config",
