@@ -24,6 +24,8 @@ from controller.validation import finite_number
 
 from ._viser_guard import install_message_guard
 from .hosting import start_viser, url_for, wait_until_interrupted
+from .overlay import build_overlay
+from .plot_export import build_export_folder
 from .plots import Plots
 from app.runtime.recording import ArmKinematics, RunLog, load_log
 from .scene import SceneView
@@ -76,8 +78,13 @@ class Replayer:
         add("replay_speed", gui.add_slider("Speed [×]", min=SPEED_RANGE[0], max=SPEED_RANGE[1],
                                            step=0.1, initial_value=1.0),
             1.0, self._set_speed)
+        self.overlay = build_overlay(gui, widgets, lambda: self.run)
         if run is not None:
             self.show(run)
+
+    def overlay_plots(self) -> list:
+        """The overlay's plot handle(s) (for export)."""
+        return [self.overlay.plot]
 
     @property
     def active(self) -> bool:
@@ -98,6 +105,11 @@ class Replayer:
                                   f"{run.start:.3f} to {run.end:.3f} s")
             self._drawn = self._plotted = None
         self.scene.redraw_all()
+        if self.overlay.second is not None:
+            try:
+                self.overlay.redraw()
+            except VdcError as exc:  # B lacks a field A has: say so, keep A open
+                self.widgets.refuse(None, "Overlay refused", str(exc))
         if self.on_open is not None:
             self.on_open(run)
 
@@ -216,15 +228,22 @@ class ReplayApp:
         tabs = gui.add_tab_group()
         with tabs.add_tab("Replay"):
             replay_tab = gui.add_folder("Replay")
-        with tabs.add_tab("Plots"):
+        plots_tab = tabs.add_tab("Plots")
+        with plots_tab:
             self.plots = Plots(gui)
         with replay_tab:
             self.replayer = Replayer(gui, self.scene, self.plots, self.widgets, run)
+        with plots_tab:
+            build_export_folder(gui, self._exportable_plots, self.widgets)
         self.scene.frame_camera(self.replayer.current_frame())
         self.replayer.draw()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="vdc-replay", daemon=True)
         self._thread.start()
+
+    def _exportable_plots(self) -> dict:
+        handles = [*self.plots.handles.values(), *self.replayer.overlay_plots()]
+        return {h.title: h for h in handles}
 
     def _run(self) -> None:
         period = 1.0 / self.fps

@@ -31,7 +31,9 @@ from .controls import Controls
 from .drag import Drag
 from .envelope_panel import EnvelopePanel
 from .hosting import start_viser, url_for, wait_until_interrupted
+from .plot_export import build_export_folder
 from .plots import Plots
+from .push_panel import build_push_panel
 from .presets import load_presets
 from .replay import Replayer
 from .scene import SceneView
@@ -126,11 +128,13 @@ class Dashboard:
                                               on_refused=lambda p: self.envelope.refused(p))
             self.envelope = EnvelopePanel(gui, getattr(self.loop, "envelope", None),
                                           snap.admittance, between_ticks=self._between_ticks)
+            self.push = build_push_panel(gui, self.loop, self.widgets)
             self.controls.simulation_folder(gui, snap)
             self.controls.record_folder(gui)
             replay_folder = gui.add_folder("Replay a recording", expand_by_default=False)
             self.controls.view_folder(gui)
-        with tabs.add_tab("Plots"):
+        plots_tab = tabs.add_tab("Plots")
+        with plots_tab:
             self.plots = Plots(gui, snap.power_flows.keys(), ring=int(self.plot_seconds * 40),
                                between_ticks=self._between_ticks)
         with replay_folder:
@@ -138,6 +142,14 @@ class Dashboard:
                                      plot_seconds=self.plot_seconds, on_open=self._on_replay)
             self.live_button = gui.add_button("Back to live", visible=False)
             self.live_button.on_click(lambda event: self.back_to_live())
+        with plots_tab:
+            build_export_folder(gui, self.exportable_plots, self.widgets)
+
+    def exportable_plots(self) -> dict:
+        """Every plot panel by title (the "Export a plot" folder lists them)."""
+        handles = [*self.plots.handles.values(), self.push.motion_plot, self.push.frf_plot,
+                   *self.replayer.overlay_plots()]
+        return {h.title: h for h in handles}
 
     def _on_replay(self, run) -> None:
         """A recording was opened: the loop pauses and the scene shows the log."""
@@ -284,6 +296,8 @@ class Dashboard:
         if not self.replayer.active:
             self._between_ticks()
             self.plots.show(self.loop.history(self.plot_seconds))
+        self._between_ticks()
+        self.push.show()
 
 
 def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDERING,

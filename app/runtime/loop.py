@@ -56,6 +56,7 @@ from .drag import HumanDrag
 from .faults import FaultInjector, FaultMonitor, InjectedFault, fault_limits_for
 from .hold import SafeHold, reanchor
 from .pacing import Pacer, TickInfo
+from .push import ScriptedPush
 from .realtime import RealtimeSession, RealtimeStatus
 from .record import HISTORY_FIELDS, RECORD_FIELDS, TickRing
 from .snapshot import LinkPoses, Snapshot
@@ -91,6 +92,7 @@ class ControlLoop:
         self._drag = HumanDrag(cfg.drag_stiffness, cfg.drag_damping, cfg.max_human_force,
                                cfg.release_ramp)
         self._hold = SafeHold()
+        self._push = ScriptedPush()
         self._warnings: collections.deque[str] = collections.deque(maxlen=5)
         self._injector = FaultInjector()
         self._monitor = FaultMonitor(self.config.faults or fault_limits_for(self.sim))
@@ -115,6 +117,7 @@ class ControlLoop:
         self._record.clear()
         self._drag.clear()
         self._hold.clear()
+        self._push.abort("the simulation was reset")
         self._monitor.rearm(self.sim.meas)
         self._publish()
 
@@ -171,6 +174,40 @@ class ControlLoop:
 
     def _release_drag(self) -> None:
         self._drag.release(self.sim.meas.t, self.sim.human)
+
+    def start_push(self, profile) -> None:
+        """Apply the scripted push ``profile`` (``app.push.PushProfile``) from
+        the next tick on, added to the drag's human wrench; ``push_trace()``
+        records it. Refused (``RefusedCommand``, with the reason) while a push
+        runs or the loop holds in a fault."""
+        from app.push import PushProfile
+
+        if not isinstance(profile, PushProfile):
+            raise InvalidParameter(f"expected a PushProfile, got {type(profile).__name__}")
+        self._refuse_push()
+
+        def apply() -> None:
+            self._refuse_push()  # a second start posted before the first was applied
+            self._push.start(profile, self.sim)
+
+        self._post(apply)
+
+    def _refuse_push(self) -> None:
+        from controller.errors import RefusedCommand
+
+        if self._push.running:
+            raise RefusedCommand(f"a push is already running ({self._push.profile.describe()}); "
+                                 "wait for it to end or stop it")
+        if self._hold.reason is not None:
+            raise RefusedCommand(f"the loop holds in a fault ({self._hold.reason}); resume first")
+
+    def stop_push(self) -> None:
+        """Stop the running push (its trace keeps the rows so far)."""
+        self._post(lambda: self._push.abort("stopped by the user"))
+
+    def push_trace(self):
+        """The last push as recorded so far (``app.push.PushTrace``, copies), or None."""
+        return self._push.trace()
 
     def set_drag_stiffness(self, stiffness: float) -> None:
         """Spring between gizmo and tool [N/m], in (0, 5000]."""
@@ -245,10 +282,11 @@ class ControlLoop:
         """``Simulation.step`` with the fault injector and monitor between
         the plant and ``Simulation.control``."""
         sim, inj = self.sim, self._injector
-        human = sim.human = inj.wrench(self._drag.wrench(sim.meas))
+        human = sim.human = inj.wrench(self._drag.wrench(sim.meas) + self._push.wrench())
         tau = inj.command(sim.tau)
         meas = sim.meas = inj.measurement(sim.plant.step(tau, human))
         inj.tick()
+        self._push.observe(meas, human)
         monitor = self._monitor
         reason = monitor.check(meas, tau, sim.force_source)
         if monitor.warning != self._monitor_warning:
@@ -277,6 +315,7 @@ class ControlLoop:
 
     def _enter_fault(self, reason: str, kind: str = "control") -> None:
         self._hold.enter(reason, kind)
+        self._push.abort(f"fault: {reason}")
         self._warnings.append(reason)
         log.warning("fault: %s; holding (resume to continue)", reason)
         self._publish()
