@@ -10,6 +10,7 @@
     vdc-lab soak --minutes N
     vdc-lab replay LOG [--host H] [--port P]      watch a log.npz or a recording in the browser
     vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
+    vdc-lab push --axis fz --shape step --amplitude 10 --duration 2 [--mdk M,D,K] [--csv F] [--png F]
     vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab study KIND --out DIR [--only A,B] [--seed N]  (source checkout: studies/)
     vdc-lab info                  print the simulated robot's parameters
@@ -156,6 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--every", type=int, default=1,
                         help="export every N-th tick (default 1: all)")
     export.add_argument("--force", action="store_true", help="overwrite the output file")
+    from app.push import add_push_parser
+
+    add_push_parser(sub)
     _add_serve_args(parser)
     return parser
 
@@ -320,6 +324,10 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         return 0 if report.ok else 1
     if command in ("replay", "export"):
         return _log_command(args)
+    if command == "push":
+        from app.push import run_push_command
+
+        return run_push_command(args)
     if command == "sweep":
         try:
             return _run_sweep(args)

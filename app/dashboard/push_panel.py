@@ -25,6 +25,7 @@ from .widgets import Widgets
 
 #: Most points sent per curve (the CSV export holds exactly these).
 MAX_POINTS = 2000
+MEASURED, DESIRED = "rgb(31,119,180)", "rgb(214,39,40)"
 _DEFAULTS = {"push_axis": "fz", "push_shape": "step", "push_amplitude": 10.0,
              "push_duration": 2.0, "push_pulse_width": 0.1, "push_f_min": 0.5,
              "push_f_max": 5.0, "push_periods": 4}
@@ -61,24 +62,37 @@ class PushPanel:
         trace = self.loop.push_trace()
         if trace is None or len(trace.t) == 0:
             return
-        key = (id(trace.profile), len(trace.t), trace.state)
+        key = (id(trace.profile), len(trace.t), trace.state, float(trace.motion[-1]))
         if key == self._shown:
             return
         self._shown = key
         c = self.comparison = compare_push(trace)
-        every = max(1, int(np.ceil(len(c.t) / MAX_POINTS)))
-        rows = slice(None, None, every)
-        unit = "m" if trace.profile.axis[0] == "f" else "rad"
-        self.motion_plot.series = ({"label": "t [s]"},
-                                   {"label": f"measured [{unit}]", "stroke": "rgb(31,119,180)", "width": 1.5},
-                                   {"label": f"desired [{unit}]", "stroke": "rgb(214,39,40)", "width": 1.5,
-                                    "dash": (6, 4)})
-        self.motion_plot.data = (c.t[rows], c.measured[rows], c.desired[rows])
+        self.motion_plot.series, self.motion_plot.data = motion_curves(c)
         if c.frf is not None:
-            self.frf_plot.data = (c.frf.frequency, 20 * np.log10(np.abs(c.frf.response)),
-                                  20 * np.log10(np.abs(c.desired_frf)))
+            self.frf_plot.series, self.frf_plot.data = frf_curves(c)
             self.frf_plot.visible = True
         self.result.content = c.summary()
+
+
+def motion_curves(c) -> tuple[tuple, tuple]:
+    """(series, data) of the motion plot of a ``PushComparison``: measured and
+    desired against t, every n-th row (at most ``MAX_POINTS``)."""
+    every = max(1, int(np.ceil(len(c.t) / MAX_POINTS)))
+    rows = slice(None, None, every)
+    unit = "m" if c.trace.profile.axis[0] == "f" else "rad"
+    series = ({"label": "t [s]"},
+              {"label": f"measured [{unit}]", "stroke": MEASURED, "width": 1.5},
+              {"label": f"desired [{unit}]", "stroke": DESIRED, "width": 1.5, "dash": (6, 4)})
+    return series, (c.t[rows], c.measured[rows], c.desired[rows])
+
+
+def frf_curves(c) -> tuple[tuple, tuple]:
+    """(series, data) of the frequency-response plot: |H| measured and desired [dB] at the lines."""
+    series = ({"label": "f [Hz]"},
+              {"label": "|H| measured [dB]", "stroke": MEASURED, "width": 1.5},
+              {"label": "|H_d| desired [dB]", "stroke": DESIRED, "width": 1.5, "dash": (6, 4)})
+    return series, (c.frf.frequency, 20 * np.log10(np.abs(c.frf.response)),
+                    20 * np.log10(np.abs(c.desired_frf)))
 
 
 def build_push_panel(gui, loop, widgets: Widgets) -> PushPanel:
@@ -113,10 +127,7 @@ def build_push_panel(gui, loop, widgets: Widgets) -> PushPanel:
             legend={"show": True}, aspect=1.6, axes=({"label": "t [s]"}, {"label": "[m] or [rad]"}))
         panel.frf_plot = gui.add_uplot(
             data=(np.array([1.0, 2.0]), np.zeros(2), np.zeros(2)),
-            series=({"label": "f [Hz]"},
-                    {"label": "|H| measured [dB]", "stroke": "rgb(31,119,180)", "width": 1.5},
-                    {"label": "|H_d| desired [dB]", "stroke": "rgb(214,39,40)", "width": 1.5,
-                     "dash": (6, 4)}),
+            series=({"label": "f [Hz]"}, {"label": "measured"}, {"label": "desired"}),
             title="Push: frequency response, measured vs desired",
             scales={"x": {"time": False, "auto": True}}, legend={"show": True}, aspect=1.6,
             axes=({"label": "f [Hz]"}, {"label": "[dB re 1 m/N or 1 rad/(N m)]"}), visible=False)
