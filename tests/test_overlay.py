@@ -78,7 +78,7 @@ def test_the_replay_folder_overlays_a_second_log_and_refuses_a_bad_one(logs):
         np.testing.assert_array_equal(data[2], yb)
         assert [s["label"] for s in overlay.plot.series][1:] == ["A soft", "B damped.npz"]
         app.widgets["overlay_quantity"].handle.value = "y [m]"
-        from tests.test_push_panel import wait_for
+        from tests.test_dashboard import wait_for
 
         wait_for(lambda: app.widgets["overlay_quantity"].good == "y [m]", what="quantity y")
         np.testing.assert_array_equal(overlay.plot.data[2], overlay_curves(a, b, "y [m]")[2])

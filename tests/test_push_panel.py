@@ -20,7 +20,6 @@ because the observer's 8 % overestimate pushes the other way.)
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numpy as np
 import pytest
@@ -32,6 +31,7 @@ from app.runtime.loop import ControlLoop
 from app.simulation import SimulationConfig
 from controller.admittance import AdmittanceParameters
 from controller.errors import RefusedCommand
+from tests.test_dashboard import wait_for
 
 TOLERANCE_PERCENT = 9.0
 STEP = dict(push_axis="fz", push_shape="step", push_amplitude=10.0, push_duration=2.0)
@@ -45,15 +45,6 @@ def admittance_z(m: float, d: float, k: float) -> AdmittanceParameters:
 def observer_loop(m=20.0, d=300.0, k=1500.0) -> ControlLoop:
     return ControlLoop(LoopConfig(simulation=SimulationConfig(admittance=admittance_z(m, d, k),
                                                               force_source="observer")))
-
-
-def wait_for(condition, timeout=60.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def set_boxes(dash: Dashboard, values: dict) -> None:

@@ -75,6 +75,8 @@ def add_push_parser(sub) -> None:
     p.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING)
     p.add_argument("--force-source", choices=FORCE_SOURCES, default=DEFAULT_FORCE_SOURCE,
                    help="what feeds the admittance (default: the observer)")
+    p.add_argument("--settle", type=float, default=SETTLE_S,
+                   help=f"seconds at rest before the push (default {SETTLE_S:g})")
     p.add_argument("--csv", default=None, help="write the motion plot's data (t, measured, desired)")
     p.add_argument("--png", default=None, help="draw the motion plot (and the frequency response)")
     p.add_argument("--json", default=None, help="write the figures (error, settings) as JSON")
@@ -99,7 +101,9 @@ def run_push_command(args: argparse.Namespace) -> int:
         admittance = with_axis_mdk(admittance, profile.axis_index, mdk)
     config = LoopConfig(simulation=SimulationConfig(admittance=admittance, rendering=args.rendering,
                                                     force_source=args.force_source))
-    c = run_push(profile, config)
+    from controller.validation import finite_number
+
+    c = run_push(profile, config, finite_number(args.settle, "--settle [s]", 0.0, 600.0))
     print(c.summary())
     if c.frf_comparison is not None:
         f = c.frf_comparison
@@ -123,7 +127,7 @@ def run_push_command(args: argparse.Namespace) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"push": profile.describe(), "force_source": args.force_source,
-                       "rendering": args.rendering, "mdk": c.trace.mdk,
+                       "rendering": args.rendering, "settle_s": args.settle, "mdk": c.trace.mdk,
                        "error_percent": c.error_percent, "rms_error": c.rms_error}, fh, indent=1)
     return 0
 

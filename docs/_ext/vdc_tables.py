@@ -26,6 +26,7 @@ from sphinx.util.docutils import SphinxDirective
 
 from app.experiments import report, report_sections
 
+import vdc_push_tables as push
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
 
@@ -136,6 +137,12 @@ TABLES: dict[str, Table] = {
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),
+    "push-step": Table(tuple(f"{REPORT}/push/step_{run}.json"
+                             for run in ("observer_0.3", "observer_10", "truth_0.3")),
+                       "uv run vdc-lab push --axis fz --shape step --amplitude 10 --duration 2 "
+                       "--mdk 20,300,1500 --force-source S --settle T --json "
+                       "static/report/push/step_S_T.json (S T = observer 0.3, observer 10, truth 0.3)",
+                       push.push_step),
 }
 
 #: The ``:variant:`` option: folder suffix and command-line flags per measured variant.

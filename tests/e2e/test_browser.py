@@ -11,6 +11,7 @@ Run as a script to refresh the README's screenshot::
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import sys
@@ -218,43 +219,52 @@ def test_a_second_browser_sees_the_same_arm_and_closing_it_leaves_the_first_work
                what="the first browser to follow the arm")
 
 
-def write_readme_screenshot(path: str = os.path.join(ROOT, "static", "dashboard.png")) -> str:
-    """The README's screenshot: section 5.3 (trajectory into the obstacle), paused in contact."""
+@contextlib.contextmanager
+def docs_page(make_app=start_app):
+    """(loop, dash, page): a full-size page on ``make_app()``'s dashboard for the docs'
+    screenshots, the loop paused (resume it once the page is up: the software renderer
+    compiles its shaders first); all closed at the end."""
     chromium = chromium_path()
     if chromium is None:
         raise SystemExit("Chromium not found: apt-get install chromium")
     from playwright.sync_api import sync_playwright
 
-    loop, dash = start_app()
-    loop.pause()  # while the software renderer compiles its shaders
+    loop, dash = make_app()
+    loop.pause()
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
             try:
                 page = open_page(browser, dash.url)
                 dismiss_notifications(page)
-                page.wait_for_timeout(2_000)
-                loop.resume()
-                # Set up through the widgets, as a user would.
-                for key, value in (("preset", "Section 5.3: stiff in x-y, compliant in z"),
-                                   ("scenario", "trajectory with obstacle"),
-                                   ("obstacle_height", 0.2), ("obstacle_enabled", True),
-                                   ("arrow_scale", 0.4)):
-                    dash.fields[key].handle.value = value
-                deadline = time.monotonic() + 60.0
-                while time.monotonic() < deadline:
-                    snap = loop.snapshot()
-                    if snap.in_contact and snap.contact_force[2] > 40.0:
-                        break
-                    time.sleep(0.005)
-                loop.pause()
-                time.sleep(3.0)  # let the software renderer catch up
-                page.screenshot(path=path)
+                yield loop, dash, page
             finally:
                 browser.close()
     finally:
         dash.stop()
         loop.stop()
+
+
+def write_readme_screenshot(path: str = os.path.join(ROOT, "static", "dashboard.png")) -> str:
+    """The README's screenshot: section 5.3 (trajectory into the obstacle), paused in contact."""
+    with docs_page() as (loop, dash, page):
+        page.wait_for_timeout(2_000)
+        loop.resume()
+        # Set up through the widgets, as a user would.
+        for key, value in (("preset", "Section 5.3: stiff in x-y, compliant in z"),
+                           ("scenario", "trajectory with obstacle"),
+                           ("obstacle_height", 0.2), ("obstacle_enabled", True),
+                           ("arrow_scale", 0.4)):
+            dash.fields[key].handle.value = value
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline:
+            snap = loop.snapshot()
+            if snap.in_contact and snap.contact_force[2] > 40.0:
+                break
+            time.sleep(0.005)
+        loop.pause()
+        time.sleep(3.0)  # let the software renderer catch up
+        page.screenshot(path=path)
     return path
 
 
