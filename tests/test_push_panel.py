@@ -166,3 +166,18 @@ def test_a_multisine_push_shows_the_measured_frequency_response_against_the_desi
     h = np.fft.rfft(motion)[1:7] / np.fft.rfft(force)[1:7]
     np.testing.assert_allclose(measured_db, 20 * np.log10(np.abs(h)), atol=1e-6)
     assert "frequency response" in dash.push.result.content
+
+
+def test_an_admittance_switched_during_a_push_is_noted_and_the_desired_response_stays_the_start_one(stepped):
+    dash, loop = stepped
+    set_boxes(dash, {"push_shape": "step", "push_duration": 0.3})
+    assert dash.push.start()
+    loop.run_ticks(100)
+    assert not loop.push_trace().admittance_changed
+    loop.set_admittance(admittance_z(20.0, 400.0, 1500.0))
+    loop.run_ticks(200)
+    trace = loop.push_trace()
+    assert trace.state == "done" and trace.admittance_changed and trace.mdk == (20.0, 300.0, 1500.0)
+    assert "the admittance changed during the push" in compare_push(trace).summary()
+    loop.set_admittance(admittance_z(20.0, 300.0, 1500.0))
+    loop.run_ticks(300)

@@ -46,6 +46,8 @@ class PushTrace:
         mdk: (M, D, K) of the axis at the start, or None if the axis is held.
         state: "running", "done" or "aborted".
         reason: why it was aborted ("" otherwise).
+        admittance_changed: the admittance was switched during the push (the
+            desired response stays the one of ``mdk``).
     """
 
     profile: PushProfile
@@ -55,6 +57,7 @@ class PushTrace:
     mdk: tuple[float, float, float] | None
     state: str
     reason: str = ""
+    admittance_changed: bool = False
 
 
 def axis_mdk(admittance: AdmittanceParameters, axis: int) -> tuple[float, float, float] | None:
@@ -108,6 +111,8 @@ class PushComparison:
         head = f"{tr.profile.describe()}: {tr.state}"
         if tr.reason:
             head += f" ({tr.reason})"
+        if tr.admittance_changed:
+            head += " (the admittance changed during the push; desired: the one at its start)"
         if self.error_percent is None:
             err = (f"orientation held (no rotational admittance on {tr.profile.axis}): "
                    f"RMS motion {self.rms_error:.3g} {unit}")

@@ -286,7 +286,7 @@ class ControlLoop:
         tau = inj.command(sim.tau)
         meas = sim.meas = inj.measurement(sim.plant.step(tau, human))
         inj.tick()
-        self._push.observe(meas, human)
+        self._push.observe(meas, human, sim.admittance)
         monitor = self._monitor
         reason = monitor.check(meas, tau, sim.force_source)
         if monitor.warning != self._monitor_warning:

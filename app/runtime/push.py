@@ -46,7 +46,9 @@ class ScriptedPush:
         self._t0 = meas.t
         self._x0 = float(meas.tool_position[self._axis]) if self._axis < 3 else 0.0
         self._R0_T = meas.tool_rotation.T.copy()
+        self._admittance = sim.admittance
         self._mdk = axis_mdk(sim.admittance, self._axis)
+        self._admittance_changed = False
         self.state, self.reason = "running", ""
 
     def abort(self, reason: str) -> None:
@@ -61,10 +63,13 @@ class ScriptedPush:
         w[self._axis] = self._table[self._count]
         return w
 
-    def observe(self, meas, human: np.ndarray) -> None:
-        """Record the tick just stepped: ``human`` is the wrench the plant got."""
+    def observe(self, meas, human: np.ndarray, admittance) -> None:
+        """Record the tick just stepped: ``human`` is the wrench the plant got,
+        ``admittance`` the one in force (a change is noted, not followed)."""
         if not self.running:
             return
+        if admittance is not self._admittance:
+            self._admittance_changed = True
         i, a = self._count, self._axis
         self._t[i] = meas.t - self._t0
         self._force[i] = human[a]
@@ -82,7 +87,8 @@ class ScriptedPush:
             return None
         n = self._count
         return PushTrace(self.profile, self._t[:n].copy(), self._force[:n].copy(),
-                         self._motion[:n].copy(), self._mdk, self.state, self.reason)
+                         self._motion[:n].copy(), self._mdk, self.state, self.reason,
+                         self._admittance_changed)
 
 
 __all__ = ["ScriptedPush"]
