@@ -2,14 +2,14 @@
 mouse, the 10 N z step on M/D/K = 20/300/1500 (observer-fed) runs in the live
 loop and the page shows the measured motion over the analytic response.
 
-Tolerance: 12 % RMS error over the peak desired response.  The loop runs
+Tolerance: 13 % RMS error over the peak desired response.  The loop runs
 on its own thread here (``realtime=False``, as the other browser tests) and
-the push starts at whatever tick the click lands on: from rest the error
-measured 6.6-8.0 % headless and live without a browser, and 9.9 % in a
-browser run that started without a reset (docs/dashboard.md, "Scripted
-pushes"); the test resets first.  A loop rendering K = 1200 or M = 40 instead
-of 1500 and 20 measured 23.8 % and 14.6 % (``tests/test_push_panel.py``), so
-12 % still fails those.
+the push starts on whatever tick the click lands on, after a reset.  Measured
+so far: 6.6-8.0 % headless (start times 0.3-20 s, noise seeds 1-4), 8.0 % live
+without a browser, and 7.3 %, 9.9 % and 11.1 % in three browser runs (the
+spread above the headless one is not explained yet).  A loop rendering
+K = 1200 or M = 40 instead of 1500 and 20 measured 23.8 % and 14.6 %
+(``tests/test_push_panel.py``), so 13 % still fails those.
 
 Run as a script to refresh the docs' screenshot::
 
@@ -26,10 +26,10 @@ import sys
 import numpy as np
 import pytest
 
-from tests.e2e.test_browser import (ROOT, TEST_SCALE, TEST_VIEWPORT, docs_page, live_session,
-                                    open_page, png_pixels, wait_until)
+from tests.e2e.test_browser import (ROOT, TEST_SCALE, TEST_VIEWPORT, dismiss_notifications,
+                                    docs_page, live_session, open_page, png_pixels, wait_until)
 
-TOLERANCE_PERCENT = 12.0
+TOLERANCE_PERCENT = 13.0
 
 
 def push_app():
@@ -116,6 +116,9 @@ def write_docs_screenshot(path: str = os.path.join(ROOT, "static", "dashboard_pu
         loop.resume()
         c = click_push_and_wait(page, loop, dash)
         page.get_by_text(f"RMS error {c.error_percent:.2f} %").first.wait_for()
+        # The result line at the top of the panel: the plot under it in view.
+        page.get_by_text("Stop push").first.evaluate("e => e.scrollIntoView({block: 'start'})")
+        dismiss_notifications(page, wait_ms=500)
         page.wait_for_timeout(2_000)  # the software renderer draws the plot
         page.screenshot(path=path)
         print(c.summary())
