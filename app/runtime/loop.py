@@ -12,7 +12,7 @@ Contract
 One tick (1 ms of simulated time)::
 
     commands are applied
-    human wrench from the drag spring (or its release ramp)
+    human wrench from the drag spring (or its release ramp), plus a scripted push
     plant.step(tau_motor, human_wrench)       -> sensors
     fault monitor check                       (app.runtime.faults)
     observer, f_e source, controller          -> tau_motor   (eqs. 11-41)
@@ -45,10 +45,11 @@ from typing import Callable
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.errors import InvalidParameter, SimulationDiverged
+from controller.errors import InvalidParameter, RefusedCommand, SimulationDiverged
 from controller.validation import choice, finite_number, finite_vector, whole_number
 
 from app.plant import CONTROL_PERIOD
+from app.push import PushProfile
 from app.simulation import SCENARIOS, Simulation
 
 from .config import LoopConfig
@@ -180,8 +181,6 @@ class ControlLoop:
         the next tick on, added to the drag's human wrench; ``push_trace()``
         records it. Refused (``RefusedCommand``, with the reason) while a push
         runs or the loop holds in a fault."""
-        from app.push import PushProfile
-
         if not isinstance(profile, PushProfile):
             raise InvalidParameter(f"expected a PushProfile, got {type(profile).__name__}")
         self._refuse_push()
@@ -193,8 +192,6 @@ class ControlLoop:
         self._post(apply)
 
     def _refuse_push(self) -> None:
-        from controller.errors import RefusedCommand
-
         if self._push.running:
             raise RefusedCommand(f"a push is already running ({self._push.profile.describe()}); "
                                  "wait for it to end or stop it")
