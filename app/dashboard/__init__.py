@@ -7,7 +7,8 @@ visual meshes), ``drag`` (the gizmo), ``controls`` and ``admittance_panel``
 (the folders and their setters), ``widgets`` (accepted values, refusal),
 ``parameters`` and ``presets`` (what the admittance widgets set), ``plots``,
 ``status``, ``styles`` (colours, arrows, legend), ``replay`` (timeline
-playback, ``vdc-lab replay``) and ``_viser_guard``, the only module that
+playback, ``vdc-lab replay``; ``overlay``, a second log on the same axes),
+``push_panel`` (scripted pushes), ``plot_export`` (CSV, PNG) and ``_viser_guard``, the only module that
 touches viser's internals. The recorded runs' format is
 ``app.runtime.recording``.
 """
