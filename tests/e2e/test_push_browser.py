@@ -6,7 +6,7 @@ Tolerance: 13 % RMS error over the peak desired response.  The loop runs
 on its own thread here (``realtime=False``, as the other browser tests) and
 the push starts on whatever tick the click lands on, after a reset.  Measured
 so far: 6.6-8.0 % headless (start times 0.3-20 s, noise seeds 1-4), 8.0 % live
-without a browser, and 7.3 %, 9.9 % and 11.1 % in three browser runs (the
+without a browser, and 7.3 %, 7.9 %, 9.9 % and 11.1 % in four browser runs (the
 spread above the headless one is not explained yet).  A loop rendering
 K = 1200 or M = 40 instead of 1500 and 20 measured 23.8 % and 14.6 %
 (``tests/test_push_panel.py``), so 13 % still fails those.
