@@ -4,11 +4,11 @@ Measure a rendered admittance's frequency response X / F and plot it against the
 
 This is ``vdc-lab experiment frf`` for one admittance and one axis, from the
 experiment's own pieces: a periodic multisine force on chosen lines
-(:class:`~app.experiments.frf_analysis.Multisine`), a logged closed-loop run
+(:class:`~app.frf_analysis.Multisine`), a logged closed-loop run
 (:func:`~app.experiments.common.run_protocol`), the H1 estimate at the excited
-lines with the first period dropped (:func:`~app.experiments.frf_analysis.estimate_frf`)
+lines with the first period dropped (:func:`~app.frf_analysis.estimate_frf`)
 and the line-by-line comparison with ``1 / (K_d - M_d w^2 + j D_d w)``
-(:func:`~app.experiments.frf_analysis.compare`). The admittance is one of the
+(:func:`~app.frf_analysis.compare`). The admittance is one of the
 experiment's sets (``ADMITTANCE_SETS``), driven with its force RMS, and it is
 measured in each rendering (``app.rendering``): the paper's eqs. 19 and 28, and
 the compensated one that tracks a virtual model ahead of the force's delay::
@@ -27,7 +27,7 @@ import numpy as np
 
 from app.experiments.common import run_protocol
 from app.experiments.frf import ADMITTANCE_SETS, applied_force
-from app.experiments.frf_analysis import Multisine, admittance_response, compare, estimate_frf, fit_mdk
+from app.frf_analysis import Multisine, admittance_response, compare, estimate_frf, fit_mdk
 from app.plant import CONTROL_PERIOD
 from app.rendering import RENDERINGS
 from app.simulation import FORCE_SOURCES, Simulation, SimulationConfig

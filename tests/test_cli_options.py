@@ -62,14 +62,14 @@ def test_an_option_shared_with_other_commands_goes_to_the_one_given():
 
 @pytest.mark.parametrize("argv, says", [
     (("--rendering", "compensated", "replay", "LOG"),
-     "--rendering does not apply to 'vdc-lab replay' (it is an option of: experiment, serve, soak"),
+     "--rendering does not apply to 'vdc-lab replay' (it is an option of: experiment, push, serve, soak"),
     (("--port", "8123", "export", "LOG", "--mcap", "x"),
      "--port does not apply to 'vdc-lab export' (it is an option of: replay, serve)"),
     (("--host", "0.0.0.0", "experiment", "drag", "--out", "x"), "--host does not apply"),
     (("--no-realtime", "replay", "LOG"), "--no-realtime does not apply to 'vdc-lab replay'"),
     (("--token", "t" * 20, "info"), "--token does not apply to 'vdc-lab info'"),
     (("--force-source", "sensor", "sweep", "montecarlo", "drag", "--seeds", "2"),
-     "--force-source does not apply to 'vdc-lab sweep montecarlo' (it is an option of: serve, "
+     "--force-source does not apply to 'vdc-lab sweep montecarlo' (it is an option of: push, serve, "
      "sweep envelope)"),
     (("--port", "8123", "replay", "LOG", "--port", "9000"),
      "--port given twice with different values: 8123 before 'replay' and 9000 after it"),

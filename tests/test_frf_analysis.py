@@ -1,4 +1,4 @@
-"""The FRF estimator and fit recover a known linear system (app/experiments/frf_analysis.py).
+"""The FRF estimator and fit recover a known linear system (app/frf_analysis.py).
 
 The reference is independent of the estimator: a mass-spring-damper
 ``M x'' + D x' + K x = f`` integrated by ``scipy.signal.lsim`` (input
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from app.experiments.frf_analysis import (Multisine, admittance_response, compare, estimate_frf,
+from app.frf_analysis import (Multisine, admittance_response, compare, estimate_frf,
                                           fit_mdk, interleaved_lines, response_to_force_error)
 from controller.errors import InvalidParameter
 
@@ -99,7 +99,7 @@ def test_too_short_a_record_or_a_line_beyond_nyquist_is_refused():
 
 
 def test_the_valid_band_ends_before_the_first_failing_line():
-    from app.experiments.frf_analysis import valid_up_to
+    from app.frf_analysis import valid_up_to
 
     f = np.array([0.1, 0.2, 0.3])
     assert valid_up_to(f, [True, True, True]) == pytest.approx(0.3)

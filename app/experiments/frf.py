@@ -6,7 +6,7 @@ a periodic multisine force at {E}, 0.1-5 Hz on lines every 1 / T_p
 phases, for several periods; the first period (start-up, and in contact the
 preload ramp) is dropped.  The FRF is ``X / F`` per axis, X the true tool
 position and F the true external force (human + contact), by the H1 estimate
-of ``frf_analysis``, compared line by line with ``1 / (K_d - M_d w^2 + j D_d w)``.
+of ``app.frf_analysis``, compared line by line with ``1 / (K_d - M_d w^2 + j D_d w)``.
 
 Conditions: in free space, and in contact: the obstacle's surface just
 under the tool, and a constant human push down (``CONTACT_PRELOAD`` times the
@@ -30,7 +30,7 @@ from controller.gains import VdcGains
 
 from app.choices import DEFAULT_RENDERING, FORCE_SOURCES
 
-from .frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
+from app.frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
                            interleaved_lines, response_to_force_error, valid_up_to)
 
 log = logging.getLogger(__name__)

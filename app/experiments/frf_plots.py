@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .frf_analysis import admittance_response
+from app.frf_analysis import admittance_response
 
 SOURCE_STYLE = {"observer": ("tab:red", "o"), "sensor": ("tab:blue", "s"), "truth": ("k", "^")}
 
