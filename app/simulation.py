@@ -25,13 +25,13 @@ import pinocchio as pin
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter, RefusedCommand, SimulationDiverged
 from controller.gains import AdmittanceLimits, VdcGains
-from controller.hierarchical import AdmittanceVdcController
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
+from app.controllers import build_controller
 from app.envelope_assets import envelope_measured_for, measured_envelope
 from app.observer_model import load_observer_model
 from app.rendering import Rendering, rendering
@@ -87,8 +87,9 @@ class SimulationConfig:
             measured envelope, ``measured_envelope``, and the plant's torque
             limit).
         controller: the control law, one of ``app.choices.CONTROLLER_NAMES``:
-            ``"vdc"`` (eqs. 24-41, the default) or ``"vdc_rigid"`` (the same
-            VDC without the flexible-joint layer, eqs. 38-41).
+            ``"vdc"`` (eqs. 24-41, the default), ``"vdc_rigid"`` (the same
+            VDC without the flexible-joint layer, eqs. 38-41) or a baseline
+            (``app.controllers.CONTROLLERS``, docs/controllers.md).
         observer_gain: K_I of the momentum observer [1/s]; None: the
             rendering's (100 for the paper's, 200 compensated).
         force_source: where the admittance reads f_e, one of
@@ -219,12 +220,9 @@ class Simulation:
         self._wrench_cutoff_hz = gains.filters.effective_wrench_cutoff_hz
         self._refuse(config.admittance, config.force_source)
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
-        if config.controller not in ("vdc", "vdc_rigid"):
-            raise InvalidParameter(f"controller {config.controller!r} is not built yet; "
-                                   f"valid: 'vdc', 'vdc_rigid'")
-        self.controller = AdmittanceVdcController(
-            self.arm, gains, admittance, flexible=config.controller == "vdc"
-        )
+        #: The shared limits every law is built with (``app.controllers.shared_gains``).
+        self.gains = gains
+        self.controller = build_controller(config.controller, self.arm, gains, admittance)
         self.admittance = admittance
         self.force_source = config.force_source
         self.scenario = config.scenario

@@ -1,0 +1,59 @@
+"""Rigid operational-space impedance (Hogan 1985; Khatib 1987), sent to the motors.
+
+The Cartesian impedance as Franka's ``cartesian_impedance_example_controller``
+and mjctrl's ``opspace`` write it, computed on the rigid model at the link
+angles ``q`` and commanded as the motor torque, as if the joints were stiff::
+
+    F   = K (x_d (-) x) + D (v_d - J dq) - f_d                 task wrench at {E}
+    tau = J^T F + C(q, dq) dq + g(q) + (I - J^T J#^T) tau_null
+    tau_null = k_n (q_ref - q) - d_n dq
+
+with ``K``, ``D`` per task axis from the admittance
+(``controller.cartesian_baseline.task_gains``) and the damped pseudo-inverse
+``J#``.  It reads no force: the push acts on the arm, and the arm answers with
+its spring-damper and its own inertia.  The joint springs and the motors'
+inertia and friction are not in its model: on the flexible plant the rendered
+stiffness is the series of ``K`` and the joints' compliance
+``(K^-1 + J k_f^-1 J^T)^-1``, and static friction leaves a dead band.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .cartesian_baseline import CartesianBaseline
+from .control_law import Limitation
+
+#: What this law does not render (``controller.control_law.Limitation``).
+OPERATIONAL_SPACE_LIMITATIONS = (
+    Limitation("M_d", "not rendered: the tool keeps the arm's own task-space inertia and the "
+                      "rotors' reflected inertia (no force feedback, no inertia shaping)"),
+    Limitation("M_rot", "not rendered: the arm's own rotational inertia (no force feedback)"),
+    Limitation("f_e", "not read: the push acts on the arm through the spring-damper only"),
+    Limitation("K_d", "rendered in series with the joint springs, which the rigid model "
+                      "ignores, and blurred by static friction (no integral action)"),
+)
+
+
+class OperationalSpaceImpedance(CartesianBaseline):
+    """The rigid Cartesian impedance of the module docstring (``ControlLaw``).
+
+    Args: as ``CartesianBaseline`` (the shared limits in ``gains``, the
+    admittance, ``task``: orientation hold and posture settings, ``dt`` [s]).
+    """
+
+    name = "operational_space_impedance"
+    limitations = OPERATIONAL_SPACE_LIMITATIONS
+
+    def _torques(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d, tau_t) -> np.ndarray:
+        self.kinematics(q)
+        self._measure_twist(dq)
+        self._twist_r[:3] = xd_dot
+        self._twist_r[3:] = 0.0
+        wrench = self._K * self.pose_error(x_d) + self._D * (self._twist_r - self._twist) - f_d
+        tau = self.J.T @ wrench + pin.nonLinearEffects(self.model, self.data, q, dq)
+        return tau + self.posture_torque(q, dq)
+
+
+__all__ = ["OPERATIONAL_SPACE_LIMITATIONS", "OperationalSpaceImpedance"]
