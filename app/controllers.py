@@ -24,6 +24,9 @@ from controller.hierarchical import AdmittanceVdcController
 from controller.model import ArmModel
 from controller.operational_space_impedance import (OPERATIONAL_SPACE_LIMITATIONS,
                                                     OperationalSpaceImpedance)
+from controller.position_admittance import POSITION_ADMITTANCE_LIMITATIONS, PositionAdmittance
+from controller.torque_feedback_impedance import (TORQUE_FEEDBACK_LIMITATIONS,
+                                                  TorqueFeedbackImpedance)
 from controller.validation import choice
 
 from app.choices import CONTROLLER_NAMES
@@ -70,6 +73,16 @@ CONTROLLERS: dict[str, ControllerSpec] = {
     "vdc_rigid": ControllerSpec(
         "vdc_rigid", "the same VDC without the flexible-joint layer (eqs. 38-41 with phi = q)",
         _VDC_RIGID_LIMITATIONS, _vdc(False)),
+    "torque_feedback_impedance": ControllerSpec(
+        "torque_feedback_impedance",
+        "passivity-based impedance with joint-torque feedback on the static-equivalent motor "
+        "position (Albu-Schaeffer, Ott, Hirzinger 2007; Ott et al. 2008)",
+        TORQUE_FEEDBACK_LIMITATIONS, TorqueFeedbackImpedance),
+    "position_admittance": ControllerSpec(
+        "position_admittance",
+        "virtual mass-spring-damper from the wrench -> reference pose -> damped least-squares "
+        "IK -> motor-side joint PID + gravity (ros2_controllers' admittance_controller)",
+        POSITION_ADMITTANCE_LIMITATIONS, PositionAdmittance),
     "operational_space_impedance": ControllerSpec(
         "operational_space_impedance",
         "rigid Cartesian impedance J^T(K e + D de) + C dq + g + null space (Khatib, Hogan; "

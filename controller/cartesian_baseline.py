@@ -58,7 +58,7 @@ class TaskSettings(SettingsGroup):
     orientation_damping: np.ndarray = (8.0, 8.0, 8.0)
     posture_stiffness: float = 20.0
     posture_damping: float = 9.0
-    pinv_damping: float = 0.05
+    pinv_damping: float = 0.005
 
 
 def task_gains(params: AdmittanceParameters, task: TaskSettings) -> tuple[np.ndarray, ...]:

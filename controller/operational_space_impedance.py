@@ -4,13 +4,16 @@ The Cartesian impedance as Franka's ``cartesian_impedance_example_controller``
 and mjctrl's ``opspace`` write it, computed on the rigid model at the link
 angles ``q`` and commanded as the motor torque, as if the joints were stiff::
 
-    F   = K (x_d (-) x) + D (v_d - J dq) - f_d                 task wrench at {E}
+    F   = K (x_d (-) x) + D (v_d - J th_dot) - f_d             task wrench at {E}
     tau = J^T F + C(q, dq) dq + g(q) + (I - J^T J#^T) tau_null
-    tau_null = k_n (q_ref - q) - d_n dq
+    tau_null = k_n (q_ref - q) - d_n th_dot
 
 with ``K``, ``D`` per task axis from the admittance
 (``controller.cartesian_baseline.task_gains``) and the damped pseudo-inverse
-``J#``.  It reads no force: the push acts on the arm, and the arm answers with
+``J#``.  Of the two velocities a law that assumes stiff joints may read,
+the damping takes the motor's ``th_dot`` (collocated with the torque): fed
+from the link velocity ``dq`` through the springs it went unstable from
+``D_d`` of about 100 N s/m on the default plant (docs/controllers.md).  It reads no force: the push acts on the arm, and the arm answers with
 its spring-damper and its own inertia.  The joint springs and the motors'
 inertia and friction are not in its model: on the flexible plant the rendered
 stiffness is the series of ``K`` and the joints' compliance
@@ -48,12 +51,12 @@ class OperationalSpaceImpedance(CartesianBaseline):
 
     def _torques(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d, tau_t) -> np.ndarray:
         self.kinematics(q)
-        self._measure_twist(dq)
+        self._measure_twist(dphi)
         self._twist_r[:3] = xd_dot
         self._twist_r[3:] = 0.0
         wrench = self._K * self.pose_error(x_d) + self._D * (self._twist_r - self._twist) - f_d
         tau = self.J.T @ wrench + pin.nonLinearEffects(self.model, self.data, q, dq)
-        return tau + self.posture_torque(q, dq)
+        return tau + self.posture_torque(q, dphi)
 
 
 __all__ = ["OPERATIONAL_SPACE_LIMITATIONS", "OperationalSpaceImpedance"]

@@ -1,0 +1,91 @@
+"""Joint-torque feedback that scales the motors' apparent inertia (Albu-Schaeffer, Ott, Hirzinger 2007).
+
+Motor side of a flexible joint, link-side quantities: ``B th_ddot + tau_J +
+tau_f = tau_m`` with ``tau_J = k_f (th - q)``. The feedback
+
+    tau_m = (B / B_th) u + (1 - B / B_th) (tau_J + D_J tau_J_dot)
+
+turns it into ``B_th th_ddot + tau_J + (1 - B_th / B) D_J tau_J_dot +
+(B_th / B) tau_f = u``: a motor with the apparent inertia ``B_th =
+inertia_ratio B`` and friction scaled by the same ratio, driven by the new
+input ``u``; ``D_J`` damps the motor-spring mode. ``B`` is the rotor inertia as
+the law knows it; since only ``B / B_th`` enters, the plant's apparent inertia
+is ``inertia_ratio`` times its true one whatever that is.
+
+``D_J`` is set from a damping ratio ``zeta_J`` of the motor against a locked
+link: ``B_th th_ddot + k (1 - B_th / B) D_J th_dot + k th = 0`` gives
+``D_J = 2 zeta_J sqrt(B_th / k) / (1 - B_th / B)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidParameter
+from .gains import SettingsGroup
+
+N = 7
+
+
+@dataclass(frozen=True, eq=False)
+class TorqueFeedbackSettings(SettingsGroup):
+    """The torque loop of every joint.
+
+    Attributes:
+        rotor_inertia: ``B``, the rotor inertia the law assumes, link side (7,)
+            [kg m^2], > 0 (default: the VDC's prior, ``PriorsAndBounds.theta_b0``).
+        inertia_ratio: ``B_th / B`` [-] in (0, 1]; 1 switches the feedback off.
+        damping_ratio: ``zeta_J`` of the motor-spring mode [-], >= 0 (module docstring).
+    """
+
+    _NAMESPACE = "torque_feedback"
+    _ARRAYS = {"rotor_inertia": ((N,), 0.0, True)}
+    _NUMBERS = {"inertia_ratio": (0.0, True), "damping_ratio": (0.0, False)}
+    rotor_inertia: np.ndarray = (0.25, 0.25, 0.25, 0.25, 0.15, 0.15, 0.15)
+    inertia_ratio: float = 0.3
+    damping_ratio: float = 0.7
+
+    def _check(self) -> None:
+        if self.inertia_ratio > 1.0:
+            raise InvalidParameter(f"{self.qualified('inertia_ratio')} must be in (0, 1], "
+                                   f"got {self.inertia_ratio:g}")
+
+
+class JointTorqueFeedback:
+    """The feedback of the module docstring for 7 joints.
+
+    Args:
+        settings: ``B``, ``B_th / B`` and ``zeta_J``.
+        stiffness: the joint stiffness ``k`` the law assumes (7,) [N m/rad], > 0.
+    """
+
+    def __init__(self, settings: TorqueFeedbackSettings, stiffness: np.ndarray) -> None:
+        if not isinstance(settings, TorqueFeedbackSettings):
+            raise InvalidParameter(f"settings must be TorqueFeedbackSettings, "
+                                   f"got {type(settings).__name__}")
+        k = np.asarray(stiffness, dtype=float)
+        if k.shape != (N,) or not np.all(np.isfinite(k) & (k > 0)):
+            raise InvalidParameter(f"stiffness must be 7 finite values > 0 [N m/rad], got {k}")
+        self.settings = settings
+        ratio = settings.inertia_ratio
+        #: ``B / B_th`` [-], the gain on ``u``.
+        self.gain = 1.0 / ratio
+        b_theta = ratio * settings.rotor_inertia
+        #: ``D_J`` (7,) [s]; 0 when the feedback is off (ratio 1).
+        self.torque_damping = (np.zeros(N) if ratio == 1.0 else
+                               2.0 * settings.damping_ratio * np.sqrt(b_theta / k) / (1.0 - ratio))
+
+    @property
+    def apparent_inertia(self) -> np.ndarray:
+        """``B_th`` as the law assumes it (7,) [kg m^2]."""
+        return self.settings.inertia_ratio * self.settings.rotor_inertia
+
+    def motor_torque(self, u: np.ndarray, tau_j: np.ndarray, tau_j_dot: np.ndarray) -> np.ndarray:
+        """``tau_m`` [N m] (7,) for the input ``u`` [N m], the joint torque ``tau_J``
+        [N m] and its rate [N m/s]."""
+        return self.gain * u + (1.0 - self.gain) * (tau_j + self.torque_damping * tau_j_dot)
+
+
+__all__ = ["JointTorqueFeedback", "TorqueFeedbackSettings"]
