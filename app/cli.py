@@ -21,7 +21,7 @@ import argparse
 import logging
 import sys
 
-from app.choices import (DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
+from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
                          RENDERING_NAMES)
 from controller.errors import VdcError
 
@@ -95,6 +95,9 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING,
                      help="contact and frf: the paper's rendering (eqs. 19, 28; default) or the "
                      "compensated one (app/rendering.py)")
+    exp.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
+                     help="drag, contact and frf: the control law (app/controllers.py, "
+                     "docs/controllers.md; default: the paper's VDC)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
 
@@ -242,6 +245,9 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "
                    "with 'sensor' to use it")
+    p.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
+                   help="the control law (app/controllers.py, docs/controllers.md; default: "
+                   "the paper's VDC)")
     _add_realtime_arg(p)
 
 
@@ -272,7 +278,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         from app.dashboard import serve
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
-              rendering=args.rendering, force_source=args.force_source)
+              rendering=args.rendering, force_source=args.force_source,
+              controller=args.controller)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment
@@ -284,12 +291,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         if args.rendering != DEFAULT_RENDERING and args.name not in ("contact", "frf"):
             parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
                          "('all' runs both renderings)")
+        if args.controller != DEFAULT_CONTROLLER and args.name not in ("drag", "contact", "frf"):
+            parser.error("--controller applies to 'experiment drag', 'contact' and 'frf' only")
         from controller.errors import InvalidParameter
 
         try:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
-                           rendering=args.rendering)
+                           rendering=args.rendering, controller=args.controller)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

@@ -106,6 +106,8 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
                                         metadata=_units(f)),
                        np.asarray(run.fields[f], float).reshape(len(run), -1)[rows])
                    for f in series}
+        if run.controller_names:  # which control law(s) ran, in order
+            writer.write_metadata("vdc-lab", {"controllers": ",".join(run.controller_names)})
         side = {name: run.get(name, N_JOINTS)[rows] if name in run.fields else None
                 for name in ("dq", "tau_t", "phi", "dphi", "tau_motor")}
         for k in range(len(rows)):

@@ -223,6 +223,9 @@ class Simulation:
         #: The shared limits every law is built with (``app.controllers.shared_gains``).
         self.gains = gains
         self.controller = build_controller(config.controller, self.arm, gains, admittance)
+        #: The name of the law in ``controller`` (``app.choices.CONTROLLER_NAMES``); the
+        #: tick record logs it, so whatever swaps ``controller`` sets it too.
+        self.controller_name = config.controller
         self.admittance = admittance
         self.force_source = config.force_source
         self.scenario = config.scenario

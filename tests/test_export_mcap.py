@@ -68,7 +68,7 @@ def test_the_exported_file_has_every_topic_with_one_message_per_tick(recorded, t
     counts = {c.topic: summary.statistics.channel_message_counts[i] for i, c in summary.channels.items()}
     run = load_log(path)
     expected = {"/tf", "/joint_states", "/motor_states", *WRENCH_TOPICS.values(),
-                "/series/x", "/series/x_d", "/series/contact"}
+                "/series/x", "/series/x_d", "/series/contact", "/series/controller"}
     assert set(counts) == expected
     assert all(n == len(run) == TICKS for n in counts.values()), counts
     schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
@@ -82,6 +82,20 @@ def test_the_exported_file_has_every_topic_with_one_message_per_tick(recorded, t
     thin = tmp_path / "thin.mcap"
     assert export_mcap(run, str(thin), every=10)["/tf"] == TICKS // 10
     assert read_back(thin)[0].statistics.message_count == (TICKS // 10) * len(counts)
+
+
+def test_the_exported_file_names_the_controller_that_ran(tmp_path):
+    loop = ControlLoop(LoopConfig(simulation=ideal_config(controller="position_admittance")))
+    loop.run_ticks(50)
+    path = tmp_path / "rec.npz"
+    path.write_bytes(loop.record(0.05))
+    run = load_log(path)
+    assert run.controller_names == ("position_admittance",)
+    out = tmp_path / "run.mcap"
+    export_mcap(run, str(out))
+    with open(out, "rb") as f:
+        metadata = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    assert metadata["vdc-lab"] == {"controllers": "position_admittance"}
 
 
 def test_transforms_wrenches_and_joint_states_match_the_loop(recorded, tmp_path):

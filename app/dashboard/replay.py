@@ -94,8 +94,9 @@ class Replayer:
             self.timeline.min, self.timeline.max = run.start, max(run.end, run.start + 1e-3)
             self.time = run.start
             self.widgets.show("replay_time", round(run.start, 3))
+            laws = ", ".join(run.controller_names) or "not recorded"
             self.title.content = (f"**Replay** of `{run.name}`: {len(run)} ticks, "
-                                  f"{run.start:.3f} to {run.end:.3f} s")
+                                  f"{run.start:.3f} to {run.end:.3f} s, controller: {laws}")
             self._drawn = self._plotted = None
         self.scene.redraw_all()
         if self.on_open is not None:
@@ -238,7 +239,9 @@ class ReplayApp:
                 if plot:
                     last_plot = now
                 r = self.replayer
+                law = r.run.controller_at(r.run.index_at(r.time)) if r.run is not None else None
                 self.status.show(f"replay · t = {r.time:.3f} s · {r.speed:g}× · "
+                                 + (f"{law} · " if law else "")
                                  + ("playing" if r.playing else "paused")
                                  + (f"  \n❌ refused: {self.widgets.recent_error()}"
                                     if self.widgets.recent_error() else ""))

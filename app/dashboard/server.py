@@ -23,7 +23,7 @@ import time
 
 from controller.validation import finite_number
 
-from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 
 from ._viser_guard import install_message_guard
 from .admittance_panel import AdmittancePanel
@@ -287,22 +287,25 @@ class Dashboard:
 
 
 def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDERING,
-                          force_source: str = DEFAULT_FORCE_SOURCE):
+                          force_source: str = DEFAULT_FORCE_SOURCE,
+                          controller: str = DEFAULT_CONTROLLER):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
     defaults, plus real-time scheduling unless ``realtime`` is False, with the
     admittance rendered as ``rendering`` (``app.rendering``) and fed by
-    ``force_source`` at start ("observer", "sensor" or "truth")."""
+    ``force_source`` at start ("observer", "sensor" or "truth"), by law
+    ``controller`` (``app.controllers``)."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
 
-    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source),
+    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source,
+                                                  controller=controller),
                       realtime=RealtimeConfig() if realtime else None)
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
           realtime: bool = True, rendering: str = DEFAULT_RENDERING,
-          force_source: str = DEFAULT_FORCE_SOURCE) -> int:
+          force_source: str = DEFAULT_FORCE_SOURCE, controller: str = DEFAULT_CONTROLLER) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -316,10 +319,11 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
             ignored with ``loop``).
         force_source: what feeds the admittance at start (ignored with
             ``loop``); a compensated loop keeps the F/T sensor apart for its life.
+        controller: the control law at start (``app.controllers``; ignored with ``loop``).
     """
     from app.runtime.loop import ControlLoop
 
-    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
+    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source, controller))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port)
     try:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 import os
 
-from app.choices import DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
 log = logging.getLogger(__name__)
 
@@ -16,12 +16,14 @@ LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts
 
 def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    duration: float | None = None, periods: int | None = None,
-                   from_logs: bool = False, rendering: str = DEFAULT_RENDERING) -> dict:
+                   from_logs: bool = False, rendering: str = DEFAULT_RENDERING,
+                   controller: str = DEFAULT_CONTROLLER) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
     ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
     (analyse ``out/runs`` only) to ``frf``, ``rendering`` (``app.rendering``)
-    to ``contact`` and ``frf``; ``report`` only rebuilds ``report.md`` from
+    to ``contact`` and ``frf``, ``controller`` (``app.controllers``; the
+    summaries record it) to ``drag``, ``contact`` and ``frf``; ``report`` only rebuilds ``report.md`` from
     the summaries already in ``out``; ``all`` runs every experiment with its
     defaults, then the contact run for ``LONG_CONTACT_S`` into
     ``out/contact_long``, then ``frf`` and ``contact`` in the compensated
@@ -43,11 +45,13 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     common = dict(seed=seed, observer_model=observer_model)
     runners = {
         "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale, **common),
-        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **common),
+        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, controller=controller, **common),
         "contact": lambda o, duration=None, rendering=rendering: contact.run(
-            o, time_scale=time_scale, duration=duration, rendering=rendering, **common),
+            o, time_scale=time_scale, duration=duration, rendering=rendering,
+            controller=controller, **common),
         "frf": lambda o, rendering=rendering, **kw: frf.run(
-            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, **common),
+            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, controller=controller,
+            **common),
         "estimation6": lambda o, **kw: estimation6.run(o, time_scale=time_scale, **common),
     }
     if name != "all":

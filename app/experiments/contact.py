@@ -23,10 +23,11 @@ import os
 
 import numpy as np
 
+from controller.hierarchical import AdmittanceVdcController
 from controller.identification import identify_admittance
 from controller.validation import positive_number
 
-from app.choices import DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
 from .common import plant_parameters, run_protocol, write_outputs
@@ -51,33 +52,40 @@ AT_BOUND = 1e-3  # a margin below this fraction of the bound box counts as at th
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         duration: float | None = None, model_error_seed: int | None = None,
-        rendering: str = DEFAULT_RENDERING) -> dict:
+        rendering: str = DEFAULT_RENDERING, controller: str = DEFAULT_CONTROLLER) -> dict:
     """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts),
-    with the admittance rendered as ``rendering`` (``app.rendering``)."""
+    with the admittance rendered as ``rendering`` (``app.rendering``) by law
+    ``controller`` (``app.controllers``; a law that adapts nothing has no
+    ``adaptation`` entry)."""
     adm = section53_admittance()
     base = plant_parameters(seed, model_error_seed)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
-    summary = {"experiment": "contact", "rendering": rendering, "seed": seed, "time_scale": time_scale, "duration_s": duration,
+    summary = {"experiment": "contact", "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
                "runs": {}, "desired": PAPER_TABLE3["desired"], "paper_reported": PAPER_TABLE3}
     all_logs = {}
     for source in ("sensor", "observer"):
         sim = Simulation(
             SimulationConfig(plant=base, admittance=adm, force_source=source, scenario="trajectory",
-                             rendering=rendering),
+                             rendering=rendering, controller=controller),
             observer_model=observer_model,
         )
         if time_scale != 1.0:
             sim.trajectory = type(sim.trajectory)(x0=sim.trajectory.x0, period=10.0 * time_scale)
         sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - OBSTACLE_DEPTH)
-        recorder = AdaptationRecorder(sim.controller)
-        logs = run_protocol(sim, duration, lambda t: None, f"contact/{source}", recorder.on_tick)
-        logs.update(recorder.arrays())
+        adapts = isinstance(sim.controller, AdmittanceVdcController)
+        recorder = AdaptationRecorder(sim.controller) if adapts else None
+        logs = run_protocol(sim, duration, lambda t: None, f"contact/{source}",
+                            recorder.on_tick if adapts else None)
+        if adapts:
+            logs.update(recorder.arrays())
         result = analyse(logs, sim.plant.dt, adm)
-        result["adaptation"] = recorder.summary()
+        if adapts:
+            result["adaptation"] = recorder.summary()
         summary["runs"][source] = result
         write_outputs(os.path.join(out, source), result, logs)
         plot(os.path.join(out, source), logs, source)
-        plot_long_contact(os.path.join(out, source), logs, result, source)
+        if adapts:  # the chatter figure plots the adaptation beside it
+            plot_long_contact(os.path.join(out, source), logs, result, source)
         all_logs[source] = logs
     write_outputs(out, summary, all_logs["observer"])
     return summary

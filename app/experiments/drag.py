@@ -17,6 +17,7 @@ import os
 
 import numpy as np
 
+from app.choices import DEFAULT_CONTROLLER
 from app.simulation import Simulation, SimulationConfig, table1_admittance
 from .common import (human_wrench, plant_parameters, push_and_return, run_protocol, savefig,
                      write_outputs)
@@ -27,12 +28,13 @@ PAPER_RMS = {"x": 1.74, "y": 1.19, "z": 0.73, "rx": 0.088}
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
-        model_error_seed: int | None = None) -> dict:
+        model_error_seed: int | None = None, controller: str = DEFAULT_CONTROLLER) -> dict:
+    """Table 1's free drag by law ``controller`` (``app.controllers``)."""
     plant = plant_parameters(seed, model_error_seed)
     adm = table1_admittance()
     width = 2.0 * time_scale
     phase = 3.5 * width
-    summary = {"experiment": "drag", "seed": seed, "time_scale": time_scale, "axes": {}}
+    summary = {"experiment": "drag", "controller": controller, "seed": seed, "time_scale": time_scale, "axes": {}}
     all_logs = {}
     runs = {
         "translation": (adm, ["x", "y", "z"]),
@@ -40,7 +42,8 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
     }
     for run_name, (params, axes) in runs.items():
         sim = Simulation(
-            SimulationConfig(plant=plant, admittance=params, force_source="observer"),
+            SimulationConfig(plant=plant, admittance=params, force_source="observer",
+                             controller=controller),
             observer_model=observer_model,
         )
         bumps, start = [], 0.5 * time_scale

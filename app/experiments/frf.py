@@ -28,7 +28,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 
-from app.choices import DEFAULT_RENDERING, FORCE_SOURCES
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING, FORCE_SOURCES
 
 from .frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
                            interleaved_lines, response_to_force_error, valid_up_to)
@@ -113,8 +113,9 @@ def preload(adm_set: AdmittanceSet) -> float:
 
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
                   observer_model=None, rendering=DEFAULT_RENDERING,
-                  configure=None) -> dict[str, np.ndarray]:
-    """One closed-loop run; returns the per-tick arrays the analysis needs.
+                  configure=None, controller: str = DEFAULT_CONTROLLER) -> dict[str, np.ndarray]:
+    """One closed-loop run of law ``controller`` (``app.controllers``); returns
+    the per-tick arrays the analysis needs.
 
     ``rendering`` is a name of ``app.rendering`` or a ``Rendering`` (a
     study's variant, ``vdc-lab study rendering``).
@@ -133,7 +134,8 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
     # Held, the admittance is far outside the measured envelope on purpose.
     gains = (VdcGains(torque_limit=np.array(plant.joints.torque_limit)) if condition == HELD else None)
     sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(scale), gains=gains,
-                                      force_source=source, rendering=rendering),
+                                      force_source=source, rendering=rendering,
+                                      controller=controller),
                      observer_model=observer_model)
     if configure is not None:
         configure(sim)
@@ -272,11 +274,13 @@ def _check(name, values, options):
 
 def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=None, sets=None,
         conditions=CONDITIONS + (HELD,), sources=FORCE_SOURCES, workers: int | None = None,
-        reuse_logs: bool = False, rendering: str = DEFAULT_RENDERING) -> dict:
+        reuse_logs: bool = False, rendering: str = DEFAULT_RENDERING,
+        controller: str = DEFAULT_CONTROLLER) -> dict:
     """Every (set, condition, source) run, analysed, plotted, summarised in ``out``.
 
     The ``held`` condition runs only with the ``HELD_SOURCES``; ``rendering``
-    is ``app.rendering``'s (``"paper"`` or ``"compensated"``).
+    is ``app.rendering``'s (``"paper"`` or ``"compensated"``), ``controller``
+    the law (``app.controllers``).
 
     Each run's log goes to ``out/runs/<set>_<condition>_<source>.npz``
     (generated data, not in git).
@@ -298,8 +302,9 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     if not (isinstance(periods, int) and periods >= 3):
         raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
     jobs, refused = refused_jobs(list(_jobs(sets, conditions, sources)), rendering)
-    results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering)
-    return summarise(out, jobs, results, seed, periods, rendering, refused)
+    results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
+                           controller)
+    return summarise(out, jobs, results, seed, periods, rendering, refused, controller)
 
 
 def refused_jobs(jobs, rendering: str):
@@ -334,18 +339,19 @@ def summarise_logs(out: str) -> dict:
         with np.load(os.path.join(folder, name)) as data:
             results.append({k: data[k] for k in data.files})
         meta.add((int(results[-1]["seed"]), int(results[-1]["periods"])))
-        renderings.add(str(results[-1].get("rendering", DEFAULT_RENDERING)))
+        renderings.add((str(results[-1].get("rendering", DEFAULT_RENDERING)),
+                        str(results[-1].get("controller", DEFAULT_CONTROLLER))))
         jobs.append((s, c, src))
     if len(meta) != 1 or len(renderings) != 1:
-        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods/renderings: "
+        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods/renderings/controllers: "
                                f"{sorted(meta)}, {sorted(renderings)}")
     (seed, periods), = meta
     order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES))}
     ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
-    name = renderings.pop()
+    name, controller = renderings.pop()
     _, refused = refused_jobs(list(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES)), name)
     return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods, name,
-                     refused)
+                     refused, controller)
 
 
 def virtual_lead(rendering_name, source: str) -> float | None:
@@ -361,14 +367,14 @@ def virtual_lead(rendering_name, source: str) -> float | None:
 
 
 def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = DEFAULT_RENDERING,
-              refused: dict | None = None) -> dict:
+              refused: dict | None = None, controller: str = DEFAULT_CONTROLLER) -> dict:
     """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
     from .common import savefig, write_summary
     from .frf_plots import plot_bode
 
     dt = 1e-3
     sets = list(dict.fromkeys(s for s, _, _ in jobs))
-    summary = {"experiment": "frf", "rendering": rendering, "seed": seed, "periods": periods, "period_s": PERIOD,
+    summary = {"experiment": "frf", "rendering": rendering, "controller": controller, "seed": seed, "periods": periods, "period_s": PERIOD,
                "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
                "sets": {s: {"note": ADMITTANCE_SETS[s].note,
                             "force_rms": list(ADMITTANCE_SETS[s].force_rms),
@@ -386,7 +392,8 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
     return summary
 
 
-def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering):
+def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
+                 controller=DEFAULT_CONTROLLER):
     """The runs' logs, from ``out/runs`` where allowed, else simulated and saved as each ends."""
     folder = os.path.join(out, "runs")
     os.makedirs(folder, exist_ok=True)
@@ -398,21 +405,25 @@ def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, 
                 with np.load(path) as data:
                     same = (int(data["seed"]) == seed and int(data["periods"]) == periods
                             and str(data["rendering"]) == rendering if "rendering" in data.files
-                            else False)
+                            else False) and str(data["controller"] if "controller" in data.files
+                                                else DEFAULT_CONTROLLER) == controller
                     if same:
                         results[i] = {k: data[k] for k in data.files}
     todo = [i for i, r in enumerate(results) if r is None]
 
     def done(k: int, logs: dict) -> None:
         i = todo[k]
-        np.savez_compressed(paths[i], seed=seed, periods=periods, rendering=rendering, **logs)
+        np.savez_compressed(paths[i], seed=seed, periods=periods, rendering=rendering,
+                            controller=controller, **logs)
         results[i] = logs
 
-    _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done, rendering)
+    _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done, rendering,
+              controller)
     return results
 
 
-def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFAULT_RENDERING) -> None:
+def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFAULT_RENDERING,
+              controller=DEFAULT_CONTROLLER) -> None:
     """Run every job, calling ``done(index, logs)`` as each finishes."""
     if not jobs:
         return
@@ -424,7 +435,8 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFA
 
             observer_model = load_observer_model()
         for k, (s, c, src) in enumerate(jobs):
-            done(k, run_condition(s, c, src, seed, periods, observer_model, rendering))
+            done(k, run_condition(s, c, src, seed, periods, observer_model, rendering,
+                                  controller=controller))
         return
     # Under ``uv run`` Ray would otherwise package the tree and build a fresh
     # environment for its workers (slow enough to time out on a loaded
@@ -437,11 +449,11 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFA
     started = not ray.is_initialized()
     if started and not _start_ray(ray, workers):
         log.warning("frf: Ray did not start; running the %d runs in this process", len(jobs))
-        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering)
+        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering, controller)
         return
     try:
         remote = ray.remote(num_cpus=1)(run_condition)
-        pending = {remote.remote(s, c, src, seed, periods, None, rendering): k
+        pending = {remote.remote(s, c, src, seed, periods, None, rendering, None, controller): k
                    for k, (s, c, src) in enumerate(jobs)}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)

@@ -28,6 +28,11 @@ import numpy as np
 
 from controller.model import N_JOINTS
 
+from app.choices import CONTROLLER_NAMES
+
+#: A law's number in the ``controller`` field: its index in ``CONTROLLER_NAMES``.
+CONTROLLER_INDEX = {name: float(i) for i, name in enumerate(CONTROLLER_NAMES)}
+
 
 @dataclass(frozen=True)
 class TickField:
@@ -90,18 +95,20 @@ TICK_FIELDS: tuple[TickField, ...] = (
     _f("tau_motor", "N m", (N_JOINTS,), "commanded motor torques", lambda m, s: s.tau),
     _f("kf_hat", "N m/rad", (N_JOINTS,), "adapted joint stiffness",
        lambda m, s: s.controller.kf_hat),
+    _f("controller", "-", (), "the control law that ran, as its index in "
+       "app.choices.CONTROLLER_NAMES (0 = vdc)", lambda m, s: CONTROLLER_INDEX[s.controller_name]),
 )
 FIELDS: dict[str, TickField] = {f.name: f for f in TICK_FIELDS}
 
 #: The loop's full-rate record (the dashboard's download).
 RECORD_FIELDS = ("t", "q", "dq", "phi", "tau_t", "tau_motor", "f_true", "f_sensor", "f_est",
-                 "f_human", "x", "x_d", "contact")
+                 "f_human", "x", "x_d", "contact", "controller")
 #: The loop's 100 Hz history (plots).
 HISTORY_FIELDS = ("t", "f_est", "f_true", "f_sensor", "x", "x_d", "contact_force", "kf_hat")
 #: The experiments' ``log.npz``.
 EXPERIMENT_FIELDS = ("t", "f_true", "f_sensor", "f_est", "f_human", "x", "x_d", "v", "a_ctrl",
                      "xd_dot", "xd_ddot", "rot", "contact", "q", "dq", "phi", "tau_t",
-                     "tau_motor", "kf_hat")
+                     "tau_motor", "kf_hat", "controller")
 
 
 def select(names) -> tuple[TickField, ...]:

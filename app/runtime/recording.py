@@ -119,6 +119,30 @@ class RunLog:
         i = int(np.searchsorted(self.t, float(time) + 1e-9, side="right")) - 1  # 1 ns: typed times
         return min(max(i, 0), len(self) - 1)
 
+    def controller_at(self, i: int) -> str | None:
+        """The control law that ran at tick ``i`` (the ``controller`` field), or
+        None if the log does not say (logs made before it was recorded)."""
+        c = self.fields.get("controller")
+        if c is None:
+            return None
+        from app.choices import CONTROLLER_NAMES
+
+        k = int(np.asarray(c, float).reshape(-1)[i])
+        if not 0 <= k < len(CONTROLLER_NAMES):
+            raise InvalidParameter(f"log {self.name}: controller index {k} at tick {i} is not one "
+                                   f"of 0..{len(CONTROLLER_NAMES) - 1} ({', '.join(CONTROLLER_NAMES)})")
+        return CONTROLLER_NAMES[k]
+
+    @property
+    def controller_names(self) -> tuple[str, ...]:
+        """Every control law in the log, in the order they ran (() if not recorded)."""
+        c = self.fields.get("controller")
+        if c is None:
+            return ()
+        codes = np.asarray(c, float).reshape(-1)
+        starts = np.flatnonzero(np.r_[True, codes[1:] != codes[:-1]])
+        return tuple(dict.fromkeys(self.controller_at(int(i)) for i in starts))
+
     @property
     def contact(self) -> np.ndarray:
         c = self.fields.get("contact")
