@@ -1,0 +1,109 @@
+"""The five control laws behind one interface, on the default (realistic) plant.
+
+Each law holds the arm without force and settles a constant push at f / K_d
+on an admittance set no other test uses (M_d 2 kg, D_d 100 N s/m, K_d 200
+N/m on every axis), fed by the ground-truth force so that the law, not the
+observer, is measured.  Two baselines miss the 2 % on this plant, and the
+tests say so (``xfail``, strict) with the measurement that explains it:
+docs/controllers.md, "What each law cannot render".
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+
+from app.choices import CONTROLLER_NAMES
+from app.controllers import CONTROLLERS, build_controller, controller_for, controller_spec
+from app.simulation import Simulation, SimulationConfig
+from controller.admittance import AdmittanceParameters
+from controller.control_law import ControlLaw, Limitation
+from controller.errors import InvalidParameter
+
+SET = AdmittanceParameters(M_d=[2.0] * 3, D_d=[100.0] * 3, K_d=[200.0] * 3)
+PUSH = np.array([8.0, -8.0, 8.0, 0.0, 0.0, 0.0])  # N at {E}: 40 mm per axis at K_d
+HOLD_S, SETTLE_S, MEAN_S = 5.0, 3.0, 2.0
+
+#: Static friction leaves these impedance laws (no integral action, no force
+#: feedback) short of f / K_d; measured with this file's protocol and, with
+#: the plant's static friction removed, within 2 % (docs/controllers.md).
+FRICTION_BOUND = {
+    "torque_feedback_impedance": "link friction and the motor friction left by the torque "
+                                 "feedback hold the push 52-77 % short of f / K_d",
+    "operational_space_impedance": "the motors' and links' static friction hold the push "
+                                   "82-87 % short of f / K_d",
+}
+
+
+@pytest.fixture(scope="module", params=CONTROLLER_NAMES)
+def run(request):
+    """Hold, then push, with one law: the tool's path and what the law is."""
+    name = request.param
+    sim = Simulation(SimulationConfig(controller=name, admittance=SET, force_source="truth"))
+    x0 = sim.meas.tool_position.copy()
+    hold = []
+    for _ in range(int(HOLD_S * 1000)):
+        hold.append(sim.step().tool_position)
+    rest = sim.meas.tool_position.copy()
+    sim.run(SETTLE_S, PUSH)
+    pushed = [sim.step(PUSH).tool_position for _ in range(int(MEAN_S * 1000))]
+    return {"name": name, "sim": sim, "x0": x0, "hold": np.array(hold), "rest": rest,
+            "pushed": np.array(pushed)}
+
+
+def test_every_law_holds_the_arm_still_without_force(run):
+    drift = np.max(np.linalg.norm(run["hold"] - run["x0"], axis=1))
+    print(f"\n{run['name']}: largest drift over {HOLD_S:g} s {1e3 * drift:.3f} mm")
+    assert drift < 1e-3
+
+
+def test_every_law_settles_a_constant_push_at_f_over_k_d(run, request):
+    name = run["name"]
+    if name in FRICTION_BOUND:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=FRICTION_BOUND[name]))
+    rendered = (run["pushed"].mean(axis=0) - run["rest"]) * SET.K_d
+    error = rendered / PUSH[:3] - 1.0
+    print(f"\n{name}: K_d x displacement / f - 1 per axis {np.round(error, 4)}")
+    assert np.all(np.abs(error) < 0.02), error
+
+
+def test_every_law_is_a_control_law_that_says_what_it_cannot_render(run):
+    law = run["sim"].controller
+    assert isinstance(law, ControlLaw)
+    spec = controller_spec(run["name"])
+    assert all(isinstance(lim, Limitation) for lim in spec.limitations)
+    # A law without force feedback says it does not read f_e and keeps the arm's inertia.
+    if run["name"] in FRICTION_BOUND:
+        assert {"M_d", "f_e"} <= {lim.term for lim in spec.limitations}
+    assert np.all(np.abs(run["sim"].tau) <= run["sim"].gains.torque_limit)
+
+
+def test_selecting_a_law_logs_what_it_cannot_render(caplog):
+    sim = Simulation(SimulationConfig(admittance=SET))
+    with caplog.at_level(logging.INFO, logger="app.controllers"):
+        build_controller("operational_space_impedance", sim.arm, sim.gains, SET)
+    text = caplog.text
+    assert "operational_space_impedance does not render M_d" in text
+    assert "does not render f_e" in text
+
+
+def test_an_unknown_law_is_refused_with_the_valid_names():
+    with pytest.raises(InvalidParameter, match="position_admittance"):
+        controller_spec("pid")
+    with pytest.raises(InvalidParameter, match="operational_space_impedance"):
+        SimulationConfig(controller="impedance")
+    assert set(CONTROLLERS) == set(CONTROLLER_NAMES)
+
+
+def test_a_law_built_for_a_running_loop_starts_where_the_arm_is():
+    sim = Simulation(SimulationConfig(admittance=SET))
+    sim.run(0.5)
+    for name in CONTROLLER_NAMES:
+        before = sim.meas.tool_position.copy()
+        sim.controller = controller_for(sim, name)
+        sim.controller_name = name
+        sim.run(0.5)
+        moved = np.linalg.norm(sim.meas.tool_position - before)
+        assert moved < 1e-3, (name, moved)
