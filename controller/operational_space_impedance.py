@@ -25,8 +25,15 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .cartesian_baseline import CartesianBaseline
+from .admittance import AdmittanceParameters
+from .cartesian_baseline import CartesianBaseline, TaskSettings
 from .control_law import Limitation
+from .gains import VdcGains
+from .model import ArmModel
+from .validation import choice
+
+#: The velocity the damping acts on: the motors' (collocated) or the links'.
+DAMPING_VELOCITIES = ("motor", "link")
 
 #: What this law does not render (``controller.control_law.Limitation``).
 OPERATIONAL_SPACE_LIMITATIONS = (
@@ -42,21 +49,30 @@ OPERATIONAL_SPACE_LIMITATIONS = (
 class OperationalSpaceImpedance(CartesianBaseline):
     """The rigid Cartesian impedance of the module docstring (``ControlLaw``).
 
-    Args: as ``CartesianBaseline`` (the shared limits in ``gains``, the
-    admittance, ``task``: orientation hold and posture settings, ``dt`` [s]).
+    Args:
+        arm, gains, admittance, task, dt: as ``CartesianBaseline`` (the shared
+            limits, the admittance, orientation hold and posture settings, [s]).
+        damping_velocity: one of ``DAMPING_VELOCITIES`` (module docstring).
     """
 
     name = "operational_space_impedance"
     limitations = OPERATIONAL_SPACE_LIMITATIONS
 
+    def __init__(self, arm: ArmModel, gains: VdcGains, admittance: AdmittanceParameters,
+                 task: TaskSettings | None = None, dt: float = 1e-3,
+                 damping_velocity: str = "motor") -> None:
+        super().__init__(arm, gains, admittance, task, dt)
+        self.damping_velocity = choice(damping_velocity, "damping_velocity", DAMPING_VELOCITIES)
+
     def _torques(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d, tau_t) -> np.ndarray:
         self.kinematics(q)
-        self._measure_twist(dphi)
+        v = dphi if self.damping_velocity == "motor" else dq
+        self._measure_twist(v)
         self._twist_r[:3] = xd_dot
         self._twist_r[3:] = 0.0
         wrench = self._K * self.pose_error(x_d) + self._D * (self._twist_r - self._twist) - f_d
         tau = self.J.T @ wrench + pin.nonLinearEffects(self.model, self.data, q, dq)
-        return tau + self.posture_torque(q, dphi)
+        return tau + self.posture_torque(q, v)
 
 
-__all__ = ["OPERATIONAL_SPACE_LIMITATIONS", "OperationalSpaceImpedance"]
+__all__ = ["DAMPING_VELOCITIES", "OPERATIONAL_SPACE_LIMITATIONS", "OperationalSpaceImpedance"]

@@ -52,6 +52,12 @@ def _statics(out, only, seed):
     return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
 
 
+def _controllers(out, only, seed):
+    from .controllers_study import STUDIES, run_study
+
+    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
+
+
 def _saturation(out, only, seed):
     if only is not None or seed is not None:
         raise InvalidParameter("study saturation reads a report folder: it takes no --only "
@@ -74,6 +80,8 @@ KINDS = {
                            _rendering),
     "statics": StudyKind("the constant push over robots and friction (seed default: robot 1 "
                          "for friction)", _statics),
+    "controllers": StudyKind("the baselines' tuning grid and their statics with and without "
+                             "static friction (docs/controllers.md)", _controllers),
 }
 
 
