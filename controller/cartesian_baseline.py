@@ -73,6 +73,11 @@ def task_gains(params: AdmittanceParameters, task: TaskSettings) -> tuple[np.nda
             np.concatenate([params.K_d, k_rot]))
 
 
+def damped_pinv(jac: np.ndarray, damping: float) -> np.ndarray:
+    """``J^T (J J^T + damping^2 I)^-1`` (7, 6) of a (6, 7) Jacobian."""
+    return jac.T @ np.linalg.inv(jac @ jac.T + damping * damping * np.eye(6))
+
+
 class CartesianBaseline:
     """Base of the baselines (module docstring). Subclasses set ``name``,
     ``limitations`` and implement ``_torques``.
@@ -141,8 +146,7 @@ class CartesianBaseline:
         """``(I - J^T J#^T)(k_n (q_ref - q) - d_n dq)`` [N m] (7,): the posture
         term, projected so that it exerts no wrench at the tool."""
         jac = self.J
-        lam2 = self.task.pinv_damping ** 2
-        pinv = jac.T @ np.linalg.inv(jac @ jac.T + lam2 * np.eye(6))
+        pinv = damped_pinv(jac, self.task.pinv_damping)
         tau0 = self.task.posture_stiffness * (self._q_ref - q) - self.task.posture_damping * dq
         return tau0 - jac.T @ (pinv.T @ tau0)
 
@@ -239,4 +243,4 @@ class CartesianBaseline:
         return True
 
 
-__all__ = ["ACCELERATION_CUTOFF_HZ", "CartesianBaseline", "TaskSettings", "task_gains"]
+__all__ = ["ACCELERATION_CUTOFF_HZ", "CartesianBaseline", "TaskSettings", "damped_pinv", "task_gains"]

@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from .admittance import AdmittanceParameters
-from .cartesian_baseline import CartesianBaseline, TaskSettings
+from .cartesian_baseline import CartesianBaseline, TaskSettings, damped_pinv
 from .control_law import Limitation
 from .gains import SettingsGroup, VdcGains, default_array
 from .model import ArmModel
@@ -71,7 +71,7 @@ class JointLoopSettings(SettingsGroup):
     _NUMBERS = {"ik_gain": (0.0, False)}
     k_p: np.ndarray = default_array([1500.0] * 4 + [900.0] * 3)
     k_d: np.ndarray = default_array([60.0, 60.0, 60.0, 60.0, 30.0, 30.0, 20.0])
-    k_i: np.ndarray = default_array([7500.0] * 4 + [4500.0] * 3)
+    k_i: np.ndarray = default_array([3750.0] * 4 + [2250.0] * 3)
     integral_limit: np.ndarray = default_array([10.0] * 4 + [5.0] * 3)
     ik_gain: float = 50.0
 
@@ -146,8 +146,7 @@ class PositionAdmittance(CartesianBaseline):
         k_ik = self.joint_loop.ik_gain
         twist = np.concatenate([self.v_a + k_ik * (self.x_a - pose.translation),
                                 self.w_a + k_ik * pin.log3(r_a @ pose.rotation.T)])
-        lam2 = self.task.pinv_damping ** 2
-        pinv = jac.T @ np.linalg.inv(jac @ jac.T + lam2 * np.eye(6))
+        pinv = damped_pinv(jac, self.task.pinv_damping)
         posture = self.task.posture_stiffness / max(self.task.posture_damping, 1e-9) * (
             self._q_ref - self.q_r)
         self.dq_r[:] = pinv @ twist + posture - pinv @ (jac @ posture)

@@ -44,7 +44,7 @@ class TorqueFeedbackSettings(SettingsGroup):
     _ARRAYS = {"rotor_inertia": ((N,), 0.0, True)}
     _NUMBERS = {"inertia_ratio": (0.0, True), "damping_ratio": (0.0, False)}
     rotor_inertia: np.ndarray = (0.25, 0.25, 0.25, 0.25, 0.15, 0.15, 0.15)
-    inertia_ratio: float = 0.3
+    inertia_ratio: float = 0.2
     damping_ratio: float = 0.7
 
     def _check(self) -> None:

@@ -6,8 +6,9 @@
   when no motor reaches its torque limit and the 20-80 Hz RMS of the motor
   torques stays under ``RINGING_LIMIT_NM``. The rule (docs/controllers.md):
   the torque feedback takes the smallest stable ``B_th / B``; the rigid
-  impedance the damping velocity stable at every ``D_d`` of the grid; the
-  position loop the largest stable integral corner ``k_i / k_p``.
+  impedance the damping velocity that rings least at every ``D_d`` of the
+  grid; the position loop the stable integral corner ``k_i / k_p`` whose
+  push settles closest to f / K_d.
 * ``statics``: the constant push of ``tests/test_controllers.py`` on every
   law, on the default plant and on it without static friction (Coulomb,
   Stribeck and load terms of links and motors): what holds the impedance

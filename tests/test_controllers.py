@@ -27,8 +27,9 @@ PUSH = np.array([8.0, -8.0, 8.0, 0.0, 0.0, 0.0])  # N at {E}: 40 mm per axis at 
 HOLD_S, SETTLE_S, MEAN_S = 5.0, 3.0, 2.0
 
 #: Static friction leaves these impedance laws (no integral action, no force
-#: feedback) short of f / K_d; measured with this file's protocol and, with
-#: the plant's static friction removed, within 2 % (docs/controllers.md).
+#: feedback) short of f / K_d (`vdc-lab study controllers --only statics`:
+#: without the plant's static friction the torque feedback settles within 2 %,
+#: the rigid impedance has not settled 5 s after the push; docs/controllers.md).
 FRICTION_BOUND = {
     "torque_feedback_impedance": "link friction and the motor friction left by the torque "
                                  "feedback hold the push 52-77 % short of f / K_d",

@@ -88,7 +88,7 @@ def test_the_joint_loop_tracks_a_moving_reference_on_the_flexible_plant():
     print(f"\njoint error / motion RMS [mrad]: {np.round(1e3 * joint_rms, 2)} / "
           f"{np.round(1e3 * motion_rms, 2)}; tool error RMS [mm] {np.round(1e3 * tool_rms, 2)}")
     # Measured: joints 1 and 7 (about 50 and 60 mrad RMS of motion) within
-    # 3 %; the tool within 0.3-0.9 mm of the reference pose on a +-30 mm path
+    # 4.4 % and 3.6 %; the tool within 0.5-1.2 mm of the reference pose on a +-30 mm path
     # (a PID without the arm's dynamics: friction and the coupling torques
     # at 0.5-1.5 Hz are what is left).
     moving = motion_rms > 0.02

@@ -182,3 +182,43 @@ def given_force_read(frf: dict) -> list[str]:
         lines.append(f"| {s} | {band(fo)} ; {band(co)} Hz | {band(fo, 'given_force_read')} ; "
                      f"{band(co, 'given_force_read')} Hz | {band(free.get('truth'))} Hz |")
     return lines
+
+
+def controllers_tuning(study: dict) -> list[str]:
+    """`vdc-lab study controllers --only tuning`: each baseline's free setting on the tuning push."""
+    t = study["tuning"]
+    names = {"torque_feedback_impedance": "B_th / B", "operational_space_impedance": "damping on",
+             "position_admittance": "k_i / k_p [1/s]"}
+    lines = ["| law | setting | D_d [N s/m] | stable | motors at the limit | 20-80 Hz torque RMS "
+             "[N m] | push vs f/K_d |", "|---|---|---|---|---|---|---|"]
+    for r in t["runs"]:
+        setting = f"{names[r['law']]} = {r['value']:g}" if not isinstance(r["value"], str) \
+            else f"{names[r['law']]} {r['value']}"
+        if r["diverged"]:
+            lines.append(f"| {r['law']} | {setting} | {r['D_d']:g} | diverged | | | |")
+            continue
+        lines.append(f"| {r['law']} | {setting} | {r['D_d']:g} | {'yes' if r['stable'] else 'no'} | "
+                     f"{100 * r['saturated_fraction']:.1f} % of ticks | {r['ringing_nm']:.3f} | "
+                     f"{100 * r['statics_error']:+.1f} % |")
+    s = t["set"]
+    return lines + ["", f"Tuning push: 10 N on z for 2 s then released, M_d {s['M_d']:g} kg, "
+                    f"K_d {s['K_d']:g} N/m, observer-fed, default plant, seed 0; stable = no motor "
+                    f"at its limit and the 20-80 Hz RMS of every motor torque under "
+                    f"{t['ringing_limit_nm']:g} N m."]
+
+
+def controllers_statics(study: dict) -> list[str]:
+    """`vdc-lab study controllers --only statics`: the tests' push with and without static friction."""
+    st = study["statics"]
+    lines = ["| law | default plant: x / y / z vs f/K_d | without static friction |", "|---|---|---|"]
+    by_law: dict = {}
+    for r in st["runs"]:
+        by_law.setdefault(r["law"], {})[r["static_friction"]] = r["statics_error"]
+    for law, runs in by_law.items():
+        cells = [" / ".join(f"{100 * e:+.1f}" for e in runs[k]) + " %" for k in (True, False)]
+        lines.append(f"| {law} | {cells[0]} | {cells[1]} |")
+    push = ", ".join(f"{f:g}" for f in st["push_n"])
+    return lines + ["", f"Push ({push}) N at K_d {st['K_d']:g} N/m on every axis, M_d 2 kg, "
+                    "D_d 100 N s/m, truth-fed, mean over 3-5 s after its start "
+                    "(`tests/test_controllers.py`'s protocol); without static friction: no "
+                    "Coulomb, Stribeck or load-dependent friction on links and motors."]

@@ -133,6 +133,12 @@ TABLES: dict[str, Table] = {
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
                              "static/report/frf_compensated", study.given_force_read),
+    "controllers-tuning": Table((f"{REPORT}/controllers/controllers_study.json",),
+                                "uv run vdc-lab study controllers --out static/report/controllers",
+                                study.controllers_tuning),
+    "controllers-statics": Table((f"{REPORT}/controllers/controllers_study.json",),
+                                 "uv run vdc-lab study controllers --out static/report/controllers",
+                                 study.controllers_statics),
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),
