@@ -26,6 +26,8 @@ def test_defaults_bind_the_dashboard_to_this_machine_only():
         ["study", "rendering", "--out", "x", "--only", "weather"],
         ["study", "robustness", "--out", "x", "--only", "observer_friction,weather"],
         ["study", "statics", "--out", "x", "--only", "robots,weather"],
+        ["--controller", "pid"],
+        ["experiment", "estimation", "--out", "x", "--controller", "vdc_rigid"],
     ],
 )
 def test_bad_flags_are_refused_with_a_message(argv, capsys):
@@ -33,6 +35,20 @@ def test_bad_flags_are_refused_with_a_message(argv, capsys):
         main(argv)
     assert exc.value.code == 2
     assert "error:" in capsys.readouterr().err
+
+
+def test_the_controller_flag_reaches_the_dashboard_loop_and_the_drag_summary(tmp_path):
+    import json
+
+    from app.dashboard import dashboard_loop_config
+
+    args = build_parser().parse_args(["--controller", "position_admittance"])
+    assert args.controller == "position_admittance"
+    config = dashboard_loop_config(False, controller=args.controller)
+    assert config.simulation.controller == "position_admittance"
+    assert main(["experiment", "drag", "--out", str(tmp_path), "--time-scale", "0.1",
+                 "--controller", "vdc_rigid"]) == 0
+    assert json.loads((tmp_path / "summary.json").read_text())["controller"] == "vdc_rigid"
 
 
 def test_info_prints_the_robot_parameters(capsys):
