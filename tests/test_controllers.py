@@ -28,11 +28,11 @@ HOLD_S, SETTLE_S, MEAN_S = 5.0, 3.0, 2.0
 
 #: Static friction leaves these impedance laws (no integral action, no force
 #: feedback) short of f / K_d (`vdc-lab study controllers --only statics`:
-#: without the plant's static friction the torque feedback settles within 2 %,
-#: the rigid impedance has not settled 5 s after the push; docs/controllers.md).
+#: without the plant's static friction the shortfall is gone, though neither
+#: is within 2 % then either: docs/controllers.md).
 FRICTION_BOUND = {
     "torque_feedback_impedance": "link friction and the motor friction left by the torque "
-                                 "feedback hold the push 52-77 % short of f / K_d",
+                                 "feedback hold the push 45-67 % short of f / K_d",
     "operational_space_impedance": "the motors' and links' static friction hold the push "
                                    "82-87 % short of f / K_d",
 }
