@@ -58,6 +58,8 @@ def test_the_timeline_plays_at_its_speed_stops_at_the_end_and_refuses_bad_input(
     try:
         r = app.replayer
         assert r.time == r.run.start and not r.playing
+        assert "controller: vdc" in r.title.content  # the law that ran, from the log
+        assert r.run.controller_at(0) == "vdc"
         r._set_speed(2.0)
         r.toggle_play()
         r.advance(0.1)  # 0.1 s of wall time at 2x
