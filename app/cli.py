@@ -28,8 +28,8 @@ import logging
 import sys
 
 from app.cli_options import CommandParser, parse_command_line
-from app.choices import (DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
-                         RENDERING_NAMES)
+from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
+                         DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES, RENDERING_NAMES)
 from controller.errors import VdcError
 
 
@@ -104,6 +104,9 @@ def build_parser() -> CommandParser:
     exp.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING,
                      help="contact and frf: the paper's rendering (eqs. 19, 28; default) or the "
                      "compensated one (app/rendering.py)")
+    exp.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
+                     help="drag, contact and frf: the control law (app/controllers.py, "
+                     "docs/controllers.md; default: the paper's VDC)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
 
@@ -258,6 +261,9 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "
                    "with 'sensor' to use it")
+    p.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
+                   help="the control law (app/controllers.py, docs/controllers.md; default: "
+                   "the paper's VDC)")
     p.add_argument("--foxglove", nargs="?", type=_port, const=8765, default=None, metavar="PORT",
                    help="also stream the loop live to Foxglove (foxglove-sdk's WebSocket server "
                    "on --host, PORT default 8765, 0 = any free port; docs/dashboard.md)")
@@ -301,7 +307,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
               rendering=args.rendering, force_source=args.force_source, token=args.token,
-              recordings=args.recordings, foxglove_port=args.foxglove)
+              recordings=args.recordings, foxglove_port=args.foxglove, controller=args.controller)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment
@@ -313,12 +319,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         if args.rendering != DEFAULT_RENDERING and args.name not in ("contact", "frf"):
             parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
                          "('all' runs both renderings)")
+        if args.controller != DEFAULT_CONTROLLER and args.name not in ("drag", "contact", "frf"):
+            parser.error("--controller applies to 'experiment drag', 'contact' and 'frf' only")
         from controller.errors import InvalidParameter
 
         try:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
-                           rendering=args.rendering)
+                           rendering=args.rendering, controller=args.controller)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

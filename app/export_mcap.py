@@ -47,6 +47,8 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
     writer = foxglove.open_mcap(out, allow_overwrite=overwrite, context=ctx)
     try:
         channels = TickChannels.open(run.fields, ctx)
+        if run.controller_names:  # which control law(s) ran, in order
+            writer.write_metadata("vdc-lab", {"controllers": ",".join(run.controller_names)})
         for k in range(len(rows)):
             ns = nanoseconds(columns["t"][k, 0])
             row = {f: v[k] for f, v in columns.items()}

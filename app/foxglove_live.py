@@ -30,7 +30,7 @@ from controller.errors import InvalidParameter, RefusedCommand
 from controller.validation import finite_number
 
 from app.foxglove_topics import FRAMES, TickChannels, frame_arrays, nanoseconds
-from app.runtime.record import RECORD_FIELDS
+from app.runtime.record import CONTROLLER_INDEX, RECORD_FIELDS
 
 log = logging.getLogger(__name__)
 
@@ -96,8 +96,10 @@ def check_port(port) -> int:
 
 
 def snapshot_row(snap) -> dict[str, np.ndarray]:
-    """The record fields of one snapshot (``SNAPSHOT_FIELDS``), for ``TickChannels``."""
-    return {field: getattr(snap, attr) for field, attr in SNAPSHOT_FIELDS.items()}
+    """The record fields of one snapshot (``SNAPSHOT_FIELDS`` and the law), for ``TickChannels``."""
+    row = {field: getattr(snap, attr) for field, attr in SNAPSHOT_FIELDS.items()}
+    row["controller"] = CONTROLLER_INDEX[snap.controller]  # the record's number for the law
+    return row
 
 
 def snapshot_frames(snap) -> tuple[np.ndarray, np.ndarray]:

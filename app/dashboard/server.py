@@ -26,7 +26,7 @@ import time
 from controller.errors import InvalidParameter
 from controller.validation import finite_number
 
-from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 
 from ._viser_guard import install_message_guard
 from .access import AccessPolicy, access_policy
@@ -310,23 +310,27 @@ class Dashboard:
 
 
 def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDERING,
-                          force_source: str = DEFAULT_FORCE_SOURCE):
+                          force_source: str = DEFAULT_FORCE_SOURCE,
+                          controller: str = DEFAULT_CONTROLLER):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
     defaults, plus real-time scheduling unless ``realtime`` is False, with the
     admittance rendered as ``rendering`` (``app.rendering``) and fed by
-    ``force_source`` at start ("observer", "sensor" or "truth")."""
+    ``force_source`` at start ("observer", "sensor" or "truth"), by law
+    ``controller`` (``app.controllers``)."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
 
-    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source),
+    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source,
+                                                  controller=controller),
                       realtime=RealtimeConfig() if realtime else None)
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
           realtime: bool = True, rendering: str = DEFAULT_RENDERING,
           force_source: str = DEFAULT_FORCE_SOURCE, token: str | None = None,
-          recordings: str | None = None, foxglove_port: int | None = None) -> int:
+          recordings: str | None = None, foxglove_port: int | None = None,
+          controller: str = DEFAULT_CONTROLLER) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -345,6 +349,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
             ``./recordings`` beyond loopback, neither on loopback).
         foxglove_port: also stream the loop to Foxglove on this port
             (``app.foxglove_live``; None: no stream).
+        controller: the control law at start (``app.controllers``; ignored with ``loop``).
     """
     from app.foxglove_live import FoxgloveStream, check_port
     from app.runtime.loop import ControlLoop
@@ -355,7 +360,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
         if foxglove_port == port and port != 0:
             raise InvalidParameter(f"--foxglove {foxglove_port} is the dashboard's --port: "
                                    "give Foxglove another port (default 8765)")
-    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
+    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source, controller))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port, access=access)
     stream = None if foxglove_port is None else FoxgloveStream(loop, host=host, port=foxglove_port)

@@ -379,6 +379,7 @@ class ControlLoop:
             admittance=sim.admittance,
             force_source=sim.force_source,
             rendering=sim.rendering.name,
+            controller=sim.controller_name,
             scenario=sim.scenario,
             obstacle_enabled=bool(sim.plant.obstacle_enabled),
             obstacle_height=float(sim.plant.obstacle_height),

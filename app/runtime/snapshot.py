@@ -12,7 +12,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.model import LINK_NAMES
 
-from app.choices import DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,7 @@ class Snapshot:
     longest_miss_burst: int = 0
     dropped_ticks: int = 0
     rendering: str = DEFAULT_RENDERING
+    controller: str = DEFAULT_CONTROLLER
     dq: np.ndarray | None = None
     phi: np.ndarray | None = None
     tau_t: np.ndarray | None = None
