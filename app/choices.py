@@ -38,5 +38,11 @@ CONTROLLER_NAMES = ("vdc", "vdc_rigid", "torque_feedback_impedance", "position_a
 #: The law a loop runs unless told otherwise: the paper's.
 DEFAULT_CONTROLLER = "vdc"
 
-__all__ = ["CONTROLLER_NAMES", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
+#: The stiffness adaptations ``vdc-lab soak --kf-law`` can run (``app.soak.KF_LAWS``):
+#: the default gains' deflection term behind its dead zone, and the law before
+#: it (eq. 40's velocity term plus the deflection term without dead zone).
+KF_LAWS = ("dead_zone", "eq40")
+DEFAULT_KF_LAW = "dead_zone"
+
+__all__ = ["CONTROLLER_NAMES", "DEFAULT_KF_LAW", "KF_LAWS", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
            "FORCE_SOURCES", "OBSERVER_RECIPES", "RENDERING_NAMES"]

@@ -23,6 +23,7 @@ import sys
 
 from app.choices import (DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
                          RENDERING_NAMES)
+from app.choices import DEFAULT_KF_LAW, KF_LAWS
 from controller.errors import VdcError
 
 
@@ -122,6 +123,9 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--json", default=None, help="also write the report to this JSON file")
     soak.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING,
                       help="how the admittance is rendered (app/rendering.py; default: the paper's)")
+    soak.add_argument("--kf-law", choices=KF_LAWS, default=DEFAULT_KF_LAW,
+                      help="the stiffness adaptation (app.soak.KF_LAWS; eq40: the one before "
+                      "the dead zone, for comparison)")
 
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
                                    "envelope, Monte Carlo spread, throughput"))
@@ -310,12 +314,13 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         run_bench(json_path=args.json, ticks=args.ticks)
         return 0
     if command == "soak":
-        from app.soak import run_soak
+        from app.soak import kf_law_gains, run_soak
 
         from app.runtime import LoopConfig
         from app.simulation import SimulationConfig
 
-        config = LoopConfig(simulation=SimulationConfig(rendering=args.rendering))
+        config = LoopConfig(simulation=SimulationConfig(rendering=args.rendering,
+                                                        gains=kf_law_gains(args.kf_law)))
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json, config=config)
         return 0 if report.ok else 1
     if command in ("replay", "export"):

@@ -25,7 +25,11 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
 * memory growth: resident set size at the end minus after the warm-up (the
   loop's rings are allocated and touched at construction);
 * the adapted parameters against their bounds, checked every 100 ms, and the
-  range of ``k_f_hat / k_f_initial``.
+  range of ``k_f_hat / k_f_initial``;
+* ``k_f_hat`` against the plant's true ``k_f``, every tick and per joint: the
+  lowest and highest ratio, the ratio at the end, whether a joint's estimate
+  touched a bound of its projection, and ``kf_hat_near_truth``: every joint
+  within ``KF_TOLERANCE`` of its true value throughout, no bound touched.
 """
 
 from __future__ import annotations
@@ -35,13 +39,17 @@ import logging
 import os
 import time
 from dataclasses import asdict, dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
 from controller.errors import RefusedCommand, VdcError
-from controller.validation import positive_number
+from controller.hierarchical import VdcGains
+from controller.validation import choice, positive_number
 
+from app.choices import DEFAULT_KF_LAW
+from app.choices import KF_LAWS as KF_LAW_NAMES
 from app.plant import CONTROL_PERIOD
 from app.runtime import ControlLoop, LoopConfig
 
@@ -51,6 +59,24 @@ _CHUNK = 100  # ticks between random events (100 ms)
 _HIST_US = 20_000  # tick-time histogram: 1 us bins up to 20 ms, then one overflow bin
 #: Largest resident-memory growth [MB] after warm-up that ``ok`` accepts.
 MAX_MEMORY_GROWTH_MB = 20.0
+#: Largest relative distance of ``k_f_hat`` from the true ``k_f`` that ``ok`` accepts [-].
+KF_TOLERANCE = 0.15
+#: The adaptation settings of each of ``app.choices.KF_LAWS`` (changes to the
+#: default gains; ``eq40``: the law before the dead zone, lambda = 5 1/s).
+KF_LAWS = MappingProxyType({
+    "dead_zone": MappingProxyType({}),
+    "eq40": MappingProxyType({"kf_velocity_weight": 1.0, "kf_dead_zone": 0.0,
+                              "kf_position_weight": 5.0}),
+})
+
+
+def kf_law_gains(name: str) -> VdcGains | None:
+    """The gains that run stiffness adaptation ``name`` (None: the default gains)."""
+    choice(name, "kf_law", KF_LAW_NAMES)
+    if name == DEFAULT_KF_LAW:
+        return None
+    gains = VdcGains()
+    return gains.replace(adaptation=gains.adaptation.replace(**KF_LAWS[name]))
 
 
 @dataclass
@@ -85,6 +111,13 @@ class SoakReport:
     kf_hat_min_ratio: float = 1.0
     kf_hat_max_ratio: float = 1.0
     adapted_within_bounds: bool = True
+    kf_true_over_nominal: list[float] = field(default_factory=list)
+    kf_hat_true_min: list[float] = field(default_factory=list)
+    kf_hat_true_max: list[float] = field(default_factory=list)
+    kf_hat_true_end: list[float] = field(default_factory=list)
+    kf_bound_touched: list[bool] = field(default_factory=list)
+    kf_hat_worst_error: float = 0.0
+    kf_hat_near_truth: bool = True
 
     @property
     def deadline_misses(self) -> int:
@@ -95,6 +128,7 @@ class SoakReport:
     def ok(self) -> bool:
         return (self.nan_checks_failed == 0 and not self.exceptions
                 and not self.invalid_accepted and self.adapted_within_bounds
+                and self.kf_hat_near_truth
                 and self.memory_growth_mb < MAX_MEMORY_GROWTH_MB)
 
     def summary(self) -> str:
@@ -198,6 +232,9 @@ def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
 def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> SoakReport:
     report = SoakReport()
     kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
+    joints = loop.sim.controller.joints
+    kf_live = joints.kf_hat  # the estimate itself, read between ticks of this thread
+    kf_low, kf_high = kf_live.copy(), kf_live.copy()
     warm_up = min(5_000, ticks_total // 10)  # first chunk boundary at or after this
     hist = np.zeros(_HIST_US + 1, dtype=np.int64)
     drag_until = -1
@@ -229,6 +266,8 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
                 t0 = clock()
                 loop.run_ticks(1)
                 hist[min(int((clock() - t0) * 1e6), _HIST_US)] += 1
+                np.minimum(kf_low, kf_live, out=kf_low)
+                np.maximum(kf_high, kf_live, out=kf_high)
                 report.contact_ticks += loop.sim.meas.in_contact
         except Exception as exc:
             report.exceptions.append(f"t={t_start:.1f}s run_ticks: {type(exc).__name__}: {exc}")
@@ -255,6 +294,7 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
         kf = np.asarray(snap.kf_hat, dtype=float) / kf_initial
         report.kf_hat_min_ratio = float(min(report.kf_hat_min_ratio, kf.min()))
         report.kf_hat_max_ratio = float(max(report.kf_hat_max_ratio, kf.max()))
+    _kf_against_truth(report, loop, kf_low, kf_high)
     report.memory_end_mb = _rss_mb()
     report.memory_growth_mb = report.memory_end_mb - report.memory_start_mb
     report.ticks = int(hist.sum())
@@ -266,6 +306,25 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
     report.tick_max_us = float(np.flatnonzero(hist)[-1]) if cumulative[-1] else 0.0
     report.slow_ticks = int(hist[int(CONTROL_PERIOD * 1e6):].sum())
     return report
+
+
+def _kf_against_truth(report: SoakReport, loop: ControlLoop, kf_low: np.ndarray,
+                      kf_high: np.ndarray) -> None:
+    """The per-joint range of ``k_f_hat / k_f`` and the bounds it touched."""
+    joints = loop.sim.controller.joints
+    truth = np.asarray(loop.sim.plant.joint_stiffness, dtype=float)
+    bounds = joints.kf_bounds
+    nominal = np.asarray(loop.sim.plant.params.joints.joint_stiffness, dtype=float)
+    report.kf_true_over_nominal = [float(v) for v in truth / nominal]
+    report.kf_hat_true_min = [float(v) for v in kf_low / truth]
+    report.kf_hat_true_max = [float(v) for v in kf_high / truth]
+    report.kf_hat_true_end = [float(v) for v in joints.kf_hat / truth]
+    # Touched: within a relative 1e-9 of the bound (the projection stops exactly there).
+    touched = (kf_low <= bounds.lower * (1 + 1e-9)) | (kf_high >= bounds.upper * (1 - 1e-9))
+    report.kf_bound_touched = [bool(v) for v in touched]
+    report.kf_hat_worst_error = float(max(np.max(1.0 - kf_low / truth),
+                                          np.max(kf_high / truth - 1.0), 0.0))
+    report.kf_hat_near_truth = bool(report.kf_hat_worst_error <= KF_TOLERANCE and not touched.any())
 
 
 def fault_context(snap) -> str:

@@ -56,6 +56,16 @@ def project_step(theta_hat, s, rho, lower, upper, dt, out) -> None:
         out[idx] = min(max(p, lower[idx]), upper[idx])
 
 
+@njit(cache=True)
+def dead_zone(e: float, width: float) -> float:
+    """``sign(e) max(|e| - width, 0)``: the error beyond a band of ``width`` (robust adaptation)."""
+    if e > width:
+        return e - width
+    if e < -width:
+        return e + width
+    return 0.0
+
+
 def _same_shape_arrays(shape, arrays) -> bool:
     for a in arrays:
         if type(a) is not np.ndarray or a.shape != shape or a.dtype.char != "d":

@@ -14,9 +14,11 @@ Joint ``i`` (eq. 6): ``tau_t = k_f (phi - q)``, link side
 and the adaptation (40), (41) through the projection function::
 
     s_a  = Y_a^T (dq_r - dq) ,  s_b = Y_b^T (dphi_r - dphi)
-    s_kf = (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_d]     (lambda = 0: eq. 40)
-    e_d  = (phi_r - phi) - (q_r - q)       (deflection error, tau_tid/kf_hat - tau_t/k_f)
-           or, with the torque sensor, tau_t/kf_hat - (phi - q) = (phi - q)(k_f/kf_hat - 1)
+    s_kf = w (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq)] + lambda s_d   (w = 1, lambda = 0: eq. 40)
+    s_d  = LP(delta) dz(LP(tau_t) - kf_hat LP(delta), D) / kf_hat ,  delta = phi - q
+
+(``controller.stiffness_adaptation``; without the torque sensor ``tau_tid``
+stands for ``tau_t``).
 
 Choices the paper leaves open, and the two additions
 ----------------------------------------------------
@@ -50,18 +52,20 @@ Choices the paper leaves open, and the two additions
   derivatives, ``derivative_cutoff_hz``, 25 Hz by default, about 13 ms of
   lag).  ``tau_tid`` itself enters unfiltered.  The ``dkf_hat`` term uses
   the rate of the previous tick; its effect on ``ddphi_r`` is neglected.
-* **k_f adaptation.** With ``lambda = 0`` the law (40) only sees *changes*
-  of the deflection error: for a quasi-static torque its integral is a
-  function of ``tau_tid^2`` and returns to its start when the torque does,
-  so ``kf_hat`` wanders with the load instead of converging.  The term
-  ``lambda e_d`` (the usual "velocity error + lambda position error" of
-  adaptive control) adds the deflection error itself: with ``tau_t ~
-  tau_tid``, ``e_d = tau_tid (1/kf_hat - 1/k_f)`` and ``s_kf`` has the sign
-  of ``k_f - kf_hat`` on every loaded joint.  On a joint that carries no
-  torque the stiffness is unobservable and ``kf_hat`` stays put.  The extra
-  term is not part of the proof of section 4.3 (it breaks the exact
-  cancellation of (57)-(58)); ``kf_hat`` stays bounded by the projection
-  regardless, and ``kf_position_weight = 0`` restores the paper's law.
+* **k_f adaptation.** With ``w = 1, lambda = 0`` (eq. 40) the law only
+  sees *changes* of the deflection error: for a quasi-static torque its
+  integral is a function of ``tau_tid^2`` and returns to its start when the
+  torque does, so ``kf_hat`` does not converge; and around every load cycle
+  whose measured torque lags ``tau_tid`` (motor friction, the differentiator)
+  the same integral gains the loop's area, one sign only, so under ordinary
+  use ``kf_hat`` walks to a bound (measured on the docs' estimation page).
+  The deflection term ``lambda s_d`` compares the torque sensor with
+  ``kf_hat (phi - q)`` directly; behind its dead zone every step it takes
+  moves toward the true ``k_f``, and a joint that carries less torque than
+  the sensors' error bound does not move (``controller.stiffness_adaptation``).
+  Neither it nor ``w < 1`` is part of the proof of section 4.3 (they break
+  the exact cancellation of (57)-(58)); ``kf_hat`` stays bounded by the
+  projection regardless, and ``w = 1, lambda = 0`` restores the paper's law.
 * **sign.** ``sgn(v) = tanh(v / v_s)`` with ``v_s = sign_velocity_scale``
   (0.01 rad/s): a Coulomb feed-forward that switches inside one tick at
   every velocity reversal excites the joint springs and chatters; the smooth
@@ -82,9 +86,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .adaptation import ParameterBounds
+from .adaptation import ParameterBounds, dead_zone
 from .errors import InvalidParameter
 from .state_filter import StateVariableFilter, _f64, state_filter_channel
+from .stiffness_adaptation import N_ROWS as _KF_FILTER_ROWS
+from .stiffness_adaptation import deflection_signal, low_pass_gain
 from .vdc import _shape_error
 
 
@@ -100,7 +106,8 @@ _KF_LOW, _KF_HIGH = 13, 14
 _RHO_A, _RHO_B, _RHO_KF = 15, 17, 20  # 2, 3, 1 columns
 _SIG_A, _SIG_B = 21, 23  # leakage rates of theta_a, theta_b (2, 3 columns)
 _DZ_Q, _DZ_PHI = 26, 27  # dead zones of the link and motor velocity errors
-_N_SETTINGS = 28
+_KF_DZ = 28  # dead zone of the stiffness adaptation's torque error
+_N_SETTINGS = 29
 #: Rows of the packed per-joint state and outputs.
 _KF, _KF_RATE, _Q_R = 0, 1, 2
 _TAU_TID, _PHI_R, _DPHI_R, _DDPHI_R, _TAU = 0, 1, 2, 3, 4
@@ -113,26 +120,17 @@ def _projected(p: float, rate: float, low: float, high: float) -> float:
 
 
 @njit(cache=True)
-def _dead_zone(e: float, width: float) -> float:
-    """``sign(e) max(|e| - width, 0)``: the error beyond a band of ``width``."""
-    if e > width:
-        return e - width
-    if e < -width:
-        return e + width
-    return 0.0
-
-
-@njit(cache=True)
 def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_a, theta_b,
                 theta_a_ref, theta_b_ref, state, out, filt_coef, filt_y, filt_dy, inv_dt, vs, dt,
                 q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor,
-                leak) -> bool:
+                leak, kf_filt, kf_alpha, kf_velocity_weight) -> bool:
     """Eqs. (38)-(41) for every joint, in place (see ``FlexibleJointController.torques``).
 
-    ``settings`` (n, 21) gains, bounds and rates (columns ``_K_VQ`` ...);
+    ``settings`` (n, 29) gains, bounds and rates (columns ``_K_VQ`` ...);
     ``state`` rows ``kf_hat, kf_rate, q_r``; ``out`` rows ``tau_tid, phi_r,
-    dphi_r, ddphi_r, tau``.  ``tau_t`` (measured joint torques) or None
-    selects the form of the deflection error in ``s_kf``.  False (nothing
+    dphi_r, ddphi_r, tau``; ``kf_filt`` the filters of ``s_d``
+    (``controller.stiffness_adaptation``).  ``tau_t`` (measured joint
+    torques) or None (``tau_tid`` instead) is the spring torque ``s_d`` reads.  False (nothing
     written) if an input has the wrong length.
     """
     n = settings.shape[0]
@@ -163,23 +161,20 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
         out[_PHI_R, i], out[_DPHI_R, i], out[_DDPHI_R, i] = phi_r, dphi_r, ddphi_r
         out[_TAU, i] = (yb0 * theta_b[i, 0] + yb1 * theta_b[i, 1] + yb2 * theta_b[i, 2] + t
                         + c[_K_VPHI] * e_phi + c[_K_PPHI] * (phi_r - phi[i]))
-        if tau_t is None:
-            # Deflection error (phi_r - phi) - (q_r - q) = tau_tid/kf_hat - (phi - q).
-            e_defl = phi_r - phi[i] - q_r + q[i]
-        else:
-            # With the joint torque sensor: tau_t/kf_hat - (phi - q), which is
-            # (phi - q)(k_f/kf_hat - 1) exactly.  It equals the form above when
-            # the motor tracks tau_tid, but a torque-tracking error (motor
-            # friction, contact transients) is not mistaken for a stiffness
-            # error: without it kf_hat drifted by 30-40 % during contact.
-            e_defl = tau_t[i] / k - phi[i] + q[i]
+        s_d = 0.0
+        if flexible:
+            # The deflection term, its filters advanced every tick. The torque
+            # sensor's form: a torque-tracking error (motor friction, contact
+            # transients) is not mistaken for a stiffness error.
+            s_d = deflection_signal(kf_filt, i, t if tau_t is None else tau_t[i], phi[i] - q[i],
+                                    k, kf_alpha, c[_KF_DZ])
         # q_r integrates dq_r for the next tick, anchored within q_r_limit of q.
         state[_Q_R, i] = q[i] + min(max(q_r + dt * dq_r[i] - q[i], -q_r_limit), q_r_limit)
         if adapt and adapt_friction:
             # (41) through the projection: s_a = Y_a^T e_q, s_b = Y_b^T e_phi,
             # the errors through their dead zones, minus the leakage
             # sigma (theta - theta_ref) (module docstring).
-            ez_q, ez_phi = _dead_zone(e_q, c[_DZ_Q]), _dead_zone(e_phi, c[_DZ_PHI])
+            ez_q, ez_phi = dead_zone(e_q, c[_DZ_Q]), dead_zone(e_phi, c[_DZ_PHI])
             if measured_regressor:
                 # Friction acts on the measured velocities: a joint held by
                 # the environment (dq ~ 0 while dq_r is not) adapts nothing.
@@ -193,8 +188,8 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
                 theta_b[i, m] = _projected(theta_b[i, m], rate * dt, c[_B_LOW + m], c[_B_HIGH + m])
         if adapt:
             if flexible:
-                # s_kf = (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq) + lambda e_defl]
-                s_kf = (t / k) * (e_phi - e_q + kf_weight * e_defl)
+                # s_kf = w (phi_r - q_r) [(dphi_r - dphi) - (dq_r - dq)] + lambda s_d
+                s_kf = kf_velocity_weight * (t / k) * (e_phi - e_q) + kf_weight * s_d
                 k_new = _projected(k, c[_RHO_KF] * s_kf * dt, c[_KF_LOW], c[_KF_HIGH])
                 state[_KF_RATE, i] = (k_new - k) / dt
                 state[_KF, i] = k_new
@@ -243,6 +238,12 @@ class FlexibleJointController:
         derivative_cutoff_hz: cut-off of the tau_tid differentiator [Hz].
         q_r_limit: clamp of ``|q_r - q|`` [rad].
         kf_position_weight: ``lambda`` of ``s_kf`` [1/s] (0 = eq. 40).
+        kf_velocity_weight: ``w`` of ``s_kf`` [-], >= 0 (1 = eq. 40).
+        kf_dead_zone: ``D`` of ``s_d`` (n,) [N m], >= 0: a bound of the torque
+            sensor's bias, drift and filtered noise plus ``kf_hat`` times the
+            encoders' quantisation (``controller.stiffness_adaptation``).
+        kf_filter_hz: cut-off of the first-order low-pass on the torque and
+            deflection that ``s_d`` reads [Hz], in (0, Nyquist).
         leakage_a, leakage_b: sigma-modification rates of theta_a (n, 2) and
             theta_b (n, 3) [1/s], >= 0 (0 = eq. 41; module docstring).
         theta_a_ref, theta_b_ref: values the leakage pulls toward (default:
@@ -261,7 +262,9 @@ class FlexibleJointController:
                  sign_velocity_scale: float = 0.01, derivative_cutoff_hz: float = 25.0,
                  q_r_limit: float = 0.05, kf_position_weight: float = 0.0,
                  leakage_a=0.0, leakage_b=0.0, theta_a_ref=None, theta_b_ref=None,
-                 dead_zone_q=0.0, dead_zone_phi=0.0, friction_regressor: str = "required") -> None:
+                 dead_zone_q=0.0, dead_zone_phi=0.0, friction_regressor: str = "required",
+                 kf_velocity_weight: float = 1.0, kf_dead_zone=0.0,
+                 kf_filter_hz: float = 3.0) -> None:
         k_vq = np.asarray(k_vq, dtype=float)
         n = self.n = k_vq.shape[0]
         self.k_vq = _vec("k_vq", k_vq, (n,))
@@ -282,6 +285,7 @@ class FlexibleJointController:
         self.leakage_b = _vec("leakage_b", leakage_b, (n, 3))
         self.dead_zone_q = _vec("dead_zone_q", dead_zone_q, (n,))
         self.dead_zone_phi = _vec("dead_zone_phi", dead_zone_phi, (n,))
+        self.kf_dead_zone = _vec("kf_dead_zone", kf_dead_zone, (n,))
         self.theta_a_ref = _vec("theta_a_ref", self.theta_a0 if theta_a_ref is None
                                 else theta_a_ref, (n, 2))
         self.theta_b_ref = _vec("theta_b_ref", self.theta_b0 if theta_b_ref is None
@@ -306,6 +310,13 @@ class FlexibleJointController:
         if not (np.isfinite(kf_position_weight) and kf_position_weight >= 0):
             raise InvalidParameter(f"kf_position_weight must be >= 0, got {kf_position_weight}")
         self.kf_position_weight = float(kf_position_weight)
+        if not (np.isfinite(kf_velocity_weight) and kf_velocity_weight >= 0):
+            raise InvalidParameter(f"kf_velocity_weight must be >= 0, got {kf_velocity_weight}")
+        self.kf_velocity_weight = float(kf_velocity_weight)
+        if not (np.isfinite(kf_filter_hz) and 0 < kf_filter_hz < 0.5 / dt):
+            raise InvalidParameter(f"kf_filter_hz must be in (0, {0.5 / dt:g}) Hz, got {kf_filter_hz}")
+        self._kf_alpha = low_pass_gain(float(kf_filter_hz), float(dt))
+        self._kf_filter = np.zeros((_KF_FILTER_ROWS, n))
         self.dt = float(dt)
         self.flexible = bool(flexible)
         self.sign_velocity_scale = float(sign_velocity_scale)
@@ -324,7 +335,8 @@ class FlexibleJointController:
                                  ("k_pphi", _K_PPHI, 1), ("rho_a", _RHO_A, 2),
                                  ("rho_b", _RHO_B, 3), ("rho_kf", _RHO_KF, 1),
                                  ("leakage_a", _SIG_A, 2), ("leakage_b", _SIG_B, 3),
-                                 ("dead_zone_q", _DZ_Q, 1), ("dead_zone_phi", _DZ_PHI, 1)):
+                                 ("dead_zone_q", _DZ_Q, 1), ("dead_zone_phi", _DZ_PHI, 1),
+                                 ("kf_dead_zone", _KF_DZ, 1)):
             view = table[:, col] if width == 1 else table[:, col:col + width]
             view[...] = getattr(self, name)
             setattr(self, name, view)
@@ -352,6 +364,7 @@ class FlexibleJointController:
                                           self.theta_b_bounds.upper)
             self.kf_hat[:] = np.clip(self.kf0, self.kf_bounds.lower, self.kf_bounds.upper)
         self._kf_rate[:] = 0.0
+        self._kf_filter[:] = 0.0  # primed by the first tick's readings
         self._tau_filter.reset(0.0 if tau_tid0 is None else tau_tid0)
 
     def torques(self, q: np.ndarray, dq: np.ndarray, phi: np.ndarray, dphi: np.ndarray,
@@ -383,7 +396,7 @@ class FlexibleJointController:
             self.theta_b_ref, self._state, self._out, coef, filt_y, filt_dy, inv_dt,
             self.sign_velocity_scale, self.dt, self.q_r_limit, self.kf_position_weight,
             self.flexible, bool(adapt), bool(adapt_friction), self.measured_regressor,
-            1.0 if leak else 0.0,
+            1.0 if leak else 0.0, self._kf_filter, self._kf_alpha, self.kf_velocity_weight,
         ):
             raise _shape_error("torques(q, dq, phi, dphi, dq_r, ddq_r, tau_link[, tau_t])",
                                [a for a in inputs if a is not None], [(self.n,)] * 8)

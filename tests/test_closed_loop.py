@@ -39,7 +39,7 @@ README_RMS_FLEXIBLE_MM = 0.47   # realistic sensing (ideal plant: 0.41)
 README_RMS_RIGID_MM = 3.6       # the same without the flexible-joint terms (ideal: 6.1)
 LIMIT_RMS_FLEXIBLE_MM = 0.52    # seed 0: 0.472 mm (10-20 s)
 MIN_RIGID_OVER_FLEXIBLE = 6.0   # README: 7.6x (ideal plant: 19x)
-README_KF_RATIO = {1: 1.00, 3: 0.92}  # kf_hat / k_f after 60 s, joints 2 and 4
+README_KF_RATIO = {1: 0.98, 3: 0.93}  # kf_hat / k_f after 60 s, joints 2 and 4
 KF_RATIO_TOLERANCE = 0.05
 #: Push statics off f / K_d, the mean over 10-30 s (README: robots 0-4 within 1.0 %).
 PUSH_REL_TOLERANCE = {"ideal": 0.02, "default": 0.02}

@@ -139,11 +139,14 @@ def _joint_reference(c, svf, q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t):
     yb = np.stack([ddphi_r, dphi_r, np.tanh(dphi_r / vs)], axis=1)
     e_phi = dphi_r - dphi
     tau = (yb * tb).sum(axis=1) + tau_tid + c.k_vphi * e_phi + c.k_pphi * (phi_r - phi)
-    e_defl = (phi_r - phi) - (q_r - q) if tau_t is None else tau_t / kf - (phi - q)
+    # s_d one tick after reset: the filters start at this tick's readings.
+    spring, defl = (tau_tid if tau_t is None else tau_t), phi - q
+    e_tau = spring - kf * defl
+    s_d = defl * np.sign(e_tau) * np.maximum(np.abs(e_tau) - c.kf_dead_zone, 0.0) / kf
     a, b, k = c.theta_a_bounds, c.theta_b_bounds, c.kf_bounds
     ta = np.clip(ta + dt * c.rho_a * ya * e_q[:, None], a.lower, a.upper)
     tb = np.clip(tb + dt * c.rho_b * yb * e_phi[:, None], b.lower, b.upper)
-    s_kf = (tau_tid / kf) * (e_phi - e_q + c.kf_position_weight * e_defl)
+    s_kf = c.kf_velocity_weight * (tau_tid / kf) * (e_phi - e_q) + c.kf_position_weight * s_d
     kf_new = np.clip(kf + dt * c.rho_kf * s_kf, k.lower, k.upper) if c.flexible else kf
     q_r_new = q + np.clip(q_r + dt * dq_r - q, -c.q_r_limit, c.q_r_limit)
     return tau, tau_tid, phi_r, ta, tb, kf_new, q_r_new
@@ -167,7 +170,8 @@ def test_joint_kernel_is_eqs_38_to_41_term_by_term(flexible, with_torque_sensor)
         rho_b=np.tile([2.0, 200.0, 100.0], (n, 1)), kf0=np.full(n, 15000.0),
         kf_bounds=ParameterBounds(np.full(n, 8000.0), np.full(n, 24000.0)),
         rho_kf=np.full(n, 3e8), dt=1e-3, flexible=flexible, kf_position_weight=5.0,
-        derivative_cutoff_hz=25.0,
+        derivative_cutoff_hz=25.0, kf_velocity_weight=0.7,
+        kf_dead_zone=np.array([0.0, 0.5, 2.0, 50.0]),  # none, some, some, all of e_tau
     )
     q, tau0 = rng.uniform(-1, 1, n), rng.normal(size=n)
     c.reset(q, tau0)

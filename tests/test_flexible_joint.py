@@ -72,8 +72,15 @@ def test_rigid_mode_commands_the_motor_as_if_phi_were_q():
     np.testing.assert_allclose(ctrl.kf_hat, 0.8 * K_TRUE)
 
 
-def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2):
-    """A flexible joint with a constant load, tracking a sine in joint space."""
+def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2,
+                    sensor_bias=None, sensor_noise=0.0, kf_trace=None):
+    """A flexible joint with a constant load, tracking a sine in joint space.
+
+    With ``sensor_bias`` [N m] the controller reads a torque sensor: the
+    spring torque plus that bias plus white noise of std ``sensor_noise``
+    (seeded); ``kf_trace`` (a list) collects ``kf_hat / K_TRUE`` every tick.
+    """
+    rng = np.random.default_rng(0)
     h, sub = 1e-4, 10
     fvq, fcq, fvm, fcm = 2.5, 1.0, 5.0, 1.5
     q = 0.0
@@ -87,8 +94,10 @@ def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2
         q_d, dq_d, ddq_d = amplitude * np.sin(w * t), amplitude * w * np.cos(w * t), -amplitude * w * w * np.sin(w * t)
         dq_r = dq_d + 10.0 * (q_d - q)  # a position loop in the required velocity, as (19) does
         tau_link = np.array([j_link * ddq_d + load])
+        tau_t = None if sensor_bias is None else np.array(
+            [K_TRUE * (phi - q) + sensor_bias + sensor_noise * rng.normal()])
         tau = ctrl.torques(np.array([q]), np.array([dq]), np.array([phi]), np.array([dphi]),
-                           np.array([dq_r]), np.array([ddq_d]), tau_link)[0]
+                           np.array([dq_r]), np.array([ddq_d]), tau_link, tau_t=tau_t)[0]
         for _ in range(sub):
             tau_t = K_TRUE * (phi - q)
             ddq = (tau_t - load - fvq * dq - fcq * np.tanh(dq / 1e-3)) / j_link
@@ -98,6 +107,8 @@ def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2
             q += h * dq
             phi += h * dphi
         errors.append(q - q_d)
+        if kf_trace is not None:
+            kf_trace.append(ctrl.kf_hat[0] / K_TRUE)
     return np.array(errors)
 
 
@@ -117,11 +128,45 @@ def test_kf_hat_with_the_papers_law_alone_does_not_converge_under_a_constant_loa
     assert abs(ctrl.kf_hat[0] - 0.8 * K_TRUE) < 0.02 * K_TRUE
 
 
+#: The stiffness adaptation of the default gains (``AdaptationRates``): the
+#: deflection term behind a dead zone sized for a 0.2 N m sensor bias, no eq. 40 term.
+DEAD_ZONE_LAW = dict(kf_velocity_weight=0.0, kf_dead_zone=np.array([0.4]), kf_position_weight=20.0)
+#: The law before it: eq. 40's velocity term plus the deflection term, no dead zone.
+EQ40_LAW = dict(kf_velocity_weight=1.0, kf_dead_zone=np.array([0.0]), kf_position_weight=5.0)
+
+
+def test_kf_hat_behind_its_dead_zone_converges_from_minus_20_percent_with_a_biased_noisy_sensor():
+    trace = []
+    _simulate_joint(_controller(kf0=0.8 * K_TRUE, **DEAD_ZONE_LAW), 20.0, sensor_bias=0.2,
+                    sensor_noise=0.05, kf_trace=trace)
+    trace = np.array(trace)
+    # The bound of controller.stiffness_adaptation: within 2 D / |tau| = 4 % of k_f
+    # under the 20 N m load; here 0.99 after 20 s.
+    assert abs(trace[-1] - 1.0) < 0.015
+    # Every step was toward the truth: no step down, and never past it.
+    assert np.all(np.diff(trace) >= -1e-12)
+    assert trace.max() <= 1.0 + 1e-3
+
+
+def test_kf_hat_at_the_truth_holds_still_under_motion_a_light_load_and_a_biased_sensor():
+    # A 0.5 rad sine under a 5 N m load, the sensor 0.2 N m low: eq. 40's term
+    # (the lag of the measured torque behind tau_tid) and the undead-zoned
+    # deflection term (the bias) walk the estimate off the truth; behind the
+    # dead zone it does not move.
+    kw = dict(load=5.0, amplitude=0.5, sensor_bias=-0.2, sensor_noise=0.05)
+    eq40, dead_zone = [], []
+    _simulate_joint(_controller(**EQ40_LAW), 20.0, kf_trace=eq40, **kw)
+    _simulate_joint(_controller(**DEAD_ZONE_LAW), 20.0, kf_trace=dead_zone, **kw)
+    assert np.max(np.abs(np.array(eq40) - 1.0)) > 0.01
+    assert np.max(np.abs(np.array(dead_zone) - 1.0)) < 1e-9
+
+
 @pytest.mark.parametrize(
     "field, value",
     [("k_vq", np.array([-1.0])), ("k_vphi", np.array([np.nan])), ("k_pphi", np.zeros(3)),
      ("kf0", np.array([0.0])), ("rho_b", -np.ones((1, 3))), ("dt", 0.0),
-     ("sign_velocity_scale", 0.0), ("q_r_limit", -1.0), ("kf_position_weight", np.inf)],
+     ("sign_velocity_scale", 0.0), ("q_r_limit", -1.0), ("kf_position_weight", np.inf),
+     ("kf_velocity_weight", -1.0), ("kf_dead_zone", np.array([-0.1])), ("kf_filter_hz", 600.0)],
 )
 def test_bad_joint_settings_are_refused(field, value):
     with pytest.raises(VdcError, match=field):

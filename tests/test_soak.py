@@ -10,10 +10,11 @@ from __future__ import annotations
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 
 from app.cli import main
-from app.soak import MAX_MEMORY_GROWTH_MB, run_soak
+from app.soak import KF_TOLERANCE, MAX_MEMORY_GROWTH_MB, run_soak
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +56,21 @@ def test_the_adapted_parameters_stay_within_their_bounds(soak):
     assert report.adapted_within_bounds
     # k_f_hat is bounded to kf_nominal * (1 -/+ 0.5) (PriorsAndBounds.kf_bound_fraction).
     assert 0.5 - 1e-9 <= report.kf_hat_min_ratio <= report.kf_hat_max_ratio <= 1.5 + 1e-9
+
+
+def test_kf_hat_stays_near_the_true_stiffness_and_never_moves_away_from_it(soak):
+    report, _ = soak
+    # Random use gives the stiffness adaptation little to learn from; what it
+    # must not do is learn the wrong thing. kf_hat starts at the nominal k_f,
+    # which is the true one times 1 / kf_true_over_nominal.
+    start_error = np.abs(1.0 / np.array(report.kf_true_over_nominal) - 1.0)
+    worst = np.maximum(1.0 - np.array(report.kf_hat_true_min),
+                       np.array(report.kf_hat_true_max) - 1.0)
+    print(f"\nkf_hat / k_f, worst per joint: {np.round(worst, 4)} (start {np.round(start_error, 4)})")
+    assert np.all(worst <= start_error + 0.005)
+    assert report.kf_hat_worst_error <= KF_TOLERANCE
+    assert not any(report.kf_bound_touched)
+    assert report.kf_hat_near_truth
 
 
 def test_memory_does_not_grow(soak):

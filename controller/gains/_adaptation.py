@@ -29,8 +29,19 @@ class AdaptationRates(SettingsGroup):
             chased the spring transients in contact and the arm chattered at
             ~40 Hz.
         rho_kf: gain of ``kf_hat`` (eq. 41) [N m/rad per s and unit of s_kf].
-        kf_position_weight: ``lambda`` [1/s] of the deflection-error term
-            of ``s_kf`` (``controller.flexible_joint``; 0 = eq. 40).
+        kf_position_weight: ``lambda`` [1/s] of the deflection term of
+            ``s_kf`` (``controller.flexible_joint``; 0 = eq. 40).
+        kf_velocity_weight: ``w`` [-] of eq. 40's velocity-error term of
+            ``s_kf`` (1 = the paper's). Off by default: its integral gains
+            the area of every load cycle in which the measured torque lags
+            ``tau_tid``, and drove ``kf_hat`` to its bounds under random use.
+        kf_dead_zone: ``D`` of the deflection term (7,) [N m]: a bound of
+            what the torque sensor and encoders get wrong independently of
+            ``k_f`` (``controller.stiffness_adaptation``). The default adds
+            the assumed sensor's bias bound 0.2, three times its drift 0.02,
+            five times its noise 0.05 after the 3 Hz filter, and the encoder
+            quantisation times ``k_f`` (half a link and half a motor step:
+            0.08 N m on joints 1-4, 0.035 on 5-7), rounded up.
         leakage_a, leakage_b: sigma-modification rates pulling theta_a (2,)
             and theta_b (3,) toward their priors [1/s] (0 = eq. 41); the
             link-side one keeps the friction estimates from drifting in long
@@ -44,16 +55,19 @@ class AdaptationRates(SettingsGroup):
     _NAMESPACE = "adaptation"
     _ARRAYS = {"rho_a": ((2,), 0.0, False), "rho_b": ((3,), 0.0, False),
                "leakage_a": ((2,), 0.0, False), "leakage_b": ((3,), 0.0, False),
-               "dead_zone_q": ((N,), 0.0, False), "dead_zone_phi": ((N,), 0.0, False)}
+               "dead_zone_q": ((N,), 0.0, False), "dead_zone_phi": ((N,), 0.0, False),
+               "kf_dead_zone": ((N,), 0.0, False)}
     _NUMBERS = {"rho_link": (0.0, False), "rho_object": (0.0, False), "rho_kf": (0.0, False),
-                "kf_position_weight": (0.0, False)}
+                "kf_position_weight": (0.0, False), "kf_velocity_weight": (0.0, False)}
 
     rho_link: float = 0.5
     rho_object: float = 0.5
     rho_a: np.ndarray = default_array([200.0, 100.0])
     rho_b: np.ndarray = default_array([0.2, 20.0, 10.0])
     rho_kf: float = 3e8
-    kf_position_weight: float = 5.0
+    kf_position_weight: float = 20.0
+    kf_velocity_weight: float = 0.0
+    kf_dead_zone: np.ndarray = default_array([0.4] * 4 + [0.35] * 3)
     leakage_a: np.ndarray = default_array([0.2, 0.2])
     leakage_b: np.ndarray = default_array([0.0, 0.0, 0.0])
     dead_zone_q: np.ndarray = default_array([0.0] * N)

@@ -13,7 +13,8 @@ NYQUIST_HZ = 500.0
 #: ``wrench_cutoff_hz`` when it is not set [Hz].
 DEFAULT_WRENCH_CUTOFF_HZ = 10.0
 _CUTOFFS = ("tau_derivative_cutoff_hz", "required_acceleration_cutoff_hz",
-            "measured_acceleration_cutoff_hz", "task_acceleration_cutoff_hz", "wrench_cutoff_hz")
+            "measured_acceleration_cutoff_hz", "task_acceleration_cutoff_hz", "wrench_cutoff_hz",
+            "kf_deflection_cutoff_hz")
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +47,10 @@ class FilterSettings(SettingsGroup):
             encoder reaches the motors as tick-to-tick torque steps.  The
             paper's own estimate is low-passed (3 Hz on the joint torques,
             section 5.1).
+        kf_deflection_cutoff_hz: cut-off of the first-order low-pass on the
+            measured joint torque and deflection that the stiffness
+            adaptation compares [Hz] (``controller.stiffness_adaptation``; the
+            paper filters its joint torques at 3 Hz, section 5.1).
         admittance_blend_time: duration of bumpless admittance changes [s], >= 0.
     """
 
@@ -54,7 +59,7 @@ class FilterSettings(SettingsGroup):
                 "required_acceleration_cutoff_hz": (0.0, True),
                 "measured_acceleration_cutoff_hz": (0.0, True),
                 "task_acceleration_cutoff_hz": (0.0, True), "wrench_cutoff_hz": (0.0, False),
-                "admittance_blend_time": (0.0, False)}
+                "admittance_blend_time": (0.0, False), "kf_deflection_cutoff_hz": (0.0, True)}
     _UNSET_ALLOWED = frozenset({"wrench_cutoff_hz"})
 
     sign_velocity_scale: float = 0.01
@@ -65,6 +70,7 @@ class FilterSettings(SettingsGroup):
     task_acceleration_filter_order: int = 3
     wrench_cutoff_hz: float | None = None
     admittance_blend_time: float = 0.08
+    kf_deflection_cutoff_hz: float = 3.0
 
     @property
     def effective_wrench_cutoff_hz(self) -> float:
