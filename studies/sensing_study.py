@@ -16,6 +16,13 @@ sensing), the numbers the README's "Realistic sensing" section quotes:
   would put at {E} (``pinv(J^T) (tau_f,true - tau_f,model)`` through the
   observer's own first-order lag), both as % of the peak.  When the two
   agree, the friction mismatch is the error.
+* ``static_friction``: the same two runs, the friction mismatch split by the
+  ticks at which each joint's link friction held it still (the plant's
+  friction constraint in its static zone, ``Gen3Plant.link_friction_sticking``)
+  and those at which it slid: the observer's error with only the static part
+  taken off (what knowing the friction at rest would leave), with only the
+  sliding part taken off (what a perfect model of the friction in motion
+  would leave), and each joint's fraction of ticks held.
 * ``link_stribeck``: the plant with a Stribeck excess (``friction.link_stribeck``)
   of 0.5 / 0.3 N m on the link side too: torque steps in the drag, and the paper recipe's identified
   viscous friction.
@@ -96,8 +103,9 @@ def wrench_filter(seed: int = 0) -> dict:
 
 
 def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
-            axes=tuple(enumerate(estimation6.AXES))) -> dict:
-    """Step ``sim``; the observer's error and the unmodelled-friction wrench."""
+            axes=tuple(enumerate(estimation6.AXES)), split_static: bool = False) -> dict:
+    """Step ``sim``; the observer's error and the unmodelled-friction wrench
+    (with ``split_static``, also its part from the joints friction held still)."""
     from scipy.signal import lfilter
 
     arm, fr = sim.observer.arm, sim.observer.friction
@@ -105,6 +113,7 @@ def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
     inv_vs = 1.0 / np.broadcast_to(np.asarray(fr.smoothing_velocity, dtype=float), (7,))
     n = int(round(duration / sim.plant.dt))
     err, mismatch, truth = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6))
+    static, held = np.zeros((n, 6)), np.zeros((n, 7), dtype=bool)
     t0 = sim.meas.t
     for k in range(n):
         t = sim.meas.t - t0
@@ -115,20 +124,32 @@ def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
         model = fr.viscous * meas.dq + fr.coulomb * smoothed_sign(meas.dq, inv_vs, fr.sign_shape)
         jac = pin.computeFrameJacobian(arm.model, data, meas.q, arm.tool_frame_id,
                                        pin.LOCAL_WORLD_ALIGNED)
-        mismatch[k] = np.linalg.pinv(jac.T) @ (model - true_friction)
+        to_e = np.linalg.pinv(jac.T)
+        mismatch[k] = to_e @ (model - true_friction)
+        if split_static:
+            held[k] = sim.plant.link_friction_sticking()
+            static[k] = to_e @ np.where(held[k], model - true_friction, 0.0)
         err[k] = sim.f_est - meas.f_ext_true
         truth[k] = meas.f_ext_true
     # The observer sees any torque through its first-order lag at K_I.
     a = np.exp(-sim.observer.params.gain * sim.plant.dt)
     mismatch = lfilter([1.0 - a], [1.0, -a], mismatch, axis=0)
+    static = lfilter([1.0 - a], [1.0, -a], static, axis=0)
     cols = [k for k, _ in axes]
     peak = np.abs(truth[:, cols]).max(axis=0)
     pct = lambda x: (100.0 * np.sqrt(np.mean(x[:, cols]**2, axis=0)) / peak).round(2).tolist()  # noqa: E731
-    return {"axes": [name for _, name in axes], "observer_error_rms_pct": pct(err),
-            "friction_mismatch_rms_pct": pct(mismatch), "rest_rms_pct": pct(err - mismatch)}
+    out = {"axes": [name for _, name in axes], "observer_error_rms_pct": pct(err),
+           "friction_mismatch_rms_pct": pct(mismatch), "rest_rms_pct": pct(err - mismatch)}
+    if split_static:
+        out.update({"static_friction_rms_pct": pct(static),
+                    "sliding_friction_rms_pct": pct(mismatch - static),
+                    "without_static_rms_pct": pct(err - static),
+                    "without_sliding_rms_pct": pct(err - (mismatch - static)),
+                    "held_tick_fraction": held.mean(axis=0).round(3).tolist()})
+    return out
 
 
-def friction_budget(seed: int = 0) -> dict:
+def friction_budget(seed: int = 0, split_static: bool = False) -> dict:
     from app.experiments import estimation
     from app.simulation import table1_admittance
 
@@ -136,7 +157,7 @@ def friction_budget(seed: int = 0) -> dict:
     cutoff = FilterSettings().wrench_cutoff_hz
     six = _six_axis(plant, _gains(plant, cutoff), source="truth")
     out = {"six_axis_truth_fed": _budget(six, estimation6.Multisine.random(seed, SIX_AXIS_S).value,
-                                         SIX_AXIS_S)}
+                                         SIX_AXIS_S, split_static=split_static)}
     # Table 2's protocol as the experiment runs it (observer-fed).
     sim = Simulation(SimulationConfig(plant=plant, gains=_gains(plant, cutoff),
                                       admittance=table1_admittance()))
@@ -149,8 +170,13 @@ def friction_budget(seed: int = 0) -> dict:
             state["rot"] = True
 
     out["table2"] = _budget(sim, lambda t: human_wrench(bumps, t), duration, on_tick,
-                            axes=tuple((k, name) for name, k in estimation.AXES.items()))
+                            axes=tuple((k, name) for name, k in estimation.AXES.items()),
+                            split_static=split_static)
     return out
+
+
+def static_friction(seed: int = 0) -> dict:
+    return friction_budget(seed, split_static=True)
 
 
 def link_stribeck(seed: int = 0) -> dict:
@@ -172,7 +198,8 @@ def link_stribeck(seed: int = 0) -> dict:
 
 #: The studies by name (``--only``), in the order they run.
 STUDIES = {"drive_velocity": drive_velocity, "wrench_filter": wrench_filter,
-           "friction_budget": friction_budget, "link_stribeck": link_stribeck}
+           "friction_budget": friction_budget, "link_stribeck": link_stribeck,
+           "static_friction": static_friction}
 
 
 def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict:

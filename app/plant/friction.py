@@ -62,6 +62,22 @@ def dof_friction_torque(model: mujoco.MjModel, data: mujoco.MjData, dofs: np.nda
     return -force[dofs]
 
 
+def dof_friction_sticking(data: mujoco.MjData, dofs: np.ndarray) -> np.ndarray:
+    """Whether each of ``dofs`` was held by static friction in MuJoCo's last step (bool).
+
+    A ``frictionloss`` constraint row is in its quadratic zone while it holds
+    the dof (the force below the Coulomb level, what static friction does) and
+    in a linear one while the dof slides (the force at the level);
+    ``efc_state`` says which. A dof with no friction row is not held.
+    """
+    n = data.nefc
+    rows = np.flatnonzero((data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+                          & (data.efc_state[:n] == mujoco.mjtConstraintState.mjCNSTRSTATE_QUADRATIC))
+    held = np.zeros(data.qvel.shape[0], dtype=bool)
+    held[data.efc_id[rows]] = True
+    return held[dofs]
+
+
 class StribeckLoadFriction:
     """The per-tick friction update of one plant (see the module docstring).
 

@@ -38,7 +38,7 @@ from .build import (
     stiffest_mode,
 )
 from .contact import ObstacleSettings
-from .friction import StribeckLoadFriction, dof_friction_torque
+from .friction import StribeckLoadFriction, dof_friction_sticking, dof_friction_torque
 from .kernels import all_finite, apply_inputs, read_sensors
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
 from .sensor_models import RealisticSensors
@@ -395,6 +395,13 @@ class Gen3Plant:
         of eq. 8 stands for, static friction included. Ground truth for
         studies (``vdc-lab study robustness``); no sensor reports it."""
         return dof_friction_torque(self.model, self.data, self.q_dofadr)
+
+    def link_friction_sticking(self) -> np.ndarray:
+        """Whether each joint's link-side friction held it still in the last
+        physics step (7,) bool: static friction carrying part of the torque,
+        which no joint torque sensor tells apart from an external one. Ground
+        truth for studies (``vdc-lab study sensing``)."""
+        return dof_friction_sticking(self.data, self.q_dofadr)
 
     def rigid_mass_matrix(self) -> np.ndarray:
         """The 7x7 link block of the plant's full mass matrix [kg m^2] at the

@@ -26,6 +26,7 @@ from sphinx.util.docutils import SphinxDirective
 
 from app.experiments import report, report_sections
 
+import vdc_estimate_tables as estimates
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
 
@@ -130,6 +131,18 @@ TABLES: dict[str, Table] = {
     "sensing-friction-table2": Table((f"{REPORT}/sensing/sensing_study.json",),
                                      "uv run vdc-lab study sensing --out static/report/sensing --seed 0",
                                      lambda s: study.sensing_friction_budget(s, "table2")),
+    "kf-soak": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS.json "
+        "(S = 0, 1, 2)", estimates.kf_soak),
+    "kf-drift": Table((f"{REPORT}/soak_kf/drift_eq40_seed0.json",),
+                      "uv run python -m benchmarks.kf_drift --minutes 2 --seed 0 --kf-law eq40 "
+                      "--json static/report/soak_kf/drift_eq40_seed0.json", estimates.kf_drift),
+    **{f"static-friction-{name}": Table(
+        (f"{REPORT}/sensing/sensing_study.json",),
+        "uv run vdc-lab study sensing --out static/report/sensing --seed 0 --only static_friction",
+        lambda s, run=run: estimates.static_friction(s, run))
+       for name, run in (("table2", "table2"), ("six-axis", "six_axis_truth_fed"))},
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
                              "static/report/frf_compensated", study.given_force_read),

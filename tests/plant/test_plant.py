@@ -187,3 +187,21 @@ def test_bad_step_input_raises_and_leaves_the_plant_unchanged():
     a, b = plant.step(tau, np.ones(6)), twin.step(tau, np.ones(6))
     for name in ("q", "phi", "tau_t", "ft_wrench", "tool_position"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_link_friction_reports_the_joints_it_holds_at_rest_and_not_one_that_slides():
+    plant = Gen3Plant(plant_parameters(RICH_FRICTION, NO_MODEL_ERROR, QUIET))
+    plant.reset()
+    tau = plant.gravity_torque()
+    for _ in range(200):
+        plant.step(tau)
+    held_at_rest = plant.link_friction_sticking()
+    # 4 N m more on motor 7 than its friction (0.6 link + 0.8 motor + Stribeck) can hold.
+    push = tau.copy()
+    push[6] += 4.0
+    for _ in range(100):
+        meas = plant.step(push)
+    held = plant.link_friction_sticking()
+    assert held_at_rest.all()
+    assert abs(meas.dq[6]) > 0.05 and not held[6]
+    assert held[:6].sum() >= 4  # the rest of the arm barely feels it

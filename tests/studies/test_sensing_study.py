@@ -18,4 +18,5 @@ def test_the_cli_refuses_an_unknown_study_with_a_message(tmp_path, capsys):
         main(["study", "sensing", "--out", str(tmp_path), "--only", "telepathy"])
     assert exc.value.code == 2
     assert "unknown studies ['telepathy']" in capsys.readouterr().err
-    assert set(STUDIES) == {"drive_velocity", "wrench_filter", "friction_budget", "link_stribeck"}
+    assert set(STUDIES) == {"drive_velocity", "wrench_filter", "friction_budget", "link_stribeck",
+                            "static_friction"}

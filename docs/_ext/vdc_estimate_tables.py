@@ -1,0 +1,59 @@
+"""Tables of the estimates in use: the joint stiffness over soaks, where its steps came
+from, and the static friction the observer cannot see. Rendered from their JSON files.
+
+Each function takes the loaded files and returns Markdown lines;
+``vdc_tables.TABLES`` names the files and the command.
+"""
+
+from __future__ import annotations
+
+
+def kf_soak(*runs: dict) -> list[str]:
+    """`vdc-lab soak --json`: per joint, k_f_hat / k_f over each run (lowest-highest, end)."""
+    names = [f"seed {i}" for i in range(len(runs))]
+    lines = ["| joint | true k_f / nominal | " + " | ".join(names) + " | bound touched |",
+             "|---" * (len(runs) + 3) + "|"]
+    for j, truth in enumerate(runs[0]["kf_true_over_nominal"]):
+        cells = [f"{r['kf_hat_true_min'][j]:.3f}-{r['kf_hat_true_max'][j]:.3f} "
+                 f"({r['kf_hat_true_end'][j]:.3f})" for r in runs]
+        touched = any(r["kf_bound_touched"][j] for r in runs)
+        lines.append(f"| {j + 1} | {truth:.3f} | " + " | ".join(cells)
+                     + f" | {'**yes**' if touched else 'no'} |")
+    lines.append("| worst \\|k_f_hat / k_f - 1\\| | | " + " | ".join(
+        f"{100 * r['kf_hat_worst_error']:.1f} %" for r in runs) + " | |")
+    minutes = {round(r["simulated_s"] / 60.0, 2) for r in runs}
+    return lines + ["", f"k_f_hat / k_f over {'/'.join(f'{m:g}' for m in sorted(minutes))} "
+                    "simulated minutes of random use per seed, checked every tick: lowest-highest "
+                    "(at the end); k_f_hat starts at the nominal k_f, the bounds are ±50 % of it."]
+
+
+def kf_drift(run: dict) -> list[str]:
+    """`benchmarks.kf_drift`: per joint, the change of k_f_hat / k_f each term of s_kf asked for."""
+    terms = [("sum_velocity", "eq. 40's velocity term"),
+             ("sum_deflection_stiffness", "deflection term: the stiffness error"),
+             ("sum_deflection_sensors", "deflection term: the sensors' errors")]
+    terms = [(k, label) for k, label in terms if k in run]
+    lines = ["| joint | start | end | " + " | ".join(label for _, label in terms) + " |",
+             "|---" * (len(terms) + 3) + "|"]
+    for j, start in enumerate(run["kf_start_over_true"]):
+        lines.append(f"| {j + 1} | {start:.3f} | {run['kf_end_over_true'][j]:.3f} | "
+                     + " | ".join(f"{run[k][j]:+.3f}" for k, _ in terms) + " |")
+    return lines + ["", f"k_f_hat / k_f, and the sum of what each term asked for (before the "
+                    f"projection), over {run['minutes']:g} simulated minutes of the soak's random "
+                    f"use, seed {run['seed']}, law `{run['kf_law']}`."]
+
+
+def static_friction(study: dict, which: str) -> list[str]:
+    """`vdc-lab study sensing --only static_friction`: the friction mismatch split by held/sliding."""
+    b = study["static_friction"][which]
+    lines = ["| | " + " | ".join(b["axes"]) + " |", "|---" * (len(b["axes"]) + 1) + "|"]
+    for key, label in (("observer_error_rms_pct", "observer error"),
+                       ("friction_mismatch_rms_pct", "unmodelled friction alone"),
+                       ("static_friction_rms_pct", "its part while a joint is held still"),
+                       ("sliding_friction_rms_pct", "its part while the joints slide"),
+                       ("without_static_rms_pct", "error without the held part"),
+                       ("without_sliding_rms_pct", "error without the sliding part")):
+        lines.append(f"| {label} | " + " | ".join(f"{v:.2f}" for v in b[key]) + " |")
+    held = ", ".join(f"{100 * v:.0f}" for v in b["held_tick_fraction"])
+    return lines + ["", f"RMS error in % of the peak. Share of ticks each joint (1-7) was held "
+                    f"by its link friction: {held} %."]
