@@ -132,9 +132,9 @@ TABLES: dict[str, Table] = {
                                      "uv run vdc-lab study sensing --out static/report/sensing --seed 0",
                                      lambda s: study.sensing_friction_budget(s, "table2")),
     "kf-soak": Table(
-        tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(2)),
+        tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(3)),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS.json "
-        "(S = 0, 1)", estimates.kf_soak),
+        "(S = 0, 1, 2)", estimates.kf_soak),
     "kf-drift": Table((f"{REPORT}/soak_kf/drift_eq40_seed0.json",),
                       "uv run python -m benchmarks.kf_drift --minutes 2 --seed 0 --kf-law eq40 "
                       "--json static/report/soak_kf/drift_eq40_seed0.json", estimates.kf_drift),
