@@ -30,6 +30,7 @@ from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 
+from app.controller_switch import start_from_current_state
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
 from app.envelope_assets import envelope_measured_for, measured_envelope
@@ -219,12 +220,9 @@ class Simulation:
         self._wrench_cutoff_hz = gains.filters.effective_wrench_cutoff_hz
         self._refuse(config.admittance, config.force_source)
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
-        if config.controller not in ("vdc", "vdc_rigid"):
-            raise InvalidParameter(f"controller {config.controller!r} is not built yet; "
-                                   f"valid: 'vdc', 'vdc_rigid'")
-        self.controller = AdmittanceVdcController(
-            self.arm, gains, admittance, flexible=config.controller == "vdc"
-        )
+        self.gains = gains
+        self.controller = self.build_controller(config.controller, admittance)
+        self.controller_name = config.controller
         self.admittance = admittance
         self.force_source = config.force_source
         self.scenario = config.scenario
@@ -263,6 +261,36 @@ class Simulation:
         gravity = pin.computeGeneralizedGravity(self._obs_model, self._obs_data, meas.q)
         self.torque_offset = readings.mean(axis=0) - gravity
         return meas
+
+    def build_controller(self, name: str, admittance: AdmittanceParameters | None = None):
+        """A new control law ``name`` (one of ``app.choices.CONTROLLER_NAMES``)
+        on this loop's model and gains, rendering ``admittance`` (default: the
+        current one, in this loop's rendering), not yet started (``reset``).
+        Changes nothing here; raises ``InvalidParameter`` for a name that is
+        not a law, ``RefusedCommand`` if the law cannot render the admittance."""
+        choice(name, "controller", CONTROLLER_NAMES)
+        if name not in ("vdc", "vdc_rigid"):
+            raise InvalidParameter(f"controller {name!r} is not built yet; "
+                                   f"valid: 'vdc', 'vdc_rigid'")
+        admittance = self.admittance if admittance is None else admittance
+        return AdmittanceVdcController(self.arm, self.gains, admittance, flexible=name == "vdc")
+
+    def set_controller(self, name: str, law=None) -> None:
+        """Run the control law ``name`` from the next tick on, started from
+        the current state (``app.controller_switch.start_from_current_state``).
+
+        ``law`` is one ``build_controller(name)`` made for the current
+        admittance (the dashboard builds it outside the 1 kHz thread); None
+        builds it here. Refused (``InvalidParameter``, ``RefusedCommand``)
+        before anything changes: the running law keeps running.
+        """
+        if law is None:
+            if name == self.controller_name:
+                return  # already running: its estimates stay
+            law = self.build_controller(name)
+        start_from_current_state(law, self.controller, self.meas, self.x_d)
+        self.controller = law
+        self.controller_name = name
 
     def set_scenario(self, scenario: str) -> None:
         """Switch to ``scenario`` (one of ``SCENARIOS``) from now on."""

@@ -150,6 +150,26 @@ class ControlLoop:
         self.sim.check_force_source(source)  # refused in the caller's thread, like set_admittance
         self._post(lambda: self.sim.set_force_source(source))
 
+    def set_controller(self, name: str) -> None:
+        """Run the control law ``name`` (``app.choices.CONTROLLER_NAMES``) from
+        the current state on (``Simulation.set_controller``).
+
+        The law is built here, in the caller's thread (tens of ms, far more
+        than a tick), and refused here (``InvalidParameter``, ``RefusedCommand``)
+        with the running law untouched; the control thread only starts it
+        between two ticks. An admittance posted in between is rendered by a
+        law built again for it.
+        """
+        sim = self.sim
+        admittance = sim.admittance
+        law = sim.build_controller(name, admittance)
+
+        def apply() -> None:
+            fresh = law if sim.admittance is admittance else sim.build_controller(name)
+            sim.set_controller(name, fresh)
+
+        self._post(apply)
+
     def set_scenario(self, scenario: str) -> None:
         choice(scenario, "scenario", SCENARIOS)
         self._post(lambda: self.sim.set_scenario(scenario))
@@ -340,6 +360,7 @@ class ControlLoop:
             admittance=sim.admittance,
             force_source=sim.force_source,
             rendering=sim.rendering.name,
+            controller=sim.controller_name,
             scenario=sim.scenario,
             obstacle_enabled=bool(sim.plant.obstacle_enabled),
             obstacle_height=float(sim.plant.obstacle_height),

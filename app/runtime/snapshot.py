@@ -12,7 +12,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.model import LINK_NAMES
 
-from app.choices import DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
 
 @dataclass(frozen=True)
@@ -23,7 +23,8 @@ class Snapshot:
     ``link_poses`` are the simulated arm's link frames (4x4, world), i.e.
     where the robot is, even while a sensor fault corrupts ``q``.
     ``fault`` is the reason of the current fault hold, None while running.
-    ``rendering`` names how the admittance is rendered (``app.rendering``).
+    ``rendering`` names how the admittance is rendered (``app.rendering``),
+    ``controller`` the control law running (``app.choices.CONTROLLER_NAMES``).
     """
 
     t: float
@@ -59,6 +60,7 @@ class Snapshot:
     longest_miss_burst: int = 0
     dropped_ticks: int = 0
     rendering: str = DEFAULT_RENDERING
+    controller: str = DEFAULT_CONTROLLER
 
 
 class LinkPoses:
