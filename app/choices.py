@@ -38,5 +38,12 @@ CONTROLLER_NAMES = ("vdc", "vdc_rigid", "torque_feedback_impedance", "position_a
 #: The law a loop runs unless told otherwise: the paper's.
 DEFAULT_CONTROLLER = "vdc"
 
-__all__ = ["CONTROLLER_NAMES", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
+#: The law and rendering the dashboard (``vdc-lab``) opens on: those whose
+#: measured frequency response is closest to what the sliders say, within
+#: their envelope (``app.experiments.rendering_match``; docs/dashboard.md,
+#: "Defaults"). The experiments keep the paper's (``DEFAULT_RENDERING``).
+DASHBOARD_CONTROLLER = "vdc"
+DASHBOARD_RENDERING = "compensated"
+
+__all__ = ["CONTROLLER_NAMES", "DASHBOARD_CONTROLLER", "DASHBOARD_RENDERING", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
            "FORCE_SOURCES", "OBSERVER_RECIPES", "RENDERING_NAMES"]

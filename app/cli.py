@@ -21,7 +21,7 @@ import argparse
 import logging
 import sys
 
-from app.choices import (DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
+from app.choices import (DASHBOARD_RENDERING, DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES,
                          RENDERING_NAMES)
 from controller.errors import VdcError
 
@@ -235,9 +235,10 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
-    p.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING,
-                   help="how the admittance is rendered: the paper's (eqs. 19, 28; default) or "
-                   "the compensated one (app/rendering.py)")
+    p.add_argument("--rendering", choices=RENDERING_NAMES, default=DASHBOARD_RENDERING,
+                   help="how the admittance is rendered: the compensated one (app/rendering.py; "
+                   "the dashboard's default, closest to the sliders, docs/dashboard.md) or the "
+                   "paper's (eqs. 19, 28)")
     p.add_argument("--force-source", choices=FORCE_SOURCES, default=DEFAULT_FORCE_SOURCE,
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "

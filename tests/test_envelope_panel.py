@@ -98,7 +98,7 @@ def test_a_value_refused_by_another_rule_leaves_the_envelope_note_alone(dash):
 
 def test_without_an_envelope_the_folder_says_the_hand_set_limits_apply(dash):
     panel = EnvelopePanel(dash.server.gui, None, dash.loop.snapshot().admittance)
-    assert panel.image is None and "No measured envelope" in panel.note.content
+    assert not panel.image.visible and "No measured envelope" in panel.note.content
     panel.show(dash.loop.snapshot().admittance)  # nothing to draw, no error
     panel.stop()
 

@@ -5,15 +5,17 @@ from app.runtime import ControlLoop, LoopConfig
 from app.simulation import SimulationConfig
 
 
-def _snapshot(rendering: str):
-    loop = ControlLoop(LoopConfig(simulation=SimulationConfig(rendering=rendering)))
+def _snapshot(rendering: str, controller: str = "vdc"):
+    loop = ControlLoop(LoopConfig(simulation=SimulationConfig(rendering=rendering,
+                                                              controller=controller)))
     loop.run_ticks(20)
     return loop.snapshot()
 
 
-def test_the_status_line_names_the_compensated_rendering_and_not_the_default_one():
+def test_the_status_line_names_the_running_controller_and_its_rendering():
     compensated = _snapshot("compensated")
     assert compensated.rendering == "compensated"
-    assert "rendering: **compensated**" in status_markdown(compensated, paused=False)
-    paper = _snapshot("paper")
-    assert "rendering" not in status_markdown(paper, paused=False)
+    text = status_markdown(compensated, paused=False)
+    assert "controller: **vdc** · rendering: **compensated**" in text
+    rigid = _snapshot("paper", "vdc_rigid")
+    assert "controller: **vdc_rigid** · rendering: **paper**" in status_markdown(rigid, paused=False)

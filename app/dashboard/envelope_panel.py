@@ -12,6 +12,7 @@ thread, the publisher or viser's event loop; only the newest request is
 drawn.  matplotlib draws each D_d slice once (it holds the GIL for about
 0.1 s, which the 1 kHz thread feels as late ticks); the points are then
 marked with numpy.  Without an envelope covering the axis the folder says so.
+:meth:`EnvelopePanel.use` changes the envelope when the loop's law changes.
 """
 
 from __future__ import annotations
@@ -107,19 +108,35 @@ class EnvelopePanel:
         self._posted: AdmittanceParameters | None = None
         self._posted_key = None
         self._refused: AdmittanceParameters | None = None
-        self._worker: LatestOnly | None = None
-        self.image = None
         with gui.add_folder("Stability envelope"):
-            if envelope is None or axis not in envelope.axes:
-                self.note = gui.add_markdown(
-                    f"No measured envelope covers {axis} (`assets/envelope.json`, made by "
-                    "`vdc-lab sweep envelope`): the controller's hand-set limits apply.")
-                return
             width, height = MAP_SIZE
             self.image = gui.add_image(np.full((height, width, 3), 255, np.uint8),
-                                       label=f"Measured envelope, {axis} axis", format="png")
-            self.note = gui.add_markdown("Drawing the map...")
+                                       label=f"Measured envelope, {axis} axis", format="png",
+                                       visible=False)
+            self.note = gui.add_markdown("")
         self._worker = LatestOnly("vdc-envelope-map")
+        self.use(envelope, params)
+
+    @property
+    def covered(self) -> bool:
+        """A measured envelope covers the shown axis."""
+        return self.envelope is not None and self.axis in self.envelope.axes
+
+    def use(self, envelope: AdmittanceEnvelope | None, params: AdmittanceParameters,
+            whose: str = "the controller") -> None:
+        """Show ``envelope`` (``whose``: the law it is the envelope of; None:
+        none measured) from now on, with the loop's ``params``: the law changed."""
+        with self._lock:
+            self.envelope = envelope
+            self._slices = {}  # drawn from the old envelope
+            self._posted = self._posted_key = self._refused = None
+        self.image.visible = self.covered
+        if not self.covered:
+            self.note.content = (
+                f"No measured envelope of {whose} covers {self.axis} (`assets/envelope*.json`, "
+                "made by `vdc-lab sweep envelope`): its hand-set limits apply.")
+            return
+        self.note.content = "Drawing the map..."
         self.show(params)
 
     def _key(self, params: AdmittanceParameters) -> tuple:
@@ -128,7 +145,7 @@ class EnvelopePanel:
 
     def show(self, params: AdmittanceParameters) -> None:
         """The loop's posted admittance: redraw if the envelope's view of it changed."""
-        if self._worker is None:
+        if not self.covered:
             return
         key = self._key(params)
         with self._lock:
@@ -139,7 +156,7 @@ class EnvelopePanel:
 
     def refused(self, params: AdmittanceParameters) -> None:
         """The loop refused ``params``: show the envelope's reason, if it is what refused it."""
-        if self._worker is None or self.envelope.verdict(params).accepted:
+        if not self.covered or self.envelope.verdict(params).accepted:
             return
         with self._lock:
             self._refused = params
@@ -155,12 +172,15 @@ class EnvelopePanel:
         return self._slices.get(index)
 
     def _draw(self, params: AdmittanceParameters, refused: AdmittanceParameters | None) -> None:
-        view = map_view(self.envelope.map_data(params, self.axis),
-                        None if refused is None else self.envelope.map_data(refused, self.axis))
-        image = self._slices.get(view.slice.index)
+        envelope, slices = self.envelope, self._slices
+        if envelope is None:
+            return  # the law changed to one without an envelope since this was asked
+        view = map_view(envelope.map_data(params, self.axis),
+                        None if refused is None else envelope.map_data(refused, self.axis))
+        image = slices.get(view.slice.index)
         if image is None:
             self.between_ticks()
-            image = self._slices[view.slice.index] = render_slice(view.slice, *MAP_SIZE)
+            image = slices[view.slice.index] = render_slice(view.slice, *MAP_SIZE)
         rgb = draw_view(image, view)
         self.between_ticks()
         self.image.image = rgb
@@ -170,8 +190,7 @@ class EnvelopePanel:
 
     def stop(self) -> None:
         """End the drawing thread."""
-        if self._worker is not None:
-            self._worker.stop()
+        self._worker.stop()
 
 
 __all__ = ["EnvelopePanel", "LatestOnly", "note_markdown"]

@@ -23,10 +23,11 @@ import time
 
 from controller.validation import finite_number
 
-from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
+from app.choices import DASHBOARD_CONTROLLER, DASHBOARD_RENDERING, DEFAULT_FORCE_SOURCE
 
 from ._viser_guard import install_message_guard
 from .admittance_panel import AdmittancePanel
+from .controller_panel import ControllerPanel
 from .controls import Controls
 from .drag import Drag
 from .envelope_panel import EnvelopePanel
@@ -119,6 +120,8 @@ class Dashboard:
         self.legend = gui.add_markdown(legend_markdown(self.scene.arrow_scale))
         tabs = gui.add_tab_group()
         with tabs.add_tab("Control"):
+            self.controller_panel = ControllerPanel(gui, self.loop, self.widgets, snap,
+                                              on_law=self._on_law)
             self.controls = Controls(self.loop, self.widgets, self.scene, self.legend, snap)
             self.controls.drag_folder(gui)
             self.admittance = AdmittancePanel(gui, self.loop, self.widgets, self.presets,
@@ -126,6 +129,7 @@ class Dashboard:
                                               on_refused=lambda p: self.envelope.refused(p))
             self.envelope = EnvelopePanel(gui, getattr(self.loop, "envelope", None),
                                           snap.admittance, between_ticks=self._between_ticks)
+            self.controller_panel.grey_unrendered()
             self.controls.simulation_folder(gui, snap)
             self.controls.record_folder(gui)
             replay_folder = gui.add_folder("Replay a recording", expand_by_default=False)
@@ -138,6 +142,11 @@ class Dashboard:
                                      plot_seconds=self.plot_seconds, on_open=self._on_replay)
             self.live_button = gui.add_button("Back to live", visible=False)
             self.live_button.on_click(lambda event: self.back_to_live())
+
+    def _on_law(self, snap) -> None:
+        """The loop runs a new law: the envelope map and the refusals are its own."""
+        self.envelope.use(getattr(self.loop, "envelope", None), snap.admittance,
+                          whose=snap.controller)
 
     def _on_replay(self, run) -> None:
         """A recording was opened: the loop pauses and the scene shows the log."""
@@ -252,11 +261,13 @@ class Dashboard:
     def sync_widgets(self, snap) -> None:
         """Copy values changed behind our back (reset, API) into the widgets."""
         force, self.controls.force_sync = self.controls.force_sync, False
-        observed = {**self.admittance.observed(snap.admittance), **self.controls.observed(snap)}
+        observed = {**self.admittance.observed(snap.admittance), **self.controls.observed(snap),
+                    **self.controller_panel.observed(snap)}
         changed = self.widgets.sync(observed, force)
         if force or changed & set(self.admittance.observed(snap.admittance)):
             self.admittance.changed_behind_our_back(snap.admittance)
         self.controls.sync_pause(snap)
+        self.controller_panel.follow(snap)
 
     def _show_status(self, snap=None) -> None:
         if self.server is None or not hasattr(self, "controls"):
@@ -286,22 +297,25 @@ class Dashboard:
             self.plots.show(self.loop.history(self.plot_seconds))
 
 
-def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDERING,
-                          force_source: str = DEFAULT_FORCE_SOURCE):
+def dashboard_loop_config(realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
+                          force_source: str = DEFAULT_FORCE_SOURCE,
+                          controller: str = DASHBOARD_CONTROLLER):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
-    defaults, plus real-time scheduling unless ``realtime`` is False, with the
-    admittance rendered as ``rendering`` (``app.rendering``) and fed by
-    ``force_source`` at start ("observer", "sensor" or "truth")."""
+    defaults, plus real-time scheduling unless ``realtime`` is False, running
+    ``controller`` with the admittance rendered as ``rendering``
+    (``app.rendering``; the dashboard's defaults, ``app.choices.DASHBOARD_*``)
+    and fed by ``force_source`` at start ("observer", "sensor" or "truth")."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
 
-    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source),
+    return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source,
+                                                  controller=controller),
                       realtime=RealtimeConfig() if realtime else None)
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
-          realtime: bool = True, rendering: str = DEFAULT_RENDERING,
+          realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
           force_source: str = DEFAULT_FORCE_SOURCE) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 

@@ -1,13 +1,10 @@
-"""The status line: control rate, tick times, pause, contact, faults, warnings, refusals.
+"""The status line: control rate, tick times, pause, the law and its rendering, contact, faults, warnings, refusals.
 
 Contract: :func:`status_markdown` is pure (a snapshot in, markdown out);
 :class:`StatusLine` sends it only when it changed.
 """
 
 from __future__ import annotations
-
-from app.choices import DEFAULT_RENDERING
-
 
 def status_markdown(snap, *, paused: bool, realtime=None, error: str | None = None) -> str:
     """The status text for ``snap``.
@@ -23,8 +20,8 @@ def status_markdown(snap, *, paused: bool, realtime=None, error: str | None = No
         f"p99 **{snap.tick_p99_us:.0f} µs** · real-time factor **{snap.real_time_factor:.2f}** · "
         f"t = {snap.t:.2f} s" + (" · **paused**" if paused else ""),
     ]
-    if snap.rendering != DEFAULT_RENDERING:
-        parts.append(f"rendering: **{snap.rendering}** (`app/rendering.py`)")
+    parts.append(f"controller: **{snap.controller}** · rendering: **{snap.rendering}** "
+                 "(`app/rendering.py`)")
     if snap.missed_deadlines:
         parts.append(f"missed deadlines: {snap.missed_deadlines}")
     if realtime is not None:

@@ -24,7 +24,7 @@ from docutils.parsers.rst import directives
 from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
 
-from app.experiments import report, report_sections
+from app.experiments import report, report_sections, rendering_match
 
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
@@ -133,6 +133,10 @@ TABLES: dict[str, Table] = {
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
                              "static/report/frf_compensated", study.given_force_read),
+    "rendering-match": Table((f"{REPORT}/frf/summary.json", f"{REPORT}/frf_compensated/summary.json"),
+                             "uv run vdc-lab experiment frf --rendering paper --out static/report/frf "
+                             "(and --rendering compensated --out static/report/frf_compensated)",
+                             rendering_match.match_table),
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),

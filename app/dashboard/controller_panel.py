@@ -1,0 +1,106 @@
+"""The Controller folder: which control law runs, beside the rendering, and what it cannot render.
+
+Contract.  The menu posts ``ControlLoop.set_controller``: the law is built
+and refused in the caller's thread (a refusal reverts the menu and says
+why), and started from the current state between two ticks.  Whatever
+changed the law (this menu, another browser, a program), :meth:`ControllerPanel.follow`
+sees it in the snapshot: the menu, the note, the envelope map and the
+admittance sliders follow it.  A slider whose term the law cannot render
+is greyed, its hint giving the reason (``app.controllers.unrendered_terms``).
+"""
+
+from __future__ import annotations
+
+from controller.validation import choice
+
+from app.choices import CONTROLLER_NAMES, DEFAULT_CONTROLLER
+
+from .parameters import PARAMETER_SPECS
+from .widgets import Widgets
+
+#: Menu labels of ``app.choices.CONTROLLER_NAMES``.
+CONTROLLER_LABELS = {
+    "vdc": "VDC, flexible joints (eqs. 24-41)",
+    "vdc_rigid": "VDC, rigid joints (eqs. 38-41)",
+    "torque_feedback_impedance": "torque-feedback impedance (Albu-Schäffer, Ott)",
+    "position_admittance": "position-mode admittance (ros2_controllers)",
+    "operational_space_impedance": "operational-space impedance (Khatib, Franka)",
+}
+
+
+def unrendered_terms(name: str) -> dict[str, str]:
+    """The ``AdmittanceParameters`` fields the law ``name`` cannot render, each with the reason."""
+    choice(name, "controller", CONTROLLER_NAMES)
+    return {}
+
+
+def controller_note(name: str, rendering: str) -> str:
+    """The text under the menu: the law, the rendering, and the terms it cannot render."""
+    lines = [f"Running **{name}** (`app/controllers`), the admittance rendered as "
+             f"**{rendering}** (`app/rendering.py`; chosen at start with `vdc-lab --rendering`)."]
+    for field, reason in unrendered_terms(name).items():
+        lines.append(f"*{field} is not rendered*: {reason}")
+    return "  \n".join(lines)
+
+
+class ControllerPanel:
+    """Builds the Controller folder in the current GUI container.
+
+    Args:
+        gui: ``server.gui``.
+        loop: the control loop (``set_controller``, ``envelope``).
+        widgets: where the menu is registered (the admittance sliders are looked up there).
+        snap: the loop's snapshot at start.
+        on_law: called with the snapshot each time the running law is a new one
+            (the envelope panel follows it).
+    """
+
+    def __init__(self, gui, loop, widgets: Widgets, snap, on_law=lambda snap: None) -> None:
+        self.loop = loop
+        self.widgets = widgets
+        self.on_law = on_law
+        self.shown = getattr(snap, "controller", DEFAULT_CONTROLLER)
+        with gui.add_folder("Controller"):
+            label = CONTROLLER_LABELS[self.shown]
+            widgets.add("controller",
+                        gui.add_dropdown("Controller", tuple(CONTROLLER_LABELS.values()),
+                                         initial_value=label),
+                        label, self._set_controller)
+            self.note = gui.add_markdown(controller_note(self.shown, snap.rendering))
+
+    def observed(self, snap) -> dict:
+        """The menu's value for the loop's snapshot (for ``Widgets.sync``)."""
+        return {"controller": CONTROLLER_LABELS.get(getattr(snap, "controller", None))}
+
+    def follow(self, snap) -> bool:
+        """Show the law ``snap`` runs, if it is a new one; True if it was."""
+        name = getattr(snap, "controller", DEFAULT_CONTROLLER)
+        if name == self.shown:
+            return False
+        self.shown = name
+        self.note.content = controller_note(name, snap.rendering)
+        self.grey_unrendered()
+        self.on_law(snap)
+        return True
+
+    def grey_unrendered(self) -> None:
+        """Grey the sliders of the terms the shown law cannot render, with the
+        reason as their hint (the dashboard calls it once the sliders exist)."""
+        name = self.shown
+        missing = unrendered_terms(name)
+        for spec in PARAMETER_SPECS:
+            field = self.widgets.fields.get(spec.label)
+            if field is None:
+                continue
+            reason = missing.get(spec.field)
+            field.handle.disabled = reason is not None
+            field.handle.hint = None if reason is None else f"{name} does not render it: {reason}"
+
+    def _set_controller(self, label) -> str:
+        name = {v: k for k, v in CONTROLLER_LABELS.items()}[
+            choice(label, "controller", CONTROLLER_LABELS.values())]
+        self.loop.set_controller(name)
+        return label
+
+
+__all__ = ["CONTROLLER_LABELS", "ControllerPanel", "controller_note", "unrendered_terms"]
