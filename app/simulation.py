@@ -241,6 +241,7 @@ class Simulation:
         self.x_d = self.x_home.copy()
         self.v_d = self.a_d = self._zero3
         self.controller.reset(meas.q, meas.dq, meas.phi, meas.dphi, x_d=self.x_d)
+        self.controller_started_at = meas.t  # simulated time [s] the running law started at
         self.tau = self.plant.gravity_torque()
         self.f_est = np.zeros(6)
         self.f_e = np.zeros(6)
@@ -291,6 +292,7 @@ class Simulation:
         start_from_current_state(law, self.controller, self.meas, self.x_d)
         self.controller = law
         self.controller_name = name
+        self.controller_started_at = self.meas.t
 
     def set_scenario(self, scenario: str) -> None:
         """Switch to ``scenario`` (one of ``SCENARIOS``) from now on."""
