@@ -25,7 +25,6 @@ import pinocchio as pin
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter, RefusedCommand, SimulationDiverged
 from controller.gains import AdmittanceLimits, VdcGains
-from controller.hierarchical import AdmittanceVdcController
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
@@ -33,6 +32,7 @@ from controller.validation import choice, finite_number, finite_vector, positive
 from app.controller_switch import start_from_current_state
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
+from app.controllers import build_controller
 from app.envelope_assets import envelope_measured_for, measured_envelope
 from app.observer_model import load_observer_model
 from app.rendering import Rendering, rendering
@@ -88,8 +88,9 @@ class SimulationConfig:
             measured envelope, ``measured_envelope``, and the plant's torque
             limit).
         controller: the control law, one of ``app.choices.CONTROLLER_NAMES``:
-            ``"vdc"`` (eqs. 24-41, the default) or ``"vdc_rigid"`` (the same
-            VDC without the flexible-joint layer, eqs. 38-41).
+            ``"vdc"`` (eqs. 24-41, the default), ``"vdc_rigid"`` (the same
+            VDC without the flexible-joint layer, eqs. 38-41) or a baseline
+            (``app.controllers.CONTROLLERS``, docs/controllers.md).
         observer_gain: K_I of the momentum observer [1/s]; None: the
             rendering's (100 for the paper's, 200 compensated).
         force_source: where the admittance reads f_e, one of
@@ -220,8 +221,11 @@ class Simulation:
         self._wrench_cutoff_hz = gains.filters.effective_wrench_cutoff_hz
         self._refuse(config.admittance, config.force_source)
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
+        #: The shared limits every law is built with (``app.controllers.shared_gains``).
         self.gains = gains
         self.controller = self.build_controller(config.controller, admittance)
+        #: The name of the law in ``controller`` (``app.choices.CONTROLLER_NAMES``); the
+        #: tick record logs it, so whatever swaps ``controller`` sets it too.
         self.controller_name = config.controller
         self.admittance = admittance
         self.force_source = config.force_source
@@ -264,17 +268,14 @@ class Simulation:
         return meas
 
     def build_controller(self, name: str, admittance: AdmittanceParameters | None = None):
-        """A new control law ``name`` (one of ``app.choices.CONTROLLER_NAMES``)
-        on this loop's model and gains, rendering ``admittance`` (default: the
-        current one, in this loop's rendering), not yet started (``reset``).
+        """A new control law ``name`` (one of ``app.choices.CONTROLLER_NAMES``;
+        ``app.controllers.build_controller``) on this loop's model and shared
+        gains, rendering ``admittance`` (default: the current one, in this
+        loop's rendering), not yet started (``reset``).
         Changes nothing here; raises ``InvalidParameter`` for a name that is
         not a law, ``RefusedCommand`` if the law cannot render the admittance."""
-        choice(name, "controller", CONTROLLER_NAMES)
-        if name not in ("vdc", "vdc_rigid"):
-            raise InvalidParameter(f"controller {name!r} is not built yet; "
-                                   f"valid: 'vdc', 'vdc_rigid'")
         admittance = self.admittance if admittance is None else admittance
-        return AdmittanceVdcController(self.arm, self.gains, admittance, flexible=name == "vdc")
+        return build_controller(name, self.arm, self.gains, admittance)
 
     def set_controller(self, name: str, law=None) -> None:
         """Run the control law ``name`` from the next tick on, started from

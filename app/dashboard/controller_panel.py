@@ -5,15 +5,17 @@ and refused in the caller's thread (a refusal reverts the menu and says
 why), and started from the current state between two ticks.  Whatever
 changed the law (this menu, another browser, a program), :meth:`ControllerPanel.follow`
 sees it in the snapshot: the menu, the note, the envelope map and the
-admittance sliders follow it.  A slider whose term the law cannot render
-is greyed, its hint giving the reason (``app.controllers.unrendered_terms``).
+admittance sliders follow it.  A slider whose term the law does not render
+is greyed, and one it renders with a caveat keeps working; both give the
+reason in their hint (``app.controllers.ControllerSpec.limitations``).
 """
 
 from __future__ import annotations
 
 from controller.validation import choice
 
-from app.choices import CONTROLLER_NAMES, DEFAULT_CONTROLLER
+from app.choices import DEFAULT_CONTROLLER
+from app.controllers import controller_spec
 
 from .parameters import PARAMETER_SPECS
 from .widgets import Widgets
@@ -28,18 +30,25 @@ CONTROLLER_LABELS = {
 }
 
 
-def unrendered_terms(name: str) -> dict[str, str]:
-    """The ``AdmittanceParameters`` fields the law ``name`` cannot render, each with the reason."""
-    choice(name, "controller", CONTROLLER_NAMES)
-    return {}
+def limitations(name: str) -> dict[str, str]:
+    """What law ``name`` does not render as asked, by admittance term, with
+    the reason (``app.controllers.ControllerSpec.limitations``)."""
+    return {lim.term: lim.reason for lim in controller_spec(name).limitations}
+
+
+def not_rendered(reason: str) -> bool:
+    """The limitation's term is not rendered at all (its slider is greyed),
+    rather than rendered with a caveat (its slider keeps working)."""
+    return reason.startswith(("not rendered", "not read"))
 
 
 def controller_note(name: str, rendering: str) -> str:
-    """The text under the menu: the law, the rendering, and the terms it cannot render."""
-    lines = [f"Running **{name}** (`app/controllers`), the admittance rendered as "
-             f"**{rendering}** (`app/rendering.py`; chosen at start with `vdc-lab --rendering`)."]
-    for field, reason in unrendered_terms(name).items():
-        lines.append(f"*{field} is not rendered*: {reason}")
+    """The text under the menu: the law, the rendering, and what it does not render."""
+    lines = [f"**{name}**: {controller_spec(name).summary} (`app/controllers.py`). "
+             f"Rendering **{rendering}** (`app/rendering.py`; chosen at start with "
+             "`vdc-lab --rendering`)."]
+    for term, reason in limitations(name).items():
+        lines.append(f"*{term}*: {reason}")
     return "  \n".join(lines)
 
 
@@ -84,17 +93,18 @@ class ControllerPanel:
         return True
 
     def grey_unrendered(self) -> None:
-        """Grey the sliders of the terms the shown law cannot render, with the
-        reason as their hint (the dashboard calls it once the sliders exist)."""
+        """Grey the sliders of the terms the shown law does not render; every
+        slider of a term it renders only with a caveat keeps working, and each
+        says why in its hint (the dashboard calls this once the sliders exist)."""
         name = self.shown
-        missing = unrendered_terms(name)
+        missing = limitations(name)
         for spec in PARAMETER_SPECS:
             field = self.widgets.fields.get(spec.label)
             if field is None:
                 continue
             reason = missing.get(spec.field)
-            field.handle.disabled = reason is not None
-            field.handle.hint = None if reason is None else f"{name} does not render it: {reason}"
+            field.handle.disabled = reason is not None and not_rendered(reason)
+            field.handle.hint = None if reason is None else f"{name}: {spec.field} {reason}"
 
     def _set_controller(self, label) -> str:
         name = {v: k for k, v in CONTROLLER_LABELS.items()}[
@@ -103,4 +113,4 @@ class ControllerPanel:
         return label
 
 
-__all__ = ["CONTROLLER_LABELS", "ControllerPanel", "controller_note", "unrendered_terms"]
+__all__ = ["CONTROLLER_LABELS", "ControllerPanel", "controller_note", "limitations", "not_rendered"]

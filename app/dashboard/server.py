@@ -302,9 +302,10 @@ def dashboard_loop_config(realtime: bool = True, rendering: str = DASHBOARD_REND
                           controller: str = DASHBOARD_CONTROLLER):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
     defaults, plus real-time scheduling unless ``realtime`` is False, running
-    ``controller`` with the admittance rendered as ``rendering``
-    (``app.rendering``; the dashboard's defaults, ``app.choices.DASHBOARD_*``)
-    and fed by ``force_source`` at start ("observer", "sensor" or "truth")."""
+    law ``controller`` (``app.controllers``) with the admittance rendered as
+    ``rendering`` (``app.rendering``; the dashboard's defaults,
+    ``app.choices.DASHBOARD_*``) and fed by ``force_source`` at start
+    ("observer", "sensor" or "truth")."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
@@ -316,7 +317,7 @@ def dashboard_loop_config(realtime: bool = True, rendering: str = DASHBOARD_REND
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
           realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
-          force_source: str = DEFAULT_FORCE_SOURCE) -> int:
+          force_source: str = DEFAULT_FORCE_SOURCE, controller: str = DASHBOARD_CONTROLLER) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -330,10 +331,11 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
             ignored with ``loop``).
         force_source: what feeds the admittance at start (ignored with
             ``loop``); a compensated loop keeps the F/T sensor apart for its life.
+        controller: the control law at start (``app.controllers``; ignored with ``loop``).
     """
     from app.runtime.loop import ControlLoop
 
-    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source))
+    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source, controller))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port)
     try:

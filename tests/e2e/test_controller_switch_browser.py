@@ -1,0 +1,126 @@
+"""Switching the control law from the dashboard's Controller menu in a real
+browser (Debian's chromium, playwright), while the mouse holds the arm and
+while it drags it.
+
+The mouse grabs the drag gizmo's z arrow where the page's own camera puts it
+on the screen (projected in the page, ``GIZMO_SCREEN_JS``), and keeps its
+button down while the keyboard picks the law in the menu (a click would end
+the drag). "Motion at the switch" is the tool's largest distance, over the
+0.1 s after the law took over (``Simulation.controller_started_at``), from
+the straight line that fits its path over the 0.1 s before: 0 for a tool
+that keeps doing what it did. The page's Controller folder is saved as the
+docs' screenshot (``static/controller_selector.png``).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from app.choices import DASHBOARD_RENDERING
+from app.dashboard.controller_panel import CONTROLLER_LABELS
+from benchmarks.browser_bench.page import slider_row
+from tests.e2e.test_browser import (ROOT, TEST_SCALE, TEST_VIEWPORT, dismiss_notifications,
+                                    live_session, open_page, start_app, wait_until)
+
+#: The issue's bound on the tool's motion at a switch [m].
+SWITCH_MOTION = 5e-3
+SCREENSHOT = os.path.join(ROOT, "static", "controller_selector.png")
+
+#: Screen position [px] of a point given in the gizmo's frame [m], or null
+#: before the page has a camera and the gizmo.
+GIZMO_SCREEN_JS = """(local) => {
+  const m = window.__viserMutable; const o = m && m.nodeRefFromName['/drag'];
+  if (!o || !m.camera || !m.canvas) return null;
+  const p = o.position.clone().set(local[0], local[1], local[2]);
+  o.localToWorld(p); p.project(m.camera);
+  const r = m.canvas.getBoundingClientRect();
+  return [r.left + (p.x + 1) / 2 * r.width, r.top + (1 - p.y) / 2 * r.height];
+}"""
+
+
+@pytest.fixture()
+def live():
+    """``test_browser.live_session`` of the dashboard as ``vdc-lab`` opens it."""
+    yield from live_session(lambda: start_app(DASHBOARD_RENDERING))
+
+
+def sim_time_passes(loop, seconds: float) -> None:
+    t = loop.snapshot().t
+    wait_until(lambda: loop.snapshot().t >= t + seconds, what=f"{seconds} s of simulated time")
+
+
+def motion_at_switch(loop) -> float:
+    """The tool's largest distance [m] from the straight-line continuation
+    of its path, over 0.1 s after the law took over (module docstring)."""
+    t0 = loop.sim.controller_started_at
+    sim_time_passes(loop, 0.15)
+    h = loop.history(loop.config.history_seconds)
+    t, x = h["t"], h["x"]
+    before, after = (t >= t0 - 0.1) & (t < t0), (t >= t0) & (t <= t0 + 0.1)
+    assert before.sum() >= 8 and after.sum() >= 8, (t0, t[0], t[-1])
+    fit = np.polynomial.polynomial.polyfit(t[before] - t0, x[before], 1)  # (2, 3)
+    line = fit[0] + np.outer(t[after] - t0, fit[1])
+    return float(np.linalg.norm(x[after] - line, axis=1).max())
+
+
+def choose_controller(page, loop, name: str) -> None:
+    """Pick ``name`` in the Controller menu with the keyboard only (the mouse
+    may be holding the gizmo), and wait until the loop runs it."""
+    box = slider_row(page, "Controller").locator("input:not([type='hidden'])").first
+    box.focus()
+    page.keyboard.press("Control+A")
+    page.keyboard.type(CONTROLLER_LABELS[name])
+    page.get_by_role("option", name=CONTROLLER_LABELS[name]).first.wait_for()
+    page.keyboard.press("ArrowDown")
+    page.keyboard.press("Enter")
+    wait_until(lambda: loop.snapshot().controller == name, what=f"the loop to run {name}")
+
+
+def test_switching_the_law_in_the_browser_while_the_mouse_holds_and_drags_the_arm(live):
+    loop, dash, launch = live
+    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    dismiss_notifications(page)
+    page.get_by_text("Controller", exact=True).first.wait_for()
+    page.get_by_text(f"controller: {loop.snapshot().controller}").first.wait_for()
+    loop.resume()
+    wait_until(lambda: page.evaluate(GIZMO_SCREEN_JS, [0.0, 0.0, 0.08]) is not None,
+               what="the gizmo on the page")
+    start = loop.snapshot().tool_position.copy()
+    x, y = page.evaluate(GIZMO_SCREEN_JS, [0.0, 0.0, 0.08])  # on the z arrow
+    page.mouse.move(x, y)
+    page.mouse.down()
+    try:
+        for k in range(1, 16):  # lift the tool: the page moves the gizmo, the spring the arm
+            page.mouse.move(x, y - 3 * k)
+        wait_until(lambda: loop.snapshot().dragging, what="the drag to reach the loop")
+        wait_until(lambda: loop.snapshot().tool_position[2] - start[2] > 0.01,
+                   what="the held tool to rise")
+        sim_time_passes(loop, 1.0)  # held still: the tool settles at the gizmo
+        choose_controller(page, loop, "vdc_rigid")
+        held = motion_at_switch(loop)
+        snap = loop.snapshot()
+        assert snap.dragging and snap.fault is None, snap.fault
+        assert held < SWITCH_MOTION, held
+        page.get_by_text("controller: vdc_rigid").first.wait_for()
+
+        # Now drag: the mouse keeps moving while the law changes back.
+        for k in range(16, 40):
+            page.mouse.move(x + 2 * (k - 15), y - 3 * k)
+        wait_until(lambda: loop.snapshot().dragging, what="the drag")
+        choose_controller(page, loop, "vdc")
+        for k in range(40, 55):
+            page.mouse.move(x + 2 * (k - 15), y - 3 * k)
+        dragged = motion_at_switch(loop)
+        snap = loop.snapshot()
+        assert snap.fault is None, snap.fault
+        assert dragged < SWITCH_MOTION, dragged
+    finally:
+        page.mouse.up()
+    assert np.linalg.norm(loop.snapshot().tool_position - start) > 0.01  # the mouse moved the arm
+    folder = page.get_by_text("Controller", exact=True).first.locator(
+        "xpath=ancestor::div[contains(@class, 'mantine-Paper-root')][1]")
+    folder.screenshot(path=SCREENSHOT)
+    assert loop.running and loop.snapshot().fault is None
