@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.choices import CONTROLLER_NAMES, DASHBOARD_RENDERING
 from app.runtime import ControlLoop, LoopConfig
 from app.simulation import Simulation, SimulationConfig, section53_admittance
 from controller.errors import InvalidParameter, VdcError
@@ -110,3 +111,43 @@ def test_the_loop_builds_the_law_in_the_callers_thread_and_names_it_in_the_snaps
         assert snap.fault is None
     finally:
         loop.stop()
+
+
+def _off_line(ts: np.ndarray, xs: np.ndarray, t0: float) -> float:
+    """The tool's largest distance [m], over 0.1 s from ``t0``, from the
+    straight line that fits its path over the 0.1 s before."""
+    before, after = (ts >= t0 - 0.1) & (ts < t0), (ts >= t0) & (ts <= t0 + 0.1)
+    fit = np.polynomial.polynomial.polyfit(ts[before] - t0, xs[before], 1)
+    return float(np.linalg.norm(xs[after] - fit[0] - np.outer(ts[after] - t0, fit[1]), axis=1).max())
+
+
+BASELINES = CONTROLLER_NAMES[2:]
+
+
+@pytest.mark.parametrize("old, new", [("vdc", b) for b in BASELINES] + [(b, "vdc") for b in BASELINES])
+@pytest.mark.parametrize("case", ["held", "dragged"])
+def test_every_law_takes_over_from_vdc_and_back_with_the_tool_on_its_path(old, new, case):
+    # The baselines render the admittance differently (app.controllers: some
+    # not M_d, not f_e), so no twin is the reference here: the tool's own
+    # path before the switch, continued as a straight line, is.
+    if case == "held":
+        sim = Simulation(SimulationConfig(controller=old, admittance=section53_admittance(),
+                                          rendering=DASHBOARD_RENDERING))
+        push, settle = np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]), 1.5
+    else:
+        sim = Simulation(SimulationConfig(controller=old, rendering=DASHBOARD_RENDERING))
+        push, settle = np.array([0.0, 16.0, 0.0, 0.0, 0.0, 0.0]), 0.9
+    sim.run(settle, push)
+    path = []
+    for _ in range(100):
+        path.append((sim.step(push).t, sim.meas.tool_position.copy()))
+    sim.set_controller(new)
+    t0 = sim.controller_started_at
+    for _ in range(110):
+        meas = sim.step(push)
+        assert np.isfinite(meas.q).all() and np.isfinite(sim.tau).all()
+        path.append((meas.t, meas.tool_position.copy()))
+    assert sim.controller_name == new
+    ts = np.array([t for t, _ in path])
+    xs = np.array([x for _, x in path])
+    assert _off_line(ts, xs, t0) < SWITCH_MOTION

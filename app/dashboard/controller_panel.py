@@ -12,6 +12,8 @@ reason in their hint (``app.controllers.ControllerSpec.limitations``).
 
 from __future__ import annotations
 
+import threading
+
 from controller.validation import choice
 
 from app.choices import DEFAULT_CONTROLLER
@@ -68,6 +70,7 @@ class ControllerPanel:
         self.loop = loop
         self.widgets = widgets
         self.on_law = on_law
+        self._lock = threading.Lock()
         self.shown = getattr(snap, "controller", DEFAULT_CONTROLLER)
         with gui.add_folder("Controller"):
             label = CONTROLLER_LABELS[self.shown]
@@ -84,12 +87,13 @@ class ControllerPanel:
     def follow(self, snap) -> bool:
         """Show the law ``snap`` runs, if it is a new one; True if it was."""
         name = getattr(snap, "controller", DEFAULT_CONTROLLER)
-        if name == self.shown:
-            return False
-        self.shown = name
-        self.note.content = controller_note(name, snap.rendering)
-        self.grey_unrendered()
-        self.on_law(snap)
+        with self._lock:  # the publisher and a caller: the one that sees the change shows it all
+            if name == self.shown:
+                return False
+            self.shown = name
+            self.note.content = controller_note(name, snap.rendering)
+            self.grey_unrendered()
+            self.on_law(snap)
         return True
 
     def grey_unrendered(self) -> None:

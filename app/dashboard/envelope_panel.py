@@ -126,17 +126,17 @@ class EnvelopePanel:
             whose: str = "the controller") -> None:
         """Show ``envelope`` (``whose``: the law it is the envelope of; None:
         none measured) from now on, with the loop's ``params``: the law changed."""
-        with self._lock:
+        with self._lock:  # a map of the old envelope still being drawn is not sent
             self.envelope = envelope
             self._slices = {}  # drawn from the old envelope
             self._posted = self._posted_key = self._refused = None
-        self.image.visible = self.covered
-        if not self.covered:
-            self.note.content = (
-                f"No measured envelope of {whose} covers {self.axis} (`assets/envelope*.json`, "
-                "made by `vdc-lab sweep envelope`): its hand-set limits apply.")
-            return
-        self.note.content = "Drawing the map..."
+            self.image.visible = self.covered
+            if not self.covered:
+                self.note.content = (
+                    f"No measured envelope of {whose} covers {self.axis} (`assets/envelope*.json`, "
+                    "made by `vdc-lab sweep envelope`): its hand-set limits apply.")
+                return
+            self.note.content = "Drawing the map..."
         self.show(params)
 
     def _key(self, params: AdmittanceParameters) -> tuple:
@@ -183,10 +183,13 @@ class EnvelopePanel:
             image = slices[view.slice.index] = render_slice(view.slice, *MAP_SIZE)
         rgb = draw_view(image, view)
         self.between_ticks()
-        self.image.image = rgb
-        self.note.content = note_markdown(view)
-        self.view, self.rgb = view, rgb
-        self.renders += 1
+        with self._lock:
+            if self.envelope is not envelope:
+                return  # the law changed while this was drawn
+            self.image.image = rgb
+            self.note.content = note_markdown(view)
+            self.view, self.rgb = view, rgb
+            self.renders += 1
 
     def stop(self) -> None:
         """End the drawing thread."""

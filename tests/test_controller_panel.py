@@ -1,0 +1,65 @@
+"""The dashboard's Controller folder over the real control loop, without a browser.
+
+The loop is not started (commands apply at once); the menu is set through
+its widget handle, which runs the callback a browser edit runs.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from app.dashboard import Dashboard, dashboard_loop_config
+from app.dashboard.controller_panel import CONTROLLER_LABELS
+from app.runtime.loop import ControlLoop
+from tests.test_dashboard import wait_for
+
+
+@pytest.fixture(scope="module")
+def dash():
+    loop = ControlLoop(dashboard_loop_config(realtime=False))
+    dash = Dashboard(loop, port=0, meshes=False)
+    dash.start()
+    yield dash
+    dash.stop()
+
+
+def choose(dash, name: str) -> None:
+    dash.fields["controller"].handle.value = CONTROLLER_LABELS[name]
+    wait_for(lambda: dash.loop.snapshot().controller == name, what=f"the loop to run {name}")
+    dash.update_plots()
+
+
+def test_the_menu_switches_the_law_and_the_status_and_the_envelope_follow(dash):
+    loop = dash.loop
+    assert loop.snapshot().controller == "vdc" and dash.envelope.covered
+    assert "controller: **vdc** · rendering: **compensated**" in dash.status.content
+    choose(dash, "vdc_rigid")
+    loop.run_ticks(50)
+    dash.update_plots()
+    assert "controller: **vdc_rigid**" in dash.status.content
+    assert "vdc_rigid" in dash.controller_panel.note.content
+    # The envelopes were swept with vdc: vdc_rigid runs without one, and says so.
+    assert loop.envelope is None and not dash.envelope.covered
+    assert "No measured envelope of vdc_rigid" in dash.envelope.note.content
+    choose(dash, "vdc")
+    assert dash.envelope.covered and loop.envelope is not None
+    assert loop.snapshot().fault is None
+
+
+def test_a_law_that_does_not_render_a_term_greys_its_sliders_with_the_reason(dash):
+    choose(dash, "operational_space_impedance")
+    m_d = dash.fields["M_d x [kg]"].handle
+    assert m_d.disabled and "not rendered" in m_d.hint
+    k_d = dash.fields["K_d z [N/m]"].handle  # rendered, with a caveat: it keeps working
+    assert not k_d.disabled and "in series" in k_d.hint
+    assert not dash.fields["D_d y [N s/m]"].handle.disabled
+    assert "*f_e*: not read" in dash.controller_panel.note.content
+    choose(dash, "vdc")
+    assert not m_d.disabled and m_d.hint is None
+
+
+def test_a_menu_value_that_is_no_law_is_refused_and_the_law_keeps_running(dash):
+    field = dash.fields["controller"]
+    field.handle.value = "pid"
+    wait_for(lambda: "Controller: refused" in dash.status.content, what="the refusal")
+    assert field.good == CONTROLLER_LABELS["vdc"] and dash.loop.snapshot().controller == "vdc"
