@@ -44,5 +44,12 @@ DEFAULT_CONTROLLER = "vdc"
 KF_LAWS = ("dead_zone", "eq40")
 DEFAULT_KF_LAW = "dead_zone"
 
-__all__ = ["CONTROLLER_NAMES", "DEFAULT_KF_LAW", "KF_LAWS", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
+#: The law and rendering the dashboard (``vdc-lab``) opens on: those whose
+#: measured frequency response is closest to what the sliders say, within
+#: their envelope (``app.experiments.rendering_match``; docs/dashboard.md,
+#: "Defaults"). The experiments keep the paper's (``DEFAULT_RENDERING``).
+DASHBOARD_CONTROLLER = "vdc"
+DASHBOARD_RENDERING = "compensated"
+
+__all__ = ["CONTROLLER_NAMES", "DASHBOARD_CONTROLLER", "DASHBOARD_RENDERING", "DEFAULT_CONTROLLER", "DEFAULT_KF_LAW", "KF_LAWS", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
            "FORCE_SOURCES", "OBSERVER_RECIPES", "RENDERING_NAMES"]

@@ -28,7 +28,8 @@ import logging
 import sys
 
 from app.cli_options import CommandParser, parse_command_line
-from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_KF_LAW,
+from app.choices import (CONTROLLER_NAMES, DASHBOARD_CONTROLLER, DASHBOARD_RENDERING,
+                         DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_KF_LAW,
                          DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES, KF_LAWS,
                          RENDERING_NAMES)
 from controller.errors import VdcError
@@ -258,16 +259,17 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
-    p.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING,
-                   help="how the admittance is rendered: the paper's (eqs. 19, 28; default) or "
-                   "the compensated one (app/rendering.py)")
+    p.add_argument("--rendering", choices=RENDERING_NAMES, default=DASHBOARD_RENDERING,
+                   help="how the admittance is rendered: the compensated one (app/rendering.py; "
+                   "the dashboard's default, closest to the sliders, docs/dashboard.md) or the "
+                   "paper's (eqs. 19, 28)")
     p.add_argument("--force-source", choices=FORCE_SOURCES, default=DEFAULT_FORCE_SOURCE,
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "
                    "with 'sensor' to use it")
-    p.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
-                   help="the control law (app/controllers.py, docs/controllers.md; default: "
-                   "the paper's VDC)")
+    p.add_argument("--controller", choices=CONTROLLER_NAMES, default=DASHBOARD_CONTROLLER,
+                   help="the control law at start (app/controllers.py, docs/controllers.md; "
+                   "default: the paper's VDC; the Controller menu switches it live)")
     p.add_argument("--foxglove", nargs="?", type=_port, const=8765, default=None, metavar="PORT",
                    help="also stream the loop live to Foxglove (foxglove-sdk's WebSocket server "
                    "on --host, PORT default 8765, 0 = any free port; docs/dashboard.md)")

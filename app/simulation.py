@@ -29,6 +29,7 @@ from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 
+from app.controller_switch import start_from_current_state
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
 from app.controllers import build_controller
@@ -222,7 +223,7 @@ class Simulation:
         admittance = self.rendering.admittance(config.admittance, self._lead(config.force_source))
         #: The shared limits every law is built with (``app.controllers.shared_gains``).
         self.gains = gains
-        self.controller = build_controller(config.controller, self.arm, gains, admittance)
+        self.controller = self.build_controller(config.controller, admittance)
         #: The name of the law in ``controller`` (``app.choices.CONTROLLER_NAMES``); the
         #: tick record logs it, so whatever swaps ``controller`` sets it too.
         self.controller_name = config.controller
@@ -244,6 +245,7 @@ class Simulation:
         self.x_d = self.x_home.copy()
         self.v_d = self.a_d = self._zero3
         self.controller.reset(meas.q, meas.dq, meas.phi, meas.dphi, x_d=self.x_d)
+        self.controller_started_at = meas.t  # simulated time [s] the running law started at
         self.tau = self.plant.gravity_torque()
         self.f_est = np.zeros(6)
         self.f_e = np.zeros(6)
@@ -264,6 +266,34 @@ class Simulation:
         gravity = pin.computeGeneralizedGravity(self._obs_model, self._obs_data, meas.q)
         self.torque_offset = readings.mean(axis=0) - gravity
         return meas
+
+    def build_controller(self, name: str, admittance: AdmittanceParameters | None = None):
+        """A new control law ``name`` (one of ``app.choices.CONTROLLER_NAMES``;
+        ``app.controllers.build_controller``) on this loop's model and shared
+        gains, rendering ``admittance`` (default: the current one, in this
+        loop's rendering), not yet started (``reset``).
+        Changes nothing here; raises ``InvalidParameter`` for a name that is
+        not a law, ``RefusedCommand`` if the law cannot render the admittance."""
+        admittance = self.admittance if admittance is None else admittance
+        return build_controller(name, self.arm, self.gains, admittance)
+
+    def set_controller(self, name: str, law=None) -> None:
+        """Run the control law ``name`` from the next tick on, started from
+        the current state (``app.controller_switch.start_from_current_state``).
+
+        ``law`` is one ``build_controller(name)`` made for the current
+        admittance (the dashboard builds it outside the 1 kHz thread); None
+        builds it here. Refused (``InvalidParameter``, ``RefusedCommand``)
+        before anything changes: the running law keeps running.
+        """
+        if law is None:
+            if name == self.controller_name:
+                return  # already running: its estimates stay
+            law = self.build_controller(name)
+        start_from_current_state(law, self.controller, self.meas, self.x_d)
+        self.controller = law
+        self.controller_name = name
+        self.controller_started_at = self.meas.t
 
     def set_scenario(self, scenario: str) -> None:
         """Switch to ``scenario`` (one of ``SCENARIOS``) from now on."""

@@ -26,11 +26,12 @@ import time
 from controller.errors import InvalidParameter
 from controller.validation import finite_number
 
-from app.choices import DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
+from app.choices import DASHBOARD_CONTROLLER, DASHBOARD_RENDERING, DEFAULT_FORCE_SOURCE
 
 from ._viser_guard import install_message_guard
 from .access import AccessPolicy, access_policy
 from .admittance_panel import AdmittancePanel
+from .controller_panel import ControllerPanel
 from .controls import Controls
 from .drag import Drag
 from .envelope_panel import EnvelopePanel
@@ -129,6 +130,8 @@ class Dashboard:
         self.legend = gui.add_markdown(legend_markdown(self.scene.arrow_scale))
         tabs = gui.add_tab_group()
         with tabs.add_tab("Control"):
+            self.controller_panel = ControllerPanel(gui, self.loop, self.widgets, snap,
+                                              on_law=self._on_law)
             self.controls = Controls(self.loop, self.widgets, self.scene, self.legend, snap)
             self.controls.drag_folder(gui)
             self.admittance = AdmittancePanel(gui, self.loop, self.widgets, self.presets,
@@ -137,6 +140,7 @@ class Dashboard:
             self.envelope = EnvelopePanel(gui, getattr(self.loop, "envelope", None),
                                           snap.admittance, between_ticks=self._between_ticks)
             self.push = build_push_panel(gui, self.loop, self.widgets)
+            self.controller_panel.grey_unrendered()
             self.controls.simulation_folder(gui, snap)
             self.controls.record_folder(gui)
             replay_folder = gui.add_folder("Replay a recording", expand_by_default=False)
@@ -159,6 +163,11 @@ class Dashboard:
         handles = [*self.plots.handles.values(), self.push.motion_plot, self.push.frf_plot,
                    *self.replayer.overlay_plots()]
         return {h.title: h for h in handles}
+
+    def _on_law(self, snap) -> None:
+        """The loop runs a new law: the envelope map and the refusals are its own."""
+        self.envelope.use(getattr(self.loop, "envelope", None), snap.admittance,
+                          whose=snap.controller)
 
     def _on_replay(self, run) -> None:
         """A recording was opened: the loop pauses and the scene shows the log."""
@@ -273,11 +282,13 @@ class Dashboard:
     def sync_widgets(self, snap) -> None:
         """Copy values changed behind our back (reset, API) into the widgets."""
         force, self.controls.force_sync = self.controls.force_sync, False
-        observed = {**self.admittance.observed(snap.admittance), **self.controls.observed(snap)}
+        observed = {**self.admittance.observed(snap.admittance), **self.controls.observed(snap),
+                    **self.controller_panel.observed(snap)}
         changed = self.widgets.sync(observed, force)
         if force or changed & set(self.admittance.observed(snap.admittance)):
             self.admittance.changed_behind_our_back(snap.admittance)
         self.controls.sync_pause(snap)
+        self.controller_panel.follow(snap)
 
     def _show_status(self, snap=None) -> None:
         if self.server is None or not hasattr(self, "controls"):
@@ -309,14 +320,15 @@ class Dashboard:
         self.push.show()
 
 
-def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDERING,
+def dashboard_loop_config(realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
                           force_source: str = DEFAULT_FORCE_SOURCE,
-                          controller: str = DEFAULT_CONTROLLER):
+                          controller: str = DASHBOARD_CONTROLLER):
     """The loop settings of ``vdc-lab`` (and of its browser benchmark):
-    defaults, plus real-time scheduling unless ``realtime`` is False, with the
-    admittance rendered as ``rendering`` (``app.rendering``) and fed by
-    ``force_source`` at start ("observer", "sensor" or "truth"), by law
-    ``controller`` (``app.controllers``)."""
+    defaults, plus real-time scheduling unless ``realtime`` is False, running
+    law ``controller`` (``app.controllers``) with the admittance rendered as
+    ``rendering`` (``app.rendering``; the dashboard's defaults,
+    ``app.choices.DASHBOARD_*``) and fed by ``force_source`` at start
+    ("observer", "sensor" or "truth")."""
     from app.runtime.loop import LoopConfig
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
@@ -327,10 +339,10 @@ def dashboard_loop_config(realtime: bool = True, rendering: str = DEFAULT_RENDER
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds: float | None = None,
-          realtime: bool = True, rendering: str = DEFAULT_RENDERING,
+          realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
           force_source: str = DEFAULT_FORCE_SOURCE, token: str | None = None,
           recordings: str | None = None, foxglove_port: int | None = None,
-          controller: str = DEFAULT_CONTROLLER) -> int:
+          controller: str = DASHBOARD_CONTROLLER) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:

@@ -23,7 +23,8 @@ class Snapshot:
     ``link_poses`` are the simulated arm's link frames (4x4, world), i.e.
     where the robot is, even while a sensor fault corrupts ``q``.
     ``fault`` is the reason of the current fault hold, None while running.
-    ``rendering`` names how the admittance is rendered (``app.rendering``).
+    ``rendering`` names how the admittance is rendered (``app.rendering``),
+    ``controller`` the control law running (``app.choices.CONTROLLER_NAMES``).
     ``dq`` [rad/s], ``phi`` [rad], ``tau_t`` and ``tau_motor`` [N m] are the
     tick record's joint fields (``app.runtime.record``; None: not filled).
     """

@@ -24,7 +24,7 @@ from docutils.parsers.rst import directives
 from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
 
-from app.experiments import report, report_sections
+from app.experiments import report, report_sections, rendering_match
 
 import vdc_estimate_tables as estimates
 import vdc_push_tables as push
@@ -157,6 +157,10 @@ TABLES: dict[str, Table] = {
     "controllers-statics": Table((f"{REPORT}/controllers/controllers_study.json",),
                                  "uv run vdc-lab study controllers --out static/report/controllers",
                                  study.controllers_statics),
+    "rendering-match": Table((f"{REPORT}/frf/summary.json", f"{REPORT}/frf_compensated/summary.json"),
+                             "uv run vdc-lab experiment frf --rendering paper --out static/report/frf "
+                             "(and --rendering compensated --out static/report/frf_compensated)",
+                             rendering_match.match_table),
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),
