@@ -238,6 +238,8 @@ class Simulation:
         the desired point is the tool position there."""
         meas = self._tare(self.plant.reset(np.asarray(self.config.q0)))
         self.meas = meas
+        #: When each sensor was last zeroed [s of simulated time], None: not since reset.
+        self.tared_at = {"ft": None, "torque": meas.t if self.config.torque_tare_s > 0 else None}
         self.observer.reset(meas.q, meas.dq)
         self.x_home = meas.tool_position.copy()
         self.trajectory = SineTrajectory(x0=tuple(self.x_home))
@@ -294,6 +296,27 @@ class Simulation:
         self.controller = law
         self.controller_name = name
         self.controller_started_at = self.meas.t
+
+    def observer_gravity(self, q) -> np.ndarray:
+        """The observer model's gravity torque ``G_obs(q)`` [N m] (7,)."""
+        q = finite_vector(q, "q [rad]", N_JOINTS)
+        return pin.computeGeneralizedGravity(self._obs_model, self._obs_data, q).copy()
+
+    def tare(self, kind: str, seconds: float = 0.1) -> str:
+        """Zero the F/T sensor (``"ft"``: bias and tool load) or the joint
+        torque sensors (``"torque"``) at the current pose (``app.tare``),
+        averaging ``seconds`` [s] of ticks under control at rest; returns what
+        was done. ``RefusedCommand`` (nothing changes) while the arm moves or
+        is pushed, or when the motion starts during the window."""
+        from app.tare import TareAverage, apply_tare, refuse_tare
+
+        refuse_tare(self, kind)
+        average = TareAverage(kind, seconds)
+        while not average.done:
+            reason = average.add(self, self.step())
+            if reason is not None:
+                raise RefusedCommand(reason)
+        return apply_tare(self, average)
 
     def set_scenario(self, scenario: str) -> None:
         """Switch to ``scenario`` (one of ``SCENARIOS``) from now on."""

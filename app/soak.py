@@ -30,6 +30,10 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
   lowest and highest ratio, the ratio at the end, whether a joint's estimate
   touched a bound of its projection, and ``kf_hat_near_truth``: every joint
   within ``KF_TOLERANCE`` of its true value throughout, no bound touched.
+* the stability watch (``app.runtime.stability``): ``stability_firings``
+  counts how often it fired, ``stability_moves`` and ``stability_holds`` what
+  the loop did then, ``stability_events`` each event's message with its time
+  (valid use should fire it never).
 """
 
 from __future__ import annotations
@@ -118,6 +122,10 @@ class SoakReport:
     kf_bound_touched: list[bool] = field(default_factory=list)
     kf_hat_worst_error: float = 0.0
     kf_hat_near_truth: bool = True
+    stability_firings: int = 0
+    stability_moves: int = 0
+    stability_holds: int = 0
+    stability_events: list[str] = field(default_factory=list)
 
     @property
     def deadline_misses(self) -> int:
@@ -241,6 +249,7 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
     wall0 = time.perf_counter()
     clock = time.perf_counter
     tick = 0
+    seen_event = None
     while tick < ticks_total:
         if tick >= warm_up and not report.memory_start_mb:
             report.memory_start_mb = _rss_mb()
@@ -281,6 +290,13 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
                         loop.sim.tau)
                 and all(_finite(v) for v in history.values())):
             report.nan_checks_failed += 1
+        event = snap.stability.last if snap.stability is not None else None
+        if event is not None and event is not seen_event:
+            seen_event = event
+            report.stability_firings += 1
+            report.stability_moves += event.action == "moved"
+            report.stability_holds += event.action == "held"
+            report.stability_events.append(f"t={event.t:.1f}s {event.message} [{fault_context(snap)}]")
         if snap.fault:
             report.faults.append(f"t={snap.t:.1f}s {snap.fault} [{fault_context(snap)}]")
             report.divergences += "divergence" in snap.fault

@@ -73,6 +73,7 @@ from .flexible_joint import FlexibleJointController
 from .gains import THETA_FLOOR, VdcGains  # noqa: F401  (VdcGains is public here too)
 from .hierarchical_kernels import _measured_twist, _required_motion, _saturate, _vectors_ok
 from .joint_limits import JointLimitParameters
+from .posture import PostureGains
 from .model import GRAVITY_UP, ArmModel
 from .rigid_body import mass_matrix
 from .state_filter import StateVariableFilter
@@ -198,7 +199,8 @@ class AdmittanceVdcController:
         self._work = np.zeros((5, 6, 6))
         self._thr2 = fb.singular_threshold ** 2
         self._max_damping2 = fb.pinv_damping ** 2
-        self._posture_gain = fb.posture_gain
+        # Null-space posture term (35), blended on change (controller.posture).
+        self.posture = PostureGains(fb.posture_gain, fb.posture_damping, fl.admittance_blend_time, dt)
         self._torque_limit = gains.torque_limit
         # Soft joint limits in (35) (controller.joint_limits).
         self.joint_limits = JointLimitParameters() if joint_limits is None else joint_limits
@@ -275,6 +277,12 @@ class AdmittanceVdcController:
             self.admittance.reset_virtual_model(self.chain.tool_position, self._twist[:3])
         self.admittance.set_parameters(params)
 
+    def set_posture_gains(self, stiffness: float, damping: float) -> None:
+        """New null-space posture stiffness k_p [1/s] and damping k_v [-]
+        (eq. 35, ``controller.posture``), blended bumplessly; ``InvalidParameter``
+        outside their ranges (nothing changes)."""
+        self.posture.set(stiffness, damping)
+
     def set_posture_reference(self, q_ref: np.ndarray) -> None:
         """Reference posture of the null-space term [rad] (7,)."""
         self._q_ref[:] = checked_state("q_ref", q_ref, N)
@@ -329,9 +337,12 @@ class AdmittanceVdcController:
             # Track the integrated mass-spring-damper instead (controller.admittance).
             np.subtract(f_e[:3], f_d[:3], out=self._force_error)
             x_d, xd_dot, xd_ddot = adm.virtual_target(x_d, xd_dot, xd_ddot, self._force_error)
+        posture = self.posture
+        if posture.blending:
+            posture.advance()
         _required_motion(
             jac, r, ch.tool_position, x_d, self.R_d, xd_dot, xd_ddot, self._acc, f_e, f_d, q,
-            self._q_ref, dq, adm.current, self._posture_gain, self._thr2, self._max_damping2,
+            self._q_ref, dq, adm.current, posture.stiffness, posture.damping, self._thr2, self._max_damping2,
             self._work, self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
             self._dq_pair, *self._acc_joint_state, self._lim_stops, self._lim_params,
         )

@@ -114,7 +114,7 @@ def _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, a, low, sol) -> float:
 
 @njit(cache=True)
 def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d, q, q_ref,
-                     dq, lam, posture_gain, thr2, max_damping2, work, post, twist_r, ev_r, dq_r,
+                     dq, lam, posture_gain, posture_damping, thr2, max_damping2, work, post, twist_r, ev_r, dq_r,
                      ef_r, ef, pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
                      svf_out_ddy, lim_stops, lim_params) -> None:
     """From the measured state to the required joint velocity, in place.
@@ -122,7 +122,7 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     The admittance (19) in world axes (``admittance.required_twist``, with
     ``w_d = 0``, ``al_d = 0``), the required twist in {E}
     ``E V_r = [R^T xr_dot; R^T w_r]`` (26), the redundancy resolution (35)
-    ``dq_r = J# E V_r + (I - J# J) post`` with ``post = k_p (q_ref - q)``,
+    ``dq_r = J# E V_r + (I - J# J) post`` with ``post = k_p (q_ref - q) - k_v dq``,
     the wrenches the object exerts on the environment in {E} axes
     ``E F = -[R^T f; R^T n]`` (28, 5), and ``pair = [dq_r, dq]`` through the
     differentiator ``svf_*`` (a ``StateVariableFilter``: ``svf_out_dy`` holds
@@ -157,7 +157,7 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     # (35): solve for both right-hand sides [E V_r, J post] at once.
     rhs, sol = work[1, :, :2], work[2, :, :2]
     for c in range(n):
-        post[c] = posture_gain * (q_ref[c] - q[c])
+        post[c] = posture_gain * (q_ref[c] - q[c]) - posture_damping * dq[c]
     limit_barrier(q, lim_stops, lim_params, post)
     for r in range(6):
         acc_jp = 0.0

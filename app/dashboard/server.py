@@ -32,6 +32,7 @@ from ._viser_guard import install_message_guard
 from .access import AccessPolicy, access_policy
 from .admittance_panel import AdmittancePanel
 from .controller_panel import ControllerPanel
+from .bench_panel import BenchPanel
 from .controls import Controls
 from .drag import Drag
 from .envelope_panel import EnvelopePanel
@@ -141,6 +142,7 @@ class Dashboard:
                                           snap.admittance, between_ticks=self._between_ticks)
             self.push = build_push_panel(gui, self.loop, self.widgets)
             self.controller_panel.grey_unrendered()
+            self.bench = BenchPanel(gui, self.loop, self.widgets, snap)
             self.controls.simulation_folder(gui, snap)
             self.controls.record_folder(gui)
             replay_folder = gui.add_folder("Replay a recording", expand_by_default=False)
@@ -283,7 +285,7 @@ class Dashboard:
         """Copy values changed behind our back (reset, API) into the widgets."""
         force, self.controls.force_sync = self.controls.force_sync, False
         observed = {**self.admittance.observed(snap.admittance), **self.controls.observed(snap),
-                    **self.controller_panel.observed(snap)}
+                    **self.controller_panel.observed(snap), **self.bench.observed(snap)}
         changed = self.widgets.sync(observed, force)
         if force or changed & set(self.admittance.observed(snap.admittance)):
             self.admittance.changed_behind_our_back(snap.admittance)
@@ -311,6 +313,7 @@ class Dashboard:
         self._between_ticks()
         self.sync_widgets(snap)
         self.envelope.show(snap.admittance)
+        self.bench.show(snap)
         self._between_ticks()
         self._show_status(snap)
         if not self.replayer.active:

@@ -29,6 +29,9 @@ def status_markdown(snap, *, paused: bool, realtime=None, error: str | None = No
                      + (f" ({realtime.reasons[0]})" if realtime.reasons else ""))
     if snap.in_contact:
         parts.append("in contact with the obstacle")
+    parts.append(tare_text(snap))
+    if snap.stability is not None:
+        parts.append(stability_text(snap.stability))
     if snap.fault:
         parts.append(f"⛔ **fault: {snap.fault}**: safe damped hold; press Resume to continue")
     for w in snap.warnings[-3:]:
@@ -36,6 +39,28 @@ def status_markdown(snap, *, paused: bool, realtime=None, error: str | None = No
     if error is not None:
         parts.append(f"❌ refused: {error}")
     return "  \n".join(parts)
+
+
+def tare_text(snap) -> str:
+    """When the F/T and the torque sensors were last zeroed (``app.tare``)."""
+    names = (("ft", "F/T sensor"), ("torque", "torque sensors"))
+    out = []
+    for (kind, name), at in zip(names, snap.tared_at):
+        if snap.taring == kind:
+            out.append(f"{name}: zeroing…")
+        else:
+            out.append(f"{name} zeroed at t = {at:.2f} s" if at is not None else f"{name}: not zeroed")
+    return " · ".join(out)
+
+
+def stability_text(state) -> str:
+    """The stability watch's level and its last event (``app.runtime.stability``)."""
+    lo, hi = state.band_hz
+    text = (f"stability watch: {lo:g}-{hi:g} Hz tool velocity {state.rms * 1e3:.1f} mm/s "
+            f"({state.ratio:.0%} of {state.threshold * 1e3:g} mm/s)")
+    if state.last is not None:
+        text += f" · last at t = {state.last.t:.2f} s: {state.last.action}"
+    return text
 
 
 class StatusLine:
@@ -54,4 +79,4 @@ class StatusLine:
             self.handle.content = text
 
 
-__all__ = ["StatusLine", "status_markdown"]
+__all__ = ["StatusLine", "stability_text", "status_markdown", "tare_text"]

@@ -382,6 +382,18 @@ class Gen3Plant:
         self._sense()
         return self._obstacle
 
+    def zero_ft_sensor(self, offset) -> None:
+        """Take ``offset`` (6,) [N, N m] (flange axes, moment about the flange)
+        off the F/T sensor's raw reading from now on, as its bias command does
+        (``app.tare``); ``RefusedCommand`` with ideal sensors (nothing to zero)."""
+        from controller.errors import RefusedCommand
+
+        if self.sensors is None:
+            raise RefusedCommand("the ideal F/T sensor (simulation.ideal_sensors) has no bias "
+                                 "or tool-load error to zero")
+        self.sensors.zero_ft(_input_vector(offset, 6, "F/T offset [N, N m]"))
+        self._sense()
+
     def gravity_torque(self) -> np.ndarray:
         """The plant's true link-side gravity torque ``G(q)`` [N m] at the
         current ``q`` (MuJoCo, model error included; rotor DOFs excluded)."""

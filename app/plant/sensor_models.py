@@ -207,6 +207,7 @@ class RealisticSensors:
         self._enc_prev = np.zeros((2, N_JOINTS))
         self._enc_filt = np.zeros((2, N_JOINTS))
         self._ft_state = np.zeros((4, 6))
+        self._ft_zero = np.zeros(6)
         self._primed = np.zeros(1)
         self.reset()
 
@@ -217,8 +218,21 @@ class RealisticSensors:
 
     @property
     def ft_bias(self) -> np.ndarray:
-        """The F/T sensor's bias, flange axes [N, N m] (6,) (a copy)."""
-        return self._ft_state[0].copy()
+        """The F/T sensor's bias, flange axes [N, N m] (6,) (a copy), before any ``zero_ft``."""
+        return self._ft_state[0] + self._ft_zero
+
+    @property
+    def ft_zero(self) -> np.ndarray:
+        """What ``zero_ft`` takes off the raw reading, flange axes [N, N m] (6,) (a copy)."""
+        return self._ft_zero.copy()
+
+    def zero_ft(self, offset: np.ndarray) -> None:
+        """Subtract ``offset`` (6,) from the raw F/T reading from now on (the
+        sensor's bias command); the filter's state moves with it, so the
+        reading steps at once instead of settling. ``reset`` clears it."""
+        self._ft_zero += offset
+        self._ft_state[0] -= offset
+        self._ft_state[1] -= offset
 
     def reset(self) -> None:
         """New power-up: biases drawn, drift at its stationary spread, filters empty."""
@@ -230,6 +244,7 @@ class RealisticSensors:
         self._joint_state[1] = p.torque_sensors.drift * self._drift_rng.standard_normal(N_JOINTS)
         ft = np.random.default_rng([seed, 3]).uniform(-1.0, 1.0, 6)
         self._ft_state[:] = 0.0
+        self._ft_zero[:] = 0.0
         self._ft_state[0, :3] = ft[:3] * p.ft_sensor.force_bias
         self._ft_state[0, 3:] = ft[3:] * p.ft_sensor.torque_bias
         self._primed[0] = 0.0

@@ -46,11 +46,13 @@ import numpy as np
 
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter, RefusedCommand, SimulationDiverged
+from controller.posture import check_posture_gains
 from controller.validation import choice, finite_number, finite_vector, whole_number
 
 from app.plant import CONTROL_PERIOD
 from app.push import PushProfile
 from app.simulation import SCENARIOS, Simulation
+from app.tare import DEFAULT_TARE_S, TareAverage, apply_tare, motion_refusal, refuse_tare
 
 from .config import LoopConfig
 from .drag import HumanDrag
@@ -61,6 +63,7 @@ from .push import ScriptedPush
 from .realtime import RealtimeSession, RealtimeStatus
 from .record import HISTORY_FIELDS, RECORD_FIELDS, TickRing
 from .snapshot import LinkPoses, Snapshot
+from .stability import StabilityGuard
 
 log = logging.getLogger(__name__)
 
@@ -102,6 +105,8 @@ class ControlLoop:
         self._monitor = FaultMonitor(self.config.faults or fault_limits_for(self.sim))
         self._monitor_warning: str | None = None
         self._traj_cache = (None, np.zeros((0, 3)))
+        self._stability = StabilityGuard()
+        self._tare: TareAverage | None = None
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -123,6 +128,8 @@ class ControlLoop:
         self._hold.clear()
         self._push.abort("the simulation was reset")
         self._monitor.rearm(self.sim.meas)
+        self._stability.reset()
+        self._tare = None
         self._publish()
 
     # --------------------------------------------------------------- commands
@@ -234,6 +241,48 @@ class ControlLoop:
         k = finite_number(stiffness, "drag stiffness [N/m]", 0.0, 5000.0, low_open=True)
         self._post(lambda: setattr(self._drag, "stiffness", k))
 
+    def tare(self, kind: str, seconds: float = DEFAULT_TARE_S) -> None:
+        """Zero the F/T sensor (``"ft"``) or the joint torque sensors
+        (``"torque"``) at the current pose (``app.tare``), averaged over
+        ``seconds`` [s] of ticks by the control thread. Refused
+        (``RefusedCommand``, with the reason) here while the arm moves, is
+        pushed, paused or held, and by the control thread if that starts before
+        or during the window (a warning then says so)."""
+        average = TareAverage(kind, seconds)
+        if self._paused:
+            raise RefusedCommand("not zeroed: the loop is paused; resume it first")
+        if self._hold.reason is not None:
+            raise RefusedCommand("not zeroed: the arm is in the fault hold; resume it first")
+        refuse_tare(self.sim, average.kind)
+        self._post(lambda: self._start_tare(average))
+
+    def _start_tare(self, average: TareAverage) -> None:
+        reason = motion_refusal(self.sim, self.sim.meas, average.kind)
+        if reason is not None:
+            self._warnings.append(reason)
+            return
+        self._tare = average
+
+    def _tare_tick(self, meas) -> None:
+        average = self._tare
+        reason = average.add(self.sim, meas)
+        if reason is not None:
+            self._tare = None
+            self._warnings.append(reason)
+        elif average.done:
+            self._tare = None
+            message = apply_tare(self.sim, average)
+            log.info(message)
+
+    def set_posture_gains(self, stiffness: float, damping: float) -> None:
+        """Null-space posture stiffness k_p [1/s] and damping k_v [-] (eq. 35,
+        ``controller.posture``), blended bumplessly; ``InvalidParameter`` outside
+        their ranges."""
+        kp, kv = check_posture_gains(stiffness, damping)
+        if not hasattr(self.sim.controller, "set_posture_gains"):
+            raise RefusedCommand("this controller has no null-space posture term")
+        self._post(lambda: self.sim.controller.set_posture_gains(kp, kv))
+
     def pause(self) -> None:
         self._post(lambda: setattr(self, "_paused", True))
 
@@ -321,13 +370,27 @@ class ControlLoop:
                 self._enter_fault(reason, monitor.kind)
             return
         sim.control(meas)
+        if self._stability.update(meas):
+            self._on_oscillation()
+        if self._tare is not None:
+            self._tare_tick(meas)
         self._log_tick(meas)
         if not np.isfinite(sim.tau).all():
             sim.tau = sim.plant.gravity_torque()
             self._enter_fault("control error: the controller produced a non-finite torque")
 
+    def _on_oscillation(self) -> None:
+        """The stability watch fired: move the admittance or hold (``app.runtime.stability``)."""
+        event = self._stability.respond(self.sim)
+        log.warning(event.message)
+        if event.action == "held":
+            self._enter_fault(event.message, "stability")
+        else:
+            self._warnings.append(event.message)
+
     def _hold_tick(self) -> None:
         meas, ready = self._hold.step(self.sim, self._injector)
+        self._stability.observe(meas)
         self._log_tick(meas)
         if ready:
             self._hold.clear()
@@ -357,6 +420,7 @@ class ControlLoop:
             self._warnings.append(warning)
         self._drag.clear()  # a stale gizmo target would yank the arm
         self._monitor.rearm(meas)
+        self._stability.rearm()
         self._monitor_warning = None
 
     def _log_tick(self, meas) -> None:
@@ -419,6 +483,10 @@ class ControlLoop:
             phi=meas.phi.copy(),
             tau_t=meas.tau_t.copy(),
             tau_motor=np.array(sim.tau, dtype=float),
+            stability=self._stability.state(),
+            tared_at=(sim.tared_at["ft"], sim.tared_at["torque"]),
+            taring=None if self._tare is None else self._tare.kind,
+            posture=_posture_gains(sim.controller),
         )
         with self._snapshot_lock:
             self._snapshot = snap
@@ -551,6 +619,12 @@ class ControlLoop:
         before its next tick (at most ``timeout`` [s]; at once if the thread
         is not running): ``Pacer.wait_between_ticks``."""
         self._pacer.wait_between_ticks(lambda: self.running, budget, timeout)
+
+
+def _posture_gains(controller) -> tuple[float, float] | None:
+    """(k_p [1/s], k_v [-]) the controller's posture term is going to, None without one."""
+    posture = getattr(controller, "posture", None)
+    return None if posture is None else posture.target
 
 
 __all__ = ["ControlLoop"]

@@ -14,6 +14,8 @@ from controller.model import LINK_NAMES
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
+from .stability import StabilityState
+
 
 @dataclass(frozen=True)
 class Snapshot:
@@ -27,6 +29,11 @@ class Snapshot:
     ``controller`` the control law running (``app.choices.CONTROLLER_NAMES``).
     ``dq`` [rad/s], ``phi`` [rad], ``tau_t`` and ``tau_motor`` [N m] are the
     tick record's joint fields (``app.runtime.record``; None: not filled).
+    ``stability`` is the stability watch (``app.runtime.stability``);
+    ``tared_at`` when the F/T and the torque sensors were last zeroed [s]
+    (None: not since reset), ``taring`` the kind being zeroed now
+    (``app.tare``); ``posture`` the null-space posture stiffness [1/s] and
+    damping [-] (``controller.posture``; None: the controller has none).
     """
 
     t: float
@@ -67,6 +74,10 @@ class Snapshot:
     phi: np.ndarray | None = None
     tau_t: np.ndarray | None = None
     tau_motor: np.ndarray | None = None
+    stability: StabilityState | None = None
+    tared_at: tuple[float | None, float | None] = (None, None)
+    taring: str | None = None
+    posture: tuple[float, float] | None = None
 
 
 class LinkPoses:

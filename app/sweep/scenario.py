@@ -224,8 +224,12 @@ def build_simulation(spec: RunSpec):
     return Simulation(config, observer_model=_observer_model())
 
 
-def run_scenario(spec: RunSpec) -> RunSignals:
-    """Run ``spec`` closed loop and return its signals (stops early on divergence)."""
+def run_scenario(spec: RunSpec, observe=None) -> RunSignals:
+    """Run ``spec`` closed loop and return its signals (stops early on divergence).
+
+    ``observe(sim, meas)``, if given, is called after every tick (a watch or
+    monitor riding along; it changes nothing).
+    """
     sim = build_simulation(spec)
     i = AXES.index(spec.axis)
     depth = MAX_DEPTH if spec.K_d <= 0 else min(MAX_DEPTH, TARGET_FORCE / spec.K_d)
@@ -251,6 +255,8 @@ def run_scenario(spec: RunSpec) -> RunSignals:
             s = (t - push_start) / push_len
             human[i] = -PUSH_FORCE * 0.5 * (1.0 - math.cos(2.0 * math.pi * s)) if 0 < s < 1 else 0.0
             meas = sim.step(human)
+            if observe is not None:
+                observe(sim, meas)
             force[k] = meas.contact_wrench[i]
             vel[k] = meas.tool_velocity[:3]
             tau[k] = sim.tau

@@ -43,6 +43,8 @@ class FeedbackGains(SettingsGroup):
             (an addition to eq. 38, see ``controller.flexible_joint``).
         q_r_limit: clamp of ``|q_ir - q|`` [rad] (anti wind-up), > 0.
         posture_gain: null-space pull toward the reference posture [1/s] (eq. 35).
+        posture_damping: null-space resistance to the measured joint velocity
+            [-] (eq. 35, ``controller.posture``).
         pinv_damping: maximum damping ``lambda`` of the pseudo-inverse [-] (eq. 35).
         singular_threshold: ``s_min`` below which that damping starts [-], > 0.
         wrench_feedforward: ``c`` in the object's required wrench at {E},
@@ -61,7 +63,7 @@ class FeedbackGains(SettingsGroup):
                "k_vq": ((N,), 0.0, False), "k_vphi": ((N,), 0.0, False),
                "k_pphi": ((N,), 0.0, False)}
     _NUMBERS = {"velocity_bandwidth": (0.0, False), "q_r_limit": (0.0, True),
-                "posture_gain": (0.0, False), "pinv_damping": (0.0, False),
+                "posture_gain": (0.0, False), "posture_damping": (0.0, False), "pinv_damping": (0.0, False),
                 "singular_threshold": (0.0, True), "wrench_feedforward": (0.0, False)}
     _UNSET_ALLOWED = frozenset({"wrench_feedforward"})
 
@@ -73,6 +75,7 @@ class FeedbackGains(SettingsGroup):
     k_pphi: np.ndarray = default_array(large_small(1500.0, 900.0))
     q_r_limit: float = 0.05
     posture_gain: float = 2.0
+    posture_damping: float = 0.0
     pinv_damping: float = 0.05
     singular_threshold: float = 0.05
     wrench_feedforward: float | None = None

@@ -222,3 +222,53 @@ def controllers_statics(study: dict) -> list[str]:
                     "D_d 100 N s/m, truth-fed, mean over 3-5 s after its start "
                     "(`tests/test_controllers.py`'s protocol); without static friction: no "
                     "Coulomb, Stribeck or load-dependent friction on links and motors."]
+
+
+def watch_unstable(study: dict) -> list[str]:
+    """`vdc-lab study watch`: the watch on every node the envelope refuses, by verdict and surface."""
+    runs = study["unstable"]["runs"]
+    groups: dict = {}
+    for r in runs:
+        groups.setdefault((r["envelope_verdict"], r["stiffness"]), []).append(r)
+    lines = ["| envelope verdict | surface | runs | watch fired | first | fault monitor faulted | "
+             "fired before the fault | fired at [s], median / max |", "|---|---|---|---|---|---|---|---|"]
+    for (verdict, k), rs in sorted(groups.items(), key=lambda g: (g[0][1], g[0][0])):
+        fired = [r["fired_at"] for r in rs if r["fired_at"] is not None]
+        faults = [r for r in rs if r["fault_at"] is not None]
+        before = sum(1 for r in faults if r["fired_at"] is not None and r["fired_at"] < r["fault_at"])
+        surface = "free space" if k == 0 else f"{k / 1e3:g} kN/m"
+        times = f"{statistics.median(fired):.2f} / {max(fired):.2f}" if fired else "-"
+        lines.append(f"| {verdict.replace('_', ' ')} | {surface} | {len(rs)} | {len(fired)} | "
+                     f"{len(fired)}/{len(rs)} | {len(faults)} | {before}/{len(faults)} | {times} |")
+    seeds = ", ".join(str(s) for s in study["unstable"]["seeds"])
+    return lines + ["", f"Every refused node of z, in the softest environment where the sweep saw it "
+                    f"fail, seeds {seeds}; a run lasts 3.1 s (the sweep's scenario)."]
+
+
+def watch_presets(study: dict) -> list[str]:
+    """`vdc-lab study watch`: the presets, free space and the design surface."""
+    runs = study["presets"]["runs"]
+    lines = ["| preset | runs | sweep verdict stable | watch fired | largest band RMS / threshold |",
+             "|---|---|---|---|---|"]
+    for name in dict.fromkeys(r["preset"] for r in runs):
+        rs = [r for r in runs if r["preset"] == name]
+        lines.append(f"| {name} | {len(rs)} | {sum(r['verdict'] == 'stable' for r in rs)} | "
+                     f"{sum(r['fired_at'] is not None for r in rs)} | "
+                     f"{max(r['peak_ratio'] for r in rs):.2f} |")
+    return lines + ["", "Each preset's z values in the sweep's scenario, in free space and against the "
+                    "5 kN/m design surface, seeds 0 and 1."]
+
+
+def watch_soak(report: dict) -> list[str]:
+    """`vdc-lab soak`: how often the watch fired, and what the loop did."""
+    lines = ["| simulated | watch fired | moved the admittance | held | fault-monitor faults | "
+             "drags | envelope refusals |", "|---|---|---|---|---|---|---|",
+             f"| {report['simulated_s'] / 60:.0f} min | {report['stability_firings']} | "
+             f"{report['stability_moves']} | {report['stability_holds']} | "
+             f"{len(report['faults']) - report['stability_holds']} | {report['drags']} | "
+             f"{report['envelope_refusals']} |"]
+    events = report["stability_events"]
+    if events:
+        lines += ["", "The first firings, with what the loop was doing:", ""]
+        lines += [f"- {e}" for e in events[:5]]
+    return lines

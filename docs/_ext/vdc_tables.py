@@ -161,6 +161,16 @@ TABLES: dict[str, Table] = {
                              "uv run vdc-lab experiment frf --rendering paper --out static/report/frf "
                              "(and --rendering compensated --out static/report/frf_compensated)",
                              rendering_match.match_table),
+    "watch-presets": Table((f"{REPORT}/watch/watch_study.json",),
+                           "uv run vdc-lab study watch --out static/report/watch --only presets "
+                           "--seed 0", study.watch_presets),
+    "watch-soak": Table(("static/soak_watch.json",),
+                        "uv run vdc-lab soak --minutes 2 --json static/soak_watch.json",
+                        study.watch_soak),
+    "watch-soak-sustain0.1": Table(
+        ("static/soak10_watch_sustain0.1.json",),
+        "uv run vdc-lab soak --minutes 10 --json static/soak10_watch.json (at commit d6aa932, "
+        "with OscillationWatchParameters.sustain_s = 0.1 s)", study.watch_soak),
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),

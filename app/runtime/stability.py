@@ -1,0 +1,193 @@
+"""The loop's stability watch: the detector on every tick, and what the loop does when it fires.
+
+Contract: ``StabilityGuard.update(meas)`` once per control tick (after the
+controller; the detector is ``controller.oscillation.OscillationWatch`` on
+the tool velocity, gated by the applied human or scripted force). When it fires, ``respond(sim)`` decides, and returns a
+``StabilityEvent`` saying which and why:
+
+move (``action == "moved"``)
+    the admittance is outside the measured envelope (a loop built without
+    the envelope's limits, as the sweep builds them; the envelope is then the
+    one measured for its rendering) and is moved to the nearest admissible node
+    (``controller.envelope_retreat``); or it is inside, the oscillation then
+    comes from a surface stiffer than the envelope's design stiffness, and
+    it is moved to the nearest node that was stable against every surface
+    the sweep tried. The change goes through ``Simulation.set_admittance``,
+    blended bumplessly like a slider's.
+hold (``action == "held"``)
+    no such node exists, the simulation has no envelope, the move was
+    refused, or the watch fires again within ``REPEAT_S`` of a move with the
+    band RMS above ``RINGDOWN`` times its peak since the move (the retreat
+    did not stop it). A firing in the first ``SETTLE_S`` after a move, or one
+    below that level (the oscillation is ringing down), waits: the loop enters its safe damped hold
+    (``app.runtime.hold``) with the reason.
+
+``state()`` is the snapshot's read-only picture (``StabilityState``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from controller.envelope_retreat import nearest_admissible, retreat_description
+from controller.errors import VdcError
+from controller.oscillation import OscillationWatch, OscillationWatchParameters
+
+#: After a move the watch does not fire for this long [s]: the new
+#: admittance blends in (``FilterSettings.admittance_blend_time``) and the
+#: oscillation rings down.
+SETTLE_S = 0.5
+#: A firing within this long after a move holds the arm [s] ...
+REPEAT_S = 2.0
+#: ... unless the band RMS has fallen below this share of its peak since the move [-].
+RINGDOWN = 0.5
+
+
+@dataclass(frozen=True)
+class StabilityEvent:
+    """What the loop did when the watch fired.
+
+    Attributes:
+        t: simulated time [s].
+        action: "moved" or "held".
+        message: which and why, for the status line and the log.
+    """
+
+    t: float
+    action: str
+    message: str
+
+
+@dataclass(frozen=True)
+class StabilityState:
+    """The watch as the dashboard shows it.
+
+    Attributes:
+        rms: band RMS of the tool velocity [m/s].
+        threshold: the watch's threshold [m/s].
+        band_hz: the band [Hz].
+        firings: how often it fired since the loop's reset.
+        last: the last ``StabilityEvent``, or None.
+    """
+
+    rms: float = 0.0
+    threshold: float = 0.01
+    band_hz: tuple[float, float] = (20.0, 80.0)
+    firings: int = 0
+    last: StabilityEvent | None = None
+
+    @property
+    def ratio(self) -> float:
+        """``rms / threshold`` [-]: 1 is the firing level."""
+        return self.rms / self.threshold
+
+
+def _envelope(sim):
+    """The envelope the controller refuses by, else the one measured for the
+    loop's rendering and force source (a loop built without the envelope's
+    limits, as the sweep builds them), else None."""
+    limits = getattr(getattr(getattr(sim, "controller", None), "gains", None), "limits", None)
+    envelope = getattr(limits, "envelope", None)
+    if envelope is None:
+        from app.envelope_assets import measured_envelope
+
+        envelope = measured_envelope(sim.rendering.name, sim.config.force_source)
+    return envelope
+
+
+class StabilityGuard:
+    """The watch of one loop (module docstring)."""
+
+    def __init__(self, params: OscillationWatchParameters | None = None) -> None:
+        self.watch = OscillationWatch(params)
+        self.reset()
+
+    def reset(self) -> None:
+        self.watch.reset()
+        self.firings = 0
+        self.last: StabilityEvent | None = None
+        self._moved_at: float | None = None
+        self._peak = 0.0
+
+    def rearm(self) -> None:
+        """After a hold: count afresh, keep the filters."""
+        self.watch.rearm()
+        self._moved_at = None
+
+    def update(self, meas) -> bool:
+        """One tick's measurement; True when the watch fires (then call ``respond``)."""
+        w = self.watch
+        fired = w.update(meas.tool_velocity[:3], meas.human_wrench[:3])
+        if self._moved_at is None:
+            return fired
+        since = meas.t - self._moved_at
+        if since >= REPEAT_S:
+            self._moved_at = None
+            return fired
+        self._peak = max(self._peak, w.rms)
+        if fired and (since < SETTLE_S or w.rms < RINGDOWN * self._peak):
+            w.rearm()  # still ringing down from before the move
+            return False
+        return fired
+
+    def observe(self, meas) -> None:
+        """Follow the signal without firing (the fault hold's ticks)."""
+        self.watch.update(meas.tool_velocity[:3], meas.human_wrench[:3])
+        self.watch.rearm()
+
+    def respond(self, sim) -> StabilityEvent:
+        """Move the admittance or hold (module docstring); the event says which."""
+        self.firings += 1
+        w = self.watch
+        t = float(sim.meas.t)
+        lo, hi = w.params.band_hz
+        seen = (f"stability watch: {lo:g}-{hi:g} Hz tool velocity {w.rms * 1e3:.1f} mm/s RMS "
+                f"> {w.params.velocity_threshold * 1e3:g} mm/s for {w.params.sustain_s:g} s")
+        event = self._move(sim, t, seen)
+        self.last = event
+        self.watch.rearm()
+        return event
+
+    def _move(self, sim, t: float, seen: str) -> StabilityEvent:
+        def held(why: str) -> StabilityEvent:
+            self._moved_at = None
+            return StabilityEvent(t, "held", f"{seen}; holding: {why}")
+
+        if self._moved_at is not None and t - self._moved_at < REPEAT_S:
+            return held(f"it persists {t - self._moved_at:.2f} s after the move to the "
+                        f"envelope, at {self.watch.rms / self._peak:.0%} of its peak since "
+                        f"(the retreat did not stop it)")
+        envelope = _envelope(sim)
+        if envelope is None:
+            return held("this loop has no measured envelope to retreat into")
+        current = sim.admittance
+        inside = envelope.verdict(current).accepted
+        stiffest = max(float(a.stiffness[-1]) for a in envelope.axes.values())
+        up_to = stiffest if inside else envelope.design_stiffness
+        target = nearest_admissible(envelope, current, up_to)
+        where = (f"inside the envelope, so against a surface stiffer than its "
+                 f"{envelope.design_stiffness / 1e3:g} kN/m design" if inside
+                 else "outside the measured envelope")
+        if target is None:
+            return held(f"the admittance is {where}, and no swept node was stable against "
+                        f"every surface up to {up_to / 1e3:g} kN/m")
+        change = retreat_description(current, target)
+        if change == "unchanged":
+            return held(f"the admittance is {where}, and already on the nearest node stable up "
+                        f"to {up_to / 1e3:g} kN/m")
+        try:
+            sim.check_admittance(target)
+            sim.set_admittance(target)
+        except VdcError as exc:
+            return held(f"the nearest admissible node ({change}) was refused: {exc}")
+        self._moved_at, self._peak = t, 0.0
+        return StabilityEvent(t, "moved", f"{seen}; the admittance was {where}: moved to the "
+                              f"nearest node stable up to {up_to / 1e3:g} kN/m ({change})")
+
+    def state(self) -> StabilityState:
+        p = self.watch.params
+        return StabilityState(self.watch.rms, p.velocity_threshold, p.band_hz, self.firings,
+                              self.last)
+
+
+__all__ = ["REPEAT_S", "RINGDOWN", "SETTLE_S", "StabilityEvent", "StabilityGuard", "StabilityState"]

@@ -1,0 +1,80 @@
+"""One envelope-sweep run with the stability watch and the fault monitor riding along.
+
+``watched_run(spec)`` runs the sweep's scenario (``app.sweep.scenario``:
+approach, contact, push, release, with the rendering's own limits off, as the
+sweep runs it) and records, tick by tick and without changing anything:
+
+* when the stability watch (``controller.oscillation``) first fires;
+* when the loop's fault monitor (``app.runtime.faults``, the thresholds the
+  dashboard's loop would use) would first have faulted, and why;
+* the sweep classifier's verdict of the whole run (``app.sweep.classifier``).
+
+The tests and ``vdc-lab study watch`` use it to show that the watch catches
+the admittances the envelope calls unstable before any fault does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from controller.oscillation import OscillationWatch, OscillationWatchParameters
+
+from .classifier import classify
+from .scenario import RunSpec, run_scenario
+
+
+@dataclass(frozen=True)
+class WatchedRun:
+    """What one watched run saw (times from the run's start [s], None: never).
+
+    Attributes:
+        verdict: the sweep classifier's verdict of the run.
+        fired_at: when the watch fired.
+        fault_at: when the fault monitor would have faulted first.
+        fault_kind: that fault's kind (``FaultMonitor.kind``), or None.
+        peak_ratio: the largest band RMS over the watch's threshold [-].
+        ran_s: how long the run ran (shorter when it diverged) [s].
+    """
+
+    verdict: str
+    fired_at: float | None
+    fault_at: float | None
+    fault_kind: str | None
+    peak_ratio: float
+    ran_s: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None) -> WatchedRun:
+    """Run ``spec`` with the watch and the fault monitor observing (module docstring)."""
+    from app.runtime.faults import FaultMonitor, fault_limits_for
+
+    watch = OscillationWatch(params)
+    seen = {"monitor": None, "t0": None, "tau": None, "fired": None, "fault": None, "kind": None}
+
+    def observe(sim, meas) -> None:
+        if seen["monitor"] is None:
+            seen["monitor"] = FaultMonitor(fault_limits_for(sim))
+            seen["monitor"].rearm(meas)
+            seen["t0"] = meas.t - 1e-3
+            seen["tau"] = sim.plant.gravity_torque()
+        t = meas.t - seen["t0"]
+        if watch.update(meas.tool_velocity[:3], meas.human_wrench[:3]) and seen["fired"] is None:
+            seen["fired"] = t
+        if seen["fault"] is None:
+            monitor = seen["monitor"]
+            if monitor.check(meas, seen["tau"], sim.force_source) is not None:
+                seen["fault"], seen["kind"] = t, monitor.kind
+        seen["tau"] = np.array(sim.tau)
+
+    signals = run_scenario(spec, observe=observe)
+    return WatchedRun(verdict=classify(signals).verdict, fired_at=seen["fired"],
+                      fault_at=seen["fault"], fault_kind=seen["kind"],
+                      peak_ratio=float(watch.peak_ratio), ran_s=len(signals.tau) * signals.dt)
+
+
+__all__ = ["WatchedRun", "watched_run"]
