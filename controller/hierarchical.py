@@ -339,17 +339,16 @@ class AdmittanceVdcController:
             # E F_r = -(f_d + c (f_e - f_d)) instead of -f_d (eq. 28; FeedbackGains.wrench_feedforward).
             self._EF_r += self._wrench_feedforward * (self._EF - self._EF_r)
         dq_r, ddq_r, ddq = self._dq_r, self._ddq_r, self._ddq
-        # Recursions (2), (36) and object/link control (29), (34), (37), (5).
-        ch.forward(dq, ddq, dq_r, ddq_r)
-        ch.backward(self._theta_links, self._theta_obj, self.K_B, self.K_O, self._EF_r,
-                    self._EF)
+        # Recursions (2), (36), object/link control (29), (34), (37), (5) and
+        # the power flows (42), in one compiled call.
+        ch.step(dq, ddq, dq_r, ddq_r, self._theta_links, self._theta_obj, self.K_B, self.K_O,
+                self._EF_r, self._EF, self._EV_r, self._power)
         # Joints (38)-(41).
         tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t)
         # Adaptation of links and object (32), (33).
         theta = self._theta
         project_step(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
                      self.theta_bounds.upper, dt, theta)
-        ch.power_flows(self._EV_r, out=self._power)
         out = self._tau
         _saturate(tau, self._torque_limit, out)
         self._ticks += 1

@@ -72,7 +72,8 @@ from .model import GRAVITY_UP, ArmModel
 from .rigid_body import N_THETA
 from .spatial import force_transform, skew
 from .state_filter import _f64
-from .vdc_kernels import _G, _joint_kinematics, _power_flows, _velocity_recursion, _wrench_recursion
+from .vdc_kernels import (_G, _chain_step, _joint_kinematics, _power_flows, _velocity_recursion,
+                          _wrench_recursion)
 
 
 def _shape_error(what: str, arrays, shapes) -> InvalidParameter:
@@ -238,6 +239,28 @@ class VdcChain:
             raise _shape_error("power_flows(E_V_required, out)", [ev_r, out],
                                [(6,), (2 * self.n + 1,)])
         return out
+
+    # ------------------------------------------------------------ one tick
+    def step(self, dq: np.ndarray, ddq: np.ndarray, dq_r: np.ndarray, ddq_r: np.ndarray,
+             theta_links: np.ndarray, theta_obj: np.ndarray, k_links: np.ndarray,
+             k_obj: np.ndarray, E_F_required: np.ndarray, E_F_actual: np.ndarray,
+             E_V_required: np.ndarray, power_out: np.ndarray) -> None:
+        """``forward``, ``backward`` and ``power_flows(E_V_required, power_out)`` in
+        one compiled call, with the same results: the controller's tick.
+
+        All arguments are float arrays (as for those three methods); a wrong
+        shape raises the error of the method that finds it.
+        """
+        if not _chain_step(
+            self.U, self._base_cols, self.flange_U, self.tool_U, dq, ddq, dq_r, ddq_r,
+            self.cols, self.obj_cols, self.E_V, self._dq, self._dq_r, theta_links, theta_obj,
+            k_links, k_obj, E_F_required, E_F_actual, self._y, self._ef, self.net_required,
+            self.net_actual, self.s, self.obj_F, self.F, self.tau_required, self.tau_actual,
+            E_V_required, power_out,
+        ):
+            self.forward(dq, ddq, dq_r, ddq_r)
+            self.backward(theta_links, theta_obj, k_links, k_obj, E_F_required, E_F_actual)
+            self.power_flows(E_V_required, power_out)
 
     # ------------------------------------------------------------ inverse dynamics
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,

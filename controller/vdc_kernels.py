@@ -234,3 +234,20 @@ def _power_flows(cols, f, obj_cols, obj_f, dq, dq_r, e_v_required, e_v, ef, out)
     out[2 * n - 1] = acc_o
     out[2 * n] = acc_e
     return True
+
+
+@njit(cache=True)
+def _chain_step(u, base_cols, flange_u, tool_u, dq, ddq, dq_r, ddq_r, cols, obj_cols, e_v,
+                dq_copy, dq_r_copy, theta_links, theta_obj, k_links, k_obj, ef_required,
+                ef_actual, y, ef, net_r, net_a, s, obj_f, f, tau_r, tau_a, e_v_required,
+                power) -> bool:
+    """``_velocity_recursion``, ``_wrench_recursion`` and ``_power_flows`` in one
+    call: one tick of the chain for the price of one dispatch. False as soon as
+    one of them finds a wrong shape (the later ones then write nothing)."""
+    return (_velocity_recursion(u, base_cols, flange_u, tool_u, dq, ddq, dq_r, ddq_r, cols,
+                                obj_cols, e_v, dq_copy, dq_r_copy)
+            and _wrench_recursion(cols, obj_cols, theta_links, theta_obj, k_links, k_obj,
+                                  ef_required, ef_actual, u, flange_u, tool_u, y, ef, net_r,
+                                  net_a, s, obj_f, f, tau_r, tau_a)
+            and _power_flows(cols, f, obj_cols, obj_f, dq_copy, dq_r_copy, e_v_required, e_v,
+                             ef, power))
