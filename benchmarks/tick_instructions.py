@@ -8,9 +8,11 @@ cannot. Needs valgrind (``apt-get install valgrind``)::
 
     uv run python -m benchmarks.tick_instructions [--ticks 200] [--json PATH]
 
-One run under ``valgrind --tool=callgrind`` counts all stages: collection is
-toggled on around one ``functools.reduce`` over the counted ticks (after
-warm-up ticks that load the numba kernels), and each stage is called through
+One run under ``valgrind --tool=callgrind`` counts all stages. Instrumentation
+starts off (imports and warm-up run at a fraction of callgrind's cost), is
+switched on with ``callgrind_control -i on`` once the warm-up ticks have
+loaded the numba kernels, and collection is toggled on around one
+``functools.reduce`` over the counted ticks. Each stage is called through
 its own C-level caller, so ``callgrind_annotate``'s inclusive count of that
 caller is the stage's cost: ``itertools.starmap`` for ``plant.step``,
 ``map`` for ``observer.update`` + ``observer.wrench`` and
@@ -36,10 +38,15 @@ CALLERS = {"plant_step": "starmap_next", "observer": "map_next",
            "vdc_admittance": "partial_vectorcall", "mj_step": "mj_step"}
 
 
-def _counted_ticks(ticks: int) -> None:
-    """The counted work: ``ticks`` of ``Simulation.step``, each stage behind its caller."""
+def _counted_ticks(ticks: int, go: str) -> None:
+    """The counted work: ``ticks`` of ``Simulation.step``, each stage behind its caller.
+
+    After the warm-up it prints ``warm`` and waits for the file ``go`` (the
+    parent switches instrumentation on in between).
+    """
     import functools
     import itertools
+    import time
 
     from app.bench import human_push
     from app.simulation import Simulation, SimulationConfig
@@ -55,6 +62,9 @@ def _counted_ticks(ticks: int) -> None:
     pushes = [human_push(k) for k in range(WARM_UP + ticks)]
     for push in pushes[:WARM_UP]:
         sim.step(push)
+    print("warm", flush=True)
+    while not os.path.exists(go):
+        time.sleep(0.05)
     functools.reduce(lambda _, push: sim.step(push), pushes[WARM_UP:], None)
 
 
@@ -70,10 +80,20 @@ def count(ticks: int, keep: str | None = None) -> dict:
     """
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "callgrind.out")
-        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-                        "--collect-atstart=no", "--toggle-collect=functools_reduce",
-                        sys.executable, "-m", "benchmarks.tick_instructions", "--child",
-                        "--ticks", str(ticks)], check=True, capture_output=True)
+        go = os.path.join(tmp, "go")
+        child = subprocess.Popen(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
+             "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
+             "benchmarks.tick_instructions", "--child", "--ticks", str(ticks), "--go", go],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        if child.stdout.readline().strip() != "warm":
+            child.kill()
+            raise RuntimeError("the counted child did not finish its warm-up")
+        subprocess.run(["callgrind_control", "-i", "on", str(child.pid)], check=True,
+                       capture_output=True)
+        open(go, "w").close()
+        if child.wait() != 0:
+            raise RuntimeError(f"the counted child failed (exit code {child.returncode})")
         annotated = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
                                     out], check=True, capture_output=True, text=True).stdout
         if keep:
@@ -105,14 +125,16 @@ def main(argv=None) -> int:
     parser.add_argument("--json", metavar="PATH", help="also write the counts as JSON")
     parser.add_argument("--keep", metavar="PATH", help="also keep callgrind's profile there")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--go", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.ticks < 1:
         parser.error(f"--ticks must be >= 1, got {args.ticks}")
     if args.child:
-        _counted_ticks(args.ticks)
+        _counted_ticks(args.ticks, args.go)
         return 0
-    if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
-        print("needs valgrind and callgrind_annotate: apt-get install valgrind", file=sys.stderr)
+    if not all(shutil.which(t) for t in ("valgrind", "callgrind_annotate", "callgrind_control")):
+        print("needs valgrind, callgrind_annotate and callgrind_control: apt-get install valgrind",
+              file=sys.stderr)
         return 2
     result = count(args.ticks, args.keep)
     print(format_report(result))

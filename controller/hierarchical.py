@@ -68,7 +68,7 @@ import numpy as np
 from .adaptation import ParameterBounds, project_step
 from .admittance import AdmittanceLaw, AdmittanceParameters
 from .errors import InvalidParameter, RefusedCommand
-from .filters import ButterworthLowPass, LowPassParameters
+from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
 from .gains import THETA_FLOOR, VdcGains  # noqa: F401  (VdcGains is public here too)
 from .hierarchical_kernels import _measured_twist, _required_motion, _saturate, _vectors_ok
@@ -135,6 +135,9 @@ class AdmittanceVdcController:
         self._wrench_filter = (None if cutoff == 0.0 else ButterworthLowPass(
             LowPassParameters(cutoff, 1.0 / dt, order=2), 6))
         self._wrench_primed = False
+        # The filter runs on its compiled state into one persistent output (no allocation).
+        self._wrench_sos = None if self._wrench_filter is None else self._wrench_filter.compiled_state()
+        self._f_e_filtered = np.zeros(6)
         self._wrench_feedforward = fb.effective_wrench_feedforward
         # Inertial parameters of links 1..7 and the object (row 7), eq. (33).
         nominal = np.vstack([np.stack([lk.theta() for lk in arm.links]), arm.obj.theta()])
@@ -314,7 +317,8 @@ class AdmittanceVdcController:
             if not self._wrench_primed:  # start in steady state at the first reading
                 self._wrench_filter.reset(f_e)
                 self._wrench_primed = True
-            f_e = self._wrench_filter.update(f_e)
+            sos_step(*self._wrench_sos, f_e, self._f_e_filtered)
+            f_e = self._f_e_filtered
         ch = self.chain
         # Kinematics: {B_i} transforms, tool pose and the Jacobian (3).
         ch.kinematics(q)

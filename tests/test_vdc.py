@@ -162,6 +162,40 @@ def test_power_flows_balance_over_every_link():
         assert flows[i] - leaving == pytest.approx(net, rel=1e-9, abs=1e-9)
 
 
+def test_one_step_call_gives_what_forward_backward_and_power_flows_give():
+    rng = np.random.default_rng(7)
+    q, dq, ddq = _random_state(rng)
+    dq_r, ddq_r = dq + rng.normal(scale=0.1, size=7), ddq + rng.normal(size=7)
+    theta = np.stack([link.theta() for link in ARM.links]) * 1.1
+    theta_obj, k_links, k_obj = ARM.obj.theta() * 0.9, np.full((7, 6), 5.0), np.full(6, 3.0)
+    ef_r, ef, ev_r = rng.normal(size=6), rng.normal(size=6), rng.normal(size=6)
+    separate, fused = VdcChain.from_arm(ARM), VdcChain.from_arm(ARM)
+    separate.kinematics(q)
+    separate.forward(dq, ddq, dq_r, ddq_r)
+    separate.backward(theta, theta_obj, k_links, k_obj, ef_r, ef)
+    flows = separate.power_flows(ev_r)
+    fused.kinematics(q)
+    fused_flows = np.zeros_like(flows)
+    fused.step(dq, ddq, dq_r, ddq_r, theta, theta_obj, k_links, k_obj, ef_r, ef, ev_r, fused_flows)
+    for name in ("cols", "obj_cols", "E_V", "F", "obj_F", "s", "tau_required", "tau_actual"):
+        np.testing.assert_allclose(getattr(fused, name), getattr(separate, name),
+                                   rtol=1e-12, atol=1e-12, err_msg=name)
+    np.testing.assert_allclose(fused_flows, flows, rtol=1e-12, atol=1e-12)
+
+
+def test_one_step_call_refuses_a_wrong_shape_naming_the_stage():
+    chain = VdcChain.from_arm(ARM)
+    chain.kinematics(np.zeros(7))
+    theta = np.stack([link.theta() for link in ARM.links])
+    z7, z6 = np.zeros(7), np.zeros(6)
+    with pytest.raises(VdcError, match="forward"):
+        chain.step(np.zeros(6), z7, z7, z7, theta, ARM.obj.theta(), np.ones((7, 6)), np.ones(6),
+                   z6, z6, z6, np.zeros(15))
+    with pytest.raises(VdcError, match="backward"):
+        chain.step(z7, z7, z7, z7, theta[:6], ARM.obj.theta(), np.ones((7, 6)), np.ones(6),
+                   z6, z6, z6, np.zeros(15))
+
+
 def test_power_flow_names_cover_every_cutting_point():
     names = power_flow_names(7)
     assert names[:7] == tuple(f"B{i}" for i in range(1, 8))
