@@ -68,7 +68,7 @@ import numpy as np
 from .adaptation import ParameterBounds, project_step
 from .admittance import AdmittanceLaw, AdmittanceParameters
 from .errors import InvalidParameter, RefusedCommand
-from .filters import ButterworthLowPass, LowPassParameters
+from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
 from .gains import THETA_FLOOR, VdcGains  # noqa: F401  (VdcGains is public here too)
 from .hierarchical_kernels import _measured_twist, _required_motion, _saturate, _vectors_ok
@@ -136,6 +136,9 @@ class AdmittanceVdcController:
         self._wrench_filter = (None if cutoff == 0.0 else ButterworthLowPass(
             LowPassParameters(cutoff, 1.0 / dt, order=2), 6))
         self._wrench_primed = False
+        # The filter runs on its compiled state into one persistent output (no allocation).
+        self._wrench_sos = None if self._wrench_filter is None else self._wrench_filter.compiled_state()
+        self._f_e_filtered = np.zeros(6)
         self._wrench_feedforward = fb.effective_wrench_feedforward
         # Inertial parameters of links 1..7 and the object (row 7), eq. (33).
         nominal = np.vstack([np.stack([lk.theta() for lk in arm.links]), arm.obj.theta()])
@@ -323,7 +326,8 @@ class AdmittanceVdcController:
             if not self._wrench_primed:  # start in steady state at the first reading
                 self._wrench_filter.reset(f_e)
                 self._wrench_primed = True
-            f_e = self._wrench_filter.update(f_e)
+            sos_step(*self._wrench_sos, f_e, self._f_e_filtered)
+            f_e = self._f_e_filtered
         ch = self.chain
         # Kinematics: {B_i} transforms, tool pose and the Jacobian (3).
         ch.kinematics(q)
@@ -351,17 +355,16 @@ class AdmittanceVdcController:
             # E F_r = -(f_d + c (f_e - f_d)) instead of -f_d (eq. 28; FeedbackGains.wrench_feedforward).
             self._EF_r += self._wrench_feedforward * (self._EF - self._EF_r)
         dq_r, ddq_r, ddq = self._dq_r, self._ddq_r, self._ddq
-        # Recursions (2), (36) and object/link control (29), (34), (37), (5).
-        ch.forward(dq, ddq, dq_r, ddq_r)
-        ch.backward(self._theta_links, self._theta_obj, self.K_B, self.K_O, self._EF_r,
-                    self._EF)
+        # Recursions (2), (36), object/link control (29), (34), (37), (5) and
+        # the power flows (42), in one compiled call.
+        ch.step(dq, ddq, dq_r, ddq_r, self._theta_links, self._theta_obj, self.K_B, self.K_O,
+                self._EF_r, self._EF, self._EV_r, self._power)
         # Joints (38)-(41).
         tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t)
         # Adaptation of links and object (32), (33).
         theta = self._theta
         project_step(theta, ch.s, self.rho_theta, self.theta_bounds.lower,
                      self.theta_bounds.upper, dt, theta)
-        ch.power_flows(self._EV_r, out=self._power)
         out = self._tau
         _saturate(tau, self._torque_limit, out)
         self._ticks += 1
