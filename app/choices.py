@@ -38,5 +38,10 @@ CONTROLLER_NAMES = ("vdc", "vdc_rigid", "torque_feedback_impedance", "position_a
 #: The law a loop runs unless told otherwise: the paper's.
 DEFAULT_CONTROLLER = "vdc"
 
-__all__ = ["CONTROLLER_NAMES", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
+#: The sizes of ``vdc-lab compare`` (``app.compare.GRIDS``): seconds for tests,
+#: the committed docs page's, and the experiments' own lengths with more seeds.
+COMPARE_GRIDS = ("tiny", "docs", "full")
+DEFAULT_COMPARE_GRID = "docs"
+
+__all__ = ["COMPARE_GRIDS", "CONTROLLER_NAMES", "DEFAULT_COMPARE_GRID", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
            "FORCE_SOURCES", "OBSERVER_RECIPES", "RENDERING_NAMES"]

@@ -12,6 +12,7 @@
     vdc-lab export LOG --mcap OUT [--every N]     convert a log to MCAP (Foxglove)
     vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab study KIND --out DIR [--only A,B] [--seed N]  (source checkout: studies/)
+    vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 """
 
@@ -126,6 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
                                    "envelope, Monte Carlo spread, throughput"))
 
+    _add_compare_args(sub.add_parser("compare", help="every protocol on every controller, on "
+                                     "Ray: one table, Bode overlays, the envelopes side by side"))
+
     sub.add_parser("info", help="print the simulated robot's parameters")
 
     study = sub.add_parser("study", help="measurements behind the docs' explanations (from a "
@@ -201,6 +205,35 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
         p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
                        "Ray with one worker per core)")
         p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+
+
+def _add_compare_args(p: argparse.ArgumentParser) -> None:
+    from app.choices import COMPARE_GRIDS, CONTROLLER_NAMES, DEFAULT_COMPARE_GRID
+
+    p.add_argument("--out", required=True, help="output folder (resumes what is there)")
+    p.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
+                   help="comma-separated control laws (default: all; those not built on this "
+                   "code are left out and listed)")
+    p.add_argument("--grid", choices=COMPARE_GRIDS, default=DEFAULT_COMPARE_GRID,
+                   help="size: tiny (seconds, for tests), docs (the docs page), full")
+    p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
+                   "Ray with one worker per core)")
+    p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    p.add_argument("--report-only", action="store_true",
+                   help="write the table and figures from the runs already in --out; run nothing")
+
+
+def _run_compare(args) -> int:
+    from app.compare import run_compare
+
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    doc = run_compare(args.out, controllers, args.grid, address=args.address, workers=args.workers,
+                      report_only=args.report_only,
+                      command=f"vdc-lab compare --out {args.out} --grid {args.grid} "
+                      f"--controllers {','.join(controllers)}")
+    print(f"{doc['runs']['done']} of {doc['runs']['total']} runs; {doc['new_runs']} new; "
+          f"written to {args.out}/comparison.md")
+    return 0
 
 
 def _run_sweep(args) -> int:
@@ -323,6 +356,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "sweep":
         try:
             return _run_sweep(args)
+        except VdcError as exc:
+            parser.error(str(exc))
+    if command == "compare":
+        try:
+            return _run_compare(args)
         except VdcError as exc:
             parser.error(str(exc))
     if command == "study":

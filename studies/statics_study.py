@@ -20,8 +20,8 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from scipy import signal
 
+from app.experiments.push import push_statics
 from app.plant import CONTROL_PERIOD, Gen3Plant, PlantParameters, load_default_plant_parameters
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
@@ -95,23 +95,8 @@ def constant_push(params: PlantParameters, axis: int, gains: VdcGains | None = N
         meas = plant.step(tau, push if k >= k_push else None)
         tau = ctrl.update(meas.q, meas.dq, meas.phi, meas.dphi, meas.f_ext_true, x_d, zero, zero)
         x[k] = meas.tool_position
-    per_s = round(1.0 / CONTROL_PERIOD)
-    # The rest position is the last 0.2 s before the push: friction leaves it
-    # a few micrometres off x_d, which is not the push's doing.
-    rest = x[k_push - per_s // 5:k_push].mean(axis=0)
-    force = (x[round(settled_from_s / CONTROL_PERIOD):] - rest) * SECTION53.K_d
-    seconds_mean = force[:len(force) // per_s * per_s].reshape(-1, per_s, 3).mean(axis=1)
-    f, p = signal.welch(force[:, axis] - force[:, axis].mean(), fs=1.0 / CONTROL_PERIOD,
-                        nperseg=len(force))
-    low = (f > 0) & (f < 2.0)
-    return {
-        "statics_error": float(force[:, axis].mean() / PUSH_N - 1.0),
-        "one_second_range": [float(seconds_mean[:, axis].min() / PUSH_N - 1.0),
-                             float(seconds_mean[:, axis].max() / PUSH_N - 1.0)],
-        "off_axis_n": float(np.max(np.abs(np.delete(force.mean(axis=0), axis)))),
-        "hunting_p2p_n": float(np.ptp(force[:, axis])),
-        "hunting_hz": float(f[low][np.argmax(p[low])]),
-    }
+    return push_statics(x, SECTION53.K_d, axis, k_push, round(settled_from_s / CONTROL_PERIOD),
+                        CONTROL_PERIOD, PUSH_N)
 
 
 def _cell(robot: int, plant_change: str, motor_viscous_prior: bool, axis: int) -> dict:

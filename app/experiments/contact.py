@@ -26,7 +26,7 @@ import numpy as np
 from controller.identification import identify_admittance
 from controller.validation import positive_number
 
-from app.choices import DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
 from .common import plant_parameters, run_protocol, write_outputs
@@ -51,19 +51,20 @@ AT_BOUND = 1e-3  # a margin below this fraction of the bound box counts as at th
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         duration: float | None = None, model_error_seed: int | None = None,
-        rendering: str = DEFAULT_RENDERING) -> dict:
+        rendering: str = DEFAULT_RENDERING, controller: str = DEFAULT_CONTROLLER) -> dict:
     """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts),
-    with the admittance rendered as ``rendering`` (``app.rendering``)."""
+    with the admittance rendered as ``rendering`` (``app.rendering``) by the control law
+    ``controller`` (``app.choices.CONTROLLER_NAMES``)."""
     adm = section53_admittance()
     base = plant_parameters(seed, model_error_seed)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
-    summary = {"experiment": "contact", "rendering": rendering, "seed": seed, "time_scale": time_scale, "duration_s": duration,
+    summary = {"experiment": "contact", "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
                "runs": {}, "desired": PAPER_TABLE3["desired"], "paper_reported": PAPER_TABLE3}
     all_logs = {}
     for source in ("sensor", "observer"):
         sim = Simulation(
             SimulationConfig(plant=base, admittance=adm, force_source=source, scenario="trajectory",
-                             rendering=rendering),
+                             rendering=rendering, controller=controller),
             observer_model=observer_model,
         )
         if time_scale != 1.0:
@@ -102,7 +103,7 @@ class AdaptationRecorder:
 
     def on_tick(self, t: float) -> None:
         self._k += 1
-        if self._k % self.every:
+        if self._k % self.every or not self.start:  # a law that adapts nothing: nothing to sample
             return
         self.t.append(t)
         for name, (value, lo, hi) in adapted_parameters(self.controller).items():
@@ -118,8 +119,11 @@ class AdaptationRecorder:
         return out
 
     def summary(self) -> dict:
-        """Per family: smallest margins over the run; entries at a bound at the end."""
+        """Per family: smallest margins over the run; entries at a bound at the end
+        (empty families for a law that adapts nothing)."""
         result = {"families": {}, "at_bound_at_end": []}
+        if not self.start:
+            return result
         for name, (value, lo, hi) in adapted_parameters(self.controller).items():
             to_lower, to_upper = bound_margins(value, lo, hi)
             at = np.minimum(self.lower[name], self.upper[name]) < AT_BOUND if self.t else []

@@ -127,8 +127,11 @@ def oscillation_peak_hz(error: np.ndarray, dt: float,
 
 
 def adapted_parameters(controller) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """(value, lower, upper) of each family of adapted parameters of ``AdmittanceVdcController``."""
-    joints = controller.joints
+    """(value, lower, upper) of each family of adapted parameters of ``AdmittanceVdcController``
+    (empty for a control law that adapts no parameters)."""
+    joints = getattr(controller, "joints", None)
+    if joints is None or not hasattr(controller, "theta_bounds"):
+        return {}
     theta = np.vstack([controller.theta_links_hat, controller.theta_object_hat])
     return {
         "link_object_inertia": (theta, controller.theta_bounds.lower, controller.theta_bounds.upper),

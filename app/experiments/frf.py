@@ -28,7 +28,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 
-from app.choices import DEFAULT_RENDERING, FORCE_SOURCES
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING, FORCE_SOURCES
 
 from .frf_analysis import (Multisine, admittance_response, compare, estimate_frf, fit_mdk,
                            interleaved_lines, response_to_force_error, valid_up_to)
@@ -113,8 +113,9 @@ def preload(adm_set: AdmittanceSet) -> float:
 
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
                   observer_model=None, rendering=DEFAULT_RENDERING,
-                  configure=None) -> dict[str, np.ndarray]:
-    """One closed-loop run; returns the per-tick arrays the analysis needs.
+                  configure=None, controller: str = DEFAULT_CONTROLLER) -> dict[str, np.ndarray]:
+    """One closed-loop run of the control law ``controller`` (``app.choices.CONTROLLER_NAMES``);
+    returns the per-tick arrays the analysis needs.
 
     ``rendering`` is a name of ``app.rendering`` or a ``Rendering`` (a
     study's variant, ``vdc-lab study rendering``).
@@ -133,7 +134,8 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
     # Held, the admittance is far outside the measured envelope on purpose.
     gains = (VdcGains(torque_limit=np.array(plant.joints.torque_limit)) if condition == HELD else None)
     sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(scale), gains=gains,
-                                      force_source=source, rendering=rendering),
+                                      force_source=source, rendering=rendering,
+                                      controller=controller),
                      observer_model=observer_model)
     if configure is not None:
         configure(sim)

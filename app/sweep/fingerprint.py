@@ -19,9 +19,11 @@ from app.paths import ASSETS_DIR
 
 _ROOT = Path(__file__).resolve().parents[2]  # the folder holding app/ and controller/
 #: Sources whose change changes a run (the controller, the plant, the
-#: simulation that wires them, the experiments and the sweep's own code).
+#: simulation that wires them, the experiments, the sweep's own code and the
+#: comparison's tasks).
 _SOURCES = ("controller", "app/plant", "app/simulation.py", "app/rendering.py",
-            "app/observer_model.py", "app/trajectory.py", "app/experiments", "app/sweep")
+            "app/observer_model.py", "app/trajectory.py", "app/experiments", "app/sweep",
+            "app/bench.py", "app/compare/_tasks.py")
 #: Data the runs read. Not the envelope files: the sweep writes them.
 _ASSETS = ("plant.json", "plant_ideal.json", "observer_model.json", "observer_model_ideal.json",
            "presets.json")

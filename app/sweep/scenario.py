@@ -41,7 +41,8 @@ from controller.errors import InvalidParameter, VdcError
 from controller.gains import AdmittanceLimits, VdcGains
 from controller.validation import choice, finite_number, whole_number
 
-from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES
+from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
+                         DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES)
 
 AXES = ("x", "y", "z")
 #: Surface below the tool at the start [m].
@@ -82,6 +83,7 @@ class RunSpec:
         time_scale: all phases scaled by this factor [-], > 0.
         rendering: how the admittance is rendered (``app.rendering``).
         force_source: what feeds the admittance, "observer" or "sensor".
+        controller: the control law (``app.choices.CONTROLLER_NAMES``).
     """
 
     axis: str
@@ -93,9 +95,11 @@ class RunSpec:
     time_scale: float = 1.0
     rendering: str = DEFAULT_RENDERING
     force_source: str = DEFAULT_FORCE_SOURCE
+    controller: str = DEFAULT_CONTROLLER
 
     def __post_init__(self) -> None:
         put = functools.partial(object.__setattr__, self)
+        put("controller", choice(self.controller, "controller", CONTROLLER_NAMES))
         put("axis", choice(self.axis, "axis", AXES))
         put("D_d", finite_number(self.D_d, "D_d [N s/m]", 0.0, low_open=True))
         put("Lambda_b", finite_number(self.Lambda_b, "Lambda_b = M_d/D_d [s]", 0.0))
@@ -125,7 +129,8 @@ class RunSpec:
         key = (f"{self.axis}|D={self.D_d:.6g}|Lb={self.Lambda_b:.6g}|La={self.Lambda_a:.6g}"
                f"|k={self.stiffness:.6g}|s={self.seed}|ts={self.time_scale:.6g}")
         key = key if self.rendering == DEFAULT_RENDERING else f"{key}|r={self.rendering}"
-        return key if self.force_source == DEFAULT_FORCE_SOURCE else f"{key}|f={self.force_source}"
+        key = key if self.force_source == DEFAULT_FORCE_SOURCE else f"{key}|f={self.force_source}"
+        return key if self.controller == DEFAULT_CONTROLLER else f"{key}|c={self.controller}"
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -220,7 +225,8 @@ def build_simulation(spec: RunSpec):
                           simulation=plant.simulation.replace(noise_seed=spec.seed))
     config = SimulationConfig(plant=plant, admittance=base.replace(M_d=M_d, D_d=D_d, K_d=K_d),
                               gains=VdcGains(limits=SWEEP_GAINS_LIMITS), force_source=spec.force_source,
-                              rendering=spec.rendering, rendering_limits=False)
+                              rendering=spec.rendering, rendering_limits=False,
+                              controller=spec.controller)
     return Simulation(config, observer_model=_observer_model())
 
 

@@ -26,6 +26,7 @@ from sphinx.util.docutils import SphinxDirective
 
 from app.experiments import report, report_sections
 
+import vdc_compare_tables as compare
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
 
@@ -136,6 +137,11 @@ TABLES: dict[str, Table] = {
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),
+    **{name: Table(("static/report/compare/comparison.json",),
+                   "uv run vdc-lab compare --out static/report/compare --grid docs "
+                   "--controllers vdc,vdc_rigid", render)
+       for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
+                            ("comparison-claim", compare.comparison_claim))},
 }
 
 #: The ``:variant:`` option: folder suffix and command-line flags per measured variant.
