@@ -39,8 +39,9 @@ CONTROLLER_NAMES = ("vdc", "vdc_rigid", "torque_feedback_impedance", "position_a
 DEFAULT_CONTROLLER = "vdc"
 
 #: The sizes of ``vdc-lab compare`` (``app.compare.GRIDS``): seconds for tests,
-#: the committed docs page's, and the experiments' own lengths with more seeds.
-COMPARE_GRIDS = ("tiny", "docs", "full")
+#: a quick one for a loaded machine, the docs page's, and the experiments' own
+#: lengths with more seeds.
+COMPARE_GRIDS = ("tiny", "quick", "docs", "full")
 DEFAULT_COMPARE_GRID = "docs"
 
 __all__ = ["COMPARE_GRIDS", "CONTROLLER_NAMES", "DEFAULT_COMPARE_GRID", "DEFAULT_CONTROLLER", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",

@@ -219,6 +219,9 @@ def _add_compare_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
                    "Ray with one worker per core)")
     p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    p.add_argument("--no-ray", action="store_true",
+                   help="run in a local process pool of --workers instead of Ray (where a local "
+                   "Ray cannot start: it is tried first and this is the fallback anyway)")
     p.add_argument("--report-only", action="store_true",
                    help="write the table and figures from the runs already in --out; run nothing")
 
@@ -228,7 +231,7 @@ def _run_compare(args) -> int:
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     doc = run_compare(args.out, controllers, args.grid, address=args.address, workers=args.workers,
-                      report_only=args.report_only,
+                      report_only=args.report_only, ray=not args.no_ray,
                       command=f"vdc-lab compare --out {args.out} --grid {args.grid} "
                       f"--controllers {','.join(controllers)}")
     print(f"{doc['runs']['done']} of {doc['runs']['total']} runs; {doc['new_runs']} new; "

@@ -7,8 +7,8 @@ import pytest
 from app.cli import main
 from app.compare import GRIDS, CompareGrid, decide, run_compare
 from app.choices import COMPARE_GRIDS
-from app.sweep import start_ray, stop_ray
-from app.sweep.runner import read_results
+from app.sweep import stop_ray
+from app.sweep.runner import read_results, start_ray_or_none
 from controller.errors import InvalidParameter
 
 TWO = ["vdc", "vdc_rigid"]
@@ -16,7 +16,9 @@ TWO = ["vdc", "vdc_rigid"]
 
 @pytest.fixture(scope="module")
 def ray_session():
-    start_ray(num_cpus=2)
+    # A local Ray as the sweeps' tests start it; on a machine too loaded for
+    # its raylet to start in time the comparison runs in this process instead.
+    start_ray_or_none(num_cpus=2)
     yield
     stop_ray()
 
@@ -63,7 +65,7 @@ def test_the_grids_are_the_ones_the_command_line_offers_and_a_bad_one_is_refused
     assert tuple(GRIDS) == COMPARE_GRIDS
     with pytest.raises(InvalidParameter, match="frf_sets"):
         CompareGrid(frf_sets=("nonesuch",))
-    with pytest.raises(InvalidParameter, match="tiny, docs, full"):
+    with pytest.raises(InvalidParameter, match="tiny, quick, docs, full"):
         run_compare("/nonexistent/never-written", TWO, "huge")
     with pytest.raises(InvalidParameter, match="vdc_rigid"):
         run_compare("/nonexistent/never-written", ["vdc", "nonesuch"], "tiny")

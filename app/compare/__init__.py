@@ -9,7 +9,7 @@ the tick's cost) and the envelope sweep's (``app.sweep``), each run with
 from ._claim import claim_lines, decide
 from ._grid import GRIDS, PROTOCOLS, CompareGrid, grid_named
 from ._run import run_compare
-from ._table import comparison_table, frf_table
+from ._table import comparison_table, frf_table, laws_table
 
 __all__ = ["GRIDS", "PROTOCOLS", "CompareGrid", "claim_lines", "comparison_table", "decide",
-           "frf_table", "grid_named", "run_compare"]
+           "frf_table", "grid_named", "laws_table", "run_compare"]

@@ -1,9 +1,11 @@
 """What a comparison runs: the protocols' settings, and one Ray task per run.
 
-``CompareGrid`` holds every protocol's size; ``GRIDS`` names three of them:
-``tiny`` (seconds of simulated time, for tests), ``docs`` (the committed
-docs page: about 20-30 min on 2 cores for five controllers) and ``full``
-(the experiments' own lengths and more seeds). ``items`` lists every run of
+``CompareGrid`` holds every protocol's size; ``GRIDS`` names four of them:
+``tiny`` (seconds of simulated time, for tests), ``quick`` (about 2 simulated
+minutes per controller: one FRF set, 5-6 s runs, a 3-node envelope at half
+speed; for a shared, loaded machine), ``docs`` (the docs page's intended
+size: about 20-30 min on 2 idle cores for five controllers) and ``full`` (the
+experiments' own lengths and more seeds). ``items`` lists every run of
 every protocol on every controller, each a JSON-ready dict with a key that
 names all it depends on, so a resumed comparison never mixes two sizes.
 """
@@ -17,8 +19,9 @@ from controller.errors import InvalidParameter
 
 from app.sweep.grid import EnvelopeGrid
 
-#: The protocols, in the order their runs are submitted (cheap ones first,
-#: so an interrupted comparison has them for every controller).
+#: The protocols, in the order their runs are submitted within a tier
+#: (``items``: cheap ones first, so an interrupted comparison has them for
+#: every controller).
 PROTOCOLS = ("bench", "push", "tracking", "contact", "envelope", "frf")
 
 
@@ -96,6 +99,13 @@ GRIDS = {
         envelope=EnvelopeGrid(D_d=(200.0,), Lambda_b=(0.2,), Lambda_a=(6.0,), stiffness=(0.0, 5e3),
                               seeds=(0,), time_scale=0.3),
         bench_ticks=200),
+    "quick": CompareGrid(
+        push_s=6.0, push_start_s=1.0, push_settled_s=2.5, tracking_s=6.0, tracking_from_s=3.0,
+        contact_s=5.0, frf_sets=("section53",), frf_conditions=("free", "contact"),
+        frf_sources=("observer",),
+        envelope=EnvelopeGrid(D_d=(50.0, 200.0, 800.0), Lambda_b=(0.2,), Lambda_a=(6.0,),
+                              stiffness=(0.0, 5e3), seeds=(0,), time_scale=0.5),
+        bench_ticks=1000),
     "docs": CompareGrid(),
     "full": CompareGrid(
         seeds=(0, 1, 2, 3, 4), push_s=30.0, push_start_s=2.0, push_settled_s=10.0,
@@ -116,14 +126,26 @@ def _key(item: dict) -> str:
     return "|".join([item["protocol"], *rest])
 
 
+def _tier(item: dict, grid: CompareGrid) -> int:
+    """0 for the runs of every protocol's first seed (the first FRF condition), 1 for
+    the next, ...: an interrupted comparison has every protocol on every controller."""
+    if item["protocol"] == "envelope":
+        return 0
+    if item["protocol"] == "frf":
+        return (grid.frf_seeds.index(item["seed"]) * len(grid.frf_conditions)
+                + grid.frf_conditions.index(item["condition"]))
+    return grid.seeds.index(item["seed"])
+
+
 def items(grid: CompareGrid, controllers, out: str) -> tuple[list[dict], list[str]]:
-    """Every run (the task's argument) and its key, protocols in ``PROTOCOLS`` order,
-    controllers interleaved within each."""
+    """Every run (the task's argument) and its key, by tier (``_tier``), then protocols
+    in ``PROTOCOLS`` order, controllers interleaved within each."""
     runs: list[dict] = []
     for protocol in PROTOCOLS:
         for c in controllers:
             runs += [dict(item, protocol=protocol, controller=c) for item in _protocol_items(protocol, grid)]
-    runs.sort(key=lambda it: PROTOCOLS.index(it["protocol"]))  # stable: controllers stay interleaved
+    # stable: controllers stay interleaved
+    runs.sort(key=lambda it: (_tier(it, grid), PROTOCOLS.index(it["protocol"])))
     for it in runs:
         if it["protocol"] == "contact":
             it["out"] = out

@@ -58,23 +58,25 @@ def _check_controllers(controllers) -> list[str]:
 def run_compare(out: str, controllers=CONTROLLER_NAMES, grid: str | CompareGrid = "docs",
                 address: str | None = None, workers: int | None = None, progress: bool = True,
                 limit: int | None = None, report_only: bool = False,
-                command: str | None = None) -> dict:
+                command: str | None = None, ray: bool = True) -> dict:
     """Run (or resume) the comparison and write its outputs (module docstring).
 
     Args:
         controllers: the laws to compare; those that cannot be built on this
             code are left out and listed (``not_built``).
         grid: a name of ``GRIDS`` ("tiny", "docs", "full") or a ``CompareGrid``.
-        address: a Ray cluster to join (None: a local Ray, ``workers`` CPUs).
+        address: a Ray cluster to join (None: a local Ray, ``workers`` CPUs;
+            where a local Ray keeps timing out at its start, a local process pool).
         limit: stop after this many new runs (as an interruption would).
         report_only: write the outputs from the runs already in ``runs.jsonl``;
             run nothing (an interrupted comparison's partial table).
+        ray: False: a local process pool of ``workers`` instead of Ray.
 
     Returns:
         The comparison document, with ``new_runs``: the runs this call made.
     """
     from app.sweep.fingerprint import code_fingerprint
-    from app.sweep.runner import read_results, run_tasks, start_ray
+    from app.sweep.runner import read_results, run_tasks, start_ray_or_none
 
     controllers = _check_controllers(controllers)
     name = grid if isinstance(grid, str) else "custom"
@@ -93,11 +95,12 @@ def run_compare(out: str, controllers=CONTROLLER_NAMES, grid: str | CompareGrid 
         done = read_results(path)
         records, throughput, new = [done.get(k) for k in keys], None, 0
     else:
-        start_ray(address, workers)
+        on_ray = ray and start_ray_or_none(address, workers) is not None
+        local = None if on_ray else (workers or os.cpu_count() or 1)
         before = len(read_results(path))
         records, throughput = run_tasks(compare_task, runs, keys, path, desc="compare",
                                         progress=progress, limit=limit,
-                                        fingerprint=code_fingerprint())
+                                        fingerprint=code_fingerprint(), local_workers=local)
         new = throughput.runs if throughput else 0
         log.info("compare: %d new runs (%d were done)", new, before)
     doc = write_outputs(out, grid, name, built, not_built, runs, records, command, throughput)
@@ -111,7 +114,12 @@ def write_outputs(out, grid, name, controllers, not_built, runs, records, comman
     from ._summary import frf_curves, summarise
     from ._table import comparison_markdown
 
+    from app.sweep.runner import _header_fingerprint
+
     doc = summarise(grid, name, controllers, not_built, runs, records, command, throughput)
+    results = os.path.join(out, "runs.jsonl")
+    # the code the runs came from (runs.jsonl's header; app.sweep.fingerprint)
+    doc["fingerprint"] = _header_fingerprint(results) if os.path.exists(results) else None
     figures = plot_bode_overlays(out, frf_curves(runs, records), controllers, doc["settings"])
     env = plot_envelopes(out, doc["protocols"]["envelope"], doc["settings"]["envelope"])
     doc["figures"] = figures + ([env] if env else [])

@@ -68,6 +68,17 @@ def _envelope(grid, pairs, command: str) -> dict:
             "verdict": verdict.tolist(), "admissible": admissible.tolist(), "errors": {}}
 
 
+def laws(controllers) -> dict:
+    """Each law's one-line summary and what it cannot render (``app.controllers``)."""
+    from app.controllers import controller_spec
+
+    out = {}
+    for c in controllers:
+        spec = controller_spec(c)
+        out[c] = {"summary": spec.summary, "limitations": [str(lim) for lim in spec.limitations]}
+    return out
+
+
 def summarise(grid, grid_name: str, controllers, not_built: dict, items, records, command: str,
               throughput=None) -> dict:
     """The comparison document (``comparison.json``) of the runs done so far."""
@@ -81,17 +92,19 @@ def summarise(grid, grid_name: str, controllers, not_built: dict, items, records
     combine = {"bench": _one, "push": _push, "tracking": _one, "contact": _one, "frf": _frf}
     protocols: dict = {p: {} for p in ("push", "tracking", "contact", "frf", "envelope", "bench")}
     for (protocol, c), done in pairs.items():
-        if f"{protocol}/{c}" in missing:
-            continue  # a protocol is reported for a controller once all its runs are in
+        if protocol == "envelope" and f"{protocol}/{c}" in missing:
+            continue  # an envelope is reported once all its runs are in
         if protocol == "envelope":
             protocols[protocol][c] = _envelope(grid.envelope, done, command)
         else:
             protocols[protocol][c] = _per_seed(done, combine[protocol])
     return {
         "about": "vdc-lab compare: every protocol on every controller. Figures are mean, 5 % and "
-                 "95 % quantile over the seeds (n: seeds behind each); errors: runs that could "
-                 "not finish; missing: runs not made yet.",
+                 "95 % quantile over the seeds (n: seeds behind each, fewer where runs are "
+                 "missing); errors: runs that could not finish; missing: runs not made yet, "
+                 "per protocol/controller.",
         "grid": grid_name, "settings": grid.to_dict(), "controllers": list(controllers),
+        "laws": laws(controllers),
         "not_built": dict(not_built), "command": command,
         "runs": {"total": len(items), "done": sum(r is not None for r in records)},
         "missing": dict(missing), "protocols": protocols,

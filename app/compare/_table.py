@@ -96,7 +96,9 @@ def _settings_line(doc: dict, env: dict) -> str:
             "Cells: mean [5 %, 95 %] over the seeds.")
     runs = doc["runs"]
     if runs["done"] < runs["total"]:
-        text += f" **Incomplete: {runs['done']} of {runs['total']} runs made.**"
+        text += (f" **Incomplete: {runs['done']} of {runs['total']} runs made** (not made: "
+                 + ", ".join(f"{n} {k}" for k, n in doc["missing"].items())
+                 + "; a figure then stands on the seeds that were).")
     if doc.get("not_built"):
         text += " Not built on this code, so not compared: " + ", ".join(
             f"`{c}`" for c in doc["not_built"]) + "."
@@ -110,6 +112,16 @@ def _errors(doc: dict) -> list[str]:
             for label, msg in entry.get("errors", {}).items():
                 lines.append(f"- `{c}`, {protocol} ({label}): {msg}")
     return (["", "Runs that could not finish:", ""] + lines) if lines else []
+
+
+def laws_table(doc: dict) -> list[str]:
+    """Each law: what it is, and the admittance terms it does not render as asked."""
+    lines = ["| law | what it is | does not render |", "|---|---|---|"]
+    for c in doc["controllers"]:
+        law = doc.get("laws", {}).get(c, {})
+        cannot = "; ".join(law.get("limitations", [])) or "(renders every term)"
+        lines.append(f"| `{c}` | {law.get('summary', '')} | {cannot} |")
+    return lines
 
 
 def frf_table(doc: dict) -> list[str]:
@@ -136,7 +148,7 @@ def comparison_markdown(doc: dict, figures: list[str]) -> str:
     from ._claim import claim_lines
 
     lines = ["# Controllers side by side", "", f"Command: `{doc['command']}`", ""]
-    lines += comparison_table(doc) + ["", "## Rendered admittance: frequency response", ""]
+    lines += laws_table(doc) + [""] + comparison_table(doc) + ["", "## Rendered admittance: frequency response", ""]
     lines += frf_table(doc) + ["", "## The paper's claim, measured", ""] + claim_lines(doc)
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]
     return "\n".join(lines) + "\n"

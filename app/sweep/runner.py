@@ -63,7 +63,7 @@ def start_ray(address: str | None = None, num_cpus: int | None = None) -> int:
                 raise
             log.warning("Ray did not start in time (a loaded machine?); trying again")
             ray.shutdown()
-    return int(ray.cluster_resources().get("CPU", 1))
+    return _ray_cpus()
 
 
 def stop_ray() -> None:
@@ -115,7 +115,7 @@ def _check_resumable(path: Path, done: dict, fingerprint: str | None) -> None:
 def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequence[str],
               results_path: str | os.PathLike, desc: str = "runs",
               progress: bool = True, limit: int | None = None,
-              fingerprint: str | None = None,
+              fingerprint: str | None = None, local_workers: int | None = None,
               ) -> tuple[list[dict | None], Throughput | None]:
     """Run ``task(item)`` as Ray tasks for every item whose key is not in ``results_path``.
 
@@ -127,13 +127,14 @@ def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequenc
         limit: stop after this many new results (as an interruption would).
         fingerprint: what the results depend on; written as the file's header,
             and a file with another one raises ``StaleResults`` (None: no check).
+        local_workers: None: on Ray; else not on Ray (where it cannot start,
+            ``start_ray_or_none``) but in a pool of this many local processes
+            (1: this process, one task after the other).
 
     Returns:
         The results of all items in ``items`` order (``None`` where not done),
         and the ``Throughput`` of the runs made by this call (None if none).
     """
-    import ray
-
     done = read_results(results_path)
     path = Path(results_path)
     _check_resumable(path, done, fingerprint)
@@ -147,30 +148,85 @@ def run_tasks(task: Callable[[dict], dict], items: Sequence[dict], keys: Sequenc
     if done:
         log.info("%s: %d of %d already done, resuming", results_path, len(items) - len(todo),
                  len(items))
-    remote = ray.remote(num_cpus=1)(task)
-    pending = {remote.remote(it): k for k, it in todo}
     finished = 0
     new: list[dict] = []
     start = time.perf_counter()
+    run = todo if limit is None or limit > 0 else []
+    completions = _on_ray(task, run) if local_workers is None else _in_pool(task, run, local_workers)
     with open(results_path, "a") as fh, tqdm(total=len(items), initial=len(items) - len(todo),
                                               desc=desc, unit="run", disable=not progress) as bar:
-        while pending and (limit is None or finished < limit):
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                key = pending.pop(ref)
-                rec = dict(ray.get(ref), key=key)
-                fh.write(json.dumps(rec) + "\n")
-                fh.flush()
-                done[key] = rec
-                new.append(rec)
-                finished += 1
-                bar.update(1)
+        for key, result in completions:
+            rec = dict(result, key=key)
+            fh.write(json.dumps(rec) + "\n")
+            fh.flush()
+            done[key] = rec
+            new.append(rec)
+            finished += 1
+            bar.update(1)
+            if limit is not None and finished >= limit:
+                break
+    completions.close()  # on Ray: cancels what is still pending
     wall = time.perf_counter() - start
-    for ref in pending:
-        ray.cancel(ref, force=True)
-    workers = int(ray.cluster_resources().get("CPU", 1))
+    workers = _ray_cpus() if local_workers is None else local_workers
     stats = throughput_of(new, workers, wall) if new else None
     return [done.get(k) for k in keys], stats
+
+
+def _ray_cpus() -> int:
+    import ray
+
+    return int(ray.cluster_resources().get("CPU", 1))
+
+
+def _on_ray(task, todo):
+    """(key, result) of each task as Ray finishes it; closing the generator cancels the rest."""
+    import ray
+
+    remote = ray.remote(num_cpus=1)(task)
+    pending = {remote.remote(it): k for k, it in todo}
+    try:
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                yield pending.pop(ref), ray.get(ref)
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+
+
+def _in_pool(task, todo, workers: int):
+    """(key, result) of each task as a pool of ``workers`` local processes finishes it
+    (1: run here, one after the other); closing the generator cancels the rest."""
+    if workers <= 1:
+        for key, item in todo:
+            yield key, task(item)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(task, item): key for key, item in todo}
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        finally:
+            for future in futures:
+                future.cancel()
+
+
+def start_ray_or_none(address: str | None = None, num_cpus: int | None = None) -> int | None:
+    """``start_ray``, or None (logged) where a local Ray keeps timing out at its start
+    on a loaded machine: the caller then runs its tasks in a local process pool
+    (``run_tasks(local_workers=...)``). A cluster (``address``) that cannot be
+    joined still raises."""
+    try:
+        return start_ray(address, num_cpus)
+    except Exception as exc:  # Ray raises a bare Exception when its raylet starts too slowly
+        if address or "timed out during startup" not in str(exc):
+            raise
+        log.warning("a local Ray did not start in %d tries (a loaded machine?): running the "
+                    "tasks in a local process pool instead", STARTUP_ATTEMPTS)
+        return None
 
 
 def _warm_up_task(_: int) -> int:

@@ -6,7 +6,7 @@ the ``comparison.md`` the command writes show the same table.
 
 from __future__ import annotations
 
-from app.compare import claim_lines, comparison_table, frf_table
+from app.compare import claim_lines, comparison_table, frf_table, laws_table
 
 
 def comparison(doc: dict) -> list[str]:
@@ -22,3 +22,8 @@ def comparison_frf(doc: dict) -> list[str]:
 def comparison_claim(doc: dict) -> list[str]:
     """``vdc`` against ``vdc_rigid``: the verdict generated from the numbers."""
     return claim_lines(doc)
+
+
+def comparison_laws(doc: dict) -> list[str]:
+    """Each law compared, and the admittance terms it does not render (``app.controllers``)."""
+    return laws_table(doc)

@@ -138,10 +138,10 @@ TABLES: dict[str, Table] = {
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),
     **{name: Table(("static/report/compare/comparison.json",),
-                   "uv run vdc-lab compare --out static/report/compare --grid docs "
-                   "--controllers vdc,vdc_rigid", render)
+                   "uv run vdc-lab compare --out static/report/compare --grid quick", render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
-                            ("comparison-claim", compare.comparison_claim))},
+                            ("comparison-claim", compare.comparison_claim),
+                            ("comparison-laws", compare.comparison_laws))},
 }
 
 #: The ``:variant:`` option: folder suffix and command-line flags per measured variant.
