@@ -114,12 +114,12 @@ def write_outputs(out, grid, name, controllers, not_built, runs, records, comman
     from ._summary import frf_curves, summarise
     from ._table import comparison_markdown
 
-    from app.sweep.runner import _header_fingerprint
+    from app.sweep.runner import header_fingerprint
 
     doc = summarise(grid, name, controllers, not_built, runs, records, command, throughput)
     results = os.path.join(out, "runs.jsonl")
     # the code the runs came from (runs.jsonl's header; app.sweep.fingerprint)
-    doc["fingerprint"] = _header_fingerprint(results) if os.path.exists(results) else None
+    doc["fingerprint"] = header_fingerprint(results) if os.path.exists(results) else None
     figures = plot_bode_overlays(out, frf_curves(runs, records), controllers, doc["settings"])
     env = plot_envelopes(out, doc["protocols"]["envelope"], doc["settings"]["envelope"])
     doc["figures"] = figures + ([env] if env else [])

@@ -23,6 +23,7 @@ import os
 
 import numpy as np
 
+from controller.hierarchical import AdmittanceVdcController
 from controller.identification import identify_admittance
 from controller.validation import positive_number
 
@@ -53,8 +54,9 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         duration: float | None = None, model_error_seed: int | None = None,
         rendering: str = DEFAULT_RENDERING, controller: str = DEFAULT_CONTROLLER) -> dict:
     """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts),
-    with the admittance rendered as ``rendering`` (``app.rendering``) by the control law
-    ``controller`` (``app.choices.CONTROLLER_NAMES``)."""
+    with the admittance rendered as ``rendering`` (``app.rendering``) by law
+    ``controller`` (``app.controllers``; a law that adapts nothing has no
+    ``adaptation`` entry)."""
     adm = section53_admittance()
     base = plant_parameters(seed, model_error_seed)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
@@ -70,15 +72,20 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         if time_scale != 1.0:
             sim.trajectory = type(sim.trajectory)(x0=sim.trajectory.x0, period=10.0 * time_scale)
         sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - OBSTACLE_DEPTH)
-        recorder = AdaptationRecorder(sim.controller)
-        logs = run_protocol(sim, duration, lambda t: None, f"contact/{source}", recorder.on_tick)
-        logs.update(recorder.arrays())
+        adapts = isinstance(sim.controller, AdmittanceVdcController)
+        recorder = AdaptationRecorder(sim.controller) if adapts else None
+        logs = run_protocol(sim, duration, lambda t: None, f"contact/{source}",
+                            recorder.on_tick if adapts else None)
+        if adapts:
+            logs.update(recorder.arrays())
         result = analyse(logs, sim.plant.dt, adm)
-        result["adaptation"] = recorder.summary()
+        if adapts:
+            result["adaptation"] = recorder.summary()
         summary["runs"][source] = result
         write_outputs(os.path.join(out, source), result, logs)
         plot(os.path.join(out, source), logs, source)
-        plot_long_contact(os.path.join(out, source), logs, result, source)
+        if adapts:  # the chatter figure plots the adaptation beside it
+            plot_long_contact(os.path.join(out, source), logs, result, source)
         all_logs[source] = logs
     write_outputs(out, summary, all_logs["observer"])
     return summary
@@ -103,7 +110,7 @@ class AdaptationRecorder:
 
     def on_tick(self, t: float) -> None:
         self._k += 1
-        if self._k % self.every or not self.start:  # a law that adapts nothing: nothing to sample
+        if self._k % self.every:
             return
         self.t.append(t)
         for name, (value, lo, hi) in adapted_parameters(self.controller).items():
@@ -119,11 +126,8 @@ class AdaptationRecorder:
         return out
 
     def summary(self) -> dict:
-        """Per family: smallest margins over the run; entries at a bound at the end
-        (empty families for a law that adapts nothing)."""
+        """Per family: smallest margins over the run; entries at a bound at the end."""
         result = {"families": {}, "at_bound_at_end": []}
-        if not self.start:
-            return result
         for name, (value, lo, hi) in adapted_parameters(self.controller).items():
             to_lower, to_upper = bound_margins(value, lo, hi)
             at = np.minimum(self.lower[name], self.upper[name]) < AT_BOUND if self.t else []

@@ -90,7 +90,7 @@ def read_results(path: str | os.PathLike) -> dict[str, dict]:
     return out
 
 
-def _header_fingerprint(path: Path) -> str | None:
+def header_fingerprint(path: Path) -> str | None:
     """The fingerprint in a results file's header line (None: no header)."""
     with open(path) as fh:
         first = fh.readline()
@@ -104,7 +104,7 @@ def _check_resumable(path: Path, done: dict, fingerprint: str | None) -> None:
     """Refuse to add to results that other code made (before anything is written)."""
     if fingerprint is None or not done:
         return
-    found = _header_fingerprint(path)
+    found = header_fingerprint(path)
     if found != fingerprint:
         raise StaleResults(
             f"{path} holds {len(done)} run(s) made by other code or data (fingerprint "
@@ -214,16 +214,24 @@ def _in_pool(task, todo, workers: int):
                 future.cancel()
 
 
+#: Set when a local Ray did not start in this process: a failed start leaves
+#: its GCS, dashboard and monitors running, so it is not tried again here.
+_LOCAL_RAY_FAILED: list[str] = []
+
+
 def start_ray_or_none(address: str | None = None, num_cpus: int | None = None) -> int | None:
     """``start_ray``, or None (logged) where a local Ray keeps timing out at its start
     on a loaded machine: the caller then runs its tasks in a local process pool
     (``run_tasks(local_workers=...)``). A cluster (``address``) that cannot be
     joined still raises."""
+    if not address and _LOCAL_RAY_FAILED:
+        return None
     try:
         return start_ray(address, num_cpus)
     except Exception as exc:  # Ray raises a bare Exception when its raylet starts too slowly
         if address or "timed out during startup" not in str(exc):
             raise
+        _LOCAL_RAY_FAILED.append(str(exc))
         log.warning("a local Ray did not start in %d tries (a loaded machine?): running the "
                     "tasks in a local process pool instead", STARTUP_ATTEMPTS)
         return None
