@@ -90,25 +90,29 @@ def claim_lines(doc: dict) -> list[str]:
     """The verdict, protocol by protocol, from ``doc``'s numbers."""
     missing = [c for c in (FLEXIBLE, RIGID) if c not in doc["controllers"]]
     if missing:
-        return [f"Not measured: {', '.join(f'`{c}`' for c in missing)} is not in this comparison."]
+        return ["| figure | considering joint flexibility |", "|---|---|",
+                f"| all | not measured: {', '.join(f'`{c}`' for c in missing)} is not in this "
+                "comparison |"]
     rows = _row_findings(doc)
     counts, gaps = _frf_findings(doc)
-    lines = ["`vdc` renders the admittance with the flexible-joint layer (eqs. 24-41); `vdc_rigid` "
-             "is the same VDC with the link side's required torque sent to the motors (eqs. 38-41 "
-             "left out). A difference counts when it exceeds "
-             f"{100 * RELATIVE:g} % (a frequency also by one multisine line, {1 / PERIOD:g} Hz) and, "
-             "with two or more seeds each, the [5 %, 95 %] ranges do not overlap. Every sentence "
-             "below is generated from the comparison's JSON.", ""]
-    for verdict, title in (("a", "Where considering joint flexibility pays"),
-                           ("b", "Where it does not: `vdc_rigid` does better"),
-                           ("same", "No measurable difference")):
-        found = [text for v, _, text in rows if v == verdict]
-        lines += [f"**{title}** ({len(found)} of {len(rows)} figures):", ""]
-        lines += [f"- {t}." for t in found] or ["- none."]
-        lines.append("")
+    word = {"a": "**pays**", "b": "**does not pay**: `vdc_rigid` better", "same": "no measurable difference"}
+    lines = ["| figure: `vdc` against `vdc_rigid` | considering joint flexibility |", "|---|---|"]
+    lines += [f"| {text} | {word[verdict]} |" for verdict, _, text in rows]
+    lines += ["", "`vdc` renders the admittance with the flexible-joint layer (eqs. 24-41); `vdc_rigid` "
+              "is the same VDC with the link side's required torque sent to the motors (eqs. 38-41 "
+              "left out). A difference counts when it exceeds "
+              f"{100 * RELATIVE:g} % (a frequency also by one multisine line, {1 / PERIOD:g} Hz) and, "
+              "with two or more seeds each, the [5 %, 95 %] ranges do not overlap. Every sentence "
+              "here is generated from the comparison's JSON.", ""]
+    for verdict, title in (("a", "Considering joint flexibility pays on"),
+                           ("b", "It does not pay (`vdc_rigid` does better) on"),
+                           ("same", "It makes no measurable difference on")):
+        found = [label for v, label, _ in rows if v == verdict]
+        lines.append(f"- {title} {len(found)} of {len(rows)} figures"
+                     + (": " + "; ".join(found) + "." if found else "."))
     total = sum(counts.values())
     if total:
-        lines.append(f"**Frequency response** ({total} set / condition / force / axis cells): `vdc` "
+        lines.append(f"- Frequency response ({total} set / condition / force / axis cells): `vdc` "
                      f"holds 1 dB / 5° to a higher frequency in {counts['a']}, `vdc_rigid` in "
                      f"{counts['b']}, no measurable difference in {counts['same']}."
                      + (" The largest gaps: " + "; ".join(gaps) + "." if gaps else ""))
