@@ -15,6 +15,7 @@
     vdc-lab push --axis fz --shape step --amplitude 10 --duration 2 [--mdk M,D,K] [--csv F] [--png F]
     vdc-lab sweep envelope --out DIR | montecarlo EXPERIMENT --seeds N | throughput
     vdc-lab study KIND --out DIR [--only A,B] [--seed N]  (source checkout: studies/)
+    vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
 Serving options given before the command are the command's own, or refused
@@ -146,6 +147,9 @@ def build_parser() -> CommandParser:
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
                                    "envelope, Monte Carlo spread, throughput"))
 
+    _add_compare_args(sub.add_parser("compare", help="every protocol on every controller, on "
+                                     "Ray: one table, Bode overlays, the envelopes side by side"))
+
     sub.add_parser("info", help="print the simulated robot's parameters")
 
     study = sub.add_parser("study", help="measurements behind the docs' explanations (from a "
@@ -225,6 +229,38 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
         p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
                        "Ray with one worker per core)")
         p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+
+
+def _add_compare_args(p: argparse.ArgumentParser) -> None:
+    from app.choices import COMPARE_GRIDS, CONTROLLER_NAMES, DEFAULT_COMPARE_GRID
+
+    p.add_argument("--out", required=True, help="output folder (resumes what is there)")
+    p.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
+                   help="comma-separated control laws (default: all; those not built on this "
+                   "code are left out and listed)")
+    p.add_argument("--grid", choices=COMPARE_GRIDS, default=DEFAULT_COMPARE_GRID,
+                   help="size: tiny (seconds, for tests), docs (the docs page), full")
+    p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
+                   "Ray with one worker per core)")
+    p.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    p.add_argument("--no-ray", action="store_true",
+                   help="run in a local process pool of --workers instead of Ray (where a local "
+                   "Ray cannot start: it is tried first and this is the fallback anyway)")
+    p.add_argument("--report-only", action="store_true",
+                   help="write the table and figures from the runs already in --out; run nothing")
+
+
+def _run_compare(args) -> int:
+    from app.compare import run_compare
+
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    doc = run_compare(args.out, controllers, args.grid, address=args.address, workers=args.workers,
+                      report_only=args.report_only, ray=not args.no_ray,
+                      command=f"vdc-lab compare --out {args.out} --grid {args.grid} "
+                      f"--controllers {','.join(controllers)}")
+    print(f"{doc['runs']['done']} of {doc['runs']['total']} runs; {doc['new_runs']} new; "
+          f"written to {args.out}/comparison.md")
+    return 0
 
 
 def _run_sweep(args) -> int:
@@ -383,6 +419,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "sweep":
         try:
             return _run_sweep(args)
+        except VdcError as exc:
+            parser.error(str(exc))
+    if command == "compare":
+        try:
+            return _run_compare(args)
         except VdcError as exc:
             parser.error(str(exc))
     if command == "study":

@@ -26,6 +26,7 @@ from sphinx.util.docutils import SphinxDirective
 
 from app.experiments import report, report_sections, rendering_match
 
+import vdc_compare_tables as compare
 import vdc_estimate_tables as estimates
 import vdc_push_tables as push
 import vdc_study_tables as study
@@ -180,6 +181,11 @@ TABLES: dict[str, Table] = {
                        "--mdk 20,300,1500 --force-source S --settle T --json "
                        "static/report/push/step_S_T.json (S T = observer 0.3, observer 10, truth 0.3)",
                        push.push_step),
+    **{name: Table(("static/report/compare/comparison.json",),
+                   "uv run vdc-lab compare --out static/report/compare --grid quick", render)
+       for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
+                            ("comparison-claim", compare.comparison_claim),
+                            ("comparison-laws", compare.comparison_laws))},
 }
 
 #: The ``:variant:`` option: folder suffix and command-line flags per measured variant.
