@@ -10,7 +10,7 @@ from controller.envelope import VERDICT_COLOURS, VERDICTS
 
 from app.experiments.common import savefig
 from app.experiments.frf import ADMITTANCE_SETS, AXES
-from app.experiments.frf_analysis import admittance_response
+from app.frf_analysis import admittance_response
 
 SOURCE_STYLE = {"observer": ("-", "o"), "sensor": (":", "s"), "truth": ("--", "^")}
 

@@ -112,7 +112,7 @@ def write_outputs(out, grid, name, controllers, not_built, runs, records, comman
     """``comparison.json``, ``comparison.md`` and the figures of the runs in ``records``."""
     from ._plots import plot_bode_overlays, plot_envelopes
     from ._summary import frf_curves, summarise
-    from ._table import comparison_markdown
+    from ._markdown import comparison_markdown
 
     from app.sweep.runner import header_fingerprint
 

@@ -142,13 +142,3 @@ def frf_table(doc: dict) -> list[str]:
     return lines + ["", "Each cell: x / y / z, the frequency [Hz] up to which every line of the "
                     "rendered admittance is within 1 dB and 5° of the desired one (0: not even the "
                     "first line at 0.1 Hz); mean [5 %, 95 %] over the FRF seeds."]
-
-
-def comparison_markdown(doc: dict, figures: list[str]) -> str:
-    from ._claim import claim_lines
-
-    lines = ["# Controllers side by side", "", f"Command: `{doc['command']}`", ""]
-    lines += laws_table(doc) + [""] + comparison_table(doc) + ["", "## Rendered admittance: frequency response", ""]
-    lines += frf_table(doc) + ["", "## The paper's claim, measured", ""] + claim_lines(doc)
-    lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]
-    return "\n".join(lines) + "\n"

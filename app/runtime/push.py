@@ -35,7 +35,9 @@ class ScriptedPush:
 
     def start(self, profile: PushProfile, sim) -> None:
         meas = sim.meas
-        self.profile = profile
+        # ``trace`` runs on UI threads: it reads nothing until ``profile`` is set, last.
+        self.profile = None
+        self._count = 0
         self._axis = profile.axis_index
         self._table = profile.samples(CONTROL_PERIOD)
         n = self._table.size
@@ -49,6 +51,7 @@ class ScriptedPush:
         self._admittance = sim.admittance
         self._mdk = axis_mdk(sim.admittance, self._axis)
         self._admittance_changed = False
+        self.profile = profile
         self.state, self.reason = "running", ""
 
     def abort(self, reason: str) -> None:

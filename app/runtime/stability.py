@@ -14,6 +14,10 @@ move (``action == "moved"``)
     it is moved to the nearest node that was stable against every surface
     the sweep tried. The change goes through ``Simulation.set_admittance``,
     blended bumplessly like a slider's.
+warn (``action == "warned"``)
+    the admittance is already on the nearest node stable against every
+    surface the sweep tried: nothing to retreat to, and the envelope calls
+    it stable, so the loop warns and keeps running (the fault monitor stays).
 hold (``action == "held"``)
     no such node exists, the simulation has no envelope, the move was
     refused, or the watch fires again within ``REPEAT_S`` of a move with the
@@ -49,7 +53,7 @@ class StabilityEvent:
 
     Attributes:
         t: simulated time [s].
-        action: "moved" or "held".
+        action: "moved", "warned" or "held".
         message: which and why, for the status line and the log.
     """
 
@@ -173,8 +177,13 @@ class StabilityGuard:
                         f"every surface up to {up_to / 1e3:g} kN/m")
         change = retreat_description(current, target)
         if change == "unchanged":
-            return held(f"the admittance is {where}, and already on the nearest node stable up "
-                        f"to {up_to / 1e3:g} kN/m")
+            # Nothing admissible to retreat to and the envelope calls this point
+            # stable: a hold here stops ordinary contact chatter on the section 5.3
+            # path, so the watch warns and leaves the fault monitor to act.
+            self._moved_at = None
+            return StabilityEvent(t, "warned", f"{seen}; warning only: the admittance is "
+                                  f"{where}, and already on the nearest node stable up to "
+                                  f"{up_to / 1e3:g} kN/m")
         try:
             sim.check_admittance(target)
             sim.set_admittance(target)
