@@ -108,6 +108,7 @@ def choose_controller(page, loop, name: str) -> None:
     wait_until(lambda: loop.snapshot().controller == name, what=f"the loop to run {name}")
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(reason="open: in 3 of 3 runs the held tool moved 38-50 mm at the switch "
                           "(the gizmo did not move; no fault), not reproduced headless "
                           "(ControlLoop with a held drag target: 1 mm) nor in a scripted "

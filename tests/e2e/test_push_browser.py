@@ -81,6 +81,7 @@ def live():
     yield from live_session(push_app)
 
 
+@pytest.mark.slow
 def test_the_push_button_clicked_in_chromium_runs_the_10_n_step_and_the_page_states_its_error(live, tmp_path):
     loop, dash, launch = live
     page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
