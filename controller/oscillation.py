@@ -44,6 +44,12 @@ from .errors import InvalidParameter
 from .filters import sos_step
 from .validation import finite_number, whole_number
 
+#: The band [Hz] of this arm's spring and motor modes, and the tool-velocity
+#: RMS in it [m/s] above which a run oscillates: the envelope sweep's
+#: limit-cycle definition (``app.sweep.classifier``), shared by the live watch.
+LIMIT_CYCLE_BAND_HZ = (20.0, 80.0)
+LIMIT_CYCLE_VELOCITY = 0.01
+
 
 @dataclass(frozen=True)
 class OscillationWatchParameters:
@@ -63,10 +69,10 @@ class OscillationWatchParameters:
         dt: the tick [s], > 0.
     """
 
-    band_hz: tuple[float, float] = (20.0, 80.0)
+    band_hz: tuple[float, float] = LIMIT_CYCLE_BAND_HZ
     order: int = 4
     window_s: float = 0.05
-    velocity_threshold: float = 0.01
+    velocity_threshold: float = LIMIT_CYCLE_VELOCITY
     sustain_s: float = 0.5
     input_window_s: float = 0.25
     input_threshold: float = 1.0
@@ -188,4 +194,4 @@ class OscillationWatch:
         return False
 
 
-__all__ = ["OscillationWatch", "OscillationWatchParameters", "band_energy_step"]
+__all__ = ["LIMIT_CYCLE_BAND_HZ", "LIMIT_CYCLE_VELOCITY", "OscillationWatch", "OscillationWatchParameters", "band_energy_step"]

@@ -34,6 +34,7 @@ import numpy as np
 from scipy import signal
 
 from controller.errors import InvalidParameter
+from controller.oscillation import LIMIT_CYCLE_BAND_HZ, LIMIT_CYCLE_VELOCITY
 from controller.validation import finite_number
 
 from .scenario import RunSignals
@@ -54,9 +55,9 @@ class Thresholds:
         saturation_time: saturated ticks in a row that make a run saturated [s], > 0.
     """
 
-    band_hz: tuple[float, float] = (20.0, 80.0)
+    band_hz: tuple[float, float] = LIMIT_CYCLE_BAND_HZ
     force_threshold: float = 1.0
-    velocity_threshold: float = 0.01
+    velocity_threshold: float = LIMIT_CYCLE_VELOCITY
     saturation_level: float = 0.99
     saturation_fraction: float = 0.02
     saturation_time: float = 0.05
