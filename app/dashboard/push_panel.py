@@ -14,6 +14,8 @@ desired one.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from controller.errors import VdcError
@@ -39,6 +41,9 @@ class PushPanel:
         self.widgets = widgets
         self.comparison = None
         self._shown = None
+        # The publisher thread and a direct ``update_plots`` may both redraw:
+        # the key must never be seen before the comparison it stands for.
+        self._lock = threading.Lock()
 
     def profile(self) -> PushProfile:
         """The push the boxes describe (``InvalidParameter`` if they do not make one)."""
@@ -59,19 +64,20 @@ class PushPanel:
 
     def show(self) -> None:
         """Redraw the plots and the error from the loop's push trace (if it changed)."""
-        trace = self.loop.push_trace()
-        if trace is None or len(trace.t) == 0:
-            return
-        key = (id(trace.profile), len(trace.t), trace.state, float(trace.motion[-1]))
-        if key == self._shown:
-            return
-        self._shown = key
-        c = self.comparison = compare_push(trace)
-        self.motion_plot.series, self.motion_plot.data = motion_curves(c)
-        if c.frf is not None:
-            self.frf_plot.series, self.frf_plot.data = frf_curves(c)
-            self.frf_plot.visible = True
-        self.result.content = c.summary()
+        with self._lock:
+            trace = self.loop.push_trace()
+            if trace is None or len(trace.t) == 0:
+                return
+            key = (id(trace.profile), len(trace.t), trace.state, float(trace.motion[-1]))
+            if key == self._shown:
+                return
+            c = self.comparison = compare_push(trace)
+            self.motion_plot.series, self.motion_plot.data = motion_curves(c)
+            if c.frf is not None:
+                self.frf_plot.series, self.frf_plot.data = frf_curves(c)
+                self.frf_plot.visible = True
+            self.result.content = c.summary()
+            self._shown = key
 
 
 def motion_curves(c) -> tuple[tuple, tuple]:
