@@ -34,7 +34,7 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from controller.model import JOINT_NAMES, LINK_NAMES
+from controller.gen3 import JOINT_NAMES, LINK_NAMES
 
 #: Topic of each wrench field.
 WRENCH_TOPICS = {"f_est": "/wrench/estimate", "f_true": "/wrench/truth",

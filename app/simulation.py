@@ -25,7 +25,8 @@ import pinocchio as pin
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter, RefusedCommand, SimulationDiverged
 from controller.gains import AdmittanceLimits, VdcGains
-from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
+from controller.model import ArmModel, nominal_arm_model
+from controller.gen3 import GEN3_HOME, N_JOINTS
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 

@@ -30,7 +30,7 @@ from app.dashboard.replay import replay
 from app.experiments.common import human_wrench, push_and_return, run_protocol, write_outputs
 from app.simulation import Simulation
 from controller.errors import VdcError
-from controller.model import N_JOINTS
+from controller.gen3 import N_JOINTS
 
 AXES = "xyz"
 

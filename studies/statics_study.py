@@ -27,7 +27,8 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 from controller.hierarchical import AdmittanceVdcController
-from controller.model import GEN3_HOME, nominal_arm_model
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_HOME
 
 from .study_runner import run_named_studies
 

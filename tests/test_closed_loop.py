@@ -27,7 +27,8 @@ from app.plant import (
 from studies.statics_study import PUSH_N, SECTION53, constant_push
 from app.trajectory import SineTrajectory
 from controller.hierarchical import AdmittanceVdcController, VdcGains
-from controller.model import GEN3_HOME, nominal_arm_model
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_HOME
 
 KF_START = 0.8  # kf_hat starts 20 % below the nominal (= the plant's) stiffness
 

@@ -18,7 +18,7 @@ from app.runtime.faults import FaultInjector, FaultLimits, FaultMonitor, Injecte
 from app.plant import Gen3Plant
 from app.simulation import section53_admittance, table1_admittance
 from controller.errors import VdcError
-from controller.model import JOINT_NAMES
+from controller.gen3 import JOINT_NAMES
 
 #: Torque step [N m] allowed when the controller takes over from the hold.
 #: For scale: the largest tick-to-tick step of a normal 10 cm drag is ~4.5 N m.
@@ -358,7 +358,7 @@ def test_a_normal_10s_run_with_drags_and_contacts_raises_no_fault(loop):
 def test_the_default_joint_limits_are_the_urdf_file_s_own():
     import xml.etree.ElementTree as ET
 
-    from controller.model import gen3_urdf_path
+    from controller.gen3 import gen3_urdf_path
 
     joints = {j.get("name"): j for j in ET.parse(gen3_urdf_path()).getroot().iter("joint")}
     limits = FaultLimits()
@@ -436,7 +436,7 @@ def test_the_injector_passes_measurements_through_untouched_when_idle_and_times_
 def test_the_torque_cross_check_tolerates_an_uncertain_stiffness_but_not_a_spike():
     # The plant's springs are 20 % stiffer than the monitor's nominal k_f.
     from app.plant import JointParameters, PlantParameters
-    from controller.model import GEN3_JOINT_STIFFNESS
+    from controller.gen3 import GEN3_JOINT_STIFFNESS
 
     plant = Gen3Plant(PlantParameters(joints=JointParameters(joint_stiffness=1.2 * GEN3_JOINT_STIFFNESS)))
     monitor = FaultMonitor(FaultLimits())

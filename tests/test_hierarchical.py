@@ -8,7 +8,8 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import VdcError
 from controller.gains import FeedbackGains, FilterSettings, PriorsAndBounds
 from controller.hierarchical import AdmittanceVdcController, VdcGains
-from controller.model import GEN3_HOME, GEN3_TORQUE_LIMIT, nominal_arm_model
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_HOME, GEN3_TORQUE_LIMIT
 
 ARM = nominal_arm_model()
 TABLE1 = AdmittanceParameters(M_d=[25.0, 25.0, 12.5], D_d=[250.0, 250.0, 125.0], K_d=[0.0] * 3)

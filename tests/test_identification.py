@@ -16,14 +16,8 @@ from controller.identification import (
     model_with_parameters,
     nominal_parameters,
 )
-from controller.model import (
-    GEN3_HOME,
-    LINK_NAMES,
-    InertialPerturbation,
-    build_arm_model,
-    nominal_arm_model,
-    rigid_gen3_urdf,
-)
+from controller.model import InertialPerturbation, build_arm_model, nominal_arm_model
+from controller.gen3 import GEN3_HOME, LINK_NAMES, rigid_gen3_urdf
 from controller.observer import JointFriction
 
 VISCOUS = np.array([8.0, 7.5, 6.0, 5.5, 2.5, 2.0, 1.5])

@@ -2,14 +2,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from controller.errors import VdcError
-from controller.model import (
-    TOOL_POINT_OFFSET,
-    InertialPerturbation,
-    build_arm_model,
-    nominal_arm_model,
-    rigid_gen3_urdf,
-)
+from controller.errors import InvalidParameter, VdcError
+from controller.model import InertialPerturbation, build_arm_model, nominal_arm_model
+from controller.gen3 import TOOL_POINT_OFFSET, rigid_gen3_urdf
 
 
 def test_the_bracelet_and_the_gripper_add_up_to_pinocchios_last_body():
@@ -62,3 +57,51 @@ def test_a_perturbed_description_changes_the_mass_and_com():
 def test_a_perturbation_of_an_unknown_link_is_refused():
     with pytest.raises(VdcError, match="unknown links"):
         rigid_gen3_urdf({"elbow_of_doom": InertialPerturbation()})
+
+
+def _reference_model(name):
+    """pinocchio's model of the arm straight from its URDF: the tool's movable
+    joints locked at zero, the continuous joints read as (cos, sin) pairs."""
+    import xml.etree.ElementTree as ET
+
+    from controller.robot import load_robot
+
+    robot = load_robot(name)
+    full = pin.buildModelFromXML(robot.urdf_text())
+    lock = [full.getJointId(n) for n in full.names[1:] if n not in robot.urdf_joints]
+    model = pin.buildReducedModel(full, lock, pin.neutral(full))
+    assert [model.names[i] for i in range(1, model.njoints)] == list(robot.urdf_joints)
+    del ET
+    return model
+
+
+def _configuration(model, q):
+    """pinocchio's q of ``model`` for joint angles ``q`` (continuous joints as cos, sin)."""
+    out = []
+    for i, joint in enumerate(model.joints[1:]):
+        out.extend([np.cos(q[i]), np.sin(q[i])] if joint.nq == 2 else [q[i]])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name", ["gen3", "fr3", "ur5"])
+def test_vdc_recursion_as_inverse_dynamics_equals_rnea_of_the_robots_own_urdf(name):
+    from controller.vdc import vdc_inverse_dynamics
+
+    arm = nominal_arm_model(name)
+    reference = _reference_model(name)
+    data = reference.createData()
+    rng = np.random.default_rng(3)
+    n = arm.nv
+    assert n == reference.nv == (6 if name == "ur5" else 7)
+    worst = 0.0
+    for _ in range(20):
+        q, dq, ddq = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-10, 10, n)
+        tau = vdc_inverse_dynamics(arm, q, dq, ddq)
+        ref = pin.rnea(reference, data, _configuration(reference, q), dq, ddq)
+        worst = max(worst, float(np.abs(tau - ref).max()))
+    assert worst < 1e-8
+
+
+def test_an_unknown_robot_has_no_arm_model():
+    with pytest.raises(InvalidParameter, match="gen3, fr3, ur5"):
+        nominal_arm_model("kuka")

@@ -5,7 +5,8 @@ import pinocchio as pin
 import pytest
 
 from controller.errors import VdcError
-from controller.model import GEN3_HOME, nominal_arm_model
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_HOME
 from controller.observer import JointFriction, MomentumObserver, ObserverParameters
 
 WRENCH = np.array([12.0, -7.0, 15.0, 1.5, -0.8, 0.6])

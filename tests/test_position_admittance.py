@@ -11,7 +11,8 @@ from app.plant import CONTROL_PERIOD, Gen3Plant, load_default_plant_parameters
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter, RefusedCommand
 from controller.gains import VdcGains
-from controller.model import GEN3_HOME, nominal_arm_model
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_HOME
 from controller.position_admittance import JointLoopSettings, PositionAdmittance
 
 #: An underdamped set (omega_n = 10 rad/s, zeta = 0.375) no other test uses.

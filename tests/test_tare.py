@@ -15,7 +15,8 @@ import pytest
 from app.runtime import ControlLoop
 from app.simulation import Simulation
 from controller.errors import InvalidParameter, RefusedCommand
-from controller.model import build_arm_model, nominal_arm_model, rigid_gen3_urdf
+from controller.model import build_arm_model, nominal_arm_model
+from controller.gen3 import rigid_gen3_urdf
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 

@@ -8,7 +8,7 @@ import pytest
 
 from app.plant import Gen3Plant, load_ideal_plant_parameters
 from controller.errors import InvalidParameter
-from controller.model import GEN3_HOME, GEN3_JOINT_STIFFNESS
+from controller.gen3 import GEN3_HOME, GEN3_JOINT_STIFFNESS
 from controller.torque_feedback import JointTorqueFeedback, TorqueFeedbackSettings
 
 JOINT = 3  # the elbow

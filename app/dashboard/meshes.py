@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from controller.model import LINK_NAMES, gen3_mesh_dir, gen3_urdf_path
+from controller.gen3 import LINK_NAMES, gen3_mesh_dir, gen3_urdf_path
 
 log = logging.getLogger(__name__)
 

@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-from controller.model import GEN3_JOINT_STIFFNESS
+from controller.gen3 import GEN3_JOINT_STIFFNESS
 
 from .parameters import AXES
 from .styles import ARROW_STYLE, AXIS_COLORS, PALETTE, css_rgb

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from controller.model import GEN3_HOME, GEN3_JOINT_STIFFNESS, N_JOINTS, ArmModel, nominal_arm_model
+from controller.model import ArmModel, nominal_arm_model
+from controller.gen3 import GEN3_HOME, GEN3_JOINT_STIFFNESS, N_JOINTS
 
 #: Motor-side PD gains [N m/rad], [N m s/rad]: about 15-25 rad/s on the
 #: links, well damped on the rotors (I_m ~ 0.2-0.3 kg m^2).

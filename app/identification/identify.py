@@ -32,7 +32,8 @@ from controller.identification import (
     nominal_parameters,
     physically_consistent,
 )
-from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
+from controller.model import ArmModel, nominal_arm_model
+from controller.gen3 import GEN3_HOME, N_JOINTS
 from controller.observer import SIGN_SHAPES, JointFriction, smoothed_sign
 from controller.validation import finite_number
 

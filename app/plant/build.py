@@ -23,15 +23,8 @@ import numpy as np
 import scipy.linalg
 
 from controller.errors import InvalidParameter
-from controller.model import (
-    FLANGE_LINK,
-    GRAVITY_UP,
-    JOINT_NAMES,
-    LINK_NAMES,
-    TOOL_POINT_OFFSET,
-    InertialPerturbation,
-    rigid_gen3_urdf,
-)
+from controller.model import GRAVITY_UP, InertialPerturbation
+from controller.gen3 import FLANGE_LINK, JOINT_NAMES, LINK_NAMES, TOOL_POINT_OFFSET, rigid_gen3_urdf
 
 from .parameters import MODEL_ERROR_COM, MODEL_ERROR_MASS, PlantParameters
 

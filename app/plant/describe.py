@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.model import LINK_NAMES
+from controller.gen3 import LINK_NAMES
 
 from .parameters import CONTROL_PERIOD, GROUPS, PlantParameters, load_default_plant_parameters
 from .plant import Gen3Plant

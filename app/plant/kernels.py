@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from controller.model import TOOL_POINT_OFFSET
+from controller.gen3 import TOOL_POINT_OFFSET
 
 from .contact import penalty_contact
 from .sensors import SLICES

@@ -19,15 +19,8 @@ import mujoco
 import numpy as np
 
 from controller.errors import InvalidParameter, SimulationDiverged
-from controller.model import (
-    GEN3_HOME,
-    JOINT_NAMES,
-    N_JOINTS,
-    TOOL_POINT_OFFSET,
-    build_arm_model,
-    nominal_arm_model,
-    rigid_gen3_urdf,
-)
+from controller.model import build_arm_model, nominal_arm_model
+from controller.gen3 import GEN3_HOME, JOINT_NAMES, N_JOINTS, TOOL_POINT_OFFSET, rigid_gen3_urdf
 from controller.validation import finite_vector
 
 from .build import (

@@ -26,7 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-from controller.model import N_JOINTS, TOOL_POINT_OFFSET, RigidBodyParameters
+from controller.model import RigidBodyParameters
+from controller.gen3 import N_JOINTS, TOOL_POINT_OFFSET
 
 from .parameters import PlantParameters
 from .sensors import SLICES

@@ -21,7 +21,7 @@ import numpy as np
 
 from controller.errors import InvalidParameter
 from controller.gains import SettingsGroup, default_array
-from controller.model import GEN3_JOINT_STIFFNESS, JOINT_NAMES, N_JOINTS, gen3_urdf_path
+from controller.gen3 import GEN3_JOINT_STIFFNESS, JOINT_NAMES, N_JOINTS, gen3_urdf_path
 from controller.validation import finite_number, whole_number
 
 #: Control period [s]: one ``Gen3Plant.step`` is one tick of the 1 kHz loop.

@@ -26,7 +26,7 @@ from typing import Callable
 
 import numpy as np
 
-from controller.model import N_JOINTS
+from controller.gen3 import N_JOINTS
 
 from app.choices import CONTROLLER_NAMES
 

@@ -25,7 +25,7 @@ from typing import Mapping
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.model import N_JOINTS
+from controller.gen3 import N_JOINTS
 
 #: Fields a log must have.
 REQUIRED_FIELDS = ("t", "q")

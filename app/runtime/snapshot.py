@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
-from controller.model import LINK_NAMES
+from controller.gen3 import LINK_NAMES
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidParameter
-from ..model import GEN3_JOINT_STIFFNESS
+from ..gen3 import GEN3_JOINT_STIFFNESS
 from ._group import SettingsGroup, default_array
 
 N = 7

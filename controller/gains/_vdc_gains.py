@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidParameter
-from ..model import GEN3_TORQUE_LIMIT
+from ..gen3 import GEN3_TORQUE_LIMIT
 from ..validation import finite_vector
 from ._adaptation import AdaptationRates
 from ._feedback import FeedbackGains

@@ -14,12 +14,8 @@ from app.plant import (
     PlantParameters,
 )
 from controller.errors import VdcError
-from controller.model import (
-    LINK_NAMES,
-    build_arm_model,
-    nominal_arm_model,
-    rigid_gen3_urdf,
-)
+from controller.model import build_arm_model, nominal_arm_model
+from controller.gen3 import LINK_NAMES, rigid_gen3_urdf
 from controller.spatial import orientation_error
 
 from .support import (

@@ -11,11 +11,8 @@ from app.plant import (
     PlantParameters,
 )
 from controller.errors import VdcError
-from controller.model import (
-    build_arm_model,
-    nominal_arm_model,
-    rigid_gen3_urdf,
-)
+from controller.model import build_arm_model, nominal_arm_model
+from controller.gen3 import rigid_gen3_urdf
 
 from .support import (
     LEGACY,

@@ -17,14 +17,8 @@ import pytest
 from app.plant import Gen3Plant, PlantParameters
 from app.plant.sensor_models import RealisticSensors
 from app.plant.sensors import BUFFER_SIZE, SLICES
-from controller.model import (
-    GRAVITY_UP,
-    TOOL_POINT_OFFSET,
-    RigidBodyParameters,
-    build_arm_model,
-    nominal_arm_model,
-    rigid_gen3_urdf,
-)
+from controller.model import GRAVITY_UP, RigidBodyParameters, build_arm_model, nominal_arm_model
+from controller.gen3 import TOOL_POINT_OFFSET, rigid_gen3_urdf
 
 from .support import LEGACY, plant_parameters
 

@@ -13,11 +13,8 @@ from app.plant import (
     Gen3Plant,
     PlantParameters,
 )
-from controller.model import (
-    GEN3_HOME,
-    TOOL_POINT_OFFSET,
-    nominal_arm_model,
-)
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_HOME, TOOL_POINT_OFFSET
 
 from .support import (
     QUIET,

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.model import N_JOINTS
+from controller.gen3 import N_JOINTS
 from controller.validation import choice, finite_number, finite_vector, whole_number
 
 INJECTION_KINDS = (

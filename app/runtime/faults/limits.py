@@ -15,7 +15,8 @@ import numpy as np
 
 from controller.errors import InvalidParameter
 from controller.joint_limits import limited_joints, position_limits
-from controller.model import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, N_JOINTS, nominal_arm_model
+from controller.model import nominal_arm_model
+from controller.gen3 import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, N_JOINTS
 from controller.validation import finite_number, finite_vector, positive_number, whole_number
 
 from app.plant import CONTROL_PERIOD

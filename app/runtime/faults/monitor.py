@@ -54,7 +54,7 @@ import math
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.model import N_JOINTS
+from controller.gen3 import N_JOINTS
 
 from .limits import FaultLimits
 

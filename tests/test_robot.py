@@ -1,0 +1,87 @@
+"""The robot room: the shipped descriptions load, and a bad one is refused with what is wrong."""
+
+import copy
+import json
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from controller.errors import InvalidParameter
+from controller.robot import JOINT_ENTRIES, ROBOTS, ROBOTS_DIR, load_robot, robot_from_dict
+
+
+def _doc(name):
+    return json.loads((ROBOTS_DIR / f"{name}.json").read_text())
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_every_shipped_robot_loads_with_a_source_or_assumption_for_every_number(name):
+    robot = load_robot(name)
+    assert robot.name == name
+    assert set(JOINT_ENTRIES) <= set(robot.sources)
+    assert all(robot.sources[k].strip() for k in robot.sources)
+    assert robot.joint_names == tuple(f"joint_{i}" for i in range(1, robot.n_joints + 1))
+
+
+def test_the_ur5_has_six_joints_and_no_joint_torque_sensors_and_says_what_the_simulation_assumes():
+    ur5 = load_robot("ur5")
+    assert ur5.n_joints == 6 and not ur5.joint_torque_sensors
+    assert "assumes" in ur5.sensors["joint_torque"]
+    assert load_robot("fr3").joint_torque_sensors and load_robot("fr3").n_joints == 7
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_joint_limits_and_effort_entries_agree_with_the_urdf(name):
+    robot = load_robot(name)
+    root = ET.fromstring(robot.urdf_text())
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    for i, urdf_name in enumerate(robot.urdf_joints):
+        joint = joints[urdf_name]
+        limit = joint.find("limit")
+        if joint.get("type") == "continuous":
+            assert not np.isfinite(robot.joint_lower[i])
+        else:
+            assert robot.joint_lower[i] == pytest.approx(float(limit.get("lower")))
+            assert robot.joint_upper[i] == pytest.approx(float(limit.get("upper")))
+        effort = float(limit.get("effort"))
+        urdf_torque = robot.continuous_torque[i] if name == "gen3" else robot.peak_torque[i]
+        assert urdf_torque == pytest.approx(effort)
+
+
+def test_an_unknown_robot_is_refused_with_the_valid_names():
+    with pytest.raises(InvalidParameter, match="unknown robot 'kuka'.*gen3, fr3, ur5"):
+        load_robot("kuka")
+
+
+def test_a_description_with_missing_and_non_physical_values_lists_every_problem():
+    doc = copy.deepcopy(_doc("fr3"))
+    del doc["joint_stiffness"]
+    doc["rotor_inertia"]["value"][2] = -0.1
+    doc["peak_torque"]["value"] = [87.0] * 6
+    del doc["motor_coulomb"]["assumption"]
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    message = str(info.value)
+    assert "joint_stiffness is missing" in message
+    assert "motor_coulomb has no source or assumption" in message
+    doc["joint_stiffness"] = _doc("fr3")["joint_stiffness"]
+    doc["motor_coulomb"]["assumption"] = "x"
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    message = str(info.value)
+    assert "rotor_inertia must be > 0" in message
+    assert "peak_torque must have 7 values" in message
+
+
+def test_a_home_outside_the_joint_limits_is_refused():
+    doc = _doc("fr3")
+    doc["home"]["value"][3] = 10.0  # joint 4 of the FR3 stays below -0.15 rad
+    with pytest.raises(InvalidParameter, match="home must lie within the joint limits"):
+        robot_from_dict(doc)
+
+
+def test_descriptions_are_read_only():
+    robot = load_robot("gen3")
+    with pytest.raises(ValueError):
+        robot.joint_stiffness[0] = 1.0
