@@ -82,18 +82,15 @@ from .realizable import check_realizable
 from .vdc import VdcChain, power_flow_names
 
 
-N = 7
-
-
-#: Names and sizes of ``update``'s vector inputs, in argument order.
-_UPDATE_INPUTS = (("q", N), ("dq", N), ("phi", N), ("dphi", N), ("f_e", 6), ("f_d", 6),
-                  ("x_d", 3), ("xd_dot", 3), ("xd_ddot", 3))
-_UPDATE_SIZES = tuple(n for _, n in _UPDATE_INPUTS)
+def _update_inputs(n: int) -> tuple[tuple[str, int], ...]:
+    """Names and sizes of ``update``'s vector inputs for ``n`` joints, in argument order."""
+    return (("q", n), ("dq", n), ("phi", n), ("dphi", n), ("f_e", 6), ("f_d", 6),
+            ("x_d", 3), ("xd_dot", 3), ("xd_ddot", 3))
 
 
 
 class AdmittanceVdcController:
-    """VDC-based admittance control of the flexible-joint Gen3 (Fig. 2).
+    """VDC-based admittance control of a flexible-joint arm of n joints (Fig. 2).
 
     Args:
         arm: the controller's nominal model (link/object theta start there).
@@ -117,8 +114,14 @@ class AdmittanceVdcController:
             raise InvalidParameter(f"admittance must be AdmittanceParameters, got {type(admittance).__name__}")
         if not (np.isfinite(dt) and 0 < dt <= 0.01):
             raise InvalidParameter(f"dt must be in (0, 0.01] s, got {dt}")
-        if len(arm.links) != N:
-            raise InvalidParameter(f"expected a {N}-link arm, got {len(arm.links)}")
+        N = len(arm.links)
+        if gains.n_joints != N:
+            raise InvalidParameter(f"gains for {gains.n_joints} joints on a {N}-joint arm "
+                                   f"({arm.robot.name}); use VdcGains.for_robot("
+                                   f"{arm.robot.name!r})")
+        self.n_joints = N
+        self._update_inputs = _update_inputs(N)
+        self._update_sizes = tuple(k for _, k in self._update_inputs)
         self.arm = arm
         self.gains = gains
         fb, ad, pr, fl = gains.feedback, gains.adaptation, gains.priors, gains.filters
@@ -229,10 +232,10 @@ class AdmittanceVdcController:
         The desired orientation becomes the tool orientation at ``q``; the
         reference posture of the null-space term becomes ``q``.
         """
-        q = checked_state("q", q, N)
-        dq = checked_state("dq", dq, N)
-        checked_state("phi", phi, N)
-        checked_state("dphi", dphi, N)
+        q = checked_state("q", q, self.n_joints)
+        dq = checked_state("dq", dq, self.n_joints)
+        checked_state("phi", phi, self.n_joints)
+        checked_state("dphi", dphi, self.n_joints)
         ch = self.chain
         ch.kinematics(q)
         self._wrench_primed = False
@@ -249,14 +252,14 @@ class AdmittanceVdcController:
         self._twist_prev[:] = self._twist
         self.admittance.reset_virtual_model(ch.tool_position, self._twist[:3])
         self._acc_filter.reset(0.0)
-        self._dq_pair[:N] = 0.0
-        self._dq_pair[N:] = dq
+        self._dq_pair[:self.n_joints] = 0.0
+        self._dq_pair[self.n_joints:] = dq
         self._acc_joint_filter.reset(self._dq_pair)
         # Start the tau_tid differentiator at the static torque (gravity of
         # the model) so the first tick does not see a step from zero.
-        zero = np.zeros(N)
+        zero = np.zeros(self.n_joints)
         ch.forward(zero, zero, zero, zero)
-        ch.backward(self._theta[:N], self._theta[N], self.K_B, self.K_O,
+        ch.backward(self._theta[:self.n_joints], self._theta[self.n_joints], self.K_B, self.K_O,
                     self._zero6, self._zero6)
         self.joints.reset(q, ch.tau_required.copy(), keep_estimates)
         self._power[:] = 0.0
@@ -287,23 +290,23 @@ class AdmittanceVdcController:
         self.posture.set(stiffness, damping)
 
     def set_posture_reference(self, q_ref: np.ndarray) -> None:
-        """Reference posture of the null-space term [rad] (7,)."""
-        self._q_ref[:] = checked_state("q_ref", q_ref, N)
+        """Reference posture of the null-space term [rad] (n,)."""
+        self._q_ref[:] = checked_state("q_ref", q_ref, self.n_joints)
 
     # ------------------------------------------------------------------ tick
     def update(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d=None,
                tau_t=None) -> np.ndarray:
-        """One control tick; returns the motor torques (7,) [N m], saturated.
+        """One control tick; returns the motor torques (n,) [N m], saturated.
 
         Args:
-            q, dq: link positions [rad] and velocities [rad/s] (7,).
-            phi, dphi: motor positions [rad] and velocities [rad/s] (7,).
+            q, dq: link positions [rad] and velocities [rad/s] (n,).
+            phi, dphi: motor positions [rad] and velocities [rad/s] (n,).
             f_e: external wrench applied to the robot at {E}, world axes (6,)
                 [N, N m] (observer, F/T sensor or ground truth).
             x_d, xd_dot, xd_ddot: desired tool position [m], velocity [m/s]
                 and acceleration [m/s^2] in world (3,).
             f_d: desired wrench applied to the robot at {E} (6,), default 0.
-            tau_t: measured joint torques [N m] (7,), optional; when given,
+            tau_t: measured joint torques [N m] (n,), optional; when given,
                 the stiffness adaptation compares them with kf_hat (phi - q)
                 (``controller.flexible_joint``), otherwise it uses tau_tid.
         """
@@ -317,10 +320,10 @@ class AdmittanceVdcController:
         if not (type(q) is nd and type(dq) is nd and type(phi) is nd and type(dphi) is nd
                 and type(f_e) is nd and type(f_d) is nd and type(x_d) is nd
                 and type(xd_dot) is nd and type(xd_ddot) is nd
-                and _vectors_ok(arrays, _UPDATE_SIZES)):
+                and _vectors_ok(arrays, self._update_sizes)):
             # Not plain finite vectors: convert, and raise naming the bad one.
             q, dq, phi, dphi, f_e, f_d, x_d, xd_dot, xd_ddot = checked_inputs(
-                [(name, a, n) for (name, n), a in zip(_UPDATE_INPUTS, arrays)])
+                [(name, a, n) for (name, n), a in zip(self._update_inputs, arrays)])
         self.x_d = x_d
         if self._wrench_filter is not None:
             if not self._wrench_primed:  # start in steady state at the first reading
@@ -383,28 +386,28 @@ class AdmittanceVdcController:
 
     @property
     def kf_hat(self) -> np.ndarray:
-        """Adapted joint stiffness (7,) [N m/rad]."""
+        """Adapted joint stiffness (n,) [N m/rad]."""
         return readonly(self.joints.kf_hat)
 
     @property
     def theta_a_hat(self) -> np.ndarray:
-        """Adapted link-side friction ``[f_vq, f_cq]`` (7, 2)."""
+        """Adapted link-side friction ``[f_vq, f_cq]`` (n, 2)."""
         return readonly(self.joints.theta_a_hat)
 
     @property
     def theta_b_hat(self) -> np.ndarray:
-        """Adapted motor-side ``[I_m, f_vphi, f_cphi]`` (7, 3)."""
+        """Adapted motor-side ``[I_m, f_vphi, f_cphi]`` (n, 3)."""
         return readonly(self.joints.theta_b_hat)
 
     @property
     def theta_links_hat(self) -> np.ndarray:
-        """Adapted inertial parameters of links 1..7 (7, 13) (eq. 29 order)."""
-        return readonly(self._theta[:N])
+        """Adapted inertial parameters of links 1..n (n, 13) (eq. 29 order)."""
+        return readonly(self._theta[:self.n_joints])
 
     @property
     def theta_object_hat(self) -> np.ndarray:
         """Adapted inertial parameters of the object (13,)."""
-        return readonly(self._theta[N])
+        return readonly(self._theta[self.n_joints])
 
     @property
     def required_tool_velocity(self) -> np.ndarray:
@@ -428,12 +431,12 @@ class AdmittanceVdcController:
 
     @property
     def required_joint_velocity(self) -> np.ndarray:
-        """``dq_r`` of the last tick (7,) [rad/s]."""
+        """``dq_r`` of the last tick (n,) [rad/s]."""
         return readonly(self._dq_r)
 
     @property
     def tau_tid(self) -> np.ndarray:
-        """Desired joint (spring) torque of eq. (38) (7,) [N m]."""
+        """Desired joint (spring) torque of eq. (38) (n,) [N m]."""
         return readonly(self.joints.tau_tid)
 
     def parameters_within_bounds(self) -> bool:

@@ -16,7 +16,6 @@ from .small_linalg import cholesky_factor, cholesky_solve, gram
 from .state_filter import state_filter_step
 
 
-N = 7
 
 
 @njit(cache=True)

@@ -1,8 +1,8 @@
-"""The MuJoCo model of the flexible-joint Gen3, and the seeded model error.
+"""The MuJoCo model of a flexible-joint arm, and the seeded model error.
 
 ``build_plant_model`` compiles, with ``mujoco.MjSpec``, the same URDF the
-controller's pinocchio model reads (``controller.model.rigid_gen3_urdf``, no
-meshes), extended to the reduced Spong model of eq. 6: every link hinge
+controller's pinocchio model reads (``controller.robot_urdf.rigid_urdf`` of
+the robot's description, no meshes), extended to the reduced Spong model of eq. 6: every link hinge
 ``q_i`` gets a sibling rotor body with a hinge ``phi_i`` (the reflected rotor
 inertia is its ``armature``), a fixed tendon ``q_i - phi_i`` of stiffness
 ``k_f`` couples them, and a ``motor`` actuator on ``phi_i`` saturates at the
@@ -15,7 +15,6 @@ numbers are what they are (solref, step, integrator) is in the README,
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 
 import mujoco
@@ -24,12 +23,11 @@ import scipy.linalg
 
 from controller.errors import InvalidParameter
 from controller.model import GRAVITY_UP, InertialPerturbation
-from controller.gen3 import FLANGE_LINK, JOINT_NAMES, LINK_NAMES, TOOL_POINT_OFFSET, rigid_gen3_urdf
+from controller.robot import DEFAULT_ROBOT, RobotDescription, load_robot
+from controller.robot_urdf import object_link_names, rigid_urdf
 
 from .parameters import MODEL_ERROR_COM, MODEL_ERROR_MASS, PlantParameters
 
-#: Joints that are continuous on the real Gen3 (1, 3, 5, 7): unlimited here.
-CONTINUOUS_JOINTS = ("joint_1", "joint_3", "joint_5", "joint_7")
 #: Mass [kg] and principal inertia [kg m^2] of a rotor body: negligible on
 #: purpose (the link-side mass matrix then matches pinocchio's to ~1e-9
 #: relative); the rotor inertia is the joint armature.
@@ -40,30 +38,27 @@ OBSTACLE_HALF_SIZE = (0.35, 0.35, 0.005)
 OBSTACLE_CENTER_XY = (0.45, 0.0)
 
 
-def gripper_link_names() -> tuple[str, ...]:
-    """URDF links of the Robotiq gripper (the paper's object, the payload)."""
-    root = ET.fromstring(rigid_gen3_urdf(keep_geometry=False))
-    return tuple(
-        link.get("name")
-        for link in root.iter("link")
-        if link.get("name").startswith("robotiq_85") and link.find("inertial") is not None
-    )
+def gripper_link_names(robot: str | RobotDescription = DEFAULT_ROBOT) -> tuple[str, ...]:
+    """URDF links of the robot's tool with inertia (the paper's object, the payload)."""
+    return object_link_names(robot)
 
 
-def sample_model_error(seed: int) -> dict[str, InertialPerturbation]:
+def sample_model_error(seed: int,
+                       robot: str | RobotDescription = DEFAULT_ROBOT) -> dict[str, InertialPerturbation]:
     """The seeded inertial perturbation of the true plant (URDF link -> change).
 
-    Each of the 7 arm links, and the gripper as one rigid body (the same
+    Each of the n arm links, and the tool as one rigid body (the same
     change on all its URDF links, so its total mass and inertia scale by the
     same factor and its centre of mass moves by the same vector), gets a
     mass/inertia factor ``1 + U(-0.05, 0.05)`` and a centre-of-mass shift
     uniform in a ball of radius 3 mm [m] (link axes), drawn from
     ``np.random.default_rng(seed)``.
     """
+    robot = load_robot(robot)
     rng = np.random.default_rng(seed)
     out: dict[str, InertialPerturbation] = {}
-    gripper = gripper_link_names()
-    for group in [(name,) for name in LINK_NAMES] + [gripper]:
+    gripper = gripper_link_names(robot)
+    for group in [(name,) for name in robot.links] + [gripper]:
         scale = 1.0 + rng.uniform(-MODEL_ERROR_MASS, MODEL_ERROR_MASS)
         direction = rng.standard_normal(3)
         direction /= np.linalg.norm(direction)
@@ -76,34 +71,43 @@ def sample_model_error(seed: int) -> dict[str, InertialPerturbation]:
     return out
 
 
-def sample_stiffness_error(seed: int, error: float) -> np.ndarray:
-    """Factors (7,) on the nominal ``k_f``: ``1 + U(-error, error)`` per joint [-].
+def sample_stiffness_error(seed: int, error: float, n_joints: int = 7) -> np.ndarray:
+    """Factors (n,) on the nominal ``k_f``: ``1 + U(-error, error)`` per joint [-].
 
     Drawn from ``np.random.default_rng([seed, 1])``, a stream of its own, so
     that the inertial perturbation of the same seed is unchanged.
     """
     rng = np.random.default_rng([seed, 1])
-    return 1.0 + rng.uniform(-error, error, len(JOINT_NAMES))
+    return 1.0 + rng.uniform(-error, error, n_joints)
 
 
 def build_plant_model(
     params: PlantParameters,
     perturbation: Mapping[str, InertialPerturbation] | None = None,
     joint_stiffness: np.ndarray | None = None,
+    robot: str | RobotDescription = DEFAULT_ROBOT,
 ) -> mujoco.MjModel:
-    """Compile the flexible-joint Gen3 (see the module docstring).
+    """Compile the flexible-joint ``robot`` (see the module docstring).
 
     Names: link hinges ``joint_i``, motor hinges ``motor_i``, rotor bodies
-    ``rotor_i``, tendons ``spring_i``, actuators ``tau_i`` (i = 1..7), sites
-    ``flange`` ({T_O}) and ``tool_point`` ({E}) on ``bracelet_link``, visual
+    ``rotor_i``, tendons ``spring_i``, actuators ``tau_i`` (i = 1..n), sites
+    ``flange`` ({T_O}) and ``tool_point`` ({E}) on the last link, visual
     geom ``obstacle``. Native contacts are disabled: the obstacle is a
     penalty force computed by the plant (``app.plant.contact``).
-    ``joint_stiffness`` [N m/rad] (7,) is the true ``k_f`` of the springs
+    ``joint_stiffness`` [N m/rad] (n,) is the true ``k_f`` of the springs
     (``params.joints.joint_stiffness`` if None).
+
+    Raises:
+        InvalidParameter: ``params`` are for another number of joints.
     """
+    robot = load_robot(robot)
+    if params.n_joints != robot.n_joints:
+        raise InvalidParameter(f"plant parameters for {params.n_joints} joints on the "
+                               f"{robot.n_joints}-joint {robot.name}: use "
+                               f"PlantParameters.for_robot({robot.name!r})")
     if joint_stiffness is None:
         joint_stiffness = params.joints.joint_stiffness
-    urdf = rigid_gen3_urdf(dict(perturbation or {}), keep_geometry=False)
+    urdf = rigid_urdf(robot, dict(perturbation or {}), keep_geometry=False)
     spec = mujoco.MjSpec.from_string(urdf)
     # Keep the visual-only obstacle geom (the URDF importer discards
     # non-colliding geoms by default); the URDF itself has no geometry.
@@ -115,12 +119,13 @@ def build_plant_model(
     friction_ref = [2.0 * h, 1.0]
 
     # {T_O} and {E} as sites on the flange body; the compiler fuses the
-    # jointless gripper bodies into bracelet_link and keeps the sites.
-    flange = spec.body(FLANGE_LINK)
+    # jointless tool bodies into the last link and keeps the sites.
+    flange = spec.body(robot.flange_link)
     flange.add_site(name="flange", size=[0.005, 0, 0])
-    flange.add_site(name="tool_point", pos=[0.0, 0.0, TOOL_POINT_OFFSET], size=[0.005, 0, 0])
+    flange.add_site(name="tool_point", pos=[0.0, 0.0, robot.tool_offset], size=[0.005, 0, 0])
+    continuous = robot.continuous_joints
 
-    for i, name in enumerate(JOINT_NAMES):
+    for i, name in enumerate(robot.joint_names):
         joint = spec.joint(name)
         link = joint.parent
         joint.damping = [params.friction.link_viscous[i], 0.0, 0.0]
@@ -129,7 +134,7 @@ def build_plant_model(
         joint.armature = 0.0
         joint.limited = (
             mujoco.mjtLimited.mjLIMITED_FALSE
-            if name in CONTINUOUS_JOINTS
+            if name in continuous
             else mujoco.mjtLimited.mjLIMITED_TRUE
         )
         rotor = link.parent.add_body(

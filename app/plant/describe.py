@@ -4,21 +4,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.gen3 import LINK_NAMES
+from controller.robot import DEFAULT_ROBOT, load_robot
 
 from .parameters import CONTROL_PERIOD, GROUPS, PlantParameters, load_default_plant_parameters
 from .plant import Gen3Plant
 
 
-def describe_plant(params: PlantParameters | None = None) -> str:
+def describe_plant(params: PlantParameters | None = None, robot=DEFAULT_ROBOT) -> str:
     """Parameters with units, the physics step and the model error of ``params``
-    (default: ``assets/plant.json``), one line each."""
+    (default: ``assets/plant.json``, or ``PlantParameters.for_robot(robot)``)
+    for ``robot``, one line each."""
+    robot = load_robot(robot)
     if params is None:
-        params = load_default_plant_parameters()
-    plant = Gen3Plant(params)
+        params = (load_default_plant_parameters() if robot.name == DEFAULT_ROBOT
+                  else PlantParameters.for_robot(robot))
+    plant = Gen3Plant(params, robot=robot)
     sim = params.simulation
     lines = [
-        "Simulated Kinova Gen3, 7 flexible joints (MuJoCo, eq. 6 and 8)",
+        f"Simulated {robot.title} (robot {robot.name}), {robot.n_joints} flexible joints "
+        "(MuJoCo, eq. 6 and 8)",
         f"  control tick {CONTROL_PERIOD * 1e3:g} ms = {sim.physics_substeps} x "
         f"{sim.physics_timestep * 1e3:g} ms physics steps (implicitfast); "
         f"stiffest mode at q0 {plant.omega_max:.0f} rad/s, omega*h = "
@@ -32,8 +36,8 @@ def describe_plant(params: PlantParameters | None = None) -> str:
                 value = ", ".join(f"{v:g}" for v in value)
             lines.append(f"  {group}.{name}{unit}: {value}")
     if plant.perturbation:
-        scales = [plant.perturbation[name].mass_scale for name in LINK_NAMES]
-        grip = next(p for n, p in plant.perturbation.items() if n.startswith("robotiq"))
+        scales = [plant.perturbation[name].mass_scale for name in robot.links]
+        grip = next(p for n, p in plant.perturbation.items() if n in robot.object_links)
         lines.append(
             "  model error: link mass factors "
             + ", ".join(f"{s:.3f}" for s in scales)

@@ -14,8 +14,6 @@ import math
 import numpy as np
 from numba import njit
 
-from controller.gen3 import TOOL_POINT_OFFSET
-
 from .contact import penalty_contact
 from .sensors import SLICES
 
@@ -62,7 +60,7 @@ def apply_inputs(tau: np.ndarray, human: np.ndarray, limit: np.ndarray, ctrl: np
 @njit(cache=True)
 def read_sensors(qpos, qvel, adr, stiffness, site_xpos, site_xmat, site, jac, noise_tau,
                  noise_flange, noise_tool, row, enabled, height, k_contact, d_contact,
-                 mu_contact, buf) -> bool:
+                 mu_contact, tool_offset, buf) -> bool:
     """All sensors of one sample into the buffer; returns ``in_contact``.
 
     Encoders (``adr`` rows: q qpos, phi qpos, q dof, phi dof addresses);
@@ -70,7 +68,7 @@ def read_sensors(qpos, qvel, adr, stiffness, site_xpos, site_xmat, site, jac, no
     site ``site`` and twist ``J qvel`` (world axes); the contact wrench and
     ``f_ext = human + contact``; the F/T reading at the flange (flange axes)
     ``f_s = R^T f``, ``n_s = R^T (n_E + r x f)`` with ``r = R [0, 0, L]``
-    ({E} is L along the flange z, same axes), i.e.
+    ({E} is ``L = tool_offset`` [m] along the flange z, same axes), i.e.
     ``n_s = R^T n_E + [-L f_sy, L f_sx, 0]``, plus noise; and the same
     reading at {E}, world axes: ``f_ext`` plus the noise carried back
     through the inverse transform (prepared per block in ``noise_tool``).
@@ -111,8 +109,8 @@ def read_sensors(qpos, qvel, adr, stiffness, site_xpos, site_xmat, site, jac, no
                 world += noise_tool[row, h, k] * rot[3 * j + k]
             buf[_FT_FLANGE + 3 * h + j] = flange
             buf[_FT_WRENCH + 3 * h + j] = world + buf[_F_EXT + 3 * h + j]
-    buf[_FT_FLANGE + 3] -= TOOL_POINT_OFFSET * buf[_FT_FLANGE + 1]
-    buf[_FT_FLANGE + 4] += TOOL_POINT_OFFSET * buf[_FT_FLANGE + 0]
+    buf[_FT_FLANGE + 3] -= tool_offset * buf[_FT_FLANGE + 1]
+    buf[_FT_FLANGE + 4] += tool_offset * buf[_FT_FLANGE + 0]
     for i in range(6):
         buf[_FT_FLANGE + i] += noise_flange[row, i]
     return in_contact

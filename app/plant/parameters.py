@@ -86,6 +86,11 @@ class PlantParameters:
             if not isinstance(value, cls):
                 raise InvalidParameter(f"PlantParameters.{name} must be a {cls.__name__}, "
                                        f"got {type(value).__name__}")
+        counts = {name: getattr(self, name).n_joints for name in GROUPS}
+        counts = {k: v for k, v in counts.items() if v is not None}
+        if len(set(counts.values())) > 1:
+            raise InvalidParameter("PlantParameters: the groups disagree on the number of joints: "
+                                   + ", ".join(f"{k} has {v}" for k, v in counts.items()))
 
     def replace(self, **changes) -> "PlantParameters":
         """A copy with whole groups replaced, validated again.
@@ -100,6 +105,40 @@ class PlantParameters:
                 f"{', '.join(GROUPS)} (a single setting is changed in its group: params.replace("
                 "model_error=params.model_error.replace(seed=3)))")
         return dataclasses.replace(self, **changes)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints of the per-joint settings (every group agrees)."""
+        return self.joints.n_joints
+
+    @classmethod
+    def for_robot(cls, robot, base: "PlantParameters | None" = None) -> "PlantParameters":
+        """``base`` (default: ``load_default_plant_parameters()``) with the
+        per-joint settings of ``robot``'s description: ``joints`` (``k_f``,
+        rotor inertia, peak and continuous torque), ``friction`` (the six
+        per-joint arrays) and ``torque_sensors.resolution``; every scalar
+        setting (sensor noise, obstacle, model error, physics) stays.
+
+        Raises:
+            InvalidParameter: an unknown robot (the message lists the robots).
+        """
+        from controller.robot import load_robot
+
+        r = load_robot(robot)
+        base = load_default_plant_parameters() if base is None else base
+        f = base.friction
+        return base.replace(
+            joints=JointParameters(joint_stiffness=r.joint_stiffness, rotor_inertia=r.rotor_inertia,
+                                   torque_limit=r.peak_torque,
+                                   continuous_torque=r.continuous_torque),
+            friction=FrictionParameters(
+                link_viscous=r.link_viscous, link_coulomb=r.link_coulomb,
+                motor_viscous=r.motor_viscous, motor_coulomb=r.motor_coulomb,
+                link_stribeck=r.link_stribeck, motor_stribeck=r.motor_stribeck,
+                stribeck_velocity=f.stribeck_velocity, link_load_friction=f.link_load_friction,
+                motor_load_friction=f.motor_load_friction),
+            torque_sensors=base.torque_sensors.replace(resolution=r.torque_sensor_resolution),
+        )
 
     def with_seed(self, seed: int) -> "PlantParameters":
         """The same robot with another sensor-noise seed (``simulation.noise_seed``).

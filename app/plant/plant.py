@@ -1,4 +1,4 @@
-"""``Gen3Plant``: the simulated flexible-joint Kinova Gen3, one 1 ms tick at a time.
+"""``Gen3Plant``: a simulated flexible-joint arm (the Kinova Gen3 by default), one 1 ms tick at a time.
 
 Contract: ``step(tau_motor, human_wrench)`` holds the saturated motor torques
 and the human wrench at {E} over one control tick (``simulation.physics_substeps``
@@ -20,7 +20,8 @@ import numpy as np
 
 from controller.errors import InvalidParameter, SimulationDiverged
 from controller.model import build_arm_model, nominal_arm_model
-from controller.gen3 import GEN3_HOME, JOINT_NAMES, N_JOINTS, TOOL_POINT_OFFSET, rigid_gen3_urdf
+from controller.robot import DEFAULT_ROBOT, RobotDescription, load_robot
+from controller.robot_urdf import rigid_urdf
 from controller.validation import finite_vector
 
 from .build import (
@@ -35,12 +36,19 @@ from .friction import StribeckLoadFriction, dof_friction_sticking, dof_friction_
 from .kernels import all_finite, apply_inputs, read_sensors
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
 from .sensor_models import RealisticSensors
-from .sensors import BUFFER_SIZE, SLICES, Measurement, measurement_from_buffer
+from .sensors import (
+    BUFFER_SIZE,
+    MAX_JOINTS,
+    SLICES,
+    Measurement,
+    measurement_from_buffer,
+    vector_fields,
+)
 
 #: Limit on ``omega_max * h`` accepted at construction (explicit stiffness is
 #: unstable above 2; the factor 2 covers the configuration dependence).
 MAX_OMEGA_H = 1.0
-#: Noise rows drawn at once (one row = 7 torque + 6 F/T values per tick).
+#: Noise rows drawn at once (one row = n torque + 6 F/T values per tick).
 NOISE_BLOCK = 1000
 
 
@@ -54,12 +62,15 @@ def _input_vector(value, size: int, name: str) -> np.ndarray:
 
 
 class Gen3Plant:
-    """Flexible-joint Gen3 in MuJoCo, stepped one 1 ms control tick at a time.
+    """A flexible-joint arm in MuJoCo (the Gen3 by default), stepped one 1 ms control tick at a time.
 
     Args:
-        params: plant parameters; ``load_default_plant_parameters()`` if None.
-        q0: initial link configuration [rad] (7,), also the default of
-            ``reset``.
+        params: plant parameters; ``load_default_plant_parameters()`` if None
+            (for another robot, ``PlantParameters.for_robot(robot)``).
+        q0: initial link configuration [rad] (n,), also the default of
+            ``reset``; None: the robot's home.
+        robot: a name of ``controller.robot.ROBOTS`` or a description (at most
+            ``MAX_JOINTS`` joints).
 
     Attributes:
         dt: control period [s] (1e-3).
@@ -67,46 +78,56 @@ class Gen3Plant:
             changed with ``set_obstacle``; see ``obstacle``).
         perturbation: applied model error, URDF link name ->
             ``InertialPerturbation`` (empty when ``model_error.enabled`` is False).
-        joint_stiffness: the true ``k_f`` [N m/rad] (7,): the nominal
+        joint_stiffness: the true ``k_f`` [N m/rad] (n,): the nominal
             ``params.joints.joint_stiffness`` times the seeded stiffness error.
         sensors: the ``RealisticSensors`` (None with ``simulation.ideal_sensors``).
         friction: the ``StribeckLoadFriction`` (None if eq. 8 alone).
         model, data: the MuJoCo model and data (treat as read-only).
         omega_max: stiffest mode at ``q0`` [rad/s] (``build.stiffest_mode``).
         q_qposadr, phi_qposadr, q_dofadr, phi_dofadr: MuJoCo indices of the
-            link and motor joints, ordered joint 1..7.
+            link and motor joints, ordered joint 1..n.
         tool_site_id, flange_site_id, tool_body_id: MuJoCo ids.
+        robot: the robot's description; ``n_joints`` its joints.
     """
 
     dt = CONTROL_PERIOD
 
-    def __init__(self, params: PlantParameters | None = None, q0=GEN3_HOME) -> None:
+    def __init__(self, params: PlantParameters | None = None, q0=None,
+                 robot: str | RobotDescription = DEFAULT_ROBOT) -> None:
+        robot = self.robot = load_robot(robot)
+        n = self.n_joints = robot.n_joints
+        if n > MAX_JOINTS:
+            raise InvalidParameter(f"robot {robot.name!r} has {n} joints; the plant takes at "
+                                   f"most {MAX_JOINTS}")
         if params is None:
-            params = load_default_plant_parameters()
+            params = (load_default_plant_parameters() if robot.name == DEFAULT_ROBOT
+                      else PlantParameters.for_robot(robot))
         if not isinstance(params, PlantParameters):
             raise InvalidParameter(f"params must be PlantParameters, got {type(params).__name__}")
         self.params = params
         self.perturbation = MappingProxyType(
-            sample_model_error(params.model_error.seed) if params.model_error.enabled else {}
+            sample_model_error(params.model_error.seed, robot) if params.model_error.enabled else {}
         )
         error = params.model_error
-        scale = (sample_stiffness_error(error.seed, error.stiffness_error)
-                 if error.enabled and error.stiffness_error > 0 else np.ones(N_JOINTS))
+        scale = (sample_stiffness_error(error.seed, error.stiffness_error, n)
+                 if error.enabled and error.stiffness_error > 0 else np.ones(n))
         self.joint_stiffness = np.array(params.joints.joint_stiffness) * scale
         self.joint_stiffness.flags.writeable = False
-        m = self.model = build_plant_model(params, self.perturbation, self.joint_stiffness)
+        m = self.model = build_plant_model(params, self.perturbation, self.joint_stiffness, robot)
+        self._tool_offset = float(robot.tool_offset)
+        self._fields = vector_fields(n)
         d = self.data = mujoco.MjData(m)
         self._scratch = mujoco.MjData(m)
         self._substeps = params.simulation.physics_substeps
 
         joint = m.joint
-        self.q_qposadr = np.array([joint(n).qposadr[0] for n in JOINT_NAMES])
-        self.q_dofadr = np.array([joint(n).dofadr[0] for n in JOINT_NAMES])
-        motors = [f"motor_{i}" for i in range(1, N_JOINTS + 1)]
-        self.phi_qposadr = np.array([joint(n).qposadr[0] for n in motors])
-        self.phi_dofadr = np.array([joint(n).dofadr[0] for n in motors])
-        self._actuator_ids = np.array([m.actuator(f"tau_{i}").id for i in range(1, 8)])
-        if not np.array_equal(self._actuator_ids, np.arange(N_JOINTS)):
+        self.q_qposadr = np.array([joint(k).qposadr[0] for k in robot.joint_names])
+        self.q_dofadr = np.array([joint(k).dofadr[0] for k in robot.joint_names])
+        motors = [f"motor_{i}" for i in range(1, n + 1)]
+        self.phi_qposadr = np.array([joint(k).qposadr[0] for k in motors])
+        self.phi_dofadr = np.array([joint(k).dofadr[0] for k in motors])
+        self._actuator_ids = np.array([m.actuator(f"tau_{i}").id for i in range(1, n + 1)])
+        if not np.array_equal(self._actuator_ids, np.arange(n)):
             raise RuntimeError("actuators are expected in joint order")
         self.tool_site_id = m.site("tool_point").id
         self.flange_site_id = m.site("flange").id
@@ -133,7 +154,7 @@ class Gen3Plant:
         self._limit = np.array(params.joints.torque_limit)
         self._noise_scale = np.concatenate(
             [
-                np.full(N_JOINTS, params.torque_sensors.noise),
+                np.full(n, params.torque_sensors.noise),
                 np.full(3, params.ft_sensor.force_noise),
                 np.full(3, params.ft_sensor.torque_noise),
             ]
@@ -149,11 +170,12 @@ class Gen3Plant:
                          if StribeckLoadFriction.needed(params) else None)
         self.sensors = None
         if not params.simulation.ideal_sensors:
-            nominal = nominal_arm_model().obj
-            true = (build_arm_model(rigid_gen3_urdf(dict(self.perturbation), keep_geometry=False)).obj
+            nominal = nominal_arm_model(robot).obj
+            true = (build_arm_model(rigid_urdf(robot, dict(self.perturbation), keep_geometry=False),
+                                    robot=robot).obj
                     if self.perturbation else nominal)
-            self.sensors = RealisticSensors(params, true, nominal, CONTROL_PERIOD)
-        self._q0 = self._check_configuration(q0)
+            self.sensors = RealisticSensors(params, true, nominal, CONTROL_PERIOD, robot.tool_offset)
+        self._q0 = self._check_configuration(robot.home if q0 is None else q0)
         self.reset()
         self.omega_max = stiffest_mode(m, self._scratch_at(self._q0))
         omega_h = self.omega_max * m.opt.timestep
@@ -222,9 +244,9 @@ class Gen3Plant:
         return self._snapshot()
 
     def _check_configuration(self, q) -> np.ndarray:
-        q = _input_vector(q, N_JOINTS, "q0")
+        q = _input_vector(q, self.n_joints, "q0")
         m = self.model
-        for i, name in enumerate(JOINT_NAMES):
+        for i, name in enumerate(self.robot.joint_names):
             jid = m.joint(name).id
             if m.jnt_limited[jid]:
                 low, high = m.jnt_range[jid]
@@ -252,7 +274,7 @@ class Gen3Plant:
         """Advance one control tick (``dt`` = 1 ms, ``simulation.physics_substeps`` steps).
 
         Args:
-            tau_motor: motor torques [N m] (7,), saturated at ``joints.torque_limit``
+            tau_motor: motor torques [N m] (n,), saturated at ``joints.torque_limit``
                 and held over the tick (eq. 6, ``tau_i``).
             human_wrench: force [N] and moment [N m] at {E}, world axes (6,),
                 held over the tick; None means zero.
@@ -264,8 +286,8 @@ class Gen3Plant:
             VdcError: wrong shape or non-finite input (the state is unchanged).
             SimulationDiverged: the physics produced a non-finite state.
         """
-        tau = tau_motor if _is_vector(tau_motor, N_JOINTS) else _input_vector(
-            tau_motor, N_JOINTS, "tau_motor"
+        tau = tau_motor if _is_vector(tau_motor, self.n_joints) else _input_vector(
+            tau_motor, self.n_joints, "tau_motor"
         )
         if human_wrench is None:
             wrench = self._zero6
@@ -278,7 +300,7 @@ class Gen3Plant:
         # previous tick): both are applied at {E} and held for this tick.
         if not apply_inputs(tau, wrench, self._limit, self._ctrl, self._buf):
             # Not finite: raise the message of the checked path.
-            _input_vector(tau, N_JOINTS, "tau_motor")
+            _input_vector(tau, self.n_joints, "tau_motor")
             _input_vector(wrench, 6, "human_wrench")
         if human_wrench is not None or self._in_contact or self._wrench_applied:
             self._qfrc_applied[:] = 0.0
@@ -323,7 +345,7 @@ class Gen3Plant:
             self._qpos, self._qvel, self._adr, self._stiffness, self._site_xpos,
             self._site_xmat, site, self._jac, self._noise_tau, self._noise_flange,
             self._noise_tool, row, obs.enabled, obs.height, obs.stiffness, obs.damping,
-            obs.friction, self._buf,
+            obs.friction, self._tool_offset, self._buf,
         )
         if self.sensors is not None:
             self.sensors.read(self._buf, self._tick, advance)
@@ -333,20 +355,22 @@ class Gen3Plant:
         while self._noise_block_index < block:
             # Blocks are drawn in order, so the noise of tick k depends only
             # on simulation.noise_seed and k (measure() never consumes noise).
-            raw = self._rng.standard_normal((NOISE_BLOCK, 13)) * self._noise_scale
-            self._noise_tau = raw[:, :7].copy()
-            self._noise_flange = raw[:, 7:].copy()
+            n = self.n_joints
+            raw = self._rng.standard_normal((NOISE_BLOCK, n + 6)) * self._noise_scale
+            self._noise_tau = raw[:, :n].copy()
+            self._noise_flange = raw[:, n:].copy()
             # Noise [e_f; e_n] (flange axes, moment about the flange) seen at
             # {E}: moment e_n - [0, 0, L] x e_f = e_n + [L e_fy, -L e_fx, 0].
-            tool = raw[:, 7:].reshape(NOISE_BLOCK, 2, 3).copy()
-            tool[:, 1, 0] += TOOL_POINT_OFFSET * tool[:, 0, 1]
-            tool[:, 1, 1] -= TOOL_POINT_OFFSET * tool[:, 0, 0]
+            tool = raw[:, n:].reshape(NOISE_BLOCK, 2, 3).copy()
+            tool[:, 1, 0] += self._tool_offset * tool[:, 0, 1]
+            tool[:, 1, 1] -= self._tool_offset * tool[:, 0, 0]
             self._noise_tool = tool
             self._noise_block_index += 1
         return row
 
     def _snapshot(self) -> Measurement:
-        return measurement_from_buffer(self._tick * CONTROL_PERIOD, self._buf, self._in_contact)
+        return measurement_from_buffer(self._tick * CONTROL_PERIOD, self._buf, self._in_contact,
+                                       self._fields)
 
     # -- settings and ground truth ------------------------------------------
 
@@ -395,7 +419,7 @@ class Gen3Plant:
         return s.qfrc_bias[self.q_dofadr].copy()
 
     def link_friction_torque(self) -> np.ndarray:
-        """The true link-side friction torque (7,) [N m] of the last physics
+        """The true link-side friction torque (n,) [N m] of the last physics
         step, against positive motion as in eq. (8): what the observer's model
         of eq. 8 stands for, static friction included. Ground truth for
         studies (``vdc-lab study robustness``); no sensor reports it."""
@@ -403,13 +427,13 @@ class Gen3Plant:
 
     def link_friction_sticking(self) -> np.ndarray:
         """Whether each joint's link-side friction held it still in the last
-        physics step (7,) bool: static friction carrying part of the torque,
+        physics step (n,) bool: static friction carrying part of the torque,
         which no joint torque sensor tells apart from an external one. Ground
         truth for studies (``vdc-lab study sensing``)."""
         return dof_friction_sticking(self.data, self.q_dofadr)
 
     def rigid_mass_matrix(self) -> np.ndarray:
-        """The 7x7 link block of the plant's full mass matrix [kg m^2] at the
+        """The n x n link block of the plant's full mass matrix [kg m^2] at the
         current ``q`` (rotor armature lives in the excluded motor block)."""
         s = self._scratch_at()
         mujoco.mj_fwdPosition(self.model, s)

@@ -27,7 +27,6 @@ import numpy as np
 from numba import njit
 
 from controller.model import RigidBodyParameters
-from controller.gen3 import N_JOINTS, TOOL_POINT_OFFSET
 
 from .parameters import PlantParameters
 from .sensors import SLICES
@@ -41,7 +40,7 @@ _TOOL_VEL = SLICES["tool_velocity"].start
 #: Gravity [m/s^2] in world axes (z up).
 _GRAVITY_Z = -9.81
 
-#: Random rows drawn at once for the drift (one row of 7 per tick).
+#: Random rows drawn at once for the drift (one row of n per tick).
 DRIFT_BLOCK = 1000
 
 
@@ -63,15 +62,15 @@ def first_order_alpha(cutoff_hz: float, dt: float) -> float:
 def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, advance,
                        encoder_resolution, velocity_alpha, torque_resolution, drift_decay,
                        drift_scale, drift_noise, row, grip_mass, grip_com, grip_inertia,
-                       nominal_mass, nominal_com, ft_resolution, ft_alpha, dt):
+                       nominal_mass, nominal_com, ft_resolution, ft_alpha, dt, tool_offset):
     """Overwrite the ideal encoders, torque sensors and F/T reading in ``buf``.
 
     Args:
         buf: the per-tick buffer after ``read_sensors`` (true positions and
             velocities, ``tau_t`` = true + white noise, ``ft_flange`` = the
             external wrench at the flange + white noise).
-        joint_state: (2, 7) rows bias [N m], drift [N m] of the torque sensors.
-        enc_prev, enc_filt: (2, 7) previous quantised ``q``/``phi`` [rad]
+        joint_state: (2, n) rows bias [N m], drift [N m] of the torque sensors.
+        enc_prev, enc_filt: (2, n) previous quantised ``q``/``phi`` [rad]
             and filtered ``dq``/``dphi`` [rad/s].
         ft_state: (4, 6) rows F/T bias, filter output (flange axes), previous
             COM velocity and angular velocity, their differences (world axes).
@@ -80,21 +79,23 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
         advance: advance filters and drift (a new tick) or re-read.
         encoder_resolution: (2,) link and motor steps [rad].
         velocity_alpha, ft_alpha: first-order filter gains [-].
-        torque_resolution: (7,) [N m]; drift_decay, drift_scale: Gauss-Markov
+        torque_resolution: (n,) [N m]; drift_decay, drift_scale: Gauss-Markov
             ``d = decay d + scale w`` with ``w = drift_noise[row]``.
         grip_mass, grip_com, grip_inertia: the true gripper [kg], its COM in
             the flange frame [m] (3,), inertia about the COM, flange axes
             [kg m^2] (3, 3); nominal_mass, nominal_com: the compensated load.
         ft_resolution: (2,) force [N] and moment [N m] steps.
         dt: the tick [s].
+        tool_offset: {E} along the flange z [m].
     """
     first = primed[0] == 0.0
+    n_joints = joint_state.shape[1]
     step = advance and not first
     # -- encoders: quantised positions, differenced and low-passed velocities
     for side in range(2):
         pos0 = _Q if side == 0 else _PHI
         vel0 = _DQ if side == 0 else _DPHI
-        for i in range(7):
+        for i in range(n_joints):
             measured = quantise(buf[pos0 + i], encoder_resolution[side])
             if first:
                 enc_filt[side, i] = buf[vel0 + i]
@@ -105,7 +106,7 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
             buf[pos0 + i] = measured
             buf[vel0 + i] = enc_filt[side, i]
     # -- joint torque sensors: bias + drift + noise, quantised
-    for i in range(7):
+    for i in range(n_joints):
         if step:
             joint_state[1, i] = drift_decay * joint_state[1, i] + drift_scale * drift_noise[row, i]
         buf[_TAU_T + i] = quantise(buf[_TAU_T + i] + joint_state[0, i] + joint_state[1, i],
@@ -115,7 +116,7 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
     arm = np.empty(3)  # from {E} to the gripper COM, world axes
     for j in range(3):
         arm[j] = (rot[3 * j] * grip_com[0] + rot[3 * j + 1] * grip_com[1]
-                  + rot[3 * j + 2] * (grip_com[2] - TOOL_POINT_OFFSET))
+                  + rot[3 * j + 2] * (grip_com[2] - tool_offset))
     w = buf[_TOOL_VEL + 3:_TOOL_VEL + 6]
     kin = np.empty(6)
     kin[0] = buf[_TOOL_VEL + 0] + w[1] * arm[2] - w[2] * arm[1]
@@ -160,8 +161,8 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
     # The same reading at {E}, world axes: f = R f_s, n = R (n_s + [L f_sy, -L f_sx, 0]).
     fs = ft_state[1]
     n_e = np.empty(3)
-    n_e[0] = fs[3] + TOOL_POINT_OFFSET * fs[1]
-    n_e[1] = fs[4] - TOOL_POINT_OFFSET * fs[0]
+    n_e[0] = fs[3] + tool_offset * fs[1]
+    n_e[1] = fs[4] - tool_offset * fs[0]
     n_e[2] = fs[5]
     for j in range(3):
         f = 0.0
@@ -188,12 +189,20 @@ class RealisticSensors:
         gripper: the true gripper (mass, COM, inertia in the flange frame).
         gripper_nominal: the nominal gripper the static compensation uses.
         dt: the tick [s].
+        tool_offset: {E} along the flange z [m] (the robot description's; the Gen3's by default).
     """
 
     def __init__(self, params: PlantParameters, gripper: RigidBodyParameters,
-                 gripper_nominal: RigidBodyParameters, dt: float) -> None:
+                 gripper_nominal: RigidBodyParameters, dt: float,
+                 tool_offset: float | None = None) -> None:
         p = self.params = params
         self.dt = dt
+        if tool_offset is None:
+            from controller.robot import load_robot
+
+            tool_offset = load_robot("gen3").tool_offset
+        self._tool_offset = float(tool_offset)
+        n = self._n = p.n_joints
         self._encoder_resolution = np.array([p.encoders.link_resolution, p.encoders.motor_resolution])
         self._velocity_alpha = first_order_alpha(p.encoders.velocity_cutoff_hz, dt)
         self._ft_alpha = first_order_alpha(p.ft_sensor.cutoff_hz, dt)
@@ -204,9 +213,9 @@ class RealisticSensors:
         self._grip = (float(gripper.mass), np.array(gripper.com, dtype=float),
                       np.array(gripper.inertia_com, dtype=float))
         self._nominal = (float(gripper_nominal.mass), np.array(gripper_nominal.com, dtype=float))
-        self._joint_state = np.zeros((2, N_JOINTS))
-        self._enc_prev = np.zeros((2, N_JOINTS))
-        self._enc_filt = np.zeros((2, N_JOINTS))
+        self._joint_state = np.zeros((2, n))
+        self._enc_prev = np.zeros((2, n))
+        self._enc_filt = np.zeros((2, n))
         self._ft_state = np.zeros((4, 6))
         self._ft_zero = np.zeros(6)
         self._primed = np.zeros(1)
@@ -214,7 +223,7 @@ class RealisticSensors:
 
     @property
     def torque_bias(self) -> np.ndarray:
-        """The torque sensors' constant bias [N m] (7,) (a copy)."""
+        """The torque sensors' constant bias [N m] (n,) (a copy)."""
         return self._joint_state[0].copy()
 
     @property
@@ -240,9 +249,9 @@ class RealisticSensors:
         p = self.params
         seed = p.simulation.noise_seed
         self._joint_state[0] = np.random.default_rng([seed, 2]).uniform(
-            -p.torque_sensors.bias, p.torque_sensors.bias, N_JOINTS)
+            -p.torque_sensors.bias, p.torque_sensors.bias, self._n)
         self._drift_rng = np.random.default_rng([seed, 1])
-        self._joint_state[1] = p.torque_sensors.drift * self._drift_rng.standard_normal(N_JOINTS)
+        self._joint_state[1] = p.torque_sensors.drift * self._drift_rng.standard_normal(self._n)
         ft = np.random.default_rng([seed, 3]).uniform(-1.0, 1.0, 6)
         self._ft_state[:] = 0.0
         self._ft_zero[:] = 0.0
@@ -255,11 +264,11 @@ class RealisticSensors:
         """Turn the ideal sample of tick ``tick`` in ``buf`` into the realistic one."""
         block, row = divmod(tick, DRIFT_BLOCK)
         while self._block < block:
-            self._drift = self._drift_rng.standard_normal((DRIFT_BLOCK, N_JOINTS))
+            self._drift = self._drift_rng.standard_normal((DRIFT_BLOCK, self._n))
             self._block += 1
         realistic_readings(
             buf, self._joint_state, self._enc_prev, self._enc_filt, self._ft_state,
             self._primed, advance, self._encoder_resolution, self._velocity_alpha,
             self._torque_resolution, self._drift_decay, self._drift_scale, self._drift, row,
-            *self._grip, *self._nominal, self._ft_resolution, self._ft_alpha, self.dt,
+            *self._grip, *self._nominal, self._ft_resolution, self._ft_alpha, self.dt, self._tool_offset,
         )

@@ -23,8 +23,8 @@ class Measurement:
 
     Attributes:
         t: simulated time [s].
-        q, dq: link encoders [rad], [rad/s] (7,).
-        phi, dphi: motor encoders [rad], [rad/s] (7,).
+        q, dq: link encoders [rad], [rad/s] (n,).
+        phi, dphi: motor encoders [rad], [rad/s] (n,).
         tau_t: joint torque sensors ``k_f (phi - q)`` + noise [N m] (eq. 6).
         tau_t_true: the same without noise [N m].
         tau_motor: motor torque applied over the last tick, after saturation
@@ -68,10 +68,13 @@ class Measurement:
     tool_velocity: np.ndarray
 
 
+#: Joints the per-tick buffer has room for: an arm of n <= MAX_JOINTS joints
+#: uses the first n entries of each per-joint field.
+MAX_JOINTS = 7
 #: Layout of the per-tick buffer: (field, size) in buffer order.
 LAYOUT = (
-    ("q", 7), ("phi", 7), ("dq", 7), ("dphi", 7), ("tau_t", 7), ("tau_t_true", 7),
-    ("tau_motor", 7), ("ft_wrench", 6), ("ft_flange", 6), ("f_ext_true", 6),
+    ("q", MAX_JOINTS), ("phi", MAX_JOINTS), ("dq", MAX_JOINTS), ("dphi", MAX_JOINTS),
+    ("tau_t", MAX_JOINTS), ("tau_t_true", MAX_JOINTS), ("tau_motor", MAX_JOINTS), ("ft_wrench", 6), ("ft_flange", 6), ("f_ext_true", 6),
     ("human_wrench", 6), ("contact_wrench", 6), ("tool_position", 3),
     ("tool_rotation", 9), ("tool_velocity", 6),
 )
@@ -87,20 +90,32 @@ def _slices(layout) -> tuple[dict[str, slice], int]:
 
 #: Field name -> slice of the buffer; the buffer's length.
 SLICES, BUFFER_SIZE = _slices(LAYOUT)
-#: Slices of Measurement's vector fields from q to contact_wrench, in field order.
-VECTOR_FIELDS = tuple(
-    SLICES[name]
-    for name in ("q", "dq", "phi", "dphi", "tau_t", "tau_t_true", "tau_motor", "ft_wrench",
-                 "ft_flange", "f_ext_true", "human_wrench", "contact_wrench")
-)
+_JOINT_FIELDS = ("q", "phi", "dq", "dphi", "tau_t", "tau_t_true", "tau_motor")
 
 
-def measurement_from_buffer(t: float, buf: np.ndarray, in_contact: bool) -> Measurement:
-    """A ``Measurement`` whose arrays are views of a read-only copy of ``buf``."""
+def vector_fields(n_joints: int = MAX_JOINTS) -> tuple[slice, ...]:
+    """Slices of Measurement's vector fields from q to contact_wrench, in field
+    order, for an arm of ``n_joints`` (the first entries of each per-joint field)."""
+    return tuple(
+        slice(SLICES[name].start, SLICES[name].start + n_joints) if name in _JOINT_FIELDS
+        else SLICES[name]
+        for name in ("q", "dq", "phi", "dphi", "tau_t", "tau_t_true", "tau_motor", "ft_wrench",
+                     "ft_flange", "f_ext_true", "human_wrench", "contact_wrench")
+    )
+
+
+#: The slices for a 7-joint arm.
+VECTOR_FIELDS = vector_fields()
+
+
+def measurement_from_buffer(t: float, buf: np.ndarray, in_contact: bool,
+                            fields: tuple[slice, ...] = VECTOR_FIELDS) -> Measurement:
+    """A ``Measurement`` whose arrays are views of a read-only copy of ``buf``
+    (``fields``: ``vector_fields(n)`` of the arm)."""
     b = buf.copy()
     b.flags.writeable = False
     return Measurement(
-        t, *[b[s] for s in VECTOR_FIELDS], in_contact,
+        t, *[b[s] for s in fields], in_contact,
         b[SLICES["tool_position"]], b[SLICES["tool_rotation"]].reshape(3, 3),
         b[SLICES["tool_velocity"]],
     )

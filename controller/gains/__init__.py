@@ -18,11 +18,11 @@ One setting is changed in its group, and the group in the gains::
 from ._adaptation import AdaptationRates
 from ._feedback import EQ28_WRENCH_FEEDFORWARD, FeedbackGains
 from ._filters import DEFAULT_WRENCH_CUTOFF_HZ, NYQUIST_HZ, FilterSettings
-from ._group import SettingsGroup, default_array
+from ._group import JOINTS, SettingsGroup, default_array
 from ._limits import AdmittanceLimits
 from ._priors import THETA_FLOOR, PriorsAndBounds
 from ._vdc_gains import GROUPS, VdcGains
 
-__all__ = ["DEFAULT_WRENCH_CUTOFF_HZ", "EQ28_WRENCH_FEEDFORWARD", "GROUPS", "NYQUIST_HZ", "THETA_FLOOR",
+__all__ = ["DEFAULT_WRENCH_CUTOFF_HZ", "JOINTS", "EQ28_WRENCH_FEEDFORWARD", "GROUPS", "NYQUIST_HZ", "THETA_FLOOR",
            "AdaptationRates", "AdmittanceLimits", "FeedbackGains", "FilterSettings", "PriorsAndBounds",
            "SettingsGroup", "VdcGains", "default_array"]

@@ -8,9 +8,11 @@ import numpy as np
 
 from ..flexible_joint import FRICTION_REGRESSORS
 from ..validation import choice
+from ..robot import load_robot
+from ._group import JOINTS as N
 from ._group import SettingsGroup, default_array
 
-N = 7
+_GEN3 = load_robot("gen3")
 
 
 @dataclass(frozen=True, eq=False)
@@ -35,7 +37,7 @@ class AdaptationRates(SettingsGroup):
             ``s_kf`` (1 = the paper's). Off by default: its integral gains
             the area of every load cycle in which the measured torque lags
             ``tau_tid``, and drove ``kf_hat`` to its bounds under random use.
-        kf_dead_zone: ``D`` of the deflection term (7,) [N m]: a bound of
+        kf_dead_zone: ``D`` of the deflection term (n,) [N m]: a bound of
             what the torque sensor and encoders get wrong independently of
             ``k_f`` (``controller.stiffness_adaptation``). The default adds
             the assumed sensor's bias bound 0.2, three times its drift 0.02,
@@ -47,7 +49,7 @@ class AdaptationRates(SettingsGroup):
             link-side one keeps the friction estimates from drifting in long
             contacts.
         dead_zone_q, dead_zone_phi: dead zones of the link and motor velocity
-            errors in the friction adaptation (7,) [rad/s].
+            errors in the friction adaptation (n,) [rad/s].
         friction_regressor: the velocity the friction regressors read, one of
             ``controller.flexible_joint.FRICTION_REGRESSORS``.
     """
@@ -67,11 +69,11 @@ class AdaptationRates(SettingsGroup):
     rho_kf: float = 3e8
     kf_position_weight: float = 20.0
     kf_velocity_weight: float = 0.0
-    kf_dead_zone: np.ndarray = default_array([0.4] * 4 + [0.35] * 3)
+    kf_dead_zone: np.ndarray = default_array(_GEN3.gains["kf_dead_zone"])
     leakage_a: np.ndarray = default_array([0.2, 0.2])
     leakage_b: np.ndarray = default_array([0.0, 0.0, 0.0])
-    dead_zone_q: np.ndarray = default_array([0.0] * N)
-    dead_zone_phi: np.ndarray = default_array([0.0] * N)
+    dead_zone_q: np.ndarray = default_array([0.0] * _GEN3.n_joints)
+    dead_zone_phi: np.ndarray = default_array([0.0] * _GEN3.n_joints)
     friction_regressor: str = "required"
 
     def _check(self) -> None:

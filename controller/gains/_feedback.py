@@ -7,39 +7,38 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidParameter
+from ..robot import load_robot
+from ._group import JOINTS as N
 from ._group import SettingsGroup, default_array
 
-N = 7
+#: The Gen3's per-joint defaults (``assets/robots/gen3.json``, ``gains``).
+_GEN3 = load_robot("gen3").gains
 #: ``wrench_feedforward`` when it is not set: eq. (28), the measured wrench
 #: not compensated.
 EQ28_WRENCH_FEEDFORWARD = 0.0
-
-
-def large_small(large: float, small: float) -> list[float]:
-    """``large`` on the four large joints, ``small`` on the three wrist joints."""
-    return [large] * 4 + [small] * 3
 
 
 @dataclass(frozen=True, eq=False)
 class FeedbackGains(SettingsGroup):
     """``VdcGains.feedback``: the velocity and position feedback of every layer.
 
-    Arrays may be given as scalars (broadcast) or in the shape shown.
+    Arrays may be given as scalars (broadcast) or in the shape shown (n: the
+    arm's joints; the defaults are the Gen3's, ``VdcGains.for_robot`` another arm's).
 
     Attributes:
         K_O: object velocity feedback ``K_O`` (6,) [N s/m x3, N m s/rad x3]
             (eq. 29); None: ``velocity_bandwidth`` times the diagonal of the
             object's nominal mass matrix ``M_O`` (eq. 4).
-        K_B: link velocity feedback ``K_Bi`` (7, 6), same units; None:
+        K_B: link velocity feedback ``K_Bi`` (n, 6), same units; None:
             ``velocity_bandwidth`` times the diagonals of the ``M_Bi``.
         velocity_bandwidth: ``beta`` [1/s] of the default ``K = beta diag(M)``.
             Gains proportional to inertia give every joint the same
             link-side velocity bandwidth: a link-side gain much larger than
             the link's inertia times ~40 1/s destabilises a light link behind
             its spring (the non-collocated feedback of a flexible joint).
-        k_vq: link-side joint velocity gain (7,) [N m s/rad] (eq. 38).
-        k_vphi: motor-side joint velocity gain (7,) [N m s/rad] (eq. 38).
-        k_pphi: motor-side position gain on ``phi_r - phi`` (7,) [N m/rad]
+        k_vq: link-side joint velocity gain (n,) [N m s/rad] (eq. 38).
+        k_vphi: motor-side joint velocity gain (n,) [N m s/rad] (eq. 38).
+        k_pphi: motor-side position gain on ``phi_r - phi`` (n,) [N m/rad]
             (an addition to eq. 38, see ``controller.flexible_joint``).
         q_r_limit: clamp of ``|q_ir - q|`` [rad] (anti wind-up), > 0.
         posture_gain: null-space pull toward the reference posture [1/s] (eq. 35).
@@ -70,9 +69,9 @@ class FeedbackGains(SettingsGroup):
     K_O: np.ndarray | None = None
     K_B: np.ndarray | None = None
     velocity_bandwidth: float = 30.0
-    k_vq: np.ndarray = default_array([5.0, 5.0, 5.0, 5.0, 0.5, 0.5, 0.02])
-    k_vphi: np.ndarray = default_array([60.0, 60.0, 60.0, 60.0, 30.0, 30.0, 20.0])
-    k_pphi: np.ndarray = default_array(large_small(1500.0, 900.0))
+    k_vq: np.ndarray = default_array(_GEN3["k_vq"])
+    k_vphi: np.ndarray = default_array(_GEN3["k_vphi"])
+    k_pphi: np.ndarray = default_array(_GEN3["k_pphi"])
     q_r_limit: float = 0.05
     posture_gain: float = 2.0
     posture_damping: float = 0.0

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidParameter
-from ..gen3 import GEN3_JOINT_STIFFNESS
+from ..robot import load_robot
+from ._group import JOINTS as N
 from ._group import SettingsGroup, default_array
 
-N = 7
+_GEN3 = load_robot("gen3")
 
 #: Absolute half-width floor of the inertial bounds per theta entry
 #: [kg, kg m x3, kg m^2 x9]: lets entries whose nominal value is ~0 adapt.
@@ -21,20 +22,21 @@ THETA_FLOOR = np.array([0.05, 5e-3, 5e-3, 5e-3] + [5e-4] * 9)
 class PriorsAndBounds(SettingsGroup):
     """``VdcGains.priors``: where each estimate starts and the box it stays in.
 
-    Arrays may be given as scalars (broadcast) or in the shape shown.
+    Arrays may be given as scalars (broadcast) or in the shape shown (n: the
+    arm's joints; the defaults are the Gen3's, ``VdcGains.for_robot`` another arm's).
 
     Attributes:
         inertial_bound_fraction: the link and object inertial parameters stay
             within ``theta_nom -/+ (f |theta_nom| + THETA_FLOOR)`` [-].
-        theta_a0: initial link-side friction estimates (7, 2) [N m s/rad, N m].
-        theta_a_max: upper bounds of theta_a (lower bound 0) (7, 2).
-        theta_b0: initial motor-side estimates (7, 3) [kg m^2, N m s/rad, N m].
-        theta_b_max: upper bounds of theta_b (7, 3); the rotor inertia
+        theta_a0: initial link-side friction estimates (n, 2) [N m s/rad, N m].
+        theta_a_max: upper bounds of theta_a (lower bound 0) (n, 2).
+        theta_b0: initial motor-side estimates (n, 3) [kg m^2, N m s/rad, N m].
+        theta_b_max: upper bounds of theta_b (n, 3); the rotor inertia
             column must be >= ``rotor_inertia_min``.
         rotor_inertia_min: lower bound of the adapted rotor inertia [kg m^2], > 0.
-        kf_nominal: nominal joint stiffness (7,) [N m/rad] (bounds are
+        kf_nominal: nominal joint stiffness (n,) [N m/rad] (bounds are
             ``kf_nominal (1 -/+ kf_bound_fraction)``).
-        kf_initial: initial ``kf_hat`` (7,) [N m/rad].
+        kf_initial: initial ``kf_hat`` (n,) [N m/rad].
         kf_bound_fraction: relative half-width of the kf bounds [-], in [0, 1).
     """
 
@@ -52,13 +54,13 @@ class PriorsAndBounds(SettingsGroup):
     # estimates start at 0: a Coulomb prior made the arm creep under a
     # constant push. The motor side has no leakage, so its prior is small: a
     # 40 % one drove other robots' estimates to their bounds.
-    theta_a0: np.ndarray = default_array([[1.0, 0.0]] * 4 + [[0.6, 0.0]] * 3)
-    theta_a_max: np.ndarray = default_array([[10.0, 5.0]] * N)
-    theta_b0: np.ndarray = default_array([[0.25, 0.1, 0.0]] * 4 + [[0.15, 0.06, 0.0]] * 3)
-    theta_b_max: np.ndarray = default_array([[0.6, 15.0, 5.0]] * 4 + [[0.4, 10.0, 3.0]] * 3)
+    theta_a0: np.ndarray = default_array(_GEN3.gains["theta_a0"])
+    theta_a_max: np.ndarray = default_array([[10.0, 5.0]] * _GEN3.n_joints)
+    theta_b0: np.ndarray = default_array(_GEN3.gains["theta_b0"])
+    theta_b_max: np.ndarray = default_array(_GEN3.gains["theta_b_max"])
     rotor_inertia_min: float = 0.1
-    kf_nominal: np.ndarray = default_array(GEN3_JOINT_STIFFNESS)
-    kf_initial: np.ndarray = default_array(GEN3_JOINT_STIFFNESS)
+    kf_nominal: np.ndarray = default_array(_GEN3.joint_stiffness)
+    kf_initial: np.ndarray = default_array(_GEN3.joint_stiffness)
     kf_bound_fraction: float = 0.5
 
     def _check(self) -> None:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidParameter
-from ..gen3 import GEN3_TORQUE_LIMIT
+from ..robot import RobotDescription, load_robot
 from ..validation import finite_vector
 from ._adaptation import AdaptationRates
 from ._feedback import FeedbackGains
@@ -17,7 +17,6 @@ from ._group import default_array
 from ._limits import AdmittanceLimits
 from ._priors import PriorsAndBounds
 
-N = 7
 #: Group field of ``VdcGains`` -> its class.
 GROUPS = {"feedback": FeedbackGains, "adaptation": AdaptationRates, "priors": PriorsAndBounds,
           "filters": FilterSettings, "limits": AdmittanceLimits}
@@ -44,7 +43,11 @@ class VdcGains:
         filters: cut-offs, orders and time constants of the tick's filters
             (``FilterSettings``).
         limits: the admittances the inner loop accepts (``AdmittanceLimits``).
-        torque_limit: motor torque saturation (7,) [N m], > 0 (a scalar is broadcast).
+        torque_limit: motor torque saturation (n,) [N m], > 0 (a scalar is broadcast).
+
+    The defaults are the Gen3's (``assets/robots/gen3.json``);
+    ``VdcGains.for_robot(name)`` gives another arm's, from its description.
+    Every per-joint array of every group has the same number of joints.
     """
 
     feedback: FeedbackGains = dataclasses.field(default_factory=FeedbackGains)
@@ -52,7 +55,7 @@ class VdcGains:
     priors: PriorsAndBounds = dataclasses.field(default_factory=PriorsAndBounds)
     filters: FilterSettings = dataclasses.field(default_factory=FilterSettings)
     limits: AdmittanceLimits = dataclasses.field(default_factory=AdmittanceLimits)
-    torque_limit: np.ndarray = default_array(GEN3_TORQUE_LIMIT)
+    torque_limit: np.ndarray = default_array(load_robot("gen3").hard_torque_limit)
 
     def __post_init__(self) -> None:
         for name, cls in GROUPS.items():
@@ -60,10 +63,44 @@ class VdcGains:
             if not isinstance(value, cls):
                 raise InvalidParameter(f"VdcGains.{name} must be a {cls.__name__}, "
                                        f"got {type(value).__name__}")
-        arr = finite_vector(self.torque_limit, "torque_limit [N m]", N, broadcast=True,
+        counts = {name: getattr(self, name).n_joints for name in GROUPS}
+        counts = {k: v for k, v in counts.items() if v is not None}
+        if len(set(counts.values())) > 1:
+            raise InvalidParameter("VdcGains: the groups disagree on the number of joints: "
+                                   + ", ".join(f"{k} has {v}" for k, v in counts.items()))
+        n = next(iter(counts.values()))
+        if np.ndim(self.torque_limit) >= 1 and len(self.torque_limit) != n:
+            raise InvalidParameter(f"torque_limit [N m] must have {n} values (one per joint of "
+                                   f"the groups), got {len(self.torque_limit)}")
+        arr = finite_vector(self.torque_limit, "torque_limit [N m]", n, broadcast=True,
                             low=0.0, low_open=True)
         arr.setflags(write=False)
         object.__setattr__(self, "torque_limit", arr)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints the gains are for."""
+        return len(self.torque_limit)
+
+    @classmethod
+    def for_robot(cls, robot: "str | RobotDescription") -> "VdcGains":
+        """The default gains for ``robot``: its description's per-joint gains,
+        priors, stiffness and hard torque limit; every other setting as ``VdcGains()``.
+
+        Raises:
+            InvalidParameter: an unknown robot (the message lists the robots).
+        """
+        r = load_robot(robot)
+        n, g = r.n_joints, r.gains
+        return cls(
+            feedback=FeedbackGains(k_vq=g["k_vq"], k_vphi=g["k_vphi"], k_pphi=g["k_pphi"]),
+            adaptation=AdaptationRates(kf_dead_zone=g["kf_dead_zone"], dead_zone_q=np.zeros(n),
+                                       dead_zone_phi=np.zeros(n)),
+            priors=PriorsAndBounds(theta_a0=g["theta_a0"], theta_a_max=[[10.0, 5.0]] * n,
+                                   theta_b0=g["theta_b0"], theta_b_max=g["theta_b_max"],
+                                   kf_nominal=r.joint_stiffness, kf_initial=r.joint_stiffness),
+            torque_limit=r.hard_torque_limit,
+        )
 
     def replace(self, **changes) -> "VdcGains":
         """A copy with whole groups (or ``torque_limit``) replaced, validated again.
