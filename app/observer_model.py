@@ -124,5 +124,15 @@ def load_observer_model(path: str | Path | None = None,
     return model_with_parameters(nominal_arm_model(), pi), friction
 
 
-__all__ = ["DEFAULT_MODEL_PATH", "IDEAL_MODEL_PATH", "FORMAT", "PARAMETER_ORDER", "load_observer_model",
+def nominal_observer_model(robot) -> tuple[ArmModel, JointFriction]:
+    """The observer's model of an arm that has no identified one: the nominal
+    URDF and the description's link-side friction (``link_viscous``,
+    ``link_coulomb``; their sources in ``assets/robots/<name>.json``)."""
+    from controller.robot import load_robot
+
+    r = load_robot(robot)
+    return nominal_arm_model(r), JointFriction(np.array(r.link_viscous), np.array(r.link_coulomb))
+
+
+__all__ = ["DEFAULT_MODEL_PATH", "nominal_observer_model", "IDEAL_MODEL_PATH", "FORMAT", "PARAMETER_ORDER", "load_observer_model",
            "save_observer_model"]

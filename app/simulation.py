@@ -26,7 +26,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter, RefusedCommand, SimulationDiverged
 from controller.gains import AdmittanceLimits, VdcGains
 from controller.model import ArmModel, nominal_arm_model
-from controller.gen3 import GEN3_HOME, N_JOINTS
+from controller.robot import DEFAULT_ROBOT, ROBOTS, load_robot
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
 
@@ -35,7 +35,7 @@ from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOU
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
 from app.controllers import build_controller
 from app.envelope_assets import envelope_measured_for, measured_envelope
-from app.observer_model import load_observer_model
+from app.observer_model import load_observer_model, nominal_observer_model
 from app.rendering import Rendering, rendering
 from app.plant import (
     CONTROL_PERIOD,
@@ -83,7 +83,9 @@ class SimulationConfig:
     """What one closed loop is made of.
 
     Attributes:
-        plant: plant parameters (model error and noise included).
+        plant: plant parameters (model error and noise included); None: the
+            robot's default (``assets/plant.json`` for the Gen3,
+            ``PlantParameters.for_robot`` for another arm).
         admittance: initial admittance parameters.
         gains: low-level VDC gains (None: the controller's defaults with the
             measured envelope, ``measured_envelope``, and the plant's torque
@@ -97,7 +99,7 @@ class SimulationConfig:
         force_source: where the admittance reads f_e, one of
             ``app.choices.FORCE_SOURCES`` ("observer", "sensor", "truth").
         scenario: "free_drag" (hold x_d where the tool is) or "trajectory" (section 5.3 path).
-        q0: initial configuration [rad].
+        q0: initial configuration [rad]; None: the robot's home.
         observer_recipe: the observer's model, one of
             ``app.choices.OBSERVER_RECIPES``: ``"nominal_inertia"`` (nominal
             inertia + identified friction) or ``"identified"`` (identified
@@ -119,6 +121,12 @@ class SimulationConfig:
         rendering_limits: apply the rendering's own refusals
             (``Rendering.refusal``). False only for the envelope sweep, which
             measures what such a limit would refuse.
+        robot: the arm, one of ``controller.robot.ROBOTS`` (``"gen3"``, the
+            default, ``"fr3"``, ``"ur5"``). Only the Gen3 has a measured
+            envelope and an identified observer model: another arm gets the
+            hand-set admittance limits and the nominal observer model
+            (``app.observer_model.nominal_observer_model``) unless
+            ``observer_model_path`` names one.
 
     Precedence: a rendering's settings are defaults. A setting the
     configuration gives explicitly wins over the rendering's, one it leaves
@@ -130,24 +138,34 @@ class SimulationConfig:
     low-passes the wrench at 20 Hz and still compensates it (feed-forward 1).
     """
 
-    plant: PlantParameters = field(default_factory=load_default_plant_parameters)
+    plant: PlantParameters | None = None
     admittance: AdmittanceParameters = field(default_factory=table1_admittance)
     gains: VdcGains | None = None
     controller: str = DEFAULT_CONTROLLER
     observer_gain: float | None = None
     force_source: str = DEFAULT_FORCE_SOURCE
     scenario: str = "free_drag"
-    q0: tuple[float, ...] = tuple(GEN3_HOME)
+    q0: tuple[float, ...] | None = None
     observer_recipe: str = DEFAULT_OBSERVER_RECIPE
     observer_model_path: str | None = None
     torque_tare_s: float = 0.2
     rendering: str | Rendering = DEFAULT_RENDERING
     rendering_limits: bool = True
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
+        choice(self.robot, "robot", ROBOTS)
+        robot = load_robot(self.robot)
+        if self.plant is None:
+            object.__setattr__(self, "plant", load_default_plant_parameters()
+                               if self.robot == DEFAULT_ROBOT else PlantParameters.for_robot(robot))
         if not isinstance(self.plant, PlantParameters):
             raise InvalidParameter(
                 f"plant must be PlantParameters, got {type(self.plant).__name__}")
+        if self.plant.n_joints != robot.n_joints:
+            raise InvalidParameter(f"plant parameters for {self.plant.n_joints} joints on the "
+                                   f"{robot.n_joints}-joint {robot.name}: use "
+                                   f"PlantParameters.for_robot({robot.name!r})")
         choice(self.force_source, "force_source", FORCE_SOURCES)
         choice(self.controller, "controller", CONTROLLER_NAMES)
         choice(self.scenario, "scenario", SCENARIOS)
@@ -160,7 +178,8 @@ class SimulationConfig:
         if self.observer_gain is not None:
             object.__setattr__(self, "observer_gain",
                                positive_number(self.observer_gain, "observer_gain [1/s]"))
-        q0 = finite_vector(self.q0, "q0 [rad] (one angle per joint)", N_JOINTS)
+        q0 = finite_vector(robot.home if self.q0 is None else self.q0,
+                           "q0 [rad] (one angle per joint)", robot.n_joints)
         object.__setattr__(self, "q0", tuple(float(v) for v in q0))
         if self.observer_model_path is not None and not isinstance(self.observer_model_path,
                                                                    (str, os.PathLike)):
@@ -201,8 +220,13 @@ class Simulation:
         observer_model: tuple[ArmModel, JointFriction] | None = None,
     ) -> None:
         self.config = config = config or SimulationConfig()
-        self.arm = nominal_arm_model()
-        self.plant = Gen3Plant(config.plant, q0=np.asarray(config.q0))
+        #: The robot's description (``controller.robot``).
+        self.robot = robot = load_robot(config.robot)
+        self.arm = nominal_arm_model(robot)
+        self.plant = Gen3Plant(config.plant, q0=np.asarray(config.q0), robot=robot)
+        if observer_model is None and robot.name != DEFAULT_ROBOT and config.observer_model_path is None:
+            # No identified model shipped for this arm: the nominal one.
+            observer_model = nominal_observer_model(robot)
         obs_arm, friction = observer_model or load_observer_model(
             config.observer_model_path, recipe=config.observer_recipe)
         self._obs_data = obs_arm.model.createData()
@@ -214,10 +238,13 @@ class Simulation:
         self.observer = MomentumObserver(obs_arm, observer_parameters(config.plant, gain), friction)
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
+        # Envelopes are measured on the Gen3 only: another arm gets the hand-set limits.
+        envelope = (measured_envelope(self.rendering.name, self._envelope_source())
+                    if robot.name == DEFAULT_ROBOT else None)
         gains = (config.gains if config.gains is not None
-                 else VdcGains(limits=AdmittanceLimits(envelope=measured_envelope(
-                                   self.rendering.name, self._envelope_source())),
-                               torque_limit=np.array(config.plant.joints.torque_limit)))
+                 else VdcGains.for_robot(robot).replace(
+                     limits=AdmittanceLimits(envelope=envelope),
+                     torque_limit=np.array(config.plant.joints.torque_limit)))
         gains = self.rendering.gains(gains, config.force_source)
         self._wrench_cutoff_hz = gains.filters.effective_wrench_cutoff_hz
         self._refuse(config.admittance, config.force_source)
@@ -258,11 +285,11 @@ class Simulation:
     def _tare(self, meas: Measurement) -> Measurement:
         """Hold still for ``torque_tare_s`` and set ``torque_offset``; the last sample."""
         n = int(round(self.config.torque_tare_s / CONTROL_PERIOD))
-        self.torque_offset = np.zeros(N_JOINTS)
+        self.torque_offset = np.zeros(self.arm.nv)
         if n == 0:
             return meas
         hold = self.plant.gravity_torque()
-        readings = np.empty((n, N_JOINTS))
+        readings = np.empty((n, self.arm.nv))
         for k in range(n):
             meas = self.plant.step(hold)
             readings[k] = meas.tau_t
@@ -299,8 +326,8 @@ class Simulation:
         self.controller_started_at = self.meas.t
 
     def observer_gravity(self, q) -> np.ndarray:
-        """The observer model's gravity torque ``G_obs(q)`` [N m] (7,)."""
-        q = finite_vector(q, "q [rad]", N_JOINTS)
+        """The observer model's gravity torque ``G_obs(q)`` [N m] (n,)."""
+        q = finite_vector(q, "q [rad]", self.arm.nv)
         return pin.computeGeneralizedGravity(self._obs_model, self._obs_data, q).copy()
 
     def tare(self, kind: str, seconds: float = 0.1) -> str:

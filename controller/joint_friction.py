@@ -14,10 +14,11 @@ import numpy as np
 from .errors import InvalidParameter
 
 
-def _vector7(name: str, value, n: int = 7) -> np.ndarray:
+def _vector7(name: str, value, n: int | None = None) -> np.ndarray:
+    """``value`` as a finite vector (``n`` entries, or any number > 0 if None)."""
     arr = np.asarray(value, dtype=float)
-    if arr.shape != (n,):
-        raise InvalidParameter(f"{name} must have shape ({n},), got {arr.shape}")
+    if arr.ndim != 1 or arr.size == 0 or (n is not None and arr.shape != (n,)):
+        raise InvalidParameter(f"{name} must have shape ({n or 'n'},), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise InvalidParameter(f"{name} must be finite, got {arr}")
     return arr
@@ -54,8 +55,8 @@ class JointFriction:
       sticking.  ``app/identify.py`` picks the shape that fits the data.
 
     Attributes:
-        viscous: f_v per joint (7,) [N m s/rad], >= 0.
-        coulomb: f_c per joint (7,) [N m], >= 0.
+        viscous: f_v per joint (n,) [N m s/rad], >= 0.
+        coulomb: f_c per joint (n,) [N m], >= 0.
         smoothing_velocity: v_s [rad/s], > 0: one number for all joints or
             one per joint (7,).
         sign_shape: "tanh" or "saturated".
@@ -68,7 +69,7 @@ class JointFriction:
 
     def __post_init__(self) -> None:
         viscous = _vector7("viscous", self.viscous)
-        coulomb = _vector7("coulomb", self.coulomb)
+        coulomb = _vector7("coulomb", self.coulomb, len(viscous))
         if np.any(viscous < 0):
             raise InvalidParameter(f"viscous friction must be >= 0, got {viscous}")
         if np.any(coulomb < 0):
@@ -94,9 +95,9 @@ class JointFriction:
         object.__setattr__(self, "smoothing_velocity", vs)
 
     @classmethod
-    def zero(cls) -> "JointFriction":
+    def zero(cls, n_joints: int = 7) -> "JointFriction":
         """No friction (the nominal model without identification)."""
-        return cls(np.zeros(7), np.zeros(7))
+        return cls(np.zeros(n_joints), np.zeros(n_joints))
 
     def torque(self, dq: np.ndarray) -> np.ndarray:
         """Friction torque tau_f(dq) [N m] of eq. (8) (smoothed sign)."""
