@@ -18,6 +18,8 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak`` and ``info`` run any
+arm; the other commands that take it refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
 when it has none of that name (``app.cli_options``).
 """
@@ -29,6 +31,7 @@ import logging
 import sys
 
 from app.cli_options import CommandParser, parse_command_line
+from app.robot_option import add_robot_arg, check_robot
 from app.choices import (CONTROLLER_NAMES, DASHBOARD_CONTROLLER, DASHBOARD_RENDERING,
                          DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_KF_LAW,
                          DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES, KF_LAWS,
@@ -112,10 +115,12 @@ def build_parser() -> CommandParser:
                      "docs/controllers.md; default: the paper's VDC)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
+    add_robot_arg(exp)
 
     ident = sub.add_parser("identify", help="identify the observer's friction and inertial model")
     ident.add_argument("--out", default=None, help="JSON file (default assets/observer_model.json)")
     ident.add_argument("--seed", type=_seed, default=0)
+    add_robot_arg(ident)
 
     bench = sub.add_parser("bench", help="benchmark the 1 kHz tick (prints medians and p99s)")
     bench.add_argument("--json", default=None, help="also write the figures to this JSON file")
@@ -132,6 +137,7 @@ def build_parser() -> CommandParser:
     bench.add_argument("--cyclictest", action="store_true",
                        help="with --browser: also run cyclictest (apt-get install rt-tests) beside "
                        "the loop, to show what the machine itself delays a real-time thread")
+    add_robot_arg(bench)
 
     soak = sub.add_parser("soak", help="run the control loop headless under random use")
     soak.add_argument("--minutes", type=_positive_float, required=True,
@@ -143,6 +149,7 @@ def build_parser() -> CommandParser:
     soak.add_argument("--kf-law", choices=KF_LAWS, default=DEFAULT_KF_LAW,
                       help="the stiffness adaptation (app.soak.KF_LAWS; eq40: the one before "
                       "the dead zone, for comparison)")
+    add_robot_arg(soak)
 
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "
                                    "envelope, Monte Carlo spread, throughput"))
@@ -150,7 +157,7 @@ def build_parser() -> CommandParser:
     _add_compare_args(sub.add_parser("compare", help="every protocol on every controller, on "
                                      "Ray: one table, Bode overlays, the envelopes side by side"))
 
-    sub.add_parser("info", help="print the simulated robot's parameters")
+    add_robot_arg(sub.add_parser("info", help="print the simulated robot's parameters"))
 
     study = sub.add_parser("study", help="measurements behind the docs' explanations (from a "
                            "source checkout: studies/ is not in the installed package)")
@@ -225,6 +232,8 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
     tp = kinds.add_parser("throughput", help="simulated s per wall s with 1 and 2 Ray workers")
     tp.add_argument("--runs", type=int, default=4, help="runs per worker (default 4)")
     tp.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    for p in (env, mc, tp):
+        add_robot_arg(p)
     for p in (env, mc):
         p.add_argument("--address", default=None, help="join this Ray cluster (default: a local "
                        "Ray with one worker per core)")
@@ -235,6 +244,7 @@ def _add_compare_args(p: argparse.ArgumentParser) -> None:
     from app.choices import COMPARE_GRIDS, CONTROLLER_NAMES, DEFAULT_COMPARE_GRID
 
     p.add_argument("--out", required=True, help="output folder (resumes what is there)")
+    add_robot_arg(p)
     p.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
                    help="comma-separated control laws (default: all; those not built on this "
                    "code are left out and listed)")
@@ -311,6 +321,7 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
                    "on --host, PORT default 8765, 0 = any free port; docs/dashboard.md)")
     _add_access_args(p)
     _add_realtime_arg(p)
+    add_robot_arg(p)
 
 
 def _add_access_args(p: argparse.ArgumentParser) -> None:
@@ -344,6 +355,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
+    if hasattr(args, "robot"):
+        check_robot(command, args.robot)
     if command == "serve":
         from app.dashboard import serve
 
@@ -406,8 +419,9 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         from app.runtime import LoopConfig
         from app.simulation import SimulationConfig
 
-        config = LoopConfig(simulation=SimulationConfig(rendering=args.rendering,
-                                                        gains=kf_law_gains(args.kf_law)))
+        config = LoopConfig(simulation=SimulationConfig(
+            rendering=args.rendering, gains=kf_law_gains(args.kf_law, args.robot),
+            robot=args.robot))
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json, config=config)
         return 0 if report.ok else 1
     if command in ("replay", "export"):
@@ -437,7 +451,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "info":
         from app.plant import describe_plant
 
-        print(describe_plant())
+        print(describe_plant(robot=args.robot))
         return 0
     parser.error(f"unknown command {command!r}")
     return 2

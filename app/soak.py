@@ -74,12 +74,12 @@ KF_LAWS = MappingProxyType({
 })
 
 
-def kf_law_gains(name: str) -> VdcGains | None:
-    """The gains that run stiffness adaptation ``name`` (None: the default gains)."""
+def kf_law_gains(name: str, robot: str = "gen3") -> VdcGains | None:
+    """The gains that run stiffness adaptation ``name`` on ``robot`` (None: the default gains)."""
     choice(name, "kf_law", KF_LAW_NAMES)
     if name == DEFAULT_KF_LAW:
         return None
-    gains = VdcGains()
+    gains = VdcGains.for_robot(robot)
     return gains.replace(adaptation=gains.adaptation.replace(**KF_LAWS[name]))
 
 
@@ -87,6 +87,7 @@ def kf_law_gains(name: str) -> VdcGains | None:
 class SoakReport:
     """What a soak run saw (see the module docstring)."""
 
+    robot: str = "gen3"
     simulated_s: float = 0.0
     wall_s: float = 0.0
     ticks: int = 0
@@ -238,7 +239,7 @@ def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
 
 
 def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> SoakReport:
-    report = SoakReport()
+    report = SoakReport(robot=loop.sim.robot.name)
     kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
     joints = loop.sim.controller.joints
     kf_live = joints.kf_hat  # the estimate itself, read between ticks of this thread

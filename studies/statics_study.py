@@ -28,7 +28,6 @@ from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 from controller.hierarchical import AdmittanceVdcController
 from controller.model import nominal_arm_model
-from controller.gen3 import GEN3_HOME
 
 from .study_runner import run_named_studies
 
@@ -80,7 +79,7 @@ def constant_push(params: PlantParameters, axis: int, gains: VdcGains | None = N
     if seconds - settled_from_s < 2.0 or settled_from_s < PUSH_START_S:
         raise InvalidParameter(f"the window [{settled_from_s}, {seconds}] s must lie after the "
                                f"push starts ({PUSH_START_S} s) and last 2 s or more")
-    plant = Gen3Plant(params, GEN3_HOME)
+    plant = Gen3Plant(params)
     meas = plant.reset()
     ctrl = AdmittanceVdcController(nominal_arm_model(), gains or VdcGains(), SECTION53,
                                    flexible=True)

@@ -87,9 +87,10 @@ class ControlLoop:
         self._stop = threading.Event()
         self._pacer = Pacer(CONTROL_PERIOD, self.config.max_catch_up)
         self._realtime = RealtimeSession(self.config.realtime)
-        self._history = TickRing(HISTORY_FIELDS, self.config.history_seconds * 1000 / _HISTORY_EVERY)
-        self._record = TickRing(RECORD_FIELDS, self.config.record_seconds * 1000)
         self.sim = Simulation(self.config.simulation)
+        n = self.sim.arm.nv
+        self._history = TickRing(HISTORY_FIELDS, self.config.history_seconds * 1000 / _HISTORY_EVERY, n)
+        self._record = TickRing(RECORD_FIELDS, self.config.record_seconds * 1000, n)
         self._link_poses = LinkPoses(self.sim)
         self._publish_count = 0
         self._tick_stats = (0.0, 0.0, 0.0)  # p50 [s], p99 [s], rate [Hz]
@@ -520,7 +521,8 @@ class ControlLoop:
         seconds = finite_number(seconds, "record length [s]", 0.0, self.config.record_seconds,
                                 low_open=True)
         buf = io.BytesIO()
-        np.savez_compressed(buf, **self._record.latest(int(seconds * 1000)))
+        np.savez_compressed(buf, robot=self.sim.robot.name,
+                            **self._record.latest(int(seconds * 1000)))
         return buf.getvalue()
 
     # --------------------------------------------------------- tick timing

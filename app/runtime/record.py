@@ -26,9 +26,13 @@ from typing import Callable
 
 import numpy as np
 
-from controller.gen3 import N_JOINTS
-
 from app.choices import CONTROLLER_NAMES
+
+#: Samples per joint in the schema's shapes: the Gen3's 7, as the README
+#: prints them; a ring for another arm sizes ``PER_JOINT`` fields by its joints.
+N_JOINTS = 7
+#: Fields with one value per joint.
+PER_JOINT = frozenset({"q", "dq", "phi", "tau_t", "tau_motor", "kf_hat"})
 
 #: A law's number in the ``controller`` field: its index in ``CONTROLLER_NAMES``.
 CONTROLLER_INDEX = {name: float(i) for i, name in enumerate(CONTROLLER_NAMES)}
@@ -131,12 +135,13 @@ def markdown_table(names=EXPERIMENT_FIELDS) -> str:
 class TickRing:
     """Fixed-size ring buffers of schema fields, written one tick at a time.
 
+    ``n_joints`` sizes the ``PER_JOINT`` fields (the arm's joints).
     ``write(meas, sim)`` stores one row (every field's ``sample``); it
     allocates nothing. ``latest(n)`` returns copies of the last ``n`` rows,
     oldest first, booleans as bool.
     """
 
-    def __init__(self, names, length: int) -> None:
+    def __init__(self, names, length: int, n_joints: int = N_JOINTS) -> None:
         self.fields = select(names)
         if any(f.sample is None for f in self.fields):
             raise KeyError("a ring holds sampled fields only")
@@ -144,7 +149,9 @@ class TickRing:
         # np.full touches every page now: np.zeros would commit them lazily,
         # i.e. page faults inside the 1 kHz tick and a resident size that
         # grows until the ring is full (the soak would see it as a leak).
-        self.data = {f.name: np.full((self.length, *f.shape), 0.0) for f in self.fields}
+        self.data = {f.name: np.full((self.length, *((n_joints,) if f.name in PER_JOINT
+                                                       else f.shape)), 0.0)
+                     for f in self.fields}
         self._writers = tuple((self.data[f.name], f.sample) for f in self.fields)
         self.count = 0
 
@@ -169,5 +176,5 @@ class TickRing:
         return out
 
 
-__all__ = ["EXPERIMENT_FIELDS", "FIELDS", "HISTORY_FIELDS", "RECORD_FIELDS", "TICK_FIELDS",
+__all__ = ["EXPERIMENT_FIELDS", "FIELDS", "HISTORY_FIELDS", "N_JOINTS", "PER_JOINT", "RECORD_FIELDS", "TICK_FIELDS",
            "TickField", "TickRing", "markdown_table", "select"]

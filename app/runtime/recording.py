@@ -93,6 +93,11 @@ class RunLog:
     fields: Mapping[str, np.ndarray]
 
     @property
+    def robot(self) -> str:
+        """The arm the log was made on (``controller.robot.ROBOTS``; "gen3" if it says none)."""
+        return str(self.fields.get("robot", "gen3"))
+
+    @property
     def t(self) -> np.ndarray:
         return self.fields["t"]
 
@@ -227,12 +232,20 @@ def load_log(source: str | os.PathLike | bytes, name: str | None = None) -> RunL
     if len(t) > 1 and not np.all(np.diff(t) > 0):
         raise InvalidParameter(f"log {label}: t must be strictly increasing")
     n = len(t)
+    # The arm the log was made on (logs written before robots were named: the Gen3).
+    robot = fields.pop("robot", np.asarray("gen3"))
+    from controller.robot import load_robot
+
+    if robot.ndim != 0 or robot.dtype.kind != "U":
+        raise InvalidParameter(f"log {label}: robot must be a robot's name, got {robot!r}")
+    n_joints = load_robot(str(robot)).n_joints
     q = fields["q"]
-    if q.shape != (n, N_JOINTS) or not np.all(np.isfinite(q)):
-        raise InvalidParameter(f"log {label}: q must be finite with shape ({n}, {N_JOINTS}), "
+    if q.shape != (n, n_joints) or not np.all(np.isfinite(q)):
+        raise InvalidParameter(f"log {label}: q must be finite with shape ({n}, {n_joints}), "
                                f"got {q.shape}")
+    fields["robot"] = robot
     for key, value in fields.items():
-        if key != "obstacle_height" and (value.ndim == 0 or len(value) != n):
+        if key not in ("obstacle_height", "robot") and (value.ndim == 0 or len(value) != n):
             raise InvalidParameter(f"log {label}: field {key!r} has shape {value.shape}; "
                                    f"every field needs {n} rows, one per tick")
     return RunLog(name=label, fields=fields)

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.gen3 import N_JOINTS
 from controller.validation import choice, finite_number, finite_vector, whole_number
 
 INJECTION_KINDS = (
@@ -74,7 +73,8 @@ class InjectedFault:
         choice(self.kind, "fault kind", INJECTION_KINDS)
         needs_joint = self.kind in ("torque_dropout", "torque_spike", "motor_torque")
         if needs_joint:
-            put("joint", whole_number(self.joint, "joint", 1, N_JOINTS))
+            # 1..7: any shipped arm's joint; one past the arm's last is refused by the hook.
+            put("joint", whole_number(self.joint, "joint", 1, 7))
         elif self.joint is not None:
             raise InvalidParameter(f"{self.kind} takes no joint")
         if self.kind in ("torque_dropout", "ft_disconnect"):
@@ -120,7 +120,6 @@ class FaultInjector:
 
     def __init__(self) -> None:
         self._active: list[_Active] = []
-        self._tau_scratch = np.zeros(N_JOINTS)
 
     @property
     def active(self) -> tuple[InjectedFault, ...]:

@@ -1,8 +1,9 @@
 """Thresholds of the fault monitor (:class:`FaultLimits`), validated on construction.
 
-Joint count, stiffness and torque limits come from ``controller.model``; the
-position limits from the URDF through the controller's pinocchio model
-(``controller.joint_limits``).
+The defaults are the Gen3's (its description, ``controller.robot``);
+``fault_limits_for`` takes any arm's from its simulation. The joint count is
+that of ``kf_nominal``; the position limits come from the URDF through the
+controller's pinocchio model (``controller.joint_limits``).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from controller.errors import InvalidParameter
 from controller.joint_limits import limited_joints, position_limits
 from controller.model import nominal_arm_model
-from controller.gen3 import GEN3_JOINT_STIFFNESS, GEN3_TORQUE_LIMIT, N_JOINTS
+from controller.robot import load_robot
 from controller.validation import finite_number, finite_vector, positive_number, whole_number
 
 from app.plant import CONTROL_PERIOD
@@ -34,14 +35,14 @@ def urdf_joint_limits() -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
     return lower, upper, limited_joints(model)
 
 
-def _limit_vector(value, what: str) -> np.ndarray:
-    """Position limits (7,) [rad]: numbers, +-inf allowed (continuous joints), no NaN."""
+def _limit_vector(value, what: str, n_joints: int) -> np.ndarray:
+    """Position limits (n,) [rad]: numbers, +-inf allowed (continuous joints), no NaN."""
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidParameter(f"{what} must be {N_JOINTS} numbers, got {value!r}") from None
-    if arr.shape != (N_JOINTS,) or np.isnan(arr).any():
-        raise InvalidParameter(f"{what} must be {N_JOINTS} numbers (+-inf allowed, no NaN), "
+        raise InvalidParameter(f"{what} must be {n_joints} numbers, got {value!r}") from None
+    if arr.shape != (n_joints,) or np.isnan(arr).any():
+        raise InvalidParameter(f"{what} must be {n_joints} numbers (+-inf allowed, no NaN), "
                                f"got {arr.tolist()}")
     arr.setflags(write=False)
     return arr
@@ -57,10 +58,10 @@ class FaultLimits:
     """Thresholds of the fault monitor (see ``app.runtime.faults.monitor``).
 
     Attributes:
-        kf_nominal: nominal joint stiffness ``k_f`` (7,) [N m/rad], > 0, for
-            the encoder cross-check of the torque sensors.
-        torque_limit: motor torque limit (7,) [N m], > 0.
-        joint_lower, joint_upper: position limits (7,) [rad]; +-inf for the
+        kf_nominal: nominal joint stiffness ``k_f`` (n,) [N m/rad], > 0, for
+            the encoder cross-check of the torque sensors (n: the arm's joints).
+        torque_limit: motor torque limit (n,) [N m], > 0.
+        joint_lower, joint_upper: position limits (n,) [rad]; +-inf for the
             continuous joints. Default: the URDF's (``urdf_joint_limits``).
         limited_joints: joints (1-based) whose limits are watched. Default:
             those with finite URDF limits (2, 4, 6 on the Gen3).
@@ -90,8 +91,9 @@ class FaultLimits:
         dt: control period [s], in (0, 1].
     """
 
-    kf_nominal: np.ndarray = field(default_factory=lambda: GEN3_JOINT_STIFFNESS.copy())
-    torque_limit: np.ndarray = field(default_factory=lambda: GEN3_TORQUE_LIMIT.copy())
+    kf_nominal: np.ndarray = field(default_factory=lambda: load_robot("gen3").joint_stiffness.copy())
+    torque_limit: np.ndarray = field(
+        default_factory=lambda: load_robot("gen3").hard_torque_limit.copy())
     joint_lower: np.ndarray = field(default_factory=lambda: urdf_joint_limits()[0])
     joint_upper: np.ndarray = field(default_factory=lambda: urdf_joint_limits()[1])
     limited_joints: tuple[int, ...] = field(default_factory=lambda: urdf_joint_limits()[2])
@@ -109,19 +111,20 @@ class FaultLimits:
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
-        put("kf_nominal", _frozen(finite_vector(self.kf_nominal, "kf_nominal", N_JOINTS,
+        n = int(np.size(self.kf_nominal))
+        put("kf_nominal", _frozen(finite_vector(self.kf_nominal, "kf_nominal", n,
                                                 low=0.0, low_open=True)))
-        put("torque_limit", _frozen(finite_vector(self.torque_limit, "torque_limit", N_JOINTS,
+        put("torque_limit", _frozen(finite_vector(self.torque_limit, "torque_limit", n,
                                                   low=0.0, low_open=True)))
-        put("joint_lower", _limit_vector(self.joint_lower, "joint_lower"))
-        put("joint_upper", _limit_vector(self.joint_upper, "joint_upper"))
+        put("joint_lower", _limit_vector(self.joint_lower, "joint_lower", n))
+        put("joint_upper", _limit_vector(self.joint_upper, "joint_upper", n))
         try:
-            joints = tuple(whole_number(j, "limited joint", 1, N_JOINTS) for j in self.limited_joints)
+            joints = tuple(whole_number(j, "limited joint", 1, n) for j in self.limited_joints)
         except TypeError:
-            raise InvalidParameter(f"limited_joints must be joint numbers 1..{N_JOINTS}, "
+            raise InvalidParameter(f"limited_joints must be joint numbers 1..{n}, "
                                    f"got {self.limited_joints!r}") from None
         if not joints or len(set(joints)) != len(joints):
-            raise InvalidParameter(f"limited_joints must be distinct joint numbers 1..{N_JOINTS}, "
+            raise InvalidParameter(f"limited_joints must be distinct joint numbers 1..{n}, "
                                    f"got {self.limited_joints!r}")
         put("limited_joints", joints)
         idx = [j - 1 for j in joints]

@@ -54,7 +54,6 @@ import math
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.gen3 import N_JOINTS
 
 from .limits import FaultLimits
 
@@ -78,12 +77,13 @@ class FaultMonitor:
             raise InvalidParameter(f"params must be FaultLimits, got {type(params).__name__}")
         self.limits = p = params
         self._kf = np.array(p.kf_nominal)
+        self._n = n = len(self._kf)
         self._tol = p.torque_sensor_tolerance
         self._rel = p.torque_sensor_relative_tolerance
         self._vmax = p.max_joint_speed
         self._vmax2 = p.max_joint_speed ** 2
         self._tol2 = p.torque_sensor_tolerance ** 2
-        self._same = np.zeros(N_JOINTS, dtype=bool)
+        self._same = np.zeros(n, dtype=bool)
         idx = np.array([j - 1 for j in p.limited_joints])
         self._lo_margin = p.joint_lower[idx] + p.joint_limit_margin
         self._hi_margin = p.joint_upper[idx] - p.joint_limit_margin
@@ -98,24 +98,24 @@ class FaultMonitor:
         self._sat_level_list = (p.saturation_fraction * np.array(p.torque_limit)).tolist()
         self._sat_ticks = p.saturation_ticks
         self._sat_speed = float(p.saturation_speed)
-        self._sat_count = [0] * N_JOINTS
+        self._sat_count = [0] * n
         self._tau_frozen_ticks = p.torque_frozen_ticks
         self._ft_frozen_ticks = p.ft_frozen_ticks
-        self._tau_prev_list = [math.nan] * N_JOINTS
-        self._tau_same = np.zeros(N_JOINTS, dtype=np.int64)
+        self._tau_prev_list = [math.nan] * n
+        self._tau_same = np.zeros(n, dtype=np.int64)
         self._tau_same_any = False
         self._ft_prev_norm2 = math.nan
         self._ft_same = 0
-        self._a = np.zeros(N_JOINTS)
-        self._b = np.zeros(N_JOINTS)
+        self._a = np.zeros(n)
+        self._b = np.zeros(n)
         self.kind: str | None = None
         self.warning: str | None = None
 
     def rearm(self, meas=None) -> None:
         """Forget counters; with ``meas``, accept joints already inside a
         limit margin as long as they go no deeper (see the module docstring)."""
-        self._sat_count = [0] * N_JOINTS
-        self._tau_prev_list = [math.nan] * N_JOINTS
+        self._sat_count = [0] * self._n
+        self._tau_prev_list = [math.nan] * self._n
         self._tau_same[:] = 0
         self._tau_same_any = False
         self._ft_prev_norm2 = math.nan
@@ -288,7 +288,7 @@ class FaultMonitor:
                 counts[i] = 0
         if not saturated:
             return None
-        j = max(range(N_JOINTS), key=counts.__getitem__)
+        j = max(range(self._n), key=counts.__getitem__)
         if counts[j] <= self._sat_ticks:
             return None
         self.kind = "saturation"

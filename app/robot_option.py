@@ -1,0 +1,47 @@
+"""``--robot NAME`` on the ``vdc-lab`` commands: which arm a command runs on.
+
+Every command that takes the option honours it or refuses a robot other
+than the Gen3 with a message (``app.cli_options``' rule: no option given is
+ignored). :data:`ROBOT_COMMANDS` says which commands run any arm; the others
+run the Gen3 alone for the reason given in :data:`GEN3_ONLY`.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from controller.errors import RefusedCommand
+from controller.robot import DEFAULT_ROBOT, ROBOTS
+
+#: Commands that run any arm of ``controller.robot.ROBOTS``.
+ROBOT_COMMANDS = ("soak", "info")
+#: Commands that take ``--robot`` but run the Gen3 only, and why.
+GEN3_ONLY = {
+    "serve": "the dashboard draws the Gen3's meshes only",
+    "experiment": "the experiments read the Gen3's identified observer model and measured "
+                  "envelope",
+    "identify": "the identification's excitation and grading are the Gen3's",
+    "bench": "the benchmarks time the Gen3's tick",
+    "sweep": "the sweeps map the Gen3's envelope",
+    "compare": "the comparison reads the Gen3's envelopes",
+}
+
+
+def add_robot_arg(p: argparse.ArgumentParser) -> None:
+    """Add ``--robot NAME`` (choices ``ROBOTS``, default the Gen3) to ``p``."""
+    p.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
+                   help=f"the arm (assets/robots/NAME.json; default {DEFAULT_ROBOT}; any arm on: "
+                   f"{', '.join(ROBOT_COMMANDS)})")
+
+
+def check_robot(command: str, robot: str) -> str:
+    """``robot`` if ``command`` runs it; ``RefusedCommand`` naming why not otherwise."""
+    if robot == DEFAULT_ROBOT or command in ROBOT_COMMANDS:
+        return robot
+    reason = GEN3_ONLY.get(command, "it runs the Gen3 only")
+    raise RefusedCommand(f"--robot {robot}: 'vdc-lab {command}' runs the {DEFAULT_ROBOT} only "
+                         f"({reason}); the commands that run any arm are "
+                         f"{', '.join(ROBOT_COMMANDS)}")
+
+
+__all__ = ["GEN3_ONLY", "ROBOT_COMMANDS", "add_robot_arg", "check_robot"]
