@@ -3,7 +3,7 @@
 Every command that takes the option honours it or refuses a robot other
 than the Gen3 with a message (``app.cli_options``' rule: no option given is
 ignored). :data:`ROBOT_COMMANDS` says which commands run any arm; the others
-run the Gen3 alone for the reason given in :data:`GEN3_ONLY`.
+run the Gen3 alone for the reason given in :data:`SINGLE_ARM_COMMANDS`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from controller.robot import DEFAULT_ROBOT, ROBOTS
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
 ROBOT_COMMANDS = ("soak", "info")
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
-GEN3_ONLY = {
+SINGLE_ARM_COMMANDS = {
     "serve": "the dashboard draws the Gen3's meshes only",
     "experiment": "the experiments read the Gen3's identified observer model and measured "
                   "envelope",
@@ -38,10 +38,10 @@ def check_robot(command: str, robot: str) -> str:
     """``robot`` if ``command`` runs it; ``RefusedCommand`` naming why not otherwise."""
     if robot == DEFAULT_ROBOT or command in ROBOT_COMMANDS:
         return robot
-    reason = GEN3_ONLY.get(command, "it runs the Gen3 only")
+    reason = SINGLE_ARM_COMMANDS.get(command, "it runs the Gen3 only")
     raise RefusedCommand(f"--robot {robot}: 'vdc-lab {command}' runs the {DEFAULT_ROBOT} only "
                          f"({reason}); the commands that run any arm are "
                          f"{', '.join(ROBOT_COMMANDS)}")
 
 
-__all__ = ["GEN3_ONLY", "ROBOT_COMMANDS", "add_robot_arg", "check_robot"]
+__all__ = ["SINGLE_ARM_COMMANDS", "ROBOT_COMMANDS", "add_robot_arg", "check_robot"]

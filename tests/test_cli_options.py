@@ -140,3 +140,27 @@ def test_the_real_command_serves_a_replay_on_the_port_given_before_replay(tmp_pa
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+
+
+@pytest.mark.parametrize("argv, says", [
+    (("experiment", "drag", "--out", "x", "--robot", "fr3"),
+     "--robot fr3: 'vdc-lab experiment' runs the gen3 only"),
+    (("--robot", "ur5", "serve"), "--robot ur5: 'vdc-lab serve' runs the gen3 only"),
+    (("sweep", "envelope", "--out", "x", "--robot", "ur5"), "'vdc-lab sweep' runs the gen3 only"),
+    (("identify", "--robot", "fr3"), "'vdc-lab identify' runs the gen3 only"),
+])
+def test_a_robot_a_command_cannot_run_is_refused_with_the_commands_that_can(capsys, argv, says):
+    assert main(list(argv)) == 2
+    err = capsys.readouterr().err
+    assert says in err and "the commands that run any arm are soak, info" in err
+
+
+def test_robot_before_a_command_without_it_is_refused(capsys):
+    assert "--robot does not apply to 'vdc-lab replay'" in refusal(capsys, "--robot", "fr3",
+                                                                   "replay", "LOG")
+
+
+def test_info_describes_the_robot_asked_for(capsys):
+    assert main(["info", "--robot", "ur5"]) == 0
+    out = capsys.readouterr().out
+    assert "Universal Robots UR5" in out and "6 flexible joints" in out

@@ -145,3 +145,25 @@ def test_the_installed_packages_import_neither_playwright_nor_the_lab_folders():
                                                   and name != "app.cli"):
                 offending.append(f"{name} imports {imported}")
     assert not offending, offending
+
+
+def test_no_gen3_constant_is_imported_outside_the_gen3_description():
+    """``GEN3_*`` names live in ``controller.gen3`` (read from gen3.json); code
+    that works for any arm reads the robot room instead. Tests (the Gen3's
+    own) may import them."""
+    offenders = []
+    for package in (*PACKAGES, "examples"):
+        for path in sorted((ROOT / package).rglob("*.py")):
+            if path == ROOT / "controller" / "gen3.py":
+                continue
+            for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+                names = []
+                if isinstance(node, ast.ImportFrom):
+                    names = [alias.name for alias in node.names]
+                elif isinstance(node, ast.Attribute):
+                    names = [node.attr]
+                elif isinstance(node, ast.Name):
+                    names = [node.id]
+                offenders += [f"{path.relative_to(ROOT)}: {n}" for n in names
+                              if n.startswith("GEN3_")]
+    assert not offenders, offenders

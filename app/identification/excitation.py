@@ -17,7 +17,11 @@ import numpy as np
 import pinocchio as pin
 
 from controller.model import ArmModel, nominal_arm_model
-from controller.gen3 import GEN3_HOME, GEN3_JOINT_STIFFNESS, N_JOINTS
+from controller.robot import load_robot
+
+#: The identification runs on the Gen3 (``vdc-lab identify``).
+_GEN3 = load_robot("gen3")
+N_JOINTS = _GEN3.n_joints
 
 #: Motor-side PD gains [N m/rad], [N m s/rad]: about 15-25 rad/s on the
 #: links, well damped on the rotors (I_m ~ 0.2-0.3 kg m^2).
@@ -54,7 +58,7 @@ class ExcitationTrajectory:
     ramp: float = RAMP_S
 
     @classmethod
-    def random(cls, duration: float, seed: int, center=GEN3_HOME) -> "ExcitationTrajectory":
+    def random(cls, duration: float, seed: int, center=_GEN3.home) -> "ExcitationTrajectory":
         rng = np.random.default_rng(seed)
         omega = rng.uniform(*EXCITATION_OMEGA_RANGE, (3, 7))
         phase = rng.uniform(0.0, 2.0 * np.pi, (3, 7))
@@ -110,7 +114,7 @@ class JointTracker:
         arm: ArmModel | None = None,
         stiffness: np.ndarray = PD_STIFFNESS,
         damping: np.ndarray = PD_DAMPING,
-        joint_stiffness: np.ndarray = GEN3_JOINT_STIFFNESS,
+        joint_stiffness: np.ndarray = _GEN3.joint_stiffness,
     ) -> None:
         self.arm = arm or nominal_arm_model()
         self._data = self.arm.model.createData()

@@ -33,7 +33,7 @@ from controller.identification import (
     physically_consistent,
 )
 from controller.model import ArmModel, nominal_arm_model
-from controller.gen3 import GEN3_HOME, N_JOINTS
+from controller.robot import load_robot
 from controller.observer import SIGN_SHAPES, JointFriction, smoothed_sign
 from controller.validation import finite_number
 
@@ -218,10 +218,11 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
                 pin.computeGeneralizedGravity(nominal.model, d_nom, q).copy(),
                 plant.gravity_torque())
 
-    g_id0, g_nom0, truth0 = gravities(GEN3_HOME) if zeroed else (0.0, 0.0, 0.0)
+    home = load_robot("gen3").home  # the identification runs on the Gen3
+    g_id0, g_nom0, truth0 = gravities(home) if zeroed else (0.0, 0.0, 0.0)
     err_id, err_nom = [], []
     for _ in range(n):
-        g_id, g_nom, truth = gravities(GEN3_HOME + rng.uniform(-0.6, 0.6, N_JOINTS))
+        g_id, g_nom, truth = gravities(home + rng.uniform(-0.6, 0.6, len(home)))
         err_id.append((g_id - g_id0) - (truth - truth0))
         err_nom.append((g_nom - g_nom0) - (truth - truth0))
     rms = lambda e: np.sqrt(np.mean(np.square(e), axis=0)).tolist()  # noqa: E731
