@@ -339,7 +339,7 @@ class Simulation:
         from app.tare import TareAverage, apply_tare, refuse_tare
 
         refuse_tare(self, kind)
-        average = TareAverage(kind, seconds)
+        average = TareAverage(kind, seconds, n_joints=self.arm.nv)
         while not average.done:
             reason = average.add(self, self.step())
             if reason is not None:

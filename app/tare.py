@@ -69,13 +69,14 @@ class TareAverage:
     aborted) or None; ``done`` once the window is full.
     """
 
-    def __init__(self, kind: str, seconds: float = DEFAULT_TARE_S, dt: float = 1e-3) -> None:
+    def __init__(self, kind: str, seconds: float = DEFAULT_TARE_S, dt: float = 1e-3,
+                 n_joints: int = 7) -> None:
         self.kind = choice(kind, "tare kind", TARE_KINDS)
         self.seconds = finite_number(seconds, "tare window [s]", 0.0, 5.0, low_open=True)
         self.ticks = max(1, int(round(self.seconds / dt)))
         self.count = 0
-        self._sum = np.zeros(6 if kind == "ft" else 7)
-        self._q = np.zeros(7)
+        self._sum = np.zeros(6 if kind == "ft" else n_joints)
+        self._q = np.zeros(n_joints)
 
     @property
     def done(self) -> bool:

@@ -58,7 +58,8 @@ class Plots:
         self._plot("contact", "Contact force z",
                    [{"label": "f_c z", "stroke": "rgb(200,40,40)", "width": 1.5}], "[N]")
         self._plot("kf", "Adaptation: k_f_hat / k_f (paper)", [
-            {"label": f"j{i + 1}", "stroke": PALETTE[i], "width": 1.2} for i in range(7)
+            {"label": f"j{i + 1}", "stroke": PALETTE[i], "width": 1.2}
+            for i in range(len(self.kf_nominal))
         ], "[-]")
         self._plot("power", "Virtual power flows at the cutting points", self._power_series(), "[W]")
 

@@ -249,7 +249,7 @@ class ControlLoop:
         (``RefusedCommand``, with the reason) here while the arm moves, is
         pushed, paused or held, and by the control thread if that starts before
         or during the window (a warning then says so)."""
-        average = TareAverage(kind, seconds)
+        average = TareAverage(kind, seconds, n_joints=self.sim.arm.nv)
         if self._paused:
             raise RefusedCommand("not zeroed: the loop is paused; resume it first")
         if self._hold.reason is not None:

@@ -29,6 +29,7 @@ from app.experiments import report, report_sections, rendering_match
 import vdc_compare_tables as compare
 import vdc_estimate_tables as estimates
 import vdc_push_tables as push
+import vdc_robot_tables as robots
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
 
@@ -181,6 +182,14 @@ TABLES: dict[str, Table] = {
                        "--mdk 20,300,1500 --force-source S --settle T --json "
                        "static/report/push/step_S_T.json (S T = observer 0.3, observer 10, truth 0.3)",
                        push.push_step),
+    "robots": Table(tuple(f"assets/robots/{r}.json" for r in ("gen3", "fr3", "ur5")),
+                    "hand (data, every number with its source: assets/robots/NAME.json)",
+                    robots.descriptions),
+    **{f"robot-sources-{r}": Table((f"assets/robots/{r}.json",),
+                                   "hand (data: assets/robots/NAME.json)", robots.sources)
+       for r in ("gen3", "fr3", "ur5")},
+    "robots-push": Table((f"{REPORT}/arms/arms_study.json",),
+                         "uv run vdc-lab study arms --out static/report/arms", robots.push),
     **{name: Table(("static/report/compare/comparison.json",),
                    "uv run vdc-lab compare --out static/report/compare --grid quick", render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
