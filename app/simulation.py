@@ -125,8 +125,9 @@ class SimulationConfig:
             default, ``"fr3"``, ``"ur5"``). Only the Gen3 has a measured
             envelope and an identified observer model: another arm gets the
             hand-set admittance limits and the nominal observer model
-            (``app.observer_model.nominal_observer_model``) unless
-            ``observer_model_path`` names one.
+            (``app.observer_model.nominal_observer_model``). ``plant=None`` takes the
+            robot's plant; a plant given (or kept by ``dataclasses.replace``)
+            is used as it is, so change the robot with ``plant=None``.
 
     Precedence: a rendering's settings are defaults. A setting the
     configuration gives explicitly wins over the rendering's, one it leaves
@@ -162,6 +163,10 @@ class SimulationConfig:
         if not isinstance(self.plant, PlantParameters):
             raise InvalidParameter(
                 f"plant must be PlantParameters, got {type(self.plant).__name__}")
+        if self.robot != DEFAULT_ROBOT and self.observer_model_path is not None:
+            raise InvalidParameter(f"observer_model_path: observer model files are identified on "
+                                   f"the {DEFAULT_ROBOT} (vdc-lab identify); the {self.robot} runs "
+                                   "the nominal observer model (leave it None)")
         if self.plant.n_joints != robot.n_joints:
             raise InvalidParameter(f"plant parameters for {self.plant.n_joints} joints on the "
                                    f"{robot.n_joints}-joint {robot.name}: use "
@@ -224,7 +229,7 @@ class Simulation:
         self.robot = robot = load_robot(config.robot)
         self.arm = nominal_arm_model(robot)
         self.plant = Gen3Plant(config.plant, q0=np.asarray(config.q0), robot=robot)
-        if observer_model is None and robot.name != DEFAULT_ROBOT and config.observer_model_path is None:
+        if observer_model is None and robot.name != DEFAULT_ROBOT:
             # No identified model shipped for this arm: the nominal one.
             observer_model = nominal_observer_model(robot)
         obs_arm, friction = observer_model or load_observer_model(

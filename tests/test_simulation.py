@@ -4,7 +4,7 @@ import pytest
 from app.plant import load_default_plant_parameters
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance, table1_admittance
-from controller.errors import VdcError
+from controller.errors import InvalidParameter, VdcError
 
 
 @pytest.fixture(scope="module")
@@ -182,3 +182,18 @@ def test_run_refuses_bad_durations_and_wrenches_before_advancing(sim, seconds, w
     with pytest.raises(VdcError):
         sim.run(seconds, wrench)
     assert sim.meas.t == t
+
+
+def test_a_config_for_another_arm_takes_its_plant_and_home_and_refuses_another_arms_plant():
+    from app.plant import load_default_plant_parameters
+    from controller.robot import load_robot
+
+    config = SimulationConfig(robot="ur5")
+    assert config.plant.n_joints == 6
+    np.testing.assert_allclose(config.q0, load_robot("ur5").home)
+    with pytest.raises(InvalidParameter, match=r"for 7 joints on the 6-joint ur5.*for_robot\('ur5'\)"):
+        SimulationConfig(robot="ur5", plant=load_default_plant_parameters())
+    with pytest.raises(InvalidParameter, match="robot must be one of 'gen3', 'fr3', 'ur5'"):
+        SimulationConfig(robot="kuka")
+    with pytest.raises(InvalidParameter, match="identified on the gen3"):
+        SimulationConfig(robot="fr3", observer_model_path="assets/observer_model.json")
