@@ -37,8 +37,7 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
         raise InvalidParameter(f"{out} exists; choose another name or pass overwrite")
     kinematics = ArmKinematics()
     rows = np.arange(0, len(run), every)
-    columns = {f: np.asarray(v, float).reshape(len(run), -1)[rows] for f, v in run.fields.items()
-               if f != "robot"}
+    columns = {f: np.asarray(v, float).reshape(len(run), -1)[rows] for f, v in run.fields.items()}
     poses = np.zeros((len(rows), len(FRAMES), 4, 4))
     for k, qk in enumerate(columns["q"]):
         links, tool = kinematics.poses(qk)

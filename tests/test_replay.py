@@ -85,3 +85,20 @@ def test_the_replay_command_refuses_a_file_that_is_no_log(tmp_path, capsys):
     np.savez(bad, t=np.arange(3.0), q=np.zeros((3, 6)))
     assert main(["replay", str(bad), "--port", "0"]) == 2
     assert "q must be finite with shape (3, 7)" in capsys.readouterr().err
+
+
+def test_a_log_names_its_robot_and_one_that_names_none_is_the_gen3s(tmp_path):
+    import numpy as np
+
+    from app.runtime.recording import load_log
+
+    t = np.arange(3) * 1e-3
+    path = tmp_path / "ur5.npz"
+    np.savez(path, robot="ur5", t=t, q=np.zeros((3, 6)))
+    run = load_log(str(path))
+    assert run.robot == "ur5" and "robot" not in run.fields
+    np.savez(path, t=t, q=np.zeros((3, 7)))
+    assert load_log(str(path)).robot == "gen3"
+    np.savez(path, robot="ur5", t=t, q=np.zeros((3, 7)))
+    with pytest.raises(Exception, match=r"q must be finite with shape \(3, 6\)"):
+        load_log(str(path))

@@ -91,11 +91,8 @@ class RunLog:
 
     name: str
     fields: Mapping[str, np.ndarray]
-
-    @property
-    def robot(self) -> str:
-        """The arm the log was made on (``controller.robot.ROBOTS``; "gen3" if it says none)."""
-        return str(self.fields.get("robot", "gen3"))
+    #: The arm the log was made on (``controller.robot.ROBOTS``; "gen3" if the file names none).
+    robot: str = "gen3"
 
     @property
     def t(self) -> np.ndarray:
@@ -243,12 +240,11 @@ def load_log(source: str | os.PathLike | bytes, name: str | None = None) -> RunL
     if q.shape != (n, n_joints) or not np.all(np.isfinite(q)):
         raise InvalidParameter(f"log {label}: q must be finite with shape ({n}, {n_joints}), "
                                f"got {q.shape}")
-    fields["robot"] = robot
     for key, value in fields.items():
-        if key not in ("obstacle_height", "robot") and (value.ndim == 0 or len(value) != n):
+        if key != "obstacle_height" and (value.ndim == 0 or len(value) != n):
             raise InvalidParameter(f"log {label}: field {key!r} has shape {value.shape}; "
                                    f"every field needs {n} rows, one per tick")
-    return RunLog(name=label, fields=fields)
+    return RunLog(name=label, fields=fields, robot=str(robot))
 
 
 __all__ = ["ArmKinematics", "REQUIRED_FIELDS", "ReplayFrame", "RunLog", "WRENCH_FIELDS", "load_log"]

@@ -183,10 +183,12 @@ TABLES: dict[str, Table] = {
                        "static/report/push/step_S_T.json (S T = observer 0.3, observer 10, truth 0.3)",
                        push.push_step),
     "robots": Table(tuple(f"assets/robots/{r}.json" for r in ("gen3", "fr3", "ur5")),
-                    "hand (data, every number with its source: assets/robots/NAME.json)",
+                    "uv run vdc-lab info --robot NAME (which prints what the plant reads from "
+                    "these hand-written data files, every number with its source)",
                     robots.descriptions),
     **{f"robot-sources-{r}": Table((f"assets/robots/{r}.json",),
-                                   "hand (data: assets/robots/NAME.json)", robots.sources)
+                                   f"uv run vdc-lab info --robot {r} (which prints what the plant reads "
+                                   "from this hand-written data file)", robots.sources)
        for r in ("gen3", "fr3", "ur5")},
     "robots-push": Table((f"{REPORT}/arms/arms_study.json",),
                          "uv run vdc-lab study arms --out static/report/arms", robots.push),
