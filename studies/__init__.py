@@ -86,8 +86,9 @@ KINDS = {
                            _rendering),
     "statics": StudyKind("the constant push over robots and friction (seed default: robot 1 "
                          "for friction)", _statics),
-    "controllers": StudyKind("the baselines' tuning grid and their statics with and without "
-                             "static friction (docs/controllers.md)", _controllers),
+    "controllers": StudyKind("the baselines' tuning grid, their statics with and without "
+                             "static friction, and what is left without it "
+                             "(docs/controllers.md)", _controllers),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
                        "presets (seed default: the sweep's seeds 0 and 1)", _watch),
 }

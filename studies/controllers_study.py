@@ -13,6 +13,8 @@
   law, on the default plant and on it without static friction (Coulomb,
   Stribeck and load terms of links and motors): what holds the impedance
   laws short of f / K_d.
+* ``residual``: what is left without static friction, one cause at a time
+  (``studies.impedance_statics``).
 """
 
 from __future__ import annotations
@@ -144,8 +146,15 @@ def statics() -> dict:
             "runs": _run_cells(statics_cell, cells)}
 
 
+def _residual() -> dict:
+    from .impedance_statics import residual
+
+    return residual()
+
+
 #: The studies by name (``--only``).
-STUDIES = {"tuning": lambda seed: tuning(), "statics": lambda seed: statics()}
+STUDIES = {"tuning": lambda seed: tuning(), "statics": lambda seed: statics(),
+           "residual": lambda seed: _residual()}
 
 
 def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict:

@@ -1,6 +1,10 @@
 """The paper's claim, measured: ``vdc`` against ``vdc_rigid`` on every protocol, in words
 generated from the comparison's numbers (never written by hand).
 
+The tick's cost is in the table but not in the claim: the claim is about
+the rendered admittance, and the cost is measured inside a Ray worker on a
+machine that other runs share (its spread is the load's, not the law's).
+
 A difference counts when the two means differ by more than ``RELATIVE``
 of the larger (and, for a frequency, by at least one line of the multisine)
 and, where both have two or more seeds, their [5 %, 95 %] ranges do not
@@ -16,6 +20,8 @@ from ._table import ROWS, _f
 FLEXIBLE, RIGID = "vdc", "vdc_rigid"
 #: Smallest relative difference that counts [-].
 RELATIVE = 0.10
+#: Protocols of the table that are not part of the claim (module docstring).
+NOT_THE_CLAIM = ("bench",)
 
 
 def decide(a: dict, b: dict, better: str, floor: float = 0.0) -> str:
@@ -42,6 +48,8 @@ def _row_findings(doc: dict) -> list[tuple[str, str, str]]:
     out = []
     prot = doc["protocols"]
     for label, protocol, key, scale, digits, better in ROWS:
+        if protocol in NOT_THE_CLAIM:
+            continue
         fa, fb = (prot[protocol].get(c, {}).get("spread", {}).get(key) for c in (FLEXIBLE, RIGID))
         if fa is None or fb is None:
             continue
@@ -102,8 +110,10 @@ def claim_lines(doc: dict) -> list[str]:
               "is the same VDC with the link side's required torque sent to the motors (eqs. 38-41 "
               "left out). A difference counts when it exceeds "
               f"{100 * RELATIVE:g} % (a frequency also by one multisine line, {1 / PERIOD:g} Hz) and, "
-              "with two or more seeds each, the [5 %, 95 %] ranges do not overlap. Every sentence "
-              "here is generated from the comparison's JSON.", ""]
+              "with two or more seeds each, the [5 %, 95 %] ranges do not overlap. The tick's cost "
+              "is left out: it is not the rendering, and inside a Ray worker on a shared machine "
+              "its spread is the load's. Every sentence here is generated from the comparison's "
+              "JSON.", ""]
     for verdict, title in (("a", "Considering joint flexibility pays on"),
                            ("b", "It does not pay (`vdc_rigid` does better) on"),
                            ("same", "It makes no measurable difference on")):

@@ -224,6 +224,48 @@ def controllers_statics(study: dict) -> list[str]:
                     "Coulomb, Stribeck or load-dependent friction on links and motors."]
 
 
+#: The residual study's ladder steps, as the table names them.
+_RESIDUAL_STEPS = {"default": "default",
+                   "no_static_friction": "no static friction",
+                   "settled": "no static friction, settled",
+                   "nominal_robot": "no static friction, settled, nominal robot",
+                   "ideal_sensors": "no static friction, settled, nominal robot, ideal sensors"}
+
+
+def _pct(values: list[float]) -> str:
+    return " / ".join(f"{100 * v:+.1f}" for v in values) + " %"
+
+
+def controllers_residual(study: dict) -> list[str]:
+    """`vdc-lab study controllers --only residual`: the impedance laws' push, one cause off at a time."""
+    st = study["residual"]
+    lines = ["| law | plant | rest at / push settled [s] | `B_th / B` | x / y / z vs f/K_d | "
+             "tool drift in the mean window, "
+             "largest [mm] | motor torque above "
+             f"{st['high_band_hz']:g} Hz, RMS [N m] | ticks at a torque limit | own spring / "
+             "joint springs in series (J k^-1 J^T f) |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in st["runs"]:
+        ratio = r["inertia_ratio"]
+        ratio = ("-" if r["law"] != "torque_feedback_impedance"
+                 else f"{st['default_inertia_ratio'] if ratio is None else ratio:g}")
+        split = (f"{_pct(r['own_spring_error'])}; {_pct(r['series_springs'])} "
+                 f"({_pct(r['series_springs_model'])})" if "own_spring_error" in r else "-")
+        drift = max(abs(d) for d in r["window_drift_mm"])
+        lines.append(f"| {r['law']} | {_RESIDUAL_STEPS[r['step']]} | "
+                     f"{r['hold_s']:g} / {r['settle_s']:g} | {ratio} | "
+                     f"{_pct(r['statics_error'])} | {drift:.2f} | "
+                     f"{r['high_band_torque_rms_nm']:.1f} | {100 * r['saturated_fraction']:.1f} % | "
+                     f"{split} |")
+    push = ", ".join(f"{f:g}" for f in st["push_n"])
+    return lines + ["", f"The push of `tests/test_controllers.py` ({push} N, K_d {st['K_d']:g} N/m, "
+                    f"M_d 2 kg, D_d 100 N s/m, truth-fed), from the rest position at the time given "
+                    f"(the push starts then), averaged over {st['mean_s']:g} s after the settle; "
+                    "each plant takes one more cause away (settled: a longer rest and settle). "
+                    "Own spring: "
+                    "the displacement of x(q_bar), the point the torque-feedback law springs; "
+                    "joint springs: x(q) - x(q_bar), against J k^-1 J^T f with the plant's k."]
+
+
 def watch_unstable(study: dict) -> list[str]:
     """`vdc-lab study watch`: the watch on every node the envelope refuses, by verdict and surface."""
     runs = study["unstable"]["runs"]

@@ -158,6 +158,9 @@ TABLES: dict[str, Table] = {
     "controllers-statics": Table((f"{REPORT}/controllers/controllers_study.json",),
                                  "uv run vdc-lab study controllers --out static/report/controllers",
                                  study.controllers_statics),
+    "controllers-residual": Table((f"{REPORT}/controllers/controllers_study.json",),
+                                  "uv run vdc-lab study controllers --out static/report/controllers "
+                                  "--only residual", study.controllers_residual),
     "rendering-match": Table((f"{REPORT}/frf/summary.json", f"{REPORT}/frf_compensated/summary.json"),
                              "uv run vdc-lab experiment frf --rendering paper --out static/report/frf "
                              "(and --rendering compensated --out static/report/frf_compensated)",
