@@ -32,6 +32,7 @@ from controller.operational_space_impedance import DAMPING_VELOCITIES, Operation
 from controller.position_admittance import JointLoopSettings, PositionAdmittance
 from controller.torque_feedback import JointTorqueFeedback, TorqueFeedbackSettings
 
+from .impedance_statics import STATICS_PUSH, STATICS_SET, ladder_plant, residual
 from .study_runner import run_named_studies
 
 log = logging.getLogger(__name__)
@@ -41,9 +42,6 @@ RINGING_LIMIT_NM = 0.5
 INERTIA_RATIOS = (1.0, 0.5, 0.3, 0.2, 0.1)
 DAMPINGS = (50.0, 100.0, 200.0, 400.0)
 INTEGRAL_CORNERS = (0.0, 2.5, 5.0, 10.0)  # k_i / k_p [1/s]
-#: The push of tests/test_controllers.py.
-STATICS_SET = AdmittanceParameters(M_d=[2.0] * 3, D_d=[100.0] * 3, K_d=[200.0] * 3)
-STATICS_PUSH = np.array([8.0, -8.0, 8.0, 0.0, 0.0, 0.0])
 
 
 def _configure(sim: Simulation, law: str, value: float) -> None:
@@ -91,13 +89,7 @@ def tuning_cell(law: str, value: float, d_d: float) -> dict:
 
 def statics_cell(law: str, static_friction: bool) -> dict:
     """The push of tests/test_controllers.py by ``law``, truth-fed."""
-    from app.plant import load_default_plant_parameters
-
-    p = load_default_plant_parameters()
-    if not static_friction:
-        z = np.zeros(7)
-        p = p.replace(friction=p.friction.replace(link_coulomb=z, motor_coulomb=z, motor_stribeck=z,
-                                                  link_load_friction=0.0, motor_load_friction=0.0))
+    p = ladder_plant(static_friction, model_error=True, realistic_sensors=True)
     sim = Simulation(SimulationConfig(plant=p, controller=law, admittance=STATICS_SET,
                                       force_source="truth"))
     sim.run(1.0)
@@ -146,15 +138,9 @@ def statics() -> dict:
             "runs": _run_cells(statics_cell, cells)}
 
 
-def _residual() -> dict:
-    from .impedance_statics import residual
-
-    return residual()
-
-
 #: The studies by name (``--only``).
 STUDIES = {"tuning": lambda seed: tuning(), "statics": lambda seed: statics(),
-           "residual": lambda seed: _residual()}
+           "residual": lambda seed: residual()}
 
 
 def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict:

@@ -34,9 +34,12 @@ from scipy import signal
 
 from app.plant import load_default_plant_parameters
 from app.simulation import Simulation, SimulationConfig
+from controller.admittance import AdmittanceParameters
 from controller.torque_feedback import JointTorqueFeedback, TorqueFeedbackSettings
 
-from .controllers_study import STATICS_PUSH, STATICS_SET
+#: The push of tests/test_controllers.py (``controllers_study.statics`` too).
+STATICS_SET = AdmittanceParameters(M_d=[2.0] * 3, D_d=[100.0] * 3, K_d=[200.0] * 3)
+STATICS_PUSH = np.array([8.0, -8.0, 8.0, 0.0, 0.0, 0.0])
 
 #: The ladder's steps: (name, static friction, model error, realistic sensors,
 #: hold before the rest [s], settle of the push before its mean [s]).
@@ -122,4 +125,5 @@ def residual() -> dict:
             "high_band_hz": HIGH_BAND_HZ, "mean_s": MEAN_S, "runs": runs}
 
 
-__all__ = ["LADDER", "LAWS", "RATIOS", "ladder_plant", "residual", "residual_cell"]
+__all__ = ["LADDER", "LAWS", "RATIOS", "STATICS_PUSH", "STATICS_SET", "ladder_plant", "residual",
+           "residual_cell"]
