@@ -92,8 +92,9 @@ KINDS = {
                            _rendering),
     "statics": StudyKind("the constant push over robots and friction (seed default: robot 1 "
                          "for friction)", _statics),
-    "controllers": StudyKind("the baselines' tuning grid and their statics with and without "
-                             "static friction (docs/controllers.md)", _controllers),
+    "controllers": StudyKind("the baselines' tuning grid, their statics with and without "
+                             "static friction, and what is left without it "
+                             "(docs/controllers.md)", _controllers),
     "arms": StudyKind("the constant push and the hold on every shipped arm (gen3, fr3, ur5; "
                       "docs/robots.md)", _arms),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
