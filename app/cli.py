@@ -308,7 +308,11 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
                    "default: the paper's VDC; the Controller menu switches it live)")
     p.add_argument("--foxglove", nargs="?", type=_port, const=8765, default=None, metavar="PORT",
                    help="also stream the loop live to Foxglove (foxglove-sdk's WebSocket server "
-                   "on --host, PORT default 8765, 0 = any free port; docs/dashboard.md)")
+                   "on --host, PORT default 8765, 0 = any free port; docs/dashboard.md); "
+                   "loopback only unless --foxglove-public")
+    p.add_argument("--foxglove-public", action="store_true",
+                   help="allow --foxglove on a --host other than loopback: foxglove-sdk's server "
+                   "has no token, so anyone on the network can then watch the loop")
     _add_access_args(p)
     _add_realtime_arg(p)
 
@@ -347,9 +351,13 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "serve":
         from app.dashboard import serve
 
+        if args.foxglove_public and args.foxglove is None:
+            parser.error("--foxglove-public applies with --foxglove only")
+
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
               rendering=args.rendering, force_source=args.force_source, token=args.token,
-              recordings=args.recordings, foxglove_port=args.foxglove, controller=args.controller)
+              recordings=args.recordings, foxglove_port=args.foxglove, controller=args.controller,
+              foxglove_public=args.foxglove_public)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment

@@ -16,6 +16,15 @@ subscribes to one of its topics, a snapshot's messages in a gap between two
 ticks (``ControlLoop.wait_between_ticks``, waited for at most ``WAIT_S``). The topics and schemas are those
 of the MCAP export of the loop's record (``RECORD_FIELDS``); the messages
 carry the snapshot's time as log time and stamp.
+
+Access: foxglove-sdk's WebSocket server (``foxglove.start_server``) takes a
+bind host and, optionally, a TLS certificate, but no token, password or
+per-client check, and the Foxglove WebSocket protocol has no authentication
+step; the dashboard's token (``app.dashboard.access``) cannot protect it. So
+the stream binds to a loopback address only, unless its owner opts in with
+``public=True`` (``vdc-lab --foxglove-public``): then anyone who can reach the
+host can watch the loop (watch only: the server offers no publishing,
+parameters or services).
 """
 
 from __future__ import annotations
@@ -95,6 +104,18 @@ def check_port(port) -> int:
     return int(port)
 
 
+def check_stream_host(host: str, public: bool = False) -> None:
+    """Refuse a host other than loopback unless ``public`` (module docstring, "Access")."""
+    from app.dashboard.access import is_loopback_host
+
+    if not is_loopback_host(str(host)) and public is not True:
+        raise RefusedCommand(
+            f"refusing to stream to Foxglove on {host or 'all interfaces'}: foxglove-sdk's "
+            "WebSocket server has no token or authentication, so anyone on the network could "
+            "watch the loop. Serve on loopback (--host 127.0.0.1; from another machine: "
+            "ssh -L 8765:127.0.0.1:8765 HOST), or pass --foxglove-public to stream there anyway")
+
+
 def snapshot_row(snap) -> dict[str, np.ndarray]:
     """The record fields of one snapshot (``SNAPSHOT_FIELDS`` and the law), for ``TickChannels``."""
     row = {field: getattr(snap, attr) for field, attr in SNAPSHOT_FIELDS.items()}
@@ -118,11 +139,17 @@ class FoxgloveStream:
         host: interface to bind (127.0.0.1: this machine only).
         port: TCP port (0: any free one; see :attr:`port`).
         rates: per-topic-group rates (:class:`StreamRates`).
+        public: allow a host other than loopback (the stream has no token;
+            module docstring).
+
+    Raises:
+        RefusedCommand: ``host`` is not loopback and ``public`` is not set.
     """
 
     def __init__(self, loop, host: str = "127.0.0.1", port: int = DEFAULT_PORT, *,
-                 rates: StreamRates | None = None) -> None:
+                 rates: StreamRates | None = None, public: bool = False) -> None:
         check_port(port)
+        check_stream_host(host, public)
         self.rates = rates or StreamRates()
         if not isinstance(self.rates, StreamRates):
             raise InvalidParameter(f"rates must be StreamRates, got {type(self.rates).__name__}")
@@ -265,5 +292,5 @@ class FoxgloveStream:
             self.sent[group] += 1
 
 
-__all__ = ["DEFAULT_PORT", "FoxgloveStream", "check_port", "SNAPSHOT_FIELDS", "StreamRates", "period_ticks",
+__all__ = ["DEFAULT_PORT", "FoxgloveStream", "check_port", "check_stream_host", "SNAPSHOT_FIELDS", "StreamRates", "period_ticks",
            "snapshot_frames", "snapshot_row"]

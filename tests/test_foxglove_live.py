@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 import pytest
+import foxglove
 import websockets
 from mcap.reader import make_reader
 
@@ -259,3 +260,55 @@ def test_a_rate_that_does_not_divide_the_snapshot_rate_is_refused():
         StreamRates(series_hz=200.0)
     with pytest.raises(InvalidParameter, match="Foxglove port"):
         FoxgloveStream(None, port=-1)
+
+
+# ------------------------------------------------- beyond loopback (no token)
+def test_beyond_loopback_the_stream_is_refused_without_the_opt_in():
+    with pytest.raises(RefusedCommand, match="no token or authentication.*--foxglove-public"):
+        FoxgloveStream(None, host="0.0.0.0", port=0)
+    with pytest.raises(RefusedCommand, match="on 192.0.2.7"):
+        FoxgloveStream(None, host="192.0.2.7", port=0)
+
+
+def test_the_command_refuses_foxglove_beyond_loopback_before_starting_anything(monkeypatch,
+                                                                              capsys):
+    def no_start(self):
+        raise AssertionError("the loop started before the refusal")
+
+    monkeypatch.setattr(ControlLoop, "start", no_start)
+    assert main(["--host", "0.0.0.0", "--port", "0", "--foxglove", "0", "--no-realtime"]) == 2
+    err = capsys.readouterr().err
+    assert "refusing to stream to Foxglove on 0.0.0.0" in err and "--foxglove-public" in err
+
+
+def test_with_the_opt_in_the_command_streams_beyond_loopback(monkeypatch, capsys):
+    import re
+
+    from app.dashboard import server
+
+    seen = {}
+
+    def watch_instead_of_waiting(open_seconds=None):
+        out = capsys.readouterr().out
+        url = re.search(r"Foxglove stream: (ws://\S+)", out).group(1)
+        seen.update(asyncio.run(_watch(url, {"/tf"}))[1])
+
+    monkeypatch.setattr(server, "wait_until_interrupted", watch_instead_of_waiting)
+    bound = {}
+    start_server = foxglove.start_server
+
+    def spy(**kwargs):
+        bound["host"] = kwargs["host"]
+        return start_server(**kwargs)
+
+    monkeypatch.setattr(foxglove, "start_server", spy)
+    assert main(["--host", "0.0.0.0", "--port", "0", "--foxglove", "0", "--foxglove-public",
+                 "--no-realtime"]) == 0
+    assert bound["host"] == "0.0.0.0" and len(seen["/tf"]) > 1
+
+
+def test_the_opt_in_without_a_stream_is_refused(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["--foxglove-public", "--no-realtime"])
+    assert exit_.value.code == 2
+    assert "--foxglove-public applies with --foxglove only" in capsys.readouterr().err

@@ -29,7 +29,7 @@ from controller.validation import finite_number
 from app.choices import DASHBOARD_CONTROLLER, DASHBOARD_RENDERING, DEFAULT_FORCE_SOURCE
 
 from ._viser_guard import install_message_guard
-from .access import AccessPolicy, access_policy
+from .access import AccessPolicy, access_policy, is_loopback_host
 from .admittance_panel import AdmittancePanel
 from .controller_panel import ControllerPanel
 from .bench_panel import BenchPanel
@@ -345,7 +345,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
           realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
           force_source: str = DEFAULT_FORCE_SOURCE, token: str | None = None,
           recordings: str | None = None, foxglove_port: int | None = None,
-          controller: str = DASHBOARD_CONTROLLER) -> int:
+          controller: str = DASHBOARD_CONTROLLER, foxglove_public: bool = False) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -365,25 +365,29 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
         foxglove_port: also stream the loop to Foxglove on this port
             (``app.foxglove_live``; None: no stream).
         controller: the control law at start (``app.controllers``; ignored with ``loop``).
+        foxglove_public: allow the Foxglove stream on a host other than
+            loopback (it has no token; ``app.foxglove_live``, "Access").
     """
-    from app.foxglove_live import FoxgloveStream, check_port
+    from app.foxglove_live import FoxgloveStream, check_port, check_stream_host
     from app.runtime.loop import ControlLoop
 
     access = access_policy(host, token=token, recordings=recordings)  # a bad token: before any loop
     if foxglove_port is not None:
         check_port(foxglove_port)
+        check_stream_host(host, foxglove_public)  # before any loop starts
         if foxglove_port == port and port != 0:
             raise InvalidParameter(f"--foxglove {foxglove_port} is the dashboard's --port: "
                                    "give Foxglove another port (default 8765)")
     loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source, controller))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port, access=access)
-    stream = None if foxglove_port is None else FoxgloveStream(loop, host=host, port=foxglove_port)
+    stream = None if foxglove_port is None else FoxgloveStream(loop, host=host, port=foxglove_port,
+                                                                 public=foxglove_public)
     try:
         if stream is not None:
-            if is_public_host(host):
-                log.warning("Foxglove stream bound to %s (all interfaces): anyone on the network "
-                            "can watch the loop; the stream has no token", host or "''")
+            if not is_loopback_host(host):
+                log.warning("Foxglove stream bound to %s (--foxglove-public): anyone on the "
+                            "network can watch the loop; the stream has no token", host or "''")
             stream.start()
             url = "ws" + url_for(host, stream.port)[len("http"):]
             print(f"vdc-lab Foxglove stream: {url} (Foxglove: Open connection, "
