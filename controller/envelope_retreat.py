@@ -13,7 +13,12 @@ node keeps its values.
 grid by linear interpolation, so one step of D_d (a factor 2) weighs as much
 as one of M_d/D_d; a point outside the swept range is clipped to its edge.
 A node sits on the grid exactly, so the envelope accepts it (its cell is
-the node alone, ``controller.envelope``). Pure: no state.
+the node alone, ``controller.envelope``). With ``margin`` n > 0 only nodes
+whose every grid neighbour up to n steps along any one coordinate was
+stable too count (the stable set eroded by n steps; beyond the grid's edge
+counts as stable): a node on the envelope's border was judged on the
+sweep's small excitation, and may keep an oscillation already under way.
+Pure: no state.
 """
 
 from __future__ import annotations
@@ -25,10 +30,17 @@ from .envelope import AXES, AdmittanceEnvelope
 from .errors import InvalidParameter
 
 
-def _stable_up_to(envelope: AdmittanceEnvelope, axis: str, up_to: float) -> np.ndarray:
+def _stable_up_to(envelope: AdmittanceEnvelope, axis: str, up_to: float,
+                  margin: int = 0) -> np.ndarray:
     env = envelope.axes[axis]
     use = env.stiffness <= up_to
-    return np.all(env.verdict[use] == "stable", axis=0)
+    ok = np.all(env.verdict[use] == "stable", axis=0)
+    if margin > 0:
+        from scipy import ndimage
+
+        cross = ndimage.generate_binary_structure(ok.ndim, 1)
+        ok = ndimage.binary_erosion(ok, cross, iterations=margin, border_value=1)
+    return ok
 
 
 def _fractional_index(grid: np.ndarray, x: float) -> float:
@@ -36,9 +48,10 @@ def _fractional_index(grid: np.ndarray, x: float) -> float:
 
 
 def nearest_admissible(envelope: AdmittanceEnvelope, params: AdmittanceParameters,
-                       up_to: float | None = None) -> AdmittanceParameters | None:
+                       up_to: float | None = None, margin: int = 0) -> AdmittanceParameters | None:
     """``params`` moved to the nearest node stable up to ``up_to`` [N/m] on
-    every judged axis (module docstring); None when an axis has no such node.
+    every judged axis, ``margin`` grid steps inside the stable set (module
+    docstring); None when an axis has no such node.
 
     ``up_to`` None: the envelope's design stiffness.
     """
@@ -47,10 +60,12 @@ def nearest_admissible(envelope: AdmittanceEnvelope, params: AdmittanceParameter
     if not isinstance(params, AdmittanceParameters):
         raise InvalidParameter(f"expected AdmittanceParameters, got {type(params).__name__}")
     up_to = envelope.design_stiffness if up_to is None else float(up_to)
+    if isinstance(margin, bool) or not isinstance(margin, (int, np.integer)) or margin < 0:
+        raise InvalidParameter(f"margin must be a whole number of grid steps >= 0, got {margin!r}")
     M, D, K = (np.array(v, dtype=float).reshape(3) for v in (params.M_d, params.D_d, params.K_d))
     for axis in envelope.covers:
         env, i = envelope.axes[axis], AXES.index(axis)
-        ok = _stable_up_to(envelope, axis, up_to)
+        ok = _stable_up_to(envelope, axis, up_to, int(margin))
         if not ok.any():
             return None
         grids = (env.D_d, env.Lambda_b, env.Lambda_a)

@@ -15,13 +15,18 @@ figure, cheap enough for every tick:
 * the same band energy of the wrench applied to the tool from outside the
   loop (the drag spring's, a scripted push's) [N], averaged over
   ``input_window_s``: what the user drives into the band;
-* the watch *fires* once the velocity's RMS has stayed above
-  ``velocity_threshold`` for ``sustain_s`` without a break while the
-  applied force's stayed below ``input_threshold``: a sustained oscillation
-  the loop makes itself. An impact rings the band for a few tens of
-  milliseconds; a jerky drag (the soak's hand jumps its target every 100 ms,
-  a 10 Hz train of force steps) drives it, and the ringing it leaves lasted up
-  to 0.9 s in a soak before this gate (``docs/dashboard.md``).
+* the watch *fires* once the velocity's RMS has been above
+  ``velocity_threshold``, while the applied force's stayed below
+  ``input_threshold``, for ``sustain_s`` counted by a leaky integrator: a
+  tick above adds one tick, a tick below (or driven) takes ``leak`` ticks
+  away, down to zero. An intermittent limit cycle, whose bursts are broken by
+  short dips below the threshold, so accumulates; a ring-down does not: and
+  it fires only while the RMS is at least ``ringdown_share`` of its peak
+  since the count last started from zero, so a decaying ringing (an impact,
+  a contact's chatter, the release of a push) that spends its sustain above
+  the threshold while falling is not taken for an oscillation the loop
+  makes itself. The reasons for each figure are measurements, on
+  ``docs/dashboard.md`` ("Stability watch").
 
 Per tick this is one compiled call on preallocated arrays and two float
 comparisons: no allocation, O(1) in the window length (the window is
@@ -62,7 +67,12 @@ class OscillationWatchParameters:
         velocity_threshold: band RMS of the tool velocity above which the
             band counts as oscillating [m/s], > 0 (the sweep's limit-cycle
             threshold by default).
-        sustain_s: how long the RMS must stay above the threshold to fire [s], >= dt.
+        sustain_s: how long (leakily counted) the RMS must be above the
+            threshold to fire [s], >= dt.
+        leak: ticks taken off the count per tick below the threshold [-], >= 0
+            (0: gaps are forgiven; large: the sustain must be unbroken).
+        ringdown_share: the RMS must be at least this share of its peak
+            since the count started to fire [-], in [0, 1] (0: off).
         input_window_s: time constant of the applied force's energy average [s], > 0.
         input_threshold: band RMS of the applied force above which the band
             counts as driven, not self-excited [N], > 0.
@@ -73,7 +83,9 @@ class OscillationWatchParameters:
     order: int = 4
     window_s: float = 0.05
     velocity_threshold: float = LIMIT_CYCLE_VELOCITY
-    sustain_s: float = 0.5
+    sustain_s: float = 0.4
+    leak: float = 2.0
+    ringdown_share: float = 0.5
     input_window_s: float = 0.25
     input_threshold: float = 1.0
     dt: float = 1e-3
@@ -97,6 +109,8 @@ class OscillationWatchParameters:
         put(self, "velocity_threshold", finite_number(
             self.velocity_threshold, "velocity_threshold [m/s]", 0.0, 10.0, low_open=True))
         put(self, "sustain_s", finite_number(self.sustain_s, "sustain_s [s]", self.dt, 10.0))
+        put(self, "leak", finite_number(self.leak, "leak [-]", 0.0, 1e3))
+        put(self, "ringdown_share", finite_number(self.ringdown_share, "ringdown_share [-]", 0.0, 1.0))
         put(self, "input_window_s", finite_number(self.input_window_s, "input_window_s [s]", 0.0,
                                                   10.0, low_open=True))
         put(self, "input_threshold", finite_number(self.input_threshold, "input_threshold [N]",
@@ -145,6 +159,8 @@ class OscillationWatch:
         self._input_threshold = p.input_threshold
         self._threshold = p.velocity_threshold
         self._sustain = int(round(p.sustain_s / p.dt))
+        self._leak = p.leak
+        self._share = p.ringdown_share
         self.reset()
 
     def reset(self) -> None:
@@ -154,7 +170,8 @@ class OscillationWatch:
         self._zf[:] = 0.0
         self._energy_f[0] = 0.0
         self.input_rms = 0.0
-        self._above = 0
+        self._above = 0.0
+        self._episode_peak = 0.0
         self._ticks = 0
         self.rms = 0.0
         self.peak_ratio = 0.0
@@ -163,7 +180,8 @@ class OscillationWatch:
 
     def rearm(self) -> None:
         """Keep the filters, count the sustain from zero and fire again."""
-        self._above = 0
+        self._above = 0.0
+        self._episode_peak = 0.0
         self.fired = False
         self.fired_at = None
 
@@ -184,10 +202,15 @@ class OscillationWatch:
         if ratio > self.peak_ratio:
             self.peak_ratio = ratio
         if ratio > 1.0 and driven < self._input_threshold:
-            self._above += 1
+            self._above += 1.0
+            if ratio > self._episode_peak:
+                self._episode_peak = ratio
         else:
-            self._above = 0
-        if self._above >= self._sustain and not self.fired:
+            self._above = max(0.0, self._above - self._leak)
+            if self._above == 0.0:
+                self._episode_peak = 0.0
+        if (self._above >= self._sustain and ratio >= self._share * self._episode_peak
+                and not self.fired):
             self.fired = True
             self.fired_at = self._ticks
             return True

@@ -9,7 +9,10 @@ watch fires, when the loop's fault monitor would first have faulted, and the
 sweep classifier's verdict for that seed (the envelope keeps the worst over
 the seeds, so a node can be unstable for one seed only). The dashboard's
 presets are run the same way in free space and against the design-stiffness
-surface: the watch must stay silent there.
+surface: the watch must stay silent there. Alternative settings of the watch
+ride along on every run (``ALTERNATIVES``: the setting before, and each of
+the final setting's figures moved one way or the other), so that each
+figure's reason on ``docs/dashboard.md`` is a measurement.
 """
 
 from __future__ import annotations
@@ -22,8 +25,22 @@ import numpy as np
 from app.envelope_assets import measured_envelope
 from app.sweep.scenario import RunSpec
 from app.sweep.watched_run import watched_run
+from controller.oscillation import OscillationWatchParameters
 
 FILENAME = "watch_study.json"
+_FINAL = OscillationWatchParameters()
+#: Other settings of the watch recorded on the same runs, by name.
+ALTERNATIVES = {
+    "unbroken 0.5 s (before)": OscillationWatchParameters(sustain_s=0.5, leak=1e3, ringdown_share=0.0),
+    "unbroken 0.4 s": OscillationWatchParameters(leak=1e3),
+    "no ring-down test": OscillationWatchParameters(ringdown_share=0.0),
+    "sustain 0.3 s": OscillationWatchParameters(sustain_s=0.3),
+    "sustain 0.5 s": OscillationWatchParameters(sustain_s=0.5),
+    "leak 1": OscillationWatchParameters(leak=1.0),
+    "leak 3": OscillationWatchParameters(leak=3.0),
+    "ring-down share 0.4": OscillationWatchParameters(ringdown_share=0.4),
+    "ring-down share 0.6": OscillationWatchParameters(ringdown_share=0.6),
+}
 STUDIES = {"unstable": "every refused envelope node, each seed", "presets": "the presets"}
 
 
@@ -46,7 +63,8 @@ def unstable_nodes(envelope=None) -> list[tuple[float, float, float, float, str]
 
 def _run(spec: RunSpec) -> dict:
     return {"D_d": spec.D_d, "Lambda_b": spec.Lambda_b, "Lambda_a": spec.Lambda_a,
-            "stiffness": spec.stiffness, "seed": spec.seed, **watched_run(spec).to_dict()}
+            "stiffness": spec.stiffness, "seed": spec.seed,
+            **watched_run(spec, alternatives=ALTERNATIVES).to_dict()}
 
 
 def unstable_study(seeds=(0, 1)) -> dict:
@@ -86,11 +104,10 @@ def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
     os.makedirs(out, exist_ok=True)
     from dataclasses import asdict
 
-    from controller.oscillation import OscillationWatchParameters
-
     header = {"command": "uv run vdc-lab study watch --out static/report/watch",
-              "watch": asdict(OscillationWatchParameters())}
+              "watch": asdict(_FINAL),
+              "alternatives": {name: asdict(p) for name, p in ALTERNATIVES.items()}}
     return run_named_studies(out, only, tuple(STUDIES), lambda name: run[name](), FILENAME, header)
 
 
-__all__ = ["STUDIES", "presets_study", "run_study", "unstable_nodes", "unstable_study"]
+__all__ = ["ALTERNATIVES", "STUDIES", "presets_study", "run_study", "unstable_nodes", "unstable_study"]

@@ -324,11 +324,11 @@ def test_a_normal_10s_run_with_drags_and_contacts_raises_no_fault(loop):
             loop.run_ticks(10)
             snap = loop.snapshot()
             assert snap.fault is None, snap.fault
-            # The stability watch still warns on the section 5.3 path's contact
-            # chatter (docs/dashboard.md, "Stability watch"); nothing else may warn.
-            added = [w for w in snap.warnings if w not in warnings
-                     and not (w.startswith("stability watch") and "warning only" in w)]
+            # Nothing may warn: the stability watch neither (the section 5.3 path's
+            # contact chatter rings down; docs/dashboard.md, "Stability watch").
+            added = [w for w in snap.warnings if w not in warnings]
             assert added == [], snap.warnings
+            assert snap.stability.firings == 0, snap.stability.last
             contact_ticks += 10 * snap.in_contact
 
     # Section 5.3: the trajectory pressing on the obstacle.

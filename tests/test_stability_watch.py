@@ -16,19 +16,22 @@ import pytest
 from app.dashboard.presets import load_presets
 from app.envelope_assets import measured_envelope
 from app.runtime import ControlLoop, LoopConfig
-from app.simulation import SimulationConfig, section53_admittance
+from app.simulation import Simulation, SimulationConfig, section53_admittance
 from app.sweep.scenario import SWEEP_GAINS_LIMITS, RunSpec
 from app.sweep.watched_run import watched_run
+from controller.envelope_retreat import nearest_admissible, retreat_description
 from controller.gains import VdcGains
+from controller.oscillation import LIMIT_CYCLE_VELOCITY, OscillationWatch
 from studies.watch_study import unstable_nodes
 
 #: The stated bound: the watch fires within this long of the run's start [s]
 #: (the sweep's run is 3.1 s; contact begins during the approach, 0.2-0.7 s).
 FIRES_WITHIN_S = 3.0
-#: Refused nodes whose limit cycle (seed 1) the watch misses with its 0.5 s sustain:
-#: the band RMS peaks at 3-6x the threshold but not for 0.5 s in a row.
-MISSED = {(25.0, 0.1, 60.0, 0.0), (100.0, 0.1, 60.0, 5000.0)}
-KNOWN_MISS = "intermittent limit cycle: above the threshold, never for 0.5 s in a row"
+#: Refused nodes whose limit cycle (seed 1) the watch catches only after the bound:
+#: it starts in the free rest (the band RMS above the threshold from about 2.6 s).
+MISSED = {(100.0, 0.1, 60.0, 5000.0)}
+KNOWN_MISS = ("limit cycle starting in the free rest, about 2.6 s into the run: the watch "
+              "fires at 3.03 s, after the 3.0 s bound")
 
 
 def one_node_per_verdict_and_environment():
@@ -95,17 +98,24 @@ def test_an_ordinary_drag_on_each_preset_never_fires_the_watch(preset):
     assert np.isfinite(snap.stability.rms)
 
 
-def unstable_loop():
-    """A loop built as the sweep builds one (no envelope limits), z on a node the
-    envelope calls diverged in free space: D_d 200 N s/m, M_d/D_d 0.4 s, K_d 0."""
+def unstable_config():
+    """A simulation built as the sweep builds one (no envelope limits), z on a node the
+    envelope calls diverged in free space: D_d 200 N s/m, M_d/D_d 0.4 s, K_d 0; and that
+    admittance."""
     base = section53_admittance()
     M, D, K = (np.array(v, float) for v in (base.M_d, base.D_d, base.K_d))
     M[2], D[2], K[2] = 80.0, 200.0, 0.0
-    config = SimulationConfig(admittance=base.replace(M_d=M, D_d=D, K_d=K),
-                              gains=VdcGains(limits=SWEEP_GAINS_LIMITS), rendering_limits=False)
+    unstable = base.replace(M_d=M, D_d=D, K_d=K)
+    return SimulationConfig(admittance=unstable, gains=VdcGains(limits=SWEEP_GAINS_LIMITS),
+                            rendering_limits=False), unstable
+
+
+def unstable_loop():
+    """The loop of ``unstable_config``, nudged."""
+    config, unstable = unstable_config()
     loop = ControlLoop(LoopConfig(simulation=config))
     nudge(loop)
-    return loop, base.replace(M_d=M, D_d=D, K_d=K)
+    return loop, unstable
 
 
 def nudge(loop):
@@ -115,10 +125,6 @@ def nudge(loop):
     loop.set_drag_target(None)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "measured: with the 0.5 s sustain the 20-80 Hz band of the tool velocity is at 216 mm/s "
-    "RMS when the watch moves to the envelope; 0.5 s later it is still at 89 % of its peak, "
-    "so the loop holds instead of staying on the new node"))
 def test_on_a_sustained_oscillation_the_loop_moves_to_the_nearest_admissible_node_and_says_so():
     loop, unstable = unstable_loop()
     envelope = measured_envelope()
@@ -130,8 +136,34 @@ def test_on_a_sustained_oscillation_the_loop_moves_to_the_nearest_admissible_nod
     assert "outside the measured envelope" in event.message and "z M/D/K 80/200/0 ->" in event.message
     assert envelope.verdict(snap.admittance).accepted  # now on an admissible node
     assert snap.fault is None and event.message in snap.warnings
+    assert "z M/D/K 80/200/0 -> 20/200/0" in event.message  # one grid step inside
     loop.run_ticks(3000)  # the retreat holds: no second firing
     assert loop.snapshot().stability.firings == 1
+    assert loop.snapshot().stability.rms < 0.5 * LIMIT_CYCLE_VELOCITY  # it rang down
+
+
+def test_the_nearest_node_on_the_envelopes_border_keeps_an_oscillation_under_way():
+    """Why the move goes one grid step inside: 40/200/0, the nearest node stable
+    up to the design surface (its neighbour 80/200/0 is the unstable point), does
+    not stop the oscillation the unstable point started."""
+    envelope = measured_envelope()
+    config, unstable = unstable_config()
+    sim = Simulation(config)
+    watch = OscillationWatch()  # rides along, never acts
+
+    def run(ticks, pull=0.0):
+        for _ in range(ticks):
+            meas = sim.step(np.array([0.0, 0.0, -pull, 0.0, 0.0, 0.0]))
+            watch.update(meas.tool_velocity[:3], meas.human_wrench[:3])
+
+    run(100, pull=30.0)  # 0.1 s firmly down: after 10 N the band rings down instead
+    run(900)
+    assert watch.rms > 10 * LIMIT_CYCLE_VELOCITY  # under way
+    border = nearest_admissible(envelope, unstable)
+    assert retreat_description(unstable, border) == "z M/D/K 80/200/0 -> 40/200/0"
+    sim.set_admittance(border)
+    run(3000)
+    assert watch.rms > 5 * LIMIT_CYCLE_VELOCITY
 
 
 def test_if_the_oscillation_comes_back_right_after_a_move_the_loop_holds_and_says_why():

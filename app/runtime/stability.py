@@ -9,7 +9,8 @@ move (``action == "moved"``)
     the admittance is outside the measured envelope (a loop built without
     the envelope's limits, as the sweep builds them; the envelope is then the
     one measured for its rendering) and is moved to the nearest admissible node
-    (``controller.envelope_retreat``); or it is inside, the oscillation then
+    (``controller.envelope_retreat``), one grid step inside the stable set
+    (``RETREAT_MARGIN``); or it is inside, the oscillation then
     comes from a surface stiffer than the envelope's design stiffness, and
     it is moved to the nearest node that was stable against every surface
     the sweep tried. The change goes through ``Simulation.set_admittance``,
@@ -41,6 +42,10 @@ from controller.oscillation import OscillationWatch, OscillationWatchParameters
 #: admittance blends in (``FilterSettings.admittance_blend_time``) and the
 #: oscillation rings down.
 SETTLE_S = 0.5
+#: The move goes to a node this many grid steps inside the stable set
+#: (``nearest_admissible``'s margin): a node on the envelope's border can
+#: keep an oscillation already under way (docs/dashboard.md, "Stability watch").
+RETREAT_MARGIN = 1
 #: A firing within this long after a move holds the arm [s] ...
 REPEAT_S = 2.0
 #: ... unless the band RMS has fallen below this share of its peak since the move [-].
@@ -145,8 +150,9 @@ class StabilityGuard:
         w = self.watch
         t = float(sim.meas.t)
         lo, hi = w.params.band_hz
-        seen = (f"stability watch: {lo:g}-{hi:g} Hz tool velocity {w.rms * 1e3:.1f} mm/s RMS "
-                f"> {w.params.velocity_threshold * 1e3:g} mm/s for {w.params.sustain_s:g} s")
+        seen = (f"stability watch: {lo:g}-{hi:g} Hz tool velocity {w.rms * 1e3:.1f} mm/s RMS, "
+                f"above {w.params.velocity_threshold * 1e3:g} mm/s for {w.params.sustain_s:g} s "
+                f"(leaky count) and not ringing down")
         event = self._move(sim, t, seen)
         self.last = event
         self.watch.rearm()
@@ -168,13 +174,13 @@ class StabilityGuard:
         inside = envelope.verdict(current).accepted
         stiffest = max(float(a.stiffness[-1]) for a in envelope.axes.values())
         up_to = stiffest if inside else envelope.design_stiffness
-        target = nearest_admissible(envelope, current, up_to)
+        target = nearest_admissible(envelope, current, up_to, RETREAT_MARGIN)
         where = (f"inside the envelope, so against a surface stiffer than its "
                  f"{envelope.design_stiffness / 1e3:g} kN/m design" if inside
                  else "outside the measured envelope")
         if target is None:
-            return held(f"the admittance is {where}, and no swept node was stable against "
-                        f"every surface up to {up_to / 1e3:g} kN/m")
+            return held(f"the admittance is {where}, and no swept node was stable, with its "
+                        f"neighbours, against every surface up to {up_to / 1e3:g} kN/m")
         change = retreat_description(current, target)
         if change == "unchanged":
             # Nothing admissible to retreat to and the envelope calls this point
@@ -182,7 +188,7 @@ class StabilityGuard:
             # path, so the watch warns and leaves the fault monitor to act.
             self._moved_at = None
             return StabilityEvent(t, "warned", f"{seen}; warning only: the admittance is "
-                                  f"{where}, and already on the nearest node stable up to "
+                                  f"{where}, and already on the nearest node stable, with its neighbours, up to "
                                   f"{up_to / 1e3:g} kN/m")
         try:
             sim.check_admittance(target)
@@ -191,7 +197,7 @@ class StabilityGuard:
             return held(f"the nearest admissible node ({change}) was refused: {exc}")
         self._moved_at, self._peak = t, 0.0
         return StabilityEvent(t, "moved", f"{seen}; the admittance was {where}: moved to the "
-                              f"nearest node stable up to {up_to / 1e3:g} kN/m ({change})")
+                              f"nearest node stable, with its neighbours, up to {up_to / 1e3:g} kN/m ({change})")
 
     def state(self) -> StabilityState:
         p = self.watch.params
@@ -199,4 +205,4 @@ class StabilityGuard:
                               self.last)
 
 
-__all__ = ["REPEAT_S", "RINGDOWN", "SETTLE_S", "StabilityEvent", "StabilityGuard", "StabilityState"]
+__all__ = ["REPEAT_S", "RETREAT_MARGIN", "RINGDOWN", "SETTLE_S", "StabilityEvent", "StabilityGuard", "StabilityState"]

@@ -7,7 +7,10 @@ sweep runs it) and records, tick by tick and without changing anything:
 * when the stability watch (``controller.oscillation``) first fires;
 * when the loop's fault monitor (``app.runtime.faults``, the thresholds the
   dashboard's loop would use) would first have faulted, and why;
-* the sweep classifier's verdict of the whole run (``app.sweep.classifier``).
+* the sweep classifier's verdict of the whole run (``app.sweep.classifier``);
+* optionally, when other settings of the watch, riding along on the same
+  signal, would have fired (``alternatives``): what the settings' stated
+  reasons on ``docs/dashboard.md`` are measured with.
 
 The tests and ``vdc-lab study watch`` use it to show that the watch catches
 the admittances the envelope calls unstable before any fault does.
@@ -15,7 +18,7 @@ the admittances the envelope calls unstable before any fault does.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -36,6 +39,7 @@ class WatchedRun:
         fault_kind: that fault's kind (``FaultMonitor.kind``), or None.
         peak_ratio: the largest band RMS over the watch's threshold [-].
         ran_s: how long the run ran (shorter when it diverged) [s].
+        alternatives: when each of the alternative settings fired, by name.
     """
 
     verdict: str
@@ -44,16 +48,20 @@ class WatchedRun:
     fault_kind: str | None
     peak_ratio: float
     ran_s: float
+    alternatives: dict[str, float | None] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
-def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None) -> WatchedRun:
+def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None,
+                alternatives: dict[str, OscillationWatchParameters] | None = None) -> WatchedRun:
     """Run ``spec`` with the watch and the fault monitor observing (module docstring)."""
     from app.runtime.faults import FaultMonitor, fault_limits_for
 
     watch = OscillationWatch(params)
+    others = {name: OscillationWatch(p) for name, p in (alternatives or {}).items()}
+    other_fired: dict[str, float | None] = dict.fromkeys(others)
     seen = {"monitor": None, "t0": None, "tau": None, "fired": None, "fault": None, "kind": None}
 
     def observe(sim, meas) -> None:
@@ -63,8 +71,12 @@ def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None)
             seen["t0"] = meas.t - 1e-3
             seen["tau"] = sim.plant.gravity_torque()
         t = meas.t - seen["t0"]
-        if watch.update(meas.tool_velocity[:3], meas.human_wrench[:3]) and seen["fired"] is None:
+        v, f = meas.tool_velocity[:3], meas.human_wrench[:3]
+        if watch.update(v, f) and seen["fired"] is None:
             seen["fired"] = t
+        for name, other in others.items():
+            if other.update(v, f) and other_fired[name] is None:
+                other_fired[name] = t
         if seen["fault"] is None:
             monitor = seen["monitor"]
             if monitor.check(meas, seen["tau"], sim.force_source) is not None:
@@ -74,7 +86,8 @@ def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None)
     signals = run_scenario(spec, observe=observe)
     return WatchedRun(verdict=classify(signals).verdict, fired_at=seen["fired"],
                       fault_at=seen["fault"], fault_kind=seen["kind"],
-                      peak_ratio=float(watch.peak_ratio), ran_s=len(signals.tau) * signals.dt)
+                      peak_ratio=float(watch.peak_ratio), ran_s=len(signals.tau) * signals.dt,
+                      alternatives=other_fired)
 
 
 __all__ = ["WatchedRun", "watched_run"]

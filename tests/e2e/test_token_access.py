@@ -8,11 +8,15 @@ the opening handshake (HTTP 403: no websocket exists, so no message can
 come); with the token in its address it receives the scene.  A real Chromium
 opening the URL the dashboard prints connects and shows the sliders, and the
 replay box refuses a path outside the recordings folder where the page can see it.
+The two pages are saved as the docs' screenshots: the refusal without the
+token (``static/dashboard_token_refused.png``) and the page opened from the
+printed URL after the replay box refused ``/etc/passwd`` (``static/dashboard_token.png``).
 """
 
 from __future__ import annotations
 
 import fcntl
+import os
 import socket
 import struct
 import urllib.error
@@ -25,11 +29,14 @@ from websockets.exceptions import InvalidStatus  # noqa: E402
 from websockets.sync.client import connect  # noqa: E402
 
 from tests.e2e.test_browser import (  # noqa: E402
-    CHROMIUM_ARGS, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT, chromium_path, open_page,
-    slider_number_input, wait_until)
+    CHROMIUM_ARGS, ROOT, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT, chromium_path,
+    dismiss_notifications, open_page, slider_number_input, wait_until)
 from tests.e2e.test_hostile_input import RawClient  # noqa: E402
 
 SIOCGIFADDR = 0x8915
+#: The docs' screenshots (docs/dashboard.md, "A token beyond loopback").
+REFUSED_SCREENSHOT = os.path.join(ROOT, "static", "dashboard_token_refused.png")
+SCREENSHOT = os.path.join(ROOT, "static", "dashboard_token.png")
 
 
 def non_loopback_ipv4() -> str | None:
@@ -130,9 +137,12 @@ def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_r
             bare = browser.new_page()
             response = bare.goto(f"http://{address}:{dash.server.get_port()}/")
             assert response.status == 403 and "needs the token" in bare.content()
+            bare.set_viewport_size({"width": 900, "height": 70})
+            bare.screenshot(path=REFUSED_SCREENSHOT)
             bare.close()
             page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
             assert "token=" not in page.url  # the cookie carries it from here on
+            dismiss_notifications(page)  # the software-WebGL notice, over the picture's corner
             labels = page.evaluate(
                 "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
             assert [label for label in SLIDER_LABELS if label not in labels] == []
@@ -145,6 +155,9 @@ def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_r
                        what="the typed path to reach the server")
             page.get_by_role("button", name="Open file").click()
             page.get_by_text("outside the recordings folder").first.wait_for()
+            page.locator(".mantine-Notification-root",
+                         has_text="outside the recordings folder").first.wait_for()
+            page.screenshot(path=SCREENSHOT)  # after the refusal (its notice is not in view)
             assert not dash.replayer.active
             # An upload under the size limit goes through the limit's accounting and opens.
             page.locator("input[type=file]").first.set_input_files(str(upload))
