@@ -39,6 +39,7 @@ from controller.errors import InvalidParameter, RefusedCommand
 from controller.validation import finite_number
 
 from app.foxglove_topics import FRAMES, TickChannels, frame_arrays, nanoseconds
+from app.hosts import is_loopback_host
 from app.runtime.record import CONTROLLER_INDEX, RECORD_FIELDS
 
 log = logging.getLogger(__name__)
@@ -106,8 +107,6 @@ def check_port(port) -> int:
 
 def check_stream_host(host: str, public: bool = False) -> None:
     """Refuse a host other than loopback unless ``public`` (module docstring, "Access")."""
-    from app.dashboard.access import is_loopback_host
-
     if not is_loopback_host(str(host)) and public is not True:
         raise RefusedCommand(
             f"refusing to stream to Foxglove on {host or 'all interfaces'}: foxglove-sdk's "

@@ -401,6 +401,8 @@ def _check_unchanged(before, after, name: str, report: SoakReport) -> None:
     """A refused input left the loop's settings alone."""
     if before.fault is not None or after.fault is not None:
         return  # resuming from a fault may switch the scenario on its own
+    if after.stability.firings != before.stability.firings:
+        return  # the stability watch moved the admittance meanwhile
     same = (after.admittance is before.admittance
             and after.force_source == before.force_source
             and after.scenario == before.scenario

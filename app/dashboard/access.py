@@ -25,7 +25,6 @@ returns the file a typed path may open or raises
 from __future__ import annotations
 
 import hashlib
-import ipaddress
 import os
 import re
 import secrets
@@ -33,6 +32,7 @@ from dataclasses import dataclass
 from http.cookies import CookieError, SimpleCookie
 from urllib.parse import parse_qsl, urlencode, urlsplit
 
+from app.hosts import is_loopback_host
 from controller.errors import InvalidParameter, RefusedCommand
 
 #: Where the replay box looks when the dashboard is served beyond loopback
@@ -41,17 +41,6 @@ DEFAULT_RECORDINGS_DIR = "recordings"
 #: The largest upload beyond loopback [bytes] (docs/dashboard.md: what a recording weighs).
 DEFAULT_UPLOAD_LIMIT = 64 * 1024 * 1024
 _TOKEN_CHARS = re.compile(r"[A-Za-z0-9_.~-]{16,256}")
-
-
-def is_loopback_host(host: str) -> bool:
-    """True when binding ``host`` keeps the server on this machine."""
-    host = host.strip().strip("[]")
-    if host.lower() == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False  # a name, or every interface ("", "0.0.0.0", "::")
 
 
 def validate_token(token: str) -> str:
