@@ -272,3 +272,39 @@ def watch_soak(report: dict) -> list[str]:
         lines += ["", "The first firings, with what the loop was doing:", ""]
         lines += [f"- {e}" for e in events[:5]]
     return lines
+
+
+#: The watch's stated bound in the tests: it fires within this long of a run's start [s].
+WATCH_FIRES_WITHIN_S = 3.0
+
+
+def watch_settings(study: dict) -> list[str]:
+    """`vdc-lab study watch`: the final setting and the alternatives on the same runs."""
+    unstable = [r for r in study["unstable"]["runs"] if r["verdict"] != "stable"]
+    presets = study["presets"]["runs"]
+
+    def when(run, name):
+        return run["fired_at"] if name is None else run["alternatives"][name]
+
+    def caught(run, name):
+        t = when(run, name)
+        return (t is not None and t <= WATCH_FIRES_WITHIN_S
+                and (run["fault_at"] is None or t < run["fault_at"]))
+
+    lines = [f"| setting | unstable runs caught (within {WATCH_FIRES_WITHIN_S:g} s, before any "
+             f"fault), of {len(unstable)} | caught later | never | preset runs it fired on, "
+             f"of {len(presets)} |", "|---|---|---|---|---|"]
+    for name in (None, *study["alternatives"]):
+        ok = sum(caught(r, name) for r in unstable)
+        never = sum(when(r, name) is None for r in unstable)
+        lines.append(f"| {'final' if name is None else name} | {ok} | {len(unstable) - ok - never}"
+                     f" | {never} | {sum(when(r, name) is not None for r in presets)} |")
+    missed = [r for r in unstable if not caught(r, None)]
+    lines += ["", "Unstable runs: the runs of every refused z node, seeds 0 and 1, that the "
+              "sweep's classifier calls unstable. Missed by the final setting:", ""]
+    lines += [f"- D_d/Lambda_b/Lambda_a {r['D_d']:g}/{r['Lambda_b']:g}/{r['Lambda_a']:g}, "
+              f"{r['stiffness'] / 1e3:g} kN/m, seed {r['seed']} ({r['verdict']}): "
+              f"{'never fired' if r['fired_at'] is None else 'fired at ' + format(r['fired_at'], '.3f') + ' s'}, "
+              f"fault {'none' if r['fault_at'] is None else format(r['fault_at'], '.3f') + ' s'},"
+              f" largest band RMS {r['peak_ratio']:.1f}x the threshold" for r in missed]
+    return lines

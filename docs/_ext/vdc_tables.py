@@ -163,11 +163,17 @@ TABLES: dict[str, Table] = {
                              "(and --rendering compensated --out static/report/frf_compensated)",
                              rendering_match.match_table),
     "watch-presets": Table((f"{REPORT}/watch/watch_study.json",),
-                           "uv run vdc-lab study watch --out static/report/watch --only presets "
-                           "--seed 0", study.watch_presets),
-    "watch-soak": Table(("static/soak_watch.json",),
-                        "uv run vdc-lab soak --minutes 2 --json static/soak_watch.json",
+                           "uv run vdc-lab study watch --out static/report/watch",
+                           study.watch_presets),
+    "watch-settings": Table((f"{REPORT}/watch/watch_study.json",),
+                            "uv run vdc-lab study watch --out static/report/watch",
+                            study.watch_settings),
+    "watch-soak": Table(("static/soak10_watch.json",),
+                        "uv run vdc-lab soak --minutes 10 --seed 0 --json static/soak10_watch.json",
                         study.watch_soak),
+    "watch-soak-2min": Table(("static/soak_watch.json",),
+                             "uv run vdc-lab soak --minutes 2 --json static/soak_watch.json (as "
+                             "committed in 6d15123: the watch before, 0.5 s unbroken)", study.watch_soak),
     "watch-soak-sustain0.1": Table(
         ("static/soak10_watch_sustain0.1.json",),
         "uv run vdc-lab soak --minutes 10 --json static/soak10_watch.json (at commit d6aa932, "
