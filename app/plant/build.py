@@ -42,6 +42,10 @@ CONTINUOUS_JOINTS = ("joint_1", "joint_3", "joint_5", "joint_7")
 #: relative); the rotor inertia is the joint armature.
 ROTOR_BODY_MASS = 1e-9
 ROTOR_BODY_INERTIA = 1e-12
+#: The physics integrator: ``Euler``, whose implicit damping is what
+#: ``implicitfast`` computes on this model (``tests/plant/test_build.py``
+#: compares their readings) at fewer instructions per step.
+PLANT_INTEGRATOR = mujoco.mjtIntegrator.mjINT_EULER
 #: Visual obstacle: half extents [m] and centre (x, y) [m] of the box.
 OBSTACLE_HALF_SIZE = (0.35, 0.35, 0.005)
 OBSTACLE_CENTER_XY = (0.45, 0.0)
@@ -189,9 +193,12 @@ def build_plant_model(
 
     opt = spec.option
     opt.timestep = h
-    # implicitfast: joint damping implicit (stable on the light wrist), no
-    # Coriolis derivatives; stiffness stays explicit (see stiffest_mode).
-    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Euler with implicit joint damping (eulerdamp, on by default): stable on
+    # the light wrist; stiffness stays explicit (see stiffest_mode). With motor
+    # actuators (no velocity-dependent force) and no tendon damping, the
+    # velocity derivative implicitfast would build is exactly this diagonal
+    # damping, so both integrate the same; Euler skips building it.
+    opt.integrator = PLANT_INTEGRATOR
     opt.gravity = -GRAVITY_UP
     opt.disableflags |= (
         mujoco.mjtDisableBit.mjDSBL_CONTACT  # nothing collides: no self-collision

@@ -20,7 +20,7 @@ def describe_plant(params: PlantParameters | None = None) -> str:
     lines = [
         "Simulated Kinova Gen3, 7 flexible joints (MuJoCo, eq. 6 and 8)",
         f"  control tick {CONTROL_PERIOD * 1e3:g} ms = {sim.physics_substeps} x "
-        f"{sim.physics_timestep * 1e3:g} ms physics steps (implicitfast); "
+        f"{sim.physics_timestep * 1e3:g} ms physics steps (Euler, implicit damping); "
         f"stiffest mode at q0 {plant.omega_max:.0f} rad/s, omega*h = "
         f"{plant.omega_max * sim.physics_timestep:.2f}",
     ]

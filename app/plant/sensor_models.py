@@ -62,7 +62,7 @@ def first_order_alpha(cutoff_hz: float, dt: float) -> float:
 def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, advance,
                        encoder_resolution, velocity_alpha, torque_resolution, drift_decay,
                        drift_scale, drift_noise, row, grip_mass, grip_com, grip_inertia,
-                       nominal_mass, nominal_com, ft_resolution, ft_alpha, dt):
+                       nominal_mass, nominal_com, ft_resolution, ft_alpha, dt, work):
     """Overwrite the ideal encoders, torque sensors and F/T reading in ``buf``.
 
     Args:
@@ -86,6 +86,7 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
             [kg m^2] (3, 3); nominal_mass, nominal_com: the compensated load.
         ft_resolution: (2,) force [N] and moment [N m] steps.
         dt: the tick [s].
+        work: (11, 6) scratch rows, overwritten (the kernel allocates nothing).
     """
     first = primed[0] == 0.0
     step = advance and not first
@@ -111,12 +112,12 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
                                    torque_resolution[i])
     # -- F/T sensor: the gripper's true load minus a static compensation
     rot = buf[_TOOL_ROT:_TOOL_ROT + 9]  # world_R_flange, row-major
-    arm = np.empty(3)  # from {E} to the gripper COM, world axes
+    arm = work[0]  # from {E} to the gripper COM, world axes
     for j in range(3):
         arm[j] = (rot[3 * j] * grip_com[0] + rot[3 * j + 1] * grip_com[1]
                   + rot[3 * j + 2] * (grip_com[2] - TOOL_POINT_OFFSET))
     w = buf[_TOOL_VEL + 3:_TOOL_VEL + 6]
-    kin = np.empty(6)
+    kin = work[1]
     kin[0] = buf[_TOOL_VEL + 0] + w[1] * arm[2] - w[2] * arm[1]
     kin[1] = buf[_TOOL_VEL + 1] + w[2] * arm[0] - w[0] * arm[2]
     kin[2] = buf[_TOOL_VEL + 2] + w[0] * arm[1] - w[1] * arm[0]
@@ -129,15 +130,17 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
             ft_state[3, j] = (kin[j] - ft_state[2, j]) / dt
         ft_state[2, j] = kin[j]
     # Flange axes: gravity, COM acceleration, angular velocity and acceleration.
-    g_f, a_f, w_f, al_f = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    g_f, a_f, w_f, al_f = work[2], work[3], work[4], work[5]
     for j in range(3):
         g_f[j] = rot[3 * 2 + j] * _GRAVITY_Z
         a_f[j] = rot[j] * ft_state[3, 0] + rot[3 + j] * ft_state[3, 1] + rot[6 + j] * ft_state[3, 2]
         w_f[j] = rot[j] * w[0] + rot[3 + j] * w[1] + rot[6 + j] * w[2]
         al_f[j] = rot[j] * ft_state[3, 3] + rot[3 + j] * ft_state[3, 4] + rot[6 + j] * ft_state[3, 5]
-    load = np.empty(6)
-    comp = np.empty(3)
-    iw, ial = grip_inertia @ w_f, grip_inertia @ al_f
+    load, comp, iw, ial = work[6], work[7], work[8], work[9]
+    for j in range(3):
+        iw[j] = grip_inertia[j, 0] * w_f[0] + grip_inertia[j, 1] * w_f[1] + grip_inertia[j, 2] * w_f[2]
+        ial[j] = (grip_inertia[j, 0] * al_f[0] + grip_inertia[j, 1] * al_f[1]
+                  + grip_inertia[j, 2] * al_f[2])
     for j in range(3):
         load[j] = grip_mass * (g_f[j] - a_f[j])
         comp[j] = nominal_mass * g_f[j]
@@ -158,7 +161,7 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
         buf[_FT_FLANGE + j] = ft_state[1, j]
     # The same reading at {E}, world axes: f = R f_s, n = R (n_s + [L f_sy, -L f_sx, 0]).
     fs = ft_state[1]
-    n_e = np.empty(3)
+    n_e = work[10]
     n_e[0] = fs[3] + TOOL_POINT_OFFSET * fs[1]
     n_e[1] = fs[4] - TOOL_POINT_OFFSET * fs[0]
     n_e[2] = fs[5]
@@ -209,6 +212,7 @@ class RealisticSensors:
         self._ft_state = np.zeros((4, 6))
         self._ft_zero = np.zeros(6)
         self._primed = np.zeros(1)
+        self._work = np.zeros((11, 6))
         self.reset()
 
     @property
@@ -261,4 +265,5 @@ class RealisticSensors:
             self._primed, advance, self._encoder_resolution, self._velocity_alpha,
             self._torque_resolution, self._drift_decay, self._drift_scale, self._drift, row,
             *self._grip, *self._nominal, self._ft_resolution, self._ft_alpha, self.dt,
+            self._work,
         )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -13,8 +15,10 @@ from app.plant import (
     Gen3Plant,
     PlantParameters,
 )
+from app.plant.build import PLANT_INTEGRATOR
 from controller.errors import VdcError
 from controller.model import (
+    GEN3_HOME,
     LINK_NAMES,
     build_arm_model,
     nominal_arm_model,
@@ -124,3 +128,47 @@ def test_one_millisecond_physics_step_diverges_where_the_sub_stepped_plant_does_
     assert exploded
     with pytest.raises(VdcError, match="simulation.physics_substeps"):
         nominal_plant({"simulation": {"physics_substeps": 2}})
+
+
+def test_the_euler_plant_reads_what_the_implicitfast_plant_reads_through_friction_limits_and_contact():
+    # The plant integrates with Euler (PLANT_INTEGRATOR) because, on this model,
+    # MuJoCo's implicitfast computes the same step at more cost: its velocity
+    # derivative is the joint damping alone (motor actuators have no
+    # velocity-dependent force, the tendons no damping), which Euler's
+    # implicit damping also uses. So every reading of the default (realistic)
+    # plant must agree with implicitfast's to rounding error, 1e-12 relative
+    # plus 1e-11 of each field's scale (the tolerance of the legacy-readings
+    # test), over a run that slides and sticks in friction, presses a joint
+    # limit and touches the obstacle; a one-in-a-million change of the joint
+    # damping breaks it (checked below).
+    q0 = GEN3_HOME.copy()
+    q0[5] = -2.05  # 0.04 rad from joint 6's lower limit
+
+    def run(integrator, damping_scale=1.0):
+        plant = Gen3Plant(q0=q0)
+        plant.model.opt.integrator = integrator
+        plant.model.dof_damping[:] *= damping_scale
+        plant.set_obstacle(enabled=True, height=plant.measure().tool_position[2] + 0.003)
+        hold = plant.gravity_torque()
+        rng = np.random.default_rng(5)
+        rows, limit_rows, contact_ticks = [], 0, 0
+        for _ in range(400):
+            tau = hold + rng.normal(0.0, 2.0, 7)
+            tau[5] -= 8.0  # towards the limit
+            meas = plant.step(tau, rng.normal(0.0, 5.0, 6))
+            rows.append(np.concatenate([np.ravel(getattr(meas, f.name)) for f in fields(meas)
+                                        if f.name not in ("t", "in_contact")]))
+            d = plant.data
+            limit_rows += int(np.sum(d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT))
+            contact_ticks += meas.in_contact
+        return np.array(rows), limit_rows, contact_ticks
+
+    def agree(a, b):
+        scale = np.maximum(1.0, np.abs(a).max(axis=0))
+        return bool(np.all(np.abs(a - b) <= 1e-12 * np.abs(a) + 1e-11 * scale))
+
+    euler, limit_rows, contact_ticks = run(PLANT_INTEGRATOR)
+    assert limit_rows > 0 and contact_ticks > 0  # the run exercises both
+    implicitfast, _, _ = run(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
+    assert agree(euler, implicitfast)
+    assert not agree(euler, run(mujoco.mjtIntegrator.mjINT_IMPLICITFAST, 1.0 + 1e-6)[0])
