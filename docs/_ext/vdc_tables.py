@@ -28,6 +28,7 @@ from app.experiments import report, report_sections, rendering_match
 
 import vdc_compare_tables as compare
 import vdc_estimate_tables as estimates
+import vdc_perf_tables as perf
 import vdc_push_tables as push
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
@@ -101,6 +102,13 @@ TABLES: dict[str, Table] = {
          "static/bench_browser_no_realtime.json"),
         "uv run vdc-lab bench --browser --json FILE (three runs; the last with --no-realtime)",
         sweeps.browser_bench),
+    "tick-instructions": Table(
+        ("static/tick_instructions_before.json", "static/tick_instructions.json"),
+        "uv run python -m benchmarks.tick_instructions --ticks 50 --json FILE (before: the parent "
+        "commit, implicitfast; now: this code)", perf.tick_instructions),
+    "solver-options": Table(("static/solver_options.json",),
+                            "uv run python -m benchmarks.solver_options --ticks 3000 --rounds 2 "
+                            "--json static/solver_options.json", perf.solver_options),
     "foxglove-bench": Table(
         ("static/bench_foxglove.json", "static/bench_foxglove_run2.json", "static/bench_foxglove_run3.json"),
         "uv run vdc-lab bench --foxglove --json FILE (three runs, one after the other)",

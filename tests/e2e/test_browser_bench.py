@@ -5,7 +5,12 @@ tick); its figures are not judged here (a benchmark, not a test).
 Nothing here depends on the machine being idle: the harness waits for the
 page, for at least one mouse move and for the controller to hold the page's
 value (its timeouts only bound a failure), and the tick counts are checked
-against the simulated time the loop advanced, not against the wall clock."""
+against the simulated time the loop advanced, not against the wall clock.
+
+Marked ``slow`` (``uv run pytest -m slow``): it runs a benchmark, three
+measurement windows and a browser in its own process (80 s of the default
+suite's time on the last CI); the dashboard's own real-browser tests
+(``test_browser.py``) keep a slider change made in Chromium in the default suite."""
 
 from __future__ import annotations
 
@@ -16,6 +21,7 @@ import pytest
 from tests.e2e.test_browser import TEST_SCALE, TEST_VIEWPORT, chromium_path
 
 
+@pytest.mark.slow
 def test_the_browser_bench_drags_a_slider_from_its_own_process_and_reports_every_window(tmp_path):
     if chromium_path() is None:
         pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")

@@ -1,0 +1,34 @@
+"""Tables of the tick's cost (instruction counts, solver settings), rendered from their
+JSON files for ``vdc_tables``."""
+
+from __future__ import annotations
+
+_STAGES = (("plant_step", "plant step"), ("mj_step", "of it `mj_step` (10 physics steps)"),
+           ("observer", "observer"), ("vdc_admittance", "VDC + admittance"),
+           ("rest", "rest of `Simulation.step`"), ("whole_tick", "whole tick"))
+
+
+def tick_instructions(before: dict, after: dict) -> list[str]:
+    """`benchmarks.tick_instructions`: thousands of instructions per tick, before and after."""
+    lines = ["| stage [k instructions per tick] | before (implicitfast) | now | change |",
+             "|---|---|---|---|"]
+    for key, label in _STAGES:
+        b, a = before["instructions_per_tick"][key], after["instructions_per_tick"][key]
+        lines.append(f"| {label} | {b / 1e3:.0f} | {a / 1e3:.0f} | {100 * (a - b) / b:+.1f} % |")
+    lines.append(f"| ticks counted | {before['ticks']} | {after['ticks']} | |")
+    return lines
+
+
+def solver_options(result: dict) -> list[str]:
+    """`benchmarks.solver_options`: each setting's cost and how far it moves the readings."""
+    lines = ["| `model.opt` change | whole tick median [µs] | plant step median [µs] | "
+             "solver iterations per step | readings equal to rounding | largest change of "
+             "q [rad] / tau_t [N m] / F/T [N] |", "|---|---|---|---|---|---|"]
+    for name, e in result["candidates"].items():
+        d = e["max_abs"]
+        lines.append(f"| {name} | {e['whole_tick_us']:.1f} | {e['plant_step_us']:.1f} | "
+                     f"{e['solver_iterations']:.2f} | {'yes' if e['within_rounding'] else '**no**'} | "
+                     f"{d['q']:.1e} / {d['tau_t']:.1e} / {d['ft_wrench']:.1e} |")
+    lines.append(f"| ticks per run / cost rounds / load average (1 min) at the end | "
+                 f"{result['ticks']} / {result['rounds']} / {result['load_average'][0]:.2f} | | | | |")
+    return lines
