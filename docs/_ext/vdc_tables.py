@@ -104,8 +104,9 @@ TABLES: dict[str, Table] = {
         sweeps.browser_bench),
     "tick-instructions": Table(
         ("static/tick_instructions_before.json", "static/tick_instructions.json"),
-        "uv run python -m benchmarks.tick_instructions --ticks 50 --json FILE (before: the parent "
-        "commit, implicitfast; now: this code)", perf.tick_instructions),
+        "uv run python -m benchmarks.tick_instructions --ticks 50 --json FILE (now: this code; "
+        "before: the parent commit d8930b5, implicitfast, read from its --keep profile)",
+        perf.tick_instructions),
     "solver-options": Table(("static/solver_options.json",),
                             "uv run python -m benchmarks.solver_options --ticks 3000 --rounds 2 "
                             "--json static/solver_options.json", perf.solver_options),
