@@ -8,11 +8,17 @@ true parameters, only this file.
 File format (``FORMAT``), all arrays per joint 1..7:
 
 * ``friction``: ``viscous`` [N m s/rad], ``coulomb`` [N m],
-  ``smoothing_velocity`` [rad/s] (``controller.observer.JointFriction``),
-  fitted jointly with the inertial parameters (recipe ``"identified"``).
+  ``smoothing_velocity`` [rad/s], ``load`` [-] (``controller.observer.JointFriction``,
+  the load-dependent Coulomb level ``coulomb + load |tau_t|``), fitted jointly
+  with the inertial parameters (recipe ``"identified"``).
 * ``friction_nominal_inertia``: the same, fitted on the torque left over by
   the nominal rigid-body model (recipe ``"nominal_inertia"``: section 5.1 of the paper
   takes the dynamics from the vendor and identifies the friction only).
+* ``friction_eq8``, ``friction_nominal_inertia_eq8``, ``inertial_parameters_eq8``:
+  the same fits with the eq. 8 class (``load`` zero), for comparison
+  (``friction_model="eq8"``).
+* ``held_out_validation``: residual RMS per joint [N m] of each class and
+  recipe on an excitation no fit saw.
 * ``inertial_parameters``: 7 rows of pinocchio's 10 dynamic parameters of
   each joint body, ``[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz,
   I_zz]`` in the joint frame, inertia about the joint origin
@@ -42,7 +48,7 @@ from app.paths import asset_path
 from controller.errors import InvalidParameter
 from controller.identification import model_with_parameters
 from controller.model import ArmModel, nominal_arm_model
-from controller.observer import JointFriction
+from controller.observer import FRICTION_MODELS, JointFriction
 from controller.validation import choice
 
 FORMAT = "vdc-lab observer model 1"
@@ -85,9 +91,15 @@ def _rounded(obj: Any) -> Any:
     return obj
 
 
+#: The friction model class the observer uses unless told otherwise.
+DEFAULT_FRICTION_MODEL = "load"
+
+
 def load_observer_model(path: str | Path | None = None,
-                        recipe: str = DEFAULT_OBSERVER_RECIPE) -> tuple[ArmModel, JointFriction]:
-    """The observer's model (ArmModel, JointFriction) for one recipe.
+                        recipe: str = DEFAULT_OBSERVER_RECIPE,
+                        friction_model: str = DEFAULT_FRICTION_MODEL,
+                        ) -> tuple[ArmModel, JointFriction]:
+    """The observer's model (ArmModel, JointFriction) for one recipe and friction class.
 
     Args:
         path: JSON written by ``vdc-lab identify``; ``assets/observer_model.json``
@@ -95,12 +107,16 @@ def load_observer_model(path: str | Path | None = None,
         recipe: ``"identified"``: identified inertia and friction;
             ``"nominal_inertia"``: the nominal URDF and the friction fitted against it
             (``app.choices.OBSERVER_RECIPES``).
+        friction_model: ``"load"`` (the Coulomb level grows with ``|tau_t|``)
+            or ``"eq8"`` (``controller.observer.FRICTION_MODELS``); a file
+            written before the load class has only eq. 8 and gives it for both.
 
     Raises:
-        InvalidParameter: an unknown recipe, or the file is missing,
+        InvalidParameter: an unknown recipe or friction model, or the file is missing,
             malformed or of another format.
     """
     choice(recipe, "observer recipe", OBSERVER_RECIPES)
+    choice(friction_model, "friction model", FRICTION_MODELS)
     path = Path(path) if path is not None else DEFAULT_MODEL_PATH
     try:
         doc = json.loads(path.read_text())
@@ -110,19 +126,31 @@ def load_observer_model(path: str | Path | None = None,
         ) from exc
     except json.JSONDecodeError as exc:
         raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
+    return observer_model_from_document(doc, recipe, friction_model, source=str(path))
+
+
+def observer_model_from_document(doc: dict, recipe: str = DEFAULT_OBSERVER_RECIPE,
+                                 friction_model: str = DEFAULT_FRICTION_MODEL,
+                                 source: str = "the document") -> tuple[ArmModel, JointFriction]:
+    """``load_observer_model`` for a document already read (``IdentificationResult.document``)."""
+    choice(recipe, "observer recipe", OBSERVER_RECIPES)
+    choice(friction_model, "friction model", FRICTION_MODELS)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise InvalidParameter(f"{path} is not a '{FORMAT}' file")
+        raise InvalidParameter(f"{source} is not a '{FORMAT}' file")
+    suffix = "_eq8" if friction_model == "eq8" and "friction_eq8" in doc else ""
     try:
         if recipe == "nominal_inertia":
-            return nominal_arm_model(), JointFriction.from_dict(doc["friction_nominal_inertia"])
-        friction = JointFriction.from_dict(doc["friction"])
-        pi = np.asarray(doc["inertial_parameters"], dtype=float)
+            return nominal_arm_model(), JointFriction.from_dict(
+                doc["friction_nominal_inertia" + suffix])
+        friction = JointFriction.from_dict(doc["friction" + suffix])
+        pi = np.asarray(doc["inertial_parameters" + suffix], dtype=float)
     except (KeyError, TypeError, ValueError) as exc:
         raise InvalidParameter(
-            f"{path}: malformed observer model for recipe {recipe!r}: {exc} "
+            f"{source}: malformed observer model for recipe {recipe!r}: {exc} "
             "(re-run `vdc-lab identify`)") from exc
     return model_with_parameters(nominal_arm_model(), pi), friction
 
 
-__all__ = ["DEFAULT_MODEL_PATH", "IDEAL_MODEL_PATH", "FORMAT", "PARAMETER_ORDER", "load_observer_model",
-           "save_observer_model"]
+__all__ = ["DEFAULT_FRICTION_MODEL", "DEFAULT_MODEL_PATH", "IDEAL_MODEL_PATH",
+           "FORMAT", "PARAMETER_ORDER", "load_observer_model",
+           "observer_model_from_document", "save_observer_model"]

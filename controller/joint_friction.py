@@ -1,8 +1,12 @@
-"""The observer's fixed link-side friction model, eq. (8) with a smoothed sign.
+"""The observer's fixed link-side friction model: eq. (8), optionally load-dependent.
 
 ``JointFriction`` is what ``vdc-lab identify`` fits and what the momentum
 observer (``controller.observer``) subtracts; it is *not* the adaptive
-friction of the VDC joint controller (eq. 38).
+friction of the VDC joint controller (eq. 38). With ``load`` zero it is eq.
+(8); with ``load`` > 0 its Coulomb level grows with the transmitted torque,
+``f_c + mu |tau_t|``, as reported for strain-wave (harmonic) drives (e.g.
+Tuttle and Seering, 1996; Wolf, Iskandar and Hirzinger, ICRA 2018: a
+Coulomb friction proportional to the load torque).
 """
 
 from __future__ import annotations
@@ -25,6 +29,9 @@ def _vector7(name: str, value, n: int = 7) -> np.ndarray:
 
 #: Shapes of the smoothed sign in ``JointFriction`` (see there).
 SIGN_SHAPES = ("tanh", "saturated")
+#: The observer's friction model classes: eq. (8) (``load`` zero) and the
+#: load-dependent Coulomb level ``f_c + mu |tau_t|``.
+FRICTION_MODELS = ("eq8", "load")
 
 
 def smoothed_sign(dq: np.ndarray, inv_smoothing: np.ndarray | float, shape: str) -> np.ndarray:
@@ -38,7 +45,11 @@ def smoothed_sign(dq: np.ndarray, inv_smoothing: np.ndarray | float, shape: str)
 
 @dataclass(frozen=True, eq=False)
 class JointFriction:
-    """Link-side joint friction of eq. (8), ``tau_f = f_v dq + f_c sgn(dq)``.
+    """Link-side joint friction ``tau_f = f_v dq + (f_c + mu |tau_t|) sgn(dq)``.
+
+    With ``mu = 0`` (``load``, the default) this is eq. (8); ``mu > 0`` is
+    the load-dependent Coulomb friction of a strain-wave gear, linear in the
+    magnitude of the measured joint torque ``tau_t``.
 
     The sign is smoothed over a speed ``v_s`` so that the modelled friction
     does not chatter between +-f_c around zero velocity, and so that a
@@ -59,12 +70,14 @@ class JointFriction:
         smoothing_velocity: v_s [rad/s], > 0: one number for all joints or
             one per joint (7,).
         sign_shape: "tanh" or "saturated".
+        load: mu per joint (7,) [-], >= 0; None means zeros (eq. 8).
     """
 
     viscous: np.ndarray
     coulomb: np.ndarray
     smoothing_velocity: float | np.ndarray = 0.01
     sign_shape: str = "tanh"
+    load: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         viscous = _vector7("viscous", self.viscous)
@@ -73,6 +86,10 @@ class JointFriction:
             raise InvalidParameter(f"viscous friction must be >= 0, got {viscous}")
         if np.any(coulomb < 0):
             raise InvalidParameter(f"Coulomb friction must be >= 0, got {coulomb}")
+        load = (np.zeros_like(viscous) if self.load is None
+                else _vector7("load", self.load, viscous.shape[0]))
+        if np.any(load < 0):
+            raise InvalidParameter(f"load-dependent friction must be >= 0, got {load}")
         vs = np.asarray(self.smoothing_velocity, dtype=float)
         if vs.shape not in ((), viscous.shape):
             raise InvalidParameter(
@@ -89,6 +106,8 @@ class JointFriction:
             vs = float(vs)
         viscous.setflags(write=False)
         coulomb.setflags(write=False)
+        load.setflags(write=False)
+        object.__setattr__(self, "load", load)
         object.__setattr__(self, "viscous", viscous)
         object.__setattr__(self, "coulomb", coulomb)
         object.__setattr__(self, "smoothing_velocity", vs)
@@ -98,10 +117,22 @@ class JointFriction:
         """No friction (the nominal model without identification)."""
         return cls(np.zeros(7), np.zeros(7))
 
-    def torque(self, dq: np.ndarray) -> np.ndarray:
-        """Friction torque tau_f(dq) [N m] of eq. (8) (smoothed sign)."""
+    @property
+    def model(self) -> str:
+        """``"eq8"`` when ``load`` is zero, else ``"load"`` (``FRICTION_MODELS``)."""
+        return "load" if np.any(self.load > 0) else "eq8"
+
+    def torque(self, dq: np.ndarray, tau_t: np.ndarray | None = None) -> np.ndarray:
+        """Friction torque tau_f [N m] at velocities ``dq`` [rad/s] and measured
+        joint torques ``tau_t`` [N m] (smoothed sign; ``tau_t`` is needed
+        unless ``load`` is zero)."""
         inv_vs = 1.0 / np.asarray(self.smoothing_velocity)
-        return self.viscous * dq + self.coulomb * smoothed_sign(dq, inv_vs, self.sign_shape)
+        level = self.coulomb
+        if np.any(self.load > 0):
+            if tau_t is None:
+                raise InvalidParameter("a load-dependent friction needs tau_t")
+            level = level + self.load * np.abs(tau_t)
+        return self.viscous * dq + level * smoothed_sign(dq, inv_vs, self.sign_shape)
 
     def to_dict(self) -> dict:
         return {
@@ -113,6 +144,7 @@ class JointFriction:
                 else [float(v) for v in self.smoothing_velocity]
             ),
             "sign_shape": self.sign_shape,
+            "load": [float(v) for v in self.load],
         }
 
     @classmethod
@@ -122,7 +154,8 @@ class JointFriction:
             np.asarray(data["coulomb"], dtype=float),
             np.asarray(data.get("smoothing_velocity", 0.01), dtype=float),
             str(data.get("sign_shape", "tanh")),
+            np.asarray(data["load"], dtype=float) if "load" in data else None,
         )
 
 
-__all__ = ["SIGN_SHAPES", "JointFriction", "smoothed_sign"]
+__all__ = ["FRICTION_MODELS", "SIGN_SHAPES", "JointFriction", "smoothed_sign"]

@@ -103,7 +103,8 @@ from numba import njit
 from .errors import InvalidParameter, RefusedCommand
 from .filters import ButterworthLowPass, LowPassParameters
 # The friction model of eq. (8) lives in its own module; re-exported here.
-from .joint_friction import SIGN_SHAPES, JointFriction, _vector7, smoothed_sign  # noqa: F401
+from .joint_friction import (FRICTION_MODELS, SIGN_SHAPES, JointFriction,  # noqa: F401
+                             _vector7, smoothed_sign)
 from .model import ArmModel
 from .small_linalg import cholesky_det, cholesky_factor, cholesky_solve, gram
 
@@ -115,11 +116,13 @@ DEFAULT_OBSERVER_GAIN = 100.0
 
 
 @njit(cache=True)
-def _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, inv_smoothing, tanh_sign, u):
-    """``u = tau_t - tau_f(dq) - beta`` with ``beta = G - C^T dq`` (eqs. 8, 13) [N m].
+def _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, load, inv_smoothing, tanh_sign,
+                 u):
+    """``u = tau_t - tau_f(dq, tau_t) - beta`` with ``beta = G - C^T dq`` (eqs. 8, 13) [N m].
 
-    ``tau_f = f_v dq + f_c sgn(dq)`` with the smoothed sign of
-    ``JointFriction`` (tanh or saturated); ``coriolis`` is ``C(q, dq)``.
+    ``tau_f = f_v dq + (f_c + mu |tau_t|) sgn(dq)`` with the smoothed sign of
+    ``JointFriction`` (tanh or saturated; ``mu = 0`` is eq. 8); ``coriolis``
+    is ``C(q, dq)``.
     """
     n = u.shape[0]
     for i in range(n):
@@ -128,11 +131,12 @@ def _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, inv_smoothing, 
         ctq = 0.0  # (C^T dq)_i
         for j in range(n):
             ctq += coriolis[j, i] * dq[j]
-        u[i] = tau_t[i] - viscous[i] * dq[i] - coulomb[i] * sign - gravity[i] + ctq
+        level = coulomb[i] + load[i] * abs(tau_t[i])
+        u[i] = tau_t[i] - viscous[i] * dq[i] - level * sign - gravity[i] + ctq
 
 
 @njit(cache=True)
-def _residual_step(tau_t, dq, gravity, coriolis, mass, viscous, coulomb, inv_smoothing,
+def _residual_step(tau_t, dq, gravity, coriolis, mass, viscous, coulomb, load, inv_smoothing,
                    tanh_sign, p0, u, history, integral, r, gain, dt, differenced, alpha):
     """One tick of the discrete residual (eqs. 11, 14; module docstring).
 
@@ -148,7 +152,7 @@ def _residual_step(tau_t, dq, gravity, coriolis, mass, viscous, coulomb, inv_smo
     ``u_{k-1}``; ``integral`` and ``r`` (holding ``r_{k-1}`` on entry) are
     updated in place.
     """
-    _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, inv_smoothing, tanh_sign, u)
+    _known_input(tau_t, dq, gravity, coriolis, viscous, coulomb, load, inv_smoothing, tanh_sign, u)
     n = r.shape[0]
     drive = differenced or alpha < 1.0
     for i in range(n):
@@ -285,7 +289,8 @@ class MomentumObserver:
         arm: the controller's model (nominal, or built with identified
             inertial parameters by ``identification.model_with_parameters``).
         params: gain, period and filter settings.
-        friction: the fixed link-side friction model of eq. (8).
+        friction: the fixed link-side friction model (eq. 8, or its
+            load-dependent extension: ``JointFriction``).
 
     Call ``reset(q, dq)`` once, then ``update(q, dq, tau_t)`` every tick.
     """
@@ -311,6 +316,7 @@ class MomentumObserver:
         self._dt = float(self.params.dt)
         self._fv = np.array(self.friction.viscous)
         self._fc = np.array(self.friction.coulomb)
+        self._mu = np.array(self.friction.load)
         self._inv_vs = np.broadcast_to(
             1.0 / np.asarray(self.friction.smoothing_velocity, dtype=float), (self._n,)
         ).copy()
@@ -354,7 +360,7 @@ class MomentumObserver:
         _known_input(
             tau_t, dq, pin.computeGeneralizedGravity(model, data, q),
             pin.computeCoriolisMatrix(model, data, q, dq),
-            self._fv, self._fc, self._inv_vs, self._tanh, u,
+            self._fv, self._fc, self._mu, self._inv_vs, self._tanh, u,
         )
 
     def _momentum(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -406,7 +412,8 @@ class MomentumObserver:
         _residual_step(
             tau_t, dq, pin.computeGeneralizedGravity(model, data, q),
             pin.computeCoriolisMatrix(model, data, q, dq), pin.crba(model, data, q),
-            self._fv, self._fc, self._inv_vs, self._tanh, self._p0, self._u, self._history,
+            self._fv, self._fc, self._mu, self._inv_vs, self._tanh, self._p0, self._u,
+            self._history,
             self._integral, self._r_raw, self._gain, self._dt,
             self._differenced, self._velocity_alpha,
         )

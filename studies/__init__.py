@@ -64,6 +64,12 @@ def _watch(out, only, seed):
     return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
 
 
+def _friction(out, only, seed):
+    from .friction_study import STUDIES, run_study
+
+    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
+
+
 def _saturation(out, only, seed):
     if only is not None or seed is not None:
         raise InvalidParameter("study saturation reads a report folder: it takes no --only "
@@ -88,6 +94,9 @@ KINDS = {
                          "for friction)", _statics),
     "controllers": StudyKind("the baselines' tuning grid and their statics with and without "
                              "static friction (docs/controllers.md)", _controllers),
+    "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
+                          "on Table 2 and the six-axis interaction over five robots, each "
+                          "identified on its own", _friction),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
                        "presets (seed default: the sweep's seeds 0 and 1)", _watch),
 }

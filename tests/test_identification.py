@@ -243,26 +243,25 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
 
 
 def test_identification_on_the_realistic_plant_faces_friction_its_model_lacks():
-    from app.plant import load_default_plant_parameters
+    from app.plant import Gen3Plant, load_default_plant_parameters
     from app.identification import run_identification
 
-    truth = load_default_plant_parameters()
-    result = run_identification(duration_s=12.0, seed=4, plant_parameters=truth)
+    params = load_default_plant_parameters()
+    truth = Gen3Plant(params).true_friction  # this robot's friction, read here only to grade
+    result = run_identification(duration_s=12.0, seed=4, plant_parameters=params)
     doc = result.document
     assert doc["provenance"]["plant"]["simulation"]["ideal_sensors"] is False
-    # Both recipes' friction: eq. 8 fitted jointly with the inertia, and on
-    # the nominal model. The load term (1 % of |tau_t|, link side) shows as a
-    # higher Coulomb level than the plant's f_c (measured: 2.5 % higher on
-    # average; never above f_c + f_st + 2 % of a 40 N m load), and the fit
-    # residual stays above the noise.
-    for friction in (result.friction.to_dict(), doc["friction_nominal_inertia"]):
-        coulomb = np.array(friction["coulomb"])
-        f = truth.friction
-        assert np.all(coulomb > 0.9 * f.link_coulomb)
-        assert np.all(coulomb < f.link_coulomb + f.link_stribeck + 0.8)
-        assert np.mean(coulomb / f.link_coulomb) > 1.01
-    # Joints 2, 4 and 6 carry the load, so the load term the model lacks leaves
-    # a residual several times the ideal plant's fit (its shipped model).
+    # Every class and recipe: the load term (about 1 % of |tau_t|, link side)
+    # and the ripple (about 20 % of f_c over a turn) show as a Coulomb level
+    # near the robot's mean one, never below 0.8 of its f_c nor above f_c +
+    # 2 % of a 40 N m load; the fit residual stays above the noise.
+    for key in ("friction", "friction_nominal_inertia", "friction_eq8",
+                "friction_nominal_inertia_eq8"):
+        coulomb = np.array(doc[key]["coulomb"])
+        assert np.all(coulomb > 0.8 * truth.coulomb[0]), key
+        assert np.all(coulomb < truth.coulomb[0] + 0.8), key
+    # Joints 2, 4 and 6 carry the load, so what the class lacks leaves a
+    # residual several times the ideal plant's fit (its shipped model).
     from app.observer_model import IDEAL_MODEL_PATH
 
     ideal = json.loads(IDEAL_MODEL_PATH.read_text())["fit"]["residual_rms_identified"]

@@ -1,15 +1,17 @@
-"""Identify the observer's model on the plant: friction (eq. 8) and inertia.
+"""Identify the observer's model on the plant: friction and inertia.
 
 ``vdc-lab identify`` runs the excitation of ``app.identification.excitation`` on the
 plant (model error and sensor noise as configured, by default on), records
 ``q, dq, tau_t`` at 1 kHz, filters them offline (zero-phase low-pass,
 Savitzky-Golay ``ddq``) and fits the inertial and friction parameters in one
-regularised least squares (``controller.identification``). The friction
-*structure* (per-joint sign smoothing ``v_s`` and its shape, tanh or
-saturated-linear) is chosen by the fit residual over a grid. The result is
-written with ``app.observer_model.save_observer_model`` (format described
-there). The plant's true parameters are used only to *report* how close the
-identified gravity is.
+regularised least squares (``app.identification.fit``, ``controller.identification``),
+for each friction model class (eq. 8 and the load-dependent Coulomb level of
+``JointFriction``). The friction *structure* (per-joint sign smoothing ``v_s``
+and its shape, tanh or saturated-linear) is chosen by the fit residual over a
+grid. A second excitation (another seed) that no fit sees validates each model.
+The result is written with ``app.observer_model.save_observer_model`` (format
+described there). The plant is the robot the data come from; its true
+parameters are used only to *report* how close the identified gravity is.
 """
 
 from __future__ import annotations
@@ -20,60 +22,25 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy import signal
 
 from app.observer_model import FORMAT, PARAMETER_ORDER, save_observer_model
-from app.plant import CONTROL_PERIOD
 from controller.identification import (
     DynamicsFit,
-    DynamicsLeastSquares,
-    identify_friction,
     model_with_parameters,
     nominal_parameters,
     physically_consistent,
 )
 from controller.model import GEN3_HOME, N_JOINTS, ArmModel, nominal_arm_model
-from controller.observer import SIGN_SHAPES, JointFriction, smoothed_sign
+from controller.observer import FRICTION_MODELS, JointFriction
 from controller.validation import finite_number
 
 from .excitation import (PD_DAMPING, PD_STIFFNESS, RAMP_S, ZEROING_S, ExcitationTrajectory,
                          record_excitation)
+from .fit import (DECIMATE, PROCESS_CUTOFF_HZ, SAVGOL_WINDOW_S, SMOOTHING_CANDIDATES,
+                  fit_friction_on_nominal, fit_observer_model, held_out_residual, load_joints,
+                  process, velocity_quantum)
 
 log = logging.getLogger(__name__)
-
-#: Offline processing: zero-phase low-pass [Hz], Savitzky-Golay window [s],
-#: decimation of the fit (samples are correlated at 1 kHz anyway).
-#: 60 Hz keeps the sharp friction transitions at velocity reversals (a
-#: lower cut-off smears them and the fit residual doubles); dq comes from the
-#: encoders without noise and the torque noise is unbiased.
-PROCESS_CUTOFF_HZ = 60.0
-SAVGOL_WINDOW_S = 0.015
-DECIMATE = 8
-#: Coulomb sign smoothings v_s [rad/s] tried by the fit, per joint.  A
-#: regularised Coulomb friction creeps like a steep damper f_c v / v_s below
-#: v_s, with a v_s that differs per joint (the plant's: 3e-5 .. 1e-2 rad/s).
-SMOOTHING_CANDIDATES = tuple(float(v) for v in np.geomspace(1e-5, 3e-2, 24))
-
-
-
-def process(q, dq, tau, dt: float = CONTROL_PERIOD, cutoff_hz: float = PROCESS_CUTOFF_HZ,
-            decimate: int = DECIMATE, trim_s: float = RAMP_S):
-    """Zero-phase filtering and differentiation, then trimming and decimation.
-
-    The same 4th-order Butterworth (forward-backward) on q, dq and tau keeps
-    them in phase; ``ddq`` is the Savitzky-Golay (cubic) derivative of the
-    filtered ``dq``.  ``trim_s`` [s] is cut at both ends (start-up ramp and
-    filter edges).  Returns q, dq, ddq, tau (M, 7).
-    """
-    sos = signal.butter(4, cutoff_hz, fs=1.0 / dt, output="sos")
-    qf = signal.sosfiltfilt(sos, q, axis=0)
-    dqf = signal.sosfiltfilt(sos, dq, axis=0)
-    tauf = signal.sosfiltfilt(sos, tau, axis=0)
-    window = int(round(SAVGOL_WINDOW_S / dt)) | 1
-    ddq = signal.savgol_filter(dqf, window, 3, deriv=1, delta=dt, axis=0)
-    trim = int(round(trim_s / dt))
-    sl = slice(trim, q.shape[0] - trim, decimate)
-    return qf[sl], dqf[sl], ddq[sl], tauf[sl]
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,109 +61,6 @@ class IdentificationResult:
     def friction(self) -> JointFriction:
         return self.fit.friction
 
-
-def smoothing_candidates(min_smoothing: float = 0.0) -> np.ndarray:
-    """``SMOOTHING_CANDIDATES`` at or above ``min_smoothing`` [rad/s] (at least one)."""
-    grid = np.asarray(SMOOTHING_CANDIDATES)
-    kept = grid[grid >= min_smoothing]
-    return kept if kept.size else grid[-1:]
-
-
-def velocity_quantum(q: np.ndarray, dt: float = CONTROL_PERIOD) -> float:
-    """The smallest velocity step the encoders resolve [rad/s]: the smallest
-    non-zero change of ``q`` between ticks over ``dt`` (0 for smooth data).
-
-    A sign smoothing ``v_s`` below it would flip the observer's Coulomb term
-    on single encoder counts, so the fit keeps ``v_s`` at or above it.
-    """
-    steps = np.abs(np.diff(q, axis=0)).ravel()
-    steps = steps[steps > 0.0]
-    if steps.size == 0:
-        return 0.0
-    # Counts: steps cluster at multiples of the resolution; smooth data has none.
-    smallest = float(np.percentile(steps, 0.1))
-    return smallest / dt if np.mean(np.isclose(steps % smallest, 0.0, atol=1e-3 * smallest)
-                                    | np.isclose(steps % smallest, smallest,
-                                                 atol=1e-3 * smallest)) > 0.9 else 0.0
-
-
-def fit_observer_model(
-    nominal: ArmModel, q, dq, ddq, tau, torque_noise_std: float = 0.1,
-    min_smoothing: float = 0.0,
-) -> tuple[DynamicsFit, dict]:
-    """Joint inertial + friction fit; friction structure chosen by residual.
-
-    For each sign shape of ``SIGN_SHAPES``: each candidate ``v_s`` of
-    ``SMOOTHING_CANDIDATES`` is fitted for all joints at once, each joint
-    keeps the ``v_s`` with its smallest residual, that choice is refined
-    within one candidate step, and the shape is fitted with that vector.
-    The shape with the smaller total residual wins.  ``torque_noise_std``
-    [N m] weighs the data against the nominal prior (``identify_dynamics``).
-    Returns the fit and a summary of the structure selection.
-    """
-    problem = DynamicsLeastSquares(nominal, q, dq, ddq, tau, torque_noise_std=torque_noise_std)
-    fit = problem.fit
-
-    def best_of(candidates: np.ndarray, shape: str) -> np.ndarray:
-        # candidates: (n_candidates, 7); per joint the row with least residual.
-        residuals = [fit(vs, shape).residual_rms for vs in candidates]
-        return candidates[np.argmin(np.array(residuals), axis=0), np.arange(candidates.shape[1])]
-
-    coarse = smoothing_candidates(min_smoothing)
-    step = SMOOTHING_CANDIDATES[1] / SMOOTHING_CANDIDATES[0]
-    fits, summary = {}, {}
-    for shape in SIGN_SHAPES:
-        best = best_of(np.repeat(coarse[:, None], nominal.nv, axis=1), shape)
-        best = best_of(np.maximum(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)[:, None],
-                                  min_smoothing), shape)
-        fits[shape] = fit(best, shape)
-        summary[shape] = {
-            "smoothing_velocity": best.tolist(),
-            "residual_rms": fits[shape].residual_rms.tolist(),
-        }
-        log.info("%s sign, v_s %s rad/s: residual RMS %s N m", shape,
-                 np.array2string(best, precision=2), np.round(fits[shape].residual_rms, 3))
-    chosen = min(fits, key=lambda k: float(np.sum(fits[k].residual_rms ** 2)))
-    summary["chosen"] = chosen
-    return fits[chosen], summary
-
-
-def fit_friction_on_nominal(
-    nominal: ArmModel, q, dq, ddq, tau, min_smoothing: float = 0.0
-) -> tuple[JointFriction, dict]:
-    """The "nominal_inertia" observer recipe: eq. 8 fitted on ``tau - RNEA_nominal(q, dq, ddq)``.
-
-    Section 5.1: the dynamics come from the vendor (here the nominal URDF)
-    and only the friction is identified, by least squares
-    (``controller.identification.identify_friction``). Sign shape and per-joint
-    ``v_s`` are chosen by residual over ``SMOOTHING_CANDIDATES`` as in
-    ``fit_observer_model``. Returns the friction and a summary.
-    """
-    data = nominal.model.createData()
-    tau_model = np.array([pin.rnea(nominal.model, data, q[k], dq[k], ddq[k])
-                          for k in range(q.shape[0])])
-    left = tau - tau_model
-
-    def residual(fr: JointFriction) -> np.ndarray:
-        sign = smoothed_sign(dq, 1.0 / fr.smoothing_velocity, fr.sign_shape)
-        return np.sqrt(np.mean((left - fr.viscous * dq - fr.coulomb * sign) ** 2, axis=0))
-
-    best, summary = {}, {}
-    for shape in SIGN_SHAPES:
-        grid = smoothing_candidates(min_smoothing)
-        fits = [identify_friction(q, dq, tau, tau_model, smoothing_velocity=vs, sign_shape=shape)
-                for vs in grid]
-        res = np.array([residual(fr) for fr in fits])
-        vs = grid[np.argmin(res, axis=0)]
-        best[shape] = identify_friction(q, dq, tau, tau_model, smoothing_velocity=vs,
-                                        sign_shape=shape)
-        summary[shape] = {"smoothing_velocity": vs.tolist(),
-                          "residual_rms": residual(best[shape]).tolist()}
-    chosen = min(best, key=lambda k: float(np.sum(np.square(summary[k]["residual_rms"]))))
-    summary["chosen"] = chosen
-    log.info("nominal_inertia recipe: %s sign, residual RMS %s N m", chosen,
-             np.round(summary[chosen]["residual_rms"], 3))
-    return best[chosen], summary
 
 
 def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: int = 40,
@@ -232,6 +96,20 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
     }
 
 
+#: The held-out validation excitation: its seed offset and its share of the
+#: fitted excitation's length (at least ``VALIDATION_MIN_S`` [s]).
+VALIDATION_SEED_OFFSET = 1000
+VALIDATION_SHARE = 1.0 / 3.0
+VALIDATION_MIN_S = 5.0
+
+
+def _record(plant, trajectory, zeroing_s: float, progress: bool = False):
+    q, dq, tau = record_excitation(plant, trajectory, progress=progress, zeroing_s=zeroing_s)
+    if np.abs(dq).max() > 1.2:
+        log.warning("excitation reached %.2f rad/s", np.abs(dq).max())
+    return q, process(q, dq, tau, plant.dt)
+
+
 def run_identification(
     duration_s: float = 60.0,
     seed: int = 0,
@@ -240,6 +118,12 @@ def run_identification(
     progress: bool = False,
 ) -> IdentificationResult:
     """Run the excitation on the plant and fit the observer's model.
+
+    Both friction model classes (``FRICTION_MODELS``) are fitted for both
+    recipes; ``friction`` and ``friction_nominal_inertia`` of the document
+    hold the load-dependent one, ``*_eq8`` the eq. 8 one, and
+    ``held_out_validation`` the residual of each on an excitation of seed
+    ``seed + VALIDATION_SEED_OFFSET`` that no fit saw.
 
     Args:
         duration_s: excitation length [s] (>= 10).
@@ -264,23 +148,41 @@ def run_identification(
     # Ideal sensors have no bias to zero (and the zeroing would only move the
     # nominal model's gravity error at q_c into the data).
     zeroing_s = 0.0 if params.simulation.ideal_sensors else ZEROING_S
-    q, dq, tau = record_excitation(plant, trajectory, progress=progress, zeroing_s=zeroing_s)
-    if np.abs(dq).max() > 1.2:
-        log.warning("excitation reached %.2f rad/s", np.abs(dq).max())
-    qs, dqs, ddqs, taus = process(q, dq, tau, plant.dt)
+    q, (qs, dqs, ddqs, taus) = _record(plant, trajectory, zeroing_s, progress)
     quantum = velocity_quantum(q, plant.dt)
     log.info("encoder velocity quantum %.3g rad/s (smallest v_s tried)", quantum)
-    # The joint fit keeps the full grid: with v_s held above the quantum the
-    # inertial block absorbed the friction misfit (a negative link-3 mass on
-    # the default plant); only the paper recipe's friction gets the floor.
-    best, selection = fit_observer_model(nominal, qs, dqs, ddqs, taus)
-    paper_friction, paper_selection = fit_friction_on_nominal(nominal, qs, dqs, ddqs, taus,
-                                                              min_smoothing=quantum)
+    held_out = ExcitationTrajectory.random(max(VALIDATION_MIN_S, VALIDATION_SHARE * duration_s),
+                                           seed + VALIDATION_SEED_OFFSET)
+    _, validation_data = _record(plant, held_out, zeroing_s)
+    fits, paper, validation = {}, {}, {}
+    for model in FRICTION_MODELS:  # eq. 8 first: its structure seeds the selection
+        load = False if model == "eq8" else load_joints(nominal, qs, dqs, ddqs, taus,
+                                                         paper["eq8"][0])
+        # The joint fit keeps the full grid: with v_s held above the quantum the
+        # inertial block absorbed the friction misfit (a negative link-3 mass on
+        # the default plant); only the paper recipe's friction gets the floor.
+        fits[model] = fit_observer_model(nominal, qs, dqs, ddqs, taus, load_dependent=load)
+        paper[model] = fit_friction_on_nominal(nominal, qs, dqs, ddqs, taus,
+                                               min_smoothing=quantum, load_dependent=load)
+        arm = model_with_parameters(nominal, fits[model][0].inertial)
+        validation[model] = {
+            "identified": held_out_residual(arm, fits[model][0].friction, *validation_data),
+            "nominal_inertia": held_out_residual(nominal, paper[model][0], *validation_data),
+        }
+    best, selection = fits["load"]
     arm = model_with_parameters(nominal, best.inertial)
     document = _document(best, nominal, params, trajectory, duration_s, seed, command)
-    document["friction_nominal_inertia"] = paper_friction.to_dict()
+    document["friction_eq8"] = fits["eq8"][0].friction.to_dict()
+    document["friction_nominal_inertia"] = paper["load"][0].to_dict()
+    document["friction_nominal_inertia_eq8"] = paper["eq8"][0].to_dict()
+    document["inertial_parameters_eq8"] = fits["eq8"][0].inertial.tolist()
     document["fit"]["friction_structure_selection"] = selection
-    document["fit"]["friction_nominal_inertia_selection"] = paper_selection
+    document["fit"]["friction_nominal_inertia_selection"] = paper["load"][1]
+    document["fit"]["residual_rms_identified_eq8"] = fits["eq8"][0].residual_rms.tolist()
+    document["fit"]["load_joints"] = (np.flatnonzero(load) + 1).tolist()
+    document["held_out_validation"] = {
+        "excitation_seed": seed + VALIDATION_SEED_OFFSET, "duration_s": held_out.duration,
+        "residual_rms_Nm": validation}
     document["validation"] = _gravity_validation(plant, arm, nominal, seed,
                                                  zeroed=zeroing_s > 0)
     document["provenance"]["torque_zeroing_s"] = zeroing_s
@@ -301,12 +203,14 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
         "format": FORMAT,
         "about": (
             "Fixed model of the generalized-momentum observer (eqs. 8, 14-17): link-side "
-            "friction and inertial parameters identified by least squares on plant data "
+            "friction (load-dependent Coulomb level; *_eq8: eq. 8) and inertial parameters "
+            "identified by least squares on plant data "
             "(section 5.1, footnote 2). See app/observer_model.py for the fields."
         ),
         "units": {
             "friction.viscous": "N m s/rad",
             "friction.coulomb": "N m",
+            "friction.load": "-, the Coulomb level is coulomb + load |tau_t|",
             "friction.smoothing_velocity": "rad/s, per joint (sign(dq) ~ tanh(dq / v_s) or "
             "clip(dq / v_s, -1, 1), per friction.sign_shape)",
             "inertial_parameters": "per joint body, pinocchio order "
@@ -367,8 +271,13 @@ def main(argv: list[str] | None = None) -> int:
     print(f"wrote {path}")
     print("viscous [N m s/rad]:", np.round(fr.viscous, 3).tolist())
     print("coulomb [N m]:      ", np.round(fr.coulomb, 3).tolist())
+    print("load [-]:           ", np.round(fr.load, 4).tolist())
     print(f"sign: {fr.sign_shape}, v_s [rad/s]:", np.round(fr.smoothing_velocity, 6).tolist())
     print("residual RMS [N m]: ", np.round(result.fit.residual_rms, 3).tolist())
+    held = result.document["held_out_validation"]["residual_rms_Nm"]
+    for model in FRICTION_MODELS:
+        print(f"held-out residual RMS [N m] {model}:",
+              np.round(held[model]["nominal_inertia"], 3).tolist())
     val = result.document["validation"]
     for which in ("identified", "nominal"):
         rms = np.round(val[f"gravity_error_rms_{which}_Nm"], 3).tolist()

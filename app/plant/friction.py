@@ -1,21 +1,26 @@
-"""Friction richer than eq. 8: Stribeck and load-dependent Coulomb friction.
+"""Friction richer than the observer's: Stribeck, load-dependent, rippled, per robot.
 
 MuJoCo has no Stribeck friction. ``StribeckLoadFriction`` sets, once per tick
 and from the state at the start of the tick, each joint's ``frictionloss``
 (MuJoCo's constraint-based Coulomb friction, which the model compiles with
 ``solreffriction = 2h``) to
 
-    f_c + f_st exp(-(dq / v_st)^2) + mu |tau_t| ,
+    f_c (1 + r sin(n q + p)) + f_st exp(-(dq / v_st)^2) + mu_i |tau_t| ,
 
-on the link and on the motor side. A frictionloss constraint only resists
-motion, never drives it, so the richer friction stays as stable as the plain
-one; the viscous part stays MuJoCo's joint damping. The observer's model (eq.
-8, constant ``f_c``) then faces a real mismatch.
+on the link and on the motor side (the ripple ``r`` on the link side only).
+A frictionloss constraint only resists motion, never drives it, so the richer
+friction stays as stable as the plain one; the viscous part stays MuJoCo's
+joint damping. ``sample_friction`` draws one robot's coefficients: every one
+of them, per joint and side, is its nominal value times ``1 + U(-s, s)``
+(``model_error.friction_spread``), and the ripple phases are uniform. The
+observer's model (eq. 8, or its load-dependent class with one ``mu`` per
+joint, no position dependence, no Stribeck) then faces a real mismatch.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -27,22 +32,81 @@ from .sensors import SLICES
 _TAU_TRUE = SLICES["tau_t_true"].start
 
 
+@dataclass(frozen=True, eq=False)
+class RobotFriction:
+    """One robot's true friction coefficients (``sample_friction``); rows: link, motor side.
+
+    Attributes:
+        viscous, coulomb, stribeck, load: (2, 7) ``f_v`` [N m s/rad], ``f_c``,
+            ``f_st`` [N m], ``mu`` [-].
+        ripple: (2, 7) relative ripple amplitude ``r`` [-] (motor row zero).
+        ripple_phase: (2, 7) ``p`` [rad].
+        ripple_cycles: ``n`` [-].
+        stribeck_velocity: ``v_st`` [rad/s].
+    """
+
+    viscous: np.ndarray
+    coulomb: np.ndarray
+    stribeck: np.ndarray
+    load: np.ndarray
+    ripple: np.ndarray
+    ripple_phase: np.ndarray
+    ripple_cycles: float
+    stribeck_velocity: float
+
+    def parameters(self, params: PlantParameters) -> PlantParameters:
+        """``params`` with this robot's viscous and constant Coulomb friction
+        (what ``build_plant_model`` compiles)."""
+        return params.replace(friction=params.friction.replace(
+            link_viscous=self.viscous[0], motor_viscous=self.viscous[1],
+            link_coulomb=self.coulomb[0], motor_coulomb=self.coulomb[1]))
+
+
+def sample_friction(params: PlantParameters) -> RobotFriction:
+    """The friction of the robot ``params.model_error`` names (module docstring).
+
+    The factors ``1 + U(-s, s)`` come from ``np.random.default_rng([seed, 2])``,
+    a stream of its own (the inertial and k_f errors of the same seed are
+    unchanged); with the model error disabled or ``s = 0`` the nominal values.
+    """
+    f, error = params.friction, params.model_error
+    spread = error.friction_spread if error.enabled else 0.0
+    rng = np.random.default_rng([error.seed, 2])
+    nominal = {
+        "viscous": np.array([f.link_viscous, f.motor_viscous]),
+        "coulomb": np.array([f.link_coulomb, f.motor_coulomb]),
+        "stribeck": np.array([f.link_stribeck, f.motor_stribeck]),
+        "load": np.array([np.full(7, f.link_load_friction), np.full(7, f.motor_load_friction)]),
+        "ripple": np.array([np.full(7, f.link_ripple), np.zeros(7)]),
+    }
+    drawn = {k: v * (1.0 + rng.uniform(-spread, spread, v.shape)) for k, v in nominal.items()}
+    phase = rng.uniform(0.0, 2.0 * np.pi, (2, 7))
+    return RobotFriction(ripple_phase=phase, ripple_cycles=float(f.ripple_cycles),
+                         stribeck_velocity=float(f.stribeck_velocity), **drawn)
+
+
 @njit(cache=True)
-def update_friction(qvel, adr, buf, coulomb, stribeck, load, inv_stribeck_velocity,
-                    frictionloss):
+def update_friction(qpos, qvel, adr, buf, coulomb, stribeck, load, ripple, ripple_phase,
+                    ripple_cycles, inv_stribeck_velocity, frictionloss):
     """Per-joint Coulomb level of this tick into ``frictionloss`` (MuJoCo's dof array).
 
     ``coulomb``, ``stribeck``: (2, 7) link and motor ``f_c``, ``f_st`` [N m];
-    ``load``: (2,) ``mu`` [-]; rows of ``adr`` 2 and 3 are the link and motor
-    dof addresses. Level ``f_c + f_st exp(-(v / v_st)^2) + mu |tau_t|`` with
-    the true velocity and spring torque at the start of the tick.
+    ``load``: (2, 7) ``mu`` [-]; ``ripple``, ``ripple_phase``: (2, 7) ``r``
+    [-], ``p`` [rad]; rows of ``adr`` are the link and motor qpos, then dof
+    addresses. Level ``f_c (1 + r sin(n x + p)) + f_st exp(-(v / v_st)^2) +
+    mu |tau_t|`` with the true position ``x``, velocity ``v`` and spring
+    torque at the start of the tick.
     """
     for side in range(2):
         for i in range(7):
             dof = adr[2 + side, i]
             x = qvel[dof] * inv_stribeck_velocity
-            frictionloss[dof] = (coulomb[side, i] + stribeck[side, i] * math.exp(-x * x)
-                                 + load[side] * abs(buf[_TAU_TRUE + i]))
+            level = coulomb[side, i]
+            if ripple[side, i] != 0.0:
+                level *= 1.0 + ripple[side, i] * math.sin(
+                    ripple_cycles * qpos[adr[side, i]] + ripple_phase[side, i])
+            frictionloss[dof] = (level + stribeck[side, i] * math.exp(-x * x)
+                                 + load[side, i] * abs(buf[_TAU_TRUE + i]))
 
 
 def dof_friction_torque(model: mujoco.MjModel, data: mujoco.MjData, dofs: np.ndarray) -> np.ndarray:
@@ -82,32 +146,33 @@ class StribeckLoadFriction:
     """The per-tick friction update of one plant (see the module docstring).
 
     Args:
-        params: the plant's parameters (its ``friction`` group: ``*_coulomb``,
-            ``*_stribeck``, ``stribeck_velocity``, ``*_load_friction``).
+        friction: the robot's coefficients (``sample_friction``).
         model: the plant's MuJoCo model; its ``dof_frictionloss`` is written.
         adr: the plant's address rows (q, phi qpos; q, phi dof).
     """
 
-    def __init__(self, params: PlantParameters, model: mujoco.MjModel, adr: np.ndarray) -> None:
-        f = params.friction
-        self._coulomb = np.array([f.link_coulomb, f.motor_coulomb])
-        self._stribeck = np.array([f.link_stribeck, f.motor_stribeck])
-        self._load = np.array([f.link_load_friction, f.motor_load_friction])
-        self._inv_v = 1.0 / f.stribeck_velocity
+    def __init__(self, friction: RobotFriction, model: mujoco.MjModel, adr: np.ndarray) -> None:
+        self._coulomb = np.array(friction.coulomb)
+        self._stribeck = np.array(friction.stribeck)
+        self._load = np.array(friction.load)
+        self._ripple = np.array(friction.ripple)
+        self._phase = np.array(friction.ripple_phase)
+        self._cycles = float(friction.ripple_cycles)
+        self._inv_v = 1.0 / friction.stribeck_velocity
         self._frictionloss = model.dof_frictionloss
         self._adr = adr
 
     @staticmethod
-    def needed(params: PlantParameters) -> bool:
-        """Whether ``params`` ask for more than eq. 8's constant Coulomb level."""
-        f = params.friction
-        return bool(np.any(f.link_stribeck > 0) or np.any(f.motor_stribeck > 0)
-                    or f.link_load_friction > 0 or f.motor_load_friction > 0)
+    def needed(friction: RobotFriction) -> bool:
+        """Whether ``friction`` asks for more than eq. 8's constant Coulomb level."""
+        return bool(np.any(friction.stribeck > 0) or np.any(friction.load > 0)
+                    or np.any(friction.ripple > 0))
 
-    def update(self, qvel: np.ndarray, buf: np.ndarray) -> None:
-        """Set this tick's Coulomb levels from the velocities and spring torques now."""
-        update_friction(qvel, self._adr, buf, self._coulomb, self._stribeck, self._load,
-                        self._inv_v, self._frictionloss)
+    def update(self, qpos: np.ndarray, qvel: np.ndarray, buf: np.ndarray) -> None:
+        """Set this tick's Coulomb levels from the positions, velocities and spring torques now."""
+        update_friction(qpos, qvel, self._adr, buf, self._coulomb, self._stribeck, self._load,
+                        self._ripple, self._phase, self._cycles, self._inv_v,
+                        self._frictionloss)
 
     def reset(self) -> None:
         """Back to the constant levels of eq. 8 (the state is at rest)."""

@@ -38,7 +38,8 @@ from .build import (
     stiffest_mode,
 )
 from .contact import ObstacleSettings
-from .friction import StribeckLoadFriction, dof_friction_sticking, dof_friction_torque
+from .friction import (StribeckLoadFriction, dof_friction_sticking, dof_friction_torque,
+                       sample_friction)
 from .kernels import all_finite, apply_inputs, read_sensors
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
 from .sensor_models import RealisticSensors
@@ -77,6 +78,10 @@ class Gen3Plant:
         joint_stiffness: the true ``k_f`` [N m/rad] (7,): the nominal
             ``params.joints.joint_stiffness`` times the seeded stiffness error.
         sensors: the ``RealisticSensors`` (None with ``simulation.ideal_sensors``).
+        true_friction: this robot's friction coefficients
+            (``friction.sample_friction``: the nominal ``params.friction``
+            spread by ``model_error.friction_spread``); ground truth, for
+            grading only.
         friction: the ``StribeckLoadFriction`` (None if eq. 8 alone).
         model, data: the MuJoCo model and data (treat as read-only).
         omega_max: stiffest mode at ``q0`` [rad/s] (``build.stiffest_mode``).
@@ -101,7 +106,9 @@ class Gen3Plant:
                  if error.enabled and error.stiffness_error > 0 else np.ones(N_JOINTS))
         self.joint_stiffness = np.array(params.joints.joint_stiffness) * scale
         self.joint_stiffness.flags.writeable = False
-        m = self.model = build_plant_model(params, self.perturbation, self.joint_stiffness)
+        true_friction = self.true_friction = sample_friction(params)
+        m = self.model = build_plant_model(true_friction.parameters(params), self.perturbation,
+                                           self.joint_stiffness)
         d = self.data = mujoco.MjData(m)
         self._scratch = mujoco.MjData(m)
         self._substeps = params.simulation.physics_substeps
@@ -152,8 +159,8 @@ class Gen3Plant:
 
         self._obstacle = params.obstacle
         self._in_contact = False
-        self.friction = (StribeckLoadFriction(params, m, self._adr)
-                         if StribeckLoadFriction.needed(params) else None)
+        self.friction = (StribeckLoadFriction(true_friction, m, self._adr)
+                         if StribeckLoadFriction.needed(true_friction) else None)
         self.sensors = None
         if not params.simulation.ideal_sensors:
             nominal = nominal_arm_model().obj
@@ -295,7 +302,7 @@ class Gen3Plant:
             )
             self._wrench_applied = human_wrench is not None or self._in_contact
         if self.friction is not None:
-            self.friction.update(self._qvel, self._buf)
+            self.friction.update(self._qpos, self._qvel, self._buf)
         mujoco.mj_step(m, d, self._substeps)
         self._tick += 1
         if not all_finite(self._qvel):

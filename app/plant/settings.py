@@ -169,8 +169,10 @@ class JointParameters(PlantGroup):
 class FrictionParameters(PlantGroup):
     """``PlantParameters.friction``: the link- and motor-side friction of every joint.
 
-    Together the friction is ``f_v dq + (f_c + f_st exp(-(dq/v_st)^2) +
-    mu |tau_t|) sign(dq)``, richer than eq. 8 (``app.plant.friction``).
+    Together the friction is ``f_v dq + (f_c (1 + r sin(n q + p)) + f_st
+    exp(-(dq/v_st)^2) + mu |tau_t|) sign(dq)``, richer than eq. 8 and than
+    the observer's load-dependent model (``app.plant.friction``). These are
+    the nominal values; each robot's own differ by ``model_error.friction_spread``.
 
     Attributes:
         link_viscous: link-side ``f_vq`` [N m s/rad] (7,) (eq. 8), >= 0. Drake's
@@ -190,16 +192,26 @@ class FrictionParameters(PlantGroup):
             decays as ``exp(-(dq / v_st)^2)``.
         link_load_friction, motor_load_friction: load-dependent Coulomb
             ``mu`` [-], >= 0: the Coulomb level grows by ``mu |tau_t|``.
+        link_ripple: relative amplitude ``r`` [-] in [0, 0.9] of a
+            position-dependent ripple of the link-side Coulomb level, with a
+            phase ``p`` per joint and robot.
+        ripple_cycles: ``n``, ripple periods per joint revolution [-], in
+            [1, 400]: a strain-wave gear's ripple comes twice per turn of its
+            wave generator, 2 x 100 per output turn at the ~100:1 reduction
+            the rotor inertia assumes.
     """
 
     _NAMESPACE = "friction"
     _ARRAYS = {"link_viscous": _JOINT, "link_coulomb": _JOINT, "motor_viscous": _JOINT,
                "motor_coulomb": _JOINT, "link_stribeck": _JOINT, "motor_stribeck": _JOINT}
     _NUMBERS = {"stribeck_velocity": (0.0, True), "link_load_friction": (0.0, False),
-                "motor_load_friction": (0.0, False)}
+                "motor_load_friction": (0.0, False), "link_ripple": (0.0, False)}
+    _UPPER = {"link_ripple": 0.9}
+    _INTEGERS = {"ripple_cycles": (1, 400)}
     _UNITS = {"link_viscous": "N m s/rad", "link_coulomb": "N m", "motor_viscous": "N m s/rad",
               "motor_coulomb": "N m", "link_stribeck": "N m", "motor_stribeck": "N m",
-              "stribeck_velocity": "rad/s", "link_load_friction": "-", "motor_load_friction": "-"}
+              "stribeck_velocity": "rad/s", "link_load_friction": "-", "motor_load_friction": "-",
+              "link_ripple": "-", "ripple_cycles": "-"}
 
     link_viscous: np.ndarray = default_array(large_small(2.5, 1.5))
     link_coulomb: np.ndarray = default_array(large_small(1.0, 0.6))
@@ -210,6 +222,8 @@ class FrictionParameters(PlantGroup):
     stribeck_velocity: float = 0.05
     link_load_friction: float = 0.01
     motor_load_friction: float = 0.03
+    link_ripple: float = 0.2
+    ripple_cycles: int = 200
 
 
 @dataclass(frozen=True, eq=False)
@@ -307,18 +321,23 @@ class ModelErrorSettings(PlantGroup):
         seed: seed of that perturbation (another seed is another robot).
         stiffness_error: when enabled, the true ``k_f`` of each joint is
             ``joint_stiffness (1 + U(-e, e))`` (seeded by ``seed``) [-], in [0, 0.5].
+        friction_spread: when enabled, every friction coefficient of every
+            joint and side (``f_v``, ``f_c``, ``f_st``, ``mu``, the ripple
+            amplitude) is its ``friction`` value times ``1 + U(-s, s)``,
+            drawn per robot (``app.plant.friction.sample_friction``) [-], in [0, 0.5].
     """
 
     _NAMESPACE = "model_error"
-    _NUMBERS = {"stiffness_error": (0.0, False)}
-    _UPPER = {"stiffness_error": 0.5}
+    _NUMBERS = {"stiffness_error": (0.0, False), "friction_spread": (0.0, False)}
+    _UPPER = {"stiffness_error": 0.5, "friction_spread": 0.5}
     _FLAGS = ("enabled",)
     _INTEGERS = {"seed": _SEED}
-    _UNITS = {"stiffness_error": "-"}
+    _UNITS = {"stiffness_error": "-", "friction_spread": "-"}
 
     enabled: bool = True
     seed: int = 0
     stiffness_error: float = 0.1
+    friction_spread: float = 0.3
 
 
 @dataclass(frozen=True, eq=False)

@@ -23,6 +23,7 @@ from scipy import optimize
 from ..errors import InvalidParameter
 from ..model import ArmModel, RigidBodyParameters
 from ..observer import JointFriction, smoothed_sign
+from .friction import MAX_LOAD_FRICTION
 from ._checks import (N_BODY_PARAMETERS, _check_shape, _compact, _positive, _same_length, _samples,
                       _smoothing)
 
@@ -62,7 +63,7 @@ class DynamicsFit:
         inertial: identified inertial parameters (n, 10), pinocchio's order
             (``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` about the
             joint frame origin) [kg, kg m, kg m^2].
-        friction: identified link-side friction (eq. 8).
+        friction: identified link-side friction (eq. 8, or load-dependent).
         residual_rms: RMS of the fit residual per joint [N m].
         nominal_residual_rms: RMS per joint of the same data against the
             nominal model with no friction [N m] (for comparison).
@@ -99,6 +100,12 @@ class DynamicsLeastSquares:
         min |Y(q, dq, ddq) pi + f_v dq + f_c sgn_s(dq) - tau|^2 / sigma_tau^2
             + sum_j (pi_j - pi0_j)^2 / sigma_j^2
 
+    and, with ``load_dependent``, also ``0 <= mu <= MAX_LOAD_FRICTION`` (n) of the Coulomb level
+    ``f_c + mu |tau|`` (``JointFriction.load``): the column
+    ``|tau_i| sgn_s(dq_i)`` uses ``load_torque`` (the measured torque
+    itself if None; see ``identify_friction`` for why a rigid-body torque is
+    the better regressor).
+
     where ``sigma_j`` is the prior spread of ``_prior_std`` around the
     nominal ``pi0``: a MAP estimate that leaves the non-identifiable
     combinations at their nominal values.
@@ -121,6 +128,7 @@ class DynamicsLeastSquares:
         min_speed: rows (sample, joint) with ``|dq_i| < min_speed`` [rad/s]
             are left out (static friction is not eq. 8).
         regressor: ``regressor_rows(arm, q, dq, ddq)`` if already computed.
+        load_torque: (N, n) [N m] the load-dependent column's torque; ``tau`` if None.
     """
 
     def __init__(
@@ -136,6 +144,7 @@ class DynamicsLeastSquares:
         com_std: float = 0.005,
         min_speed: float = 0.0,
         regressor: np.ndarray | None = None,
+        load_torque: np.ndarray | None = None,
     ) -> None:
         n = self.n = arm.nv
         q = _samples("q", q, n)
@@ -156,6 +165,8 @@ class DynamicsLeastSquares:
         self._y = y
         self._tau = tau
         self._v = dq.reshape(-1)
+        load_torque = tau if load_torque is None else _samples("load_torque", load_torque, n)
+        self._abs_tau = np.abs(load_torque).reshape(-1)
         self._joint = np.tile(np.arange(n), q.shape[0])
         keep = self._keep = np.abs(self._v) >= min_speed
         if np.count_nonzero(keep) < 2 * n:
@@ -171,37 +182,58 @@ class DynamicsLeastSquares:
         self.nominal_residual_rms = np.sqrt(np.mean((tau - nominal) ** 2, axis=0))
         self.rank = int(np.linalg.matrix_rank(y[keep]))
 
-    def _friction_columns(self, vs: np.ndarray, shape: str) -> np.ndarray:
-        """(rows, 2n): row (k, i) has dq_i and sgn_s(dq_i) in joint i's columns."""
+    def _friction_columns(self, vs: np.ndarray, shape: str, load: np.ndarray) -> np.ndarray:
+        """(rows, 2n + k): row (k, i) has dq_i, sgn_s(dq_i) and, for the k joints
+        of the mask ``load``, ``|tau_i| sgn_s(dq_i)`` in joint i's columns."""
         n, v, joint = self.n, self._v, self._joint
-        cols = np.zeros((v.size, 2 * n))
+        cols = np.zeros((v.size, 2 * n + int(load.sum())))
         rows = np.arange(v.size)
         cols[rows, joint] = v
-        cols[rows, n + joint] = smoothed_sign(v, 1.0 / vs[joint], shape)
+        sign = smoothed_sign(v, 1.0 / vs[joint], shape)
+        cols[rows, n + joint] = sign
+        column = np.full(n, -1)
+        column[load] = 2 * n + np.arange(int(load.sum()))
+        loaded = load[joint]
+        cols[rows[loaded], column[joint[loaded]]] = (self._abs_tau * sign)[loaded]
         return cols
 
     def fit(
-        self, smoothing_velocity: float | np.ndarray = 0.01, sign_shape: str = "tanh"
+        self, smoothing_velocity: float | np.ndarray = 0.01, sign_shape: str = "tanh",
+        load_dependent: bool | np.ndarray = False,
     ) -> DynamicsFit:
-        """The MAP estimate for one friction shape (``JointFriction``'s)."""
+        """The MAP estimate for one friction shape (``JointFriction``'s);
+        ``load_dependent`` (all joints, or a mask (n,) of joints) adds the
+        Coulomb level's ``mu |tau|``."""
         n, n_in = self.n, self._n_in
         vs = _smoothing(smoothing_velocity, n)
         _check_shape(sign_shape)
-        cols = self._friction_columns(vs, sign_shape)
-        a2 = np.vstack([cols[self._keep] / self._sigma, np.zeros((n_in, 2 * n))])
+        load = np.broadcast_to(np.asarray(load_dependent, dtype=bool), (n,))
+        cols = self._friction_columns(vs, sign_shape, load)
+        a2 = np.vstack([cols[self._keep] / self._sigma, np.zeros((n_in, cols.shape[1]))])
         s2 = np.maximum(np.linalg.norm(a2, axis=0), 1e-12)
         a2 /= s2
         qta2 = self._qmat.T @ a2
         a2_perp = a2 - self._qmat @ qta2
+        upper = np.full(cols.shape[1], np.inf)
+        upper[2 * n:] = MAX_LOAD_FRICTION * s2[2 * n:]
         x2 = np.linalg.lstsq(a2_perp, self._b_perp, rcond=None)[0]
-        if np.any(x2 < 0.0):
-            # Physical friction: f_v, f_c >= 0 (the inertial block is free,
-            # so NNLS on the projected problem is the exact bounded solution).
-            x2 = optimize.nnls(a2_perp, self._b_perp)[0]
+        if np.any(x2 < 0.0) or np.any(x2 > upper):
+            # Physical friction: f_v, f_c >= 0, 0 <= mu <= MAX_LOAD_FRICTION (the
+            # inertial block is free, so the bounded least squares on the
+            # projected problem is the exact bounded solution).
+            # |A x - b|^2 = |R x - Q^T b|^2 + const: the bounded solve on the small
+            # triangular factor is exact and much cheaper than on the samples.
+            q2, r2 = np.linalg.qr(a2_perp)
+            qtb2 = q2.T @ self._b_perp
+            x2 = (optimize.nnls(r2, qtb2)[0] if not load.any() else
+                  optimize.lsq_linear(r2, qtb2, bounds=(0.0, upper)).x)
         x1 = scipy.linalg.solve_triangular(self._rmat, self._qtb - qta2 @ x2) / self._s1
         x2 = x2 / s2
         inertial = x1.reshape(self.pi0.shape)
-        friction = JointFriction(x2[:n], x2[n:], _compact(vs), sign_shape)
+        mu = np.zeros(n)
+        mu[load] = x2[2 * n:]
+        friction = JointFriction(x2[:n], x2[n:2 * n], _compact(vs), sign_shape,
+                                 mu if load.any() else None)
         fitted = (self._y @ x1 + cols @ x2).reshape(self._tau.shape)
         return DynamicsFit(
             inertial=inertial,
@@ -221,15 +253,18 @@ def identify_dynamics(
     *,
     smoothing_velocity: float | np.ndarray = 0.01,
     sign_shape: str = "tanh",
+    load_dependent: bool | np.ndarray = False,
     **options,
 ) -> DynamicsFit:
     """Joint least squares of inertial and friction parameters (eqs. 8, 9).
 
     One ``DynamicsLeastSquares(arm, q, dq, ddq, tau, **options)`` fit with
     the friction shape ``smoothing_velocity`` [rad/s] (a number or one per
-    joint) and ``sign_shape`` ("tanh" or "saturated", see ``JointFriction``).
+    joint), ``sign_shape`` ("tanh" or "saturated", see ``JointFriction``)
+    and, with ``load_dependent``, a Coulomb level growing with ``|tau|``.
     """
-    return DynamicsLeastSquares(arm, q, dq, ddq, tau, **options).fit(smoothing_velocity, sign_shape)
+    return DynamicsLeastSquares(arm, q, dq, ddq, tau, **options).fit(
+        smoothing_velocity, sign_shape, load_dependent)
 
 
 def identify_inertial_parameters(
@@ -250,7 +285,8 @@ def identify_inertial_parameters(
     ``identify_dynamics``.
     """
     if friction is not None:
-        tau = np.asarray(tau, dtype=float) - friction.torque(np.asarray(dq, dtype=float))
+        tau = np.asarray(tau, dtype=float)
+        tau = tau - friction.torque(np.asarray(dq, dtype=float), tau)
     return identify_dynamics(arm, q, dq, ddq, tau, **options).inertial
 
 

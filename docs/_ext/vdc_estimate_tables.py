@@ -57,3 +57,50 @@ def static_friction(study: dict, which: str) -> list[str]:
     held = ", ".join(f"{100 * v:.0f}" for v in b["held_tick_fraction"])
     return lines + ["", f"RMS error in % of the peak. Share of ticks each joint (1-7) was held "
                     f"by its link friction: {held} %."]
+
+
+_CLASSES = {"eq8": "eq. 8", "load": "load-dependent"}
+
+
+def friction_models(study: dict) -> list[str]:
+    """`vdc-lab study friction`: Table 2 and the six-axis RMS error per robot and friction class."""
+    run = study["observer_models"]
+    robots = run["robots"]
+    first = next(iter(robots.values()))
+    t2, six = list(first["eq8"]["table2"]), list(first["eq8"]["six_axis"])
+    lines = ["| robot | observer friction | Table 2 " + " / ".join(t2) + " [%] | six-axis "
+             + " / ".join(six) + " [%] |", "|---|---|---|---|"]
+
+    def cells(values: dict, keys: list[str], limits) -> str:
+        return " / ".join(f"**{values[k]:.2f}**" if values[k] > limits(k) else f"{values[k]:.2f}"
+                          for k in keys)
+
+    target = run["targets_pct"]
+    t2_limit = lambda k: target["table2"]  # noqa: E731
+    six_limit = lambda k: target["six_axis"]["moment" if k.startswith("n") else "force"]  # noqa: E731
+    for name, r in list(robots.items()) + [("worst", run["worst"])]:
+        for m, label in _CLASSES.items():
+            lines.append(f"| {name} | {label} | {cells(r[m]['table2'], t2, t2_limit)} | "
+                         f"{cells(r[m]['six_axis'], six, six_limit)} |")
+    return lines + ["", f"RMS error as % of the peak, observer-fed ({run['recipe']} recipe), each "
+                    f"robot (`model_error.seed`) identified on its own ({run['identify_s']:g} s "
+                    "excitation); **bold**: above the target (Table 2: 3 %; six-axis: forces 3 %, "
+                    "moments 5 %)."]
+
+
+def friction_held_out(study: dict) -> list[str]:
+    """`vdc-lab study friction`: each class's residual on an excitation no fit saw, per joint."""
+    robots = study["observer_models"]["robots"]
+    lines = ["| observer friction | " + " | ".join(f"joint {j}" for j in range(1, 8)) + " |",
+             "|---" * 8 + "|"]
+    for m, label in _CLASSES.items():
+        per_joint = zip(*(r["held_out_residual_rms_Nm"][m] for r in robots.values()))
+        lines.append(f"| {label} | " + " | ".join(
+            f"{min(v):.3f}-{max(v):.3f}" for v in per_joint) + " |")
+    mu = zip(*(r["identified_load"] for r in robots.values()))
+    lines.append("| identified mu [-] | " + " | ".join(f"{min(v):.3f}-{max(v):.3f}" for v in mu)
+                 + " |")
+    return lines + ["", "Residual RMS [N m] of the identified model (the friction class plus the "
+                    "nominal rigid-body model) on an excitation of another seed that no fit saw, "
+                    f"min-max over robots {', '.join(robots)}; last row: the load coefficients "
+                    "the load-dependent class identified."]

@@ -149,6 +149,11 @@ TABLES: dict[str, Table] = {
         "uv run vdc-lab study sensing --out static/report/sensing --seed 0 --only static_friction",
         lambda s, run=run: estimates.static_friction(s, run))
        for name, run in (("table2", "table2"), ("six-axis", "six_axis_truth_fed"))},
+    **{f"friction-{name}": Table(
+        (f"{REPORT}/friction/friction_study.json",),
+        "uv run vdc-lab study friction --out static/report/friction --seed 0", render)
+       for name, render in (("models", estimates.friction_models),
+                            ("held-out", estimates.friction_held_out))},
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
                              "static/report/frf_compensated", study.given_force_read),

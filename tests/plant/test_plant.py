@@ -67,14 +67,24 @@ RICH_FRICTION = merged(LEGACY, {"friction": {
     "motor_load_friction": _DEFAULT_FRICTION.motor_load_friction}})
 
 
-def _coulomb_level(f_c, f_st, mu, params, v, tau_t):
-    """f_c + f_st exp(-(v / v_st)^2) + mu |tau_t| (the plant's documented friction)."""
-    return f_c + f_st * np.exp(-((v / params.friction.stribeck_velocity) ** 2)) + mu * np.abs(tau_t)
+#: The default friction's ripple and robot-to-robot spread on top, robot 2.
+SPREAD_FRICTION = merged(RICH_FRICTION, {
+    "friction": {"link_ripple": _DEFAULT_FRICTION.link_ripple},
+    "model_error": {"enabled": True, "seed": 2, "friction_spread": 0.3}})
+
+
+def _coulomb_level(true, side, x, v, tau_t):
+    """f_c (1 + r sin(n x + p)) + f_st exp(-(v / v_st)^2) + mu |tau_t| (the
+    plant's documented friction, with this robot's coefficients ``true``)."""
+    ripple = 1.0 + true.ripple[side] * np.sin(true.ripple_cycles * x + true.ripple_phase[side])
+    return (true.coulomb[side] * ripple
+            + true.stribeck[side] * np.exp(-((v / true.stribeck_velocity) ** 2))
+            + true.load[side] * np.abs(tau_t))
 
 
 @pytest.mark.parametrize("direction", [1.0, -1.0])
 @pytest.mark.parametrize("friction, speed", [(LEGACY, 0.4), (RICH_FRICTION, 0.4),
-                                             (RICH_FRICTION, 0.06)])
+                                             (RICH_FRICTION, 0.06), (SPREAD_FRICTION, 0.4)])
 def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, friction, speed):
     """All joints are driven at a held speed (motor PD on a ramp).
 
@@ -82,11 +92,16 @@ def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, fric
     motor side: tau_motor - tau_t - I_m ddphi; both averaged over 0.3 s
     of steady motion and compared with f_v dq + f_c sign(dq) (eq. 8, legacy),
     or with the Stribeck and load terms added (default friction): at 0.06 rad/s
-    the Stribeck excess is exp(-1.44) = 24 % of f_st, at 0.4 rad/s nothing.
+    the Stribeck excess is exp(-1.44) = 24 % of f_st, at 0.4 rad/s nothing;
+    with the ripple and one robot's spread (``Gen3Plant.true_friction``), the
+    ripple at each sample's link angle.
     """
-    params = plant_parameters(friction, NO_MODEL_ERROR, QUIET)
+    params = plant_parameters(NO_MODEL_ERROR, friction, QUIET)
     plant = Gen3Plant(params)
-    arm = nominal_arm_model()
+    # The robot's own inertia when it has a model error (the link side's
+    # residual must hold its friction only).
+    arm = (build_arm_model(rigid_gen3_urdf(dict(plant.perturbation), keep_geometry=False))
+           if plant.perturbation else nominal_arm_model())
     data = arm.model.createData()
     signs = direction * np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
     t_ramp, dt = 0.1, plant.dt
@@ -119,13 +134,11 @@ def test_friction_follows_its_model_on_both_sides_of_every_joint(direction, fric
         link.append(now.tau_t - pin.rnea(arm.model, data, now.q, now.dq, ddq))
         motor.append(applied[k] - now.tau_t - params.joints.rotor_inertia * ddphi)
         # The friction of this tick was set from the state at its start.
-        f = params.friction
-        level_q = _coulomb_level(f.link_coulomb, f.link_stribeck,
-                                 f.link_load_friction, params, prev.dq, prev.tau_t_true)
-        level_phi = _coulomb_level(f.motor_coulomb, f.motor_stribeck,
-                                   f.motor_load_friction, params, prev.dphi, prev.tau_t_true)
-        expected_link.append(f.link_viscous * now.dq + level_q * np.sign(now.dq))
-        expected_motor.append(f.motor_viscous * now.dphi + level_phi * np.sign(now.dphi))
+        true = plant.true_friction
+        level_q = _coulomb_level(true, 0, prev.q, prev.dq, prev.tau_t_true)
+        level_phi = _coulomb_level(true, 1, prev.phi, prev.dphi, prev.tau_t_true)
+        expected_link.append(true.viscous[0] * now.dq + level_q * np.sign(now.dq))
+        expected_motor.append(true.viscous[1] * now.dphi + level_phi * np.sign(now.dphi))
         assert np.all(np.sign(now.dq) == signs)
     link, expected_link = np.mean(link, axis=0), np.mean(expected_link, axis=0)
     motor, expected_motor = np.mean(motor, axis=0), np.mean(expected_motor, axis=0)

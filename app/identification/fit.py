@@ -1,0 +1,222 @@
+"""The identification's offline part: processing, the friction fits, their validation.
+
+Everything here works on recorded arrays ``q, dq, tau_t`` only (no plant):
+the zero-phase processing of ``process``, the joint inertial + friction fit
+(``fit_observer_model``, the "identified" recipe), the friction fitted on the
+nominal rigid-body model (``fit_friction_on_nominal``, the "nominal_inertia"
+recipe), each for one friction model class of ``FRICTION_MODELS`` (eq. 8, or
+the load-dependent Coulomb level), and ``held_out_residual``: the torque a
+fitted model leaves unexplained on data it was not fitted on.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pinocchio as pin
+from scipy import signal
+
+from controller.identification import DynamicsFit, DynamicsLeastSquares, identify_friction
+from controller.model import ArmModel
+from controller.observer import SIGN_SHAPES, JointFriction, ObserverParameters
+
+from .excitation import RAMP_S
+
+log = logging.getLogger(__name__)
+
+#: The sample period of the recorded data [s]: the observer's (the 1 kHz loop).
+SAMPLE_PERIOD = ObserverParameters.dt
+#: Offline processing: zero-phase low-pass [Hz], Savitzky-Golay window [s],
+#: decimation of the fit (samples are correlated at 1 kHz anyway).
+#: 60 Hz keeps the sharp friction transitions at velocity reversals (a
+#: lower cut-off smears them and the fit residual doubles); dq comes from the
+#: encoders without noise and the torque noise is unbiased.
+PROCESS_CUTOFF_HZ = 60.0
+SAVGOL_WINDOW_S = 0.015
+DECIMATE = 8
+#: Coulomb sign smoothings v_s [rad/s] tried by the fit, per joint.  A
+#: regularised Coulomb friction creeps like a steep damper f_c v / v_s below
+#: v_s, with a v_s that differs per joint (the plant's: 3e-5 .. 1e-2 rad/s).
+SMOOTHING_CANDIDATES = tuple(float(v) for v in np.geomspace(1e-5, 3e-2, 24))
+
+
+
+def process(q, dq, tau, dt: float = SAMPLE_PERIOD, cutoff_hz: float = PROCESS_CUTOFF_HZ,
+            decimate: int = DECIMATE, trim_s: float = RAMP_S):
+    """Zero-phase filtering and differentiation, then trimming and decimation.
+
+    The same 4th-order Butterworth (forward-backward) on q, dq and tau keeps
+    them in phase; ``ddq`` is the Savitzky-Golay (cubic) derivative of the
+    filtered ``dq``.  ``trim_s`` [s] is cut at both ends (start-up ramp and
+    filter edges).  Returns q, dq, ddq, tau (M, 7).
+    """
+    sos = signal.butter(4, cutoff_hz, fs=1.0 / dt, output="sos")
+    qf = signal.sosfiltfilt(sos, q, axis=0)
+    dqf = signal.sosfiltfilt(sos, dq, axis=0)
+    tauf = signal.sosfiltfilt(sos, tau, axis=0)
+    window = int(round(SAVGOL_WINDOW_S / dt)) | 1
+    ddq = signal.savgol_filter(dqf, window, 3, deriv=1, delta=dt, axis=0)
+    trim = int(round(trim_s / dt))
+    sl = slice(trim, q.shape[0] - trim, decimate)
+    return qf[sl], dqf[sl], ddq[sl], tauf[sl]
+
+
+def smoothing_candidates(min_smoothing: float = 0.0) -> np.ndarray:
+    """``SMOOTHING_CANDIDATES`` at or above ``min_smoothing`` [rad/s] (at least one)."""
+    grid = np.asarray(SMOOTHING_CANDIDATES)
+    kept = grid[grid >= min_smoothing]
+    return kept if kept.size else grid[-1:]
+
+
+def velocity_quantum(q: np.ndarray, dt: float = SAMPLE_PERIOD) -> float:
+    """The smallest velocity step the encoders resolve [rad/s]: the smallest
+    non-zero change of ``q`` between ticks over ``dt`` (0 for smooth data).
+
+    A sign smoothing ``v_s`` below it would flip the observer's Coulomb term
+    on single encoder counts, so the fit keeps ``v_s`` at or above it.
+    """
+    steps = np.abs(np.diff(q, axis=0)).ravel()
+    steps = steps[steps > 0.0]
+    if steps.size == 0:
+        return 0.0
+    # Counts: steps cluster at multiples of the resolution; smooth data has none.
+    smallest = float(np.percentile(steps, 0.1))
+    return smallest / dt if np.mean(np.isclose(steps % smallest, 0.0, atol=1e-3 * smallest)
+                                    | np.isclose(steps % smallest, smallest,
+                                                 atol=1e-3 * smallest)) > 0.9 else 0.0
+
+
+def fit_observer_model(
+    nominal: ArmModel, q, dq, ddq, tau, torque_noise_std: float = 0.1,
+    min_smoothing: float = 0.0, load_dependent: bool = False,
+) -> tuple[DynamicsFit, dict]:
+    """Joint inertial + friction fit; friction structure chosen by residual.
+
+    ``load_dependent``: the friction class with the Coulomb level
+    ``f_c + mu |tau_t|`` (``JointFriction.load``), else eq. 8; its load
+    column holds the nominal rigid-body torque of the measured motion, not
+    the measured torque (``controller.identification.identify_friction``).
+
+    For each sign shape of ``SIGN_SHAPES``: each candidate ``v_s`` of
+    ``SMOOTHING_CANDIDATES`` is fitted for all joints at once, each joint
+    keeps the ``v_s`` with its smallest residual, that choice is refined
+    within one candidate step, and the shape is fitted with that vector.
+    The shape with the smaller total residual wins.  ``torque_noise_std``
+    [N m] weighs the data against the nominal prior (``identify_dynamics``).
+    Returns the fit and a summary of the structure selection.
+    """
+    problem = DynamicsLeastSquares(nominal, q, dq, ddq, tau, torque_noise_std=torque_noise_std,
+                                   load_torque=rigid_body_torque(nominal, q, dq, ddq))
+    fit = problem.fit
+
+    def best_of(candidates: np.ndarray, shape: str) -> np.ndarray:
+        # candidates: (n_candidates, 7); per joint the row with least residual.
+        residuals = [fit(vs, shape, load_dependent).residual_rms for vs in candidates]
+        return candidates[np.argmin(np.array(residuals), axis=0), np.arange(candidates.shape[1])]
+
+    coarse = smoothing_candidates(min_smoothing)
+    step = SMOOTHING_CANDIDATES[1] / SMOOTHING_CANDIDATES[0]
+    fits, summary = {}, {}
+    for shape in SIGN_SHAPES:
+        best = best_of(np.repeat(coarse[:, None], nominal.nv, axis=1), shape)
+        best = best_of(np.maximum(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)[:, None],
+                                  min_smoothing), shape)
+        fits[shape] = fit(best, shape, load_dependent)
+        summary[shape] = {
+            "smoothing_velocity": best.tolist(),
+            "residual_rms": fits[shape].residual_rms.tolist(),
+        }
+        log.info("%s sign, v_s %s rad/s: residual RMS %s N m", shape,
+                 np.array2string(best, precision=2), np.round(fits[shape].residual_rms, 3))
+    chosen = min(fits, key=lambda k: float(np.sum(fits[k].residual_rms ** 2)))
+    summary["chosen"] = chosen
+    return fits[chosen], summary
+
+
+def fit_friction_on_nominal(
+    nominal: ArmModel, q, dq, ddq, tau, min_smoothing: float = 0.0, load_dependent: bool = False,
+) -> tuple[JointFriction, dict]:
+    """The "nominal_inertia" observer recipe: the friction fitted on
+    ``tau - RNEA_nominal(q, dq, ddq)``.
+
+    Section 5.1: the dynamics come from the vendor (here the nominal URDF)
+    and only the friction is identified, by least squares
+    (``controller.identification.identify_friction``). Sign shape and per-joint
+    ``v_s`` are chosen by residual over ``SMOOTHING_CANDIDATES`` as in
+    ``fit_observer_model`` (``load_dependent`` as there). Returns the
+    friction and a summary.
+    """
+    tau_model = rigid_body_torque(nominal, q, dq, ddq)
+    left = tau - tau_model
+
+    def residual(fr: JointFriction) -> np.ndarray:
+        return np.sqrt(np.mean((left - fr.torque(dq, tau)) ** 2, axis=0))
+
+    best, summary = {}, {}
+    for shape in SIGN_SHAPES:
+        grid = smoothing_candidates(min_smoothing)
+        fits = [identify_friction(q, dq, tau, tau_model, smoothing_velocity=vs, sign_shape=shape,
+                                  load_dependent=load_dependent, load_torque=tau_model)
+                for vs in grid]
+        res = np.array([residual(fr) for fr in fits])
+        vs = grid[np.argmin(res, axis=0)]
+        best[shape] = identify_friction(q, dq, tau, tau_model, smoothing_velocity=vs,
+                                        sign_shape=shape, load_dependent=load_dependent,
+                                        load_torque=tau_model)
+        summary[shape] = {"smoothing_velocity": vs.tolist(),
+                          "residual_rms": residual(best[shape]).tolist()}
+    chosen = min(best, key=lambda k: float(np.sum(np.square(summary[k]["residual_rms"]))))
+    summary["chosen"] = chosen
+    log.info("nominal_inertia recipe: %s sign, residual RMS %s N m", chosen,
+             np.round(summary[chosen]["residual_rms"], 3))
+    return best[chosen], summary
+
+
+def rigid_body_torque(arm: ArmModel, q, dq, ddq) -> np.ndarray:
+    """``M ddq + C dq + G`` of ``arm`` at each sample (N, n) [N m]."""
+    data = arm.model.createData()
+    return np.array([pin.rnea(arm.model, data, q[k], dq[k], ddq[k]) for k in range(q.shape[0])])
+
+
+def held_out_residual(arm: ArmModel, friction: JointFriction, q, dq, ddq, tau) -> list[float]:
+    """RMS per joint [N m] of ``tau - rigid_body_torque - friction.torque(dq, tau)``:
+    what the observer's model (``arm``, ``friction``) leaves unexplained on
+    processed data (``process``) it was not fitted on."""
+    left = tau - rigid_body_torque(arm, q, dq, ddq) - friction.torque(dq, tau)
+    return np.sqrt(np.mean(left ** 2, axis=0)).tolist()
+
+
+#: ``load_joints``: the share of the excitation fitted (the rest validates), and
+#: how much smaller a joint's validation residual must be for it to keep ``mu``.
+SELECTION_FIT_SHARE = 2.0 / 3.0
+SELECTION_MARGIN = 0.01
+
+
+def load_joints(nominal: ArmModel, q, dq, ddq, tau, friction: JointFriction) -> np.ndarray:
+    """Which joints' friction the load term describes better than eq. 8 (mask (n,)).
+
+    Model selection on the fitting data alone: eq. 8 and the load-dependent
+    class, with the sign structure of ``friction`` (eq. 8's chosen fit), are
+    fitted on the nominal rigid-body residual of the first
+    ``SELECTION_FIT_SHARE`` of the samples; a joint keeps ``mu`` where the load
+    class leaves a residual at least ``SELECTION_MARGIN`` smaller on the rest.
+    Where the load torque barely varies, ``mu`` and ``f_c`` cannot be told
+    apart, and ``mu`` would fit another effect the class lacks (a position
+    ripple, the sign's shape at reversals) instead of the load.
+    """
+    tau_model = rigid_body_torque(nominal, q, dq, ddq)
+    k = int(SELECTION_FIT_SHARE * q.shape[0])
+    fit, rest = slice(0, k), slice(k, None)
+    structure = dict(smoothing_velocity=friction.smoothing_velocity, sign_shape=friction.sign_shape)
+    residual = {}
+    for load in (False, True):
+        fr = identify_friction(q[fit], dq[fit], tau[fit], tau_model[fit], load_dependent=load,
+                               load_torque=tau_model[fit], **structure)
+        left = tau[rest] - tau_model[rest] - fr.torque(dq[rest], tau[rest])
+        residual[load] = np.sqrt(np.mean(left ** 2, axis=0))
+    mask = residual[True] < (1.0 - SELECTION_MARGIN) * residual[False]
+    log.info("load term kept on joints %s (validation RMS eq. 8 %s, load %s N m)",
+             (np.flatnonzero(mask) + 1).tolist(), np.round(residual[False], 3),
+             np.round(residual[True], 3))
+    return mask
