@@ -212,17 +212,18 @@ def _give_friction(variant: str):
     _, identified = load_observer_model(None, recipe="nominal_inertia")
 
     def configure(sim: Simulation) -> None:
-        plant, p = sim.plant, sim.config.plant
+        plant = sim.plant
         if variant == OBSERVER_FRICTION_VARIANTS[2]:
             def friction(dq, tau_t):
                 return plant.link_friction_torque()
-        else:  # eq. 8 with the plant's viscous, Coulomb and load terms, identified sign smoothing
+        else:  # eq. 8 with this robot's viscous, Coulomb and load terms, identified sign smoothing
             inv_vs = 1.0 / np.broadcast_to(identified.smoothing_velocity, (7,))
-            viscous, coulomb = np.asarray(p.friction.link_viscous), np.asarray(p.friction.link_coulomb)
+            true = plant.true_friction
+            viscous, coulomb, load = true.viscous[0], true.coulomb[0], true.load[0]
 
             def friction(dq, tau_t):
                 v = plant.data.qvel[plant.q_dofadr]
-                level = coulomb + p.friction.link_load_friction * np.abs(tau_t)
+                level = coulomb + load * np.abs(tau_t)
                 return viscous * v + level * smoothed_sign(v, inv_vs, identified.sign_shape)
         sim.observer = _FrictionGiven(sim.observer, friction)
     return configure

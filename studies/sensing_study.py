@@ -40,7 +40,7 @@ from app.experiments.common import human_wrench, push_and_return, run_protocol
 from app.plant import load_default_plant_parameters
 from app.simulation import Simulation, SimulationConfig, measured_envelope
 from controller.gains import AdmittanceLimits, FilterSettings, VdcGains
-from controller.observer import MomentumObserver, ObserverParameters, smoothed_sign
+from controller.observer import MomentumObserver, ObserverParameters
 
 from .study_runner import run_named_studies
 
@@ -110,7 +110,6 @@ def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
 
     arm, fr = sim.observer.arm, sim.observer.friction
     data = arm.model.createData()
-    inv_vs = 1.0 / np.broadcast_to(np.asarray(fr.smoothing_velocity, dtype=float), (7,))
     n = int(round(duration / sim.plant.dt))
     err, mismatch, truth = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6))
     static, held = np.zeros((n, 6)), np.zeros((n, 7), dtype=bool)
@@ -121,7 +120,7 @@ def _budget(sim: Simulation, wrench_at, duration: float, on_tick=None,
             on_tick(t)
         meas = sim.step(wrench_at(t))
         true_friction = sim.plant.link_friction_torque()
-        model = fr.viscous * meas.dq + fr.coulomb * smoothed_sign(meas.dq, inv_vs, fr.sign_shape)
+        model = fr.torque(meas.dq, meas.tau_t - sim.torque_offset)
         jac = pin.computeFrameJacobian(arm.model, data, meas.q, arm.tool_frame_id,
                                        pin.LOCAL_WORLD_ALIGNED)
         to_e = np.linalg.pinv(jac.T)

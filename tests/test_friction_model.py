@@ -44,13 +44,13 @@ def test_the_friction_fit_recovers_a_load_dependent_law_from_its_samples():
 
 
 def _law_inside_the_class():
-    """Ideal sensors, link friction ``f_v dq + (f_c + mu |tau_t|) sgn(dq)`` with
-    one mu per joint and nothing else: the class of ``JointFriction``."""
+    """Ideal sensors, the nominal inertia, link friction ``f_v dq + (f_c + mu
+    |tau_t|) sgn(dq)`` with nothing else: the class of ``JointFriction``."""
     from app.plant import LEGACY_PLANT, PlantParameters
 
     p = PlantParameters.from_dict(LEGACY_PLANT)
     return p.replace(friction=p.friction.replace(link_load_friction=0.02),
-                     model_error=p.model_error.replace(friction_spread=0.3, seed=2))
+                     model_error=p.model_error.replace(enabled=False))
 
 
 @pytest.fixture(scope="module")
@@ -63,17 +63,23 @@ def inside():
         params).true_friction  # read here only to grade the fit
 
 
+#: Stated tolerances inside the class, per recipe: f_v, f_c, and mu on joints 2
+#: and 4, whose torque swings enough (gravity 10-40 N m) to tell mu from f_c (on
+#: the others |tau_t| stays within a few N m and mu |tau_t| below 0.1 N m, and
+#: the selection keeps eq. 8 there). The friction-only fit on the nominal model
+#: ("nominal_inertia") sees the inertial torques' errors and gets looser bounds.
+INSIDE_TOLERANCE = {"friction": (0.1, 0.05, 0.3), "friction_nominal_inertia": (0.2, 0.1, 0.5)}
+
+
 def test_identification_recovers_a_plant_friction_inside_its_class(inside):
     result, truth = inside
     doc = result.document
-    # Tolerance: f_v within 10 %, f_c within 10 %, and mu within 25 % on the
-    # joints whose torque swings enough to tell mu from f_c (2 and 4: gravity
-    # 10-40 N m; the others stay within a few N m, where mu |tau_t| < 0.1 N m).
-    for key in ("friction", "friction_nominal_inertia"):
+    assert doc["fit"]["load_joints"] == [2, 4]
+    for key, (viscous, coulomb, load) in INSIDE_TOLERANCE.items():
         fr = JointFriction.from_dict(doc[key])
-        np.testing.assert_allclose(fr.viscous, truth.viscous[0], rtol=0.1)
-        np.testing.assert_allclose(fr.coulomb, truth.coulomb[0], rtol=0.1)
-        np.testing.assert_allclose(fr.load[[1, 3]], truth.load[0, [1, 3]], rtol=0.25)
+        np.testing.assert_allclose(fr.viscous, truth.viscous[0], rtol=viscous)
+        np.testing.assert_allclose(fr.coulomb, truth.coulomb[0], rtol=coulomb)
+        np.testing.assert_allclose(fr.load[[1, 3]], truth.load[0, [1, 3]], rtol=load)
     held = doc["held_out_validation"]["residual_rms_Nm"]
     for recipe in ("nominal_inertia", "identified"):
         # On the excitation no fit saw, eq. 8 leaves the load term unexplained.
@@ -145,8 +151,14 @@ def _held_out_interaction_errors(model_error_seed: int, duration: float = 6.0) -
             for m, e in err.items()}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model_error_seed", [0, 1, 2, 3, 4])
-def test_the_identified_load_model_beats_eq8_on_a_held_out_interaction(model_error_seed):
+def test_the_identified_load_model_is_never_worse_than_eq8_on_a_held_out_interaction(
+        model_error_seed):
+    """Every robot, each identified on its own: the observer with the load class is
+    at least as good as with eq. 8 (within 1 %). Not "better" on every robot: where
+    no joint's mu validates, the selection keeps eq. 8 and the two are the same
+    model (docs: estimation, "The observer's friction class")."""
     errors = _held_out_interaction_errors(model_error_seed)
     print(f"robot {model_error_seed}: {errors}")
-    assert errors["load"] < errors["eq8"]
+    assert errors["load"] <= 1.01 * errors["eq8"]

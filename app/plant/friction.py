@@ -7,7 +7,7 @@ and from the state at the start of the tick, each joint's ``frictionloss``
 
     f_c (1 + r sin(n q + p)) + f_st exp(-(dq / v_st)^2) + mu_i |tau_t| ,
 
-on the link and on the motor side (the ripple ``r`` on the link side only).
+on the link and on the motor side (``x`` is ``q`` or ``phi``).
 A frictionloss constraint only resists motion, never drives it, so the richer
 friction stays as stable as the plain one; the viscous part stays MuJoCo's
 joint damping. ``sample_friction`` draws one robot's coefficients: every one
@@ -39,9 +39,9 @@ class RobotFriction:
     Attributes:
         viscous, coulomb, stribeck, load: (2, 7) ``f_v`` [N m s/rad], ``f_c``,
             ``f_st`` [N m], ``mu`` [-].
-        ripple: (2, 7) relative ripple amplitude ``r`` [-] (motor row zero).
+        ripple: (2, 7) relative ripple amplitude ``r`` [-].
         ripple_phase: (2, 7) ``p`` [rad].
-        ripple_cycles: ``n`` [-].
+        ripple_cycles: (2,) ``n`` per side [-].
         stribeck_velocity: ``v_st`` [rad/s].
     """
 
@@ -51,7 +51,7 @@ class RobotFriction:
     load: np.ndarray
     ripple: np.ndarray
     ripple_phase: np.ndarray
-    ripple_cycles: float
+    ripple_cycles: np.ndarray
     stribeck_velocity: float
 
     def parameters(self, params: PlantParameters) -> PlantParameters:
@@ -77,11 +77,12 @@ def sample_friction(params: PlantParameters) -> RobotFriction:
         "coulomb": np.array([f.link_coulomb, f.motor_coulomb]),
         "stribeck": np.array([f.link_stribeck, f.motor_stribeck]),
         "load": np.array([np.full(7, f.link_load_friction), np.full(7, f.motor_load_friction)]),
-        "ripple": np.array([np.full(7, f.link_ripple), np.zeros(7)]),
+        "ripple": np.array([np.full(7, f.link_ripple), np.full(7, f.motor_ripple)]),
     }
     drawn = {k: v * (1.0 + rng.uniform(-spread, spread, v.shape)) for k, v in nominal.items()}
     phase = rng.uniform(0.0, 2.0 * np.pi, (2, 7))
-    return RobotFriction(ripple_phase=phase, ripple_cycles=float(f.ripple_cycles),
+    cycles = np.array([f.link_ripple_cycles, f.motor_ripple_cycles], dtype=float)
+    return RobotFriction(ripple_phase=phase, ripple_cycles=cycles,
                          stribeck_velocity=float(f.stribeck_velocity), **drawn)
 
 
@@ -92,7 +93,7 @@ def update_friction(qpos, qvel, adr, buf, coulomb, stribeck, load, ripple, rippl
 
     ``coulomb``, ``stribeck``: (2, 7) link and motor ``f_c``, ``f_st`` [N m];
     ``load``: (2, 7) ``mu`` [-]; ``ripple``, ``ripple_phase``: (2, 7) ``r``
-    [-], ``p`` [rad]; rows of ``adr`` are the link and motor qpos, then dof
+    [-], ``p`` [rad]; ``ripple_cycles`` (2,) ``n``; rows of ``adr`` are the link and motor qpos, then dof
     addresses. Level ``f_c (1 + r sin(n x + p)) + f_st exp(-(v / v_st)^2) +
     mu |tau_t|`` with the true position ``x``, velocity ``v`` and spring
     torque at the start of the tick.
@@ -104,7 +105,7 @@ def update_friction(qpos, qvel, adr, buf, coulomb, stribeck, load, ripple, rippl
             level = coulomb[side, i]
             if ripple[side, i] != 0.0:
                 level *= 1.0 + ripple[side, i] * math.sin(
-                    ripple_cycles * qpos[adr[side, i]] + ripple_phase[side, i])
+                    ripple_cycles[side] * qpos[adr[side, i]] + ripple_phase[side, i])
             frictionloss[dof] = (level + stribeck[side, i] * math.exp(-x * x)
                                  + load[side, i] * abs(buf[_TAU_TRUE + i]))
 
@@ -157,7 +158,7 @@ class StribeckLoadFriction:
         self._load = np.array(friction.load)
         self._ripple = np.array(friction.ripple)
         self._phase = np.array(friction.ripple_phase)
-        self._cycles = float(friction.ripple_cycles)
+        self._cycles = np.array(friction.ripple_cycles, dtype=float)
         self._inv_v = 1.0 / friction.stribeck_velocity
         self._frictionloss = model.dof_frictionloss
         self._adr = adr

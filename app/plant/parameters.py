@@ -162,7 +162,8 @@ LEGACY_PLANT = MappingProxyType({
     "simulation": {"ideal_sensors": True},
     "joints": {"torque_limit": (105.0,) * 4 + (52.0,) * 3},
     "friction": {"link_stribeck": (0.0,) * 7, "motor_stribeck": (0.0,) * 7,
-                 "link_load_friction": 0.0, "motor_load_friction": 0.0, "link_ripple": 0.0},
+                 "link_load_friction": 0.0, "motor_load_friction": 0.0, "link_ripple": 0.0,
+                 "motor_ripple": 0.0},
     "model_error": {"stiffness_error": 0.0, "friction_spread": 0.0},
     "obstacle": {"stiffness": 5.0e3},
 })

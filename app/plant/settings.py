@@ -169,8 +169,8 @@ class JointParameters(PlantGroup):
 class FrictionParameters(PlantGroup):
     """``PlantParameters.friction``: the link- and motor-side friction of every joint.
 
-    Together the friction is ``f_v dq + (f_c (1 + r sin(n q + p)) + f_st
-    exp(-(dq/v_st)^2) + mu |tau_t|) sign(dq)``, richer than eq. 8 and than
+    Together the friction of each side is ``f_v dx + (f_c (1 + r sin(n x + p))
+    + f_st exp(-(dx/v_st)^2) + mu |tau_t|) sign(dx)`` (``x`` = q or phi), richer than eq. 8 and than
     the observer's load-dependent model (``app.plant.friction``). These are
     the nominal values; each robot's own differ by ``model_error.friction_spread``.
 
@@ -192,26 +192,30 @@ class FrictionParameters(PlantGroup):
             decays as ``exp(-(dq / v_st)^2)``.
         link_load_friction, motor_load_friction: load-dependent Coulomb
             ``mu`` [-], >= 0: the Coulomb level grows by ``mu |tau_t|``.
-        link_ripple: relative amplitude ``r`` [-] in [0, 0.9] of a
-            position-dependent ripple of the link-side Coulomb level, with a
-            phase ``p`` per joint and robot.
-        ripple_cycles: ``n``, ripple periods per joint revolution [-], in
-            [1, 400]: a strain-wave gear's ripple comes twice per turn of its
-            wave generator, 2 x 100 per output turn at the ~100:1 reduction
-            the rotor inertia assumes.
+        link_ripple, motor_ripple: relative amplitude ``r`` [-] in [0, 0.9]
+            of a position-dependent ripple of the link- and motor-side Coulomb
+            level, with a phase ``p`` per joint, side and robot.
+        link_ripple_cycles, motor_ripple_cycles: ``n``, ripple periods per
+            revolution of ``q`` and of ``phi`` [-], in [1, 400]. The link side
+            (the output bearing, past the torque sensor) varies slowly over a
+            turn (its preload); the motor side holds the strain-wave gear, which
+            ripples twice per turn of its wave generator: 2 x 100 per output
+            turn at the ~100:1 reduction the rotor inertia assumes.
     """
 
     _NAMESPACE = "friction"
     _ARRAYS = {"link_viscous": _JOINT, "link_coulomb": _JOINT, "motor_viscous": _JOINT,
                "motor_coulomb": _JOINT, "link_stribeck": _JOINT, "motor_stribeck": _JOINT}
     _NUMBERS = {"stribeck_velocity": (0.0, True), "link_load_friction": (0.0, False),
-                "motor_load_friction": (0.0, False), "link_ripple": (0.0, False)}
-    _UPPER = {"link_ripple": 0.9}
-    _INTEGERS = {"ripple_cycles": (1, 400)}
+                "motor_load_friction": (0.0, False), "link_ripple": (0.0, False),
+                "motor_ripple": (0.0, False)}
+    _UPPER = {"link_ripple": 0.9, "motor_ripple": 0.9}
+    _INTEGERS = {"link_ripple_cycles": (1, 400), "motor_ripple_cycles": (1, 400)}
     _UNITS = {"link_viscous": "N m s/rad", "link_coulomb": "N m", "motor_viscous": "N m s/rad",
               "motor_coulomb": "N m", "link_stribeck": "N m", "motor_stribeck": "N m",
               "stribeck_velocity": "rad/s", "link_load_friction": "-", "motor_load_friction": "-",
-              "link_ripple": "-", "ripple_cycles": "-"}
+              "link_ripple": "-", "motor_ripple": "-", "link_ripple_cycles": "-",
+              "motor_ripple_cycles": "-"}
 
     link_viscous: np.ndarray = default_array(large_small(2.5, 1.5))
     link_coulomb: np.ndarray = default_array(large_small(1.0, 0.6))
@@ -222,8 +226,10 @@ class FrictionParameters(PlantGroup):
     stribeck_velocity: float = 0.05
     link_load_friction: float = 0.01
     motor_load_friction: float = 0.03
-    link_ripple: float = 0.2
-    ripple_cycles: int = 200
+    link_ripple: float = 0.1
+    motor_ripple: float = 0.2
+    link_ripple_cycles: int = 2
+    motor_ripple_cycles: int = 200
 
 
 @dataclass(frozen=True, eq=False)

@@ -69,14 +69,16 @@ RICH_FRICTION = merged(LEGACY, {"friction": {
 
 #: The default friction's ripple and robot-to-robot spread on top, robot 2.
 SPREAD_FRICTION = merged(RICH_FRICTION, {
-    "friction": {"link_ripple": _DEFAULT_FRICTION.link_ripple},
+    "friction": {"link_ripple": _DEFAULT_FRICTION.link_ripple,
+                 "motor_ripple": _DEFAULT_FRICTION.motor_ripple},
     "model_error": {"enabled": True, "seed": 2, "friction_spread": 0.3}})
 
 
 def _coulomb_level(true, side, x, v, tau_t):
     """f_c (1 + r sin(n x + p)) + f_st exp(-(v / v_st)^2) + mu |tau_t| (the
     plant's documented friction, with this robot's coefficients ``true``)."""
-    ripple = 1.0 + true.ripple[side] * np.sin(true.ripple_cycles * x + true.ripple_phase[side])
+    ripple = 1.0 + true.ripple[side] * np.sin(true.ripple_cycles[side] * x
+                                              + true.ripple_phase[side])
     return (true.coulomb[side] * ripple
             + true.stribeck[side] * np.exp(-((v / true.stribeck_velocity) ** 2))
             + true.load[side] * np.abs(tau_t))
