@@ -9,6 +9,8 @@ plant's ground-truth external wrench and with the wrist F/T sensor.
 
 from __future__ import annotations
 
+import numpy as np
+
 
 from app.simulation import Simulation, SimulationConfig, table1_admittance
 from .common import (error_stats, human_wrench, plant_parameters, push_and_return, run_protocol,
@@ -55,7 +57,8 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
             state["rot"] = True
 
     logs = run_protocol(sim, duration, lambda t: human_wrench(bumps, t), "estimation", on_tick)
-    summary = {"experiment": "estimation", "seed": seed, "time_scale": time_scale, "axes": {}}
+    summary = {"experiment": "estimation", "seed": seed, "time_scale": time_scale, "axes": {},
+               "observer": observer_record(sim)}
     for name, k in AXES.items():
         summary["axes"][name] = {
             "vs_truth": error_stats(logs["f_est"][:, k], logs["f_true"][:, k]),
@@ -67,6 +70,17 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
     write_outputs(out, summary, logs)
     plot(out, logs)
     return summary
+
+
+def observer_record(sim: Simulation) -> dict:
+    """The observer model a run used: recipe, friction class and the joints whose
+    load term the identification kept."""
+    from app.observer_model import DEFAULT_FRICTION_MODEL
+
+    fr = sim.observer.friction
+    return {"recipe": sim.config.observer_recipe, "friction_class": DEFAULT_FRICTION_MODEL,
+            "load_joints": [int(j) + 1 for j in np.flatnonzero(fr.load > 0)],
+            "friction": fr.to_dict()}
 
 
 def plot(out: str, logs: dict) -> None:

@@ -92,6 +92,11 @@ def table2_lines(est: dict) -> list[str]:
         f"{_f(a[k]['vs_sensor']['rms_error'])} {a[k]['unit']}" for k in axes) + " |")
     lines.append("| F/T sensor vs truth, RMS (ours) | " + " | ".join(
         f"{_f(a[k]['sensor_vs_truth']['rms_error'])} {a[k]['unit']}" for k in axes) + " |")
+    if "observer" in est:
+        obs = est["observer"]
+        kept = ", ".join(map(str, obs["load_joints"])) or "none (eq. 8 on every joint)"
+        lines += ["", f"Observer model: `{obs['recipe']}` recipe, `{obs['friction_class']}` "
+                  f"friction class of `vdc-lab identify`, load term kept on joints: {kept}."]
     return lines
 
 
