@@ -70,6 +70,12 @@ def _arms(out, only, seed):
     return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
 
 
+def _friction(out, only, seed):
+    from .friction_study import STUDIES, run_study
+
+    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
+
+
 def _saturation(out, only, seed):
     if only is not None or seed is not None:
         raise InvalidParameter("study saturation reads a report folder: it takes no --only "
@@ -97,6 +103,9 @@ KINDS = {
                              "(docs/controllers.md)", _controllers),
     "arms": StudyKind("the constant push and the hold on every shipped arm (gen3, fr3, ur5; "
                       "docs/robots.md)", _arms),
+    "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
+                          "on Table 2 and the six-axis interaction over five robots, each "
+                          "identified on its own", _friction),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
                        "presets (seed default: the sweep's seeds 0 and 1)", _watch),
 }
