@@ -18,8 +18,9 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
-``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak`` and ``info`` run any
-arm; the other commands that take it refuse all but the Gen3 (``app.robot_option``).
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak``, ``info`` and
+``experiment drag/contact/frf`` run any arm; the other commands that take it
+refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
 when it has none of that name (``app.cli_options``).
 """
@@ -113,6 +114,9 @@ def build_parser() -> CommandParser:
     exp.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
                      help="drag, contact and frf: the control law (app/controllers.py, "
                      "docs/controllers.md; default: the paper's VDC)")
+    exp.add_argument("--sets", default=None,
+                     help="frf only: the admittance sets to run, comma-separated (default all: "
+                     "table1, section53, stiff, light)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
     add_robot_arg(exp)
@@ -356,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
     if hasattr(args, "robot"):
-        check_robot(command, args.robot)
+        check_robot(command, args.robot, args.name if command == "experiment" else None)
     if command == "serve":
         from app.dashboard import serve
 
@@ -369,8 +373,11 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         if args.duration is not None and args.name != "contact":
             parser.error("--duration applies to 'experiment contact' only")
-        if (args.periods is not None or args.from_logs) and args.name != "frf":
-            parser.error("--periods and --from-logs apply to 'experiment frf' only")
+        if (args.periods is not None or args.from_logs or args.sets is not None) \
+                and args.name != "frf":
+            parser.error("--periods, --sets and --from-logs apply to 'experiment frf' only")
+        if args.sets is not None and args.from_logs:
+            parser.error("--sets runs the sets named; --from-logs analyses the logs there are")
         if args.rendering != DEFAULT_RENDERING and args.name not in ("contact", "frf"):
             parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
                          "('all' runs both renderings)")
@@ -381,7 +388,9 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         try:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
-                           rendering=args.rendering, controller=args.controller)
+                           rendering=args.rendering, controller=args.controller,
+                           robot=args.robot,
+                           sets=None if args.sets is None else args.sets.split(","))
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

@@ -2,8 +2,10 @@
 
 Every command that takes the option honours it or refuses a robot other
 than the Gen3 with a message (``app.cli_options``' rule: no option given is
-ignored). :data:`ROBOT_COMMANDS` says which commands run any arm; the others
-run the Gen3 alone for the reason given in :data:`SINGLE_ARM_COMMANDS`.
+ignored). :data:`ROBOT_COMMANDS` says which commands run any arm, ``experiment``
+runs any arm for the experiments of ``app.experiments.arm.EXPERIMENTS_ON_ANY_ARM``
+(the others refuse it saying why); the rest run the Gen3 alone for the reason
+given in :data:`SINGLE_ARM_COMMANDS`.
 """
 
 from __future__ import annotations
@@ -13,13 +15,13 @@ import argparse
 from controller.errors import RefusedCommand
 from controller.robot import DEFAULT_ROBOT, ROBOTS
 
+from app.experiments.arm import EXPERIMENTS_ON_ANY_ARM, check_experiment_robot
+
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
 ROBOT_COMMANDS = ("soak", "info")
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
 SINGLE_ARM_COMMANDS = {
     "serve": "the dashboard draws the Gen3's meshes only",
-    "experiment": "the experiments read the Gen3's identified observer model and measured "
-                  "envelope",
     "identify": "the identification's excitation and grading are the Gen3's",
     "bench": "the benchmarks time the Gen3's tick",
     "sweep": "the sweeps map the Gen3's envelope",
@@ -31,17 +33,22 @@ def add_robot_arg(p: argparse.ArgumentParser) -> None:
     """Add ``--robot NAME`` (choices ``ROBOTS``, default the Gen3) to ``p``."""
     p.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
                    help=f"the arm (assets/robots/NAME.json; default {DEFAULT_ROBOT}; any arm on: "
-                   f"{', '.join(ROBOT_COMMANDS)})")
+                   f"{_ANY_ARM})")
 
 
-def check_robot(command: str, robot: str) -> str:
-    """``robot`` if ``command`` runs it; ``RefusedCommand`` naming why not otherwise."""
+_ANY_ARM = ", ".join(ROBOT_COMMANDS + (f"experiment {'/'.join(EXPERIMENTS_ON_ANY_ARM)}",))
+
+
+def check_robot(command: str, robot: str, experiment: str | None = None) -> str:
+    """``robot`` if ``command`` (for ``experiment``, that experiment) runs it;
+    ``RefusedCommand`` naming why not otherwise."""
+    if command == "experiment":
+        return check_experiment_robot(experiment or "", robot)
     if robot == DEFAULT_ROBOT or command in ROBOT_COMMANDS:
         return robot
     reason = SINGLE_ARM_COMMANDS.get(command, "it runs the Gen3 only")
     raise RefusedCommand(f"--robot {robot}: 'vdc-lab {command}' runs the {DEFAULT_ROBOT} only "
-                         f"({reason}); the commands that run any arm are "
-                         f"{', '.join(ROBOT_COMMANDS)}")
+                         f"({reason}); the commands that run any arm are {_ANY_ARM}")
 
 
 __all__ = ["SINGLE_ARM_COMMANDS", "ROBOT_COMMANDS", "add_robot_arg", "check_robot"]

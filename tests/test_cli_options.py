@@ -143,8 +143,6 @@ def test_the_real_command_serves_a_replay_on_the_port_given_before_replay(tmp_pa
 
 
 @pytest.mark.parametrize("argv, says", [
-    (("experiment", "drag", "--out", "x", "--robot", "fr3"),
-     "--robot fr3: 'vdc-lab experiment' runs the gen3 only"),
     (("--robot", "ur5", "serve"), "--robot ur5: 'vdc-lab serve' runs the gen3 only"),
     (("sweep", "envelope", "--out", "x", "--robot", "ur5"), "'vdc-lab sweep' runs the gen3 only"),
     (("identify", "--robot", "fr3"), "'vdc-lab identify' runs the gen3 only"),
@@ -153,6 +151,19 @@ def test_a_robot_a_command_cannot_run_is_refused_with_the_commands_that_can(caps
     assert main(list(argv)) == 2
     err = capsys.readouterr().err
     assert says in err and "the commands that run any arm are soak, info" in err
+
+
+@pytest.mark.parametrize("name, why", [
+    ("estimation", "identified on the gen3 only"), ("estimation6", "identified on the gen3 only"),
+    ("all", "runs estimation and estimation6"), ("report", "beside the paper's gen3 tables"),
+])
+def test_an_experiment_another_arm_cannot_run_is_refused_with_why_and_those_that_can(
+        capsys, tmp_path, name, why):
+    assert main(["experiment", name, "--out", str(tmp_path), "--robot", "ur5"]) == 2
+    err = capsys.readouterr().err
+    assert f"--robot ur5: 'vdc-lab experiment {name}' runs the gen3 only" in err
+    assert why in err and "the experiments that run any arm are drag, contact, frf" in err
+    assert not any(tmp_path.iterdir())  # refused before anything is written
 
 
 def test_robot_before_a_command_without_it_is_refused(capsys):

@@ -7,6 +7,7 @@ import logging
 import os
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
+from controller.robot import DEFAULT_ROBOT
 
 log = logging.getLogger(__name__)
 
@@ -17,8 +18,15 @@ LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts
 def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    duration: float | None = None, periods: int | None = None,
                    from_logs: bool = False, rendering: str = DEFAULT_RENDERING,
-                   controller: str = DEFAULT_CONTROLLER) -> dict:
+                   controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT,
+                   sets: list[str] | None = None) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
+
+    ``robot`` (``controller.robot.ROBOTS``) is the arm: ``drag``, ``contact``
+    and ``frf`` run on any (``app.experiments.arm``: another arm than the Gen3
+    runs its nominal observer model and no envelope check; the summaries say
+    so), the others refuse another arm with the reason (``RefusedCommand``).
+    ``sets`` (``frf.ADMITTANCE_SETS`` names; None: all) applies to ``frf``.
 
     ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
     (analyse ``out/runs`` only) to ``frf``, ``rendering`` (``app.rendering``)
@@ -31,27 +39,25 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     then ``report.md``.
     """
     from . import contact, drag, estimation, estimation6, frf
+    from .arm import check_experiment_robot, observer_model_for
     from .report import rebuild_report, write_report
 
+    check_experiment_robot(name, robot)
     if name == "frf" and from_logs:
-        return frf.summarise_logs(out)
+        return frf.summarise_logs(out, robot)
     if name == "report":
         path = rebuild_report(out)
         print(f"report written to {path}")
         return {}
-    from app.observer_model import load_observer_model
-
-    observer_model = load_observer_model()
-    common = dict(seed=seed, observer_model=observer_model)
+    common = dict(seed=seed, observer_model=observer_model_for(robot))
+    on_arm = dict(common, controller=controller, robot=robot)
     runners = {
         "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale, **common),
-        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, controller=controller, **common),
+        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **on_arm),
         "contact": lambda o, duration=None, rendering=rendering: contact.run(
-            o, time_scale=time_scale, duration=duration, rendering=rendering,
-            controller=controller, **common),
+            o, time_scale=time_scale, duration=duration, rendering=rendering, **on_arm),
         "frf": lambda o, rendering=rendering, **kw: frf.run(
-            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, controller=controller,
-            **common),
+            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, sets=sets, **on_arm),
         "estimation6": lambda o, **kw: estimation6.run(o, time_scale=time_scale, **common),
     }
     if name != "all":

@@ -11,8 +11,9 @@ import numpy as np
 from tqdm import tqdm
 
 from controller.errors import SimulationDiverged
+from controller.robot import DEFAULT_ROBOT
 
-from app.runtime.record import EXPERIMENT_FIELDS, select
+from app.runtime.record import EXPERIMENT_FIELDS, PER_JOINT, select
 from app.simulation import Simulation
 
 log = logging.getLogger(__name__)
@@ -58,12 +59,15 @@ def human_wrench(bumps: list[Bump], t: float) -> np.ndarray:
     return w
 
 
-def plant_parameters(seed: int, model_error_seed: int | None = None):
-    """The default plant with sensor-noise ``seed``; ``model_error_seed`` (``model_error.seed``) picks
-    another robot (another inertial model error; None keeps the identified one)."""
-    from app.plant import load_default_plant_parameters
+def plant_parameters(seed: int, model_error_seed: int | None = None, robot: str = DEFAULT_ROBOT):
+    """The default plant of arm ``robot`` (``assets/plant.json`` on the Gen3,
+    ``PlantParameters.for_robot`` on another) with sensor-noise ``seed``;
+    ``model_error_seed`` (``model_error.seed``) picks another robot of that
+    arm (another inertial model error; None keeps the default one)."""
+    from app.plant import PlantParameters, load_default_plant_parameters
 
-    plant = load_default_plant_parameters().with_seed(seed)
+    plant = (load_default_plant_parameters() if robot == DEFAULT_ROBOT
+             else PlantParameters.for_robot(robot)).with_seed(seed)
     if model_error_seed is None:
         return plant
     return plant.replace(model_error=plant.model_error.replace(seed=int(model_error_seed)))
@@ -85,7 +89,9 @@ def run_protocol(
 
     n = int(round(duration / sim.plant.dt))
     fields = [f for f in select(EXPERIMENT_FIELDS) if f.sample is not None]
-    logs = {f.name: np.zeros((n, *f.shape)) for f in fields}
+    # Per-joint fields take the arm's joints (the schema's shapes are the Gen3's 7).
+    joints = (sim.robot.n_joints,)
+    logs = {f.name: np.zeros((n, *(joints if f.name in PER_JOINT else f.shape))) for f in fields}
     writers = [(logs[f.name], f.sample) for f in fields]
     rotations = np.zeros((n, 3, 3))
     r0 = sim.meas.tool_rotation.copy()

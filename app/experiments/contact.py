@@ -25,11 +25,13 @@ import numpy as np
 
 from controller.hierarchical import AdmittanceVdcController
 from controller.identification import identify_admittance
+from controller.robot import DEFAULT_ROBOT
 from controller.validation import positive_number
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
+from .arm import arm_summary
 from .common import plant_parameters, run_protocol, write_outputs
 from .contact_plots import plot, plot_long_contact
 from .contact_analysis import (CHATTER_BAND_HZ, OSCILLATION_BAND_HZ, adapted_parameters, band_rms,
@@ -52,21 +54,23 @@ AT_BOUND = 1e-3  # a margin below this fraction of the bound box counts as at th
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         duration: float | None = None, model_error_seed: int | None = None,
-        rendering: str = DEFAULT_RENDERING, controller: str = DEFAULT_CONTROLLER) -> dict:
+        rendering: str = DEFAULT_RENDERING, controller: str = DEFAULT_CONTROLLER,
+        robot: str = DEFAULT_ROBOT) -> dict:
     """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts),
     with the admittance rendered as ``rendering`` (``app.rendering``) by law
     ``controller`` (``app.controllers``; a law that adapts nothing has no
-    ``adaptation`` entry)."""
+    ``adaptation`` entry), on arm ``robot`` (``app.experiments.arm``; the
+    surface is placed from that arm's home tool pose)."""
     adm = section53_admittance()
-    base = plant_parameters(seed, model_error_seed)
+    base = plant_parameters(seed, model_error_seed, robot)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
-    summary = {"experiment": "contact", "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
+    summary = {"experiment": "contact", **arm_summary(robot, "contact"), "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
                "runs": {}, "desired": PAPER_TABLE3["desired"], "paper_reported": PAPER_TABLE3}
     all_logs = {}
     for source in ("sensor", "observer"):
         sim = Simulation(
             SimulationConfig(plant=base, admittance=adm, force_source=source, scenario="trajectory",
-                             rendering=rendering, controller=controller),
+                             rendering=rendering, controller=controller, robot=robot),
             observer_model=observer_model,
         )
         if time_scale != 1.0:

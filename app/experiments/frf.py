@@ -27,6 +27,7 @@ import numpy as np
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
+from controller.robot import DEFAULT_ROBOT
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING, FORCE_SOURCES
 
@@ -113,9 +114,11 @@ def preload(adm_set: AdmittanceSet) -> float:
 
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
                   observer_model=None, rendering=DEFAULT_RENDERING,
-                  configure=None, controller: str = DEFAULT_CONTROLLER) -> dict[str, np.ndarray]:
-    """One closed-loop run of law ``controller`` (``app.controllers``); returns
-    the per-tick arrays the analysis needs.
+                  configure=None, controller: str = DEFAULT_CONTROLLER,
+                  robot: str = DEFAULT_ROBOT) -> dict[str, np.ndarray]:
+    """One closed-loop run of law ``controller`` (``app.controllers``) on arm
+    ``robot`` (``controller.robot.ROBOTS``); returns the per-tick arrays the
+    analysis needs.
 
     ``rendering`` is a name of ``app.rendering`` or a ``Rendering`` (a
     study's variant, ``vdc-lab study rendering``).
@@ -123,19 +126,20 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
     ``configure(sim)``, if given, is called once on the built ``Simulation``
     before the run (a study's change to it, e.g. ``vdc-lab study robustness``).
     """
-    from app.plant import load_default_plant_parameters
     from app.simulation import Simulation, SimulationConfig
 
-    from .common import run_protocol
+    from .common import plant_parameters, run_protocol
 
     adm_set = ADMITTANCE_SETS[set_name]
-    plant = load_default_plant_parameters().with_seed(seed)
+    plant = plant_parameters(seed, robot=robot)
     scale = HELD_SCALE if condition == HELD else 1.0
     # Held, the admittance is far outside the measured envelope on purpose.
-    gains = (VdcGains(torque_limit=np.array(plant.joints.torque_limit)) if condition == HELD else None)
+    base = VdcGains() if robot == DEFAULT_ROBOT else VdcGains.for_robot(robot)
+    gains = (base.replace(torque_limit=np.array(plant.joints.torque_limit))
+             if condition == HELD else None)
     sim = Simulation(SimulationConfig(plant=plant, admittance=adm_set.admittance(scale), gains=gains,
                                       force_source=source, rendering=rendering,
-                                      controller=controller),
+                                      controller=controller, robot=robot),
                      observer_model=observer_model)
     if configure is not None:
         configure(sim)
@@ -275,12 +279,14 @@ def _check(name, values, options):
 def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=None, sets=None,
         conditions=CONDITIONS + (HELD,), sources=FORCE_SOURCES, workers: int | None = None,
         reuse_logs: bool = False, rendering: str = DEFAULT_RENDERING,
-        controller: str = DEFAULT_CONTROLLER) -> dict:
+        controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT) -> dict:
     """Every (set, condition, source) run, analysed, plotted, summarised in ``out``.
 
     The ``held`` condition runs only with the ``HELD_SOURCES``; ``rendering``
     is ``app.rendering``'s (``"paper"`` or ``"compensated"``), ``controller``
-    the law (``app.controllers``).
+    the law (``app.controllers``), ``robot`` the arm (``app.experiments.arm``:
+    another than the Gen3 runs its nominal observer model and no envelope
+    check; the summary says so).
 
     Each run's log goes to ``out/runs/<set>_<condition>_<source>.npz``
     (generated data, not in git).
@@ -301,10 +307,13 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     _check("force source", sources, FORCE_SOURCES)
     if not (isinstance(periods, int) and periods >= 3):
         raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
+    from controller.robot import load_robot
+
+    load_robot(robot)
     jobs, refused = refused_jobs(list(_jobs(sets, conditions, sources)), rendering)
     results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
-                           controller)
-    return summarise(out, jobs, results, seed, periods, rendering, refused, controller)
+                           controller, robot)
+    return summarise(out, jobs, results, seed, periods, rendering, refused, controller, robot)
 
 
 def refused_jobs(jobs, rendering: str):
@@ -323,11 +332,12 @@ def refused_jobs(jobs, rendering: str):
     return keep, refused
 
 
-def summarise_logs(out: str) -> dict:
+def summarise_logs(out: str, robot: str | None = None) -> dict:
     """Analyse every run log already in ``out/runs`` (one seed and period count) into ``out``.
 
     For a report assembled from runs made by several ``run`` calls (copied
-    into one ``runs`` folder): nothing is simulated.
+    into one ``runs`` folder): nothing is simulated. ``robot``, if given,
+    must be the arm the logs were run on (a log without one is the Gen3's).
     """
     folder = os.path.join(out, "runs")
     names = sorted(f for f in os.listdir(folder) if f.endswith(".npz")) if os.path.isdir(folder) else []
@@ -340,18 +350,23 @@ def summarise_logs(out: str) -> dict:
             results.append({k: data[k] for k in data.files})
         meta.add((int(results[-1]["seed"]), int(results[-1]["periods"])))
         renderings.add((str(results[-1].get("rendering", DEFAULT_RENDERING)),
-                        str(results[-1].get("controller", DEFAULT_CONTROLLER))))
+                        str(results[-1].get("controller", DEFAULT_CONTROLLER)),
+                        str(results[-1].get("robot", DEFAULT_ROBOT))))
         jobs.append((s, c, src))
     if len(meta) != 1 or len(renderings) != 1:
-        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods/renderings/controllers: "
+        raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods/renderings/controllers/"
+                               f"robots: "
                                f"{sorted(meta)}, {sorted(renderings)}")
     (seed, periods), = meta
     order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES))}
     ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
-    name, controller = renderings.pop()
+    name, controller, logged_robot = renderings.pop()
+    if robot is not None and robot != logged_robot:
+        raise InvalidParameter(f"the logs in {folder!r} were run on the {logged_robot}, not the "
+                               f"{robot}: pass --robot {logged_robot}")
     _, refused = refused_jobs(list(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES)), name)
     return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods, name,
-                     refused, controller)
+                     refused, controller, logged_robot)
 
 
 def virtual_lead(rendering_name, source: str) -> float | None:
@@ -367,14 +382,16 @@ def virtual_lead(rendering_name, source: str) -> float | None:
 
 
 def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = DEFAULT_RENDERING,
-              refused: dict | None = None, controller: str = DEFAULT_CONTROLLER) -> dict:
+              refused: dict | None = None, controller: str = DEFAULT_CONTROLLER,
+              robot: str = DEFAULT_ROBOT) -> dict:
     """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
+    from .arm import arm_summary
     from .common import savefig, write_summary
     from .frf_plots import plot_bode
 
     dt = 1e-3
     sets = list(dict.fromkeys(s for s, _, _ in jobs))
-    summary = {"experiment": "frf", "rendering": rendering, "controller": controller, "seed": seed, "periods": periods, "period_s": PERIOD,
+    summary = {"experiment": "frf", **arm_summary(robot, "frf"), "rendering": rendering, "controller": controller, "seed": seed, "periods": periods, "period_s": PERIOD,
                "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
                "sets": {s: {"note": ADMITTANCE_SETS[s].note,
                             "force_rms": list(ADMITTANCE_SETS[s].force_rms),
@@ -393,7 +410,7 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
 
 
 def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
-                 controller=DEFAULT_CONTROLLER):
+                 controller=DEFAULT_CONTROLLER, robot=DEFAULT_ROBOT):
     """The runs' logs, from ``out/runs`` where allowed, else simulated and saved as each ends."""
     folder = os.path.join(out, "runs")
     os.makedirs(folder, exist_ok=True)
@@ -407,6 +424,8 @@ def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, 
                             and str(data["rendering"]) == rendering if "rendering" in data.files
                             else False) and str(data["controller"] if "controller" in data.files
                                                 else DEFAULT_CONTROLLER) == controller
+                    same = same and str(data["robot"] if "robot" in data.files
+                                        else DEFAULT_ROBOT) == robot
                     if same:
                         results[i] = {k: data[k] for k in data.files}
     todo = [i for i, r in enumerate(results) if r is None]
@@ -414,16 +433,16 @@ def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, 
     def done(k: int, logs: dict) -> None:
         i = todo[k]
         np.savez_compressed(paths[i], seed=seed, periods=periods, rendering=rendering,
-                            controller=controller, **logs)
+                            controller=controller, robot=robot, **logs)
         results[i] = logs
 
     _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done, rendering,
-              controller)
+              controller, robot)
     return results
 
 
 def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFAULT_RENDERING,
-              controller=DEFAULT_CONTROLLER) -> None:
+              controller=DEFAULT_CONTROLLER, robot=DEFAULT_ROBOT) -> None:
     """Run every job, calling ``done(index, logs)`` as each finishes."""
     if not jobs:
         return
@@ -431,12 +450,12 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFA
         workers = os.cpu_count() or 1
     if workers <= 1 or len(jobs) <= 1:
         if observer_model is None:
-            from app.observer_model import load_observer_model
+            from .arm import observer_model_for
 
-            observer_model = load_observer_model()
+            observer_model = observer_model_for(robot)
         for k, (s, c, src) in enumerate(jobs):
             done(k, run_condition(s, c, src, seed, periods, observer_model, rendering,
-                                  controller=controller))
+                                  controller=controller, robot=robot))
         return
     # Under ``uv run`` Ray would otherwise package the tree and build a fresh
     # environment for its workers (slow enough to time out on a loaded
@@ -449,11 +468,12 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFA
     started = not ray.is_initialized()
     if started and not _start_ray(ray, workers):
         log.warning("frf: Ray did not start; running the %d runs in this process", len(jobs))
-        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering, controller)
+        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering, controller, robot)
         return
     try:
         remote = ray.remote(num_cpus=1)(run_condition)
-        pending = {remote.remote(s, c, src, seed, periods, None, rendering, None, controller): k
+        pending = {remote.remote(s, c, src, seed, periods, None, rendering, None, controller,
+                                 robot): k
                    for k, (s, c, src) in enumerate(jobs)}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
