@@ -117,6 +117,12 @@ def build_parser() -> CommandParser:
     exp.add_argument("--sets", default=None,
                      help="frf only: the admittance sets to run, comma-separated (default all: "
                      "table1, section53, stiff, light)")
+    exp.add_argument("--conditions", default=None,
+                     help="frf only: the conditions to run, comma-separated (default all: free, "
+                     "contact, held)")
+    exp.add_argument("--sources", default=None,
+                     help="frf only: the force sources to run, comma-separated (default all: "
+                     "observer, sensor, truth)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
     add_robot_arg(exp)
@@ -373,11 +379,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         if args.duration is not None and args.name != "contact":
             parser.error("--duration applies to 'experiment contact' only")
-        if (args.periods is not None or args.from_logs or args.sets is not None) \
-                and args.name != "frf":
-            parser.error("--periods, --sets and --from-logs apply to 'experiment frf' only")
-        if args.sets is not None and args.from_logs:
-            parser.error("--sets runs the sets named; --from-logs analyses the logs there are")
+        subsets = {k: getattr(args, k).split(",") for k in ("sets", "conditions", "sources")
+                   if getattr(args, k) is not None}
+        if (args.periods is not None or args.from_logs or subsets) and args.name != "frf":
+            parser.error("--periods, --sets, --conditions, --sources and --from-logs apply to "
+                         "'experiment frf' only")
+        if subsets and args.from_logs:
+            parser.error("--sets, --conditions and --sources pick the runs to make; --from-logs "
+                         "analyses the logs there are")
         if args.rendering != DEFAULT_RENDERING and args.name not in ("contact", "frf"):
             parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
                          "('all' runs both renderings)")
@@ -389,8 +398,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
                            rendering=args.rendering, controller=args.controller,
-                           robot=args.robot,
-                           sets=None if args.sets is None else args.sets.split(","))
+                           robot=args.robot, frf_runs=subsets)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

@@ -57,12 +57,15 @@ def test_an_experiment_that_runs_the_gen3_only_refuses_another_arm_saying_why(tm
 
 
 @pytest.mark.parametrize("argv, says", [
-    (["experiment", "drag", "--sets", "light"], "--periods, --sets and --from-logs apply to "
-                                                "'experiment frf' only"),
+    (["experiment", "drag", "--sets", "light"], "--periods, --sets, --conditions, --sources and "
+                                                "--from-logs apply to 'experiment frf' only"),
+    (["experiment", "contact", "--sources", "truth"], "apply to 'experiment frf' only"),
+    (["experiment", "frf", "--conditions", "free", "--from-logs"], "--from-logs analyses the logs"),
+    (["experiment", "frf", "--sources", "truth,psychic"], "unknown force source ['psychic']"),
     (["experiment", "frf", "--sets", "light,heavy"], "unknown admittance set ['heavy']; valid: "
                                                      "table1, section53, stiff, light"),
 ])
-def test_sets_is_frf_only_and_names_known_sets(capsys, tmp_path, argv, says):
+def test_the_run_subsets_are_frf_only_and_name_the_known_ones(capsys, tmp_path, argv, says):
     from app.cli import main
 
     with pytest.raises(SystemExit) as exc:

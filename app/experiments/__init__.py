@@ -19,14 +19,15 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    duration: float | None = None, periods: int | None = None,
                    from_logs: bool = False, rendering: str = DEFAULT_RENDERING,
                    controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT,
-                   sets: list[str] | None = None) -> dict:
+                   frf_runs: dict | None = None) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
     ``robot`` (``controller.robot.ROBOTS``) is the arm: ``drag``, ``contact``
     and ``frf`` run on any (``app.experiments.arm``: another arm than the Gen3
     runs its nominal observer model and no envelope check; the summaries say
     so), the others refuse another arm with the reason (``RefusedCommand``).
-    ``sets`` (``frf.ADMITTANCE_SETS`` names; None: all) applies to ``frf``.
+    ``frf_runs`` (``frf.run``'s ``sets``, ``conditions`` and ``sources``, each
+    a list of names; absent: all) applies to ``frf``.
 
     ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
     (analyse ``out/runs`` only) to ``frf``, ``rendering`` (``app.rendering``)
@@ -57,7 +58,8 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
         "contact": lambda o, duration=None, rendering=rendering: contact.run(
             o, time_scale=time_scale, duration=duration, rendering=rendering, **on_arm),
         "frf": lambda o, rendering=rendering, **kw: frf.run(
-            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, sets=sets, **on_arm),
+            o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, **(frf_runs or {}),
+            **on_arm),
         "estimation6": lambda o, **kw: estimation6.run(o, time_scale=time_scale, **common),
     }
     if name != "all":

@@ -1,9 +1,12 @@
-"""The robots' tables (docs/robots.md): their descriptions from ``assets/robots/*.json``
-and the constant push on each from ``vdc-lab study arms``."""
+"""The robots' tables (docs/robots.md): their descriptions from ``assets/robots/*.json``,
+the constant push on each from ``vdc-lab study arms`` and the FRF on each from
+``vdc-lab experiment frf --robot NAME``."""
 
 from __future__ import annotations
 
 from itertools import groupby
+
+from app.experiments.report_sections import frf_band_table
 
 
 def _joints(values, fmt="{:g}") -> str:
@@ -71,4 +74,18 @@ def push(study: dict) -> list[str]:
                      for e, lo, hi in zip(r["error"], r["window_min"], r["window_max"])]
             lines.append(f"| {robot} | {seed} | {r['n_joints']} | {r['drift_mm']:.3f} | "
                          + " | ".join(cells) + " |")
+    return lines
+
+
+def frf(*summaries: dict) -> list[str]:
+    """The FRF band table per arm (``frf_band_table``'s rows, the arm first), then
+    what each arm ran with (observer model, envelope check)."""
+    lines = ["| arm | set | condition | source | x | y | z |", "|---|---|---|---|---|---|---|"]
+    for summary in summaries:
+        lines += [f"| {summary['robot']} " + row for row in frf_band_table(summary)[2:]]
+    lines.append("")
+    for summary in summaries:
+        lines.append(f"* {summary['robot']}: seed {summary['seed']}, {summary['periods']} periods, "
+                     f"{summary['controller']} law, {summary['rendering']} rendering; observer "
+                     f"model {summary['observer_model']}; envelope check {summary['envelope']}.")
     return lines

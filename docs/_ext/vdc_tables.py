@@ -192,6 +192,10 @@ TABLES: dict[str, Table] = {
        for r in ("gen3", "fr3", "ur5")},
     "robots-push": Table((f"{REPORT}/arms/arms_study.json",),
                          "uv run vdc-lab study arms --out static/report/arms", robots.push),
+    "robots-frf": Table(tuple(f"{REPORT}/arms/frf_{r}/summary.json" for r in ("fr3", "ur5")),
+                        "uv run vdc-lab experiment frf --robot NAME --sets section53,light "
+                        "--conditions free --sources observer,truth --out "
+                        "static/report/arms/frf_NAME (NAME = fr3, ur5)", robots.frf),
     **{name: Table(("static/report/compare/comparison.json",),
                    "uv run vdc-lab compare --out static/report/compare --grid quick", render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
