@@ -18,8 +18,9 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
-``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak`` and ``info`` run any
-arm; the other commands that take it refuse all but the Gen3 (``app.robot_option``).
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak``, ``info`` and
+``experiment drag/contact/frf`` run any arm; the other commands that take it
+refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
 when it has none of that name (``app.cli_options``).
 """
@@ -113,6 +114,15 @@ def build_parser() -> CommandParser:
     exp.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
                      help="drag, contact and frf: the control law (app/controllers.py, "
                      "docs/controllers.md; default: the paper's VDC)")
+    exp.add_argument("--sets", default=None,
+                     help="frf only: the admittance sets to run, comma-separated (default all: "
+                     "table1, section53, stiff, light)")
+    exp.add_argument("--conditions", default=None,
+                     help="frf only: the conditions to run, comma-separated (default all: free, "
+                     "contact, held)")
+    exp.add_argument("--sources", default=None,
+                     help="frf only: the force sources to run, comma-separated (default all: "
+                     "observer, sensor, truth)")
     exp.add_argument("--from-logs", action="store_true",
                      help="frf only: analyse the run logs already in DIR/runs, simulate nothing")
     add_robot_arg(exp)
@@ -360,7 +370,7 @@ def main(argv: list[str] | None = None) -> int:
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
     if hasattr(args, "robot"):
-        check_robot(command, args.robot)
+        check_robot(command, args.robot, args.name if command == "experiment" else None)
     if command == "serve":
         from app.dashboard import serve
 
@@ -377,8 +387,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         if args.duration is not None and args.name != "contact":
             parser.error("--duration applies to 'experiment contact' only")
-        if (args.periods is not None or args.from_logs) and args.name != "frf":
-            parser.error("--periods and --from-logs apply to 'experiment frf' only")
+        subsets = {k: getattr(args, k).split(",") for k in ("sets", "conditions", "sources")
+                   if getattr(args, k) is not None}
+        if (args.periods is not None or args.from_logs or subsets) and args.name != "frf":
+            parser.error("--periods, --sets, --conditions, --sources and --from-logs apply to "
+                         "'experiment frf' only")
+        if subsets and args.from_logs:
+            parser.error("--sets, --conditions and --sources pick the runs to make; --from-logs "
+                         "analyses the logs there are")
         if args.rendering != DEFAULT_RENDERING and args.name not in ("contact", "frf"):
             parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
                          "('all' runs both renderings)")
@@ -389,7 +405,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         try:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
-                           rendering=args.rendering, controller=args.controller)
+                           rendering=args.rendering, controller=args.controller,
+                           robot=args.robot, frf_runs=subsets)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0
