@@ -32,7 +32,7 @@ from app.dashboard import (
 from app.runtime.loop import ControlLoop
 from app.dashboard import SUPPORTED_VISER, UnsupportedViser, check_viser_version
 from app.dashboard._viser_guard import dispatch_client_message
-from app.dashboard.scene import ANCHOR_LINKS, load_gen3_visuals
+from app.dashboard.meshes import anchor_links, load_visuals
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 
@@ -174,11 +174,11 @@ def test_dashboard_binds_to_this_machine_by_default_and_warns_for_all_interfaces
 
 def test_gen3_meshes_hang_on_the_published_links_and_the_fingertips_end_at_the_tool_point(stepped):
     _, loop = stepped
-    meshes = load_gen3_visuals()
-    assert {m.anchor for m in meshes} == set(ANCHOR_LINKS)
+    meshes = load_visuals("gen3")
+    assert {m.anchor for m in meshes} == set(anchor_links("gen3"))
     assert all(m.source.endswith(".dae") for m in meshes), "visual COLLADA meshes load"
     snap = loop.snapshot()
-    T = np.asarray(snap.link_poses[ANCHOR_LINKS.index("bracelet_link")])
+    T = np.asarray(snap.link_poses[anchor_links("gen3").index("bracelet_link")])
     tips = np.concatenate([m.vertices for m in meshes if "finger_tip" in m.name])
     world = tips @ T[:3, :3].T + T[:3, 3]
     # {E} is the fingertip end (controller.model): nothing of the fingers
@@ -186,7 +186,7 @@ def test_gen3_meshes_hang_on_the_published_links_and_the_fingertips_end_at_the_t
     reach = (world - snap.tool_position) @ np.asarray(snap.tool_rotation)[:, 2]
     assert abs(reach.max()) < 0.003
     # The collision STLs are the fallback, and they load too.
-    assert len(load_gen3_visuals(prefer_visual=False)) >= 17
+    assert len(load_visuals("gen3", prefer_visual=False)) >= 17
 
 
 def test_dragging_the_gizmo_pulls_the_tool_toward_it(drags):

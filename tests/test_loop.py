@@ -276,7 +276,7 @@ def test_a_tick_observer_sees_every_tick_and_can_be_removed(loop):
 def test_snapshot_link_poses_are_the_urdf_link_frames_at_the_snapshot_configuration(loop):
     import pinocchio as pin
 
-    from app.dashboard.scene import ANCHOR_LINKS
+    from app.dashboard.meshes import anchor_links
 
     start = _fresh(loop)
     loop.set_drag_target(start.tool_position + np.array([0.05, -0.08, 0.06]))
@@ -286,8 +286,8 @@ def test_snapshot_link_poses_are_the_urdf_link_frames_at_the_snapshot_configurat
         loop.run_ticks(250)
         snap = loop.snapshot()
         pin.framesForwardKinematics(arm.model, data, snap.q)
-        assert len(snap.link_poses) == len(ANCHOR_LINKS)
-        for name, T in zip(ANCHOR_LINKS, snap.link_poses):
+        assert len(snap.link_poses) == len(anchor_links("gen3"))
+        for name, T in zip(anchor_links("gen3"), snap.link_poses):
             expected = data.oMf[arm.model.getFrameId(name)].homogeneous
             np.testing.assert_allclose(T, expected, atol=1e-9, err_msg=name)
     loop.set_drag_target(None)

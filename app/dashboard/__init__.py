@@ -3,8 +3,8 @@
 Modules, one concern each: ``server`` (lifecycle, publisher thread,
 ``serve()``), ``hosting`` (address, URL, network exposure), ``access`` (the
 token beyond loopback, the replay folder, the upload limit), ``scene``
-(meshes on link frames, tool, x_d, obstacle, arrows), ``meshes`` (the Gen3's
-visual meshes), ``drag`` (the gizmo), ``controls`` and ``admittance_panel``
+(meshes on link frames, tool, x_d, obstacle, arrows), ``meshes`` (any
+arm's visual meshes, from its URDF), ``drag`` (the gizmo), ``controls`` and ``admittance_panel``
 (the folders and their setters), ``widgets`` (accepted values, refusal),
 ``parameters`` and ``presets`` (what the admittance widgets set), ``plots``,
 ``status``, ``styles`` (colours, arrows, legend), ``replay`` (timeline

@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-from controller.gen3 import GEN3_JOINT_STIFFNESS
+from controller.robot import DEFAULT_ROBOT, load_robot
 
 from .parameters import AXES
 from .styles import ARROW_STYLE, AXIS_COLORS, PALETTE, css_rgb
@@ -32,11 +32,13 @@ class Plots:
         power_names: names of the power flows at start (``Snapshot.power_flows``).
         ring: snapshots of power flows kept for when the history has none.
         between_ticks: called between pieces of work (see ``app.runtime.loop``).
+        robot: the arm whose nominal ``k_f`` normalises the ``kf_hat`` plot.
     """
 
     def __init__(self, gui, power_names=(), ring: int = 400,
-                 between_ticks: Callable[[], None] = _no_wait) -> None:
+                 between_ticks: Callable[[], None] = _no_wait, robot=DEFAULT_ROBOT) -> None:
         self.gui = gui
+        self.kf_nominal = np.array(load_robot(robot).joint_stiffness)
         self.between_ticks = between_ticks
         self.handles: dict[str, object] = {}
         self.power_names: tuple[str, ...] = tuple(power_names)
@@ -56,7 +58,8 @@ class Plots:
         self._plot("contact", "Contact force z",
                    [{"label": "f_c z", "stroke": "rgb(200,40,40)", "width": 1.5}], "[N]")
         self._plot("kf", "Adaptation: k_f_hat / k_f (paper)", [
-            {"label": f"j{i + 1}", "stroke": PALETTE[i], "width": 1.2} for i in range(7)
+            {"label": f"j{i + 1}", "stroke": PALETTE[i % len(PALETTE)], "width": 1.2}
+            for i in range(len(self.kf_nominal))
         ], "[-]")
         self._plot("power", "Virtual power flows at the cutting points", self._power_series(), "[W]")
 
@@ -101,7 +104,7 @@ class Plots:
         self.handles["position"].data = (t, *[c for i in range(3) for c in (x[:, i], x_d[:, i])])
         self.between_ticks()
         self.handles["contact"].data = (t, np.asarray(h["contact_force"], float)[:, 2])
-        kf = np.asarray(h["kf_hat"], float) / GEN3_JOINT_STIFFNESS
+        kf = np.asarray(h["kf_hat"], float) / self.kf_nominal
         self.between_ticks()
         self.handles["kf"].data = (t, *kf.T)
         self.between_ticks()

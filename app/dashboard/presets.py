@@ -92,6 +92,25 @@ def load_presets(path: str | None = None) -> tuple[Preset, ...]:
     return tuple(presets)
 
 
+def presets_for(presets: tuple[Preset, ...], robot) -> tuple[Preset, ...]:
+    """The ``presets`` that ``robot``'s description names (``RobotDescription.presets``),
+    in the file's order; all of them if it names none.
+
+    Raises:
+        InvalidParameter: the description names a preset the file lacks (the
+            message lists the file's presets).
+    """
+    from controller.robot import load_robot
+
+    robot = load_robot(robot)
+    wanted = set(robot.presets)
+    missing = sorted(wanted - {p.name for p in presets})
+    if missing:
+        raise InvalidParameter(f"robot {robot.name!r} names presets {missing} that the presets "
+                               f"file lacks; it has {[p.name for p in presets]}")
+    return tuple(p for p in presets if p.name in wanted) if wanted else presets
+
+
 def matching_preset(presets: tuple[Preset, ...], params: AdmittanceParameters) -> Preset | None:
     """The first of ``presets`` whose per-axis fields (``PARAM_FIELDS``) and
     orientation mode equal those of ``params`` (to 1e-9 relative: values
@@ -104,4 +123,4 @@ def matching_preset(presets: tuple[Preset, ...], params: AdmittanceParameters) -
     return None
 
 
-__all__ = ["CUSTOM", "PRESETS_PATH", "Preset", "load_presets", "matching_preset"]
+__all__ = ["CUSTOM", "PRESETS_PATH", "Preset", "load_presets", "matching_preset", "presets_for"]

@@ -9,8 +9,11 @@ Playing advances the time by ``speed`` × the wall-clock time (0.1× to 4×)
 and stops at the end.  Another log is opened from a path on the server's
 machine (beyond loopback: only under the recordings folder, ``access``) or
 uploaded from the browser; a bad file is refused with a notification and
-the current log stays.  :func:`replay` is ``vdc-lab
-replay LOG``; the live dashboard embeds a :class:`Replayer` too.
+the current log stays.  A log is drawn on the arm it was recorded on
+(``RunLog.robot``): ``vdc-lab replay LOG`` builds its scene for that arm, and
+a log of another arm than the scene's is refused with a message naming both.
+:func:`replay` is ``vdc-lab replay LOG``; the live dashboard embeds a
+:class:`Replayer` too.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import threading
 import time
 from typing import Callable
 
-from controller.errors import VdcError
+from controller.errors import InvalidParameter, VdcError
 from controller.validation import finite_number
 
 from ._viser_guard import install_message_guard
@@ -61,7 +64,7 @@ class Replayer:
         self.access = access
         self.plot_seconds = plot_seconds
         self.on_open = on_open
-        self.kinematics = ArmKinematics()
+        self.kinematics = ArmKinematics(scene.robot)
         self.run: RunLog | None = None
         self.time = 0.0
         self.speed = 1.0
@@ -100,7 +103,8 @@ class Replayer:
 
     # ------------------------------------------------------------ opening
     def show(self, run: RunLog) -> None:
-        """Put ``run`` on the timeline at its start, paused."""
+        """Put ``run`` on the timeline at its start, paused (``check_robot`` first)."""
+        self.check_robot(run)
         with self._lock:
             self.run = run
             self.playing = False
@@ -130,10 +134,19 @@ class Replayer:
             self.title.content = "No log open."
 
     def open(self, source, name: str | None = None) -> RunLog:
-        """Load ``source`` (path or bytes) and show it; raises InvalidParameter."""
+        """Load ``source`` (path or bytes) and show it; raises InvalidParameter
+        (also for a log of another arm than the scene's)."""
         run = load_log(source, name)
         self.show(run)
         return run
+
+    def check_robot(self, run: RunLog) -> None:
+        """Refuse ``run`` unless it was recorded on the arm the scene draws."""
+        drawn = self.scene.robot.name
+        if run.robot != drawn:
+            raise InvalidParameter(
+                f"log {run.name} was recorded on the {run.robot}, this scene draws the {drawn}: "
+                f"replay it on its own arm with `vdc-lab replay {run.name}`")
 
     def _open_path(self, client) -> None:
         path = self.widgets["replay_path"].good.strip()
@@ -217,7 +230,7 @@ class ReplayApp:
         run: the log.
         host, port: where to serve (127.0.0.1 keeps it on this machine).
         fps: redraw rate [Hz].
-        meshes: load the Gen3 meshes.
+        meshes: load the meshes of the log's arm (``run.robot``).
         access: who may connect (default ``access_policy(host)``).
     """
 
@@ -232,7 +245,7 @@ class ReplayApp:
         self.widgets = Widgets()
         install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit)
         gui = self.server.gui
-        self.scene = SceneView(self.server, meshes=meshes)
+        self.scene = SceneView(self.server, robot=run.robot, meshes=meshes)
         gui.configure_theme(control_width="large", show_share_button=False)
         self.status = StatusLine(gui)
         gui.add_markdown(legend_markdown(self.scene.arrow_scale))
@@ -241,7 +254,7 @@ class ReplayApp:
             replay_tab = gui.add_folder("Replay")
         plots_tab = tabs.add_tab("Plots")
         with plots_tab:
-            self.plots = Plots(gui)
+            self.plots = Plots(gui, robot=run.robot)
         with replay_tab:
             self.replayer = Replayer(gui, self.scene, self.plots, self.widgets, run,
                                      access=self.access)

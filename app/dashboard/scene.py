@@ -1,4 +1,4 @@
-"""The 3-D scene: the Gen3's meshes on its link frames, the tool frame, x_d,
+"""The 3-D scene: the arm's meshes on its link frames, the tool frame, x_d,
 the trajectory, the obstacle and the wrench arrows at {E}.
 
 Contract: :class:`SceneView` draws *views*, objects with the attributes of
@@ -7,7 +7,9 @@ Contract: :class:`SceneView` draws *views*, objects with the attributes of
 ``f_est``, ``f_true``, ``f_sensor``, ``f_human``, ``in_contact``,
 ``obstacle_enabled``, ``obstacle_height``): a live snapshot or a frame of a
 replayed log, drawn by the same code.  Link rotations become quaternions
-with ``viser.transforms.SO3``.
+with ``viser.transforms.SO3``.  The arm is any robot of ``controller.robot``
+(its meshes and link frames from ``app.dashboard.meshes``); the default
+camera frames the whole arm as drawn (:func:`reach_points`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ from viser.transforms import SO3
 
 from app.plant import OBSTACLE_CENTER_XY, OBSTACLE_HALF_SIZE
 
-from .meshes import ANCHOR_LINKS, load_gen3_visuals
+from controller.robot import DEFAULT_ROBOT, load_robot
+
+from .meshes import anchor_links, load_visuals
 from .styles import (ARROW_FIELDS, ARROW_STYLE, DEFAULT_ARROW_SCALE, OBSTACLE_COLOR,
                      OBSTACLE_CONTACT_COLOR, XD_COLOR, arrow_points)
 
@@ -42,14 +46,14 @@ def view_angles(position: np.ndarray, look_at: np.ndarray, points: np.ndarray) -
 
 def framing_camera(points: np.ndarray, tool: np.ndarray, fov: float,
                    direction=CAMERA_DIRECTION, fill: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
-    """Camera (position, look_at) [m] that frames ``points`` (the link origins)
-    and the tool point ``tool``, with the tool near the picture's centre.
+    """Camera (position, look_at) [m] that frames ``points`` (the arm as drawn,
+    :func:`reach_points`) and the tool point ``tool``, with the tool near the picture's centre.
 
     The look-at point is midway between the arm's bounding-box centre and the
     tool; the camera stands back along ``direction`` until every point is
     within ``fill`` of the half field of view ``fov`` / 2 [rad] (vertical and,
     as the control panel covers part of the width, horizontal alike), which
-    leaves room for the meshes around the origins.
+    leaves room around the points.
     """
     pts = np.vstack([np.asarray(points, float).reshape(-1, 3), np.asarray(tool, float)])
     center = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
@@ -66,6 +70,33 @@ def framing_camera(points: np.ndarray, tool: np.ndarray, fov: float,
     return look_at + far * d, look_at
 
 
+def reach_points(link_poses, meshes=()) -> np.ndarray:
+    """(K, 3) world points [m] the camera must show: the link origins of
+    ``link_poses`` ((n + 1) 4x4, ``Snapshot.link_poses`` order) and the
+    corners of each anchor's mesh bounding box there (``meshes``: pairs of
+    an index into ``link_poses`` and a :class:`~app.dashboard.meshes.VisualMesh`
+    in that frame), so a long link or a large tool stays in view."""
+    poses = np.asarray(link_poses, float)
+    points = [poses[:, :3, 3]]
+    for index, (low, high) in _anchor_boxes(meshes).items():
+        corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
+                            for z in (low[2], high[2])])
+        T = poses[index]
+        points.append(corners @ T[:3, :3].T + T[:3, 3])
+    return np.vstack(points)
+
+
+def _anchor_boxes(meshes) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Anchor index -> (lower, upper) corner [m] of its meshes, in its frame."""
+    boxes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    for index, mesh in meshes:
+        low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+        if index in boxes:
+            low, high = np.minimum(low, boxes[index][0]), np.maximum(high, boxes[index][1])
+        boxes[index] = (low, high)
+    return boxes
+
+
 def _no_wait() -> None:
     return None
 
@@ -77,14 +108,21 @@ class SceneView:
         server: a started ``viser.ViserServer``.
         home: a view (module docstring) the default camera frames (None: the
             loop's start pose).
-        meshes: load the Gen3 meshes (False: frames only, for quick tests).
+        robot: the arm drawn (a name of ``controller.robot.ROBOTS`` or its
+            description); the views' ``link_poses`` are its (n + 1) frames.
+        meshes: load the arm's meshes (False: frames only, for quick tests).
         between_ticks: called between pieces of work (the control loop's
             ``wait_between_ticks``; see ``app.runtime.loop``).
     """
 
-    def __init__(self, server, home=None, *, meshes: bool = True,
+    def __init__(self, server, home=None, *, robot=DEFAULT_ROBOT, meshes: bool = True,
                  between_ticks: Callable[[], None] = _no_wait) -> None:
         self.server = server
+        self.robot = load_robot(robot)
+        #: The frames of the views' ``link_poses``, in that order.
+        self.anchors = anchor_links(self.robot)
+        #: (anchor index, mesh) of every mesh drawn.
+        self.meshes: tuple = ()
         self.between_ticks = between_ticks
         self.arrow_scale = DEFAULT_ARROW_SCALE
         self.show = {"sensor": False, "human": True}
@@ -100,8 +138,8 @@ class SceneView:
         """Make the default camera frame the arm and the tool of ``view``
         (browsers that connect later start there; "Reset view" returns there)."""
         camera = self.server.initial_camera
-        origins = np.asarray(view.link_poses, float)[:, :3, 3]
-        position, look_at = framing_camera(origins, view.tool_position, camera.fov)
+        points = reach_points(view.link_poses, self.meshes)
+        position, look_at = framing_camera(points, view.tool_position, camera.fov)
         camera.position = tuple(position)
         camera.look_at = tuple(look_at)
         camera.up = (0.0, 0.0, 1.0)
@@ -115,10 +153,11 @@ class SceneView:
         scene.configure_default_lights(cast_shadow=False)
         scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, section_size=0.5,
                        plane_color=(235, 235, 235), plane_opacity=0.6)
-        for name in ANCHOR_LINKS:
+        for name in self.anchors:
             self.frames[name] = scene.add_frame(f"/robot/{name}", show_axes=False)
         if meshes:
-            for mesh in load_gen3_visuals():
+            self.meshes = tuple((self.anchors.index(m.anchor), m) for m in load_visuals(self.robot))
+            for _, mesh in self.meshes:
                 scene.add_mesh_simple(
                     f"/robot/{mesh.anchor}/{mesh.name}", mesh.vertices, mesh.faces,
                     color=tuple(int(round(255 * c)) for c in mesh.color), flat_shading=False)
@@ -159,7 +198,7 @@ class SceneView:
         # the send.  The base never moves: its pose is sent on redraws only.
         redraw, self._base_stale = self._base_stale, False
         with self.server.atomic():
-            for i, name in enumerate(ANCHOR_LINKS):
+            for i, name in enumerate(self.anchors):
                 if i == 0 and not redraw:
                     continue
                 if i % 2 == 1:
@@ -221,5 +260,4 @@ class SceneView:
             self.obstacle.visible = visible
 
 
-__all__ = ["ANCHOR_LINKS", "CAMERA_DIRECTION", "SceneView", "framing_camera", "load_gen3_visuals",
-           "view_angles"]
+__all__ = ["CAMERA_DIRECTION", "SceneView", "framing_camera", "reach_points", "view_angles"]

@@ -24,6 +24,7 @@ import threading
 import time
 
 from controller.errors import InvalidParameter
+from controller.robot import DEFAULT_ROBOT
 from controller.validation import finite_number
 
 from app.choices import DASHBOARD_CONTROLLER, DASHBOARD_RENDERING, DEFAULT_FORCE_SOURCE
@@ -40,7 +41,7 @@ from .hosting import is_public_host, start_viser, url_for, wait_until_interrupte
 from .plot_export import build_export_folder
 from .plots import Plots
 from .push_panel import build_push_panel
-from .presets import load_presets
+from .presets import load_presets, presets_for
 from .replay import Replayer
 from .scene import SceneView
 from .status import StatusLine, status_markdown
@@ -60,8 +61,10 @@ class Dashboard:
         publish_hz: scene update rate [Hz] (>= 30 recommended).
         plot_hz: plot and status update rate [Hz].
         plot_seconds: time window of the plots [s].
-        presets_path: presets file (default ``assets/presets.json``).
-        meshes: load the Gen3 meshes (False: frames only, for quick tests).
+        presets_path: presets file (default ``assets/presets.json``, of which
+            the menu lists those the arm's description names, ``presets_for``).
+        meshes: load the arm's meshes (False: frames only, for quick tests).
+            The arm is the loop's (``loop.sim.robot``).
         switch_interval: Python's thread switch interval [s] set on start
             (None leaves it); a short one bounds how long the publisher and
             viser's threads hold the GIL while the 1 kHz thread waits
@@ -83,7 +86,10 @@ class Dashboard:
         self.publish_hz = finite_number(publish_hz, "publish_hz", 1.0, 240.0)
         self.plot_hz = finite_number(plot_hz, "plot_hz", 0.5, 60.0)
         self.plot_seconds = finite_number(plot_seconds, "plot_seconds", 1.0, 120.0)
-        self.presets = load_presets(presets_path)
+        #: The arm drawn (``controller.robot.RobotDescription``).
+        self.robot = loop.sim.robot
+        self.presets = (load_presets(presets_path) if presets_path is not None
+                        else presets_for(load_presets(), self.robot))
         self._meshes = bool(meshes)
         self.server = None
         self.widgets = Widgets(on_refused=self._show_status)
@@ -124,7 +130,8 @@ class Dashboard:
 
     def _build(self, snap) -> None:
         server, gui = self.server, self.server.gui
-        self.scene = SceneView(server, snap, meshes=self._meshes, between_ticks=self._between_ticks)
+        self.scene = SceneView(server, snap, robot=self.robot, meshes=self._meshes,
+                               between_ticks=self._between_ticks)
         self.drag = Drag(server, self.loop, self.widgets.refuse, snap.tool_position)
         gui.configure_theme(control_width="large", show_share_button=False)
         self.status = StatusLine(gui)
@@ -150,7 +157,7 @@ class Dashboard:
         plots_tab = tabs.add_tab("Plots")
         with plots_tab:
             self.plots = Plots(gui, snap.power_flows.keys(), ring=int(self.plot_seconds * 40),
-                               between_ticks=self._between_ticks)
+                               between_ticks=self._between_ticks, robot=self.robot)
         with replay_folder:
             self.replayer = Replayer(gui, self.scene, self.plots, self.widgets,
                                      plot_seconds=self.plot_seconds, on_open=self._on_replay,
@@ -325,8 +332,9 @@ class Dashboard:
 
 def dashboard_loop_config(realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
                           force_source: str = DEFAULT_FORCE_SOURCE,
-                          controller: str = DASHBOARD_CONTROLLER):
-    """The loop settings of ``vdc-lab`` (and of its browser benchmark):
+                          controller: str = DASHBOARD_CONTROLLER, robot: str = DEFAULT_ROBOT):
+    """The loop settings of ``vdc-lab`` (and of its browser benchmark) on the
+    arm ``robot`` (``controller.robot.ROBOTS``):
     defaults, plus real-time scheduling unless ``realtime`` is False, running
     law ``controller`` (``app.controllers``) with the admittance rendered as
     ``rendering`` (``app.rendering``; the dashboard's defaults,
@@ -337,7 +345,7 @@ def dashboard_loop_config(realtime: bool = True, rendering: str = DASHBOARD_REND
     from app.simulation import SimulationConfig
 
     return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source,
-                                                  controller=controller),
+                                                  controller=controller, robot=robot),
                       realtime=RealtimeConfig() if realtime else None)
 
 
@@ -345,7 +353,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
           realtime: bool = True, rendering: str = DASHBOARD_RENDERING,
           force_source: str = DEFAULT_FORCE_SOURCE, token: str | None = None,
           recordings: str | None = None, foxglove_port: int | None = None,
-          controller: str = DASHBOARD_CONTROLLER) -> int:
+          controller: str = DASHBOARD_CONTROLLER, robot: str = DEFAULT_ROBOT) -> int:
     """Run the loop and the dashboard until Ctrl-C (the ``vdc-lab`` command).
 
     Args:
@@ -365,6 +373,7 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
         foxglove_port: also stream the loop to Foxglove on this port
             (``app.foxglove_live``; None: no stream).
         controller: the control law at start (``app.controllers``; ignored with ``loop``).
+        robot: the arm (``controller.robot.ROBOTS``; ignored with ``loop``).
     """
     from app.foxglove_live import FoxgloveStream, check_port
     from app.runtime.loop import ControlLoop
@@ -375,7 +384,8 @@ def serve(host: str = "127.0.0.1", port: int = 8080, *, loop=None, open_seconds:
         if foxglove_port == port and port != 0:
             raise InvalidParameter(f"--foxglove {foxglove_port} is the dashboard's --port: "
                                    "give Foxglove another port (default 8765)")
-    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source, controller))
+    loop = loop or ControlLoop(dashboard_loop_config(realtime, rendering, force_source, controller,
+                                                     robot))
     loop.start()
     dashboard = Dashboard(loop, host=host, port=port, access=access)
     stream = None if foxglove_port is None else FoxgloveStream(loop, host=host, port=foxglove_port)

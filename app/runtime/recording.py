@@ -25,7 +25,7 @@ from typing import Mapping
 import numpy as np
 
 from controller.errors import InvalidParameter
-from controller.gen3 import N_JOINTS
+from controller.robot import DEFAULT_ROBOT, load_robot
 
 #: Fields a log must have.
 REQUIRED_FIELDS = ("t", "q")
@@ -34,28 +34,35 @@ WRENCH_FIELDS = ("f_est", "f_true", "f_sensor", "f_human")
 
 
 class ArmKinematics:
-    """World poses [m] of ``base_link``, the seven links and {E} at link angles ``q``."""
+    """World poses [m] of the base link, the n links and {E} of ``robot`` (a
+    name of ``controller.robot.ROBOTS`` or its description) at link angles ``q``.
 
-    def __init__(self) -> None:
+    Raises:
+        InvalidParameter: an unknown robot (the message lists the robots).
+    """
+
+    def __init__(self, robot=DEFAULT_ROBOT) -> None:
         import mujoco
 
-        from app.plant import build_plant_model, load_default_plant_parameters
+        from app.plant import PlantParameters, build_plant_model, load_default_plant_parameters
         from app.runtime.snapshot import LinkPoses
         from controller.model import nominal_arm_model
 
+        self.robot = robot = load_robot(robot)
         self._mj = mujoco
-        self.model = build_plant_model(load_default_plant_parameters(), {})
+        params = (load_default_plant_parameters() if robot.name == DEFAULT_ROBOT
+                  else PlantParameters.for_robot(robot))
+        self.model = build_plant_model(params, {}, robot=robot)
         self.data = mujoco.MjData(self.model)
-        self._qadr = np.array([self.model.joint(f"joint_{i}").qposadr[0]
-                               for i in range(1, N_JOINTS + 1)])
+        self._qadr = np.array([self.model.joint(name).qposadr[0] for name in robot.joint_names])
         self._tool_site = self.model.site("tool_point").id
         # LinkPoses reads ``sim.plant.model``/``.data`` and ``sim.arm``: here the
         # plant is only its model, posed by mj_kinematics instead of a step.
         posed = SimpleNamespace(model=self.model, data=self.data)
-        self._link_poses = LinkPoses(SimpleNamespace(plant=posed, arm=nominal_arm_model()))
+        self._link_poses = LinkPoses(SimpleNamespace(plant=posed, arm=nominal_arm_model(robot=robot)))
 
     def poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(8, 4, 4) link poses (``Snapshot.link_poses`` order) and the 4x4 pose of {E}."""
+        """(n + 1, 4, 4) link poses (``Snapshot.link_poses`` order) and the 4x4 pose of {E}."""
         d = self.data
         d.qpos[self._qadr] = np.asarray(q, float)
         self._mj.mj_kinematics(self.model, d)
@@ -91,6 +98,11 @@ class RunLog:
 
     name: str
     fields: Mapping[str, np.ndarray]
+
+    @property
+    def robot(self) -> str:
+        """The arm the log was made on (``controller.robot.ROBOTS``; "gen3" if it says none)."""
+        return str(self.fields.get("robot", "gen3"))
 
     @property
     def t(self) -> np.ndarray:
@@ -163,7 +175,7 @@ class RunLog:
 
     def frame(self, i: int, kinematics: ArmKinematics) -> ReplayFrame:
         """Tick ``i`` as the scene draws it (links from ``q`` by ``kinematics``)."""
-        q = self.get("q", N_JOINTS)[i]
+        q = self.get("q", kinematics.robot.n_joints)[i]
         links, tool = kinematics.poses(q)
         x = self.fields.get("x")
         height = self.obstacle_height
@@ -195,8 +207,9 @@ class RunLog:
         else:
             external = self.get("f_true", 3) - self.get("f_human", 3)
             h["contact_force"] = external[rows] * self.contact[rows, None]
-        h["kf_hat"] = (self.get("kf_hat", N_JOINTS)[rows] if "kf_hat" in self.fields
-                       else np.full((len(rows), N_JOINTS), np.nan))
+        n = np.asarray(self.fields["q"]).shape[1]
+        h["kf_hat"] = (self.get("kf_hat", n)[rows] if "kf_hat" in self.fields
+                       else np.full((len(rows), n), np.nan))
         return h
 
 
@@ -227,12 +240,20 @@ def load_log(source: str | os.PathLike | bytes, name: str | None = None) -> RunL
     if len(t) > 1 and not np.all(np.diff(t) > 0):
         raise InvalidParameter(f"log {label}: t must be strictly increasing")
     n = len(t)
+    # The arm the log was made on (logs written before robots were named: the Gen3).
+    robot = fields.pop("robot", np.asarray("gen3"))
+    from controller.robot import load_robot
+
+    if robot.ndim != 0 or robot.dtype.kind != "U":
+        raise InvalidParameter(f"log {label}: robot must be a robot's name, got {robot!r}")
+    n_joints = load_robot(str(robot)).n_joints
     q = fields["q"]
-    if q.shape != (n, N_JOINTS) or not np.all(np.isfinite(q)):
-        raise InvalidParameter(f"log {label}: q must be finite with shape ({n}, {N_JOINTS}), "
+    if q.shape != (n, n_joints) or not np.all(np.isfinite(q)):
+        raise InvalidParameter(f"log {label}: q must be finite with shape ({n}, {n_joints}), "
                                f"got {q.shape}")
+    fields["robot"] = robot
     for key, value in fields.items():
-        if key != "obstacle_height" and (value.ndim == 0 or len(value) != n):
+        if key not in ("obstacle_height", "robot") and (value.ndim == 0 or len(value) != n):
             raise InvalidParameter(f"log {label}: field {key!r} has shape {value.shape}; "
                                    f"every field needs {n} rows, one per tick")
     return RunLog(name=label, fields=fields)

@@ -10,7 +10,6 @@ import pinocchio as pin
 
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
-from controller.gen3 import LINK_NAMES
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
 
@@ -81,7 +80,8 @@ class Snapshot:
 
 
 class LinkPoses:
-    """World poses of ``base_link`` and the seven links [m] of a simulation.
+    """World poses of the base link and the n links [m] of a simulation
+    (``sim.arm.robot``'s ``base_link`` and ``links``).
 
     Calling it reads the plant's body poses, which its last step has just
     computed (the same frames as the URDF's, ``tests/test_loop.py``).
@@ -91,15 +91,17 @@ class LinkPoses:
         import mujoco
 
         model = sim.plant.model
-        ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in LINK_NAMES])
+        robot = sim.arm.robot
+        names = robot.links
+        ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in names])
         if (ids < 0).any():
-            missing = [n for n, i in zip(LINK_NAMES, ids) if i < 0]
+            missing = [n for n, i in zip(names, ids) if i < 0]
             raise InvalidParameter(f"the plant has no bodies named {missing}")
         # The base is MuJoCo's world body: pinocchio gives its fixed frame.
         arm = sim.arm
         data = arm.model.createData()
         pin.framesForwardKinematics(arm.model, data, pin.neutral(arm.model))
-        self._base = data.oMf[arm.model.getFrameId("base_link")].homogeneous.copy()
+        self._base = data.oMf[arm.model.getFrameId(robot.base_link)].homogeneous.copy()
         self._ids = ids
         self._plant = sim.plant
 

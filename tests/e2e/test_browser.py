@@ -70,17 +70,18 @@ def page_link_poses(page) -> dict[str, tuple[list, list]]:
         " out[k.slice(7)] = [d[k].wxyz, d[k].position]; return out; }")
 
 
-def poses_match(page, snap, atol: float = 1e-6) -> bool:
-    """The page shows the arm of ``snap``: every link's position and rotation
+def poses_match(page, snap, atol: float = 1e-6, robot: str = "gen3") -> bool:
+    """The page shows the arm (``robot``) of ``snap``: every link's position and rotation
     (the page's quaternion turned into a matrix by scipy, an independent reference)."""
     from scipy.spatial.transform import Rotation
 
-    from app.dashboard.scene import ANCHOR_LINKS
+    from app.dashboard.meshes import anchor_links
 
     shown = page_link_poses(page)
-    if set(shown) != set(ANCHOR_LINKS):
+    anchors = anchor_links(robot)
+    if set(shown) != set(anchors):
         return False
-    for name, T in zip(ANCHOR_LINKS, snap.link_poses):
+    for name, T in zip(anchors, snap.link_poses):
         wxyz, position = shown[name]
         R = Rotation.from_quat([*wxyz[1:], wxyz[0]]).as_matrix()
         if not (np.allclose(position, T[:3, 3], atol=atol) and np.allclose(R, T[:3, :3], atol=atol)):
