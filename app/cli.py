@@ -18,7 +18,7 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
-``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak`` and ``info`` run any
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``serve``, ``soak`` and ``info`` run any
 arm; the other commands that take it refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
 when it has none of that name (``app.cli_options``).
@@ -362,7 +362,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
               rendering=args.rendering, force_source=args.force_source, token=args.token,
-              recordings=args.recordings, foxglove_port=args.foxglove, controller=args.controller)
+              recordings=args.recordings, foxglove_port=args.foxglove, controller=args.controller,
+              robot=args.robot)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment

@@ -14,10 +14,9 @@ from controller.errors import RefusedCommand
 from controller.robot import DEFAULT_ROBOT, ROBOTS
 
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
-ROBOT_COMMANDS = ("soak", "info")
+ROBOT_COMMANDS = ("serve", "soak", "info")
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
 GEN3_ONLY = {
-    "serve": "the dashboard draws the Gen3's meshes only",
     "experiment": "the experiments read the Gen3's identified observer model and measured "
                   "envelope",
     "identify": "the identification's excitation and grading are the Gen3's",
