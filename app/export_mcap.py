@@ -4,8 +4,9 @@ Contract: one message per exported tick (every ``every``-th tick of the
 log) on each topic of the log's fields (``app.foxglove_topics``: ``/tf``
 with the links as ``recording.ArmKinematics`` places them at the logged q,
 ``/joint_states``, ``/motor_states``, ``/wrench/<name>``, ``/series/<field>``),
-stamped with the log's time ``t``. The file opens in Foxglove (3D panel on
-``/tf``, Plot panel on the rest).
+stamped with the log's time ``t``; the metadata record ``vdc-lab`` names
+the arm (``robot``) and the control laws that ran (``controllers``). The
+file opens in Foxglove (3D panel on ``/tf``, Plot panel on the rest).
 """
 
 from __future__ import annotations
@@ -35,11 +36,11 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
     every = whole_number(every, "every", 1, 1_000_000)
     if isinstance(out, (str, os.PathLike)) and os.path.exists(out) and not overwrite:
         raise InvalidParameter(f"{out} exists; choose another name or pass overwrite")
-    kinematics = ArmKinematics()
+    kinematics = ArmKinematics(run.robot)
     rows = np.arange(0, len(run), every)
     columns = {f: np.asarray(v, float).reshape(len(run), -1)[rows] for f, v in run.fields.items()
                if f != "robot"}
-    poses = np.zeros((len(rows), len(FRAMES), 4, 4))
+    poses = np.zeros((len(rows), kinematics.robot.n_joints + 2, 4, 4))
     for k, qk in enumerate(columns["q"]):
         links, tool = kinematics.poses(qk)
         poses[k, :-1], poses[k, -1] = links, tool
@@ -47,9 +48,13 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(out, allow_overwrite=overwrite, context=ctx)
     try:
-        channels = TickChannels.open(run.fields, ctx)
-        if run.controller_names:  # which control law(s) ran, in order
-            writer.write_metadata("vdc-lab", {"controllers": ",".join(run.controller_names)})
+        channels = TickChannels.open([f for f in run.fields if f != "robot"], ctx,
+                                     robot=kinematics.robot)
+        # The arm the log was made on, and which control law(s) ran, in order.
+        metadata = {"robot": run.robot}
+        if run.controller_names:
+            metadata["controllers"] = ",".join(run.controller_names)
+        writer.write_metadata("vdc-lab", metadata)
         for k in range(len(rows)):
             ns = nanoseconds(columns["t"][k, 0])
             row = {f: v[k] for f, v in columns.items()}

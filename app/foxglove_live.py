@@ -29,7 +29,7 @@ import numpy as np
 from controller.errors import InvalidParameter, RefusedCommand
 from controller.validation import finite_number
 
-from app.foxglove_topics import FRAMES, TickChannels, frame_arrays, nanoseconds
+from app.foxglove_topics import TickChannels, frame_arrays, nanoseconds
 from app.runtime.record import CONTROLLER_INDEX, RECORD_FIELDS
 
 log = logging.getLogger(__name__)
@@ -103,8 +103,8 @@ def snapshot_row(snap) -> dict[str, np.ndarray]:
 
 
 def snapshot_frames(snap) -> tuple[np.ndarray, np.ndarray]:
-    """``/tf``'s translations and quaternions (``FRAMES`` order) of one snapshot."""
-    poses = np.zeros((len(FRAMES), 4, 4))
+    """``/tf``'s translations and quaternions (``frame_names`` order) of one snapshot."""
+    poses = np.zeros((len(snap.link_poses) + 1, 4, 4))
     poses[:-1] = snap.link_poses
     poses[-1, :3, :3], poses[-1, :3, 3], poses[-1, 3, 3] = snap.tool_rotation, snap.tool_position, 1.0
     return frame_arrays(poses)
@@ -174,7 +174,7 @@ class FoxgloveStream:
             raise RefusedCommand(f"cannot stream to Foxglove on {self.host}:{self._port}: {exc} "
                                  "(choose another --foxglove PORT, or 0 for any free port)") from None
         self._context = context  # the server streams the channels of a live context only
-        self._channels = TickChannels.open(RECORD_FIELDS, context)
+        self._channels = TickChannels.open(RECORD_FIELDS, context, robot=self.loop.sim.robot)
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="vdc-foxglove", daemon=True)
         self._thread.start()

@@ -9,8 +9,8 @@ from t = 0):
 =====================  ===========================  ===========================================
 topic                  schema                       contents
 =====================  ===========================  ===========================================
-``/tf``                ``foxglove.FrameTransforms``  world -> ``base_link``, the seven links and
-                                                    ``E`` (the tool point {E})
+``/tf``                ``foxglove.FrameTransforms``  world -> the base link, the n links and
+                                                    ``E`` (the tool point {E}): ``frame_names``
 ``/wrench/<name>``     ``vdc_lab.Wrench`` (JSON)     ``estimate``, ``truth``, ``sensor``,
                                                     ``human``: force [N] and torque [N m] at
                                                     {E} in world axes
@@ -29,18 +29,27 @@ has the same topics and schemas whichever writer it goes to.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
 import numpy as np
 
-from controller.gen3 import JOINT_NAMES, LINK_NAMES
+from controller.robot import DEFAULT_ROBOT, load_robot
 
 #: Topic of each wrench field.
 WRENCH_TOPICS = {"f_est": "/wrench/estimate", "f_true": "/wrench/truth",
                  "f_sensor": "/wrench/sensor", "f_human": "/wrench/human"}
-#: Frames on ``/tf``: the published links and the tool point.
-FRAMES = ("base_link", *LINK_NAMES, "E")
+
+
+def frame_names(robot=DEFAULT_ROBOT) -> tuple[str, ...]:
+    """Frames on ``/tf`` of ``robot`` (``controller.robot``): its base link,
+    the n published links (``Snapshot.link_poses`` order) and the tool point ``E``."""
+    robot = load_robot(robot)
+    return (robot.base_link, *robot.links, "E")
+
+
+#: Frames on ``/tf`` of the default arm.
+FRAMES = frame_names()
 #: Fields carried by ``/joint_states`` and ``/motor_states`` (and ``t``, the stamp).
 JOINT_FIELDS = ("t", "q", "dq", "phi", "dphi", "tau_t", "tau_motor")
 _VECTOR = {"type": "object", "properties": {k: {"type": "number"} for k in "xyz"}}
@@ -106,10 +115,14 @@ class TickChannels:
     motors: object | None
     wrenches: dict[str, object]
     series: dict[str, object]
+    #: ``/tf``'s frames and the joint names of the arm (``frame_names``, ``joint_1 ..``).
+    frames: tuple[str, ...] = field(default_factory=frame_names)
+    joint_names: tuple[str, ...] = field(default_factory=lambda: load_robot().joint_names)
 
     @classmethod
-    def open(cls, fields: Iterable[str], context) -> "TickChannels":
-        """Create the channels of ``fields`` (a source's field names) in ``context``."""
+    def open(cls, fields: Iterable[str], context, robot=DEFAULT_ROBOT) -> "TickChannels":
+        """Create the channels of ``fields`` (a source's field names) of ``robot``'s
+        record (``controller.robot``) in ``context``."""
         import foxglove
         from foxglove.channels import FrameTransformsChannel, JointStatesChannel
 
@@ -126,6 +139,7 @@ class TickChannels:
                                         message_encoding="json", context=context,
                                         metadata=_units(f))
                     for f in series_fields(fields)},
+            frames=frame_names(robot), joint_names=load_robot(robot).joint_names,
         )
 
     def groups(self) -> dict[str, list]:
@@ -146,7 +160,7 @@ class TickChannels:
             c.close()
 
     def log_transforms(self, ns: int, xyz: np.ndarray, wxyz: np.ndarray) -> None:
-        """``/tf``: ``xyz`` (len(FRAMES), 3) [m] and ``wxyz`` (len(FRAMES), 4) in world."""
+        """``/tf``: ``xyz`` (len(frames), 3) [m] and ``wxyz`` (len(frames), 4) in world."""
         if not self.tf.has_sinks():
             return
         from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, Vector3
@@ -157,16 +171,16 @@ class TickChannels:
                            translation=Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2])),
                            rotation=Quaternion(w=float(r[0]), x=float(r[1]), y=float(r[2]),
                                                z=float(r[3])))
-            for name, p, r in zip(FRAMES, xyz, wxyz)]), log_time=ns)
+            for name, p, r in zip(self.frames, xyz, wxyz)]), log_time=ns)
 
     def log_joint_states(self, ns: int, row: Mapping[str, np.ndarray]) -> None:
         """``/joint_states`` (q, dq, tau_t) and ``/motor_states`` (phi, dphi, tau_motor)."""
         if self.joints.has_sinks():
-            self.joints.log(_joint_states(ns, row["q"], row.get("dq"), row.get("tau_t")),
-                            log_time=ns)
+            self.joints.log(_joint_states(ns, self.joint_names, row["q"], row.get("dq"),
+                                          row.get("tau_t")), log_time=ns)
         if self.motors is not None and self.motors.has_sinks():
-            self.motors.log(_joint_states(ns, row["phi"], row.get("dphi"), row.get("tau_motor")),
-                            log_time=ns)
+            self.motors.log(_joint_states(ns, self.joint_names, row["phi"], row.get("dphi"),
+                                          row.get("tau_motor")), log_time=ns)
 
     def log_wrenches(self, ns: int, row: Mapping[str, np.ndarray]) -> None:
         """``/wrench/<name>``: force [N] and torque [N m] at {E}, world axes."""
@@ -196,15 +210,15 @@ def _stamp(ns: int):
     return Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
 
 
-def _joint_states(ns: int, position, velocity, effort):
+def _joint_states(ns: int, names, position, velocity, effort):
     from foxglove.messages import JointState, JointStates
 
     return JointStates(timestamp=_stamp(ns), joints=[
         JointState(name=name, position=float(position[i]),
                    velocity=None if velocity is None else float(velocity[i]),
                    effort=None if effort is None else float(effort[i]))
-        for i, name in enumerate(JOINT_NAMES)])
+        for i, name in enumerate(names)])
 
 
-__all__ = ["FRAMES", "JOINT_FIELDS", "SERIES_SCHEMA", "TickChannels", "WRENCH_SCHEMA",
+__all__ = ["FRAMES", "JOINT_FIELDS", "frame_names", "SERIES_SCHEMA", "TickChannels", "WRENCH_SCHEMA",
            "WRENCH_TOPICS", "frame_arrays", "nanoseconds", "series_fields"]

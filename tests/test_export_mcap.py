@@ -95,7 +95,7 @@ def test_the_exported_file_names_the_controller_that_ran(tmp_path):
     export_mcap(run, str(out))
     with open(out, "rb") as f:
         metadata = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
-    assert metadata["vdc-lab"] == {"controllers": "position_admittance"}
+    assert metadata["vdc-lab"] == {"robot": "gen3", "controllers": "position_admittance"}
 
 
 def test_transforms_wrenches_and_joint_states_match_the_loop(recorded, tmp_path):
@@ -152,3 +152,29 @@ def test_a_bad_log_or_an_existing_output_is_refused_by_the_command(recorded, tmp
     assert main(["export", str(path), "--mcap", str(out)]) == 2
     assert "exists" in capsys.readouterr().err
     assert main(["export", str(path), "--mcap", str(out), "--force"]) == 0
+
+
+def test_a_ur5_export_names_the_arm_and_carries_its_links_and_six_joints(tmp_path):
+    from app.foxglove_topics import frame_names
+    from app.simulation import SimulationConfig
+
+    loop = ControlLoop(LoopConfig(simulation=SimulationConfig(robot="ur5")))
+    loop.run_ticks(20)
+    snap = loop.snapshot()
+    path = tmp_path / "ur5.npz"
+    path.write_bytes(loop.record(0.02))
+    out = tmp_path / "ur5.mcap"
+    export_mcap(load_log(path), str(out))
+    with open(out, "rb") as f:
+        metadata = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    assert metadata["vdc-lab"]["robot"] == "ur5"
+    _, messages = read_back(out)
+    tf = decode_protobuf(*messages["/tf"][-1][1:])
+    names = [t.child_frame_id for t in tf.transforms]
+    assert names == list(frame_names("ur5")) and names[1:-1] == ["shoulder_link", "upper_arm_link",
+                                                                "forearm_link", "wrist_1_link",
+                                                                "wrist_2_link", "wrist_3_link"]
+    last = {t.child_frame_id: t for t in tf.transforms}["wrist_3_link"].translation
+    np.testing.assert_allclose([last.x, last.y, last.z], snap.link_poses[-1][:3, 3], atol=1e-4)
+    joints = decode_protobuf(*messages["/joint_states"][-1][1:])
+    assert [j.name for j in joints.joints] == [f"joint_{i}" for i in range(1, 7)]

@@ -85,3 +85,61 @@ def test_the_replay_command_refuses_a_file_that_is_no_log(tmp_path, capsys):
     np.savez(bad, t=np.arange(3.0), q=np.zeros((3, 6)))
     assert main(["replay", str(bad), "--port", "0"]) == 2
     assert "q must be finite with shape (3, 7)" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def ur5_recorded(tmp_path_factory):
+    """0.1 s of the UR5 (six joints) held by the loop, its record and last snapshot."""
+    from app.simulation import SimulationConfig
+
+    loop = ControlLoop(LoopConfig(simulation=SimulationConfig(robot="ur5")))
+    loop.run_ticks(100)
+    path = tmp_path_factory.mktemp("replay_ur5") / "ur5.npz"
+    path.write_bytes(loop.record(0.1))
+    return path, loop.snapshot()
+
+
+def test_a_ur5_recording_names_its_arm_and_replays_on_the_ur5(ur5_recorded):
+    path, snap = ur5_recorded
+    run = load_log(path)
+    assert run.robot == "ur5" and run.fields["q"].shape == (100, 6)
+    frame = run.frame(len(run) - 1, ArmKinematics(run.robot))
+    # The logged q are the encoders' (quantised): the drawn links sit within
+    # a tenth of a millimetre of where the plant had them.
+    np.testing.assert_allclose(frame.link_poses, np.asarray(snap.link_poses), atol=1e-4)
+    app = ReplayApp(run, port=0)
+    try:
+        assert app.scene.robot.name == "ur5"
+        assert tuple(app.scene.frames) == ("base_link", "shoulder_link", "upper_arm_link",
+                                           "forearm_link", "wrist_1_link", "wrist_2_link",
+                                           "wrist_3_link")
+        assert {m.anchor for _, m in app.scene.meshes} == set(app.scene.frames)
+        assert len(app.plots.kf_nominal) == 6
+    finally:
+        app.stop()
+
+
+def test_a_log_of_another_arm_than_the_scene_is_refused_and_the_open_log_stays(recorded, ur5_recorded):
+    gen3_path, _, _ = recorded
+    app = ReplayApp(load_log(gen3_path), port=0, meshes=False)
+    try:
+        before = app.replayer.run
+        with pytest.raises(InvalidParameter, match="recorded on the ur5, this scene draws the gen3"):
+            app.replayer.open(str(ur5_recorded[0]))
+        assert app.replayer.run is before
+    finally:
+        app.stop()
+
+
+def test_a_log_without_a_robot_reads_as_the_gen3_and_an_unknown_robot_is_refused(tmp_path):
+    old = tmp_path / "old.npz"
+    np.savez(old, t=np.arange(3) * 1e-3, q=np.zeros((3, 7)))
+    assert load_log(old).robot == "gen3"
+    unknown = tmp_path / "kuka.npz"
+    np.savez(unknown, t=np.arange(3) * 1e-3, q=np.zeros((3, 7)), robot="kuka")
+    with pytest.raises(InvalidParameter, match="unknown robot 'kuka'; the robots are gen3, fr3, ur5"):
+        load_log(unknown)
+    six = tmp_path / "six.npz"  # says gen3, holds six joints: refused, not drawn wrong
+    np.savez(six, t=np.arange(3) * 1e-3, q=np.zeros((3, 6)), robot="gen3")
+    with pytest.raises(InvalidParameter, match=r"shape \(3, 7\)"):
+        load_log(six)

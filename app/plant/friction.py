@@ -32,13 +32,13 @@ def update_friction(qvel, adr, buf, coulomb, stribeck, load, inv_stribeck_veloci
                     frictionloss):
     """Per-joint Coulomb level of this tick into ``frictionloss`` (MuJoCo's dof array).
 
-    ``coulomb``, ``stribeck``: (2, 7) link and motor ``f_c``, ``f_st`` [N m];
+    ``coulomb``, ``stribeck``: (2, n) link and motor ``f_c``, ``f_st`` [N m];
     ``load``: (2,) ``mu`` [-]; rows of ``adr`` 2 and 3 are the link and motor
     dof addresses. Level ``f_c + f_st exp(-(v / v_st)^2) + mu |tau_t|`` with
     the true velocity and spring torque at the start of the tick.
     """
     for side in range(2):
-        for i in range(7):
+        for i in range(adr.shape[1]):
             dof = adr[2 + side, i]
             x = qvel[dof] * inv_stribeck_velocity
             frictionloss[dof] = (coulomb[side, i] + stribeck[side, i] * math.exp(-x * x)

@@ -52,14 +52,15 @@ def chromium_path() -> str | None:
 
 
 def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
-    """Open the dashboard and wait until it is connected and the robot has arrived."""
+    """Open the dashboard and wait until it is connected and the robot has
+    arrived (a mesh under one of its ``/robot/<link>`` frames, whichever arm)."""
     page = browser.new_page(viewport=viewport, device_scale_factor=scale)
     page.set_default_timeout(PAGE_TIMEOUT_MS)
     page.goto(url)
     page.get_by_text("Connected", exact=True).first.wait_for()
     page.wait_for_function(
         "() => window.__viserSceneTree && Object.keys(window.__viserSceneTree.getState())"
-        ".some(k => k.startsWith('/robot/bracelet_link/'))",
+        ".some(k => /^\\/robot\\/[^/]+\\/./.test(k))",
     )
     return page
 
