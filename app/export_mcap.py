@@ -38,8 +38,7 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
         raise InvalidParameter(f"{out} exists; choose another name or pass overwrite")
     kinematics = ArmKinematics(run.robot)
     rows = np.arange(0, len(run), every)
-    columns = {f: np.asarray(v, float).reshape(len(run), -1)[rows] for f, v in run.fields.items()
-               if f != "robot"}
+    columns = {f: np.asarray(v, float).reshape(len(run), -1)[rows] for f, v in run.fields.items()}
     poses = np.zeros((len(rows), kinematics.robot.n_joints + 2, 4, 4))
     for k, qk in enumerate(columns["q"]):
         links, tool = kinematics.poses(qk)
@@ -48,7 +47,7 @@ def export_mcap(run: RunLog, out, *, every: int = 1, overwrite: bool = False) ->
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(out, allow_overwrite=overwrite, context=ctx)
     try:
-        channels = TickChannels.open([f for f in run.fields if f != "robot"], ctx,
+        channels = TickChannels.open(run.fields, ctx,
                                      robot=kinematics.robot)
         # The arm the log was made on, and which control law(s) ran, in order.
         metadata = {"robot": run.robot}
