@@ -51,11 +51,19 @@ DEFAULT_KF_LAW = "dead_zone"
 DASHBOARD_CONTROLLER = "vdc"
 DASHBOARD_RENDERING = "compensated"
 
+
+def dashboard_rendering(robot: str) -> str:
+    """The rendering the dashboard opens on for ``robot``: ``DASHBOARD_RENDERING``
+    on the Gen3, where it was measured closest to the sliders; the experiments'
+    ``DEFAULT_RENDERING`` on any other arm, where that was not measured (and the
+    compensated rendering trips the stability watch on the FR3 at rest: docs/robots.md)."""
+    return DASHBOARD_RENDERING if robot == "gen3" else DEFAULT_RENDERING
+
 #: The sizes of ``vdc-lab compare`` (``app.compare.GRIDS``): seconds for tests,
 #: a quick one for a loaded machine, the docs page's, and the experiments' own
 #: lengths with more seeds.
 COMPARE_GRIDS = ("tiny", "quick", "docs", "full")
 DEFAULT_COMPARE_GRID = "docs"
 
-__all__ = ["COMPARE_GRIDS", "CONTROLLER_NAMES", "DASHBOARD_CONTROLLER", "DASHBOARD_RENDERING", "DEFAULT_COMPARE_GRID", "DEFAULT_CONTROLLER", "DEFAULT_KF_LAW", "KF_LAWS", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
+__all__ = ["COMPARE_GRIDS", "CONTROLLER_NAMES", "DASHBOARD_CONTROLLER", "DASHBOARD_RENDERING", "dashboard_rendering", "DEFAULT_COMPARE_GRID", "DEFAULT_CONTROLLER", "DEFAULT_KF_LAW", "KF_LAWS", "DEFAULT_FORCE_SOURCE", "DEFAULT_OBSERVER_RECIPE", "DEFAULT_RENDERING", "ENVELOPE_FORCE_SOURCES",
            "FORCE_SOURCES", "OBSERVER_RECIPES", "RENDERING_NAMES"]

@@ -18,7 +18,7 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
-``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``soak``, ``info`` and
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``serve``, ``soak``, ``info`` and
 ``experiment drag/contact/frf`` run any arm; the other commands that take it
 refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
@@ -33,7 +33,7 @@ import sys
 
 from app.cli_options import CommandParser, parse_command_line
 from app.robot_option import add_robot_arg, check_robot
-from app.choices import (CONTROLLER_NAMES, DASHBOARD_CONTROLLER, DASHBOARD_RENDERING,
+from app.choices import (CONTROLLER_NAMES, DASHBOARD_CONTROLLER,
                          DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_KF_LAW,
                          DEFAULT_RENDERING, ENVELOPE_FORCE_SOURCES, FORCE_SOURCES, KF_LAWS,
                          RENDERING_NAMES)
@@ -315,10 +315,11 @@ def _add_serve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080)")
-    p.add_argument("--rendering", choices=RENDERING_NAMES, default=DASHBOARD_RENDERING,
+    p.add_argument("--rendering", choices=RENDERING_NAMES, default=None,
                    help="how the admittance is rendered: the compensated one (app/rendering.py; "
-                   "the dashboard's default, closest to the sliders, docs/dashboard.md) or the "
-                   "paper's (eqs. 19, 28)")
+                   "the dashboard's default on the Gen3, closest to the sliders, "
+                   "docs/dashboard.md) or the paper's (eqs. 19, 28; the default on other arms, "
+                   "docs/robots.md)")
     p.add_argument("--force-source", choices=FORCE_SOURCES, default=DEFAULT_FORCE_SOURCE,
                    help="what feeds the admittance at start (default: the observer); the "
                    "compensated rendering keeps the F/T sensor for the loop's life, so start "
@@ -380,7 +381,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         serve(host=args.host, port=args.port, realtime=not args.no_realtime,
               rendering=args.rendering, force_source=args.force_source, token=args.token,
               recordings=args.recordings, foxglove_port=args.foxglove, controller=args.controller,
-              foxglove_public=args.foxglove_public)
+              foxglove_public=args.foxglove_public, robot=args.robot)
         return 0
     if command == "experiment":
         from app.experiments import run_experiment

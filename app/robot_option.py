@@ -18,10 +18,9 @@ from controller.robot import DEFAULT_ROBOT, ROBOTS
 from app.experiments.arm import EXPERIMENTS_ON_ANY_ARM, check_experiment_robot
 
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
-ROBOT_COMMANDS = ("soak", "info")
+ROBOT_COMMANDS = ("serve", "soak", "info")
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
 SINGLE_ARM_COMMANDS = {
-    "serve": "the dashboard draws the Gen3's meshes only",
     "identify": "the identification's excitation and grading are the Gen3's",
     "bench": "the benchmarks time the Gen3's tick",
     "sweep": "the sweeps map the Gen3's envelope",

@@ -128,3 +128,13 @@ def test_without_a_source_checkout_a_lab_command_says_how_to_run_it(monkeypatch,
     err = capsys.readouterr().err
     assert f"needs {folder}/" in err and "source checkout" in err
     assert "uv run vdc-lab " + " ".join(argv[:2]) in err
+
+
+def test_the_dashboard_opens_on_the_compensated_rendering_on_the_gen3_and_the_papers_elsewhere():
+    from app.dashboard import dashboard_loop_config
+
+    assert build_parser().parse_args([]).rendering is None  # the arm decides
+    rendering = {robot: dashboard_loop_config(False, robot=robot).simulation.rendering
+                 for robot in ("gen3", "fr3", "ur5")}
+    assert rendering == {"gen3": "compensated", "fr3": "paper", "ur5": "paper"}
+    assert dashboard_loop_config(False, "compensated", robot="fr3").simulation.rendering == "compensated"

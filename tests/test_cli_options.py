@@ -143,14 +143,18 @@ def test_the_real_command_serves_a_replay_on_the_port_given_before_replay(tmp_pa
 
 
 @pytest.mark.parametrize("argv, says", [
-    (("--robot", "ur5", "serve"), "--robot ur5: 'vdc-lab serve' runs the gen3 only"),
     (("sweep", "envelope", "--out", "x", "--robot", "ur5"), "'vdc-lab sweep' runs the gen3 only"),
     (("identify", "--robot", "fr3"), "'vdc-lab identify' runs the gen3 only"),
 ])
 def test_a_robot_a_command_cannot_run_is_refused_with_the_commands_that_can(capsys, argv, says):
     assert main(list(argv)) == 2
     err = capsys.readouterr().err
-    assert says in err and "the commands that run any arm are soak, info" in err
+    assert says in err and "the commands that run any arm are serve, soak, info" in err
+
+
+def test_serve_takes_any_robot():
+    assert parse("--robot", "ur5", "serve").robot == "ur5"
+    assert parse("serve", "--robot", "fr3").robot == "fr3"
 
 
 @pytest.mark.parametrize("name, why", [
