@@ -232,8 +232,8 @@ def test_the_frf_of_the_section53_set_in_free_space_renders_its_lowest_lines(tmp
 
 @pytest.mark.parametrize("argv, message", [
     (["experiment", "drag", "--out", "x", "--duration", "60"], "--duration applies to 'experiment contact'"),
-    (["experiment", "contact", "--out", "x", "--periods", "4"], "--periods and --from-logs apply"),
-    (["experiment", "drag", "--out", "x", "--from-logs"], "--periods and --from-logs apply"),
+    (["experiment", "contact", "--out", "x", "--periods", "4"], "and --from-logs apply to 'experiment frf' only"),
+    (["experiment", "drag", "--out", "x", "--from-logs"], "and --from-logs apply to 'experiment frf' only"),
     (["experiment", "drag", "--out", "x", "--rendering", "compensated"], "--rendering applies"),
     (["experiment", "frf", "--out", "x", "--periods", "2"], "must be >= 3"),
     (["experiment", "contact", "--out", "x", "--duration", "-1"], "positive finite"),
