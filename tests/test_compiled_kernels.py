@@ -195,7 +195,7 @@ def test_wrong_shapes_are_refused_before_a_kernel_could_read_past_an_array():
     from controller.admittance import AdmittanceLaw, AdmittanceParameters
     from controller.errors import VdcError
     from controller.model import nominal_arm_model
-from controller.gen3 import GEN3_HOME
+    from controller.gen3 import GEN3_HOME
     from controller.observer import MomentumObserver
     from controller.rigid_body import regressor_batch
     from controller.vdc import VdcChain

@@ -82,7 +82,7 @@ def test_the_recorder_reports_the_last_sample_an_estimate_sat_at_a_bound():
     from controller.admittance import AdmittanceParameters
     from controller.hierarchical import AdmittanceVdcController, VdcGains
     from controller.model import nominal_arm_model
-from controller.gen3 import GEN3_HOME
+    from controller.gen3 import GEN3_HOME
 
     ctrl = AdmittanceVdcController(nominal_arm_model(), VdcGains(), AdmittanceParameters(
         M_d=[25.0] * 3, D_d=[250.0] * 3, K_d=[0.0] * 3))

@@ -87,7 +87,7 @@ def test_the_frf_example_renders_the_desired_admittance_at_its_lowest_line(tmp_p
 
 def test_the_replay_example_reads_back_every_sample_it_recorded_and_serves_them(tmp_path):
     with subprocess.Popen([sys.executable, str(EXAMPLES / "04_replay_log.py"), "--quick",
-                           "--out", str(tmp_path), "--serve", "--port", "0", "--open-seconds", "120"],
+                           "--out", str(tmp_path), "--serve", "--port", "0", "--open-seconds", "600"],
                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
                           cwd=EXAMPLES.parent) as proc:
         lines = []
@@ -100,7 +100,9 @@ def test_the_replay_example_reads_back_every_sample_it_recorded_and_serves_them(
         with urllib.request.urlopen(lines[-1].split(": ", 1)[1].strip(), timeout=10) as page:
             assert page.status == 200 and b"<html" in page.read().lower()
         proc.send_signal(signal.SIGINT)  # Ctrl-C: the replay stops its server and returns 0
-        assert proc.wait(timeout=60) == 0
+        # Well before --open-seconds, so that only the Ctrl-C can have ended it (a loaded
+        # machine took more than 60 s to shut the server down).
+        assert proc.wait(timeout=240) == 0
     with np.load(tmp_path / "log.npz") as written:
         rows = {name: len(written[name]) for name in written.files}
     # 1 s of 1 ms ticks, every field one row per tick, all of them read back.

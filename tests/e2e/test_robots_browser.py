@@ -157,7 +157,9 @@ def browser():
             b.close()
 
 
-@pytest.mark.parametrize("robot", ["fr3", "ur5"])
+# The UR5 (six joints, its frames turned) in the default suite; the FR3 with
+# `uv run pytest -m slow` (158 s on a loaded machine, beyond the CI budget).
+@pytest.mark.parametrize("robot", [pytest.param("fr3", marks=pytest.mark.slow), "ur5"])
 def test_vdc_lab_robot_draws_that_arm_and_a_mouse_drag_moves_its_tool(robot, browser):
     from app.dashboard.meshes import anchor_links
 
