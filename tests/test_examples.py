@@ -85,11 +85,18 @@ def test_the_frf_example_renders_the_desired_admittance_at_its_lowest_line(tmp_p
     assert _vector(out, "compensated: within 1 dB and 5 deg up to [Hz]")[0] >= 1.0
 
 
+def _ctrl_c_as_in_a_terminal():
+    # An xdist worker ignores SIGINT and a child inherits an ignored signal, so
+    # Python in the child would never raise KeyboardInterrupt: give it the
+    # default disposition a shell gives it.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_the_replay_example_reads_back_every_sample_it_recorded_and_serves_them(tmp_path):
     with subprocess.Popen([sys.executable, str(EXAMPLES / "04_replay_log.py"), "--quick",
                            "--out", str(tmp_path), "--serve", "--port", "0", "--open-seconds", "600"],
                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
-                          cwd=EXAMPLES.parent) as proc:
+                          cwd=EXAMPLES.parent, preexec_fn=_ctrl_c_as_in_a_terminal) as proc:
         lines = []
         for line in proc.stdout:  # until the replay prints its address (or the script ends)
             lines.append(line)
