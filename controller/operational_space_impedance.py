@@ -41,8 +41,10 @@ OPERATIONAL_SPACE_LIMITATIONS = (
                       "rotors' reflected inertia (no force feedback, no inertia shaping)"),
     Limitation("M_rot", "not rendered: the arm's own rotational inertia (no force feedback)"),
     Limitation("f_e", "not read: the push acts on the arm through the spring-damper only"),
-    Limitation("K_d", "rendered in series with the joint springs, which the rigid model "
-                      "ignores, and blurred by static friction (no integral action)"),
+    Limitation("K_d", "blurred by the motors' full static friction (no torque loop, no "
+                      "integral action); the spring acts on the link-side pose, so at rest the "
+                      "joint springs do not add in series, but they shape the dynamics, which "
+                      "the rigid model ignores"),
 )
 
 

@@ -8,8 +8,8 @@ dict (``--only`` picks among them; an unknown name is refused with the list).
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
-from typing import Callable
 
 from controller.errors import InvalidParameter
 
@@ -20,94 +20,53 @@ class StudyKind:
 
     Attributes:
         summary: what it measures (the CLI's help).
-        run: ``run(out, only, seed) -> dict``; ``only`` None runs all the
-            kind's studies, ``seed`` None each study's default.
+        module: the module of this package that runs it. A study module holds
+            ``STUDIES`` (its studies by name) and ``run_study(out, only, seed=)``;
+            a report reader (``reads_report``) holds ``run(out)``.
+        reads_report: the kind reads an existing report folder and takes no
+            ``--only`` or ``--seed``.
     """
 
     summary: str
-    run: Callable[[str, "tuple[str, ...] | None", "int | None"], dict]
+    module: str
+    reads_report: bool = False
 
-
-def _sensing(out, only, seed):
-    from .sensing_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _robustness(out, only, seed):
-    from .robustness_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _rendering(out, only, seed):
-    from .rendering_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _statics(out, only, seed):
-    from .statics_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _controllers(out, only, seed):
-    from .controllers_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _watch(out, only, seed):
-    from .watch_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _arms(out, only, seed):
-    from .arms_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _friction(out, only, seed):
-    from .friction_study import STUDIES, run_study
-
-    return run_study(out, tuple(STUDIES) if only is None else only, seed=seed)
-
-
-def _saturation(out, only, seed):
-    if only is not None or seed is not None:
-        raise InvalidParameter("study saturation reads a report folder: it takes no --only "
-                               "or --seed")
-    from .saturation_report import run
-
-    return run(out)
+    def run(self, out: str, only: "tuple[str, ...] | None", seed: "int | None") -> dict:
+        """Run the kind's studies ``only`` (None: all) into ``out``; ``seed`` None
+        gives each study its default."""
+        module = importlib.import_module(f"{__name__}.{self.module}")
+        if self.reads_report:
+            if only is not None or seed is not None:
+                raise InvalidParameter("this study reads a report folder: it takes no --only "
+                                       "or --seed")
+            return module.run(out)
+        return module.run_study(out, tuple(module.STUDIES) if only is None else only, seed=seed)
 
 
 #: Every kind of study by name (``vdc-lab study NAME``).
 KINDS = {
     "sensing": StudyKind("what realistic sensing does to the loop (--out: the folder for "
-                         "sensing_study.json)", _sensing),
+                         "sensing_study.json)", "sensing_study"),
     "saturation": StudyKind("what the torque limits did to each run of an experiment report "
-                            "(--out: the report folder to read)", _saturation),
+                            "(--out: the report folder to read)", "saturation_report",
+                            reads_report=True),
     "robustness": StudyKind("less friction, stiffer joints, Monte Carlo robot 3, the "
                             "observer's friction (seed default: robot 3 for "
-                            "robot_oscillation, else 0)", _robustness),
+                            "robot_oscillation, else 0)", "robustness_study"),
     "rendering": StudyKind("the compensated rendering's changes taken back one at a time",
-                           _rendering),
+                           "rendering_study"),
     "statics": StudyKind("the constant push over robots and friction (seed default: robot 1 "
-                         "for friction)", _statics),
+                         "for friction)", "statics_study"),
     "controllers": StudyKind("the baselines' tuning grid, their statics with and without "
                              "static friction, and what is left without it "
-                             "(docs/controllers.md)", _controllers),
+                             "(docs/controllers.md)", "controllers_study"),
     "arms": StudyKind("the constant push and the hold on every shipped arm (gen3, fr3, ur5; "
-                      "docs/robots.md)", _arms),
+                      "docs/robots.md)", "arms_study"),
     "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
                           "on Table 2 and the six-axis interaction over five robots, each "
-                          "identified on its own", _friction),
+                          "identified on its own", "friction_study"),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
-                       "presets (seed default: the sweep's seeds 0 and 1)", _watch),
+                       "presets (seed default: the sweep's seeds 0 and 1)", "watch_study"),
 }
 
 

@@ -48,13 +48,7 @@ def _table2(params, observer_model, seed: int) -> dict:
                                       observer_recipe=DEFAULT_OBSERVER_RECIPE),
                      observer_model=observer_model)
     bumps, rotation_start, duration = estimation.scripted_pushes()
-    state = {"rot": False}
-
-    def on_tick(t: float) -> None:
-        if not state["rot"] and t >= rotation_start - 0.2:
-            sim.set_admittance(sim.admittance.with_rotation_compliance((True, False, False)))
-            state["rot"] = True
-
+    on_tick = estimation.rotation_switch(sim, rotation_start)
     logs = run_protocol(sim, duration, lambda t: human_wrench(bumps, t), "table2", on_tick)
     return {name: round(error_stats(logs["f_est"][:, k], logs["f_true"][:, k])["rms_error_pct"], 3)
             for name, k in estimation.AXES.items()}

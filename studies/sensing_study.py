@@ -161,13 +161,7 @@ def friction_budget(seed: int = 0, split_static: bool = False) -> dict:
     sim = Simulation(SimulationConfig(plant=plant, gains=_gains(plant, cutoff),
                                       admittance=table1_admittance()))
     bumps, rotation_start, duration = estimation.scripted_pushes()
-    state = {"rot": False}
-
-    def on_tick(t: float) -> None:
-        if not state["rot"] and t >= rotation_start - 0.2:
-            sim.set_admittance(sim.admittance.with_rotation_compliance((True, False, False)))
-            state["rot"] = True
-
+    on_tick = estimation.rotation_switch(sim, rotation_start)
     out["table2"] = _budget(sim, lambda t: human_wrench(bumps, t), duration, on_tick,
                             axes=tuple((k, name) for name, k in estimation.AXES.items()),
                             split_static=split_static)

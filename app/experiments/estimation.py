@@ -41,6 +41,20 @@ def scripted_pushes(time_scale: float = 1.0):
     return bumps, rotation_start, start
 
 
+def rotation_switch(sim: Simulation, rotation_start: float, time_scale: float = 1.0):
+    """The protocol's ``on_tick(t)``: switches x-rotation compliance on once, 0.2 s
+    (time-scaled) before the torque phase starts at ``rotation_start`` [s], so
+    the admittance is rotation-compliant when the twist arrives."""
+    state = {"on": False}
+
+    def on_tick(t: float) -> None:
+        if not state["on"] and t >= rotation_start - 0.2 * time_scale:
+            sim.set_admittance(sim.admittance.with_rotation_compliance((True, False, False)))
+            state["on"] = True
+
+    return on_tick
+
+
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         model_error_seed: int | None = None) -> dict:
     plant = plant_parameters(seed, model_error_seed)
@@ -49,13 +63,7 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         observer_model=observer_model,
     )
     bumps, rotation_start, duration = scripted_pushes(time_scale)
-    state = {"rot": False}
-
-    def on_tick(t: float) -> None:
-        if not state["rot"] and t >= rotation_start - 0.2 * time_scale:
-            sim.set_admittance(sim.admittance.with_rotation_compliance((True, False, False)))
-            state["rot"] = True
-
+    on_tick = rotation_switch(sim, rotation_start, time_scale)
     logs = run_protocol(sim, duration, lambda t: human_wrench(bumps, t), "estimation", on_tick)
     summary = {"experiment": "estimation", "seed": seed, "time_scale": time_scale, "axes": {},
                "observer": observer_record(sim)}
