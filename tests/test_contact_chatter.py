@@ -138,7 +138,7 @@ def test_monte_carlo_robot_3_in_contact_carries_no_tool_oscillation_with_the_com
 
 
 @pytest.mark.xfail(strict=False, reason=(
-    "known limitation of the paper rendering, measured: 2.76 mm RMS at 17.6 Hz in y on robot 3 "
+    "known limitation of the paper rendering, measured: 2.66 mm RMS at 18.0 Hz in y on robot 3 "
     "(docs, robustness: eq. 19's measured-acceleration term closes an 18 Hz loop that robot 3's "
     "model error leaves undamped); a fix makes this pass"))
 def test_monte_carlo_robot_3_in_contact_carries_no_tool_oscillation_with_eq_19():
