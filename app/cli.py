@@ -50,6 +50,20 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _float_list(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not comma-separated numbers: {text!r}") from None
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not comma-separated integers: {text!r}") from None
+
+
 def _port(text: str) -> int:
     try:
         value = int(text)
@@ -219,7 +233,8 @@ def _study_kinds() -> dict:
 def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
     kinds = sweep.add_subparsers(dest="sweep", required=True)
     env = kinds.add_parser("envelope", help="map which admittances stay stable (z axis; "
-                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json")
+                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json "
+                           "(assets/envelope_NAME.json with --robot NAME)")
     env.add_argument("--out", required=True, help="output folder (resumes what is there)")
     env.add_argument("--no-assets", action="store_true",
                      help="do not replace assets/envelope.json (or envelope_<rendering>.json)")
@@ -230,6 +245,11 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
                      help="what feeds the admittance (default: the observer); 'sensor' writes "
                      "assets/envelope[_<rendering>]_sensor.json, which a loop built sensor-fed "
                      "with a rendering that keeps its source uses")
+    env.add_argument("--stiffness", type=_float_list, default=None,
+                     help="environments [N/m], comma-separated, 0 = free space (default: "
+                     "0,1000,5000,20000,50000); a coarser grid is recorded in the map's 'about'")
+    env.add_argument("--seeds", type=_int_list, default=None,
+                     help="model-error seeds, comma-separated (default: 0,1)")
     mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
     mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
     mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
@@ -290,13 +310,22 @@ def _run_sweep(args) -> int:
 
         from app.envelope_assets import envelope_asset_name
 
-        name = envelope_asset_name(args.rendering, args.force_source)
-        flag = "" if args.rendering == DEFAULT_RENDERING else f" --rendering {args.rendering}"
+        from app.sweep.grid import envelope_grid
+
+        name = envelope_asset_name(args.rendering, args.force_source, args.robot)
+        from controller.robot import DEFAULT_ROBOT
+
+        flag = "" if args.robot == DEFAULT_ROBOT else f" --robot {args.robot}"
+        flag += "" if args.rendering == DEFAULT_RENDERING else f" --rendering {args.rendering}"
         flag += "" if args.force_source == DEFAULT_FORCE_SOURCE else f" --force-source {args.force_source}"
-        run_envelope_sweep(args.out, address=args.address, workers=args.workers,
+        flag += "" if args.stiffness is None else f" --stiffness {','.join(f'{k:g}' for k in args.stiffness)}"
+        flag += "" if args.seeds is None else f" --seeds {','.join(map(str, args.seeds))}"
+        run_envelope_sweep(args.out, envelope_grid(args.stiffness, args.seeds),
+                           address=args.address, workers=args.workers,
                            assets_path=None if args.no_assets else str(asset_path(name)),
                            command=f"vdc-lab sweep envelope --out {args.out}{flag}",
-                           rendering=args.rendering, force_source=args.force_source)
+                           rendering=args.rendering, force_source=args.force_source,
+                           robot=args.robot)
     elif args.sweep == "montecarlo":
         from app.sweep import run_montecarlo
 
@@ -371,7 +400,8 @@ def main(argv: list[str] | None = None) -> int:
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
     if hasattr(args, "robot"):
-        check_robot(command, args.robot, args.name if command == "experiment" else None)
+        check_robot(command, args.robot, args.name if command == "experiment" else None,
+                    sweep=getattr(args, "sweep", None))
     if command == "serve":
         from app.dashboard import serve
 

@@ -1,8 +1,10 @@
-"""Where the measured admittance envelopes live: one file per rendering and force source.
+"""Where the measured admittance envelopes live: one file per arm, rendering and force source.
 
-``vdc-lab sweep envelope [--rendering R] [--force-source S]`` writes them into
-``assets/``; a loop reads the one for its rendering and source
-(``app.simulation.Simulation``), each file once per process.
+``vdc-lab sweep envelope [--robot NAME] [--rendering R] [--force-source S]``
+writes them into ``assets/``; a loop reads the one for its arm, rendering and
+source (``app.simulation.Simulation``), each file once per process. An arm
+without a file has no measured envelope: its hand-set ``AdmittanceLimits``
+apply, and ``envelope_note`` says so.
 """
 
 from __future__ import annotations
@@ -10,42 +12,64 @@ from __future__ import annotations
 import functools
 
 from controller.envelope import AdmittanceEnvelope, load_envelope
+from controller.robot import DEFAULT_ROBOT, ROBOTS
+from controller.validation import choice
 
 from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 from app.paths import asset_path
 
 
 def envelope_asset_name(rendering: str = DEFAULT_RENDERING,
-                        force_source: str = DEFAULT_FORCE_SOURCE) -> str:
+                        force_source: str = DEFAULT_FORCE_SOURCE,
+                        robot: str = DEFAULT_ROBOT) -> str:
     """File name in ``assets/`` of the envelope ``vdc-lab sweep envelope``
-    measures for ``rendering`` fed by ``force_source``: ``envelope.json`` for
-    the paper's rendering fed by the observer, ``envelope_<rendering>.json``
-    for another rendering, ``_sensor`` before ``.json`` when the sensor feeds it."""
-    stem = "envelope" if rendering == DEFAULT_RENDERING else f"envelope_{rendering}"
+    measures for ``robot`` with ``rendering`` fed by ``force_source``:
+    ``envelope.json`` for the Gen3 with the paper's rendering fed by the
+    observer; ``_<robot>`` after ``envelope`` for another arm (``envelope_fr3.json``),
+    ``_<rendering>`` for another rendering, ``_sensor`` before ``.json`` when
+    the sensor feeds it."""
+    stem = "envelope" if choice(robot, "robot", ROBOTS) == DEFAULT_ROBOT else f"envelope_{robot}"
+    stem = stem if rendering == DEFAULT_RENDERING else f"{stem}_{rendering}"
     return stem + ("" if force_source == DEFAULT_FORCE_SOURCE else f"_{force_source}") + ".json"
 
 
 def measured_envelope(rendering: str = DEFAULT_RENDERING,
-                      force_source: str = DEFAULT_FORCE_SOURCE) -> AdmittanceEnvelope | None:
-    """The envelope measured for ``rendering`` fed by ``force_source``
-    (``envelope_asset_name``); the observer-fed one when none was measured for
-    that source; None if neither exists. Each file is read once per process."""
+                      force_source: str = DEFAULT_FORCE_SOURCE,
+                      robot: str = DEFAULT_ROBOT) -> AdmittanceEnvelope | None:
+    """The envelope measured on ``robot`` for ``rendering`` fed by
+    ``force_source`` (``envelope_asset_name``); the observer-fed one when none
+    was measured for that source; None if neither exists. Each file is read
+    once per process."""
     for source in dict.fromkeys((force_source, "observer")):
-        envelope = envelope_measured_for(rendering, source)
+        envelope = envelope_measured_for(rendering, source, robot)
         if envelope is not None:
             return envelope
     return None
 
 
-def envelope_measured_for(rendering: str, force_source: str) -> AdmittanceEnvelope | None:
-    """The envelope measured for exactly ``rendering`` fed by ``force_source``, or None."""
-    return _envelope_asset(envelope_asset_name(rendering, force_source))
+def envelope_measured_for(rendering: str, force_source: str,
+                          robot: str = DEFAULT_ROBOT) -> AdmittanceEnvelope | None:
+    """The envelope measured on ``robot`` for exactly ``rendering`` fed by ``force_source``, or None."""
+    return _envelope_asset(envelope_asset_name(rendering, force_source, robot))
 
 
-@functools.lru_cache(maxsize=8)
+def envelope_note(rendering: str = DEFAULT_RENDERING, force_source: str = DEFAULT_FORCE_SOURCE,
+                  robot: str = DEFAULT_ROBOT) -> str:
+    """One sentence on which envelope a loop of ``robot`` with ``rendering``
+    fed by ``force_source`` refuses admittances by: the file, or that none was
+    measured and the hand-set limits apply."""
+    for source in dict.fromkeys((force_source, "observer")):
+        if envelope_measured_for(rendering, source, robot) is not None:
+            return f"the {robot}'s measured envelope assets/{envelope_asset_name(rendering, source, robot)}"
+    return (f"no measured envelope of the {robot} for the {rendering} rendering "
+            f"(assets/{envelope_asset_name(rendering, DEFAULT_FORCE_SOURCE, robot)}, made by "
+            f"vdc-lab sweep envelope --robot {robot}): the hand-set admittance limits apply")
+
+
+@functools.lru_cache(maxsize=16)
 def _envelope_asset(name: str) -> AdmittanceEnvelope | None:
     path = asset_path(name)
     return load_envelope(path) if path.exists() else None
 
 
-__all__ = ["envelope_asset_name", "envelope_measured_for", "measured_envelope"]
+__all__ = ["envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope"]

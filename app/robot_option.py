@@ -19,11 +19,13 @@ from app.experiments.arm import EXPERIMENTS_ON_ANY_ARM, check_experiment_robot
 
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
 ROBOT_COMMANDS = ("serve", "soak", "info")
+#: The ``vdc-lab sweep`` kinds that run any arm (the others map the Gen3's spread).
+SWEEPS_ON_ANY_ARM = ("envelope",)
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
 SINGLE_ARM_COMMANDS = {
     "identify": "the identification's excitation and grading are the Gen3's",
     "bench": "the benchmarks time the Gen3's tick",
-    "sweep": "the sweeps map the Gen3's envelope",
+    "sweep": "the Monte Carlo and throughput sweeps run the Gen3's experiments",
     "compare": "the comparison reads the Gen3's envelopes",
 }
 
@@ -35,19 +37,23 @@ def add_robot_arg(p: argparse.ArgumentParser) -> None:
                    f"{_ANY_ARM})")
 
 
-_ANY_ARM = ", ".join(ROBOT_COMMANDS + (f"experiment {'/'.join(EXPERIMENTS_ON_ANY_ARM)}",))
+_ANY_ARM = ", ".join(ROBOT_COMMANDS + (f"experiment {'/'.join(EXPERIMENTS_ON_ANY_ARM)}",
+                                       f"sweep {'/'.join(SWEEPS_ON_ANY_ARM)}"))
 
 
-def check_robot(command: str, robot: str, experiment: str | None = None) -> str:
-    """``robot`` if ``command`` (for ``experiment``, that experiment) runs it;
-    ``RefusedCommand`` naming why not otherwise."""
+def check_robot(command: str, robot: str, experiment: str | None = None,
+                sweep: str | None = None) -> str:
+    """``robot`` if ``command`` (for ``experiment``, that experiment; for
+    ``sweep``, that kind of sweep) runs it; ``RefusedCommand`` naming why not otherwise."""
     if command == "experiment":
         return check_experiment_robot(experiment or "", robot)
-    if robot == DEFAULT_ROBOT or command in ROBOT_COMMANDS:
+    if robot == DEFAULT_ROBOT or command in ROBOT_COMMANDS or (
+            command == "sweep" and sweep in SWEEPS_ON_ANY_ARM):
         return robot
     reason = SINGLE_ARM_COMMANDS.get(command, "it runs the Gen3 only")
     raise RefusedCommand(f"--robot {robot}: 'vdc-lab {command}' runs the {DEFAULT_ROBOT} only "
                          f"({reason}); the commands that run any arm are {_ANY_ARM}")
 
 
-__all__ = ["SINGLE_ARM_COMMANDS", "ROBOT_COMMANDS", "add_robot_arg", "check_robot"]
+__all__ = ["SINGLE_ARM_COMMANDS", "ROBOT_COMMANDS", "SWEEPS_ON_ANY_ARM", "add_robot_arg",
+           "check_robot"]

@@ -100,7 +100,7 @@ def _envelope(sim):
     if envelope is None:
         from app.envelope_assets import measured_envelope
 
-        envelope = measured_envelope(sim.rendering.name, sim.config.force_source)
+        envelope = measured_envelope(sim.rendering.name, sim.config.force_source, sim.robot.name)
     return envelope
 
 

@@ -108,7 +108,7 @@ def classify(sig: RunSignals, th: Thresholds | None = None) -> RunVerdict:
     """The verdict of one run (module docstring)."""
     th = th or Thresholds()
     n = len(sig.tau)
-    ratio = np.abs(sig.tau) / sig.torque_limit if n else np.zeros((0, 7))
+    ratio = np.abs(sig.tau) / sig.torque_limit if n else np.zeros((0, len(sig.torque_limit)))
     saturated_ticks = (ratio >= th.saturation_level).any(axis=1) if n else np.zeros(0, bool)
     metrics = {
         "ticks": n,

@@ -7,8 +7,8 @@ Writes into ``out``:
   per seed, the worst, and the figures behind it (no timings: the same
   seeds give the same file);
 * ``envelope.json``: the envelope the controller reads
-  (``controller.envelope``), also copied to ``assets/envelope.json`` unless
-  told otherwise;
+  (``controller.envelope``), also copied to ``assets/`` (the arm's file,
+  ``app.envelope_assets.envelope_asset_name``) unless told otherwise;
 * ``map_<stiffness>.png``: one map per environment (``maps``);
 * ``summary.md`` and ``summary.json``: counts, the section 5.3 gains'
   verdicts, the throughput of this invocation.
@@ -29,6 +29,9 @@ from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 
 from app.plant.parameters import PlantParameters
 from controller.envelope import AdmittanceEnvelope, environment
+from controller.errors import StaleResults
+from controller.robot import DEFAULT_ROBOT, ROBOTS
+from controller.validation import choice
 
 from .classifier import VERDICTS, Thresholds, classify
 from .grid import SECTION53_Z, EnvelopeGrid, aggregate
@@ -61,15 +64,20 @@ def _commit() -> str:
 
 
 def envelope_document(grid: EnvelopeGrid, verdict: np.ndarray, command: str,
-                      design_stiffness: float = DESIGN_STIFFNESS) -> dict:
+                      design_stiffness: float = DESIGN_STIFFNESS,
+                      robot: str = DEFAULT_ROBOT) -> dict:
     """The JSON the controller reads (``controller.envelope.AdmittanceEnvelope.from_dict``)."""
     return {
-        "about": "Measured admittance envelope. Per axis: grid over D_d [N s/m], "
+        "about": f"Measured admittance envelope of the {robot}, on the grid of 'axes' "
+                 f"({len(grid.stiffness)} environments: "
+                 f"{', '.join(environment(k) for k in grid.stiffness)}; "
+                 f"{len(grid.seeds)} seed(s) {list(grid.seeds)}). Per axis: grid over D_d [N s/m], "
                  "Lambda_b = M_d/D_d [s], Lambda_a = K_d/D_d [1/s]; verdict[stiffness][D_d]"
                  "[Lambda_b][Lambda_a] is the worst over the seeds of 'stable', 'limit_cycle', "
                  "'saturated', 'diverged'. The controller accepts an admittance when every grid "
                  "node around it is stable in free space and against every surface up to "
                  "design_stiffness [N/m] (controller/envelope.py).",
+        "robot": robot,
         "command": command,
         "commit": _commit(),
         "design_stiffness": design_stiffness,
@@ -106,16 +114,16 @@ def _section53_line(grid: EnvelopeGrid, verdict: np.ndarray) -> list[str]:
 
 
 def summarize(grid: EnvelopeGrid, points: list[dict], verdict: np.ndarray, throughput,
-              envelope: AdmittanceEnvelope) -> tuple[dict, str]:
+              envelope: AdmittanceEnvelope, robot: str = DEFAULT_ROBOT) -> tuple[dict, str]:
     counts = {f"{k:g}": {v: int(np.sum(verdict[ik] == v)) for v in VERDICTS}
               for ik, k in enumerate(grid.stiffness)}
     admissible = envelope.admissible(grid.axis)
-    summary = {"grid": grid.to_dict(), "points": int(np.prod(grid.shape[1:])),
+    summary = {"robot": robot, "grid": grid.to_dict(), "points": int(np.prod(grid.shape[1:])),
                "runs": len(grid.specs()), "verdict_counts": counts,
                "admissible_nodes": int(admissible.sum()),
                "design_stiffness": envelope.design_stiffness,
                "throughput": throughput.to_dict() if throughput else None}
-    lines = [f"# Admittance envelope, axis {grid.axis}", "",
+    lines = [f"# Admittance envelope of the {robot}, axis {grid.axis}", "",
              f"Grid: D_d {list(grid.D_d)} N s/m x M_d/D_d {list(grid.Lambda_b)} s x K_d/D_d "
              f"{list(grid.Lambda_a)} 1/s = {summary['points']} points; environments "
              f"{', '.join(environment(k) for k in grid.stiffness)}; seeds {list(grid.seeds)}: "
@@ -162,28 +170,37 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
                        progress: bool = True, limit: int | None = None,
                        command: str = "vdc-lab sweep envelope",
                        rendering: str = DEFAULT_RENDERING,
-                       force_source: str = DEFAULT_FORCE_SOURCE) -> dict | None:
+                       force_source: str = DEFAULT_FORCE_SOURCE,
+                       robot: str = DEFAULT_ROBOT) -> dict | None:
     """Run (or resume) the sweep and write its outputs (module docstring), every
-    run with the admittance rendered as ``rendering`` (``app.rendering``) and
-    fed by ``force_source`` ("observer" or "sensor").
+    run on ``robot`` (``controller.robot.ROBOTS``) with the admittance rendered
+    as ``rendering`` (``app.rendering``) and fed by ``force_source``
+    ("observer" or "sensor").
 
     Returns the summary, or None if ``limit`` stopped it before the end.
+
+    Raises:
+        StaleResults: ``out`` holds runs of other code or of another arm
+            (nothing is written then).
     """
     from .maps import plot_maps
 
+    robot = choice(robot, "robot", ROBOTS)
     grid = grid_for_rendering(grid or EnvelopeGrid(), rendering)
     os.makedirs(out, exist_ok=True)
+    results = os.path.join(out, "runs.jsonl")
+    _refuse_other_arm(results, robot)
     start_ray(address, workers)
-    specs = [dataclasses.replace(s, rendering=rendering, force_source=force_source)
+    specs = [dataclasses.replace(s, rendering=rendering, force_source=force_source, robot=robot)
              for s in grid.specs()]
     records, throughput = run_tasks(envelope_task, [s.to_dict() for s in specs],
-                                    [s.key for s in specs], os.path.join(out, "runs.jsonl"),
-                                    desc=f"envelope {grid.axis}", progress=progress, limit=limit,
-                                    fingerprint=code_fingerprint())
+                                    [s.key for s in specs], results,
+                                    desc=f"envelope {grid.axis} ({robot})", progress=progress,
+                                    limit=limit, fingerprint=code_fingerprint(robot))
     if any(r is None for r in records):
         return None
     points, verdict = aggregate(grid, records)
-    doc = envelope_document(grid, verdict, command)
+    doc = envelope_document(grid, verdict, command, robot=robot)
     envelope = AdmittanceEnvelope.from_dict(doc)
     with open(os.path.join(out, "points.json"), "w") as fh:
         json.dump({"grid": grid.to_dict(), "points": points}, fh, indent=1)
@@ -191,10 +208,25 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
         with open(path, "w") as fh:
             json.dump(doc, fh, indent=1)
     plot_maps(out, envelope, grid.axis)
-    summary, text = summarize(grid, points, verdict, throughput, envelope)
+    summary, text = summarize(grid, points, verdict, throughput, envelope, robot)
     with open(os.path.join(out, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
     with open(os.path.join(out, "summary.md"), "w") as fh:
         fh.write(text)
     print(text)
     return summary
+
+
+def _refuse_other_arm(results: str, robot: str) -> None:
+    """``StaleResults`` if ``results`` holds runs of an arm other than ``robot``
+    (a run without a robot in its spec is the Gen3's)."""
+    from .runner import read_results
+
+    if not os.path.exists(results):
+        return
+    arms = sorted({(r.get("spec") or {}).get("robot", DEFAULT_ROBOT)
+                   for r in read_results(results).values()})
+    others = [a for a in arms if a != robot]
+    if others:
+        raise StaleResults(f"{results} holds runs of the {', '.join(others)}, not of the "
+                           f"{robot}: a map is of one arm; choose another --out for the {robot}")

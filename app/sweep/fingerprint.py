@@ -5,7 +5,9 @@ fingerprint of the code and data its runs came from, and of the versions of
 the packages that compute them (another MuJoCo steps the plant differently).
 Resuming a file made by other code (a changed gain default, plant file,
 controller or physics engine) would mix two controllers in one map, so
-``runner.run_tasks`` refuses it instead.
+``runner.run_tasks`` refuses it instead. The fingerprint is of one arm: its
+name and its description (``assets/robots/NAME.json``) are hashed too, so the
+results of another arm are refused as well.
 """
 
 from __future__ import annotations
@@ -14,6 +16,9 @@ import hashlib
 import platform
 from importlib import metadata
 from pathlib import Path
+
+from controller.robot import DEFAULT_ROBOT, ROBOTS
+from controller.validation import choice
 
 from app.paths import ASSETS_DIR
 
@@ -51,13 +56,15 @@ def _files() -> list[Path]:
     return out + [ASSETS_DIR / name for name in _ASSETS]
 
 
-def code_fingerprint() -> str:
+def code_fingerprint(robot: str = DEFAULT_ROBOT) -> str:
     """SHA-256 (hex, first 16 digits) over the sources and data of ``_SOURCES``,
-    ``_ASSETS`` and the ``package_versions``."""
+    ``_ASSETS``, the ``package_versions`` and ``robot``'s name and description."""
+    robot = choice(robot, "robot", ROBOTS)
     digest = hashlib.sha256()
+    digest.update(f"robot={robot}\n".encode())
     for name, version in sorted(package_versions().items()):
         digest.update(f"{name}=={version}\n".encode())
-    for path in _files():
+    for path in _files() + [ASSETS_DIR / "robots" / f"{robot}.json"]:
         if path.is_file():
             digest.update(str(path.relative_to(_ROOT) if path.is_relative_to(_ROOT) else path.name).encode())
             digest.update(path.read_bytes())

@@ -89,6 +89,14 @@ class EnvelopeGrid:
                 "seeds": list(self.seeds), "time_scale": self.time_scale}
 
 
+def envelope_grid(stiffness=None, seeds=None) -> EnvelopeGrid:
+    """The default ``EnvelopeGrid`` with its environments [N/m] and seeds
+    replaced where given (None: the default's); validated as any grid."""
+    base = EnvelopeGrid()
+    return EnvelopeGrid(stiffness=base.stiffness if stiffness is None else tuple(stiffness),
+                        seeds=base.seeds if seeds is None else tuple(seeds))
+
+
 def worst(verdicts) -> str:
     """The most severe of ``verdicts`` (``VERDICTS`` order)."""
     return max(verdicts, key=VERDICTS.index)

@@ -39,6 +39,7 @@ import numpy as np
 
 from controller.errors import InvalidParameter, VdcError
 from controller.gains import AdmittanceLimits, VdcGains
+from controller.robot import DEFAULT_ROBOT, ROBOTS
 from controller.validation import choice, finite_number, whole_number
 
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
@@ -84,6 +85,9 @@ class RunSpec:
         rendering: how the admittance is rendered (``app.rendering``).
         force_source: what feeds the admittance, "observer" or "sensor".
         controller: the control law (``app.choices.CONTROLLER_NAMES``).
+        robot: the arm (``controller.robot.ROBOTS``), its own plant, gains and
+            home; the Gen3 with its identified observer model, another arm
+            with its nominal one (``app.simulation.Simulation``).
     """
 
     axis: str
@@ -96,9 +100,11 @@ class RunSpec:
     rendering: str = DEFAULT_RENDERING
     force_source: str = DEFAULT_FORCE_SOURCE
     controller: str = DEFAULT_CONTROLLER
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
         put = functools.partial(object.__setattr__, self)
+        put("robot", choice(self.robot, "robot", ROBOTS))
         put("controller", choice(self.controller, "controller", CONTROLLER_NAMES))
         put("axis", choice(self.axis, "axis", AXES))
         put("D_d", finite_number(self.D_d, "D_d [N s/m]", 0.0, low_open=True))
@@ -130,7 +136,8 @@ class RunSpec:
                f"|k={self.stiffness:.6g}|s={self.seed}|ts={self.time_scale:.6g}")
         key = key if self.rendering == DEFAULT_RENDERING else f"{key}|r={self.rendering}"
         key = key if self.force_source == DEFAULT_FORCE_SOURCE else f"{key}|f={self.force_source}"
-        return key if self.controller == DEFAULT_CONTROLLER else f"{key}|c={self.controller}"
+        key = key if self.controller == DEFAULT_CONTROLLER else f"{key}|c={self.controller}"
+        return key if self.robot == DEFAULT_ROBOT else f"{key}|robot={self.robot}"
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -149,8 +156,8 @@ class RunSignals:
         dt: tick [s].
         contact_force: surface force on the robot along the axis [N] (n,).
         tool_velocity: tool linear velocity, world [m/s] (n, 3).
-        tau: commanded motor torque [N m] (n, 7).
-        torque_limit: motor torque limit [N m] (7,).
+        tau: commanded motor torque [N m] (n, joints).
+        torque_limit: motor torque limit [N m] (joints,).
         windows: name -> (first, last + 1) tick indices of classification windows.
         has_surface: whether the run had a surface (the force is then checked).
         diverged: why the run stopped early (None if it ran to its end).
@@ -212,22 +219,27 @@ def _observer_model():
 
 
 def build_simulation(spec: RunSpec):
-    """The closed loop of ``spec``: section 5.3 admittance with the swept axis replaced."""
+    """The closed loop of ``spec``: section 5.3 admittance with the swept axis
+    replaced, on ``spec.robot``'s plant with its default gains
+    (``VdcGains.for_robot``) and the admittance limits opened."""
     from app.plant import load_default_plant_parameters
+    from app.plant.parameters import PlantParameters
     from app.simulation import Simulation, SimulationConfig, section53_admittance
 
     i = AXES.index(spec.axis)
     base = section53_admittance()
     M_d, D_d, K_d = (np.array(v, dtype=float) for v in (base.M_d, base.D_d, base.K_d))
     M_d[i], D_d[i], K_d[i] = spec.M_d, spec.D_d, spec.K_d
-    plant = load_default_plant_parameters()
+    gen3 = spec.robot == DEFAULT_ROBOT
+    plant = load_default_plant_parameters() if gen3 else PlantParameters.for_robot(spec.robot)
     plant = plant.replace(model_error=plant.model_error.replace(seed=spec.seed),
                           simulation=plant.simulation.replace(noise_seed=spec.seed))
     config = SimulationConfig(plant=plant, admittance=base.replace(M_d=M_d, D_d=D_d, K_d=K_d),
-                              gains=VdcGains(limits=SWEEP_GAINS_LIMITS), force_source=spec.force_source,
-                              rendering=spec.rendering, rendering_limits=False,
-                              controller=spec.controller)
-    return Simulation(config, observer_model=_observer_model())
+                              gains=VdcGains.for_robot(spec.robot).replace(limits=SWEEP_GAINS_LIMITS),
+                              force_source=spec.force_source, rendering=spec.rendering,
+                              rendering_limits=False, controller=spec.controller, robot=spec.robot)
+    # Only the Gen3 has an identified observer model; None gives another arm its nominal one.
+    return Simulation(config, observer_model=_observer_model() if gen3 else None)
 
 
 def run_scenario(spec: RunSpec, observe=None) -> RunSignals:
@@ -250,7 +262,7 @@ def run_scenario(spec: RunSpec, observe=None) -> RunSignals:
     n = int(round(spec.duration / 1e-3))
     force = np.zeros(n)
     vel = np.zeros((n, 3))
-    tau = np.zeros((n, 7))
+    tau = np.zeros((n, sim.robot.n_joints))
     human = np.zeros(6)
     diverged = diverged_at = None
     k = 0
