@@ -245,11 +245,16 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
                      help="what feeds the admittance (default: the observer); 'sensor' writes "
                      "assets/envelope[_<rendering>]_sensor.json, which a loop built sensor-fed "
                      "with a rendering that keeps its source uses")
-    env.add_argument("--stiffness", type=_float_list, default=None,
-                     help="environments [N/m], comma-separated, 0 = free space (default: "
-                     "0,1000,5000,20000,50000); a coarser grid is recorded in the map's 'about'")
+    for flag, what in (("--D-d", "D_d [N s/m]"), ("--Lambda-b", "M_d/D_d [s]"),
+                       ("--Lambda-a", "K_d/D_d [1/s]"), ("--stiffness", "environments [N/m], 0 = free")):
+        env.add_argument(flag, type=_float_list, default=None,
+                         help=f"grid of {what}, comma-separated (default: app/sweep/grid.py's); "
+                         "a coarser grid is recorded in the map")
     env.add_argument("--seeds", type=_int_list, default=None,
                      help="model-error seeds, comma-separated (default: 0,1)")
+    env.add_argument("--no-ray", action="store_true",
+                     help="run in a local pool of --workers instead of Ray (also the fallback "
+                     "where a local Ray does not start)")
     mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
     mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
     mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
@@ -295,9 +300,10 @@ def _run_compare(args) -> int:
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     doc = run_compare(args.out, controllers, args.grid, address=args.address, workers=args.workers,
-                      report_only=args.report_only, ray=not args.no_ray,
+                      report_only=args.report_only, ray=not args.no_ray, robot=args.robot,
                       command=f"vdc-lab compare --out {args.out} --grid {args.grid} "
-                      f"--controllers {','.join(controllers)}")
+                      f"--controllers {','.join(controllers)}"
+                      + ("" if args.robot == "gen3" else f" --robot {args.robot}"))
     print(f"{doc['runs']['done']} of {doc['runs']['total']} runs; {doc['new_runs']} new; "
           f"written to {args.out}/comparison.md")
     return 0
@@ -318,9 +324,11 @@ def _run_sweep(args) -> int:
         flag = "" if args.robot == DEFAULT_ROBOT else f" --robot {args.robot}"
         flag += "" if args.rendering == DEFAULT_RENDERING else f" --rendering {args.rendering}"
         flag += "" if args.force_source == DEFAULT_FORCE_SOURCE else f" --force-source {args.force_source}"
-        flag += "" if args.stiffness is None else f" --stiffness {','.join(f'{k:g}' for k in args.stiffness)}"
-        flag += "" if args.seeds is None else f" --seeds {','.join(map(str, args.seeds))}"
-        run_envelope_sweep(args.out, envelope_grid(args.stiffness, args.seeds),
+        values = {"D_d": args.D_d, "Lambda_b": args.Lambda_b, "Lambda_a": args.Lambda_a,
+                  "stiffness": args.stiffness, "seeds": args.seeds}
+        flag += "".join(f" --{k.replace('_', '-')} {','.join(f'{x:g}' for x in v)}"
+                        for k, v in values.items() if v is not None)
+        run_envelope_sweep(args.out, envelope_grid(**values), ray=not args.no_ray,
                            address=args.address, workers=args.workers,
                            assets_path=None if args.no_assets else str(asset_path(name)),
                            command=f"vdc-lab sweep envelope --out {args.out}{flag}",

@@ -107,27 +107,14 @@ def shared_gains(name: str, gains: VdcGains) -> VdcGains:
     return gains.replace(limits=gains.limits.replace(envelope=None))
 
 
-#: The laws whose settings follow the arm's joint count (``VdcGains.for_robot``).
-ANY_ARM_CONTROLLERS = ("vdc", "vdc_rigid")
-
-
 def build_controller(name: str, arm: ArmModel, gains: VdcGains,
                      admittance: AdmittanceParameters) -> ControlLaw:
     """Law ``name`` on ``arm`` with ``gains`` (``shared_gains``) and ``admittance``;
-    logs (INFO) what it cannot render.
-
-    Raises:
-        RefusedCommand: a baseline on an arm of other than 7 joints (their
-            settings are the Gen3's, per joint; the FR3's joints map onto
-            them one to one, ``docs/robots.md``).
+    logs (INFO) what it cannot render. Every law runs any arm: its per-joint
+    settings follow the arm's ``gains`` (``VdcGains.for_robot``; the rule of
+    each baseline: docs/controllers.md).
     """
     spec = controller_spec(name)
-    if name not in ANY_ARM_CONTROLLERS and arm.nv != 7:
-        from controller.errors import RefusedCommand
-
-        raise RefusedCommand(f"controller {name!r} has per-joint settings for 7 joints; the "
-                             f"{arm.nv}-joint {arm.robot.name} runs "
-                             f"{', '.join(ANY_ARM_CONTROLLERS)}")
     law = spec.build(arm, shared_gains(name, gains), admittance)
     log.info("controller %s: %s", name, spec.summary)
     for limitation in spec.limitations:
@@ -146,5 +133,5 @@ def controller_for(sim, name: str) -> ControlLaw:
     return law
 
 
-__all__ = ["ANY_ARM_CONTROLLERS", "CONTROLLERS", "ControllerSpec", "build_controller", "controller_for",
+__all__ = ["CONTROLLERS", "ControllerSpec", "build_controller", "controller_for",
            "controller_spec", "shared_gains"]

@@ -10,6 +10,7 @@ apply, and ``envelope_note`` says so.
 from __future__ import annotations
 
 import functools
+import logging
 
 from controller.envelope import AdmittanceEnvelope, load_envelope
 from controller.robot import DEFAULT_ROBOT, ROBOTS
@@ -17,6 +18,8 @@ from controller.validation import choice
 
 from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 from app.paths import asset_path
+
+log = logging.getLogger(__name__)
 
 
 def envelope_asset_name(rendering: str = DEFAULT_RENDERING,
@@ -66,10 +69,25 @@ def envelope_note(rendering: str = DEFAULT_RENDERING, force_source: str = DEFAUL
             f"vdc-lab sweep envelope --robot {robot}): the hand-set admittance limits apply")
 
 
+def arm_envelope(rendering: str = DEFAULT_RENDERING, force_source: str = DEFAULT_FORCE_SOURCE,
+                 robot: str = DEFAULT_ROBOT) -> AdmittanceEnvelope | None:
+    """``measured_envelope``, for a loop being built: where there is none, the
+    ``envelope_note`` is logged (WARNING, once per arm and rendering)."""
+    envelope = measured_envelope(rendering, force_source, robot)
+    if envelope is None:
+        _warn_once(robot, rendering, envelope_note(rendering, force_source, robot))
+    return envelope
+
+
+@functools.lru_cache(maxsize=32)
+def _warn_once(robot: str, rendering: str, note: str) -> None:
+    log.warning("%s", note)
+
+
 @functools.lru_cache(maxsize=16)
 def _envelope_asset(name: str) -> AdmittanceEnvelope | None:
     path = asset_path(name)
     return load_envelope(path) if path.exists() else None
 
 
-__all__ = ["envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope"]
+__all__ = ["arm_envelope", "envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope"]

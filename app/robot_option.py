@@ -18,7 +18,7 @@ from controller.robot import DEFAULT_ROBOT, ROBOTS
 from app.experiments.arm import EXPERIMENTS_ON_ANY_ARM, check_experiment_robot
 
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
-ROBOT_COMMANDS = ("serve", "soak", "info")
+ROBOT_COMMANDS = ("serve", "soak", "info", "compare")
 #: The ``vdc-lab sweep`` kinds that run any arm (the others map the Gen3's spread).
 SWEEPS_ON_ANY_ARM = ("envelope",)
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
@@ -26,7 +26,6 @@ SINGLE_ARM_COMMANDS = {
     "identify": "the identification's excitation and grading are the Gen3's",
     "bench": "the benchmarks time the Gen3's tick",
     "sweep": "the Monte Carlo and throughput sweeps run the Gen3's experiments",
-    "compare": "the comparison reads the Gen3's envelopes",
 }
 
 

@@ -31,11 +31,14 @@ from .gains import SettingsGroup, VdcGains
 from .inputs import checked_inputs, checked_state, readonly
 from .model import ArmModel
 
-N = 7
 #: Cut-off of the filtered tool acceleration read-out [Hz] (the VDC's, section 5.1).
 ACCELERATION_CUTOFF_HZ = 5.0
-_INPUTS = (("q", N), ("dq", N), ("phi", N), ("dphi", N), ("f_e", 6), ("x_d", 3),
-           ("xd_dot", 3), ("xd_ddot", 3), ("f_d", 6))
+
+
+def _inputs(n: int) -> tuple[tuple[str, int], ...]:
+    """``update``'s arguments and their lengths on an arm of ``n`` joints."""
+    return (("q", n), ("dq", n), ("phi", n), ("dphi", n), ("f_e", 6), ("x_d", 3),
+            ("xd_dot", 3), ("xd_ddot", 3), ("f_d", 6))
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,7 +77,7 @@ def task_gains(params: AdmittanceParameters, task: TaskSettings) -> tuple[np.nda
 
 
 def damped_pinv(jac: np.ndarray, damping: float) -> np.ndarray:
-    """``J^T (J J^T + damping^2 I)^-1`` (7, 6) of a (6, 7) Jacobian."""
+    """``J^T (J J^T + damping^2 I)^-1`` (n, 6) of a (6, n) Jacobian."""
     return jac.T @ np.linalg.inv(jac @ jac.T + damping * damping * np.eye(6))
 
 
@@ -83,7 +86,7 @@ class CartesianBaseline:
     ``limitations`` and implement ``_torques``.
 
     Args:
-        arm: the controller's nominal model.
+        arm: the controller's nominal model (any number of joints ``n``).
         gains: the shared limits (``ControlLaw.gains``): torque limit,
             nominal stiffness, envelope.
         admittance: initial admittance parameters.
@@ -104,6 +107,12 @@ class CartesianBaseline:
         if not (np.isfinite(dt) and 0 < dt <= 0.01):
             raise InvalidParameter(f"dt must be in (0, 0.01] s, got {dt}")
         self.arm, self.gains, self.task, self.dt = arm, gains, task, float(dt)
+        #: Number of joints [-].
+        self.n = n = arm.nv
+        if gains.n_joints != n:
+            raise InvalidParameter(f"gains are for {gains.n_joints} joints, the arm has {n}: "
+                                   "use VdcGains.for_robot(NAME)")
+        self._inputs = _inputs(n)
         self.model = arm.model
         self.data = arm.model.createData()
         self._fid = arm.tool_frame_id
@@ -113,10 +122,10 @@ class CartesianBaseline:
         self._M, self._D, self._K = task_gains(admittance, task)
         self.x = np.zeros(3)
         self.R = np.eye(3)
-        self.J = np.zeros((6, N))
+        self.J = np.zeros((6, n))
         self.x_d = np.zeros(3)
         self.R_d = np.eye(3)
-        self._q_ref = np.zeros(N)
+        self._q_ref = np.zeros(n)
         self._twist = np.zeros(6)
         self._twist_prev = np.zeros(6)
         self._twist_r = np.zeros(6)
@@ -143,7 +152,7 @@ class CartesianBaseline:
         return np.concatenate([x_d - self.x, pin.log3(self.R_d @ self.R.T)])
 
     def posture_torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """``(I - J^T J#^T)(k_n (q_ref - q) - d_n dq)`` [N m] (7,): the posture
+        """``(I - J^T J#^T)(k_n (q_ref - q) - d_n dq)`` [N m] (n,): the posture
         term, projected so that it exerts no wrench at the tool."""
         jac = self.J
         pinv = damped_pinv(jac, self.task.pinv_damping)
@@ -159,10 +168,11 @@ class CartesianBaseline:
     # ------------------------------------------------------------ interface
     def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False) -> None:
         """Start at the measured state (``ControlLaw.reset``)."""
-        q = checked_state("q", q, N)
-        dq = checked_state("dq", dq, N)
-        phi = checked_state("phi", phi, N)
-        dphi = checked_state("dphi", dphi, N)
+        n = self.n
+        q = checked_state("q", q, n)
+        dq = checked_state("dq", dq, n)
+        phi = checked_state("phi", phi, n)
+        dphi = checked_state("dphi", dphi, n)
         self.kinematics(q)
         self.R_d = self.R.copy()
         self.x_d = self.x.copy() if x_d is None else checked_state("x_d", x_d, 3).copy()
@@ -190,20 +200,20 @@ class CartesianBaseline:
         self._M, self._D, self._K = task_gains(params, self.task)
 
     def set_posture_reference(self, q_ref: np.ndarray) -> None:
-        """Reference posture of the null-space term [rad] (7,)."""
-        self._q_ref[:] = checked_state("q_ref", q_ref, N)
+        """Reference posture of the null-space term [rad] (n,)."""
+        self._q_ref[:] = checked_state("q_ref", q_ref, self.n)
 
     def update(self, q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d=None,
                tau_t=None) -> np.ndarray:
-        """One tick (``ControlLaw.update``); returns saturated motor torques [N m] (7,)."""
+        """One tick (``ControlLaw.update``); returns saturated motor torques [N m] (n,)."""
         if not self._reset_done:
             raise RefusedCommand("call reset() before update()")
         q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d = checked_inputs(
             [(name, a, n) for (name, n), a in zip(
-                _INPUTS, (q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot,
+                self._inputs, (q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot,
                           self._zero6 if f_d is None else f_d))])
         if tau_t is not None:
-            tau_t = checked_state("tau_t", tau_t, N)
+            tau_t = checked_state("tau_t", tau_t, self.n)
         self.x_d = x_d
         tau = self._torques(q, dq, phi, dphi, f_e, x_d, xd_dot, xd_ddot, f_d, tau_t)
         return np.clip(tau, -self._limit, self._limit)
@@ -214,7 +224,7 @@ class CartesianBaseline:
     # ------------------------------------------------------------ read-outs
     @property
     def kf_hat(self) -> np.ndarray:
-        """The nominal joint stiffness (7,) [N m/rad]: a baseline adapts none."""
+        """The nominal joint stiffness (n,) [N m/rad]: a baseline adapts none."""
         return readonly(self._kf)
 
     @property

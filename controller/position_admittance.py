@@ -38,10 +38,16 @@ import pinocchio as pin
 from .admittance import AdmittanceParameters
 from .cartesian_baseline import CartesianBaseline, TaskSettings, damped_pinv
 from .control_law import Limitation
-from .gains import SettingsGroup, VdcGains, default_array
+from .errors import InvalidParameter
+from .gains import SettingsGroup, VdcGains
+from .gains._group import JOINTS
 from .model import ArmModel
 
-N = 7
+#: ``k_i / k_p`` of the joint loop when unset [1/s] (the integral's corner frequency).
+INTEGRAL_RATE = 2.5
+#: ``integral_limit`` per unit of the joint's hard torque limit when unset [-]
+#: (2/21: 10 N m on a 105 N m joint).
+INTEGRAL_SHARE = 2.0 / 21.0
 
 #: What this law does not render (``controller.control_law.Limitation``).
 POSITION_ADMITTANCE_LIMITATIONS = (
@@ -56,24 +62,43 @@ POSITION_ADMITTANCE_LIMITATIONS = (
 class JointLoopSettings(SettingsGroup):
     """The motor-side position loop and the inverse kinematics.
 
+    The per-joint gains left None are the arm's, by one rule for any number
+    of joints (``for_arm``): the VDC's motor gains of the arm
+    (``VdcGains.for_robot``), so every law shares its motor-loop bandwidth
+    and damping ratio.
+
     Attributes:
-        k_p: position gain (7,) [N m/rad] (default: the VDC's motor gain
-            ``FeedbackGains.k_pphi``).
-        k_d: velocity gain (7,) [N m s/rad] (default: ``FeedbackGains.k_vphi``).
-        k_i: integral gain (7,) [N m/(rad s)].
-        integral_limit: clamp of ``k_i int(th_r - th)`` (7,) [N m], anti wind-up.
+        k_p: position gain (n,) [N m/rad]; None: the VDC's motor gain ``FeedbackGains.k_pphi``.
+        k_d: velocity gain (n,) [N m s/rad]; None: ``FeedbackGains.k_vphi``.
+        k_i: integral gain (n,) [N m/(rad s)]; None: ``INTEGRAL_RATE`` times ``k_p``.
+        integral_limit: clamp of ``k_i int(th_r - th)`` (n,) [N m], anti wind-up;
+            None: ``INTEGRAL_SHARE`` of the joint's hard torque limit (the description's).
         ik_gain: ``k_ik`` of the inverse kinematics [1/s] (stage 2).
     """
 
     _NAMESPACE = "joint_loop"
-    _ARRAYS = {"k_p": ((N,), 0.0, True), "k_d": ((N,), 0.0, False), "k_i": ((N,), 0.0, False),
-               "integral_limit": ((N,), 0.0, False)}
+    _ARRAYS = {"k_p": ((JOINTS,), 0.0, True), "k_d": ((JOINTS,), 0.0, False),
+               "k_i": ((JOINTS,), 0.0, False), "integral_limit": ((JOINTS,), 0.0, False)}
     _NUMBERS = {"ik_gain": (0.0, False)}
-    k_p: np.ndarray = default_array([1500.0] * 4 + [900.0] * 3)
-    k_d: np.ndarray = default_array([60.0, 60.0, 60.0, 60.0, 30.0, 30.0, 20.0])
-    k_i: np.ndarray = default_array([3750.0] * 4 + [2250.0] * 3)
-    integral_limit: np.ndarray = default_array([10.0] * 4 + [5.0] * 3)
+    k_p: np.ndarray | None = None
+    k_d: np.ndarray | None = None
+    k_i: np.ndarray | None = None
+    integral_limit: np.ndarray | None = None
     ik_gain: float = 50.0
+
+    def for_arm(self, arm: ArmModel, gains: VdcGains) -> "JointLoopSettings":
+        """These settings with every per-joint gain left None set by the rule of
+        the class docstring for ``arm`` with ``gains``; ``InvalidParameter`` if
+        a gain given has another number of joints."""
+        if self.n_joints not in (None, arm.nv):
+            raise InvalidParameter(f"joint_loop has gains for {self.n_joints} joints, the "
+                                   f"{arm.robot.name} has {arm.nv}")
+        k_p = gains.feedback.k_pphi if self.k_p is None else self.k_p
+        return self.replace(
+            k_p=k_p, k_d=gains.feedback.k_vphi if self.k_d is None else self.k_d,
+            k_i=INTEGRAL_RATE * k_p if self.k_i is None else self.k_i,
+            integral_limit=(INTEGRAL_SHARE * np.asarray(arm.robot.hard_torque_limit, dtype=float)
+                            if self.integral_limit is None else self.integral_limit))
 
 
 class PositionAdmittance(CartesianBaseline):
@@ -82,7 +107,8 @@ class PositionAdmittance(CartesianBaseline):
     Args:
         arm, gains, admittance, task, dt: as ``CartesianBaseline`` (``task``'s
             posture settings shape the null-space term of stage 2).
-        joint_loop: the joint loop's and the inverse kinematics' gains.
+        joint_loop: the joint loop's and the inverse kinematics' gains (those
+            left None: the arm's, ``JointLoopSettings.for_arm``).
     """
 
     name = "position_admittance"
@@ -92,15 +118,16 @@ class PositionAdmittance(CartesianBaseline):
                  task: TaskSettings | None = None, joint_loop: JointLoopSettings | None = None,
                  dt: float = 1e-3) -> None:
         super().__init__(arm, gains, admittance, task, dt)
-        self.joint_loop = JointLoopSettings() if joint_loop is None else joint_loop
+        self.joint_loop = (JointLoopSettings() if joint_loop is None else joint_loop).for_arm(
+            arm, gains)
         self._ref_data = arm.model.createData()
         self.x_a = np.zeros(3)
         self.v_a = np.zeros(3)
         self.rot_a = np.zeros(3)  # rotation vector of R_a R_d^T, world axes [rad]
         self.w_a = np.zeros(3)
-        self.q_r = np.zeros(N)
-        self.dq_r = np.zeros(N)
-        self._integral = np.zeros(N)
+        self.q_r = np.zeros(self.n)
+        self.dq_r = np.zeros(self.n)
+        self._integral = np.zeros(self.n)
 
     def _reset_state(self, q, dq, phi, dphi) -> None:
         self.x_a[:] = self.x
@@ -167,4 +194,5 @@ class PositionAdmittance(CartesianBaseline):
         return loop.k_p * error + self._integral + loop.k_d * (self.dq_r - dphi) + g
 
 
-__all__ = ["JointLoopSettings", "POSITION_ADMITTANCE_LIMITATIONS", "PositionAdmittance"]
+__all__ = ["INTEGRAL_RATE", "INTEGRAL_SHARE", "JointLoopSettings",
+           "POSITION_ADMITTANCE_LIMITATIONS", "PositionAdmittance"]

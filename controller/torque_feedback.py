@@ -25,8 +25,7 @@ import numpy as np
 
 from .errors import InvalidParameter
 from .gains import SettingsGroup
-
-N = 7
+from .gains._group import JOINTS
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,16 +33,18 @@ class TorqueFeedbackSettings(SettingsGroup):
     """The torque loop of every joint.
 
     Attributes:
-        rotor_inertia: ``B``, the rotor inertia the law assumes, link side (7,)
-            [kg m^2], > 0 (default: the VDC's prior, ``PriorsAndBounds.theta_b0``).
+        rotor_inertia: ``B``, the rotor inertia the law assumes, link side (n,)
+            [kg m^2], > 0; None (the default): the one ``JointTorqueFeedback`` is
+            given, the VDC's prior of the arm (``PriorsAndBounds.theta_b0[:, 0]``,
+            from the robot's description).
         inertia_ratio: ``B_th / B`` [-] in (0, 1]; 1 switches the feedback off.
         damping_ratio: ``zeta_J`` of the motor-spring mode [-], >= 0 (module docstring).
     """
 
     _NAMESPACE = "torque_feedback"
-    _ARRAYS = {"rotor_inertia": ((N,), 0.0, True)}
+    _ARRAYS = {"rotor_inertia": ((JOINTS,), 0.0, True)}
     _NUMBERS = {"inertia_ratio": (0.0, True), "damping_ratio": (0.0, False)}
-    rotor_inertia: np.ndarray = (0.25, 0.25, 0.25, 0.25, 0.15, 0.15, 0.15)
+    rotor_inertia: np.ndarray | None = None
     inertia_ratio: float = 0.2
     damping_ratio: float = 0.7
 
@@ -54,36 +55,49 @@ class TorqueFeedbackSettings(SettingsGroup):
 
 
 class JointTorqueFeedback:
-    """The feedback of the module docstring for 7 joints.
+    """The feedback of the module docstring for n joints.
 
     Args:
         settings: ``B``, ``B_th / B`` and ``zeta_J``.
-        stiffness: the joint stiffness ``k`` the law assumes (7,) [N m/rad], > 0.
+        stiffness: the joint stiffness ``k`` the law assumes (n,) [N m/rad], > 0.
+        rotor_inertia: ``B`` (n,) [kg m^2], > 0, where ``settings`` leaves it None
+            (the law passes the VDC's prior); ignored where ``settings`` gives it.
     """
 
-    def __init__(self, settings: TorqueFeedbackSettings, stiffness: np.ndarray) -> None:
+    def __init__(self, settings: TorqueFeedbackSettings, stiffness: np.ndarray,
+                 rotor_inertia: np.ndarray | None = None) -> None:
         if not isinstance(settings, TorqueFeedbackSettings):
             raise InvalidParameter(f"settings must be TorqueFeedbackSettings, "
                                    f"got {type(settings).__name__}")
         k = np.asarray(stiffness, dtype=float)
-        if k.shape != (N,) or not np.all(np.isfinite(k) & (k > 0)):
-            raise InvalidParameter(f"stiffness must be 7 finite values > 0 [N m/rad], got {k}")
+        n = k.size
+        if k.ndim != 1 or not n or not np.all(np.isfinite(k) & (k > 0)):
+            raise InvalidParameter(f"stiffness must be finite values > 0 [N m/rad], one per "
+                                   f"joint, got {k}")
+        if settings.rotor_inertia is None:
+            if rotor_inertia is None:
+                raise InvalidParameter("torque_feedback.rotor_inertia is None: give the rotor "
+                                       "inertia B [kg m^2] (the VDC's prior theta_b0[:, 0])")
+            settings = settings.replace(rotor_inertia=rotor_inertia)
+        if settings.rotor_inertia.shape != (n,):
+            raise InvalidParameter(f"torque_feedback.rotor_inertia has "
+                                   f"{settings.rotor_inertia.size} values, the stiffness {n}")
         self.settings = settings
         ratio = settings.inertia_ratio
         #: ``B / B_th`` [-], the gain on ``u``.
         self.gain = 1.0 / ratio
         b_theta = ratio * settings.rotor_inertia
-        #: ``D_J`` (7,) [s]; 0 when the feedback is off (ratio 1).
-        self.torque_damping = (np.zeros(N) if ratio == 1.0 else
+        #: ``D_J`` (n,) [s]; 0 when the feedback is off (ratio 1).
+        self.torque_damping = (np.zeros(n) if ratio == 1.0 else
                                2.0 * settings.damping_ratio * np.sqrt(b_theta / k) / (1.0 - ratio))
 
     @property
     def apparent_inertia(self) -> np.ndarray:
-        """``B_th`` as the law assumes it (7,) [kg m^2]."""
+        """``B_th`` as the law assumes it (n,) [kg m^2]."""
         return self.settings.inertia_ratio * self.settings.rotor_inertia
 
     def motor_torque(self, u: np.ndarray, tau_j: np.ndarray, tau_j_dot: np.ndarray) -> np.ndarray:
-        """``tau_m`` [N m] (7,) for the input ``u`` [N m], the joint torque ``tau_J``
+        """``tau_m`` [N m] (n,) for the input ``u`` [N m], the joint torque ``tau_J``
         [N m] and its rate [N m/s]."""
         return self.gain * u + (1.0 - self.gain) * (tau_j + self.torque_damping * tau_j_dot)
 

@@ -54,7 +54,9 @@ class TorqueFeedbackImpedance(CartesianBaseline):
     Args:
         arm, gains, admittance, task, dt: as ``CartesianBaseline``.
         torque_feedback: the torque loop's settings; the joint stiffness it
-            assumes is ``gains.priors.kf_nominal``.
+            assumes is ``gains.priors.kf_nominal`` and, unless the settings
+            give one, the rotor inertia the VDC's prior ``gains.priors.theta_b0[:, 0]``
+            (both per joint of the arm, ``VdcGains.for_robot``).
     """
 
     name = "torque_feedback_impedance"
@@ -65,8 +67,8 @@ class TorqueFeedbackImpedance(CartesianBaseline):
                  torque_feedback: TorqueFeedbackSettings | None = None, dt: float = 1e-3) -> None:
         super().__init__(arm, gains, admittance, task, dt)
         settings = TorqueFeedbackSettings() if torque_feedback is None else torque_feedback
-        self.feedback = JointTorqueFeedback(settings, self._kf)
-        self.q_bar = np.zeros(7)
+        self.feedback = JointTorqueFeedback(settings, self._kf, gains.priors.theta_b0[:, 0])
+        self.q_bar = np.zeros(self.n)
 
     def _reset_state(self, q, dq, phi, dphi) -> None:
         self.q_bar[:] = q

@@ -29,8 +29,8 @@ from app.choices import CONTROLLER_NAMES
 from controller.admittance import AdmittanceParameters
 from controller.errors import SimulationDiverged
 from controller.operational_space_impedance import DAMPING_VELOCITIES, OperationalSpaceImpedance
-from controller.position_admittance import JointLoopSettings, PositionAdmittance
-from controller.torque_feedback import JointTorqueFeedback, TorqueFeedbackSettings
+from controller.position_admittance import PositionAdmittance
+from controller.torque_feedback import JointTorqueFeedback
 
 from .impedance_statics import STATICS_PUSH, STATICS_SET, ladder_plant, residual
 from .study_runner import run_named_studies
@@ -48,12 +48,12 @@ def _configure(sim: Simulation, law: str, value: float) -> None:
     """Swap in the baseline ``law`` with its free setting at ``value``."""
     c = sim.controller
     if law == "torque_feedback_impedance":
-        c.feedback = JointTorqueFeedback(TorqueFeedbackSettings(inertia_ratio=value), c._kf)
+        c.feedback = JointTorqueFeedback(c.feedback.settings.replace(inertia_ratio=value), c._kf)
     elif law == "operational_space_impedance":
         sim.controller = OperationalSpaceImpedance(sim.arm, sim.controller.gains, sim.admittance,
                                                    damping_velocity=DAMPING_VELOCITIES[int(value)])
     elif law == "position_admittance":
-        loop = JointLoopSettings()
+        loop = c.joint_loop
         sim.controller = PositionAdmittance(sim.arm, sim.controller.gains, sim.admittance,
                                             joint_loop=loop.replace(k_i=value * loop.k_p))
     meas = sim.meas

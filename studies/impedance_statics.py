@@ -83,7 +83,7 @@ def residual_cell(law: str, step: str, ratio: float | None = None) -> dict:
                                       admittance=STATICS_SET, force_source="truth"))
     c = sim.controller
     if ratio is not None:
-        c.feedback = JointTorqueFeedback(TorqueFeedbackSettings(inertia_ratio=ratio), c._kf)
+        c.feedback = JointTorqueFeedback(c.feedback.settings.replace(inertia_ratio=ratio), c._kf)
         m = sim.meas
         c.reset(m.q, m.dq, m.phi, m.dphi, x_d=sim.x_d)
     sim.run(hold)

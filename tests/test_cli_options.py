@@ -143,7 +143,8 @@ def test_the_real_command_serves_a_replay_on_the_port_given_before_replay(tmp_pa
 
 
 @pytest.mark.parametrize("argv, says", [
-    (("sweep", "envelope", "--out", "x", "--robot", "ur5"), "'vdc-lab sweep' runs the gen3 only"),
+    (("sweep", "montecarlo", "drag", "--seeds", "2", "--robot", "ur5"),
+     "'vdc-lab sweep' runs the gen3 only (the Monte Carlo and throughput sweeps"),
     (("identify", "--robot", "fr3"), "'vdc-lab identify' runs the gen3 only"),
 ])
 def test_a_robot_a_command_cannot_run_is_refused_with_the_commands_that_can(capsys, argv, says):

@@ -141,14 +141,3 @@ def test_a_law_built_for_a_running_loop_starts_where_the_arm_is():
         sim.run(0.5)
         moved = np.linalg.norm(sim.meas.tool_position - before)
         assert moved < 1e-3, (name, moved)
-
-
-def test_a_baseline_on_an_arm_of_other_than_seven_joints_is_refused_naming_the_laws_that_run():
-    from controller.errors import RefusedCommand
-    from controller.gains import VdcGains
-    from controller.model import nominal_arm_model
-
-    arm = nominal_arm_model("ur5")
-    with pytest.raises(RefusedCommand, match="6-joint ur5 runs vdc, vdc_rigid"):
-        build_controller("position_admittance", arm, VdcGains.for_robot("ur5"), SET)
-    assert build_controller("vdc_rigid", arm, VdcGains.for_robot("ur5"), SET).kf_hat.shape == (6,)

@@ -9,7 +9,11 @@ import pytest
 from app.plant import Gen3Plant, load_ideal_plant_parameters
 from controller.errors import InvalidParameter
 from controller.gen3 import GEN3_HOME, GEN3_JOINT_STIFFNESS
+from controller.gains import VdcGains
 from controller.torque_feedback import JointTorqueFeedback, TorqueFeedbackSettings
+
+#: The rotor inertia the law assumes by default: the VDC's prior [kg m^2].
+ROTOR_PRIOR = VdcGains().priors.theta_b0[:, 0]
 
 JOINT = 3  # the elbow
 STEP_NM = 4.0
@@ -33,7 +37,7 @@ def apparent_inertia(ratio: float) -> float:
     plant = Gen3Plant(load_ideal_plant_parameters(), np.array(GEN3_HOME))
     meas = plant.reset()
     feedback = JointTorqueFeedback(TorqueFeedbackSettings(inertia_ratio=ratio),
-                                   GEN3_JOINT_STIFFNESS)
+                                   GEN3_JOINT_STIFFNESS, ROTOR_PRIOR)
     hold, phi0 = plant.gravity_torque(), meas.phi.copy()
     rows, n_before, n_after = [], 300, 80
     for k in range(n_before + n_after):
@@ -68,7 +72,8 @@ def test_the_apparent_motor_inertia_is_the_configured_fraction_of_the_plants():
 
 
 def test_the_feedback_is_off_at_ratio_one_and_bad_settings_are_refused():
-    fb = JointTorqueFeedback(TorqueFeedbackSettings(inertia_ratio=1.0), GEN3_JOINT_STIFFNESS)
+    fb = JointTorqueFeedback(TorqueFeedbackSettings(inertia_ratio=1.0), GEN3_JOINT_STIFFNESS,
+                             ROTOR_PRIOR)
     u, tau = np.arange(7.0), np.full(7, 3.0)
     np.testing.assert_array_equal(fb.motor_torque(u, tau, tau), u)
     with pytest.raises(InvalidParameter, match="inertia_ratio"):
@@ -76,4 +81,8 @@ def test_the_feedback_is_off_at_ratio_one_and_bad_settings_are_refused():
     with pytest.raises(InvalidParameter, match="rotor_inertia"):
         TorqueFeedbackSettings(rotor_inertia=0.0)
     with pytest.raises(InvalidParameter, match="stiffness"):
-        JointTorqueFeedback(TorqueFeedbackSettings(), np.zeros(7))
+        JointTorqueFeedback(TorqueFeedbackSettings(), np.zeros(7), ROTOR_PRIOR)
+    with pytest.raises(InvalidParameter, match="rotor_inertia is None"):
+        JointTorqueFeedback(TorqueFeedbackSettings(), GEN3_JOINT_STIFFNESS)
+    with pytest.raises(InvalidParameter, match="rotor_inertia has 7 values, the stiffness 6"):
+        JointTorqueFeedback(TorqueFeedbackSettings(), GEN3_JOINT_STIFFNESS[:6], ROTOR_PRIOR)

@@ -16,6 +16,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from controller.errors import InvalidParameter
+from controller.robot import DEFAULT_ROBOT
 
 from app.sweep.grid import EnvelopeGrid
 
@@ -137,13 +138,17 @@ def _tier(item: dict, grid: CompareGrid) -> int:
     return grid.seeds.index(item["seed"])
 
 
-def items(grid: CompareGrid, controllers, out: str) -> tuple[list[dict], list[str]]:
+def items(grid: CompareGrid, controllers, out: str,
+          robot: str = DEFAULT_ROBOT) -> tuple[list[dict], list[str]]:
     """Every run (the task's argument) and its key, by tier (``_tier``), then protocols
-    in ``PROTOCOLS`` order, controllers interleaved within each."""
+    in ``PROTOCOLS`` order, controllers interleaved within each, on arm ``robot``
+    (named in each item and key but the Gen3's, whose keys stay as they were)."""
     runs: list[dict] = []
+    arm = {} if robot == DEFAULT_ROBOT else {"robot": robot}
     for protocol in PROTOCOLS:
         for c in controllers:
-            runs += [dict(item, protocol=protocol, controller=c) for item in _protocol_items(protocol, grid)]
+            runs += [dict(item, protocol=protocol, controller=c, **arm)
+                     for item in _protocol_items(protocol, grid, robot)]
     # stable: controllers stay interleaved
     runs.sort(key=lambda it: (_tier(it, grid), PROTOCOLS.index(it["protocol"])))
     for it in runs:
@@ -152,7 +157,7 @@ def items(grid: CompareGrid, controllers, out: str) -> tuple[list[dict], list[st
     return runs, [_key(it) for it in runs]
 
 
-def _protocol_items(protocol: str, g: CompareGrid) -> list[dict]:
+def _protocol_items(protocol: str, g: CompareGrid, robot: str = DEFAULT_ROBOT) -> list[dict]:
     if protocol == "bench":
         return [{"seed": s, "ticks": g.bench_ticks} for s in g.seeds]
     if protocol == "push":
@@ -164,6 +169,7 @@ def _protocol_items(protocol: str, g: CompareGrid) -> list[dict]:
         return [{"seed": s, "seconds": g.contact_s, "time_scale": g.contact_time_scale}
                 for s in g.seeds]
     if protocol == "envelope":
-        return [{"run": spec.key, "spec": dataclasses.asdict(spec)} for spec in g.envelope.specs()]
+        specs = [dataclasses.replace(spec, robot=robot) for spec in g.envelope.specs()]
+        return [{"run": spec.key, "spec": dataclasses.asdict(spec)} for spec in specs]
     return [{"seed": s, "set": st, "condition": c, "source": src, "periods": g.frf_periods}
             for s in g.frf_seeds for st in g.frf_sets for c in g.frf_conditions for src in g.frf_sources]

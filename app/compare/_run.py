@@ -17,6 +17,8 @@ import logging
 import os
 
 from controller.errors import InvalidParameter, VdcError
+from controller.robot import DEFAULT_ROBOT, ROBOTS
+from controller.validation import choice
 
 from app.choices import CONTROLLER_NAMES
 
@@ -29,8 +31,9 @@ log = logging.getLogger(__name__)
 os.environ.setdefault("RAY_worker_niceness", "0")
 
 
-def buildable(controllers) -> tuple[list[str], dict[str, str]]:
-    """The controllers a ``Simulation`` can be built with here, and why the others cannot."""
+def buildable(controllers, robot: str = DEFAULT_ROBOT) -> tuple[list[str], dict[str, str]]:
+    """The controllers a ``Simulation`` of arm ``robot`` can be built with here,
+    and why the others cannot."""
     from app.simulation import Simulation, SimulationConfig
 
     from ._tasks import _observer_model
@@ -38,7 +41,8 @@ def buildable(controllers) -> tuple[list[str], dict[str, str]]:
     ok, not_built = [], {}
     for c in controllers:
         try:
-            Simulation(SimulationConfig(controller=c, torque_tare_s=0.0), observer_model=_observer_model())
+            Simulation(SimulationConfig(controller=c, torque_tare_s=0.0, robot=robot),
+                       observer_model=_observer_model(robot))
         except VdcError as exc:
             not_built[c] = str(exc)
         else:
@@ -58,7 +62,8 @@ def _check_controllers(controllers) -> list[str]:
 def run_compare(out: str, controllers=CONTROLLER_NAMES, grid: str | CompareGrid = "docs",
                 address: str | None = None, workers: int | None = None, progress: bool = True,
                 limit: int | None = None, report_only: bool = False,
-                command: str | None = None, ray: bool = True) -> dict:
+                command: str | None = None, ray: bool = True,
+                robot: str = DEFAULT_ROBOT) -> dict:
     """Run (or resume) the comparison and write its outputs (module docstring).
 
     Args:
@@ -71,6 +76,9 @@ def run_compare(out: str, controllers=CONTROLLER_NAMES, grid: str | CompareGrid 
         report_only: write the outputs from the runs already in ``runs.jsonl``;
             run nothing (an interrupted comparison's partial table).
         ray: False: a local process pool of ``workers`` instead of Ray.
+        robot: the arm (``controller.robot.ROBOTS``); every run is on it, and
+            the fingerprint names it, so ``out`` holding another arm's runs is
+            refused (``StaleResults``).
 
     Returns:
         The comparison document, with ``new_runs``: the runs this call made.
@@ -79,17 +87,19 @@ def run_compare(out: str, controllers=CONTROLLER_NAMES, grid: str | CompareGrid 
     from app.sweep.runner import read_results, run_tasks, start_ray_or_none
 
     controllers = _check_controllers(controllers)
+    robot = choice(robot, "robot", ROBOTS)
     name = grid if isinstance(grid, str) else "custom"
     grid = grid_named(grid) if isinstance(grid, str) else grid
     command = command or (f"vdc-lab compare --out {out} --grid {name} --controllers "
-                          + ",".join(controllers))
+                          + ",".join(controllers)
+                          + ("" if robot == DEFAULT_ROBOT else f" --robot {robot}"))
     os.makedirs(out, exist_ok=True)
-    built, not_built = buildable(controllers)
+    built, not_built = buildable(controllers, robot)
     for c, why in not_built.items():
         log.warning("compare: %s left out: %s", c, why)
     if not built:
         raise InvalidParameter(f"none of {controllers} can be built here: {not_built}")
-    runs, keys = items(grid, built, os.path.abspath(out))
+    runs, keys = items(grid, built, os.path.abspath(out), robot)
     path = os.path.join(out, "runs.jsonl")
     if report_only:
         done = read_results(path)
@@ -100,15 +110,17 @@ def run_compare(out: str, controllers=CONTROLLER_NAMES, grid: str | CompareGrid 
         before = len(read_results(path))
         records, throughput = run_tasks(compare_task, runs, keys, path, desc="compare",
                                         progress=progress, limit=limit,
-                                        fingerprint=code_fingerprint(), local_workers=local)
+                                        fingerprint=code_fingerprint(robot), local_workers=local)
         new = throughput.runs if throughput else 0
         log.info("compare: %d new runs (%d were done)", new, before)
-    doc = write_outputs(out, grid, name, built, not_built, runs, records, command, throughput)
+    doc = write_outputs(out, grid, name, built, not_built, runs, records, command, throughput,
+                        robot)
     doc["new_runs"] = new
     return doc
 
 
-def write_outputs(out, grid, name, controllers, not_built, runs, records, command, throughput) -> dict:
+def write_outputs(out, grid, name, controllers, not_built, runs, records, command, throughput,
+                  robot: str = DEFAULT_ROBOT) -> dict:
     """``comparison.json``, ``comparison.md`` and the figures of the runs in ``records``."""
     from ._plots import plot_bode_overlays, plot_envelopes
     from ._summary import frf_curves, summarise
@@ -117,6 +129,7 @@ def write_outputs(out, grid, name, controllers, not_built, runs, records, comman
     from app.sweep.runner import header_fingerprint
 
     doc = summarise(grid, name, controllers, not_built, runs, records, command, throughput)
+    doc["robot"] = robot
     results = os.path.join(out, "runs.jsonl")
     # the code the runs came from (runs.jsonl's header; app.sweep.fingerprint)
     doc["fingerprint"] = header_fingerprint(results) if os.path.exists(results) else None

@@ -14,27 +14,40 @@ import os
 import time
 
 from controller.errors import VdcError
+from controller.robot import DEFAULT_ROBOT
 
 
 @functools.lru_cache(maxsize=1)
-def _observer_model():
+def _gen3_observer_model():
     from app.observer_model import load_observer_model
 
     return load_observer_model()
 
 
-def _plant(seed: int):
+def _observer_model(robot: str = DEFAULT_ROBOT):
+    """The Gen3's identified observer model; None (the arm's nominal one,
+    ``app.simulation.Simulation``) on another arm."""
+    return _gen3_observer_model() if robot == DEFAULT_ROBOT else None
+
+
+def _robot(item: dict) -> str:
+    """The arm of a run (an item without one is the Gen3's: its key stays as it was)."""
+    return item.get("robot", DEFAULT_ROBOT)
+
+
+def _plant(seed: int, robot: str = DEFAULT_ROBOT):
     from app.experiments.common import plant_parameters
 
-    return plant_parameters(seed, model_error_seed=seed)
+    return plant_parameters(seed, model_error_seed=seed, robot=robot)
 
 
 def _bench(item: dict) -> tuple[dict, float]:
     from app.bench import WARMUP_TICKS, bench_tick
     from app.simulation import Simulation, SimulationConfig
 
-    sim = Simulation(SimulationConfig(plant=_plant(item["seed"]), controller=item["controller"]),
-                     observer_model=_observer_model())
+    robot = _robot(item)
+    sim = Simulation(SimulationConfig(plant=_plant(item["seed"], robot), controller=item["controller"],
+                                      robot=robot), observer_model=_observer_model(robot))
     r = bench_tick(item["ticks"], sim)
     return ({"whole_tick_median_us": r["whole_tick"]["median_us"],
              "whole_tick_p99_us": r["whole_tick"]["p99_us"],
@@ -46,26 +59,30 @@ def _bench(item: dict) -> tuple[dict, float]:
 def _push(item: dict) -> tuple[dict, float]:
     from app.experiments.push import constant_push
 
+    robot = _robot(item)
     r = constant_push(item["axis"], item["seed"], item["controller"], item["seconds"],
-                      item["start_s"], item["settled_s"], observer_model=_observer_model())
+                      item["start_s"], item["settled_s"], observer_model=_observer_model(robot),
+                      robot=robot)
     return r, item["seconds"]
 
 
 def _tracking(item: dict) -> tuple[dict, float]:
     from app.experiments.tracking import free_space_tracking
 
+    robot = _robot(item)
     r = free_space_tracking(item["seed"], item["controller"], item["seconds"], item["from_s"],
-                            observer_model=_observer_model())
+                            observer_model=_observer_model(robot), robot=robot)
     return r, item["seconds"]
 
 
 def _contact(item: dict) -> tuple[dict, float]:
     from app.experiments import contact
 
-    c, seed = item["controller"], item["seed"]
+    c, seed, robot = item["controller"], item["seed"], _robot(item)
     summary = contact.run(os.path.join(item["out"], "runs", "contact", f"{c}_seed{seed}"),
                           seed=seed, time_scale=item["time_scale"], duration=item["seconds"],
-                          observer_model=_observer_model(), model_error_seed=seed, controller=c)
+                          observer_model=_observer_model(robot), model_error_seed=seed,
+                          controller=c, robot=robot)
     out = {}
     for source, run in summary["runs"].items():
         if "error" in run:
@@ -87,8 +104,10 @@ def _frf(item: dict) -> tuple[dict, float]:
     from app.experiments import frf
     from app.experiments.common import json_default
 
+    robot = _robot(item)
     logs = frf.run_condition(item["set"], item["condition"], item["source"], item["seed"],
-                             item["periods"], _observer_model(), controller=item["controller"])
+                             item["periods"], _observer_model(robot), controller=item["controller"],
+                             robot=robot)
     full = frf.analyse(logs, frf.ADMITTANCE_SETS[item["set"]], 1e-3, item["condition"], item["source"])
     keep = ("frequency_hz", "response_re", "response_im", "valid_up_to_hz", "max_abs_db_to_3hz",
             "max_abs_deg_to_3hz", "min_coherence_to_3hz", "fit")

@@ -17,6 +17,7 @@ import numpy as np
 from scipy import signal
 
 from controller.errors import InvalidParameter
+from controller.robot import DEFAULT_ROBOT
 
 from app.choices import DEFAULT_CONTROLLER
 
@@ -58,9 +59,10 @@ def push_statics(x: np.ndarray, K_d: np.ndarray, axis: int, k_push: int, k_settl
 
 def constant_push(axis: int, seed: int = 0, controller: str = DEFAULT_CONTROLLER,
                   seconds: float = 30.0, start_s: float = 2.0, settled_from_s: float = 10.0,
-                  observer_model=None) -> dict:
-    """Push the tool of robot ``seed`` along ``axis`` (0-2) from ``start_s`` to
-    ``seconds`` [s] under ``controller``; ``push_statics`` over ``[settled_from_s, seconds]``."""
+                  observer_model=None, robot: str = DEFAULT_ROBOT) -> dict:
+    """Push the tool of robot ``seed`` of arm ``robot`` along ``axis`` (0-2) from
+    ``start_s`` to ``seconds`` [s] under ``controller``; ``push_statics`` over
+    ``[settled_from_s, seconds]``."""
     from app.simulation import Simulation, SimulationConfig, section53_admittance
 
     from .common import plant_parameters
@@ -71,11 +73,12 @@ def constant_push(axis: int, seed: int = 0, controller: str = DEFAULT_CONTROLLER
         raise InvalidParameter(f"the window [{settled_from_s}, {seconds}] s must lie after the "
                                f"push starts ({start_s} s, itself after {REST_S} s of rest) "
                                "and last 0.5 s or more")
-    plant = plant_parameters(seed, model_error_seed=seed)
+    plant = plant_parameters(seed, model_error_seed=seed, robot=robot)
     plant = plant.replace(obstacle=plant.obstacle.replace(enabled=False))
     adm = section53_admittance()
     sim = Simulation(SimulationConfig(plant=plant, admittance=adm, force_source="truth",
-                                      controller=controller), observer_model=observer_model)
+                                      controller=controller, robot=robot),
+                     observer_model=observer_model)
     dt = sim.plant.dt
     n, k_push = round(seconds / dt), round(start_s / dt)
     push = np.zeros(6)

@@ -15,12 +15,16 @@ import numpy as np
 
 from controller.errors import InvalidParameter
 
+from controller.robot import DEFAULT_ROBOT
+
 from app.choices import DEFAULT_CONTROLLER
 
 
 def free_space_tracking(seed: int = 0, controller: str = DEFAULT_CONTROLLER,
-                        seconds: float = 20.0, from_s: float = 10.0, observer_model=None) -> dict:
-    """Track the path for ``seconds`` [s]; the tool error ``x - x_d`` from ``from_s`` on.
+                        seconds: float = 20.0, from_s: float = 10.0, observer_model=None,
+                        robot: str = DEFAULT_ROBOT) -> dict:
+    """Track the path for ``seconds`` [s] on arm ``robot``; the tool error
+    ``x - x_d`` from ``from_s`` on.
 
     Returns ``rms_mm`` (RMS of the error's norm [mm]), ``max_mm`` (its largest
     norm [mm]) and ``rms_axis_mm`` (RMS per axis [mm]).
@@ -31,11 +35,12 @@ def free_space_tracking(seed: int = 0, controller: str = DEFAULT_CONTROLLER,
 
     if not 0.0 <= from_s < seconds:
         raise InvalidParameter(f"from_s must lie in [0, {seconds}) s, got {from_s!r}")
-    plant = plant_parameters(seed, model_error_seed=seed)
+    plant = plant_parameters(seed, model_error_seed=seed, robot=robot)
     plant = plant.replace(obstacle=plant.obstacle.replace(enabled=False))
     sim = Simulation(SimulationConfig(plant=plant, admittance=section53_admittance(),
                                       force_source="truth", scenario="trajectory",
-                                      controller=controller), observer_model=observer_model)
+                                      controller=controller, robot=robot),
+                     observer_model=observer_model)
     n, k0 = round(seconds / sim.plant.dt), round(from_s / sim.plant.dt)
     err = np.empty((n, 3))
     for k in range(n):

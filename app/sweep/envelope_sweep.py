@@ -36,7 +36,7 @@ from controller.validation import choice
 from .classifier import VERDICTS, Thresholds, classify
 from .grid import SECTION53_Z, EnvelopeGrid, aggregate
 from .fingerprint import code_fingerprint
-from .runner import run_tasks, start_ray
+from .runner import run_tasks, start_ray_or_none
 from .scenario import RunSpec, timed_run
 
 log = logging.getLogger(__name__)
@@ -171,11 +171,12 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
                        command: str = "vdc-lab sweep envelope",
                        rendering: str = DEFAULT_RENDERING,
                        force_source: str = DEFAULT_FORCE_SOURCE,
-                       robot: str = DEFAULT_ROBOT) -> dict | None:
+                       robot: str = DEFAULT_ROBOT, ray: bool = True) -> dict | None:
     """Run (or resume) the sweep and write its outputs (module docstring), every
     run on ``robot`` (``controller.robot.ROBOTS``) with the admittance rendered
     as ``rendering`` (``app.rendering``) and fed by ``force_source``
-    ("observer" or "sensor").
+    ("observer" or "sensor"); on Ray, or (``ray`` False, or a local Ray that
+    does not start) in a pool of ``workers`` local processes.
 
     Returns the summary, or None if ``limit`` stopped it before the end.
 
@@ -190,13 +191,16 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
     os.makedirs(out, exist_ok=True)
     results = os.path.join(out, "runs.jsonl")
     _refuse_other_arm(results, robot)
-    start_ray(address, workers)
+    # Where a local Ray keeps timing out at its start (a loaded machine), a local pool.
+    on_ray = ray and start_ray_or_none(address, workers) is not None
+    local = None if on_ray else (workers or os.cpu_count() or 1)
     specs = [dataclasses.replace(s, rendering=rendering, force_source=force_source, robot=robot)
              for s in grid.specs()]
     records, throughput = run_tasks(envelope_task, [s.to_dict() for s in specs],
                                     [s.key for s in specs], results,
                                     desc=f"envelope {grid.axis} ({robot})", progress=progress,
-                                    limit=limit, fingerprint=code_fingerprint(robot))
+                                    limit=limit, fingerprint=code_fingerprint(robot),
+                                    local_workers=local)
     if any(r is None for r in records):
         return None
     points, verdict = aggregate(grid, records)

@@ -89,12 +89,11 @@ class EnvelopeGrid:
                 "seeds": list(self.seeds), "time_scale": self.time_scale}
 
 
-def envelope_grid(stiffness=None, seeds=None) -> EnvelopeGrid:
-    """The default ``EnvelopeGrid`` with its environments [N/m] and seeds
-    replaced where given (None: the default's); validated as any grid."""
-    base = EnvelopeGrid()
-    return EnvelopeGrid(stiffness=base.stiffness if stiffness is None else tuple(stiffness),
-                        seeds=base.seeds if seeds is None else tuple(seeds))
+def envelope_grid(**values) -> EnvelopeGrid:
+    """The default ``EnvelopeGrid`` with the fields given in ``values`` (``D_d``,
+    ``Lambda_b``, ``Lambda_a``, ``stiffness``, ``seeds``) replaced where not None;
+    validated as any grid."""
+    return EnvelopeGrid(**{k: tuple(v) for k, v in values.items() if v is not None})
 
 
 def worst(verdicts) -> str:
