@@ -122,9 +122,10 @@ class SimulationConfig:
             (``Rendering.refusal``). False only for the envelope sweep, which
             measures what such a limit would refuse.
         robot: the arm, one of ``controller.robot.ROBOTS`` (``"gen3"``, the
-            default, ``"fr3"``, ``"ur5"``). Only the Gen3 has a measured
-            envelope and an identified observer model: another arm gets the
-            hand-set admittance limits and the nominal observer model
+            default, ``"fr3"``, ``"ur5"``). Each arm refuses admittances by its
+            own measured envelope (``app.envelope_assets``; none: the hand-set
+            limits, logged). Only the Gen3 has an identified observer model:
+            another arm gets the nominal one
             (``app.observer_model.nominal_observer_model``). ``plant=None`` takes the
             robot's plant; a plant given (or kept by ``dataclasses.replace``)
             is used as it is, so change the robot with ``plant=None``.
@@ -244,7 +245,8 @@ class Simulation:
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
         # The arm's own measured envelope; an arm without one gets the hand-set limits.
-        envelope = arm_envelope(self.rendering.name, self._envelope_source(), robot.name)
+        envelope = (arm_envelope if config.gains is None else measured_envelope)(
+            self.rendering.name, self._envelope_source(), robot.name)
         gains = (config.gains if config.gains is not None
                  else VdcGains.for_robot(robot).replace(
                      limits=AdmittanceLimits(envelope=envelope),
