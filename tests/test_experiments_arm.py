@@ -32,7 +32,8 @@ def test_the_frf_on_the_ur5_names_the_arm_and_renders_its_lowest_lines(tmp_path)
                       sources=["truth"], workers=1, robot="ur5")
     assert summary["robot"] == "ur5"
     assert "nominal" in summary["observer_model"] and "no identified model" in summary["observer_model"]
-    assert summary["envelope"].startswith("skipped: no measured envelope for the ur5")
+    assert summary["envelope"].startswith("measured (assets/envelope_ur5.json, vdc-lab sweep "
+                                          "envelope --robot ur5): sets outside it are refused")
     run = summary["runs"]["light"]["free"]["truth"]
     for axis in "xyz":
         a = run[axis]

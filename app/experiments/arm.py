@@ -1,12 +1,13 @@
 """Which arm an experiment runs on, and what it runs there with.
 
 The Gen3 runs with the observer model identified on it
-(``assets/observer_model.json``, ``vdc-lab identify``) and its measured
-admittance envelope (``assets/envelope*.json``, ``vdc-lab sweep envelope``).
-Another arm has neither: its observer runs the nominal model of its
-description (``controller.nominal_observer_model``) and no envelope check is
-made, so a set outside what that arm can render is not refused beforehand.
-Every summary records which (:func:`arm_summary`).
+(``assets/observer_model.json``, ``vdc-lab identify``). Another arm's observer
+runs the nominal model of its description (``controller.nominal_observer_model``).
+Each arm's loop refuses a set outside its own measured admittance envelope
+(``assets/envelope[_NAME]*.json``, ``vdc-lab sweep envelope --robot NAME``);
+an arm without one for the rendering has no envelope check, so a set outside
+what it can render is not refused beforehand. Every summary records which
+(:func:`arm_summary`).
 """
 
 from __future__ import annotations
@@ -55,23 +56,31 @@ def observer_model_for(robot: str):
 
 
 def arm_summary(robot: str, experiment: str) -> dict:
-    """The summary's record of the arm: its name, observer model and envelope check.
+    """The summary's record of the arm: its name, observer model and envelope check
+    (of the paper's rendering fed by the observer, ``app.envelope_assets``).
 
-    Also logs, for another arm than the Gen3, that the envelope check is skipped.
+    Also logs, for another arm than the Gen3, which of them it runs with.
     """
+    from app.envelope_assets import envelope_asset_name, measured_envelope
+
     if robot not in ROBOTS:
         load_robot(robot)
+    if measured_envelope(robot=robot) is not None:
+        envelope = (f"measured (assets/{envelope_asset_name(robot=robot)}, vdc-lab sweep envelope"
+                    f"{'' if robot == DEFAULT_ROBOT else ' --robot ' + robot}): sets outside it "
+                    "are refused")
+    else:
+        envelope = (f"skipped: no measured envelope for the {robot} (vdc-lab sweep envelope "
+                    f"--robot {robot}); no set is refused beforehand")
     if robot == DEFAULT_ROBOT:
         return {"robot": robot,
                 "observer_model": "identified (assets/observer_model.json, vdc-lab identify)",
-                "envelope": "measured (assets/envelope*.json): sets outside it are refused"}
-    log.info("%s on the %s: nominal observer model, envelope check skipped (none measured)",
-             experiment, robot)
+                "envelope": envelope}
+    log.info("%s on the %s: nominal observer model; envelope %s", experiment, robot, envelope)
     return {"robot": robot,
             "observer_model": (f"nominal, from assets/robots/{robot}.json (no identified model "
                                f"for the {robot}: vdc-lab identify runs the {DEFAULT_ROBOT} only)"),
-            "envelope": (f"skipped: no measured envelope for the {robot} (vdc-lab sweep envelope "
-                         f"runs the {DEFAULT_ROBOT} only); no set is refused beforehand")}
+            "envelope": envelope}
 
 
 __all__ = ["EXPERIMENTS_ON_ANY_ARM", "SINGLE_ARM_EXPERIMENTS", "arm_summary",

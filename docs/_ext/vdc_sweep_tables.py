@@ -68,6 +68,10 @@ def envelope(summary: dict) -> list[str]:
         env = "free space" if float(k) == 0 else f"{float(k) / 1000:g} kN/m"
         lines.append(f"| {env} | {c['stable']} | {c['limit_cycle']} | {c['saturated']} | {c['diverged']} |")
     t = summary["throughput"]
+    if "robot" in summary:
+        g = summary["grid"]
+        lines += ["", f"The {summary['robot']}: D_d {g['D_d']} N s/m x M_d/D_d {g['Lambda_b']} s x "
+                  f"K_d/D_d {g['Lambda_a']} 1/s, seeds {g['seeds']}."]
     lines += ["", f"Admissible nodes (stable in free space and against every surface up to "
               f"{summary['design_stiffness'] / 1000:g} kN/m, every seed): **{summary['admissible_nodes']} "
               f"of {summary['points']}**. {summary['runs']} runs, {t['wall_s'] / 60:.1f} min wall on "

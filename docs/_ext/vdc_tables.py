@@ -226,8 +226,14 @@ TABLES: dict[str, Table] = {
                             ("comparison-laws", compare.comparison_laws))},
 }
 
+#: The coarser envelope grid of the FR3 and the UR5 (docs/envelope.md, "Every arm's map").
+ARM_ENVELOPE_GRID = (" --D-d 50,100,200,400,800 --Lambda-b 0,0.1,0.2,0.4 --Lambda-a 0,2,6,20 "
+                     "--stiffness 0,5000 --seeds 0")
+
 #: The ``:variant:`` option: folder suffix and command-line flags per measured variant.
 VARIANTS = {
+    "fr3": {"r": "_fr3", "rendering": "paper", "flags": " --robot fr3" + ARM_ENVELOPE_GRID},
+    "ur5": {"r": "_ur5", "rendering": "paper", "flags": " --robot ur5" + ARM_ENVELOPE_GRID},
     "paper": {"r": "", "rendering": "paper", "flags": ""},
     "compensated": {"r": "_compensated", "rendering": "compensated",
                     "flags": " --rendering compensated"},
