@@ -69,14 +69,11 @@ def envelope_note(rendering: str = DEFAULT_RENDERING, force_source: str = DEFAUL
             f"vdc-lab sweep envelope --robot {robot}): the hand-set admittance limits apply")
 
 
-def arm_envelope(rendering: str = DEFAULT_RENDERING, force_source: str = DEFAULT_FORCE_SOURCE,
-                 robot: str = DEFAULT_ROBOT) -> AdmittanceEnvelope | None:
-    """``measured_envelope``, for a loop being built: where there is none, the
-    ``envelope_note`` is logged (WARNING, once per arm and rendering)."""
-    envelope = measured_envelope(rendering, force_source, robot)
-    if envelope is None:
-        _warn_once(robot, rendering, envelope_note(rendering, force_source, robot))
-    return envelope
+def warn_no_envelope(rendering: str = DEFAULT_RENDERING, force_source: str = DEFAULT_FORCE_SOURCE,
+                     robot: str = DEFAULT_ROBOT) -> None:
+    """Log (WARNING, once per arm and rendering) the ``envelope_note`` of a
+    loop being built without a measured envelope."""
+    _warn_once(robot, rendering, envelope_note(rendering, force_source, robot))
 
 
 @functools.lru_cache(maxsize=32)
@@ -90,4 +87,5 @@ def _envelope_asset(name: str) -> AdmittanceEnvelope | None:
     return load_envelope(path) if path.exists() else None
 
 
-__all__ = ["arm_envelope", "envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope"]
+__all__ = ["envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope",
+           "warn_no_envelope"]

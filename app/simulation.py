@@ -34,7 +34,7 @@ from app.controller_switch import start_from_current_state
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
 from app.controllers import build_controller
-from app.envelope_assets import arm_envelope, envelope_measured_for, measured_envelope
+from app.envelope_assets import envelope_measured_for, measured_envelope, warn_no_envelope
 from app.observer_model import load_observer_model, nominal_observer_model
 from app.rendering import Rendering, rendering
 from app.plant import (
@@ -245,8 +245,9 @@ class Simulation:
         # By default the controller saturates where the plant's actuators do
         # (56.7 / 29.4 N m peak), not at VdcGains' 105 / 52 N m reading thresholds.
         # The arm's own measured envelope; an arm without one gets the hand-set limits.
-        envelope = (arm_envelope if config.gains is None else measured_envelope)(
-            self.rendering.name, self._envelope_source(), robot.name)
+        envelope = measured_envelope(self.rendering.name, self._envelope_source(), robot.name)
+        if envelope is None and config.gains is None:
+            warn_no_envelope(self.rendering.name, self._envelope_source(), robot.name)
         gains = (config.gains if config.gains is not None
                  else VdcGains.for_robot(robot).replace(
                      limits=AdmittanceLimits(envelope=envelope),
