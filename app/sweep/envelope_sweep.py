@@ -8,7 +8,8 @@ Writes into ``out``:
   seeds give the same file);
 * ``envelope.json``: the envelope the controller reads
   (``controller.envelope``), also copied to ``assets/`` (the arm's file,
-  ``app.envelope_assets.envelope_asset_name``) unless told otherwise;
+  ``app.envelope_assets.envelope_asset_name``) unless told otherwise or no
+  node is admissible (it would refuse every admittance: a warning instead);
 * ``map_<stiffness>.png``: one map per environment (``maps``);
 * ``summary.md`` and ``summary.json``: counts, the section 5.3 gains'
   verdicts, the throughput of this invocation.
@@ -208,6 +209,11 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
     envelope = AdmittanceEnvelope.from_dict(doc)
     with open(os.path.join(out, "points.json"), "w") as fh:
         json.dump({"grid": grid.to_dict(), "points": points}, fh, indent=1)
+    if assets_path and not envelope.admissible(grid.axis).any():
+        # Installed, it would refuse every admittance (the arm's own defaults included).
+        log.warning("%s: no admissible node on %s; not installed as %s (the arm keeps its "
+                    "hand-set limits)", robot, grid.axis, assets_path)
+        assets_path = None
     for path in [os.path.join(out, "envelope.json")] + ([assets_path] if assets_path else []):
         with open(path, "w") as fh:
             json.dump(doc, fh, indent=1)

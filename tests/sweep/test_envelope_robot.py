@@ -88,3 +88,58 @@ def test_a_tiny_sweep_of_the_ur5_writes_a_map_named_for_it(tmp_path, monkeypatch
     envelope = load_envelope(assets / "envelope_ur5.json")
     assert envelope.axes["z"].verdict.shape == (1, 1, 1, 1)
     assert np.all(envelope.axes["z"].D_d == [200.0])
+
+
+def test_an_arm_without_a_map_for_its_rendering_says_so_when_its_loop_is_built(caplog):
+    import logging
+
+    import app.envelope_assets as assets
+    from app.simulation import Simulation, SimulationConfig
+
+    assets._warn_once.cache_clear()  # said once per process: say it again here
+    with caplog.at_level(logging.WARNING, logger="app.envelope_assets"):
+        sim = Simulation(SimulationConfig(robot="ur5", rendering="compensated", torque_tare_s=0.0))
+    assert sim.gains.limits.envelope is None  # the hand-set limits apply
+    assert ("no measured envelope of the ur5 for the compensated rendering "
+            "(assets/envelope_ur5_compensated.json, made by vdc-lab sweep envelope --robot ur5): "
+            "the hand-set admittance limits apply") in caplog.text
+    # With its map, the arm's loop refuses by it and says nothing.
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="app.envelope_assets"):
+        sim = Simulation(SimulationConfig(robot="ur5", torque_tare_s=0.0))
+    assert sim.gains.limits.envelope is assets.measured_envelope(robot="ur5")
+    assert sim.gains.limits.envelope is not assets.measured_envelope()  # not the Gen3's
+    assert caplog.text == ""
+
+
+def test_the_ur5s_loop_refuses_a_value_outside_the_ur5s_map_with_its_reason_that_the_gen3_takes():
+    # The FR3's sweep admitted no node (docs/envelope.md), so its map is not shipped:
+    # the UR5's map shows what a shipped arm's map does.
+    from app.envelope_assets import measured_envelope
+    from app.simulation import Simulation, SimulationConfig, table1_admittance
+    from controller.errors import RefusedCommand
+
+    base = table1_admittance()
+    value = base.replace(M_d=np.array([25.0, 25.0, 20.0]), D_d=np.array([250.0, 250.0, 100.0]),
+                         K_d=np.array([0.0, 0.0, 600.0]))  # z: D_d 100, M_d/D_d 0.2, K_d/D_d 6
+    reason = measured_envelope(robot="ur5").verdict(value).reason
+    assert "saturated against a 5 kN/m surface in the sweep" in reason
+    ur5 = Simulation(SimulationConfig(robot="ur5", torque_tare_s=0.0))
+    with pytest.raises(RefusedCommand) as refused:
+        ur5.check_admittance(value)
+    assert reason in str(refused.value)
+    Simulation(SimulationConfig(torque_tare_s=0.0)).check_admittance(value)  # the Gen3's map takes it
+
+
+def test_a_map_without_an_admissible_node_is_not_installed(tmp_path, caplog):
+    # M_d/D_d = 0.4 s diverged in free space on the UR5's map: alone, nothing is admissible.
+    import logging
+
+    grid = EnvelopeGrid(D_d=(200.0,), Lambda_b=(0.4,), Lambda_a=(0.0,), stiffness=(0.0,), seeds=(0,))
+    installed = tmp_path / "envelope_ur5.json"
+    with caplog.at_level(logging.WARNING, logger="app.sweep.envelope_sweep"):
+        summary = run_envelope_sweep(str(tmp_path / "out"), grid, progress=False, robot="ur5",
+                                     ray=False, workers=1, assets_path=str(installed))
+    assert summary["admissible_nodes"] == 0
+    assert not installed.exists() and (tmp_path / "out" / "envelope.json").exists()
+    assert "ur5: no admissible node on z; not installed" in caplog.text
