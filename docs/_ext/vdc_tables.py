@@ -219,11 +219,13 @@ TABLES: dict[str, Table] = {
                         "uv run vdc-lab experiment frf --robot NAME --sets section53,light "
                         "--conditions free --sources observer,truth --out "
                         "static/report/arms/frf_NAME (NAME = fr3, ur5)", robots.frf),
-    **{name: Table(("static/report/compare/comparison.json",),
-                   "uv run vdc-lab compare --out static/report/compare --grid quick", render)
+    **{name + arm: Table((f"static/report/compare{arm.replace('-', '_')}/comparison.json",),
+                         f"uv run vdc-lab compare{flag} --out static/report/"
+                         f"compare{arm.replace('-', '_')} --grid quick", render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
                             ("comparison-claim", compare.comparison_claim),
-                            ("comparison-laws", compare.comparison_laws))},
+                            ("comparison-laws", compare.comparison_laws))
+       for arm, flag in (("", ""), ("-ur5", " --robot ur5"))},
 }
 
 #: The coarser envelope grid of the FR3 and the UR5 (docs/envelope.md, "Every arm's map").
