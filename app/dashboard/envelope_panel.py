@@ -92,10 +92,12 @@ class EnvelopePanel:
         params: the loop's admittance at start.
         axis: the axis whose map is shown.
         between_ticks: called before drawing and before sending (``ControlLoop``).
+        whose: the law (and arm) the envelope is of, for the note when there is none.
     """
 
     def __init__(self, gui, envelope: AdmittanceEnvelope | None, params: AdmittanceParameters,
-                 axis: str = "z", between_ticks: Callable[[], None] = _no_wait) -> None:
+                 axis: str = "z", between_ticks: Callable[[], None] = _no_wait,
+                 whose: str = "the controller") -> None:
         self.envelope = envelope
         self.axis = axis
         self.between_ticks = between_ticks
@@ -115,7 +117,7 @@ class EnvelopePanel:
                                        visible=False)
             self.note = gui.add_markdown("")
         self._worker = LatestOnly("vdc-envelope-map")
-        self.use(envelope, params)
+        self.use(envelope, params, whose)
 
     @property
     def covered(self) -> bool:
@@ -134,7 +136,8 @@ class EnvelopePanel:
             if not self.covered:
                 self.note.content = (
                     f"No measured envelope of {whose} covers {self.axis} (`assets/envelope*.json`, "
-                    "made by `vdc-lab sweep envelope`): its hand-set limits apply.")
+                    "made by `vdc-lab sweep envelope [--robot NAME]`; a map of an arm is of "
+                    "that arm only): its hand-set limits apply.")
                 return
             self.note.content = "Drawing the map..."
         self.show(params)

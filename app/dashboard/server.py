@@ -146,7 +146,8 @@ class Dashboard:
                                               snap.admittance,
                                               on_refused=lambda p: self.envelope.refused(p))
             self.envelope = EnvelopePanel(gui, getattr(self.loop, "envelope", None),
-                                          snap.admittance, between_ticks=self._between_ticks)
+                                          snap.admittance, between_ticks=self._between_ticks,
+                                          whose=f"{snap.controller} on the {self.robot.name}")
             self.push = build_push_panel(gui, self.loop, self.widgets)
             self.controller_panel.grey_unrendered()
             self.bench = BenchPanel(gui, self.loop, self.widgets, snap)
@@ -176,7 +177,7 @@ class Dashboard:
     def _on_law(self, snap) -> None:
         """The loop runs a new law: the envelope map and the refusals are its own."""
         self.envelope.use(getattr(self.loop, "envelope", None), snap.admittance,
-                          whose=snap.controller)
+                          whose=f"{snap.controller} on the {self.robot.name}")
 
     def _on_replay(self, run) -> None:
         """A recording was opened: the loop pauses and the scene shows the log."""
