@@ -143,3 +143,15 @@ def test_a_map_without_an_admissible_node_is_not_installed(tmp_path, caplog):
     assert summary["admissible_nodes"] == 0
     assert not installed.exists() and (tmp_path / "out" / "envelope.json").exists()
     assert "ur5: no admissible node on z; not installed" in caplog.text
+
+
+def test_the_ur5s_presets_lie_inside_its_map():
+    from app.dashboard.presets import load_presets, presets_for
+    from app.envelope_assets import measured_envelope
+
+    envelope = measured_envelope(robot="ur5")
+    presets = presets_for(load_presets(), "ur5")
+    assert len(presets) == 4
+    for preset in presets:
+        verdict = envelope.verdict(preset.params)
+        assert verdict.accepted, (preset.name, verdict.reason)
