@@ -18,8 +18,8 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
-``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``serve``, ``soak``, ``info`` and
-``experiment drag/contact/frf`` run any arm; the other commands that take it
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``serve``, ``soak``, ``info``,
+``compare``, ``sweep envelope`` and ``experiment drag/contact/frf`` run any arm; the other commands that take it
 refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
 when it has none of that name (``app.cli_options``).
