@@ -18,8 +18,8 @@
     vdc-lab compare --out DIR [--controllers A,B] [--grid tiny|docs|full] [--address ADDR]
     vdc-lab info                  print the simulated robot's parameters
 
-``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``serve``, ``soak``, ``info`` and
-``experiment drag/contact/frf`` run any arm; the other commands that take it
+``--robot NAME`` (gen3, fr3, ur5) picks the arm: ``serve``, ``soak``, ``info``,
+``compare``, ``sweep envelope`` and ``experiment drag/contact/frf`` run any arm; the other commands that take it
 refuse all but the Gen3 (``app.robot_option``).
 Serving options given before the command are the command's own, or refused
 when it has none of that name (``app.cli_options``).
@@ -48,6 +48,20 @@ def _positive_float(text: str) -> float:
     if not value > 0 or value != value or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
     return value
+
+
+def _float_list(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not comma-separated numbers: {text!r}") from None
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not comma-separated integers: {text!r}") from None
 
 
 def _port(text: str) -> int:
@@ -219,7 +233,8 @@ def _study_kinds() -> dict:
 def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
     kinds = sweep.add_subparsers(dest="sweep", required=True)
     env = kinds.add_parser("envelope", help="map which admittances stay stable (z axis; "
-                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json")
+                           "free space and 1-50 kN/m surfaces); writes assets/envelope.json "
+                           "(assets/envelope_NAME.json with --robot NAME)")
     env.add_argument("--out", required=True, help="output folder (resumes what is there)")
     env.add_argument("--no-assets", action="store_true",
                      help="do not replace assets/envelope.json (or envelope_<rendering>.json)")
@@ -230,6 +245,16 @@ def _add_sweep_args(sweep: argparse.ArgumentParser) -> None:
                      help="what feeds the admittance (default: the observer); 'sensor' writes "
                      "assets/envelope[_<rendering>]_sensor.json, which a loop built sensor-fed "
                      "with a rendering that keeps its source uses")
+    for flag, what in (("--D-d", "D_d [N s/m]"), ("--Lambda-b", "M_d/D_d [s]"),
+                       ("--Lambda-a", "K_d/D_d [1/s]"), ("--stiffness", "environments [N/m], 0 = free")):
+        env.add_argument(flag, type=_float_list, default=None,
+                         help=f"grid of {what}, comma-separated (default: app/sweep/grid.py's); "
+                         "a coarser grid is recorded in the map")
+    env.add_argument("--seeds", type=_int_list, default=None,
+                     help="model-error seeds, comma-separated (default: 0,1)")
+    env.add_argument("--no-ray", action="store_true",
+                     help="run in a local pool of --workers instead of Ray (also the fallback "
+                     "where a local Ray does not start)")
     mc = kinds.add_parser("montecarlo", help="an experiment over N model-error seeds")
     mc.add_argument("experiment", choices=["estimation", "drag", "contact"])
     mc.add_argument("--seeds", type=int, required=True, help="number of seeds (>= 2)")
@@ -275,9 +300,10 @@ def _run_compare(args) -> int:
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     doc = run_compare(args.out, controllers, args.grid, address=args.address, workers=args.workers,
-                      report_only=args.report_only, ray=not args.no_ray,
+                      report_only=args.report_only, ray=not args.no_ray, robot=args.robot,
                       command=f"vdc-lab compare --out {args.out} --grid {args.grid} "
-                      f"--controllers {','.join(controllers)}")
+                      f"--controllers {','.join(controllers)}"
+                      + ("" if args.robot == "gen3" else f" --robot {args.robot}"))
     print(f"{doc['runs']['done']} of {doc['runs']['total']} runs; {doc['new_runs']} new; "
           f"written to {args.out}/comparison.md")
     return 0
@@ -290,13 +316,24 @@ def _run_sweep(args) -> int:
 
         from app.envelope_assets import envelope_asset_name
 
-        name = envelope_asset_name(args.rendering, args.force_source)
-        flag = "" if args.rendering == DEFAULT_RENDERING else f" --rendering {args.rendering}"
+        from app.sweep.grid import envelope_grid
+
+        name = envelope_asset_name(args.rendering, args.force_source, args.robot)
+        from controller.robot import DEFAULT_ROBOT
+
+        flag = "" if args.robot == DEFAULT_ROBOT else f" --robot {args.robot}"
+        flag += "" if args.rendering == DEFAULT_RENDERING else f" --rendering {args.rendering}"
         flag += "" if args.force_source == DEFAULT_FORCE_SOURCE else f" --force-source {args.force_source}"
-        run_envelope_sweep(args.out, address=args.address, workers=args.workers,
+        values = {"D_d": args.D_d, "Lambda_b": args.Lambda_b, "Lambda_a": args.Lambda_a,
+                  "stiffness": args.stiffness, "seeds": args.seeds}
+        flag += "".join(f" --{k.replace('_', '-')} {','.join(f'{x:g}' for x in v)}"
+                        for k, v in values.items() if v is not None)
+        run_envelope_sweep(args.out, envelope_grid(**values), ray=not args.no_ray,
+                           address=args.address, workers=args.workers,
                            assets_path=None if args.no_assets else str(asset_path(name)),
                            command=f"vdc-lab sweep envelope --out {args.out}{flag}",
-                           rendering=args.rendering, force_source=args.force_source)
+                           rendering=args.rendering, force_source=args.force_source,
+                           robot=args.robot)
     elif args.sweep == "montecarlo":
         from app.sweep import run_montecarlo
 
@@ -371,7 +408,8 @@ def main(argv: list[str] | None = None) -> int:
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     command = args.command or "serve"
     if hasattr(args, "robot"):
-        check_robot(command, args.robot, args.name if command == "experiment" else None)
+        check_robot(command, args.robot, args.name if command == "experiment" else None,
+                    sweep=getattr(args, "sweep", None))
     if command == "serve":
         from app.dashboard import serve
 

@@ -89,6 +89,13 @@ class EnvelopeGrid:
                 "seeds": list(self.seeds), "time_scale": self.time_scale}
 
 
+def envelope_grid(**values) -> EnvelopeGrid:
+    """The default ``EnvelopeGrid`` with the fields given in ``values`` (``D_d``,
+    ``Lambda_b``, ``Lambda_a``, ``stiffness``, ``seeds``) replaced where not None;
+    validated as any grid."""
+    return EnvelopeGrid(**{k: tuple(v) for k, v in values.items() if v is not None})
+
+
 def worst(verdicts) -> str:
     """The most severe of ``verdicts`` (``VERDICTS`` order)."""
     return max(verdicts, key=VERDICTS.index)

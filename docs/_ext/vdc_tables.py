@@ -219,15 +219,23 @@ TABLES: dict[str, Table] = {
                         "uv run vdc-lab experiment frf --robot NAME --sets section53,light "
                         "--conditions free --sources observer,truth --out "
                         "static/report/arms/frf_NAME (NAME = fr3, ur5)", robots.frf),
-    **{name: Table(("static/report/compare/comparison.json",),
-                   "uv run vdc-lab compare --out static/report/compare --grid quick", render)
+    **{name + arm: Table((f"static/report/compare{arm.replace('-', '_')}/comparison.json",),
+                         f"uv run vdc-lab compare{flag} --out static/report/"
+                         f"compare{arm.replace('-', '_')} --grid quick", render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
                             ("comparison-claim", compare.comparison_claim),
-                            ("comparison-laws", compare.comparison_laws))},
+                            ("comparison-laws", compare.comparison_laws))
+       for arm, flag in (("", ""), ("-ur5", " --robot ur5"))},
 }
+
+#: The coarser envelope grid of the FR3 and the UR5 (docs/envelope.md, "Every arm's map").
+ARM_ENVELOPE_GRID = (" --D-d 50,100,200,400,800 --Lambda-b 0,0.1,0.2,0.4 --Lambda-a 0,2,6,20 "
+                     "--stiffness 0,5000 --seeds 0")
 
 #: The ``:variant:`` option: folder suffix and command-line flags per measured variant.
 VARIANTS = {
+    "fr3": {"r": "_fr3", "rendering": "paper", "flags": " --robot fr3" + ARM_ENVELOPE_GRID},
+    "ur5": {"r": "_ur5", "rendering": "paper", "flags": " --robot ur5" + ARM_ENVELOPE_GRID},
     "paper": {"r": "", "rendering": "paper", "flags": ""},
     "compensated": {"r": "_compensated", "rendering": "compensated",
                     "flags": " --rendering compensated"},
