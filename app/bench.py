@@ -118,6 +118,7 @@ def bench_tick(ticks: int = 3000, sim: Simulation | None = None) -> dict:
     plant, obs, ctrl, whole = samples.T
     out = {
         "ticks": int(ticks),
+        "joints": sim.robot.n_joints,
         "plant_step": _stats(plant),
         "observer": _stats(obs),
         "vdc_admittance": _stats(ctrl),
@@ -189,7 +190,7 @@ def format_report(result: dict) -> str:
     tick, scaling = result["tick"], result["scaling"]
     ok = result["meets_targets"]
     mark = {True: "ok", False: "MISSED"}
-    lines = [f"tick stages over {tick['ticks']} ticks:",
+    lines = [f"tick stages over {tick['ticks']} ticks ({result.get('robot', 'gen3')}):",
              f"{'stage':<22}{'median [us]':>12}{'p99 [us]':>11}"]
     labels = {"plant_step": "plant step", "observer": "observer",
               "vdc_admittance": "VDC + admittance", "controller": "controller (obs+VDC)",
@@ -217,10 +218,15 @@ def format_report(result: dict) -> str:
     return "\n".join(lines)
 
 
-def run_bench(json_path: str | None = None, ticks: int = 3000) -> dict:
-    """Measure, print the table and optionally write the same figures as JSON."""
+def run_bench(json_path: str | None = None, ticks: int = 3000, robot: str = "gen3") -> dict:
+    """Measure, print the table and optionally write the same figures as JSON.
+
+    ``robot`` (``controller.robot.ROBOTS``): the arm whose tick is timed; the
+    scaling measurement is the synthetic chain's on every arm.
+    """
     result = {
-        "tick": bench_tick(ticks),
+        "robot": robot,
+        "tick": bench_tick(ticks, Simulation(SimulationConfig(robot=robot))),
         "scaling": bench_scaling(max(SCALING_ROUNDS, ticks // 2)),
         "targets": dict(TARGETS),
         "environment": _environment(),

@@ -128,8 +128,11 @@ def build_parser() -> CommandParser:
     add_robot_arg(exp)
 
     ident = sub.add_parser("identify", help="identify the observer's friction and inertial model")
-    ident.add_argument("--out", default=None, help="JSON file (default assets/observer_model.json)")
+    ident.add_argument("--out", default=None, help="JSON file (default assets/observer_model.json; "
+                       "another arm: assets/observer_models/NAME.json)")
     ident.add_argument("--seed", type=_seed, default=0)
+    ident.add_argument("--duration", type=_positive_float, default=60.0,
+                       help="excitation length [s] (default 60, at least 10)")
     add_robot_arg(ident)
 
     bench = sub.add_parser("bench", help="benchmark the 1 kHz tick (prints medians and p99s)")
@@ -414,7 +417,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "identify":
         from app.identification import main as identify_main
 
-        extra = ["--seed", str(args.seed)] + (["--out", args.out] if args.out else [])
+        extra = (["--seed", str(args.seed), "--robot", args.robot, "--duration", str(args.duration)]
+                 + (["--out", args.out] if args.out else []))
         return int(identify_main(extra) or 0)
     windowed = command == "bench" and (args.browser or args.foxglove_bench)
     if command == "bench" and not windowed and (
@@ -437,7 +441,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if command == "bench":
         from app.bench import run_bench
 
-        run_bench(json_path=args.json, ticks=args.ticks)
+        run_bench(json_path=args.json, ticks=args.ticks, robot=args.robot)
         return 0
     if command == "soak":
         from app.soak import kf_law_gains, run_soak

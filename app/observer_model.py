@@ -5,7 +5,10 @@
 read it with ``load_observer_model``. The observer never sees the plant's
 true parameters, only this file.
 
-File format (``FORMAT``), all arrays per joint 1..7:
+File format (``FORMAT``), all arrays per joint 1..n:
+
+* ``robot``: the arm it was identified on (``controller.robot.ROBOTS``;
+  absent: the Gen3). Each arm's file: ``observer_model_path``.
 
 * ``friction``: ``viscous`` [N m s/rad], ``coulomb`` [N m],
   ``smoothing_velocity`` [rad/s], ``load`` [-] (``controller.observer.JointFriction``,
@@ -55,6 +58,21 @@ FORMAT = "vdc-lab observer model 1"
 DEFAULT_MODEL_PATH = asset_path("observer_model.json")
 #: The model identified on the ideal plant (``assets/plant_ideal.json``).
 IDEAL_MODEL_PATH = asset_path("observer_model_ideal.json")
+#: Folder of the observer models identified on the other arms.
+OTHER_ARMS_DIR = "observer_models"
+
+
+def observer_model_path(robot: str = "gen3") -> Path:
+    """Where ``vdc-lab identify --robot NAME`` writes the arm's observer model:
+    ``assets/observer_model.json`` for the Gen3, ``assets/observer_models/NAME.json``
+    for another arm."""
+    from controller.robot import DEFAULT_ROBOT, load_robot
+
+    name = load_robot(robot).name
+    return DEFAULT_MODEL_PATH if name == DEFAULT_ROBOT else asset_path(
+        f"{OTHER_ARMS_DIR}/{name}.json")
+
+
 #: Order of pinocchio's 10 dynamic parameters in ``inertial_parameters``.
 PARAMETER_ORDER = ("m", "m*cx", "m*cy", "m*cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
 
@@ -98,11 +116,12 @@ DEFAULT_FRICTION_MODEL = "load"
 def load_observer_model(path: str | Path | None = None,
                         recipe: str = DEFAULT_OBSERVER_RECIPE,
                         friction_model: str = DEFAULT_FRICTION_MODEL,
+                        robot: str = "gen3",
                         ) -> tuple[ArmModel, JointFriction]:
     """The observer's model (ArmModel, JointFriction) for one recipe and friction class.
 
     Args:
-        path: JSON written by ``vdc-lab identify``; ``assets/observer_model.json``
+        path: JSON written by ``vdc-lab identify``; ``observer_model_path(robot)``
             by default.
         recipe: ``"identified"``: identified inertia and friction;
             ``"nominal_inertia"``: the nominal URDF and the friction fitted against it
@@ -117,30 +136,39 @@ def load_observer_model(path: str | Path | None = None,
     """
     choice(recipe, "observer recipe", OBSERVER_RECIPES)
     choice(friction_model, "friction model", FRICTION_MODELS)
-    path = Path(path) if path is not None else DEFAULT_MODEL_PATH
+    path = Path(path) if path is not None else observer_model_path(robot)
+    how = "vdc-lab identify" + ("" if robot == "gen3" else f" --robot {robot}")
     try:
         doc = json.loads(path.read_text())
     except OSError as exc:
         raise InvalidParameter(
-            f"cannot read the observer model {path}: {exc} (run `vdc-lab identify`)"
+            f"cannot read the observer model {path}: {exc} (run `{how}`)"
         ) from exc
     except json.JSONDecodeError as exc:
         raise InvalidParameter(f"{path} is not valid JSON: {exc}") from exc
-    return observer_model_from_document(doc, recipe, friction_model, source=str(path))
+    return observer_model_from_document(doc, recipe, friction_model, source=str(path),
+                                        robot=robot)
 
 
 def observer_model_from_document(doc: dict, recipe: str = DEFAULT_OBSERVER_RECIPE,
                                  friction_model: str = DEFAULT_FRICTION_MODEL,
-                                 source: str = "the document") -> tuple[ArmModel, JointFriction]:
-    """``load_observer_model`` for a document already read (``IdentificationResult.document``)."""
+                                 source: str = "the document",
+                                 robot: str | None = None) -> tuple[ArmModel, JointFriction]:
+    """``load_observer_model`` for a document already read (``IdentificationResult.document``);
+    ``robot`` None: the arm the document names."""
     choice(recipe, "observer recipe", OBSERVER_RECIPES)
     choice(friction_model, "friction model", FRICTION_MODELS)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InvalidParameter(f"{source} is not a '{FORMAT}' file")
+    own = doc.get("robot", "gen3")
+    if robot is not None and own != robot:
+        raise InvalidParameter(f"{source} was identified on the {own}, not the {robot} "
+                               f"(run `vdc-lab identify --robot {robot}`)")
+    nominal = nominal_arm_model(own)
     suffix = "_eq8" if friction_model == "eq8" and "friction_eq8" in doc else ""
     try:
         if recipe == "nominal_inertia":
-            return nominal_arm_model(), JointFriction.from_dict(
+            return nominal, JointFriction.from_dict(
                 doc["friction_nominal_inertia" + suffix])
         friction = JointFriction.from_dict(doc["friction" + suffix])
         pi = np.asarray(doc["inertial_parameters" + suffix], dtype=float)
@@ -148,19 +176,9 @@ def observer_model_from_document(doc: dict, recipe: str = DEFAULT_OBSERVER_RECIP
         raise InvalidParameter(
             f"{source}: malformed observer model for recipe {recipe!r}: {exc} "
             "(re-run `vdc-lab identify`)") from exc
-    return model_with_parameters(nominal_arm_model(), pi), friction
-
-
-def nominal_observer_model(robot) -> tuple[ArmModel, JointFriction]:
-    """The observer's model of an arm that has no identified one: the nominal
-    URDF and the description's link-side friction (``link_viscous``,
-    ``link_coulomb``; their sources in ``assets/robots/<name>.json``)."""
-    from controller.robot import load_robot
-
-    r = load_robot(robot)
-    return nominal_arm_model(r), JointFriction(np.array(r.link_viscous), np.array(r.link_coulomb))
+    return model_with_parameters(nominal, pi), friction
 
 
 __all__ = ["DEFAULT_FRICTION_MODEL", "DEFAULT_MODEL_PATH", "IDEAL_MODEL_PATH",
-           "FORMAT", "PARAMETER_ORDER", "load_observer_model", "nominal_observer_model",
-           "observer_model_from_document", "save_observer_model"]
+           "FORMAT", "PARAMETER_ORDER", "load_observer_model",
+           "observer_model_from_document", "observer_model_path", "save_observer_model"]

@@ -3,9 +3,8 @@
 Every command that takes the option honours it or refuses a robot other
 than the Gen3 with a message (``app.cli_options``' rule: no option given is
 ignored). :data:`ROBOT_COMMANDS` says which commands run any arm, ``experiment``
-runs any arm for the experiments of ``app.experiments.arm.EXPERIMENTS_ON_ANY_ARM``
-(the others refuse it saying why); the rest run the Gen3 alone for the reason
-given in :data:`SINGLE_ARM_COMMANDS`.
+runs any arm for every experiment (``app.experiments.arm``); the rest run the
+Gen3 alone for the reason given in :data:`SINGLE_ARM_COMMANDS`.
 """
 
 from __future__ import annotations
@@ -15,14 +14,12 @@ import argparse
 from controller.errors import RefusedCommand
 from controller.robot import DEFAULT_ROBOT, ROBOTS
 
-from app.experiments.arm import EXPERIMENTS_ON_ANY_ARM, check_experiment_robot
+from app.experiments.arm import check_experiment_robot
 
 #: Commands that run any arm of ``controller.robot.ROBOTS``.
-ROBOT_COMMANDS = ("serve", "soak", "info")
+ROBOT_COMMANDS = ("serve", "soak", "info", "identify", "bench")
 #: Commands that take ``--robot`` but run the Gen3 only, and why.
 SINGLE_ARM_COMMANDS = {
-    "identify": "the identification's excitation and grading are the Gen3's",
-    "bench": "the benchmarks time the Gen3's tick",
     "sweep": "the sweeps map the Gen3's envelope",
     "compare": "the comparison reads the Gen3's envelopes",
 }
@@ -35,7 +32,7 @@ def add_robot_arg(p: argparse.ArgumentParser) -> None:
                    f"{_ANY_ARM})")
 
 
-_ANY_ARM = ", ".join(ROBOT_COMMANDS + (f"experiment {'/'.join(EXPERIMENTS_ON_ANY_ARM)}",))
+_ANY_ARM = ", ".join(ROBOT_COMMANDS + ("experiment",))
 
 
 def check_robot(command: str, robot: str, experiment: str | None = None) -> str:

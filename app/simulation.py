@@ -35,7 +35,7 @@ from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOU
                          DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, OBSERVER_RECIPES)
 from app.controllers import build_controller
 from app.envelope_assets import envelope_measured_for, measured_envelope
-from app.observer_model import load_observer_model, nominal_observer_model
+from app.observer_model import load_observer_model
 from app.rendering import Rendering, rendering
 from app.plant import (
     CONTROL_PERIOD,
@@ -106,8 +106,8 @@ class SimulationConfig:
             inertia + friction); used when ``Simulation`` is given no
             ``observer_model``.
         observer_model_path: the observer model file (``vdc-lab identify``
-            writes it); None: ``assets/observer_model.json``, identified on the
-            default plant. ``ideal_config`` pairs the ideal plant with its own.
+            writes it), identified on ``robot``; None: the one identified on
+            the robot's default plant (``app.observer_model.observer_model_path``). ``ideal_config`` pairs the ideal plant with its own.
         rendering: how the admittance is rendered, one of
             ``app.choices.RENDERING_NAMES``: ``"paper"`` (eqs. 19, 28, the
             default) or ``"compensated"`` (``app.rendering``), or a
@@ -122,10 +122,10 @@ class SimulationConfig:
             (``Rendering.refusal``). False only for the envelope sweep, which
             measures what such a limit would refuse.
         robot: the arm, one of ``controller.robot.ROBOTS`` (``"gen3"``, the
-            default, ``"fr3"``, ``"ur5"``). Only the Gen3 has a measured
-            envelope and an identified observer model: another arm gets the
-            hand-set admittance limits and the nominal observer model
-            (``app.observer_model.nominal_observer_model``). ``plant=None`` takes the
+            default, ``"fr3"``, ``"ur5"``); each has its identified observer
+            model (``vdc-lab identify --robot NAME``). Only the Gen3 has a
+            measured envelope: another arm gets the hand-set admittance
+            limits. ``plant=None`` takes the
             robot's plant; a plant given (or kept by ``dataclasses.replace``)
             is used as it is, so change the robot with ``plant=None``.
 
@@ -163,10 +163,6 @@ class SimulationConfig:
         if not isinstance(self.plant, PlantParameters):
             raise InvalidParameter(
                 f"plant must be PlantParameters, got {type(self.plant).__name__}")
-        if self.robot != DEFAULT_ROBOT and self.observer_model_path is not None:
-            raise InvalidParameter(f"observer_model_path: observer model files are identified on "
-                                   f"the {DEFAULT_ROBOT} (vdc-lab identify); the {self.robot} runs "
-                                   "the nominal observer model (leave it None)")
         if self.plant.n_joints != robot.n_joints:
             raise InvalidParameter(f"plant parameters for {self.plant.n_joints} joints on the "
                                    f"{robot.n_joints}-joint {robot.name}: use "
@@ -229,11 +225,8 @@ class Simulation:
         self.robot = robot = load_robot(config.robot)
         self.arm = nominal_arm_model(robot)
         self.plant = Gen3Plant(config.plant, q0=np.asarray(config.q0), robot=robot)
-        if observer_model is None and robot.name != DEFAULT_ROBOT:
-            # No identified model shipped for this arm: the nominal one.
-            observer_model = nominal_observer_model(robot)
         obs_arm, friction = observer_model or load_observer_model(
-            config.observer_model_path, recipe=config.observer_recipe)
+            config.observer_model_path, recipe=config.observer_recipe, robot=robot.name)
         self._obs_data = obs_arm.model.createData()
         self._obs_model = obs_arm.model
         self.rendering = rendering(config.rendering)

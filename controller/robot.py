@@ -68,6 +68,12 @@ GAIN_ENTRIES = MappingProxyType({
     "theta_b0": (3, 0.0, False),
     "theta_b_max": (3, 0.0, False),
 })
+#: The identification's tracker and excitation per joint: name -> (unit, lower bound).
+IDENTIFICATION_ENTRIES = MappingProxyType({
+    "pd_stiffness": ("N m/rad", 0.0),
+    "pd_damping": ("N m s/rad", 0.0),
+    "excitation_amplitude": ("rad", 0.0),
+})
 _TEXT = ("name", "title", "base_link", "flange_link")
 
 
@@ -94,9 +100,13 @@ class RobotDescription:
         joint_stiffness .. torque_sensor_resolution: the ``JOINT_ENTRIES``
             (n,) each, in their units.
         gains: the controller's per-joint defaults (``GAIN_ENTRIES``).
+        identification: the identification's joint tracker gains and
+            excitation amplitude (``IDENTIFICATION_ENTRIES``, (n,) each).
         joint_torque_sensors: whether the real arm has joint torque sensors.
         sensors: what the real arm has and what the simulated one assumes (text).
         presets: names of the admittance presets that suit the arm.
+        contact_preset: the preset the contact experiment runs on this arm
+            (None: the paper's section 5.3 set).
         sources: entry name -> its source or assumption (text).
     """
 
@@ -125,9 +135,11 @@ class RobotDescription:
     motor_stribeck: np.ndarray
     torque_sensor_resolution: np.ndarray
     gains: Mapping[str, np.ndarray] = field(repr=False)
+    identification: Mapping[str, np.ndarray] = field(default_factory=dict, repr=False)
     joint_torque_sensors: bool = True
     sensors: Mapping[str, str] = field(default_factory=dict, repr=False)
     presets: tuple[str, ...] = ()
+    contact_preset: str | None = None
     sources: Mapping[str, str] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -145,6 +157,12 @@ class RobotDescription:
             arr.setflags(write=False)
             gains[key] = arr
         object.__setattr__(self, "gains", MappingProxyType(gains))
+        ident = {}
+        for key, value in self.identification.items():
+            arr = np.array(value, dtype=float)
+            arr.setflags(write=False)
+            ident[key] = arr
+        object.__setattr__(self, "identification", MappingProxyType(ident))
         object.__setattr__(self, "urdf", MappingProxyType(dict(self.urdf)))
         object.__setattr__(self, "sensors", MappingProxyType(dict(self.sensors)))
         object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
@@ -263,6 +281,12 @@ def _problems(d: RobotDescription) -> list[str]:
             out.append(f"gains.{name} must be finite numbers of shape {shape}")
         elif np.any(arr <= low if strict else arr < low):
             out.append(f"gains.{name} must be >= {low:g}")
+    missing = sorted(set(IDENTIFICATION_ENTRIES) - set(d.identification))
+    if missing:
+        out.append(f"identification lacks {', '.join(missing)}")
+    for name, (_unit, low) in IDENTIFICATION_ENTRIES.items():
+        if name in d.identification:
+            vector(f"identification.{name}", d.identification[name], low, strict=True)
     for name in JOINT_ENTRIES:
         if not d.sources.get(name):
             out.append(f"{name} has no source or assumption")
@@ -330,6 +354,20 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
             problems.append(f"gains.{key} is unknown; the gains are {', '.join(GAIN_ENTRIES)}")
             continue
         gain_values[key] = _entry(gains, key, problems, sources)
+    ident = data.get("identification")
+    if not isinstance(ident, Mapping):
+        problems.append("identification is missing (the identification's tracker gains and "
+                        "excitation amplitude)")
+        ident = {}
+    ident_values = {}
+    for key in ident:
+        if key == "about":
+            continue
+        if key not in IDENTIFICATION_ENTRIES:
+            problems.append(f"identification.{key} is unknown; the entries are "
+                            f"{', '.join(IDENTIFICATION_ENTRIES)}")
+            continue
+        ident_values[key] = _entry(ident, key, problems, sources)
     sensors = data.get("sensors", {})
     if problems:
         raise InvalidParameter(f"robot description {data.get('name', '?')!r} is refused: "
@@ -340,10 +378,11 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
         urdf_joints=tuple(data["urdf_joints"]), links=tuple(data["links"]),
         object_links=tuple(data["object_links"]),
         tool_offset=kwargs.pop("tool_offset"), home=kwargs.pop("home"),
-        gains=gain_values,
+        gains=gain_values, identification=ident_values,
         joint_torque_sensors=bool(sensors.get("joint_torque_sensors", True)),
         sensors={k: str(v) for k, v in sensors.items()},
-        presets=tuple(data.get("presets", ())), sources=sources, **kwargs,
+        presets=tuple(data.get("presets", ())), contact_preset=data.get("contact_preset"),
+        sources=sources, **kwargs,
     )
 
 
@@ -376,5 +415,5 @@ def load_robot(name: str | RobotDescription = DEFAULT_ROBOT) -> RobotDescription
     return _load(_choice(name))
 
 
-__all__ = ["DEFAULT_ROBOT", "GAIN_ENTRIES", "JOINT_ENTRIES", "ROBOTS", "ROBOTS_DIR",
+__all__ = ["DEFAULT_ROBOT", "GAIN_ENTRIES", "IDENTIFICATION_ENTRIES", "JOINT_ENTRIES", "ROBOTS", "ROBOTS_DIR",
            "RobotDescription", "load_robot", "robot_from_dict"]

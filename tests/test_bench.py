@@ -71,3 +71,12 @@ def test_command_prints_every_stage_ratio_costs_and_slope(tmp_path, capsys):
     for n in (7, 14, 28, 56):
         assert f"n = {n:>3}:" in out
     assert json.loads(path.read_text())["tick"]["ticks"] == 10
+
+
+def test_bench_times_the_tick_of_the_arm_it_is_given(tmp_path, capsys):
+    path = tmp_path / "ur5.json"
+    assert main(["bench", "--robot", "ur5", "--ticks", "10", "--json", str(path)]) == 0
+    assert "ticks (ur5)" in capsys.readouterr().out
+    written = json.loads(path.read_text())
+    assert written["robot"] == "ur5"
+    assert written["tick"]["joints"] == 6  # the six-joint simulation's own ticks

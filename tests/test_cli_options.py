@@ -142,14 +142,11 @@ def test_the_real_command_serves_a_replay_on_the_port_given_before_replay(tmp_pa
         proc.wait(timeout=30)
 
 
-@pytest.mark.parametrize("argv, says", [
-    (("sweep", "envelope", "--out", "x", "--robot", "ur5"), "'vdc-lab sweep' runs the gen3 only"),
-    (("identify", "--robot", "fr3"), "'vdc-lab identify' runs the gen3 only"),
-])
-def test_a_robot_a_command_cannot_run_is_refused_with_the_commands_that_can(capsys, argv, says):
-    assert main(list(argv)) == 2
+def test_a_robot_a_command_cannot_run_is_refused_with_the_commands_that_can(capsys):
+    assert main(["sweep", "envelope", "--out", "x", "--robot", "ur5"]) == 2
     err = capsys.readouterr().err
-    assert says in err and "the commands that run any arm are serve, soak, info" in err
+    assert "'vdc-lab sweep' runs the gen3 only" in err
+    assert "the commands that run any arm are serve, soak, info, identify, bench, experiment" in err
 
 
 def test_serve_takes_any_robot():
@@ -157,17 +154,15 @@ def test_serve_takes_any_robot():
     assert parse("serve", "--robot", "fr3").robot == "fr3"
 
 
-@pytest.mark.parametrize("name, why", [
-    ("estimation", "identified on the gen3 only"), ("estimation6", "identified on the gen3 only"),
-    ("all", "runs estimation and estimation6"), ("report", "beside the paper's gen3 tables"),
-])
-def test_an_experiment_another_arm_cannot_run_is_refused_with_why_and_those_that_can(
-        capsys, tmp_path, name, why):
-    assert main(["experiment", name, "--out", str(tmp_path), "--robot", "ur5"]) == 2
+def test_a_report_of_one_arm_is_not_rebuilt_as_another_arms(capsys, tmp_path):
+    (tmp_path / "drag").mkdir()
+    (tmp_path / "drag" / "summary.json").write_text('{"experiment": "drag", "robot": "fr3"}')
+    with pytest.raises(SystemExit) as exc:
+        main(["experiment", "report", "--out", str(tmp_path), "--robot", "ur5"])
+    assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert f"--robot ur5: 'vdc-lab experiment {name}' runs the gen3 only" in err
-    assert why in err and "the experiments that run any arm are drag, contact, frf" in err
-    assert not any(tmp_path.iterdir())  # refused before anything is written
+    assert f"the summaries under {str(tmp_path)!r} are of the fr3, not the ur5" in err
+    assert not (tmp_path / "report.md").exists()
 
 
 def test_robot_before_a_command_without_it_is_refused(capsys):

@@ -1,9 +1,9 @@
-"""The experiments that run on any arm do so on the UR5, and say what they ran with.
+"""The experiments run on any arm: on the UR5 they say what they ran with.
 
 ``vdc-lab experiment frf --robot ur5`` (here its Python entry, one set, one
 condition, one source): the paper's VDC on the UR5's realistic default plant
 (``PlantParameters.for_robot``), fed by the ground-truth force, so that the
-law's rendering is measured, not the nominal observer model's estimate. The set
+law's rendering is measured, not the observer's estimate. The set
 is the light one (M_d 2.5 kg, D_d 50 N s/m, K_d 100 N/m), which the Gen3
 renders at its lowest lines within 0.05 dB and 1.3 deg (``static/report/frf``);
 the tolerance on the lowest line of each axis is the Gen3's lowest-line test
@@ -17,10 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controller.errors import InvalidParameter, RefusedCommand
-
-from app.experiments import run_experiment
-from app.experiments.arm import EXPERIMENTS_ON_ANY_ARM
+from controller.errors import InvalidParameter
 
 LOWEST_LINE_DB, LOWEST_LINE_DEG = 0.3, 5.0  # the Gen3's (tests/test_experiments.py)
 
@@ -31,7 +28,8 @@ def test_the_frf_on_the_ur5_names_the_arm_and_renders_its_lowest_lines(tmp_path)
     summary = frf.run(str(tmp_path), seed=0, sets=["light"], conditions=["free"],
                       sources=["truth"], workers=1, robot="ur5")
     assert summary["robot"] == "ur5"
-    assert "nominal" in summary["observer_model"] and "no identified model" in summary["observer_model"]
+    assert summary["observer_model"] == ("identified (assets/observer_models/ur5.json, "
+                                         "vdc-lab identify --robot ur5)")
     assert summary["envelope"].startswith("skipped: no measured envelope for the ur5")
     run = summary["runs"]["light"]["free"]["truth"]
     for axis in "xyz":
@@ -48,14 +46,6 @@ def test_the_frf_on_the_ur5_names_the_arm_and_renders_its_lowest_lines(tmp_path)
         frf.summarise_logs(str(tmp_path), "gen3")
 
 
-@pytest.mark.parametrize("name", ["estimation", "estimation6", "all", "report"])
-def test_an_experiment_that_runs_the_gen3_only_refuses_another_arm_saying_why(tmp_path, name):
-    with pytest.raises(RefusedCommand, match=f"'vdc-lab experiment {name}' runs the gen3 only") as e:
-        run_experiment(name, out=str(tmp_path), robot="fr3")
-    assert ", ".join(EXPERIMENTS_ON_ANY_ARM) in str(e.value)
-    assert not any(tmp_path.iterdir())
-
-
 @pytest.mark.parametrize("argv, says", [
     (["experiment", "drag", "--sets", "light"], "--periods, --sets, --conditions, --sources and "
                                                 "--from-logs apply to 'experiment frf' only"),
@@ -63,7 +53,8 @@ def test_an_experiment_that_runs_the_gen3_only_refuses_another_arm_saying_why(tm
     (["experiment", "frf", "--conditions", "free", "--from-logs"], "--from-logs analyses the logs"),
     (["experiment", "frf", "--sources", "truth,psychic"], "unknown force source ['psychic']"),
     (["experiment", "frf", "--sets", "light,heavy"], "unknown admittance set ['heavy']; valid: "
-                                                     "table1, section53, stiff, light"),
+                                                     "table1, section53, stiff, light, "
+                                                     "section53_lb01"),
 ])
 def test_the_run_subsets_are_frf_only_and_name_the_known_ones(capsys, tmp_path, argv, says):
     from app.cli import main
@@ -71,3 +62,23 @@ def test_the_run_subsets_are_frf_only_and_name_the_known_ones(capsys, tmp_path, 
     with pytest.raises(SystemExit) as exc:
         main(argv + ["--out", str(tmp_path), "--robot", "ur5"])
     assert exc.value.code == 2 and says in capsys.readouterr().err
+
+
+def test_the_estimation_protocol_runs_on_the_ur5_with_its_identified_model_and_names_it(tmp_path):
+    """Table 2's protocol, shortened to a fifth (pushes 0.4 s wide), on the UR5:
+    the observer reads the model identified on the UR5, and its estimate
+    follows the ground truth on the pushed axes (measured at this length:
+    RMS 6.1, 4.8, 7.6 % of the peak on x, y, z; the paper's Gen3 at full
+    length: 5.3-9.3 %; bound 12 %)."""
+    from app.experiments import estimation
+
+    summary = estimation.run(str(tmp_path), seed=0, time_scale=0.2, robot="ur5")
+    assert summary["robot"] == "ur5"
+    assert "assets/observer_models/ur5.json" in summary["observer_model"]
+    assert len(summary["observer"]["friction"]["viscous"]) == 6
+    for axis in "xyz":
+        stats = summary["axes"][axis]["vs_truth"]
+        print(f"\nur5 estimation {axis}: RMS {stats['rms_error_pct']:.2f} % of the peak")
+        assert stats["rms_error_pct"] < 12.0
+    with np.load(tmp_path / "log.npz") as log:
+        assert log["q"].shape[1] == 6

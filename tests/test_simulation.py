@@ -195,5 +195,7 @@ def test_a_config_for_another_arm_takes_its_plant_and_home_and_refuses_another_a
         SimulationConfig(robot="ur5", plant=load_default_plant_parameters())
     with pytest.raises(InvalidParameter, match="robot must be one of 'gen3', 'fr3', 'ur5'"):
         SimulationConfig(robot="kuka")
-    with pytest.raises(InvalidParameter, match="identified on the gen3"):
-        SimulationConfig(robot="fr3", observer_model_path="assets/observer_model.json")
+    from app.observer_model import DEFAULT_MODEL_PATH
+
+    with pytest.raises(InvalidParameter, match="identified on the gen3, not the fr3"):
+        Simulation(SimulationConfig(robot="fr3", observer_model_path=str(DEFAULT_MODEL_PATH)))

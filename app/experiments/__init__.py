@@ -22,10 +22,10 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    frf_runs: dict | None = None) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
-    ``robot`` (``controller.robot.ROBOTS``) is the arm: ``drag``, ``contact``
-    and ``frf`` run on any (``app.experiments.arm``: another arm than the Gen3
-    runs its nominal observer model and no envelope check; the summaries say
-    so), the others refuse another arm with the reason (``RefusedCommand``).
+    ``robot`` (``controller.robot.ROBOTS``) is the arm: every experiment runs
+    on any (``app.experiments.arm``: each arm runs the observer model
+    identified on it; another arm than the Gen3 has no envelope check; the
+    summaries say so).
     ``frf_runs`` (``frf.run``'s ``sets``, ``conditions`` and ``sources``, each
     a list of names; absent: all) applies to ``frf``.
 
@@ -47,11 +47,11 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     if name == "frf" and from_logs:
         return frf.summarise_logs(out, robot)
     if name == "report":
-        path = rebuild_report(out)
+        path = rebuild_report(out, robot)
         print(f"report written to {path}")
         return {}
-    common = dict(seed=seed, observer_model=observer_model_for(robot))
-    on_arm = dict(common, controller=controller, robot=robot)
+    common = dict(seed=seed, observer_model=observer_model_for(robot), robot=robot)
+    on_arm = dict(common, controller=controller)
     runners = {
         "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale, **common),
         "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **on_arm),

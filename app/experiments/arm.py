@@ -1,57 +1,40 @@
 """Which arm an experiment runs on, and what it runs there with.
 
-The Gen3 runs with the observer model identified on it
-(``assets/observer_model.json``, ``vdc-lab identify``) and its measured
-admittance envelope (``assets/envelope*.json``, ``vdc-lab sweep envelope``).
-Another arm has neither: its observer runs the nominal model of its
-description (``controller.nominal_observer_model``) and no envelope check is
-made, so a set outside what that arm can render is not refused beforehand.
-Every summary records which (:func:`arm_summary`).
+Every arm runs with the observer model identified on it
+(``app.observer_model.observer_model_path``: ``assets/observer_model.json``
+for the Gen3, ``assets/observer_models/NAME.json`` for another arm, each
+written by ``vdc-lab identify --robot NAME``). Only the Gen3 has a measured
+admittance envelope (``assets/envelope*.json``, ``vdc-lab sweep envelope``):
+on another arm no envelope check is made, so a set outside what that arm can
+render is not refused beforehand. Every summary records which
+(:func:`arm_summary`).
 """
 
 from __future__ import annotations
 
 import logging
 
-from controller.errors import RefusedCommand
-from controller.robot import DEFAULT_ROBOT, ROBOTS, load_robot
+from controller.robot import DEFAULT_ROBOT, load_robot
 
 log = logging.getLogger(__name__)
 
-#: The experiments that run on any arm of ``ROBOTS``.
-EXPERIMENTS_ON_ANY_ARM = ("drag", "contact", "frf")
-_ESTIMATION = ("it grades the observer's identified friction and inertial model, identified on "
-               f"the {DEFAULT_ROBOT} only ('vdc-lab identify')")
-#: The experiments that run the Gen3 only, and why.
-SINGLE_ARM_EXPERIMENTS = {
-    "estimation": _ESTIMATION,
-    "estimation6": _ESTIMATION,
-    "all": "it runs estimation and estimation6, and report.md sets every result beside the "
-           f"paper's {DEFAULT_ROBOT} tables",
-    "report": f"report.md sets the summaries beside the paper's {DEFAULT_ROBOT} tables",
-}
+#: The experiments that run on any arm of ``ROBOTS`` (all of them).
+EXPERIMENTS_ON_ANY_ARM = ("estimation", "drag", "contact", "frf", "estimation6", "all", "report")
 
 
 def check_experiment_robot(name: str, robot: str) -> str:
-    """``robot`` if experiment ``name`` runs on it; ``RefusedCommand`` naming why not."""
-    load_robot(robot)  # an unknown name: InvalidParameter listing the robots
-    if robot == DEFAULT_ROBOT or name in EXPERIMENTS_ON_ANY_ARM:
-        return robot
-    reason = SINGLE_ARM_EXPERIMENTS.get(name, f"it runs the {DEFAULT_ROBOT} only")
-    raise RefusedCommand(f"--robot {robot}: 'vdc-lab experiment {name}' runs the {DEFAULT_ROBOT} "
-                         f"only ({reason}); the experiments that run any arm are "
-                         f"{', '.join(EXPERIMENTS_ON_ANY_ARM)}")
+    """``robot`` if experiment ``name`` runs on it (an unknown robot:
+    ``InvalidParameter`` listing the robots)."""
+    load_robot(robot)
+    return robot
 
 
 def observer_model_for(robot: str):
-    """The observer model an experiment on ``robot`` reads: the identified one
-    on the Gen3, None (the description's nominal model, which ``Simulation``
-    builds) on another arm."""
-    if robot != DEFAULT_ROBOT:
-        return None
+    """The observer model an experiment on ``robot`` reads: the one identified
+    on that arm (``vdc-lab identify --robot NAME``)."""
     from app.observer_model import load_observer_model
 
-    return load_observer_model()
+    return load_observer_model(robot=load_robot(robot).name)
 
 
 def arm_summary(robot: str, experiment: str) -> dict:
@@ -59,20 +42,21 @@ def arm_summary(robot: str, experiment: str) -> dict:
 
     Also logs, for another arm than the Gen3, that the envelope check is skipped.
     """
-    if robot not in ROBOTS:
-        load_robot(robot)
-    if robot == DEFAULT_ROBOT:
-        return {"robot": robot,
-                "observer_model": "identified (assets/observer_model.json, vdc-lab identify)",
+    from app.observer_model import observer_model_path
+    from app.paths import ASSETS_DIR
+
+    name = load_robot(robot).name
+    path = observer_model_path(name).relative_to(ASSETS_DIR).as_posix()
+    command = "vdc-lab identify" + ("" if name == DEFAULT_ROBOT else f" --robot {name}")
+    model = f"identified (assets/{path}, {command})"
+    if name == DEFAULT_ROBOT:
+        return {"robot": name, "observer_model": model,
                 "envelope": "measured (assets/envelope*.json): sets outside it are refused"}
-    log.info("%s on the %s: nominal observer model, envelope check skipped (none measured)",
-             experiment, robot)
-    return {"robot": robot,
-            "observer_model": (f"nominal, from assets/robots/{robot}.json (no identified model "
-                               f"for the {robot}: vdc-lab identify runs the {DEFAULT_ROBOT} only)"),
-            "envelope": (f"skipped: no measured envelope for the {robot} (vdc-lab sweep envelope "
-                         f"runs the {DEFAULT_ROBOT} only); no set is refused beforehand")}
+    log.info("%s on the %s: envelope check skipped (none measured)", experiment, name)
+    return {"robot": name, "observer_model": model,
+            "envelope": (f"skipped: no measured envelope for the {name}; no set is refused "
+                         "beforehand")}
 
 
-__all__ = ["EXPERIMENTS_ON_ANY_ARM", "SINGLE_ARM_EXPERIMENTS", "arm_summary",
+__all__ = ["EXPERIMENTS_ON_ANY_ARM", "arm_summary",
            "check_experiment_robot", "observer_model_for"]

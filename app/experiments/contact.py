@@ -25,6 +25,7 @@ import numpy as np
 
 from controller.hierarchical import AdmittanceVdcController
 from controller.identification import identify_admittance
+from controller.errors import InvalidParameter
 from controller.robot import DEFAULT_ROBOT
 from controller.validation import positive_number
 
@@ -60,12 +61,17 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
     with the admittance rendered as ``rendering`` (``app.rendering``) by law
     ``controller`` (``app.controllers``; a law that adapts nothing has no
     ``adaptation`` entry), on arm ``robot`` (``app.experiments.arm``; the
-    surface is placed from that arm's home tool pose)."""
-    adm = section53_admittance()
+    surface is placed from that arm's home tool pose; the admittance is the
+    arm's ``contact_preset``, the paper's section 5.3 set unless its
+    description names another, recorded as ``admittance``)."""
+    adm, adm_name = contact_admittance(robot)
     base = plant_parameters(seed, model_error_seed, robot)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
-    summary = {"experiment": "contact", **arm_summary(robot, "contact"), "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
-               "runs": {}, "desired": PAPER_TABLE3["desired"], "paper_reported": PAPER_TABLE3}
+    desired = (PAPER_TABLE3["desired"] if adm_name is None else
+               {"M": float(adm.M_d[2]), "D": float(adm.D_d[2]), "K": float(adm.K_d[2])})
+    summary = {"experiment": "contact", **arm_summary(robot, "contact"),
+               "admittance": adm_name or "section 5.3 (the paper's)", "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
+               "runs": {}, "desired": desired, "paper_reported": PAPER_TABLE3}
     all_logs = {}
     for source in ("sensor", "observer"):
         sim = Simulation(
@@ -93,6 +99,23 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         all_logs[source] = logs
     write_outputs(out, summary, all_logs["observer"])
     return summary
+
+
+def contact_admittance(robot: str = DEFAULT_ROBOT):
+    """The admittance of the contact run on ``robot`` and its preset's name
+    (None: the paper's section 5.3 set, ``section53_admittance``)."""
+    from controller.robot import load_robot
+
+    name = load_robot(robot).contact_preset
+    if name is None:
+        return section53_admittance(), None
+    from app.dashboard.presets import load_presets
+
+    by_name = {p.name: p for p in load_presets()}
+    if name not in by_name:
+        raise InvalidParameter(f"contact_preset {name!r} of the {robot} is not in "
+                               f"assets/presets.json; the presets are {', '.join(by_name)}")
+    return by_name[name].params, name
 
 
 class AdaptationRecorder:

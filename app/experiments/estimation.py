@@ -13,6 +13,9 @@ import numpy as np
 
 
 from app.simulation import Simulation, SimulationConfig, table1_admittance
+from controller.robot import DEFAULT_ROBOT
+
+from .arm import arm_summary
 from .common import (error_stats, human_wrench, plant_parameters, push_and_return, run_protocol,
                      savefig, write_outputs)
 
@@ -42,10 +45,13 @@ def scripted_pushes(time_scale: float = 1.0):
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
-        model_error_seed: int | None = None) -> dict:
-    plant = plant_parameters(seed, model_error_seed)
+        model_error_seed: int | None = None, robot: str = DEFAULT_ROBOT) -> dict:
+    """The protocol on arm ``robot`` with ``observer_model`` (None: the arm's
+    identified one, ``vdc-lab identify --robot NAME``); the summary names both."""
+    plant = plant_parameters(seed, model_error_seed, robot)
     sim = Simulation(
-        SimulationConfig(plant=plant, admittance=table1_admittance(), force_source="observer"),
+        SimulationConfig(plant=plant, admittance=table1_admittance(), force_source="observer",
+                         robot=robot),
         observer_model=observer_model,
     )
     bumps, rotation_start, duration = scripted_pushes(time_scale)
@@ -57,8 +63,8 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
             state["rot"] = True
 
     logs = run_protocol(sim, duration, lambda t: human_wrench(bumps, t), "estimation", on_tick)
-    summary = {"experiment": "estimation", "seed": seed, "time_scale": time_scale, "axes": {},
-               "observer": observer_record(sim)}
+    summary = {"experiment": "estimation", **arm_summary(robot, "estimation"), "seed": seed,
+               "time_scale": time_scale, "axes": {}, "observer": observer_record(sim)}
     for name, k in AXES.items():
         summary["axes"][name] = {
             "vs_truth": error_stats(logs["f_est"][:, k], logs["f_true"][:, k]),

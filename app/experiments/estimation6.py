@@ -24,8 +24,10 @@ from app.choices import OBSERVER_RECIPES
 from app.observer_model import load_observer_model
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
+from controller.robot import DEFAULT_ROBOT
 
-from .common import error_stats, run_protocol, savefig, write_outputs
+from .arm import arm_summary
+from .common import error_stats, plant_parameters, run_protocol, savefig, write_outputs
 
 log = logging.getLogger(__name__)
 
@@ -78,27 +80,31 @@ class Multisine:
         return self.scale * fade * np.sin(2 * np.pi * self.freq * t + self.phase).sum(axis=1)
 
 
-def _observer_model(params, recipe: str, shipped_seed: int, identify_s: float):
-    """The observer model of this robot: the shipped one, or identified now."""
+def _observer_model(params, recipe: str, shipped_seed: int, identify_s: float,
+                    robot: str = DEFAULT_ROBOT, identified: dict | None = None):
+    """The observer model of this robot of arm ``robot``: the shipped one, or
+    identified now (once per robot: ``identified`` keeps each model-error
+    seed's document for the other recipe)."""
     if params.model_error.seed == shipped_seed:
-        return load_observer_model(recipe=recipe)
+        return load_observer_model(recipe=recipe, robot=robot)
     from app.identification import run_identification
+    from app.observer_model import observer_model_from_document
 
-    result = run_identification(identify_s, seed=0, plant_parameters=params)
-    if recipe == "nominal_inertia":
-        from controller.model import nominal_arm_model
-        from controller.observer import JointFriction
-
-        return nominal_arm_model(), JointFriction.from_dict(
-            result.document["friction_nominal_inertia"])
-    return result.arm, result.friction
+    identified = {} if identified is None else identified
+    key = int(params.model_error.seed)
+    if key not in identified:
+        identified[key] = run_identification(identify_s, seed=0, plant_parameters=params,
+                                             robot=robot).document
+    return observer_model_from_document(identified[key], recipe, robot=robot)
 
 
-def run_case(params, recipe: str, observer_model, seed: int, duration: float) -> dict:
-    """One closed-loop run; the logs."""
+def run_case(params, recipe: str, observer_model, seed: int, duration: float,
+             robot: str = DEFAULT_ROBOT) -> dict:
+    """One closed-loop run on arm ``robot``; the logs."""
     sim = Simulation(
         SimulationConfig(plant=params, admittance=interaction_admittance(),
-                         force_source="observer", scenario="trajectory", observer_recipe=recipe),
+                         force_source="observer", scenario="trajectory", observer_recipe=recipe,
+                         robot=robot),
         observer_model=observer_model,
     )
     wrench = Multisine.random(seed, duration)
@@ -111,26 +117,31 @@ def axis_stats(logs: dict) -> dict:
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
-        model_error_seeds=MODEL_ERROR_SEEDS, identify_s: float = 60.0) -> dict:
-    """All recipes x robots; writes ``summary.json``, the seed-0 log and a figure.
+        model_error_seeds=MODEL_ERROR_SEEDS, identify_s: float = 60.0,
+        robot: str = DEFAULT_ROBOT) -> dict:
+    """All recipes x robots of arm ``robot``; writes ``summary.json``, the
+    seed-0 log and a figure.
 
     ``observer_model`` is ignored (each recipe and robot loads or identifies
-    its own); ``time_scale`` scales the duration.
+    its own: the arm's shipped model for its default model-error seed, an
+    identification of ``identify_s`` [s] for each other seed); ``time_scale``
+    scales the duration.
     """
-    from app.plant import load_default_plant_parameters
-
-    base = load_default_plant_parameters().with_seed(seed)
+    base = plant_parameters(seed, robot=robot)
     duration = DURATION_S * time_scale
-    summary = {"experiment": "estimation6", "seed": seed, "time_scale": time_scale,
+    summary = {"experiment": "estimation6", **arm_summary(robot, "estimation6"), "seed": seed,
+               "time_scale": time_scale, "model_error_seeds": [int(s) for s in model_error_seeds],
+               "identify_s_other_seeds": identify_s,
                "duration_s": duration, "peaks": dict(zip(AXES, PEAKS)), "band_hz": BAND_HZ,
                "ideal_sensors": base.simulation.ideal_sensors, "recipes": {}}
-    shown = None
+    shown, identified = None, {}
     for recipe in OBSERVER_RECIPES:
         per_seed = {}
         for me_seed in model_error_seeds:
             params = base.replace(model_error=base.model_error.replace(seed=int(me_seed)))
-            model = _observer_model(params, recipe, base.model_error.seed, identify_s)
-            logs = run_case(params, recipe, model, seed, duration)
+            model = _observer_model(params, recipe, base.model_error.seed, identify_s, robot,
+                                    identified)
+            logs = run_case(params, recipe, model, seed, duration, robot)
             per_seed[str(me_seed)] = axis_stats(logs)
             saturated = np.abs(logs["tau_motor"]) >= 0.999 * params.joints.torque_limit
             per_seed[str(me_seed)]["saturated_tick_fraction"] = float(saturated.any(axis=1).mean())

@@ -94,6 +94,18 @@ ADMITTANCE_SETS = {
     )
 }
 
+#: Sets run only when named (``--sets``): a set that suits another arm than the
+#: Gen3 (``assets/presets.json``; the arm's description lists the preset).
+MORE_SETS = {
+    s.name: s for s in (
+        AdmittanceSet("section53_lb01", "section 5.3 at Lambda_b = 0.1 s: half its M_d, the FR3's "
+                      "preset", (100.0, 100.0, 20.0), (1000.0, 1000.0, 200.0),
+                      (15000.0, 15000.0, 1200.0), (15.0, 15.0, 3.0)),
+    )
+}
+#: Every set ``run`` knows by name.
+KNOWN_SETS = {**ADMITTANCE_SETS, **MORE_SETS}
+
 
 def axis_lines() -> list[np.ndarray]:
     """The harmonic numbers of x, y and z (interleaved, k mod 3)."""
@@ -130,7 +142,7 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
 
     from .common import plant_parameters, run_protocol
 
-    adm_set = ADMITTANCE_SETS[set_name]
+    adm_set = KNOWN_SETS[set_name]
     plant = plant_parameters(seed, robot=robot)
     scale = HELD_SCALE if condition == HELD else 1.0
     # Held, the admittance is far outside the measured envelope on purpose.
@@ -285,8 +297,8 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     The ``held`` condition runs only with the ``HELD_SOURCES``; ``rendering``
     is ``app.rendering``'s (``"paper"`` or ``"compensated"``), ``controller``
     the law (``app.controllers``), ``robot`` the arm (``app.experiments.arm``:
-    another than the Gen3 runs its nominal observer model and no envelope
-    check; the summary says so).
+    each runs the observer model identified on it; another than the Gen3 has
+    no envelope check; the summary says so).
 
     Each run's log goes to ``out/runs/<set>_<condition>_<source>.npz``
     (generated data, not in git).
@@ -299,7 +311,7 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
             periods) instead of simulating them again.
     """
     sets = list(ADMITTANCE_SETS) if sets is None else list(sets)
-    _check("admittance set", sets, list(ADMITTANCE_SETS))
+    _check("admittance set", sets, list(KNOWN_SETS))
     _check("condition", conditions, CONDITIONS + (HELD,))
     from app.rendering import rendering as check_rendering
 
@@ -324,7 +336,7 @@ def refused_jobs(jobs, rendering: str):
     r = named_rendering(rendering)
     keep, refused = [], {}
     for s, c, src in jobs:
-        reason = r.refusal(ADMITTANCE_SETS[s].admittance(), src)
+        reason = r.refusal(KNOWN_SETS[s].admittance(), src)
         if reason is None:
             keep.append((s, c, src))
         else:
@@ -358,7 +370,7 @@ def summarise_logs(out: str, robot: str | None = None) -> dict:
                                f"robots: "
                                f"{sorted(meta)}, {sorted(renderings)}")
     (seed, periods), = meta
-    order = {j: i for i, j in enumerate(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES))}
+    order = {j: i for i, j in enumerate(_jobs(KNOWN_SETS, CONDITIONS + (HELD,), FORCE_SOURCES))}
     ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
     name, controller, logged_robot = renderings.pop()
     if robot is not None and robot != logged_robot:
@@ -393,19 +405,19 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
     sets = list(dict.fromkeys(s for s, _, _ in jobs))
     summary = {"experiment": "frf", **arm_summary(robot, "frf"), "rendering": rendering, "controller": controller, "seed": seed, "periods": periods, "period_s": PERIOD,
                "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
-               "sets": {s: {"note": ADMITTANCE_SETS[s].note,
-                            "force_rms": list(ADMITTANCE_SETS[s].force_rms),
-                            "preload_in_contact": preload(ADMITTANCE_SETS[s])} for s in sets},
+               "sets": {s: {"note": KNOWN_SETS[s].note,
+                            "force_rms": list(KNOWN_SETS[s].force_rms),
+                            "preload_in_contact": preload(KNOWN_SETS[s])} for s in sets},
                "runs": {}, "refused": dict(refused or {})}
     for (s, c, src), logs in zip(jobs, results):
         summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(
-            logs, ADMITTANCE_SETS[s], dt, c, src, virtual_lead(rendering, src))
+            logs, KNOWN_SETS[s], dt, c, src, virtual_lead(rendering, src))
     write_summary(out, summary)
     for s, conditions in summary["runs"].items():
         for c, runs in conditions.items():
             if c == HELD:
                 continue
-            savefig(plot_bode(ADMITTANCE_SETS[s], c, runs), out, f"frf_{s}_{c}.png")
+            savefig(plot_bode(KNOWN_SETS[s], c, runs), out, f"frf_{s}_{c}.png")
     return summary
 
 
@@ -489,7 +501,10 @@ def _start_ray(ray, workers: int, attempts: int = 3) -> bool:
     """A local Ray with ``workers`` CPUs; False if its raylet keeps timing out (a loaded machine)."""
     for _ in range(attempts):
         try:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+            # address="local": a cluster of its own, never another process's
+            # (Ray otherwise joins the one /tmp/ray/ray_current_cluster names).
+            ray.init(address="local", num_cpus=workers, include_dashboard=False,
+                     log_to_driver=False,
                      logging_level=logging.WARNING, configure_logging=False)
             return True
         except Exception as exc:  # Ray raises a bare Exception when its raylet starts too slowly

@@ -6,6 +6,7 @@ import json
 import os
 
 from controller.errors import InvalidParameter
+from controller.robot import DEFAULT_ROBOT, load_robot
 
 from .common import json_default
 from .report_sections import frf_lines, long_contact_lines, table3_spread_lines
@@ -19,15 +20,34 @@ def _f(x, digits=2) -> str:
     return "n/a" if x is None else f"{x:.{digits}f}"
 
 
+def summaries_robot(summaries: dict, source: str = "the summaries") -> str:
+    """The one arm ``summaries`` were measured on (a summary without a
+    ``robot`` entry is the Gen3's); ``InvalidParameter`` if they mix arms."""
+    robots = {s.get("robot", DEFAULT_ROBOT) for s in summaries.values() if isinstance(s, dict)}
+    if len(robots) > 1:
+        raise InvalidParameter(f"{source} mix arms ({', '.join(sorted(robots))}): one report "
+                               "is of one arm")
+    return robots.pop() if robots else DEFAULT_ROBOT
+
+
 def write_report(out: str, summaries: dict) -> str:
     lines = ["# vdc-lab: our simulation beside the paper", ""]
     from app.plant import load_default_plant_parameters
 
+    robot = summaries_robot(summaries)
     sensing = ("ideal sensors" if load_default_plant_parameters().simulation.ideal_sensors
                else "realistic sensing")
-    lines.append("Produced by `uv run vdc-lab experiment all --out " + out + "` on this code, "
-                 f"on the default plant (`assets/plant.json`: {sensing}). "
-                 "Plant model error and sensor noise on.")
+    if robot == DEFAULT_ROBOT:
+        lines.append("Produced by `uv run vdc-lab experiment all --out " + out + "` on this code, "
+                     f"on the default plant (`assets/plant.json`: {sensing}). "
+                     "Plant model error and sensor noise on.")
+    else:
+        title = load_robot(robot).title
+        lines.append(f"Produced by `uv run vdc-lab experiment all --robot {robot} --out {out}` "
+                     f"on this code, on the {title} (`PlantParameters.for_robot({robot!r})`: "
+                     f"{sensing}), with the observer model identified on it (`vdc-lab identify "
+                     f"--robot {robot}`). Plant model error and sensor noise on. The paper's "
+                     "figures are of the Gen3, set beside for scale only.")
     est = summaries.get("estimation")
     if est:
         lines += ["", "## Table 2: wrench estimation errors (observer vs ground truth)", ""]
@@ -158,8 +178,9 @@ def _estimation6_lines(est6: dict) -> list[str]:
     return lines
 
 
-def rebuild_report(out: str) -> str:
-    """``report.md`` again from the ``summary.json`` files already in ``out``'s sub-folders."""
+def rebuild_report(out: str, robot: str | None = None) -> str:
+    """``report.md`` again from the ``summary.json`` files already in ``out``'s
+    sub-folders; ``robot`` given: they must be of that arm (``InvalidParameter``)."""
     summaries = {}
     for part in PARTS:
         path = os.path.join(out, part, "summary.json")
@@ -169,4 +190,8 @@ def rebuild_report(out: str) -> str:
     if not summaries:
         raise InvalidParameter(f"no experiment summaries under {out!r}: expected "
                                f"{', '.join(p + '/summary.json' for p in PARTS)}")
+    found = summaries_robot(summaries, f"the summaries under {out!r}")
+    if robot is not None and found != robot:
+        raise InvalidParameter(f"the summaries under {out!r} are of the {found}, not the {robot} "
+                               f"(pass --robot {found})")
     return write_report(out, summaries)

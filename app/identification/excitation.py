@@ -4,7 +4,7 @@ Section 5.1 and footnote 2 of the paper: "the parameter identification
 experiment is performed by controlling the manipulator to track predefined
 trajectories via PID controller with joint position, velocity, and torque
 recorded". ``ExcitationTrajectory`` is a seeded sum of sines per joint
-around ``GEN3_HOME`` (both velocity signs, inside the joint ranges, smooth
+around the arm's home pose (both velocity signs, inside the joint ranges, smooth
 start and stop at rest); ``JointTracker`` is a motor-side PD with a
 feedforward through the springs; ``record_excitation`` runs one on a plant.
 """
@@ -19,17 +19,10 @@ import pinocchio as pin
 from controller.model import ArmModel, nominal_arm_model
 from controller.robot import load_robot
 
-#: The identification runs on the Gen3 (``vdc-lab identify``).
-_GEN3 = load_robot("gen3")
-N_JOINTS = _GEN3.n_joints
-
-#: Motor-side PD gains [N m/rad], [N m s/rad]: about 15-25 rad/s on the
-#: links, well damped on the rotors (I_m ~ 0.2-0.3 kg m^2).
-PD_STIFFNESS = np.array([600.0, 600.0, 400.0, 400.0, 150.0, 150.0, 100.0])
-PD_DAMPING = np.array([60.0, 60.0, 40.0, 40.0, 15.0, 15.0, 10.0])
-#: Excitation: per joint, three sines of these total amplitudes [rad] (the
-#: speed stays below ~0.6 rad/s, the joint limits 2/4/6 far away).
-EXCITATION_AMPLITUDE = np.array([0.6, 0.5, 0.6, 0.5, 0.7, 0.6, 0.8])
+#: Per arm, the tracker's motor-side PD gains and the excitation's total
+#: amplitude per joint are the description's ``identification`` entries
+#: (``assets/robots/<name>.json``; on the Gen3 about 15-25 rad/s on the links,
+#: well damped on the rotors, speeds below ~0.6 rad/s).
 EXCITATION_OMEGA_RANGE = (0.3, 1.1)  # [rad/s]
 RAMP_S = 2.0  # smooth start and end [s]
 
@@ -42,10 +35,10 @@ class ExcitationTrajectory:
     and back at the end, so the arm starts and stops at rest at ``q_c``.
 
     Attributes:
-        center: q_c [rad] (7,).
-        amplitude: a_ij [rad] (3, 7).
-        omega: omega_ij [rad/s] (3, 7).
-        phase: [rad] (3, 7).
+        center: q_c [rad] (n,).
+        amplitude: a_ij [rad] (3, n).
+        omega: omega_ij [rad/s] (3, n).
+        phase: [rad] (3, n).
         duration: [s].
         ramp: [s].
     """
@@ -58,12 +51,14 @@ class ExcitationTrajectory:
     ramp: float = RAMP_S
 
     @classmethod
-    def random(cls, duration: float, seed: int, center=_GEN3.home) -> "ExcitationTrajectory":
+    def random(cls, duration: float, seed: int, robot="gen3") -> "ExcitationTrajectory":
+        """Seeded sines around ``robot``'s home, of its ``identification.excitation_amplitude``."""
+        r = load_robot(robot)
         rng = np.random.default_rng(seed)
-        omega = rng.uniform(*EXCITATION_OMEGA_RANGE, (3, 7))
-        phase = rng.uniform(0.0, 2.0 * np.pi, (3, 7))
-        amplitude = np.tile(EXCITATION_AMPLITUDE / 3.0, (3, 1))
-        return cls(np.array(center, dtype=float), amplitude, omega, phase, float(duration))
+        omega = rng.uniform(*EXCITATION_OMEGA_RANGE, (3, r.n_joints))
+        phase = rng.uniform(0.0, 2.0 * np.pi, (3, r.n_joints))
+        amplitude = np.tile(r.identification["excitation_amplitude"] / 3.0, (3, 1))
+        return cls(np.array(r.home, dtype=float), amplitude, omega, phase, float(duration))
 
     def _window(self, t: float) -> tuple[float, float, float]:
         """w, dw/dt, d2w/dt2 of the smooth (cosine) ramp."""
@@ -109,18 +104,15 @@ class JointTracker:
     torque).  Also used to *hold* the arm at a pose (``q_d`` constant).
     """
 
-    def __init__(
-        self,
-        arm: ArmModel | None = None,
-        stiffness: np.ndarray = PD_STIFFNESS,
-        damping: np.ndarray = PD_DAMPING,
-        joint_stiffness: np.ndarray = _GEN3.joint_stiffness,
-    ) -> None:
-        self.arm = arm or nominal_arm_model()
+    def __init__(self, robot="gen3", arm: ArmModel | None = None) -> None:
+        """The tracker of ``robot``: its nominal model, its description's
+        ``identification.pd_stiffness`` / ``pd_damping`` and joint stiffness."""
+        r = load_robot(robot)
+        self.arm = arm or nominal_arm_model(r)
         self._data = self.arm.model.createData()
-        self.kp = np.asarray(stiffness, dtype=float)
-        self.kd = np.asarray(damping, dtype=float)
-        self.k_f = np.asarray(joint_stiffness, dtype=float)
+        self.kp = np.array(r.identification["pd_stiffness"])
+        self.kd = np.array(r.identification["pd_damping"])
+        self.k_f = np.array(r.joint_stiffness)
 
     def torque(self, q_d, dq_d, ddq_d, phi, dphi) -> np.ndarray:
         """Motor torque [N m] for the desired link state and the motor encoders."""
@@ -140,7 +132,7 @@ def record_excitation(
     progress: bool = False,
     zeroing_s: float = ZEROING_S,
 ):
-    """Track ``trajectory`` on ``plant`` from rest; returns arrays (N, 7) q, dq, tau_t.
+    """Track ``trajectory`` on ``plant`` from rest; returns arrays (N, n) q, dq, tau_t.
 
     The torque sensors are zeroed first, as on a real arm: held still at the
     centre ``q_c`` for ``zeroing_s`` [s], the mean of ``tau_t - G_nominal(q_c)``
@@ -148,14 +140,15 @@ def record_excitation(
     model's gravity error at ``q_c``; ``Simulation`` zeroes the same way at
     the same pose). ``zeroing_s=0``: raw readings.
     """
-    tracker = tracker or JointTracker()
+    tracker = tracker or JointTracker(plant.robot)
     meas = plant.reset(trajectory.sample(0.0)[0])
     q_c = trajectory.sample(0.0)[0]
-    offset = np.zeros(N_JOINTS)
+    n_joints = q_c.size
+    offset = np.zeros(n_joints)
     hold = int(round(zeroing_s / plant.dt))
     if hold:
-        readings = np.empty((hold, N_JOINTS))
-        zero = np.zeros(N_JOINTS)
+        readings = np.empty((hold, n_joints))
+        zero = np.zeros(n_joints)
         for k in range(hold):
             meas = plant.step(tracker.torque(q_c, zero, zero, meas.phi, meas.dphi))
             readings[k] = meas.tau_t
@@ -165,7 +158,7 @@ def record_excitation(
         offset = readings[hold // 2:].mean(axis=0) - gravity
     t0 = meas.t
     n = int(round(trajectory.duration / plant.dt))
-    q, dq, tau = (np.empty((n, N_JOINTS)) for _ in range(3))
+    q, dq, tau = (np.empty((n, n_joints)) for _ in range(3))
     ticks = range(n)
     if progress:
         from tqdm import tqdm

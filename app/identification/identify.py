@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from app.observer_model import FORMAT, PARAMETER_ORDER, save_observer_model
+from app.observer_model import FORMAT, PARAMETER_ORDER, observer_model_path, save_observer_model
 from controller.identification import (
     DynamicsFit,
     model_with_parameters,
@@ -31,12 +31,12 @@ from controller.identification import (
     physically_consistent,
 )
 from controller.model import ArmModel, nominal_arm_model
-from controller.robot import load_robot
+from controller.errors import InvalidParameter
+from controller.robot import DEFAULT_ROBOT, ROBOTS, load_robot
 from controller.observer import FRICTION_MODELS, JointFriction
 from controller.validation import finite_number
 
-from .excitation import (PD_DAMPING, PD_STIFFNESS, RAMP_S, ZEROING_S, ExcitationTrajectory,
-                         record_excitation)
+from .excitation import RAMP_S, ZEROING_S, ExcitationTrajectory, record_excitation
 from .fit import (DECIMATE, PROCESS_CUTOFF_HZ, SAVGOL_WINDOW_S, SMOOTHING_CANDIDATES,
                   fit_friction_on_nominal, fit_observer_model, held_out_residual, load_joints,
                   process, velocity_quantum)
@@ -68,9 +68,9 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
                         zeroed: bool = False) -> dict:
     """RMS gravity-torque error [N m] vs the plant's truth at random poses.
 
-    ``zeroed``: the torque sensors were zeroed at ``GEN3_HOME``
+    ``zeroed``: the torque sensors were zeroed at the arm's home pose
     (``record_excitation``), so a model's gravity is only defined up to its
-    value there, and what is graded is the change ``G(q) - G(GEN3_HOME)``
+    value there, and what is graded is the change ``G(q) - G(home)``
     against the truth's.
     """
     rng = np.random.default_rng(seed + 1)
@@ -82,7 +82,7 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
                 pin.computeGeneralizedGravity(nominal.model, d_nom, q).copy(),
                 plant.gravity_torque())
 
-    home = load_robot("gen3").home  # the identification runs on the Gen3
+    home = plant.robot.home
     g_id0, g_nom0, truth0 = gravities(home) if zeroed else (0.0, 0.0, 0.0)
     err_id, err_nom = [], []
     for _ in range(n):
@@ -92,7 +92,7 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
     rms = lambda e: np.sqrt(np.mean(np.square(e), axis=0)).tolist()  # noqa: E731
     return {
         "poses": n,
-        "relative_to": "GEN3_HOME (the torque-sensor zeroing pose)" if zeroed else "absolute",
+        "relative_to": "home (the torque-sensor zeroing pose)" if zeroed else "absolute",
         "gravity_error_rms_identified_Nm": rms(err_id),
         "gravity_error_rms_nominal_Nm": rms(err_nom),
     }
@@ -118,6 +118,7 @@ def run_identification(
     plant_parameters=None,
     command: str | None = None,
     progress: bool = False,
+    robot: str = DEFAULT_ROBOT,
 ) -> IdentificationResult:
     """Run the excitation on the plant and fit the observer's model.
 
@@ -131,22 +132,37 @@ def run_identification(
         duration_s: excitation length [s] (>= 10).
         seed: seed of the excitation trajectory and of the sensor noise
             (``simulation.noise_seed``); the plant's model error keeps its own seed.
-        plant_parameters: ``PlantParameters``; the defaults (model error and
-            noise on) if None.
+        plant_parameters: ``PlantParameters`` of ``robot``; its defaults (model
+            error and noise on; ``PlantParameters.for_robot`` on another arm
+            than the Gen3) if None.
         command: the command line to record as provenance.
         progress: show a progress bar (tqdm).
+        robot: the arm (``controller.robot.ROBOTS``): its plant, nominal
+            model, excitation and tracker gains (its description's
+            ``identification`` entries). The fit never reads the plant's
+            friction or inertia.
     """
-    from app.plant import Gen3Plant, load_default_plant_parameters
+    from app.plant import Gen3Plant, PlantParameters, load_default_plant_parameters
 
     duration_s = finite_number(duration_s, "duration_s [s]", 10.0)
-    params = plant_parameters if plant_parameters is not None else load_default_plant_parameters()
+    description = load_robot(robot)
+    if plant_parameters is not None:
+        params = plant_parameters
+    elif description.name == DEFAULT_ROBOT:
+        params = load_default_plant_parameters()
+    else:
+        params = PlantParameters.for_robot(description)
+    if params.n_joints != description.n_joints:
+        raise InvalidParameter(f"plant_parameters are of a {params.n_joints}-joint arm, not the "
+                               f"{description.n_joints}-joint {description.name}: use "
+                               f"PlantParameters.for_robot({description.name!r})")
     params = params.replace(simulation=params.simulation.replace(noise_seed=int(seed)),
                             obstacle=params.obstacle.replace(enabled=False))
-    trajectory = ExcitationTrajectory.random(duration_s, seed)
-    plant = Gen3Plant(params, q0=trajectory.sample(0.0)[0])
-    nominal = nominal_arm_model()
-    log.info("excitation: %.0f s on the plant (model_error=%s, torque noise %.3g N m)",
-             duration_s, params.model_error.enabled, params.torque_sensors.noise)
+    trajectory = ExcitationTrajectory.random(duration_s, seed, description)
+    plant = Gen3Plant(params, q0=trajectory.sample(0.0)[0], robot=description)
+    nominal = nominal_arm_model(description)
+    log.info("excitation on the %s: %.0f s on the plant (model_error=%s, torque noise %.3g N m)",
+             description.name, duration_s, params.model_error.enabled, params.torque_sensors.noise)
     # Ideal sensors have no bias to zero (and the zeroing would only move the
     # nominal model's gravity error at q_c into the data).
     zeroing_s = 0.0 if params.simulation.ideal_sensors else ZEROING_S
@@ -154,7 +170,7 @@ def run_identification(
     quantum = velocity_quantum(q, plant.dt)
     log.info("encoder velocity quantum %.3g rad/s (smallest v_s tried)", quantum)
     held_out = ExcitationTrajectory.random(max(VALIDATION_MIN_S, VALIDATION_SHARE * duration_s),
-                                           seed + VALIDATION_SEED_OFFSET)
+                                           seed + VALIDATION_SEED_OFFSET, description)
     _, validation_data = _record(plant, held_out, zeroing_s)
     fits, paper, validation = {}, {}, {}
     for model in FRICTION_MODELS:  # eq. 8 first: its structure seeds the selection
@@ -173,7 +189,8 @@ def run_identification(
         }
     best, selection = fits["load"]
     arm = model_with_parameters(nominal, best.inertial)
-    document = _document(best, nominal, params, trajectory, duration_s, seed, command)
+    document = _document(best, nominal, params, trajectory, duration_s, seed, command,
+                         description)
     document["friction_eq8"] = fits["eq8"][0].friction.to_dict()
     document["friction_nominal_inertia"] = paper["load"][0].to_dict()
     document["friction_nominal_inertia_eq8"] = paper["eq8"][0].to_dict()
@@ -192,7 +209,8 @@ def run_identification(
     return IdentificationResult(fit=best, arm=arm, document=document)
 
 
-def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_s, seed, command):
+def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_s, seed, command,
+              robot):
     plant_settings = params.to_dict()
     # The observer must not know the plant's friction or inertia: record only
     # the settings that define the experiment, not the true values.
@@ -201,8 +219,10 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
         "simulation": plant_settings["simulation"],
         "torque_sensors": {"noise": plant_settings["torque_sensors"]["noise"]},
     }
+    gen3 = robot.name == DEFAULT_ROBOT
     return {
         "format": FORMAT,
+        "robot": robot.name,
         "about": (
             "Fixed model of the generalized-momentum observer (eqs. 8, 14-17): link-side "
             "friction (load-dependent Coulomb level; *_eq8: eq. 8) and inertial parameters "
@@ -230,15 +250,17 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
             "physically_consistent": physically_consistent(fit.inertial).tolist(),
         },
         "provenance": {
-            "command": command or f"vdc-lab identify --seed {seed}",
+            "command": command or (f"vdc-lab identify --seed {seed}"
+                                   + ("" if gen3 else f" --robot {robot.name}")),
             "function": ("app.identification.run_identification("
-                         f"duration_s={duration_s}, seed={seed})"),
+                         f"duration_s={duration_s}, seed={seed}"
+                         + (")" if gen3 else f", robot={robot.name!r})")),
             "seed": seed,
             "duration_s": duration_s,
             "plant": provenance_plant,
             "controller": {
-                "pd_stiffness_Nm_rad": PD_STIFFNESS.tolist(),
-                "pd_damping_Nms_rad": PD_DAMPING.tolist(),
+                "pd_stiffness_Nm_rad": robot.identification["pd_stiffness"].tolist(),
+                "pd_damping_Nms_rad": robot.identification["pd_damping"].tolist(),
             },
             "processing": {
                 "lowpass_hz": PROCESS_CUTOFF_HZ,
@@ -254,21 +276,28 @@ def _document(fit: DynamicsFit, nominal: ArmModel, params, trajectory, duration_
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``vdc-lab identify [--out FILE] [--seed N] [--duration S]``."""
+    """``vdc-lab identify [--out FILE] [--seed N] [--duration S] [--robot NAME]``."""
     parser = argparse.ArgumentParser(prog="vdc-lab identify", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=None,
                         help="JSON file (default assets/observer_model.json)")
     parser.add_argument("--seed", type=int, default=0, help="excitation and noise seed (default 0)")
     parser.add_argument("--duration", type=float, default=60.0,
                         help="excitation length [s] (default 60)")
+    parser.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
+                        help=f"the arm (default {DEFAULT_ROBOT}; the file: "
+                        "app.observer_model.observer_model_path)")
     args = parser.parse_args(argv)
     parts = ["vdc-lab identify", f"--seed {args.seed}"]
+    if args.robot != DEFAULT_ROBOT:
+        parts.append(f"--robot {args.robot}")
     if args.duration != 60.0:
         parts.append(f"--duration {args.duration:g}")
     if args.out is not None:
         parts.append(f"--out {args.out}")
-    result = run_identification(args.duration, args.seed, command=" ".join(parts), progress=True)
-    path = save_observer_model(result, args.out)
+    result = run_identification(args.duration, args.seed, command=" ".join(parts), progress=True,
+                                robot=args.robot)
+    path = save_observer_model(result, args.out if args.out is not None
+                               else observer_model_path(args.robot))
     fr = result.friction
     print(f"wrote {path}")
     print("viscous [N m s/rad]:", np.round(fr.viscous, 3).tolist())

@@ -136,7 +136,9 @@ class PlantParameters:
                 motor_viscous=r.motor_viscous, motor_coulomb=r.motor_coulomb,
                 link_stribeck=r.link_stribeck, motor_stribeck=r.motor_stribeck,
                 stribeck_velocity=f.stribeck_velocity, link_load_friction=f.link_load_friction,
-                motor_load_friction=f.motor_load_friction),
+                motor_load_friction=f.motor_load_friction, link_ripple=f.link_ripple,
+                motor_ripple=f.motor_ripple, link_ripple_cycles=f.link_ripple_cycles,
+                motor_ripple_cycles=f.motor_ripple_cycles),
             torque_sensors=base.torque_sensors.replace(resolution=r.torque_sensor_resolution),
         )
 
