@@ -82,3 +82,16 @@ def test_the_estimation_protocol_runs_on_the_ur5_with_its_identified_model_and_n
         assert stats["rms_error_pct"] < 12.0
     with np.load(tmp_path / "log.npz") as log:
         assert log["q"].shape[1] == 6
+
+
+def test_the_contact_runs_each_arms_contact_preset_and_the_paper_set_where_none_is_named():
+    from app.experiments.contact import contact_admittance
+    from app.simulation import section53_admittance
+
+    gen3, name = contact_admittance("gen3")
+    assert name is None
+    np.testing.assert_allclose(gen3.M_d, section53_admittance().M_d)
+    fr3, name = contact_admittance("fr3")
+    assert name == "FR3: section 5.3 at Lambda_b = 0.1 s"
+    np.testing.assert_allclose(fr3.M_d, section53_admittance().M_d / 2)
+    np.testing.assert_allclose(fr3.K_d, section53_admittance().K_d)

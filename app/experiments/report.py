@@ -44,6 +44,8 @@ def write_report(out: str, summaries: dict) -> str:
     else:
         title = load_robot(robot).title
         lines.append(f"Produced by `uv run vdc-lab experiment all --robot {robot} --out {out}` "
+                     f"(or from the parts there by `uv run vdc-lab experiment report --robot "
+                     f"{robot} --out {out}`, each part's command on docs/robots/{robot}.md) "
                      f"on this code, on the {title} (`PlantParameters.for_robot({robot!r})`: "
                      f"{sensing}), with the observer model identified on it (`vdc-lab identify "
                      f"--robot {robot}`). Plant model error and sensor noise on. The paper's "
