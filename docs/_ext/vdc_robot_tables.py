@@ -6,7 +6,13 @@ from __future__ import annotations
 
 from itertools import groupby
 
+from app.experiments import report, report_sections
 from app.experiments.report_sections import frf_band_table
+
+#: The arms with a page of their own measurements (docs/robots/NAME.md).
+ARMS = ("fr3", "ur5")
+#: FRF sets and runs measured on each arm (docs/robots/NAME.md).
+ARM_FRF = "--sets table1,section53,stiff,light --conditions free --sources truth"
 
 
 def _joints(values, fmt="{:g}") -> str:
@@ -64,11 +70,14 @@ def sources(doc: dict) -> list[str]:
     return lines
 
 
-def push(study: dict) -> list[str]:
-    """The constant push per arm and robot seed: drift at rest, error per axis with its window range."""
+def push(study: dict, only: str | None = None) -> list[str]:
+    """The constant push per arm (``only``: that arm) and robot seed: drift at
+    rest, error per axis with its window range."""
     lines = ["| arm | robot seed | joints | drift at rest, 5 s [mm] | K_d x / f - 1: x | y | z |",
              "|---|---|---|---|---|---|---|"]
     for robot, seeds in study["push"].items():
+        if only is not None and robot != only:
+            continue
         for seed, r in seeds.items():
             cells = [f"{100 * e:+.2f} % ({100 * lo:+.2f} .. {100 * hi:+.2f})"
                      for e, lo, hi in zip(r["error"], r["window_min"], r["window_max"])]
@@ -88,4 +97,54 @@ def frf(*summaries: dict) -> list[str]:
         lines.append(f"* {summary['robot']}: seed {summary['seed']}, {summary['periods']} periods, "
                      f"{summary['controller']} law, {summary['rendering']} rendering; observer "
                      f"model {summary['observer_model']}; envelope check {summary['envelope']}.")
+    return lines
+
+
+def long_contact(summary: dict) -> list[str]:
+    """The 60 s contact run's table and notes (``report_sections``)."""
+    return (report_sections.long_contact_table(summary) + [""]
+            + report_sections.long_contact_notes(summary))
+
+
+def arm_frf(summary: dict) -> list[str]:
+    """One arm's FRF band table, the saturation of each run beside it, and what it ran with."""
+    lines = frf(summary)
+    lines.append("")
+    lines.append("| set | condition | source | ticks with a motor at its peak torque |")
+    lines.append("|---|---|---|---|")
+    for s, conditions in summary["runs"].items():
+        for c, sources in conditions.items():
+            for src, run in sources.items():
+                lines.append(f"| {s} | {c} | {src} | {100 * run['saturated_tick_fraction']:.1f} % |")
+    return lines
+
+
+#: Per-arm tables: (table suffix, report folder, experiment arguments, formatter).
+PER_ARM_PARTS = (
+    ("table2", "estimation", "estimation", report.table2_lines),
+    ("long-contact", "contact_long", "contact --duration 60", long_contact),
+    ("frf", "frf", f"frf {ARM_FRF}", arm_frf),
+)
+
+
+def identified(doc: dict) -> list[str]:
+    """An arm's identified observer model (``vdc-lab identify --robot NAME``): per joint."""
+    n = len(doc["friction"]["viscous"])
+    fit, held = doc["fit"], doc["held_out_validation"]["residual_rms_Nm"]
+    val = doc["validation"]
+    rows = (("viscous [N m s/rad]", doc["friction"]["viscous"]),
+            ("Coulomb [N m]", doc["friction"]["coulomb"]),
+            ("load term [-]", doc["friction"]["load"]),
+            ("fit residual RMS [N m]", fit["residual_rms_identified"]),
+            ("held-out residual RMS [N m]", held["load"]["identified"]),
+            ("gravity error RMS, identified [N m]", val["gravity_error_rms_identified_Nm"]),
+            ("gravity error RMS, nominal URDF [N m]", val["gravity_error_rms_nominal_Nm"]))
+    lines = ["| joint | " + " | ".join(str(j) for j in range(1, n + 1)) + " |",
+             "|---|" + "---|" * n]
+    for label, values in rows:
+        lines.append(f"| {label} | " + " | ".join(f"{v:.3f}" for v in values) + " |")
+    lines += ["", f"Excitation {doc['provenance']['duration_s']:g} s, seed "
+              f"{doc['provenance']['seed']}; held out: {doc['held_out_validation']['duration_s']:g} s "
+              f"of seed {doc['held_out_validation']['excitation_seed']}; gravity graded at "
+              f"{val['poses']} random poses ({val['relative_to']})."]
     return lines

@@ -35,6 +35,7 @@ import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
 
 ROOT = Path(__file__).resolve().parents[2]
+ROBOTS = ("gen3", "fr3", "ur5")
 REPORT = "static/report"
 ALL = "uv run vdc-lab experiment all --out static/report --seed 0"
 
@@ -219,6 +220,20 @@ TABLES: dict[str, Table] = {
                         "uv run vdc-lab experiment frf --robot NAME --sets section53,light "
                         "--conditions free --sources observer,truth --out "
                         "static/report/arms/frf_NAME (NAME = fr3, ur5)", robots.frf),
+    **{f"robot-{r}-push": Table((f"{REPORT}/arms/arms_study.json",),
+                                "uv run vdc-lab study arms --out static/report/arms",
+                                lambda study, r=r: robots.push(study, r)) for r in ROBOTS},
+    "robot-fr3-frf-preset": Table(
+        (f"{REPORT}/robots/fr3/frf_preset/summary.json",),
+        "uv run vdc-lab experiment frf --sets section53_lb01 --conditions free --sources truth "
+        "--robot fr3 --out static/report/robots/fr3/frf_preset", robots.arm_frf),
+    **{f"robot-{r}-identified": Table((f"assets/observer_models/{r}.json",),
+                                      f"uv run vdc-lab identify --robot {r}", robots.identified)
+       for r in robots.ARMS},
+    **{f"robot-{r}-{part}": Table(
+        (f"{REPORT}/robots/{r}/{folder}/summary.json",),
+        f"uv run vdc-lab experiment {args} --robot {r} --out static/report/robots/{r}/{folder}",
+        render) for r in robots.ARMS for part, folder, args, render in robots.PER_ARM_PARTS},
     **{name: Table(("static/report/compare/comparison.json",),
                    "uv run vdc-lab compare --out static/report/compare --grid quick", render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
