@@ -87,6 +87,7 @@ import numpy as np
 from numba import njit
 
 from .adaptation import ParameterBounds, dead_zone
+from .bound_arrays import ArrayTable, f8_1d, f8_2d
 from .errors import InvalidParameter
 from .state_filter import StateVariableFilter, _f64, state_filter_channel
 from .stiffness_adaptation import N_ROWS as _KF_FILTER_ROWS
@@ -194,6 +195,20 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
                 state[_KF_RATE, i] = (k_new - k) / dt
                 state[_KF, i] = k_new
     return True
+
+
+@njit(cache=True)
+def _joint_tick_bound(t, q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, inv_dt, vs, dt,
+                      q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor,
+                      leak, kf_alpha, kf_velocity_weight) -> bool:
+    """``_joint_tick`` with its own arrays bound in ``t`` (``controller.bound_arrays``;
+    rows: settings, theta_a, theta_b, theta_a_ref, theta_b_ref, state, out,
+    filt_coef, filt_y, filt_dy, kf_filt)."""
+    return _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, f8_2d(t, 0), f8_2d(t, 1),
+                       f8_2d(t, 2), f8_2d(t, 3), f8_2d(t, 4), f8_2d(t, 5), f8_2d(t, 6),
+                       f8_2d(t, 7), f8_1d(t, 8), f8_1d(t, 9), inv_dt, vs, dt, q_r_limit,
+                       kf_weight, flexible, adapt, adapt_friction, measured_regressor, leak,
+                       f8_2d(t, 10), kf_alpha, kf_velocity_weight)
 
 
 def smooth_sign(v: np.ndarray, scale: float) -> np.ndarray:
@@ -348,6 +363,11 @@ class FlexibleJointController:
         self.theta_a_hat = np.clip(self.theta_a0, theta_a_bounds.lower, theta_a_bounds.upper)
         self.theta_b_hat = np.clip(self.theta_b0, theta_b_bounds.lower, theta_b_bounds.upper)
         self.kf_hat[:] = np.clip(self.kf0, kf_bounds.lower, kf_bounds.upper)
+        coef, _, filt_y, filt_dy = self._filter_state
+        # Bound once for the tick's kernel (these arrays are only written in place).
+        self._arrays = ArrayTable(self._settings, self.theta_a_hat, self.theta_b_hat,
+                                  self.theta_a_ref, self.theta_b_ref, self._state, self._out,
+                                  coef, filt_y, filt_dy, self._kf_filter)
 
     def reset(self, q: np.ndarray, tau_tid0: np.ndarray | None = None,
               keep_estimates: bool = False) -> None:
@@ -388,15 +408,14 @@ class FlexibleJointController:
         Returns:
             ``tau`` (n,) [N m] (unsaturated; a view valid until the next call).
         """
-        coef, inv_dt, filt_y, filt_dy = self._filter_state
+        inv_dt = self._filter_state[1]
         inputs = (_f64(q), _f64(dq), _f64(phi), _f64(dphi), _f64(dq_r), _f64(ddq_r),
                   _f64(tau_link_required), None if tau_t is None else _f64(tau_t))
-        if not _joint_tick(
-            *inputs, self._settings, self.theta_a_hat, self.theta_b_hat, self.theta_a_ref,
-            self.theta_b_ref, self._state, self._out, coef, filt_y, filt_dy, inv_dt,
+        if not _joint_tick_bound(
+            self._arrays.table, *inputs, inv_dt,
             self.sign_velocity_scale, self.dt, self.q_r_limit, self.kf_position_weight,
             self.flexible, bool(adapt), bool(adapt_friction), self.measured_regressor,
-            1.0 if leak else 0.0, self._kf_filter, self._kf_alpha, self.kf_velocity_weight,
+            1.0 if leak else 0.0, self._kf_alpha, self.kf_velocity_weight,
         ):
             raise _shape_error("torques(q, dq, phi, dphi, dq_r, ddq_r, tau_link[, tau_t])",
                                [a for a in inputs if a is not None], [(self.n,)] * 8)

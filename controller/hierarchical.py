@@ -71,7 +71,9 @@ from .errors import InvalidParameter, RefusedCommand
 from .filters import ButterworthLowPass, LowPassParameters, sos_step
 from .flexible_joint import FlexibleJointController
 from .gains import THETA_FLOOR, VdcGains  # noqa: F401  (VdcGains is public here too)
-from .hierarchical_kernels import _measured_twist, _required_motion, _saturate, _vectors_ok
+from .bound_arrays import ArrayTable
+from .hierarchical_kernels import (_measured_twist_bound, _required_motion_bound, _saturate,
+                                   _vectors_ok)
 from .joint_limits import JointLimitParameters
 from .posture import PostureGains
 from .model import GRAVITY_UP, ArmModel
@@ -224,6 +226,18 @@ class AdmittanceVdcController:
         self.R_d = np.eye(3)
         self._ticks = 0
         self._reset_done = False
+        # The tick's kernels take these arrays bound once (controller.bound_arrays):
+        # all of them are only ever written in place.
+        ch = self.chain
+        ch.bind_step(self._ddq, self._dq_r, self._ddq_r, self._theta_links, self._theta_obj,
+                     self.K_B, self.K_O, self._EF_r, self._EF, self._EV_r, self._power)
+        self._twist_arrays = ArrayTable(ch.J, ch.tool_rotation, self._twist, self._twist_prev,
+                                        self._acc_raw, *self._acc_sos, self._acc)
+        svf_coef, _, *svf_arrays = self._acc_joint_state
+        self._motion_arrays = ArrayTable(
+            ch.J, ch.tool_rotation, ch.tool_position, self._acc, self._q_ref, self._work,
+            self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
+            self._dq_pair, svf_coef, *svf_arrays, self._lim_stops, self._lim_params)
 
     # ------------------------------------------------------------------ setup
     def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False) -> None:
@@ -334,10 +348,8 @@ class AdmittanceVdcController:
         ch = self.chain
         # Kinematics: {B_i} transforms, tool pose and the Jacobian (3).
         ch.kinematics(q)
-        jac, r = ch.J, ch.tool_rotation
         # Measured tool twist in world axes and its filtered derivative (5.1).
-        _measured_twist(jac, dq, r, self._twist, self._twist_prev, 1.0 / dt, self._acc_raw,
-                        *self._acc_sos, self._acc)
+        _measured_twist_bound(self._twist_arrays.table, dq, 1.0 / dt)
         # Admittance (19), E V_r (26), redundancy (35), wrenches at {E}.
         adm = self.admittance
         if adm.params.form == "virtual_model":
@@ -347,11 +359,10 @@ class AdmittanceVdcController:
         posture = self.posture
         if posture.blending:
             posture.advance()
-        _required_motion(
-            jac, r, ch.tool_position, x_d, self.R_d, xd_dot, xd_ddot, self._acc, f_e, f_d, q,
-            self._q_ref, dq, adm.current, posture.stiffness, posture.damping, self._thr2, self._max_damping2,
-            self._work, self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
-            self._dq_pair, *self._acc_joint_state, self._lim_stops, self._lim_params,
+        _required_motion_bound(
+            self._motion_arrays.table, x_d, self.R_d, xd_dot, xd_ddot, f_e, f_d, q, dq,
+            adm.current, posture.stiffness, posture.damping, self._thr2, self._max_damping2,
+            self._acc_joint_state[1],
         )
         adm.advance()
         if self._wrench_feedforward:
@@ -360,8 +371,7 @@ class AdmittanceVdcController:
         dq_r, ddq_r, ddq = self._dq_r, self._ddq_r, self._ddq
         # Recursions (2), (36), object/link control (29), (34), (37), (5) and
         # the power flows (42), in one compiled call.
-        ch.step(dq, ddq, dq_r, ddq_r, self._theta_links, self._theta_obj, self.K_B, self.K_O,
-                self._EF_r, self._EF, self._EV_r, self._power)
+        ch.step_bound(dq)  # the arrays of step(dq, ddq, dq_r, ddq_r, ...), bound in __init__
         # Joints (38)-(41).
         tau = self.joints.torques(q, dq, phi, dphi, dq_r, ddq_r, ch.tau_required, tau_t=tau_t)
         # Adaptation of links and object (32), (33).

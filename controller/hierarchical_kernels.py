@@ -13,6 +13,7 @@ from .admittance import required_twist
 from .filters import sos_step
 from .joint_limits import clamp_to_limits, limit_barrier
 from .small_linalg import cholesky_factor, cholesky_solve, gram
+from .bound_arrays import f8_1d, f8_2d, f8_3d
 from .state_filter import state_filter_step
 
 
@@ -176,3 +177,27 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
         pair[n + c] = dq[c]
     state_filter_step(pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
                       svf_out_ddy)
+
+
+@njit(cache=True)
+def _measured_twist_bound(t, dq, inv_dt) -> None:
+    """``_measured_twist`` with its arrays but ``dq`` bound in ``t``
+    (``controller.bound_arrays``; rows: jac, rot, twist, twist_prev, acc_raw,
+    sos_b, sos_a, sos_z, acc)."""
+    _measured_twist(f8_2d(t, 0), dq, f8_2d(t, 1), f8_1d(t, 2), f8_1d(t, 3), inv_dt, f8_1d(t, 4),
+                    f8_2d(t, 5), f8_2d(t, 6), f8_3d(t, 7), f8_1d(t, 8))
+
+
+@njit(cache=True)
+def _required_motion_bound(t, x_d, r_desired, xd_dot, xd_ddot, f_e, f_d, q, dq, lam,
+                           posture_gain, posture_damping, thr2, max_damping2, svf_inv_dt) -> None:
+    """``_required_motion`` with the controller's own arrays bound in ``t``
+    (rows: jac, rot, x, acc, q_ref, work, post, twist_r, ev_r, dq_r, ef_r, ef,
+    pair, svf_coef, svf_y, svf_dy, svf_out_y, svf_out_dy, svf_out_ddy,
+    lim_stops, lim_params)."""
+    _required_motion(f8_2d(t, 0), f8_2d(t, 1), f8_1d(t, 2), x_d, r_desired, xd_dot, xd_ddot,
+                     f8_1d(t, 3), f_e, f_d, q, f8_1d(t, 4), dq, lam, posture_gain,
+                     posture_damping, thr2, max_damping2, f8_3d(t, 5), f8_1d(t, 6),
+                     f8_1d(t, 7), f8_1d(t, 8), f8_1d(t, 9), f8_1d(t, 10), f8_1d(t, 11),
+                     f8_1d(t, 12), f8_2d(t, 13), svf_inv_dt, f8_1d(t, 14), f8_1d(t, 15),
+                     f8_1d(t, 16), f8_1d(t, 17), f8_1d(t, 18), f8_2d(t, 19), f8_1d(t, 20))

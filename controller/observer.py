@@ -100,6 +100,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from .bound_arrays import ArrayTable, f8_1d, f8_2d
 from .errors import InvalidParameter, RefusedCommand
 from .filters import ButterworthLowPass, LowPassParameters
 # The friction model of eq. (8) lives in its own module; re-exported here.
@@ -176,6 +177,17 @@ def _residual_step(tau_t, dq, gravity, coriolis, mass, viscous, coulomb, load, i
         for j in range(n):
             p += mass[i, j] * dq[j]
         r[i] = gain * (p - p0[i] - integral[i])
+
+
+@njit(cache=True)
+def _residual_step_bound(t, tau_t, dq, gravity, coriolis, mass, tanh_sign, gain, dt,
+                         differenced, alpha):
+    """``_residual_step`` with the observer's own arrays bound in ``t``
+    (``controller.bound_arrays``; rows: viscous, coulomb, load, inv_smoothing,
+    p0, u, history, integral, r)."""
+    _residual_step(tau_t, dq, gravity, coriolis, mass, f8_1d(t, 0), f8_1d(t, 1), f8_1d(t, 2),
+                   f8_1d(t, 3), tanh_sign, f8_1d(t, 4), f8_1d(t, 5), f8_2d(t, 6), f8_1d(t, 7),
+                   f8_1d(t, 8), gain, dt, differenced, alpha)
 
 
 @njit(cache=True)
@@ -341,6 +353,9 @@ class MomentumObserver:
                                                * self._dt))
         self._u = np.zeros(self._n)
         self._r_raw = np.zeros(self._n)
+        # Bound once for the tick's kernel (only ever written in place).
+        self._arrays = ArrayTable(self._fv, self._fc, self._mu, self._inv_vs, self._p0, self._u,
+                                  self._history, self._integral, self._r_raw)
         self._r = self._r_raw
         self._wrench = np.zeros(6)
         # q at which update() solved eq. 17 (NaN: none yet), for wrench(q).
@@ -409,13 +424,10 @@ class MomentumObserver:
         if tau_t.shape != (self._n,):  # q and dq are checked by pinocchio
             raise InvalidParameter(f"tau_t must have shape ({self._n},), got {tau_t.shape}")
         model, data = self._model, self._data
-        _residual_step(
-            tau_t, dq, pin.computeGeneralizedGravity(model, data, q),
+        _residual_step_bound(
+            self._arrays.table, tau_t, dq, pin.computeGeneralizedGravity(model, data, q),
             pin.computeCoriolisMatrix(model, data, q, dq), pin.crba(model, data, q),
-            self._fv, self._fc, self._mu, self._inv_vs, self._tanh, self._p0, self._u,
-            self._history,
-            self._integral, self._r_raw, self._gain, self._dt,
-            self._differenced, self._velocity_alpha,
+            self._tanh, self._gain, self._dt, self._differenced, self._velocity_alpha,
         )
         self._r = self._r_raw if self._filter is None else self._filter.update(self._r_raw)
         jac = pin.computeFrameJacobian(model, data, q, self._frame, pin.LOCAL_WORLD_ALIGNED)

@@ -67,12 +67,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InvalidParameter
+from .bound_arrays import ArrayTable
+from .errors import InvalidParameter, RefusedCommand
 from .model import GRAVITY_UP, ArmModel
 from .rigid_body import N_THETA
 from .spatial import force_transform, skew
 from .state_filter import _f64
-from .vdc_kernels import (_G, _chain_step, _joint_kinematics, _power_flows, _velocity_recursion,
+from .vdc_bound import chain_step_bound, joint_kinematics_bound
+from .vdc_kernels import (_G, _chain_step, _power_flows, _velocity_recursion,
                           _wrench_recursion)
 
 
@@ -119,14 +121,14 @@ class VdcChain:
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise InvalidParameter(f"gravity must be a finite 3-vector, got {gravity}")
         n = self.n = rp.shape[0]
-        self._rp = rp
+        self._rp = np.ascontiguousarray(rp)  # contiguous: bound to the kinematics kernel
         self._pp = pp
         self._sp_rp = np.stack([skew(p) @ r for r, p in zip(rp, pp)])  # skew(p) R, constant part
         rf, pf = (np.asarray(a, dtype=float) for a in flange)
         rt, pt = (np.asarray(a, dtype=float) for a in tool)
         self.flange_U = force_transform(rf, pf)
         self.tool_U = force_transform(rt, pt)
-        self._flange_tool_Ut = (self.flange_U @ self.tool_U).T  # motion B_n -> E
+        self._flange_tool_Ut = np.ascontiguousarray((self.flange_U @ self.tool_U).T)  # motion B_n -> E
         self._r_flange_tool = rf @ rt
         self._p_flange_tool = pf + rf @ pt
         self.gravity = g.copy()
@@ -155,6 +157,11 @@ class VdcChain:
         self._ef = np.zeros((6, 2))
         self._work = np.zeros((2, 6, 6))
         self._y = np.zeros((6, N_THETA))
+        self._kinematics_arrays = ArrayTable(
+            self._rp, self._sp_rp, self._pp, self._flange_tool_Ut, self._r_flange_tool,
+            self._p_flange_tool, self._rloc, self.U, self.R_world, self.p_world,
+            self.tool_rotation, self.tool_position, self.J, self._work)
+        self._step_arrays: ArrayTable | None = None
 
     @classmethod
     def from_arm(cls, arm: ArmModel, gravity: np.ndarray = GRAVITY_UP) -> "VdcChain":
@@ -170,11 +177,7 @@ class VdcChain:
         ``tool_position`` and ``J`` in place.
         """
         q = _f64(q)
-        if not _joint_kinematics(
-            q, self._rp, self._sp_rp, self._pp, self._flange_tool_Ut,
-            self._r_flange_tool, self._p_flange_tool, self._rloc, self.U, self.R_world,
-            self.p_world, self.tool_rotation, self.tool_position, self.J, self._work,
-        ):
+        if not joint_kinematics_bound(self._kinematics_arrays.table, q):
             raise _shape_error("kinematics(q)", [q], [(self.n,)])
 
     # ------------------------------------------------------------ velocities
@@ -261,6 +264,27 @@ class VdcChain:
             self.forward(dq, ddq, dq_r, ddq_r)
             self.backward(theta_links, theta_obj, k_links, k_obj, E_F_required, E_F_actual)
             self.power_flows(E_V_required, power_out)
+
+    def bind_step(self, ddq: np.ndarray, dq_r: np.ndarray, ddq_r: np.ndarray,
+                  theta_links: np.ndarray, theta_obj: np.ndarray, k_links: np.ndarray,
+                  k_obj: np.ndarray, E_F_required: np.ndarray, E_F_actual: np.ndarray,
+                  E_V_required: np.ndarray, power_out: np.ndarray) -> None:
+        """Bind the arguments of ``step`` but ``dq`` once, for ``step_bound``:
+        the caller keeps these arrays (C-contiguous float64 of ``step``'s
+        shapes) and updates them in place."""
+        self._step_arrays = ArrayTable(
+            self.U, self._base_cols, self.flange_U, self.tool_U, ddq, dq_r, ddq_r, self.cols,
+            self.obj_cols, self.E_V, self._dq, self._dq_r, theta_links, theta_obj, k_links,
+            k_obj, E_F_required, E_F_actual, self._y, self._ef, self.net_required,
+            self.net_actual, self.s, self.obj_F, self.F, self.tau_required, self.tau_actual,
+            E_V_required, power_out)
+
+    def step_bound(self, dq: np.ndarray) -> None:
+        """``step(dq, *bound)`` on the arrays of the last ``bind_step``."""
+        if self._step_arrays is None:
+            raise RefusedCommand("VdcChain.step_bound called before bind_step")
+        if not chain_step_bound(self._step_arrays.table, dq):
+            self.step(dq, *[self._step_arrays[i] for i in (4, 5, 6, 12, 13, 14, 15, 16, 17, 27, 28)])
 
     # ------------------------------------------------------------ inverse dynamics
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,

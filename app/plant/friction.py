@@ -26,6 +26,8 @@ import mujoco
 import numpy as np
 from numba import njit
 
+from controller.bound_arrays import ArrayTable, f8_1d, f8_2d, i8_2d
+
 from .parameters import PlantParameters
 from .sensors import SLICES
 
@@ -111,6 +113,16 @@ def update_friction(qpos, qvel, adr, buf, coulomb, stribeck, load, ripple, rippl
                                  + load[side, i] * abs(buf[_TAU_TRUE + i]))
 
 
+@njit(cache=True)
+def update_friction_bound(t, inv_stribeck_velocity):
+    """``update_friction`` on the arrays bound in ``t`` (``controller.bound_arrays``;
+    rows: qpos, qvel, adr, buf, coulomb, stribeck, load, ripple, ripple_phase,
+    ripple_cycles, frictionloss)."""
+    update_friction(f8_1d(t, 0), f8_1d(t, 1), i8_2d(t, 2), f8_1d(t, 3), f8_2d(t, 4),
+                    f8_2d(t, 5), f8_2d(t, 6), f8_2d(t, 7), f8_2d(t, 8), f8_1d(t, 9),
+                    inv_stribeck_velocity, f8_1d(t, 10))
+
+
 def dof_friction_torque(model: mujoco.MjModel, data: mujoco.MjData, dofs: np.ndarray) -> np.ndarray:
     """The friction torque resisting each of ``dofs`` in MuJoCo's last step [N m].
 
@@ -163,6 +175,13 @@ class StribeckLoadFriction:
         self._inv_v = 1.0 / friction.stribeck_velocity
         self._frictionloss = model.dof_frictionloss
         self._adr = adr
+        self._arrays: ArrayTable | None = None
+
+    def bind(self, qpos: np.ndarray, qvel: np.ndarray, buf: np.ndarray) -> None:
+        """Bind the plant's state and buffer once, for ``update_bound``."""
+        self._arrays = ArrayTable(qpos, qvel, self._adr, buf, self._coulomb, self._stribeck,
+                                  self._load, self._ripple, self._phase, self._cycles,
+                                  self._frictionloss)
 
     @staticmethod
     def needed(friction: RobotFriction) -> bool:
@@ -175,6 +194,10 @@ class StribeckLoadFriction:
         update_friction(qpos, qvel, self._adr, buf, self._coulomb, self._stribeck, self._load,
                         self._ripple, self._phase, self._cycles, self._inv_v,
                         self._frictionloss)
+
+    def update_bound(self) -> None:
+        """``update`` on the arrays of the last ``bind`` (the plant's tick)."""
+        update_friction_bound(self._arrays.table, self._inv_v)
 
     def reset(self) -> None:
         """Back to the constant levels of eq. 8 (the state is at rest)."""

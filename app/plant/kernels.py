@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
+from controller.bound_arrays import f8_1d, f8_2d, f8_3d, i8_2d
+
 from .contact import penalty_contact
 from .sensors import SLICES
 
@@ -114,3 +116,15 @@ def read_sensors(qpos, qvel, adr, stiffness, site_xpos, site_xmat, site, jac, no
     for i in range(6):
         buf[_FT_FLANGE + i] += noise_flange[row, i]
     return in_contact
+
+
+@njit(cache=True)
+def read_sensors_bound(t, site, row, enabled, height, k_contact, d_contact, mu_contact,
+                       tool_offset) -> bool:
+    """``read_sensors`` on the arrays bound in ``t`` (``controller.bound_arrays``; rows:
+    qpos, qvel, adr, stiffness, site_xpos, site_xmat, jac, noise_tau, noise_flange,
+    noise_tool, buf)."""
+    return read_sensors(f8_1d(t, 0), f8_1d(t, 1), i8_2d(t, 2), f8_1d(t, 3), f8_2d(t, 4),
+                        f8_2d(t, 5), site, f8_2d(t, 6), f8_2d(t, 7), f8_2d(t, 8), f8_3d(t, 9),
+                        row, enabled, height, k_contact, d_contact, mu_contact, tool_offset,
+                        f8_1d(t, 10))

@@ -18,6 +18,7 @@ from types import MappingProxyType
 import mujoco
 import numpy as np
 
+from controller.bound_arrays import ArrayTable
 from controller.errors import InvalidParameter, SimulationDiverged
 from controller.model import build_arm_model, nominal_arm_model
 from controller.robot import DEFAULT_ROBOT, RobotDescription, load_robot
@@ -34,7 +35,7 @@ from .build import (
 from .contact import ObstacleSettings
 from .friction import (StribeckLoadFriction, dof_friction_sticking, dof_friction_torque,
                        sample_friction)
-from .kernels import all_finite, apply_inputs, read_sensors
+from .kernels import all_finite, apply_inputs, read_sensors_bound
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
 from .sensor_models import RealisticSensors
 from .sensors import (
@@ -175,6 +176,8 @@ class Gen3Plant:
         self._in_contact = False
         self.friction = (StribeckLoadFriction(true_friction, m, self._adr)
                          if StribeckLoadFriction.needed(true_friction) else None)
+        if self.friction is not None:
+            self.friction.bind(self._qpos, self._qvel, self._buf)
         self.sensors = None
         if not params.simulation.ideal_sensors:
             nominal = nominal_arm_model(robot).obj
@@ -182,6 +185,7 @@ class Gen3Plant:
                                     robot=robot).obj
                     if self.perturbation else nominal)
             self.sensors = RealisticSensors(params, true, nominal, CONTROL_PERIOD, robot.tool_offset)
+            self.sensors.bind(self._buf)
         self._q0 = self._check_configuration(robot.home if q0 is None else q0)
         self.reset()
         self.omega_max = stiffest_mode(m, self._scratch_at(self._q0))
@@ -317,7 +321,7 @@ class Gen3Plant:
             )
             self._wrench_applied = human_wrench is not None or self._in_contact
         if self.friction is not None:
-            self.friction.update(self._qpos, self._qvel, self._buf)
+            self.friction.update_bound()  # update(qpos, qvel, buf), bound at construction
         mujoco.mj_step(m, d, self._substeps)
         self._tick += 1
         if not all_finite(self._qvel):
@@ -348,14 +352,12 @@ class Gen3Plant:
         mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
         row = self._noise_row()
         obs = self._obstacle
-        self._in_contact = read_sensors(
-            self._qpos, self._qvel, self._adr, self._stiffness, self._site_xpos,
-            self._site_xmat, site, self._jac, self._noise_tau, self._noise_flange,
-            self._noise_tool, row, obs.enabled, obs.height, obs.stiffness, obs.damping,
-            obs.friction, self._tool_offset, self._buf,
+        self._in_contact = read_sensors_bound(
+            self._sensor_arrays.table, site, row, obs.enabled, obs.height, obs.stiffness,
+            obs.damping, obs.friction, self._tool_offset,
         )
         if self.sensors is not None:
-            self.sensors.read(self._buf, self._tick, advance)
+            self.sensors.read_bound(self._tick, advance)  # read(buf, ...), bound at construction
 
     def _noise_row(self) -> int:
         block, row = divmod(self._tick, NOISE_BLOCK)
@@ -373,6 +375,11 @@ class Gen3Plant:
             tool[:, 1, 1] -= self._tool_offset * tool[:, 0, 0]
             self._noise_tool = tool
             self._noise_block_index += 1
+            # The kernel's arrays, bound again for each block of noise.
+            self._sensor_arrays = ArrayTable(
+                self._qpos, self._qvel, self._adr, self._stiffness, self._site_xpos,
+                self._site_xmat, self._jac, self._noise_tau, self._noise_flange,
+                self._noise_tool, self._buf)
         return row
 
     def _snapshot(self) -> Measurement:

@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
+from controller.bound_arrays import ArrayTable, f8_1d, f8_2d
 from controller.model import RigidBodyParameters
 
 from .parameters import PlantParameters
@@ -178,6 +179,20 @@ def realistic_readings(buf, joint_state, enc_prev, enc_filt, ft_state, primed, a
     primed[0] = 1.0
 
 
+@njit(cache=True)
+def realistic_readings_bound(t, advance, velocity_alpha, drift_decay, drift_scale, row,
+                             grip_mass, nominal_mass, ft_alpha, dt, tool_offset):
+    """``realistic_readings`` on the arrays bound in ``t`` (``controller.bound_arrays``;
+    rows: buf, joint_state, enc_prev, enc_filt, ft_state, primed,
+    encoder_resolution, torque_resolution, drift_noise, grip_com, grip_inertia,
+    nominal_com, ft_resolution, work)."""
+    realistic_readings(f8_1d(t, 0), f8_2d(t, 1), f8_2d(t, 2), f8_2d(t, 3), f8_2d(t, 4),
+                       f8_1d(t, 5), advance, f8_1d(t, 6), velocity_alpha, f8_1d(t, 7),
+                       drift_decay, drift_scale, f8_2d(t, 8), row, grip_mass, f8_1d(t, 9),
+                       f8_2d(t, 10), nominal_mass, f8_1d(t, 11), f8_1d(t, 12), ft_alpha, dt,
+                       tool_offset, f8_2d(t, 13))
+
+
 class RealisticSensors:
     """State and settings of the realistic sensors of one plant.
 
@@ -223,7 +238,16 @@ class RealisticSensors:
         self._ft_zero = np.zeros(6)
         self._primed = np.zeros(1)
         self._work = np.zeros((11, 6))
+        self._drift = np.zeros((DRIFT_BLOCK, n))  # drawn per block by read()
+        self._arrays: ArrayTable | None = None
         self.reset()
+
+    def bind(self, buf: np.ndarray) -> None:
+        """Bind the plant's per-tick buffer and this object's arrays once, for ``read_bound``."""
+        self._arrays = ArrayTable(
+            buf, self._joint_state, self._enc_prev, self._enc_filt, self._ft_state, self._primed,
+            self._encoder_resolution, self._torque_resolution, self._drift, self._grip[1],
+            self._grip[2], self._nominal[1], self._ft_resolution, self._work)
 
     @property
     def torque_bias(self) -> np.ndarray:
@@ -264,12 +288,26 @@ class RealisticSensors:
         self._primed[0] = 0.0
         self._block = -1
 
-    def read(self, buf: np.ndarray, tick: int, advance: bool) -> None:
-        """Turn the ideal sample of tick ``tick`` in ``buf`` into the realistic one."""
+    def _drift_row(self, tick: int) -> int:
         block, row = divmod(tick, DRIFT_BLOCK)
         while self._block < block:
             self._drift = self._drift_rng.standard_normal((DRIFT_BLOCK, self._n))
+            if self._arrays is not None:
+                self._arrays.rebind(8, self._drift)
             self._block += 1
+        return row
+
+    def read_bound(self, tick: int, advance: bool) -> None:
+        """``read(buf, tick, advance)`` on the buffer of the last ``bind``."""
+        row = self._drift_row(tick)
+        realistic_readings_bound(
+            self._arrays.table, advance, self._velocity_alpha, self._drift_decay,
+            self._drift_scale, row, self._grip[0], self._nominal[0], self._ft_alpha, self.dt,
+            self._tool_offset)
+
+    def read(self, buf: np.ndarray, tick: int, advance: bool) -> None:
+        """Turn the ideal sample of tick ``tick`` in ``buf`` into the realistic one."""
+        row = self._drift_row(tick)
         realistic_readings(
             buf, self._joint_state, self._enc_prev, self._enc_filt, self._ft_state,
             self._primed, advance, self._encoder_resolution, self._velocity_alpha,
