@@ -10,12 +10,22 @@ _STAGES = (("plant_step", "plant step"), ("mj_step", "of it `mj_step` (10 physic
 
 def tick_instructions(before: dict, after: dict) -> list[str]:
     """`benchmarks.tick_instructions`: thousands of instructions per tick, before and after."""
-    lines = ["| stage [k instructions per tick] | before (implicitfast) | now | change |",
+    lines = ["| stage [k instructions per tick] | before | now | change |",
              "|---|---|---|---|"]
     for key, label in _STAGES:
         b, a = before["instructions_per_tick"][key], after["instructions_per_tick"][key]
         lines.append(f"| {label} | {b / 1e3:.0f} | {a / 1e3:.0f} | {100 * (a - b) / b:+.1f} % |")
     lines.append(f"| ticks counted | {before['ticks']} | {after['ticks']} | |")
+    return lines
+
+
+def tick_bench_before_after(*runs: dict) -> list[str]:
+    """`vdc-lab bench` on the parent commit and on this code, alternated (before, now, ...)."""
+    from vdc_sweep_tables import tick_bench
+
+    lines = tick_bench(*runs)
+    names = [f"{'before' if i % 2 == 0 else 'now'}, round {i // 2 + 1}" for i in range(len(runs))]
+    lines[0] = "| median / p99 [µs] | " + " | ".join(names) + " |"
     return lines
 
 

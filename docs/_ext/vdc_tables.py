@@ -95,9 +95,6 @@ TABLES: dict[str, Table] = {
                                    sweeps.montecarlo_estimation),
     "envelope": Table((f"{REPORT}/envelope{{r}}/summary.json",),
                       "uv run vdc-lab sweep envelope{flags} --out static/report/envelope{r}", sweeps.envelope),
-    "tick-bench": Table(
-        ("static/bench.json", "static/bench_run2.json", "static/bench_run3.json"),
-        "uv run vdc-lab bench --json FILE (three runs, one after the other)", sweeps.tick_bench),
     "browser-bench": Table(
         ("static/bench_browser.json", "static/bench_browser_run2.json", "static/bench_browser_run3.json",
          "static/bench_browser_no_realtime.json"),
@@ -105,9 +102,14 @@ TABLES: dict[str, Table] = {
         sweeps.browser_bench),
     "tick-instructions": Table(
         ("static/tick_instructions_before.json", "static/tick_instructions.json"),
-        "uv run python -m benchmarks.tick_instructions --ticks 50 --json FILE (now: this code; "
-        "before: the parent commit d8930b5, implicitfast, read from its --keep profile)",
+        "uv run python -m benchmarks.tick_instructions --ticks 200 --json FILE (now: this code; "
+        "before: commit 6000758, the kernels before their arrays were bound once)",
         perf.tick_instructions),
+    "tick-bench-before-after": Table(
+        ("static/bench_before.json", "static/bench.json", "static/bench_before_run2.json",
+         "static/bench_run2.json"),
+        "uv run vdc-lab bench --json FILE, alternated: commit 6000758 (before), this code (now), "
+        "before, now", perf.tick_bench_before_after),
     "solver-options": Table(("static/solver_options.json",),
                             "uv run python -m benchmarks.solver_options --ticks 3000 --rounds 2 "
                             "--json static/solver_options.json", perf.solver_options),
