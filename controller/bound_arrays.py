@@ -101,6 +101,15 @@ class ArrayTable:
             raise InvalidParameter(f"array {i}: rebinding needs a {old.ndim}-D {old.dtype} array")
         self._set(i, array)
 
+    def __reduce__(self):
+        # Addresses are this process's: a copy binds its own (copied) arrays.
+        return ArrayTable, tuple(self._arrays)
+
+    def __deepcopy__(self, memo: dict) -> "ArrayTable":
+        import copy
+
+        return ArrayTable(*[copy.deepcopy(a, memo) for a in self._arrays])
+
     def __getitem__(self, i: int) -> np.ndarray:
         return self._arrays[i]
 

@@ -94,3 +94,13 @@ def test_the_controllers_bound_chain_step_computes_what_the_plain_kernel_compute
     for i, expected in enumerate(rows):
         np.testing.assert_array_equal(ch._step_arrays[i], expected, err_msg=f"row {i}")
     assert np.abs(ch.tau_required).max() > 0.1
+
+
+def test_a_copied_table_binds_the_copied_arrays_not_the_originals():
+    import copy
+    import pickle
+
+    a = np.arange(4.0)
+    owner = {"a": a, "table": ArrayTable(a)}
+    for clone in (copy.deepcopy(owner), pickle.loads(pickle.dumps(owner))):
+        assert clone["table"].table[0, 0] == clone["a"].ctypes.data != a.ctypes.data
