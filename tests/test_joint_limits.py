@@ -87,11 +87,14 @@ def loop():
 
 
 @pytest.mark.parametrize("joint, offset", [(4, (-0.35, 0.0, -0.15))])
-@pytest.mark.xfail(strict=False, reason=(
-    "measured on the plant with the per-robot friction spread and gear ripple: pulled hard "
-    "into the soft limit, the 20-80 Hz tool velocity reaches 13.5 mm/s RMS and the stability "
-    "watch holds the arm (a fault); whether this is a real chatter at the soft stop or a "
-    "false alarm is not measured yet"))
+@pytest.mark.xfail(strict=True, reason=(
+    "a real limit cycle, not a false alarm: pulled by the full 50 N drag force into joint 4's "
+    "soft limit the tool hunts at about 4 Hz (x 68-88 mm/s standard deviation over the last "
+    "3 s, joint 6 over 20 mrad peak to peak); its harmonics reach the watch's 20-80 Hz band at "
+    "14-15 mm/s RMS and the watch holds the arm. The same without the friction spread, the gear "
+    "ripple and the load-dependent friction, and with the soft limit's damper rate at 1 or "
+    "16 1/s (studies/watch_causes.py soft_limit; docs/dashboard.md, 'Stability watch'): the "
+    "plant's new friction does not cause it and the damper's rate does not cure it"))
 def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint, offset):
     loop.reset()
     loop.resume()
@@ -113,3 +116,17 @@ def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint
     assert monitor_margin < closest < loop.sim.controller.joint_limits.stop_margin + 0.02
     assert abs(angles[-1] - angles[-6]) < 0.01  # the joint has stopped there (last 0.5 s)
     loop.set_drag_target(None)
+
+
+def test_pulled_into_joint_4s_soft_limit_the_arm_really_oscillates_and_the_watch_sees_it():
+    """Why the drag above is an expected failure: with the watch observing only,
+    the arm hunts against the stop (a tool velocity spread no drag of a resting
+    arm has) and the watch fires on it."""
+    from studies.watch_causes import soft_limit
+
+    run = soft_limit("default", seconds=5.0)
+    assert run["drag_force_n"] > 40.0 and run["fault"] is None, run
+    assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
+    assert run["tool_velocity_std_mm_s"][0] > 30.0, run  # x, over the last 3 s
+    assert 2.0 < run["peak_hz"] < 8.0, run
+    assert run["watch_fired_s"], run

@@ -1,0 +1,190 @@
+"""What the stability watch fires on outside the envelope's runs: real oscillation or false alarm.
+
+Two measurements, each with the watch *observing only* (it fires, is counted
+and re-armed, but the loop never moves the admittance or holds), so that what
+follows a firing is what the loop does by itself:
+
+* ``soft_limit``: the drag of ``tests/test_joint_limits.py`` (Table 1, the
+  tool pulled by the full drag force toward joint 4's lower limit), on the
+  default plant, on the plant without the per-robot friction spread, the
+  gear ripple and the load-dependent friction, and with the soft limit's
+  velocity-damper rate at 1 and 16 1/s instead of 4: the tool velocity's
+  spectrum over the last 3 s of pulling and the joints' motion there;
+* ``soak``: ``vdc-lab soak`` (seed 0), each firing summarised from a 1 kHz
+  record of the 2 s before and 3 s after it: what the loop was doing, the
+  tool velocity's RMS per axis in the watch's 20-80 Hz band and in 8-30 Hz,
+  the strongest frequency in each, and the band RMS second by second after it.
+
+Run: ``uv run python -m studies.watch_causes soft_limit|soak [MINUTES]``; the
+summaries go to ``static/report/watch/causes_<name>.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+from scipy import signal
+
+OUT = "static/report/watch/causes_{}.json"
+WATCH_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
+LOW_BAND = signal.butter(4, (8.0, 30.0), "bandpass", fs=1000.0, output="sos")
+
+
+def _rms(v: np.ndarray) -> list[float]:
+    """Per-axis RMS [mm/s] of (n, 3) velocities [m/s]."""
+    return [round(float(x) * 1e3, 1) for x in np.sqrt((v ** 2).mean(axis=0))]
+
+
+def _peak_hz(v: np.ndarray, lo: float = 1.0, hi: float = 150.0) -> float:
+    """The strongest frequency [Hz] of (n, 3) velocities in [lo, hi] (Welch, summed over axes)."""
+    fr, p = signal.welch(v - v.mean(axis=0), fs=1000.0, nperseg=min(2048, len(v)), axis=0)
+    m = (fr >= lo) & (fr <= hi)
+    return round(float(fr[m][np.argmax(p.sum(axis=1)[m])]), 2)
+
+
+def _observing(record):
+    """Patch ``StabilityGuard.update`` to observe only; ``record(guard, meas, fired)`` each tick."""
+    from app.runtime import stability
+
+    original = stability.StabilityGuard.update
+
+    def update(self, meas):
+        fired = original(self, meas)
+        if fired:
+            self.watch.rearm()
+        record(self, meas, fired)
+        return False
+
+    stability.StabilityGuard.update = update
+    return lambda: setattr(stability.StabilityGuard, "update", original)
+
+
+def _plant(variant: str):
+    from app.plant import load_default_plant_parameters
+
+    p = load_default_plant_parameters()
+    if variant == "no spread, ripple or load friction":
+        p = p.replace(friction=p.friction.replace(link_ripple=0.0, motor_ripple=0.0,
+                                                  link_load_friction=0.0, motor_load_friction=0.0),
+                      model_error=p.model_error.replace(friction_spread=0.0))
+    return p
+
+
+SOFT_LIMIT_VARIANTS = {"default": (None, 4.0), "no spread, ripple or load friction": (None, 4.0),
+                       "damper rate 1 1/s": (None, 1.0), "damper rate 16 1/s": (None, 16.0)}
+
+
+def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds: float = 6.0) -> dict:
+    """The drag into ``joint``'s lower soft limit (module docstring), watch observing."""
+    from app.runtime import ControlLoop, LoopConfig
+    from app.simulation import SimulationConfig, table1_admittance
+    from controller.joint_limits import JointLimitParameters
+
+    rows, fired = [], []
+    restore = _observing(lambda g, m, f: (rows.append(np.r_[m.t, m.tool_velocity[:3], m.q]),
+                                          f and fired.append(float(m.t))))
+    try:
+        loop = ControlLoop(LoopConfig(simulation=SimulationConfig(plant=_plant(variant))))
+        rate = SOFT_LIMIT_VARIANTS[variant][1]
+        # The controller takes its soft limits at construction only; a study may swap them.
+        loop.sim.controller.joint_limits = JointLimitParameters(rate=rate)
+        loop.sim.controller._lim_params = loop.sim.controller.joint_limits.kernel_parameters()
+        loop.reset()
+        loop.resume()
+        loop.set_admittance(table1_admittance())
+        loop.run_ticks(300)
+        t0 = loop.snapshot().t
+        loop.set_drag_target(loop.snapshot().tool_position + np.asarray(offset))
+        loop.run_ticks(int(seconds * 1000))
+        snap = loop.snapshot()
+        lower = loop.sim.arm.model.lowerPositionLimit[joint - 1]
+        stop = loop.sim.controller.joint_limits.stop_margin
+        loop.stop()
+    finally:
+        restore()
+    d = np.array(rows)
+    t, v, q = d[:, 0] - t0, d[:, 1:4], d[:, 4:]
+    last = t > seconds - 3.0
+    return {"variant": variant, "damper_rate": rate, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
+            "fault": snap.fault, "watch_fired_s": [round(x - t0, 3) for x in fired],
+            "distance_to_limit_rad": round(float(q[-1, joint - 1] - lower), 4), "stop_margin_rad": stop,
+            "tool_velocity_std_mm_s": _rms(v[last] - v[last].mean(axis=0)),
+            "peak_hz": _peak_hz(v[last]), "watch_band_rms_mm_s": _rms(signal.sosfiltfilt(WATCH_BAND, v, axis=0)[last]),
+            "watch_band_peak_hz": _peak_hz(v[last], 20.0, 80.0),
+            "joint_range_mrad": [round(float(x) * 1e3, 2) for x in np.ptp(q[last], axis=0)]}
+
+
+def firing_summary(t_fired: float, ctx: dict, rec: np.ndarray) -> dict:
+    """One firing from its 1 kHz record ``rec`` (n, 5: t [s], tool velocity (3) [m/s], in contact)."""
+    t, v = rec[:, 0] - t_fired, rec[:, 1:4]
+    at = (t > -0.4) & (t <= 0.4)
+    wide = signal.sosfiltfilt(LOW_BAND, v, axis=0)
+    band = signal.sosfiltfilt(WATCH_BAND, v, axis=0)
+    seconds = [_rms(band[(t > a) & (t <= a + 1.0)]) for a in (0.0, 1.0, 2.0)]
+    return {"t": round(t_fired, 3), **ctx, "band_rms_mm_s": _rms(band[at]),
+            "band_peak_hz": _peak_hz(v[at], 20.0, 80.0), "low_rms_mm_s": _rms(wide[at]),
+            "peak_hz": _peak_hz(v[at]), "band_rms_after_mm_s": seconds,
+            "contact_share_after": round(float(rec[t > 0, 4].mean()), 2)}
+
+
+def soak(minutes: float, before: int = 2000, after: int = 3000) -> dict:
+    """``vdc-lab soak`` (seed 0) with the watch observing; one summary per firing (module docstring)."""
+    from app import soak as soak_module
+
+    n = before + after
+    ring = np.zeros((n, 5))  # t, v (3), in contact
+    state = {"k": 0, "pending": [], "loop": None}
+    firings = []
+
+    def record(guard, meas, fired):
+        k = state["k"] % n
+        ring[k, 0], ring[k, 1:4], ring[k, 4] = meas.t, meas.tool_velocity[:3], meas.in_contact
+        state["k"] += 1
+        if fired:
+            sim = state["loop"].sim
+            a = sim.admittance
+            ctx = {"scenario": sim.scenario, "force_source": sim.force_source,
+                   "contact": bool(meas.in_contact), "driven_n": round(float(guard.watch.input_rms), 2),
+                   "M_d": [round(float(x), 2) for x in a.M_d], "D_d": [round(float(x), 1) for x in a.D_d],
+                   "K_d": [float(x) for x in a.K_d]}
+            state["pending"].append((state["k"] + after, float(meas.t), ctx))
+        for item in [p for p in state["pending"] if state["k"] >= p[0]]:
+            state["pending"].remove(item)
+            rec = ring[np.arange(state["k"] - n, state["k"]) % n]
+            firings.append(firing_summary(item[1], item[2], rec))
+            print(json.dumps(firings[-1]), flush=True)
+
+    restore = _observing(record)
+    init = soak_module.ControlLoop.__init__
+
+    def keep(self, *a, **kw):
+        init(self, *a, **kw)
+        state["loop"] = self
+
+    soak_module.ControlLoop.__init__ = keep
+    try:
+        report = soak_module.run_soak(minutes, seed=0)
+    finally:
+        restore()
+        soak_module.ControlLoop.__init__ = init
+    return {"minutes": minutes, "seed": 0, "faults": report.faults, "firings": firings}
+
+
+def main(argv: list[str]) -> None:
+    name = argv[0] if argv else ""
+    if name == "soft_limit":
+        result = {"command": "uv run python -m studies.watch_causes soft_limit",
+                  "runs": [soft_limit(v) for v in SOFT_LIMIT_VARIANTS]}
+    elif name == "soak":
+        minutes = float(argv[1]) if len(argv) > 1 else 10.0
+        result = {"command": f"uv run python -m studies.watch_causes soak {minutes:g}", **soak(minutes)}
+    else:
+        raise SystemExit("usage: python -m studies.watch_causes soft_limit|soak [MINUTES]")
+    with open(OUT.format(name), "w") as fh:
+        json.dump(result, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
