@@ -15,7 +15,10 @@ follows a firing is what the loop does by itself:
   tool velocity's RMS per axis in the watch's 20-80 Hz band and in 8-30 Hz,
   the strongest frequency in each, and the band RMS second by second after it.
 
-Run: ``uv run python -m studies.watch_causes soft_limit|soak [MINUTES]``; the
+* ``preset``: the Section 5.3 preset against the 5 kN/m surface, seed 1, in the
+  sweep's scenario (``vdc-lab study watch`` saw the watch fire there), window by window.
+
+Run: ``uv run python -m studies.watch_causes soft_limit|soak [MINUTES]|preset``; the
 summaries go to ``static/report/watch/causes_<name>.json``.
 """
 
@@ -172,6 +175,39 @@ def soak(minutes: float, before: int = 2000, after: int = 3000) -> dict:
     return {"minutes": minutes, "seed": 0, "faults": report.faults, "firings": firings}
 
 
+def preset_run(name: str = "Section 5.3", stiffness: float = 5000.0, seed: int = 1,
+               step_s: float = 0.25) -> dict:
+    """A preset's z values in the sweep's scenario (``app.sweep.scenario``), the watch riding
+    along: per ``step_s`` window the 20-80 Hz RMS per axis (zero-phase) and the watch's
+    causal RMS at most [mm/s], the share of ticks in contact, the applied force at most [N]."""
+    from app.dashboard.presets import load_presets
+    from app.sweep.scenario import RunSpec, run_scenario
+    from controller.oscillation import OscillationWatch
+
+    p = next(x for x in load_presets() if x.name.startswith(name)).params
+    watch, rows = OscillationWatch(), []
+
+    def observe(sim, meas):
+        fired = watch.update(meas.tool_velocity[:3], meas.human_wrench[:3])
+        rows.append(np.r_[meas.tool_velocity[:3], watch.rms, meas.in_contact,
+                          np.linalg.norm(meas.human_wrench[:3]), fired])
+
+    run_scenario(RunSpec("z", float(p.D_d[2]), float(p.Lambda_b[2]), float(p.Lambda_a[2]),
+                         stiffness, seed), observe=observe)
+    d = np.array(rows)
+    t = np.arange(len(d)) * 1e-3
+    band = signal.sosfiltfilt(WATCH_BAND, d[:, :3], axis=0)
+    windows = []
+    for a in np.arange(0.0, t[-1], step_s):
+        m = (t >= a) & (t < a + step_s)
+        windows.append({"from_s": round(float(a), 2), "band_rms_mm_s": _rms(band[m]),
+                        "watch_rms_max_mm_s": round(float(d[m, 3].max()) * 1e3, 1),
+                        "contact_share": round(float(d[m, 4].mean()), 2),
+                        "applied_force_max_n": round(float(d[m, 5].max()), 1)})
+    return {"preset": name, "stiffness": stiffness, "seed": seed,
+            "watch_fired_s": [round(float(x), 3) for x in t[d[:, 6] > 0]], "windows": windows}
+
+
 def main(argv: list[str]) -> None:
     name = argv[0] if argv else ""
     if name == "soft_limit":
@@ -180,8 +216,10 @@ def main(argv: list[str]) -> None:
     elif name == "soak":
         minutes = float(argv[1]) if len(argv) > 1 else 10.0
         result = {"command": f"uv run python -m studies.watch_causes soak {minutes:g}", **soak(minutes)}
+    elif name == "preset":
+        result = {"command": "uv run python -m studies.watch_causes preset", **preset_run()}
     else:
-        raise SystemExit("usage: python -m studies.watch_causes soft_limit|soak [MINUTES]")
+        raise SystemExit("usage: python -m studies.watch_causes soft_limit|soak [MINUTES]|preset")
     with open(OUT.format(name), "w") as fh:
         json.dump(result, fh, indent=1)
 

@@ -29,11 +29,14 @@ from studies.watch_study import unstable_nodes
 FIRES_WITHIN_S = 3.0
 #: Refused nodes whose limit cycle the watch catches only after the bound, and why.
 MISSED = {
-    (100.0, 0.1, 60.0, 5000.0): "limit cycle starting in the free rest, about 2.6 s into the "
-                                "run: the watch fires at 3.03 s, after the 3.0 s bound",
-    (25.0, 0.1, 60.0, 0.0): "on the plant with the per-robot friction spread and ripple the "
-                            "watch fires at 3.01 s, after the 3.0 s bound (the watch's sustain "
-                            "was set on the plant before them)",
+    (100.0, 0.1, 60.0, 5000.0): "measured (vdc-lab study watch): the limit cycle starts in the free "
+                                "rest late in the 3.1 s run (seed 1; seed 0 stable) and its band "
+                                "RMS peaks at 2.7 times the threshold: the watch, and each of the "
+                                "study's alternative settings, never fires within the run",
+    (25.0, 0.1, 60.0, 0.0): "measured (vdc-lab study watch): a limit cycle on seed 1 only (seed 0 "
+                            "stable) starting late in the run; the watch fires at 3.012 s, after "
+                            "the 3.0 s bound; a 0.3 s sustain would fire at 2.912 s but fires on "
+                            "3 of the 28 preset runs",
 }
 
 
@@ -45,7 +48,7 @@ def one_node_per_verdict_and_environment():
             miss = MISSED.get((D, lb, la, k))
             # Not strict where the firing lands within 15 ms of the bound: a
             # different CPU's rounding may move it either side.
-            marks = ([pytest.mark.xfail(strict="3.03" in miss, reason=miss)] if miss else [])
+            marks = ([pytest.mark.xfail(strict="never fires" in miss, reason=miss)] if miss else [])
             picks.append(pytest.param(D, lb, la, k, marks=marks,
                                       id=f"{verdict}-{k:g}N/m-D{D:g}-Lb{lb:g}-La{la:g}"))
     return picks

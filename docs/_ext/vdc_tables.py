@@ -33,6 +33,7 @@ import vdc_push_tables as push
 import vdc_robot_tables as robots
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
+import vdc_watch_tables as watch
 
 ROOT = Path(__file__).resolve().parents[2]
 REPORT = "static/report"
@@ -189,6 +190,16 @@ TABLES: dict[str, Table] = {
     "watch-soak": Table(("static/soak10_watch.json",),
                         "uv run vdc-lab soak --minutes 10 --seed 0 --json static/soak10_watch.json",
                         study.watch_soak),
+    "watch-soft-limit": Table((f"{REPORT}/watch/causes_soft_limit.json",),
+                              "uv run python -m studies.watch_causes soft_limit", watch.soft_limit),
+    "watch-soak-firings": Table((f"{REPORT}/watch/causes_soak.json",),
+                                "uv run python -m studies.watch_causes soak 2.55 (these figures: its "
+                                "recorder run as a script before it became the module, over the "
+                                "seed-0 soak's first 150 s, each firing summarised by "
+                                "firing_summary)", watch.soak_firings),
+    "watch-soak-3min": Table(("static/soak3_watch.json",),
+                             "uv run vdc-lab soak --minutes 3 --seed 0 --json static/soak3_watch.json",
+                             study.watch_soak),
     "watch-soak-2min": Table(("static/soak_watch.json",),
                              "uv run vdc-lab soak --minutes 2 --json static/soak_watch.json (as "
                              "committed in 6d15123: the watch before, 0.5 s unbroken)", study.watch_soak),
