@@ -30,7 +30,8 @@ def test_every_table_a_docs_page_names_renders_from_the_committed_summaries():
         lines, files, command = vdc_tables.render_table(name, variant)
         assert lines[0].startswith("|"), name
         assert all((ROOT / f).is_file() for f in files)
-        assert command.startswith(("uv run vdc-lab ", "uv run python -m benchmarks.")), command
+        assert command.startswith(("uv run vdc-lab ", "uv run python -m benchmarks.",
+                                       "uv run python -m studies.")), command
 
 
 def test_the_table2_rows_are_the_estimation_summary_s_figures():
