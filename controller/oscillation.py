@@ -85,7 +85,7 @@ class OscillationWatchParameters:
     velocity_threshold: float = LIMIT_CYCLE_VELOCITY
     sustain_s: float = 0.4
     leak: float = 2.0
-    ringdown_share: float = 0.5
+    ringdown_share: float = 0.6
     input_window_s: float = 0.25
     input_threshold: float = 1.0
     dt: float = 1e-3

@@ -32,14 +32,15 @@ _FINAL = OscillationWatchParameters()
 #: Other settings of the watch recorded on the same runs, by name.
 ALTERNATIVES = {
     "unbroken 0.5 s (before)": OscillationWatchParameters(sustain_s=0.5, leak=1e3, ringdown_share=0.0),
-    "unbroken 0.4 s": OscillationWatchParameters(leak=1e3),
+    "unbroken 0.4 s": OscillationWatchParameters(leak=1e3, ringdown_share=0.5),
     "no ring-down test": OscillationWatchParameters(ringdown_share=0.0),
     "sustain 0.3 s": OscillationWatchParameters(sustain_s=0.3),
     "sustain 0.5 s": OscillationWatchParameters(sustain_s=0.5),
     "leak 1": OscillationWatchParameters(leak=1.0),
     "leak 3": OscillationWatchParameters(leak=3.0),
     "ring-down share 0.4": OscillationWatchParameters(ringdown_share=0.4),
-    "ring-down share 0.6": OscillationWatchParameters(ringdown_share=0.6),
+    "ring-down share 0.5 (before)": OscillationWatchParameters(ringdown_share=0.5),
+    "ring-down share 0.7": OscillationWatchParameters(ringdown_share=0.7),
 }
 STUDIES = {"unstable": "every refused envelope node, each seed", "presets": "the presets"}
 

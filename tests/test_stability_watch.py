@@ -36,7 +36,7 @@ MISSED = {
     (25.0, 0.1, 60.0, 0.0): "measured (vdc-lab study watch): a limit cycle on seed 1 only (seed 0 "
                             "stable) starting late in the run; the watch fires at 3.012 s, after "
                             "the 3.0 s bound; a 0.3 s sustain would fire at 2.912 s but fires on "
-                            "3 of the 28 preset runs",
+                            "2 of the 28 preset runs",
 }
 
 
