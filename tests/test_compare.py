@@ -1,4 +1,11 @@
-"""``vdc-lab compare`` on a tiny grid, on a local Ray: its outputs, and a resume that recomputes nothing."""
+"""``vdc-lab compare`` on a tiny grid: its outputs, and a resume that recomputes nothing.
+
+The runs go one after the other in the test's process (``ray=False, workers=1``;
+``--no-ray --workers 1`` from the command line): the same ``compare_task`` per
+run, without a local Ray's start and its workers' imports, which cost more than
+the tiny grid's runs on a loaded machine. ``run_tasks`` on Ray, an interrupted
+run's resume included, is tested in ``tests/sweep/test_sweep_runner.py``.
+"""
 
 import json
 
@@ -7,38 +14,33 @@ import pytest
 from app.cli import main
 from app.compare import GRIDS, CompareGrid, decide, run_compare
 from app.choices import COMPARE_GRIDS
-from app.sweep import stop_ray
-from app.sweep.runner import read_results, start_ray_or_none
+from app.sweep.runner import read_results
 from controller.errors import InvalidParameter
 
 TWO = ["vdc", "vdc_rigid"]
 
 
-@pytest.fixture(scope="module")
-def ray_session():
-    # A local Ray as the sweeps' tests start it; on a machine too loaded for
-    # its raylet to start in time the comparison runs in this process instead.
-    start_ray_or_none(num_cpus=2)
-    yield
-    stop_ray()
+#: In this process, one run after the other (module docstring).
+HERE = {"ray": False, "workers": 1}
 
 
 def test_compare_on_a_tiny_grid_writes_the_table_the_plots_and_the_json_and_a_resumed_run_recomputes_nothing(
-        ray_session, tmp_path):
+        tmp_path):
     out = tmp_path / "compare"
     # Interrupted after 8 runs: the outputs say what is missing ...
-    part = run_compare(str(out), TWO, "tiny", progress=False, limit=8)
+    part = run_compare(str(out), TWO, "tiny", progress=False, limit=8, **HERE)
     total = part["runs"]["total"]
     assert part["new_runs"] == 8 and part["runs"]["done"] == 8 and part["missing"]
     assert "Incomplete: 8 of" in (out / "comparison.md").read_text()
     # ... the second run makes exactly the others ...
-    whole = run_compare(str(out), TWO, "tiny", progress=False)
+    whole = run_compare(str(out), TWO, "tiny", progress=False, **HERE)
     assert whole["new_runs"] == total - 8
     assert whole["runs"] == {"total": total, "done": total} and not whole["missing"]
     lines = (out / "runs.jsonl").read_bytes()
     assert len(read_results(out / "runs.jsonl")) == total
     # ... and a third, from the command line, makes none and leaves the results alone.
-    assert main(["compare", "--out", str(out), "--grid", "tiny", "--controllers", ",".join(TWO)]) == 0
+    assert main(["compare", "--out", str(out), "--grid", "tiny", "--controllers", ",".join(TWO),
+                 "--no-ray", "--workers", "1"]) == 0
     assert (out / "runs.jsonl").read_bytes() == lines
 
     doc = json.loads((out / "comparison.json").read_text())

@@ -104,7 +104,7 @@ def test_the_replay_example_reads_back_every_sample_it_recorded_and_serves_them(
                 break
         out = "".join(lines)
         assert lines and lines[-1].startswith("vdc-lab replay: "), out
-        with urllib.request.urlopen(lines[-1].split(": ", 1)[1].strip(), timeout=10) as page:
+        with urllib.request.urlopen(lines[-1].split(": ", 1)[1].strip(), timeout=60) as page:
             assert page.status == 200 and b"<html" in page.read().lower()
         proc.send_signal(signal.SIGINT)  # Ctrl-C: the replay stops its server and returns 0
         # Well before --open-seconds, so that only the Ctrl-C can have ended it (a loaded

@@ -281,7 +281,8 @@ def test_the_real_thread_survives_faults_and_resumes(loop):
     _fresh(loop)
     loop.start()
     try:
-        def wait(cond, timeout=10.0):
+        # The bound only ends a failure: a loaded machine's thread may take long to tick.
+        def wait(cond, timeout=120.0):
             end = time.monotonic() + timeout
             while time.monotonic() < end:
                 if cond(loop.snapshot()):
