@@ -5,9 +5,10 @@ For each arm: the page holds one frame per published link of that arm and
 every mesh of its URDF, with as many vertices as the dashboard loaded
 (three.js's own buffers, counted in the page); the mouse then grabs the drag
 gizmo's z arrow where the page's camera puts it (``GIZMO_SCREEN_JS``) and
-lifts it, and the tool frame the page shows rises. The page is saved as the
-docs' screenshot of that arm (``static/dashboard_<robot>.png``, shown on
-``docs/robots.md``).
+lifts it, and the tool frame the page shows rises. The test saves the page in its
+own temporary folder; run as a script, it is saved as the docs' screenshot of that
+arm (``static/dashboard_<robot>.png``, shown on ``docs/robots.md``), so that a test
+run never rewrites a tracked file.
 
 Both arms are served with their own default rendering, the paper's
 (``app.choices.dashboard_rendering``): under the compensated rendering the FR3
@@ -160,14 +161,15 @@ def browser():
 # The UR5 (six joints, its frames turned) in the default suite; the FR3 with
 # `uv run pytest -m slow` (158 s on a loaded machine, beyond the CI budget).
 @pytest.mark.parametrize("robot", [pytest.param("fr3", marks=pytest.mark.slow), "ur5"])
-def test_vdc_lab_robot_draws_that_arm_and_a_mouse_drag_moves_its_tool(robot, browser):
+def test_vdc_lab_robot_draws_that_arm_and_a_mouse_drag_moves_its_tool(robot, browser, tmp_path):
     from app.dashboard.meshes import anchor_links
 
-    seen = exercise(robot, browser, SCREENSHOT.format(robot=robot))
+    seen = exercise(robot, browser, str(tmp_path / f"dashboard_{robot}.png"))
     assert seen["frames"] == set(anchor_links(robot)), "one frame per link of this arm"
     assert seen["meshes"] == seen["want"] and len(seen["want"]) >= 20, "every mesh, every vertex"
     assert seen["end"][2] - seen["start"][2] > LIFT, (seen["start"], seen["end"])
     assert seen["alive"], "the command still serves after the drag"
+    assert (tmp_path / f"dashboard_{robot}.png").stat().st_size > 10_000, "the page was saved"
 
 
 if __name__ == "__main__":
