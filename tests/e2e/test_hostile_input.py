@@ -133,8 +133,9 @@ class RawClient:
             pass
 
 
-#: Every wait polls for what it checks; this only bounds a failure [s].
-WAIT_S = 120.0
+#: Every wait polls for what it checks; this only bounds a failure [s]: 120 s ran out
+#: under load average 15-29 (five tests failed at 120.3-120.9 s), as the browser tests' 300 s.
+WAIT_S = 300.0
 
 
 def wait(cond, timeout: float = WAIT_S, what: str = "condition") -> None:
