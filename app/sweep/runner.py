@@ -52,7 +52,10 @@ def start_ray(address: str | None = None, num_cpus: int | None = None) -> int:
 
     kwargs = dict(include_dashboard=False, log_to_driver=False,
                   logging_level=logging.WARNING, configure_logging=False)
-    kwargs.update({"address": address} if address else {"num_cpus": num_cpus or os.cpu_count()})
+    # address "local" starts a new local Ray even where /tmp/ray/ray_current_cluster names
+    # a cluster another run left behind (plain ray.init() would try to join it).
+    kwargs.update({"address": address} if address else
+                  {"address": "local", "num_cpus": num_cpus or os.cpu_count()})
     for attempt in range(STARTUP_ATTEMPTS):
         if ray.is_initialized():
             break

@@ -113,8 +113,11 @@ def drag_tool_up(page) -> tuple[np.ndarray, np.ndarray]:
     page.mouse.move(x, y)
     page.mouse.down()
     try:
-        for k in range(1, 21):  # the page moves the gizmo, the loop's spring the arm
-            page.mouse.move(x, y - 3 * k)
+        # The page moves the gizmo, the loop's spring the arm. Five moves of 12 px: each
+        # move waits for a frame, and a software-rendered frame of a whole arm's meshes
+        # takes seconds on a loaded machine.
+        for k in range(1, 6):
+            page.mouse.move(x, y - 12 * k)
         wait_until(lambda: page.evaluate(PAGE_TOOL_JS)[2] - start[2] > LIFT,
                    what="the tool on the page to rise")
     finally:
