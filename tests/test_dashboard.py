@@ -400,7 +400,8 @@ def test_the_damping_ratio_box_sets_d_d_and_follows_it_and_refuses_an_axis_witho
     field = dash.fields["zeta_x"]
     field.handle.value = "0.2"
     wait_for(lambda: field.handle.value == "0.5", what="ζ x reverted")
-    assert "D_d on x is 40; must be >= 50" in dash.status.content
+    wait_for(lambda: "D_d on x is 40; must be >= 50" in dash.status.content,
+             what="the refusal of D_d 40 shown")
     # No spring on y (K_d y = 0 after the presets above): ζ is undefined there.
     set_slider(dash, "K_d y [N/m]", 0.0)
     loop.run_ticks(10)
@@ -414,7 +415,8 @@ def test_the_damping_ratio_box_sets_d_d_and_follows_it_and_refuses_an_axis_witho
         good = field.good
         field.handle.value = bad
         wait_for(lambda: field.handle.value == good, what=f"ζ y reverted from {bad!r}")
-        assert words in dash.status.content, dash.status.content
+        # The status line is redrawn after the revert, by the publisher: wait for it too.
+        wait_for(lambda: words in dash.status.content, what=f"the refusal of {bad!r} shown")
     loop.run_ticks(10)
     np.testing.assert_array_equal(loop.snapshot().admittance.D_d, before)
 
