@@ -42,6 +42,12 @@ def test_compare_on_a_tiny_grid_writes_the_table_the_plots_and_the_json_and_a_re
     assert main(["compare", "--out", str(out), "--grid", "tiny", "--controllers", ",".join(TWO),
                  "--no-ray", "--workers", "1"]) == 0
     assert (out / "runs.jsonl").read_bytes() == lines
+    # The tiny grid's FRF runs are two-second multisines: lines from 0.5 Hz, 3 periods = 6 s.
+    frf_runs = [r for r in read_results(out / "runs.jsonl").values() if r["protocol"] == "frf"]
+    assert len(frf_runs) == len(TWO)
+    for record in frf_runs:
+        assert record["sim_seconds"] == 3 * GRIDS["tiny"].frf_period_s == 6.0
+        assert record["result"]["x"]["frequency_hz"][:2] == [0.5, 2.0]
 
     doc = json.loads((out / "comparison.json").read_text())
     assert doc["controllers"] == TWO and doc["grid"] == "tiny"
@@ -67,6 +73,8 @@ def test_the_grids_are_the_ones_the_command_line_offers_and_a_bad_one_is_refused
     assert tuple(GRIDS) == COMPARE_GRIDS
     with pytest.raises(InvalidParameter, match="frf_sets"):
         CompareGrid(frf_sets=("nonesuch",))
+    with pytest.raises(InvalidParameter, match=r"FRF multisine period \[s\] must be within \[2, 100\]"):
+        CompareGrid(frf_period_s=1.0)
     with pytest.raises(InvalidParameter, match="tiny, quick, docs, full"):
         run_compare("/nonexistent/never-written", TWO, "huge")
     with pytest.raises(InvalidParameter, match="vdc_rigid"):

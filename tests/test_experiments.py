@@ -22,6 +22,7 @@ import pytest
 from app.cli import main
 from app.experiments.common import LOG_FIELDS
 from app.experiments.report import write_report
+from controller.errors import InvalidParameter
 
 SEED = 0
 
@@ -228,6 +229,24 @@ def test_the_frf_of_the_section53_set_in_free_space_renders_its_lowest_lines(tmp
     assert np.isfinite(z["max_abs_db_to_3hz"]) and np.isfinite(z["max_abs_deg_to_3hz"])
     _figure(tmp_path / "frf_section53_free.png")
     assert (tmp_path / "runs" / "section53_free_truth.npz").is_file()
+
+
+def test_the_frf_runs_and_analyses_a_shorter_multisine_period_on_lines_one_period_apart(tmp_path):
+    from app.experiments import frf
+
+    summary = frf.run(str(tmp_path), seed=SEED, sets=["section53"], conditions=["free"],
+                      sources=["truth"], workers=1, period=2.0)
+    assert summary["period_s"] == 2.0
+    z = summary["runs"]["section53"]["free"]["truth"]["z"]
+    assert z["periods_averaged"] == 2 and list(z["frequency_hz"]) == [1.5, 3.0, 4.5]
+    # The log names its period, so an analysis from the logs alone uses it.
+    again = frf.summarise_logs(str(tmp_path))
+    assert again["period_s"] == 2.0
+    np.testing.assert_array_equal(again["runs"]["section53"]["free"]["truth"]["z"]["response_re"],
+                                  z["response_re"])
+    for bad, message in ((1.0, "within"), (2.0005, "whole number of 1 ms ticks"), ("2", "a number")):
+        with pytest.raises(InvalidParameter, match=message):
+            frf.run(str(tmp_path / "bad"), sets=["section53"], period=bad)
 
 
 @pytest.mark.parametrize("argv, message", [

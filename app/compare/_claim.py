@@ -13,9 +13,9 @@ overlap. Otherwise the protocol shows no measurable difference.
 
 from __future__ import annotations
 
-from app.experiments.frf import AXES, PERIOD
+from app.experiments.frf import AXES
 
-from ._table import ROWS, _f
+from ._table import ROWS, _f, frf_period
 
 FLEXIBLE, RIGID = "vdc", "vdc_rigid"
 #: Smallest relative difference that counts [-].
@@ -83,7 +83,7 @@ def _frf_findings(doc: dict) -> tuple[dict, list[str]]:
                     key = f"{st}.{cond}.{src}.{ax}.valid_up_to_hz"
                     if key not in fa or key not in fb:
                         continue
-                    v = decide(fa[key], fb[key], "higher", floor=1.0 / PERIOD)
+                    v = decide(fa[key], fb[key], "higher", floor=1.0 / frf_period(doc))
                     counts[v] += 1
                     if v != "same":
                         gaps.append((abs(fa[key]["mean"] - fb[key]["mean"]), st, cond, src, ax,
@@ -109,7 +109,7 @@ def claim_lines(doc: dict) -> list[str]:
     lines += ["", "`vdc` renders the admittance with the flexible-joint layer (eqs. 24-41); `vdc_rigid` "
               "is the same VDC with the link side's required torque sent to the motors (eqs. 38-41 "
               "left out). A difference counts when it exceeds "
-              f"{100 * RELATIVE:g} % (a frequency also by one multisine line, {1 / PERIOD:g} Hz) and, "
+              f"{100 * RELATIVE:g} % (a frequency also by one multisine line, {1 / frf_period(doc):g} Hz) and, "
               "with two or more seeds each, the [5 %, 95 %] ranges do not overlap. The tick's cost "
               "is left out: it is not the rendering, and inside a Ray worker on a shared machine "
               "its spread is the load's. Every sentence here is generated from the comparison's "

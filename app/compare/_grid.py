@@ -1,7 +1,7 @@
 """What a comparison runs: the protocols' settings, and one Ray task per run.
 
 ``CompareGrid`` holds every protocol's size; ``GRIDS`` names four of them:
-``tiny`` (seconds of simulated time, for tests), ``quick`` (about 2 simulated
+``tiny`` (seconds of simulated time, for tests: its FRF a 2 s multisine), ``quick`` (about 2 simulated
 minutes per controller: one FRF set, 5-6 s runs, a 3-node envelope at half
 speed; for a shared, loaded machine), ``docs`` (the docs page's intended
 size: about 20-30 min on 2 idle cores for five controllers) and ``full`` (the
@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from controller.errors import InvalidParameter
 from controller.robot import DEFAULT_ROBOT
 
+from app.experiments.frf import PERIOD
 from app.sweep.grid import EnvelopeGrid
 
 #: The protocols, in the order their runs are submitted within a tier
@@ -44,6 +45,8 @@ class CompareGrid:
         frf_conditions: "free", "contact" or both.
         frf_sources: force sources of the FRF runs.
         frf_periods: multisine periods per FRF run (the first dropped), >= 3.
+        frf_period_s: the multisine's period T_p [s]
+            (``app.experiments.frf.check_period``): lines 1 / T_p .. 5 Hz.
         frf_seeds: seeds of the FRF runs (excitation phases and robot).
         envelope: the reduced stability-envelope grid on z (its own seeds).
         bench_ticks: ticks of each tick-cost measurement.
@@ -61,6 +64,7 @@ class CompareGrid:
     frf_conditions: tuple[str, ...] = ("free", "contact")
     frf_sources: tuple[str, ...] = ("observer", "truth")
     frf_periods: int = 3
+    frf_period_s: float = PERIOD
     frf_seeds: tuple[int, ...] = (0,)
     envelope: EnvelopeGrid = field(default_factory=lambda: EnvelopeGrid(
         D_d=(50.0, 200.0, 800.0), Lambda_b=(0.05, 0.2), Lambda_a=(2.0, 6.0, 20.0),
@@ -69,7 +73,7 @@ class CompareGrid:
 
     def __post_init__(self) -> None:
         from app.choices import FORCE_SOURCES
-        from app.experiments.frf import ADMITTANCE_SETS, CONDITIONS
+        from app.experiments.frf import ADMITTANCE_SETS, CONDITIONS, check_period
 
         for name, values, options in (("frf_sets", self.frf_sets, tuple(ADMITTANCE_SETS)),
                                       ("frf_conditions", self.frf_conditions, CONDITIONS),
@@ -85,6 +89,7 @@ class CompareGrid:
             raise InvalidParameter(f"the comparison's envelope is on z, got {self.envelope.axis!r}")
         if not (isinstance(self.frf_periods, int) and self.frf_periods >= 3):
             raise InvalidParameter(f"frf_periods must be an integer >= 3, got {self.frf_periods!r}")
+        check_period(self.frf_period_s)
 
     def to_dict(self) -> dict:
         out = dataclasses.asdict(self)
@@ -96,7 +101,7 @@ GRIDS = {
     "tiny": CompareGrid(
         seeds=(0, 1), push_s=1.5, push_start_s=0.4, push_settled_s=1.0, tracking_s=1.5,
         tracking_from_s=0.5, contact_s=3.0, contact_time_scale=0.3, frf_sets=("section53",),
-        frf_conditions=("free",), frf_sources=("truth",),
+        frf_conditions=("free",), frf_sources=("truth",), frf_period_s=2.0,
         envelope=EnvelopeGrid(D_d=(200.0,), Lambda_b=(0.2,), Lambda_a=(6.0,), stiffness=(0.0, 5e3),
                               seeds=(0,), time_scale=0.3),
         bench_ticks=200),
@@ -171,5 +176,8 @@ def _protocol_items(protocol: str, g: CompareGrid, robot: str = DEFAULT_ROBOT) -
     if protocol == "envelope":
         specs = [dataclasses.replace(spec, robot=robot) for spec in g.envelope.specs()]
         return [{"run": spec.key, "spec": dataclasses.asdict(spec)} for spec in specs]
-    return [{"seed": s, "set": st, "condition": c, "source": src, "periods": g.frf_periods}
+    # The default period is not named, so a comparison's keys stay as they were.
+    period = {} if g.frf_period_s == PERIOD else {"period_s": g.frf_period_s}
+    return [{"seed": s, "set": st, "condition": c, "source": src, "periods": g.frf_periods,
+             **period}
             for s in g.frf_seeds for st in g.frf_sets for c in g.frf_conditions for src in g.frf_sources]

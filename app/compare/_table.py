@@ -7,7 +7,7 @@ returns Markdown lines; ``comparison.md`` and the docs page
 
 from __future__ import annotations
 
-from app.experiments.frf import AXES
+from app.experiments.frf import AXES, PERIOD
 
 #: The comparison table's rows: label, protocol, dotted key, scale, digits,
 #: which way is better ("lower", "higher", "closer_to_zero").
@@ -84,13 +84,18 @@ def _design(prot: dict) -> float:
     return DESIGN_STIFFNESS
 
 
+def frf_period(doc: dict) -> float:
+    """The FRF runs' multisine period [s] (a comparison that names none has the default)."""
+    return doc["settings"].get("frf_period_s", PERIOD)
+
+
 def _settings_line(doc: dict, env: dict) -> str:
     s = doc["settings"]
     text = (f"Grid `{doc['grid']}`: push, tracking, contact and tick cost on robots (seeds) "
             f"{s['seeds']}; a {10:g} N push from {s['push_start_s']:g} s, averaged over "
             f"{s['push_settled_s']:g}-{s['push_s']:g} s; tracking error over {s['tracking_from_s']:g}-"
             f"{s['tracking_s']:g} s; contact {s['contact_s']:g} s per force source; FRF seeds "
-            f"{s['frf_seeds']}, {s['frf_periods']} periods; envelope D_d {env['D_d']} N s/m x "
+            f"{s['frf_seeds']}, {s['frf_periods']} periods of {frf_period(doc):g} s; envelope D_d {env['D_d']} N s/m x "
             f"M_d/D_d {env['Lambda_b']} s x K_d/D_d {env['Lambda_a']} 1/s against "
             f"{', '.join(f'{k / 1e3:g}' for k in env['stiffness'])} kN/m, seeds {env['seeds']}. "
             "Cells: mean [5 %, 95 %] over the seeds.")
@@ -141,4 +146,4 @@ def frf_table(doc: dict) -> list[str]:
                 lines.append(f"| {st} | {cond} | {src} | " + " | ".join(cells) + " |")
     return lines + ["", "Each cell: x / y / z, the frequency [Hz] up to which every line of the "
                     "rendered admittance is within 1 dB and 5° of the desired one (0: not even the "
-                    "first line at 0.1 Hz); mean [5 %, 95 %] over the FRF seeds."]
+                    f"first line at {1 / frf_period(doc):g} Hz); mean [5 %, 95 %] over the FRF seeds."]

@@ -105,15 +105,17 @@ def _frf(item: dict) -> tuple[dict, float]:
     from app.experiments.common import json_default
 
     robot = _robot(item)
+    period = item.get("period_s", frf.PERIOD)  # an item without one has the default period
     logs = frf.run_condition(item["set"], item["condition"], item["source"], item["seed"],
                              item["periods"], _observer_model(robot), controller=item["controller"],
-                             robot=robot)
-    full = frf.analyse(logs, frf.ADMITTANCE_SETS[item["set"]], 1e-3, item["condition"], item["source"])
+                             robot=robot, period=period)
+    full = frf.analyse(logs, frf.ADMITTANCE_SETS[item["set"]], 1e-3, item["condition"], item["source"],
+                       period=period)
     keep = ("frequency_hz", "response_re", "response_im", "valid_up_to_hz", "max_abs_db_to_3hz",
             "max_abs_deg_to_3hz", "min_coherence_to_3hz", "fit")
     out = {a: {k: full[a][k] for k in keep} for a in frf.AXES}
     out.update({k: full[k] for k in ("contact_fraction", "saturated_tick_fraction") if k in full})
-    return json.loads(json.dumps(out, default=json_default)), item["periods"] * frf.PERIOD
+    return json.loads(json.dumps(out, default=json_default)), item["periods"] * period
 
 
 def _envelope(item: dict) -> tuple[dict, float]:

@@ -1,10 +1,10 @@
 """``vdc-lab experiment frf``: the rendered admittance's frequency response, per axis.
 
 Protocol (``/work/shared/notes/measuring-admittance.md``): the human applies
-a periodic multisine force at {E}, 0.1-5 Hz on lines every 1 / T_p
-(T_p = 10 s), each axis on its own interleaved lines (k mod 3) with random
-phases, for several periods; the first period (start-up, and in contact the
-preload ramp) is dropped.  The FRF is ``X / F`` per axis, X the true tool
+a periodic multisine force at {E}, on the lines 1 / T_p .. 5 Hz every 1 / T_p
+(T_p = ``PERIOD`` = 10 s unless ``run`` is given another ``period``), each
+axis on its own interleaved lines (k mod 3) with random phases, for several
+periods; the first period (start-up, and in contact the preload ramp) is dropped.  The FRF is ``X / F`` per axis, X the true tool
 position and F the true external force (human + contact), by the H1 estimate
 of ``app.frf_analysis``, compared line by line with ``1 / (K_d - M_d w^2 + j D_d w)``.
 
@@ -28,6 +28,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 from controller.robot import DEFAULT_ROBOT
+from controller.validation import finite_number
 
 from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING, FORCE_SOURCES
 
@@ -36,9 +37,13 @@ from app.frf_analysis import (Multisine, admittance_response, compare, estimate_
 
 log = logging.getLogger(__name__)
 
-PERIOD = 10.0  # T_p [s]: lines every 0.1 Hz
+#: The default multisine period T_p [s]: lines every 0.1 Hz.
+PERIOD = 10.0
+#: The shortest and longest period ``check_period`` accepts [s]: the fit needs
+#: two lines of each axis within ``FIT_BAND_HZ`` (z's second line is 6 / T_p).
+PERIOD_RANGE = (2.0, 100.0)
 DEFAULT_PERIODS = 3  # per run; the first is dropped, two are averaged
-LINES = (1, 50)  # k_min, k_max: 0.1-5 Hz
+TOP_LINE_HZ = 5.0  # the highest line, whatever the period [Hz]
 TARGET_BAND_HZ = (0.1, 3.0)  # where the target is 1 dB / 5 deg
 FIT_BAND_HZ = (0.1, 3.0)
 CONDITIONS = ("free", "contact")
@@ -107,16 +112,28 @@ MORE_SETS = {
 KNOWN_SETS = {**ADMITTANCE_SETS, **MORE_SETS}
 
 
-def axis_lines() -> list[np.ndarray]:
-    """The harmonic numbers of x, y and z (interleaved, k mod 3)."""
-    return interleaved_lines(LINES[0], LINES[1], 3)
+def check_period(period) -> float:
+    """``period`` T_p [s] as a float, or ``InvalidParameter``: within
+    ``PERIOD_RANGE`` and a whole number of control ticks (1 ms)."""
+    period = finite_number(period, "FRF multisine period [s]", *PERIOD_RANGE)
+    ticks = round(period * 1000.0)
+    if abs(ticks - period * 1000.0) > 1e-6:
+        raise InvalidParameter(f"FRF multisine period [s] must be a whole number of 1 ms ticks, "
+                               f"got {period:g}")
+    return period
 
 
-def excitation(adm_set: AdmittanceSet, seed: int) -> list[Multisine]:
-    """The three axes' multisines (phases from ``seed``)."""
+def axis_lines(period: float = PERIOD) -> list[np.ndarray]:
+    """The harmonic numbers of x, y and z (interleaved, k mod 3): k = 1 .. T_p * ``TOP_LINE_HZ``,
+    the lines 1 / T_p .. 5 Hz every 1 / T_p."""
+    return interleaved_lines(1, int(round(check_period(period) * TOP_LINE_HZ)), 3)
+
+
+def excitation(adm_set: AdmittanceSet, seed: int, period: float = PERIOD) -> list[Multisine]:
+    """The three axes' multisines of period ``period`` [s] (phases from ``seed``)."""
     rng = np.random.default_rng(seed)
-    return [Multisine.random_phases(PERIOD, k, rms, rng)
-            for k, rms in zip(axis_lines(), adm_set.force_rms)]
+    return [Multisine.random_phases(period, k, rms, rng)
+            for k, rms in zip(axis_lines(period), adm_set.force_rms)]
 
 
 def preload(adm_set: AdmittanceSet) -> float:
@@ -127,9 +144,10 @@ def preload(adm_set: AdmittanceSet) -> float:
 def run_condition(set_name: str, condition: str, source: str, seed: int, periods: int,
                   observer_model=None, rendering=DEFAULT_RENDERING,
                   configure=None, controller: str = DEFAULT_CONTROLLER,
-                  robot: str = DEFAULT_ROBOT) -> dict[str, np.ndarray]:
+                  robot: str = DEFAULT_ROBOT, period: float = PERIOD) -> dict[str, np.ndarray]:
     """One closed-loop run of law ``controller`` (``app.controllers``) on arm
-    ``robot`` (``controller.robot.ROBOTS``); returns the per-tick arrays the
+    ``robot`` (``controller.robot.ROBOTS``), ``periods`` multisine periods of
+    ``period`` [s] (``check_period``); returns the per-tick arrays the
     analysis needs.
 
     ``rendering`` is a name of ``app.rendering`` or a ``Rendering`` (a
@@ -143,6 +161,7 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
     from .common import plant_parameters, run_protocol
 
     adm_set = KNOWN_SETS[set_name]
+    period = check_period(period)
     plant = plant_parameters(seed, robot=robot)
     scale = HELD_SCALE if condition == HELD else 1.0
     # Held, the admittance is far outside the measured envelope on purpose.
@@ -155,11 +174,11 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
                      observer_model=observer_model)
     if configure is not None:
         configure(sim)
-    sines = excitation(adm_set, seed)
+    sines = excitation(adm_set, seed, period)
     push = preload(adm_set) if condition == "contact" else 0.0
     if condition == "contact":
         sim.plant.set_obstacle(enabled=True, height=sim.x_home[2] - SURFACE_BELOW_TOOL)
-    ramp = 0.5 * PERIOD
+    ramp = 0.5 * period
 
     def wrench(t: float) -> np.ndarray:
         w = np.zeros(6)
@@ -170,7 +189,7 @@ def run_condition(set_name: str, condition: str, source: str, seed: int, periods
             w[2] -= push * (3 * s * s - 2 * s**3)
         return w
 
-    logs = run_protocol(sim, periods * PERIOD, wrench,
+    logs = run_protocol(sim, periods * period, wrench,
                         f"frf/{sim.rendering.name}/{set_name}/{condition}/{source}")
     keep = ("t", "f_true", "f_human", "f_est", "f_sensor", "x", "contact")
     out = {k: logs[k] for k in keep}
@@ -198,8 +217,9 @@ def used_force(logs: dict, source: str) -> np.ndarray:
 
 
 def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "free",
-            source: str = "truth", lead_s: float | None = None) -> dict:
-    """Per axis: lines, rendered and desired H, errors, coherence, fitted M/D/K.
+            source: str = "truth", lead_s: float | None = None, period: float = PERIOD) -> dict:
+    """Per axis: lines, rendered and desired H, errors, coherence, fitted M/D/K,
+    of a run of multisine period ``period`` [s] (``run_condition``'s).
 
     Also, per axis, the FRF of the force the admittance read over the true
     force (``force_read_*``: the estimate's lag and gain). In the ``held``
@@ -213,8 +233,8 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "fre
     force = applied_force(logs)
     read = used_force(logs, source) if "f_est" in logs else None
     result = {}
-    for a, lines in enumerate(axis_lines()):
-        frf = estimate_frf(force[:, a], logs["x"][:, a], dt, PERIOD, lines)
+    for a, lines in enumerate(axis_lines(period)):
+        frf = estimate_frf(force[:, a], logs["x"][:, a], dt, period, lines)
         m, d, k = adm_set.M_d[a], adm_set.D_d[a], adm_set.K_d[a]
         cmp = compare(frf, m, d, k)
         fit = fit_mdk(frf, FIT_BAND_HZ)
@@ -235,25 +255,27 @@ def analyse(logs: dict, adm_set: AdmittanceSet, dt: float, condition: str = "fre
             "periods_averaged": frf.periods,
         }
         if read is not None:
-            est = estimate_frf(force[:, a], read[:, a], dt, PERIOD, lines)
+            est = estimate_frf(force[:, a], read[:, a], dt, period, lines)
             axis["force_read_db"] = 20 * np.log10(np.abs(est.response))
             axis["force_read_deg"] = np.degrees(np.angle(est.response))
             # Observer-fed only: the F/T reading carries the gripper's inertial
             # force, itself a response of the motion, so its "error" is not an input.
             if lead_s is not None and source == "observer" and condition != HELD:
                 axis["given_force_read"] = _given_force_read(
-                    force[:, a], read[:, a], logs["x"][:, a], dt, lines, (m, d, k), band, lead_s)
+                    force[:, a], read[:, a], logs["x"][:, a], dt, lines, (m, d, k), band, lead_s,
+                    period)
         if condition == HELD:
             ratio = np.abs(frf.response) / np.abs(admittance_response(frf.frequency, m, d, k))
             axis["limit_ratio"] = ratio
             axis["limit_up_to_hz"] = valid_up_to(frf.frequency, ratio < LIMIT_RATIO)
-    result["contact_fraction"] = float(np.mean(logs["contact"][int(PERIOD / dt):]))
+    result["contact_fraction"] = float(np.mean(logs["contact"][int(period / dt):]))
     if "saturated" in logs:  # ticks with a motor at its peak torque
         result["saturated_tick_fraction"] = float(np.mean(logs["saturated"]))
     return result
 
 
-def _given_force_read(force, read, x, dt, lines, mdk, band, lead_s: float) -> dict:
+def _given_force_read(force, read, x, dt, lines, mdk, band, lead_s: float,
+                      period: float = PERIOD) -> dict:
     """The rendering with the force estimate's error taken out: ``x`` less the
     desired admittance's response to ``read`` advanced by ``lead_s`` (the
     virtual model is tracked that far ahead, so that is the force it renders)
@@ -265,7 +287,7 @@ def _given_force_read(force, read, x, dt, lines, mdk, band, lead_s: float) -> di
     led = np.concatenate([read[n:], np.repeat(read[-1:], n)]) if n > 0 else read
     error = led - force
     m, d, k = mdk
-    frf = estimate_frf(force, x - response_to_force_error(error, dt, m, d, k), dt, PERIOD, lines)
+    frf = estimate_frf(force, x - response_to_force_error(error, dt, m, d, k), dt, period, lines)
     cmp = compare(frf, m, d, k)
     return {"magnitude_error_db": cmp.magnitude_error_db, "phase_error_deg": cmp.phase_error_deg,
             "valid_up_to_hz": cmp.valid_up_to_hz,
@@ -291,7 +313,8 @@ def _check(name, values, options):
 def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=None, sets=None,
         conditions=CONDITIONS + (HELD,), sources=FORCE_SOURCES, workers: int | None = None,
         reuse_logs: bool = False, rendering: str = DEFAULT_RENDERING,
-        controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT) -> dict:
+        controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT,
+        period: float = PERIOD) -> dict:
     """Every (set, condition, source) run, analysed, plotted, summarised in ``out``.
 
     The ``held`` condition runs only with the ``HELD_SOURCES``; ``rendering``
@@ -305,10 +328,12 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
 
     Args:
         periods: periods per run (the first is dropped); at least 3.
+        period: the multisine's period T_p [s] (``check_period``): the lines
+            are 1 / T_p .. 5 Hz every 1 / T_p, a run lasts ``periods * period``.
         sets, conditions, sources: subsets (default: all).
         workers: Ray workers (default: one per core; 1 runs in this process).
-        reuse_logs: analyse the logs already in ``out/runs`` (same seed and
-            periods) instead of simulating them again.
+        reuse_logs: analyse the logs already in ``out/runs`` (same seed,
+            periods and period) instead of simulating them again.
     """
     sets = list(ADMITTANCE_SETS) if sets is None else list(sets)
     _check("admittance set", sets, list(KNOWN_SETS))
@@ -319,13 +344,15 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     _check("force source", sources, FORCE_SOURCES)
     if not (isinstance(periods, int) and periods >= 3):
         raise InvalidParameter(f"periods must be an integer >= 3 (one is dropped), got {periods!r}")
+    period = check_period(period)
     from controller.robot import load_robot
 
     load_robot(robot)
     jobs, refused = refused_jobs(list(_jobs(sets, conditions, sources)), rendering)
     results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
-                           controller, robot)
-    return summarise(out, jobs, results, seed, periods, rendering, refused, controller, robot)
+                           controller, robot, period)
+    return summarise(out, jobs, results, seed, periods, rendering, refused, controller, robot,
+                     period)
 
 
 def refused_jobs(jobs, rendering: str):
@@ -345,7 +372,7 @@ def refused_jobs(jobs, rendering: str):
 
 
 def summarise_logs(out: str, robot: str | None = None) -> dict:
-    """Analyse every run log already in ``out/runs`` (one seed and period count) into ``out``.
+    """Analyse every run log already in ``out/runs`` (one seed, period count and period) into ``out``.
 
     For a report assembled from runs made by several ``run`` calls (copied
     into one ``runs`` folder): nothing is simulated. ``robot``, if given,
@@ -360,7 +387,8 @@ def summarise_logs(out: str, robot: str | None = None) -> dict:
         s, c, src = name[:-4].rsplit("_", 2)
         with np.load(os.path.join(folder, name)) as data:
             results.append({k: data[k] for k in data.files})
-        meta.add((int(results[-1]["seed"]), int(results[-1]["periods"])))
+        meta.add((int(results[-1]["seed"]), int(results[-1]["periods"]),
+                  float(results[-1].get("period", PERIOD))))
         renderings.add((str(results[-1].get("rendering", DEFAULT_RENDERING)),
                         str(results[-1].get("controller", DEFAULT_CONTROLLER)),
                         str(results[-1].get("robot", DEFAULT_ROBOT))))
@@ -369,7 +397,7 @@ def summarise_logs(out: str, robot: str | None = None) -> dict:
         raise InvalidParameter(f"the logs in {folder!r} mix seeds/periods/renderings/controllers/"
                                f"robots: "
                                f"{sorted(meta)}, {sorted(renderings)}")
-    (seed, periods), = meta
+    (seed, periods, period), = meta
     order = {j: i for i, j in enumerate(_jobs(KNOWN_SETS, CONDITIONS + (HELD,), FORCE_SOURCES))}
     ranked = sorted(zip(jobs, results), key=lambda jr: order[jr[0]])
     name, controller, logged_robot = renderings.pop()
@@ -378,7 +406,7 @@ def summarise_logs(out: str, robot: str | None = None) -> dict:
                                f"{robot}: pass --robot {logged_robot}")
     _, refused = refused_jobs(list(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES)), name)
     return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods, name,
-                     refused, controller, logged_robot)
+                     refused, controller, logged_robot, period)
 
 
 def virtual_lead(rendering_name, source: str) -> float | None:
@@ -395,15 +423,16 @@ def virtual_lead(rendering_name, source: str) -> float | None:
 
 def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str = DEFAULT_RENDERING,
               refused: dict | None = None, controller: str = DEFAULT_CONTROLLER,
-              robot: str = DEFAULT_ROBOT) -> dict:
-    """Analyse, write ``summary.json`` and the Bode plots of the given runs."""
+              robot: str = DEFAULT_ROBOT, period: float = PERIOD) -> dict:
+    """Analyse, write ``summary.json`` and the Bode plots of the given runs
+    (of multisine period ``period`` [s])."""
     from .arm import arm_summary
     from .common import savefig, write_summary
     from .frf_plots import plot_bode
 
     dt = 1e-3
     sets = list(dict.fromkeys(s for s, _, _ in jobs))
-    summary = {"experiment": "frf", **arm_summary(robot, "frf"), "rendering": rendering, "controller": controller, "seed": seed, "periods": periods, "period_s": PERIOD,
+    summary = {"experiment": "frf", **arm_summary(robot, "frf"), "rendering": rendering, "controller": controller, "seed": seed, "periods": periods, "period_s": period,
                "target_band_hz": list(TARGET_BAND_HZ), "fit_band_hz": list(FIT_BAND_HZ),
                "sets": {s: {"note": KNOWN_SETS[s].note,
                             "force_rms": list(KNOWN_SETS[s].force_rms),
@@ -411,7 +440,7 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
                "runs": {}, "refused": dict(refused or {})}
     for (s, c, src), logs in zip(jobs, results):
         summary["runs"].setdefault(s, {}).setdefault(c, {})[src] = analyse(
-            logs, KNOWN_SETS[s], dt, c, src, virtual_lead(rendering, src))
+            logs, KNOWN_SETS[s], dt, c, src, virtual_lead(rendering, src), period)
     write_summary(out, summary)
     for s, conditions in summary["runs"].items():
         for c, runs in conditions.items():
@@ -422,7 +451,7 @@ def summarise(out: str, jobs, results, seed: int, periods: int, rendering: str =
 
 
 def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
-                 controller=DEFAULT_CONTROLLER, robot=DEFAULT_ROBOT):
+                 controller=DEFAULT_CONTROLLER, robot=DEFAULT_ROBOT, period=PERIOD):
     """The runs' logs, from ``out/runs`` where allowed, else simulated and saved as each ends."""
     folder = os.path.join(out, "runs")
     os.makedirs(folder, exist_ok=True)
@@ -438,23 +467,25 @@ def _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, 
                                                 else DEFAULT_CONTROLLER) == controller
                     same = same and str(data["robot"] if "robot" in data.files
                                         else DEFAULT_ROBOT) == robot
+                    same = same and float(data["period"] if "period" in data.files
+                                          else PERIOD) == period
                     if same:
                         results[i] = {k: data[k] for k in data.files}
     todo = [i for i, r in enumerate(results) if r is None]
 
     def done(k: int, logs: dict) -> None:
         i = todo[k]
-        np.savez_compressed(paths[i], seed=seed, periods=periods, rendering=rendering,
-                            controller=controller, robot=robot, **logs)
+        np.savez_compressed(paths[i], seed=seed, periods=periods, period=period,
+                            rendering=rendering, controller=controller, robot=robot, **logs)
         results[i] = logs
 
     _run_jobs([jobs[i] for i in todo], seed, periods, observer_model, workers, done, rendering,
-              controller, robot)
+              controller, robot, period)
     return results
 
 
 def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFAULT_RENDERING,
-              controller=DEFAULT_CONTROLLER, robot=DEFAULT_ROBOT) -> None:
+              controller=DEFAULT_CONTROLLER, robot=DEFAULT_ROBOT, period=PERIOD) -> None:
     """Run every job, calling ``done(index, logs)`` as each finishes."""
     if not jobs:
         return
@@ -467,7 +498,7 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFA
             observer_model = observer_model_for(robot)
         for k, (s, c, src) in enumerate(jobs):
             done(k, run_condition(s, c, src, seed, periods, observer_model, rendering,
-                                  controller=controller, robot=robot))
+                                  controller=controller, robot=robot, period=period))
         return
     # Under ``uv run`` Ray would otherwise package the tree and build a fresh
     # environment for its workers (slow enough to time out on a loaded
@@ -480,12 +511,13 @@ def _run_jobs(jobs, seed, periods, observer_model, workers, done, rendering=DEFA
     started = not ray.is_initialized()
     if started and not _start_ray(ray, workers):
         log.warning("frf: Ray did not start; running the %d runs in this process", len(jobs))
-        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering, controller, robot)
+        _run_jobs(jobs, seed, periods, observer_model, 1, done, rendering, controller, robot,
+                  period)
         return
     try:
         remote = ray.remote(num_cpus=1)(run_condition)
         pending = {remote.remote(s, c, src, seed, periods, None, rendering, None, controller,
-                                 robot): k
+                                 robot, period): k
                    for k, (s, c, src) in enumerate(jobs)}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
