@@ -10,7 +10,7 @@ import urllib.request
 
 import pytest
 
-import app.cli as cli
+import app.cli._parser as cli_parser
 from app.cli import build_parser, main
 from app.cli_options import parse_command_line
 
@@ -100,13 +100,13 @@ def test_the_foxglove_option_is_serves_own_before_or_after_and_refused_for_repla
 
 
 def test_the_rule_covers_an_option_added_to_serving_later(monkeypatch, capsys):
-    serve_args = cli._add_serve_args
+    serve_args = cli_parser._add_serve_args
 
     def with_camera(p):
         serve_args(p)
         p.add_argument("--camera-fov", type=int, default=None)
 
-    monkeypatch.setattr(cli, "_add_serve_args", with_camera)
+    monkeypatch.setattr(cli_parser, "_add_serve_args", with_camera)
     assert parse("--camera-fov", "60").camera_fov == 60
     assert parse("--camera-fov", "60", "serve").camera_fov == 60
     assert "--camera-fov does not apply to 'vdc-lab replay' (it is an option of: serve)" in \

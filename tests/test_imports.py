@@ -98,8 +98,8 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
 
 def test_the_graph_sees_function_local_and_relative_imports():
     graph = import_graph()
-    # function-local, in app/cli.py's command dispatch
-    assert "app.dashboard" in graph["app.cli"]
+    # function-local, in the command line's dispatch
+    assert "app.dashboard" in graph["app.cli._main"]
     # relative, at module level
     assert "app.runtime.loop" in graph["app.runtime"]
     assert "app.plant.parameters" in graph["app.plant"]
@@ -142,7 +142,7 @@ def test_the_installed_packages_import_neither_playwright_nor_the_lab_folders():
         for imported in imported_modules(path, name, files):
             top = imported.split(".")[0]
             if top in ("playwright", "tests") or (top in ("benchmarks", "studies")
-                                                  and name != "app.cli"):
+                                                  and name.split(".")[:2] != ["app", "cli"]):
                 offending.append(f"{name} imports {imported}")
     assert not offending, offending
 
