@@ -88,21 +88,10 @@ class RobotDescription:
             raise InvalidParameter(f"robot description {self.name!r} is refused: "
                                    + "; ".join(problems))
         for name in ("home", "joint_lower", "joint_upper", *JOINT_ENTRIES):
-            arr = np.array(getattr(self, name), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
-        gains = {}
-        for key, value in self.gains.items():
-            arr = np.array(value, dtype=float)
-            arr.setflags(write=False)
-            gains[key] = arr
-        object.__setattr__(self, "gains", MappingProxyType(gains))
-        ident = {}
-        for key, value in self.identification.items():
-            arr = np.array(value, dtype=float)
-            arr.setflags(write=False)
-            ident[key] = arr
-        object.__setattr__(self, "identification", MappingProxyType(ident))
+            object.__setattr__(self, name, _read_only(getattr(self, name)))
+        for name in ("gains", "identification"):
+            object.__setattr__(self, name, MappingProxyType(
+                {key: _read_only(value) for key, value in getattr(self, name).items()}))
         object.__setattr__(self, "urdf", MappingProxyType(dict(self.urdf)))
         object.__setattr__(self, "sensors", MappingProxyType(dict(self.sensors)))
         object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
@@ -136,6 +125,13 @@ class RobotDescription:
         """The robot's URDF as written by its source (xacro macros expanded)."""
         return _urdf_text(self.urdf_path(), tuple(sorted(self.urdf.get("xacro", {}).items()))
                           if "xacro" in self.urdf else None)
+
+
+def _read_only(value) -> np.ndarray:
+    """``value`` as a float array that cannot be written."""
+    arr = np.array(value, dtype=float)
+    arr.setflags(write=False)
+    return arr
 
 
 @lru_cache(maxsize=8)

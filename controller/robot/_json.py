@@ -30,6 +30,25 @@ def _entry(data: Mapping, key: str, problems: list[str], sources: dict[str, str]
     return value
 
 
+def _section(data: Mapping, name: str, entries: Mapping, holds: str, known: str,
+             problems: list[str], sources: dict[str, str]) -> dict:
+    """The values of section ``name`` (a group of ``entries``, which ``holds`` what
+    it holds), each read by ``_entry``; its ``about`` text is passed over."""
+    section = data.get(name)
+    if not isinstance(section, Mapping):
+        problems.append(f"{name} is missing ({holds})")
+        section = {}
+    values = {}
+    for key in section:
+        if key == "about":
+            continue
+        if key not in entries:
+            problems.append(f"{name}.{key} is unknown; {known} are {', '.join(entries)}")
+            continue
+        values[key] = _entry(section, key, problems, sources)
+    return values
+
+
 def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
     """A :class:`RobotDescription` from the JSON document of ``assets/robots/<name>.json``.
 
@@ -54,32 +73,11 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
             # null: a continuous joint.
             kwargs["joint_lower"] = [-np.inf if v is None else v for v in limits["lower"]]
             kwargs["joint_upper"] = [np.inf if v is None else v for v in limits["upper"]]
-    gains = data.get("gains")
-    if not isinstance(gains, Mapping):
-        problems.append("gains is missing (the controller's per-joint defaults)")
-        gains = {}
-    gain_values = {}
-    for key in gains:
-        if key in ("about",):
-            continue
-        if key not in GAIN_ENTRIES:
-            problems.append(f"gains.{key} is unknown; the gains are {', '.join(GAIN_ENTRIES)}")
-            continue
-        gain_values[key] = _entry(gains, key, problems, sources)
-    ident = data.get("identification")
-    if not isinstance(ident, Mapping):
-        problems.append("identification is missing (the identification's tracker gains and "
-                        "excitation amplitude)")
-        ident = {}
-    ident_values = {}
-    for key in ident:
-        if key == "about":
-            continue
-        if key not in IDENTIFICATION_ENTRIES:
-            problems.append(f"identification.{key} is unknown; the entries are "
-                            f"{', '.join(IDENTIFICATION_ENTRIES)}")
-            continue
-        ident_values[key] = _entry(ident, key, problems, sources)
+    gain_values = _section(data, "gains", GAIN_ENTRIES, "the controller's per-joint defaults",
+                           "the gains", problems, sources)
+    ident_values = _section(data, "identification", IDENTIFICATION_ENTRIES,
+                            "the identification's tracker gains and excitation amplitude",
+                            "the entries", problems, sources)
     sensors = data.get("sensors", {})
     if problems:
         raise InvalidParameter(f"robot description {data.get('name', '?')!r} is refused: "
