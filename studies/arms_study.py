@@ -33,6 +33,7 @@ SEEDS = (0, 1)
 
 def push_and_hold(robot: str, seed: int) -> dict:
     """The protocol above on ``robot`` with ``model_error.seed = seed``."""
+    from app.experiments.push import hold_then_push
     from app.plant import PlantParameters, load_default_plant_parameters
     from app.simulation import Simulation, SimulationConfig
 
@@ -41,11 +42,8 @@ def push_and_hold(robot: str, seed: int) -> dict:
         model_error=base.model_error.replace(seed=int(seed))))
     sim = Simulation(SimulationConfig(robot=robot, plant=plant, admittance=SET,
                                       force_source="truth"))
-    x0 = sim.meas.tool_position.copy()
-    hold = np.array([sim.step().tool_position for _ in range(int(HOLD_S * 1000))])
-    rest = sim.meas.tool_position.copy()
-    sim.run(SETTLE_S, PUSH)
-    pushed = np.array([sim.step(PUSH).tool_position for _ in range(int(MEAN_S * 1000))])
+    run = hold_then_push(sim, PUSH, HOLD_S, SETTLE_S, MEAN_S)
+    x0, hold, rest, pushed = run["x0"], run["hold"], run["rest"], run["pushed"]
     ratio = lambda x: (x - rest) * SET.K_d / PUSH[:3] - 1.0  # noqa: E731
     windows = np.array([ratio(w.mean(axis=0)) for w in np.array_split(pushed, WINDOWS)])
     return {"drift_mm": float(1e3 * np.max(np.linalg.norm(hold - x0, axis=1))),

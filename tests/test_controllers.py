@@ -20,6 +20,7 @@ import pytest
 
 from app.choices import CONTROLLER_NAMES
 from app.controllers import CONTROLLERS, build_controller, controller_for, controller_spec
+from app.experiments.push import hold_then_push
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
 from controller.control_law import ControlLaw, Limitation
@@ -46,15 +47,7 @@ def run(request):
     """Hold, then push, with one law: the tool's path and what the law is."""
     name = request.param
     sim = Simulation(SimulationConfig(controller=name, admittance=SET, force_source="truth"))
-    x0 = sim.meas.tool_position.copy()
-    hold = []
-    for _ in range(int(HOLD_S * 1000)):
-        hold.append(sim.step().tool_position)
-    rest = sim.meas.tool_position.copy()
-    sim.run(SETTLE_S, PUSH)
-    pushed = [sim.step(PUSH).tool_position for _ in range(int(MEAN_S * 1000))]
-    return {"name": name, "sim": sim, "x0": x0, "hold": np.array(hold), "rest": rest,
-            "pushed": np.array(pushed)}
+    return {"name": name, "sim": sim, **hold_then_push(sim, PUSH, HOLD_S, SETTLE_S, MEAN_S)}
 
 
 def test_every_law_holds_the_arm_still_without_force(run):

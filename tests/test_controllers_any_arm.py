@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.experiments.push import hold_then_push
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
 from controller.position_admittance import INTEGRAL_RATE, INTEGRAL_SHARE
@@ -38,12 +39,7 @@ def ur5_run(request):
     name = request.param
     sim = Simulation(SimulationConfig(controller=name, admittance=SET, force_source="truth",
                                       robot="ur5"))
-    x0 = sim.meas.tool_position.copy()
-    hold = np.array([sim.step().tool_position for _ in range(int(HOLD_S * 1000))])
-    rest = sim.meas.tool_position.copy()
-    sim.run(SETTLE_S, PUSH)
-    pushed = np.array([sim.step(PUSH).tool_position for _ in range(int(MEAN_S * 1000))])
-    return {"name": name, "sim": sim, "x0": x0, "hold": hold, "rest": rest, "pushed": pushed}
+    return {"name": name, "sim": sim, **hold_then_push(sim, PUSH, HOLD_S, SETTLE_S, MEAN_S)}
 
 
 def test_every_baseline_is_built_for_the_six_joints_of_the_ur5(ur5_run):

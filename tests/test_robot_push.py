@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.experiments.push import hold_then_push
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
 
@@ -25,13 +26,8 @@ HOLD_S, SETTLE_S, MEAN_S = 5.0, 3.0, 2.0
 def run(request):
     """Hold, then push, on one arm: the tool's path."""
     sim = Simulation(SimulationConfig(robot=request.param, admittance=SET, force_source="truth"))
-    x0 = sim.meas.tool_position.copy()
-    hold = np.array([sim.step().tool_position for _ in range(int(HOLD_S * 1000))])
-    rest = sim.meas.tool_position.copy()
-    sim.run(SETTLE_S, PUSH)
-    pushed = np.array([sim.step(PUSH).tool_position for _ in range(int(MEAN_S * 1000))])
-    return {"robot": request.param, "sim": sim, "x0": x0, "hold": hold, "rest": rest,
-            "pushed": pushed}
+    return {"robot": request.param, "sim": sim,
+            **hold_then_push(sim, PUSH, HOLD_S, SETTLE_S, MEAN_S)}
 
 
 def test_the_arm_runs_with_its_own_joint_count_and_home(run):

@@ -8,7 +8,8 @@ plant as robot ``seed``. A ``PUSH_N`` push along x, y or z acts from
 ``start_s`` to the end. Every force here is ``K_d`` times the tool's
 displacement from its rest position just before the push: the force the
 admittance renders (eq. 18 at rest). ``push_statics`` is the analysis, shared
-with ``vdc-lab study statics``.
+with ``vdc-lab study statics``; ``hold_then_push`` the hold and push of the
+laws' and arms' tests and of ``vdc-lab study arms``.
 """
 
 from __future__ import annotations
@@ -87,3 +88,17 @@ def constant_push(axis: int, seed: int = 0, controller: str = DEFAULT_CONTROLLER
     for k in range(n):
         x[k] = sim.step(push if k >= k_push else None).tool_position
     return push_statics(x, adm.K_d, axis, k_push, round(settled_from_s / dt), dt)
+
+
+def hold_then_push(sim, push, hold_s: float, settle_s: float, mean_s: float) -> dict:
+    """``sim`` (a ``Simulation``) held ``hold_s`` [s] without force, then pushed
+    by the wrench ``push`` (6,) [N, N m] at {E} for ``settle_s`` [s] and
+    ``mean_s`` [s] more: the tool positions [m] ``x0`` at the start, ``hold``
+    (one per tick of the hold), ``rest`` as the push starts and ``pushed``
+    (one per tick of the last ``mean_s``)."""
+    x0 = sim.meas.tool_position.copy()
+    hold = np.array([sim.step().tool_position for _ in range(int(hold_s * 1000))])
+    rest = sim.meas.tool_position.copy()
+    sim.run(settle_s, push)
+    pushed = np.array([sim.step(push).tool_position for _ in range(int(mean_s * 1000))])
+    return {"x0": x0, "hold": hold, "rest": rest, "pushed": pushed}
