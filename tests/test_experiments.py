@@ -255,6 +255,9 @@ def test_the_frf_runs_and_analyses_a_shorter_multisine_period_on_lines_one_perio
     (["experiment", "drag", "--out", "x", "--from-logs"], "and --from-logs apply to 'experiment frf' only"),
     (["experiment", "drag", "--out", "x", "--rendering", "compensated"], "--rendering applies"),
     (["experiment", "frf", "--out", "x", "--periods", "2"], "must be >= 3"),
+    (["experiment", "drag", "--out", "x", "--period", "2"], "--period, --sets"),
+    (["experiment", "frf", "--out", "x", "--period", "1.5"], "period [s] must be within [2, 100]"),
+    (["experiment", "frf", "--out", "x", "--period", "2", "--from-logs"], "--period pick the runs"),
     (["experiment", "contact", "--out", "x", "--duration", "-1"], "positive finite"),
 ])
 def test_bad_experiment_options_are_refused_with_a_message(argv, message, capsys):

@@ -48,8 +48,9 @@ def test_the_frf_on_the_ur5_names_the_arm_and_renders_its_lowest_lines(tmp_path)
 
 
 @pytest.mark.parametrize("argv, says", [
-    (["experiment", "drag", "--sets", "light"], "--periods, --sets, --conditions, --sources and "
-                                                "--from-logs apply to 'experiment frf' only"),
+    (["experiment", "drag", "--sets", "light"], "--periods, --period, --sets, --conditions, "
+                                                "--sources and --from-logs apply to 'experiment "
+                                                "frf' only"),
     (["experiment", "contact", "--sources", "truth"], "apply to 'experiment frf' only"),
     (["experiment", "frf", "--conditions", "free", "--from-logs"], "--from-logs analyses the logs"),
     (["experiment", "frf", "--sources", "truth,psychic"], "unknown force source ['psychic']"),

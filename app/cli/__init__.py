@@ -3,7 +3,7 @@
     vdc-lab                       start the dashboard (same as ``vdc-lab serve``)
     vdc-lab serve [--host H] [--port P] [--token T] [--recordings DIR] [--foxglove [PORT]]
     vdc-lab experiment {estimation,drag,contact,frf,estimation6,all,report} --out DIR [--seed N]
-                       [--duration S (contact)] [--periods N (frf)]
+                       [--duration S (contact)] [--periods N] [--period S] (frf)
     vdc-lab identify [--out FILE] [--seed N]
     vdc-lab bench [--json FILE]
     vdc-lab bench --browser [--seconds S] [--json FILE]   (source checkout: benchmarks/)

@@ -53,12 +53,13 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             parser.error("--duration applies to 'experiment contact' only")
         subsets = {k: getattr(args, k).split(",") for k in ("sets", "conditions", "sources")
                    if getattr(args, k) is not None}
-        if (args.periods is not None or args.from_logs or subsets) and args.name != "frf":
-            parser.error("--periods, --sets, --conditions, --sources and --from-logs apply to "
-                         "'experiment frf' only")
-        if subsets and args.from_logs:
-            parser.error("--sets, --conditions and --sources pick the runs to make; --from-logs "
-                         "analyses the logs there are")
+        frf_only = (args.periods, args.period, args.from_logs or None, subsets or None)
+        if any(v is not None for v in frf_only) and args.name != "frf":
+            parser.error("--periods, --period, --sets, --conditions, --sources and --from-logs "
+                         "apply to 'experiment frf' only")
+        if (subsets or args.period is not None) and args.from_logs:
+            parser.error("--sets, --conditions, --sources and --period pick the runs to make; "
+                         "--from-logs analyses the logs there are")
         if args.rendering != DEFAULT_RENDERING and args.name not in ("contact", "frf"):
             parser.error("--rendering applies to 'experiment contact' and 'experiment frf' only "
                          "('all' runs both renderings)")
@@ -70,7 +71,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
                            rendering=args.rendering, controller=args.controller,
-                           robot=args.robot, frf_runs=subsets)
+                           robot=args.robot, frf_runs=subsets, frf_period=args.period)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0

@@ -43,6 +43,9 @@ def build_parser() -> CommandParser:
                      "60 gives 12)")
     exp.add_argument("--periods", type=_periods, default=None,
                      help="frf only: multisine periods per run, the first dropped (default 3)")
+    exp.add_argument("--period", type=_positive_float, default=None,
+                     help="frf only: the multisine's period [s], 2-100 in whole ms (default 10: "
+                     "lines every 0.1 Hz from 0.1 to 5 Hz; T: every 1/T Hz from 1/T)")
     exp.add_argument("--rendering", choices=RENDERING_NAMES, default=DEFAULT_RENDERING,
                      help="contact and frf: the paper's rendering (eqs. 19, 28; default) or the "
                      "compensated one (app/rendering.py)")

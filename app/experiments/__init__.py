@@ -19,7 +19,7 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    duration: float | None = None, periods: int | None = None,
                    from_logs: bool = False, rendering: str = DEFAULT_RENDERING,
                    controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT,
-                   frf_runs: dict | None = None) -> dict:
+                   frf_runs: dict | None = None, frf_period: float | None = None) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
     ``robot`` (``controller.robot.ROBOTS``) is the arm: every experiment runs
@@ -27,7 +27,8 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     identified on it; another arm than the Gen3 has no envelope check; the
     summaries say so).
     ``frf_runs`` (``frf.run``'s ``sets``, ``conditions`` and ``sources``, each
-    a list of names; absent: all) applies to ``frf``.
+    a list of names; absent: all) and ``frf_period`` (``frf.run``'s ``period``
+    [s]; None: ``frf.PERIOD``) apply to ``frf``.
 
     ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
     (analyse ``out/runs`` only) to ``frf``, ``rendering`` (``app.rendering``)
@@ -59,7 +60,7 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
             o, time_scale=time_scale, duration=duration, rendering=rendering, **on_arm),
         "frf": lambda o, rendering=rendering, **kw: frf.run(
             o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, **(frf_runs or {}),
-            **on_arm),
+            period=frf.PERIOD if frf_period is None else frf_period, **on_arm),
         "estimation6": lambda o, **kw: estimation6.run(o, time_scale=time_scale, **common),
     }
     if name != "all":
