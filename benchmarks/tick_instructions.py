@@ -8,10 +8,9 @@ cannot. Needs valgrind (``apt-get install valgrind``)::
 
     uv run python -m benchmarks.tick_instructions [--ticks 200] [--json PATH]
 
-One run under ``valgrind --tool=callgrind`` counts all stages. Instrumentation
-starts off (imports and warm-up run at a fraction of callgrind's cost), is
-switched on with ``callgrind_control -i on`` once the warm-up ticks have
-loaded the numba kernels, and collection is toggled on around one
+One run under ``valgrind --tool=callgrind`` (``benchmarks.callgrind``) counts
+all stages: instrumentation is switched on once the warm-up ticks have loaded
+the numba kernels, and collection is toggled on around one
 ``functools.reduce`` over the counted ticks. Each stage is called through
 its own C-level caller, so ``callgrind_annotate``'s inclusive count of that
 caller is the stage's cost: ``itertools.starmap`` for ``plant.step``,
@@ -25,12 +24,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
+
+from benchmarks import callgrind
 
 WARM_UP = 200
 #: Stage -> the C function whose inclusive count is that stage's cost.
@@ -46,7 +42,6 @@ def _counted_ticks(ticks: int, go: str) -> None:
     """
     import functools
     import itertools
-    import time
 
     from app.bench import human_push
     from app.simulation import Simulation, SimulationConfig
@@ -62,15 +57,8 @@ def _counted_ticks(ticks: int, go: str) -> None:
     pushes = [human_push(k) for k in range(WARM_UP + ticks)]
     for push in pushes[:WARM_UP]:
         sim.step(push)
-    print("warm", flush=True)
-    while not os.path.exists(go):
-        time.sleep(0.05)
+    callgrind.wait_for_go(go)
     functools.reduce(lambda _, push: sim.step(push), pushes[WARM_UP:], None)
-
-
-def _inclusive(annotated: str, symbol: str) -> int | None:
-    found = re.search(rf"^\s*([\d,]+)\s.*\b{symbol}\b", annotated, re.M)
-    return int(found.group(1).replace(",", "")) if found else None
 
 
 def count(ticks: int, keep: str | None = None) -> dict:
@@ -78,30 +66,10 @@ def count(ticks: int, keep: str | None = None) -> dict:
 
     ``keep``: also copy callgrind's profile there (for ``callgrind_annotate``).
     """
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "callgrind.out")
-        go = os.path.join(tmp, "go")
-        child = subprocess.Popen(
-            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
-             "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
-             "benchmarks.tick_instructions", "--child", "--ticks", str(ticks), "--go", go],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-        if child.stdout.readline().strip() != "warm":
-            child.kill()
-            raise RuntimeError("the counted child did not finish its warm-up")
-        subprocess.run(["callgrind_control", "-i", "on", str(child.pid)], check=True,
-                       capture_output=True)
-        open(go, "w").close()
-        if child.wait() != 0:
-            raise RuntimeError(f"the counted child failed (exit code {child.returncode})")
-        annotated = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
-                                    out], check=True, capture_output=True, text=True).stdout
-        if keep:
-            shutil.copyfile(out, keep)
-    total = int(re.search(r"^\s*([\d,]+).*PROGRAM TOTALS", annotated, re.M).group(1).replace(",", ""))
-    per_tick = {"whole_tick": total / ticks}
+    annotated = callgrind.annotate("benchmarks.tick_instructions", ["--ticks", str(ticks)], keep)
+    per_tick = {"whole_tick": callgrind.program_total(annotated) / ticks}
     for stage, symbol in CALLERS.items():
-        value = _inclusive(annotated, symbol)
+        value = callgrind.inclusive(annotated, symbol)
         per_tick[stage] = None if value is None else value / ticks
     stages = [per_tick[s] or 0.0 for s in ("plant_step", "observer", "vdc_admittance")]
     per_tick["rest"] = per_tick["whole_tick"] - sum(stages)
@@ -132,9 +100,8 @@ def main(argv=None) -> int:
     if args.child:
         _counted_ticks(args.ticks, args.go)
         return 0
-    if not all(shutil.which(t) for t in ("valgrind", "callgrind_annotate", "callgrind_control")):
-        print("needs valgrind, callgrind_annotate and callgrind_control: apt-get install valgrind",
-              file=sys.stderr)
+    if callgrind.missing_tools():
+        print(callgrind.missing_tools(), file=sys.stderr)
         return 2
     result = count(args.ticks, args.keep)
     print(format_report(result))

@@ -1,0 +1,79 @@
+"""The callgrind driver of the instruction counts (``benchmarks.plant_instructions``,
+``benchmarks.tick_instructions``).
+
+The parent runs the benchmark's own module again as a child under
+``valgrind --tool=callgrind`` with instrumentation off (imports and warm-up
+run at a fraction of callgrind's cost). The child warms up, prints ``warm``
+and waits (``wait_for_go``); the parent switches instrumentation on with
+``callgrind_control -i on`` and lets it go. Collection is toggled on around
+one ``functools.reduce`` over the counted work, so only that is counted.
+``callgrind_annotate --inclusive=yes`` then gives the program's total and
+each symbol's inclusive count.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+#: The tools the parent needs (``apt-get install valgrind``).
+TOOLS = ("valgrind", "callgrind_annotate", "callgrind_control")
+
+
+def missing_tools() -> str | None:
+    """What to install, or None when every tool of ``TOOLS`` is on the PATH."""
+    if all(shutil.which(t) for t in TOOLS):
+        return None
+    return f"needs {', '.join(TOOLS)}: apt-get install valgrind"
+
+
+def wait_for_go(go: str) -> None:
+    """In the child, after its warm-up: say so and wait for the parent's file ``go``."""
+    print("warm", flush=True)
+    while not os.path.exists(go):
+        time.sleep(0.05)
+
+
+def annotate(module: str, child_args: list[str], keep: str | None = None) -> str:
+    """``callgrind_annotate``'s inclusive listing of ``python -m module --child
+    *child_args --go FILE`` counted under callgrind (module docstring).
+
+    ``keep``: also copy callgrind's profile there (for ``callgrind_annotate``).
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "callgrind.out")
+        go = os.path.join(tmp, "go")
+        child = subprocess.Popen(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
+             "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
+             module, "--child", *child_args, "--go", go],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        if child.stdout.readline().strip() != "warm":
+            child.kill()
+            raise RuntimeError("the counted child did not finish its warm-up")
+        subprocess.run(["callgrind_control", "-i", "on", str(child.pid)], check=True,
+                       capture_output=True)
+        open(go, "w").close()
+        if child.wait() != 0:
+            raise RuntimeError(f"the counted child failed (exit code {child.returncode})")
+        annotated = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
+                                    out], check=True, capture_output=True, text=True).stdout
+        if keep:
+            shutil.copyfile(out, keep)
+    return annotated
+
+
+def program_total(annotated: str) -> int:
+    """The counted instructions in all (``PROGRAM TOTALS``)."""
+    return int(re.search(r"^\s*([\d,]+).*PROGRAM TOTALS", annotated, re.M).group(1).replace(",", ""))
+
+
+def inclusive(annotated: str, symbol: str) -> int | None:
+    """``symbol``'s inclusive count, or None where it does not appear."""
+    found = re.search(rf"^\s*([\d,]+)\s.*\b{symbol}\b", annotated, re.M)
+    return int(found.group(1).replace(",", "")) if found else None
