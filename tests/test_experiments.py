@@ -22,6 +22,7 @@ import pytest
 from app.cli import main
 from app.experiments.common import LOG_FIELDS
 from app.experiments.report import write_report
+from controller.errors import InvalidParameter
 
 SEED = 0
 
@@ -230,12 +231,33 @@ def test_the_frf_of_the_section53_set_in_free_space_renders_its_lowest_lines(tmp
     assert (tmp_path / "runs" / "section53_free_truth.npz").is_file()
 
 
+def test_the_frf_runs_and_analyses_a_shorter_multisine_period_on_lines_one_period_apart(tmp_path):
+    from app.experiments import frf
+
+    summary = frf.run(str(tmp_path), seed=SEED, sets=["section53"], conditions=["free"],
+                      sources=["truth"], workers=1, period=2.0)
+    assert summary["period_s"] == 2.0
+    z = summary["runs"]["section53"]["free"]["truth"]["z"]
+    assert z["periods_averaged"] == 2 and list(z["frequency_hz"]) == [1.5, 3.0, 4.5]
+    # The log names its period, so an analysis from the logs alone uses it.
+    again = frf.summarise_logs(str(tmp_path))
+    assert again["period_s"] == 2.0
+    np.testing.assert_array_equal(again["runs"]["section53"]["free"]["truth"]["z"]["response_re"],
+                                  z["response_re"])
+    for bad, message in ((1.0, "within"), (2.0005, "whole number of 1 ms ticks"), ("2", "a number")):
+        with pytest.raises(InvalidParameter, match=message):
+            frf.run(str(tmp_path / "bad"), sets=["section53"], period=bad)
+
+
 @pytest.mark.parametrize("argv, message", [
     (["experiment", "drag", "--out", "x", "--duration", "60"], "--duration applies to 'experiment contact'"),
     (["experiment", "contact", "--out", "x", "--periods", "4"], "and --from-logs apply to 'experiment frf' only"),
     (["experiment", "drag", "--out", "x", "--from-logs"], "and --from-logs apply to 'experiment frf' only"),
     (["experiment", "drag", "--out", "x", "--rendering", "compensated"], "--rendering applies"),
     (["experiment", "frf", "--out", "x", "--periods", "2"], "must be >= 3"),
+    (["experiment", "drag", "--out", "x", "--period", "2"], "--period, --sets"),
+    (["experiment", "frf", "--out", "x", "--period", "1.5"], "period [s] must be within [2, 100]"),
+    (["experiment", "frf", "--out", "x", "--period", "2", "--from-logs"], "--period pick the runs"),
     (["experiment", "contact", "--out", "x", "--duration", "-1"], "positive finite"),
 ])
 def test_bad_experiment_options_are_refused_with_a_message(argv, message, capsys):
