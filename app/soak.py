@@ -27,7 +27,8 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
 * the adapted parameters against their bounds, checked every 100 ms, and the
   range of ``k_f_hat / k_f_initial``;
 * ``k_f_hat`` against the plant's true ``k_f``, every tick and per joint: the
-  lowest and highest ratio, the ratio at the end, whether a joint's estimate
+  lowest and highest ratio, the ratio at the end, the worst ratio (whichever
+  of the lowest and highest lies farther from 1), whether a joint's estimate
   touched a bound of its projection, and ``kf_hat_near_truth``: every joint
   within ``KF_TOLERANCE`` of its true value throughout, no bound touched.
 * the stability watch (``app.runtime.stability``): ``stability_firings``
@@ -121,6 +122,7 @@ class SoakReport:
     kf_hat_true_max: list[float] = field(default_factory=list)
     kf_hat_true_end: list[float] = field(default_factory=list)
     kf_bound_touched: list[bool] = field(default_factory=list)
+    kf_hat_true_worst: list[float] = field(default_factory=list)
     kf_hat_worst_error: float = 0.0
     kf_hat_near_truth: bool = True
     stability_firings: int = 0
@@ -339,6 +341,9 @@ def _kf_against_truth(report: SoakReport, loop: ControlLoop, kf_low: np.ndarray,
     # Touched: within a relative 1e-9 of the bound (the projection stops exactly there).
     touched = (kf_low <= bounds.lower * (1 + 1e-9)) | (kf_high >= bounds.upper * (1 - 1e-9))
     report.kf_bound_touched = [bool(v) for v in touched]
+    # Per joint, whichever of its lowest and highest ratio lies farther from 1.
+    low, high = kf_low / truth, kf_high / truth
+    report.kf_hat_true_worst = [float(v) for v in np.where(1.0 - low >= high - 1.0, low, high)]
     report.kf_hat_worst_error = float(max(np.max(1.0 - kf_low / truth),
                                           np.max(kf_high / truth - 1.0), 0.0))
     report.kf_hat_near_truth = bool(report.kf_hat_worst_error <= KF_TOLERANCE and not touched.any())

@@ -9,7 +9,10 @@ true ``k_f``) that each term of ``s_kf`` asked for (``controller.flexible_joint`
 * ``deflection``: ``lambda s_d``; without a dead zone it splits exactly into
   ``deflection_stiffness``, what the filtered *true* torque and deflection
   give (the stiffness error itself), and ``deflection_sensors``, the rest
-  (torque-sensor bias, drift and noise, encoder quantisation)::
+  (torque-sensor bias, drift and noise, encoder quantisation);
+* ``toward_truth``, ``away_from_truth``: the steps ``kf_hat`` actually took
+  (after its projection) toward and away from the true ``k_f``, added up, and
+  ``ticks_stepping_away``, how many ticks stepped away::
 
     uv run python -m benchmarks.kf_drift --minutes 2 --seed 0 --kf-law eq40 \\
         --json static/report/soak_kf/drift_eq40_seed0.json
@@ -39,9 +42,11 @@ def measure(minutes: float, seed: int, kf_law: str) -> dict:
     rate = np.asarray(joints.rho_kf) * joints.dt
     w, lam, width = joints.kf_velocity_weight, joints.kf_position_weight, joints.kf_dead_zone
     alpha = joints._kf_alpha
-    sums = {k: np.zeros(7) for k in ("velocity", "deflection", "deflection_stiffness",
-                                     "deflection_sensors")}
-    true_filter = np.zeros((2, 7))  # the true torque and deflection, filtered alike
+    n = len(truth)
+    sums = {k: np.zeros(n) for k in ("velocity", "deflection", "deflection_stiffness",
+                                     "deflection_sensors", "toward_truth", "away_from_truth")}
+    steps_away = np.zeros(n, dtype=np.int64)
+    true_filter = np.zeros((2, n))  # the true torque and deflection, filtered alike
     torques = joints.torques
 
     def counted(q, dq, phi, dphi, dq_r, ddq_r, tau_link, adapt=True, tau_t=None, **kw):
@@ -62,6 +67,10 @@ def measure(minutes: float, seed: int, kf_law: str) -> dict:
             sums["deflection"] += rate * lam * defl_f * zoned / k / truth
             sums["deflection_stiffness"] += rate * lam * defl_f * e_true / k / truth
             sums["deflection_sensors"] += rate * lam * defl_f * (e_tau - e_true) / k / truth
+            step = (joints.kf_hat - k) * np.sign(truth - k) / truth  # > 0: toward the truth
+            sums["toward_truth"] += np.maximum(step, 0.0)
+            sums["away_from_truth"] += np.maximum(-step, 0.0)
+            steps_away[:] += step < 0.0
         return out
 
     joints.torques = counted
@@ -73,6 +82,7 @@ def measure(minutes: float, seed: int, kf_law: str) -> dict:
     if np.any(width > 0):  # the split is exact only without a dead zone
         del sums["deflection_stiffness"], sums["deflection_sensors"]
     result.update({f"sum_{k}": v.tolist() for k, v in sums.items()})
+    result["ticks_stepping_away"] = steps_away.tolist()
     return result
 
 

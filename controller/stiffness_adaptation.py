@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .adaptation import dead_zone
@@ -55,6 +56,28 @@ def low_pass_gain(cutoff_hz: float, dt: float) -> float:
     ``cutoff_hz`` [Hz] > 0, ``dt`` [s] > 0.
     """
     return 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)
+
+
+def sensor_error_bound(k_f, bias: float, drift: float, noise: float, torque_resolution,
+                       link_resolution: float, motor_resolution: float, cutoff_hz: float,
+                       dt: float, drift_sigmas: float = 3.0,
+                       noise_sigmas: float = 5.0) -> np.ndarray:
+    """A bound of ``|b'|`` (module docstring) per joint [N m]: what ``D`` must cover.
+
+    ``bias`` (the sensor's offset bound) ``+ drift_sigmas drift`` (the std of its
+    slow drift) ``+ noise_sigmas noise sqrt(a / (2 - a))`` (the std of white
+    noise of std ``noise`` after the filter of gain ``a = low_pass_gain(cutoff_hz,
+    dt)``) ``+`` half the torque quantisation ``+ k_f`` times half a link and half
+    a motor encoder step (the deflection's quantisation seen through the spring).
+    Torques [N m], ``k_f`` [N m/rad] (n,), resolutions [rad] (the motor's on the
+    link side), ``cutoff_hz`` [Hz], ``dt`` [s].
+    """
+    a = low_pass_gain(cutoff_hz, dt)
+    filtered_noise = noise * math.sqrt(a / (2.0 - a))
+    k_f = np.asarray(k_f, dtype=float)
+    return (bias + drift_sigmas * drift + noise_sigmas * filtered_noise
+            + 0.5 * np.asarray(torque_resolution, dtype=float)
+            + 0.5 * k_f * (link_resolution + motor_resolution))
 
 
 @njit(cache=True)
@@ -77,4 +100,5 @@ def deflection_signal(filt, i, torque, deflection, k, alpha, width) -> float:
     return d * dead_zone(filt[TORQUE_F, i] - k * d, width) / k
 
 
-__all__ = ["DEFLECTION_F", "N_ROWS", "PRIMED", "TORQUE_F", "deflection_signal", "low_pass_gain"]
+__all__ = ["DEFLECTION_F", "N_ROWS", "PRIMED", "TORQUE_F", "deflection_signal", "low_pass_gain",
+           "sensor_error_bound"]

@@ -72,6 +72,20 @@ def test_rigid_mode_commands_the_motor_as_if_phi_were_q():
     np.testing.assert_allclose(ctrl.kf_hat, 0.8 * K_TRUE)
 
 
+def _two_mass_step(q, dq, phi, dphi, tau, load, j_link, i_m, h=1e-4, sub=10):
+    """One 1 ms control period of the two-mass joint (eq. 6, eq. 8 friction), ``sub`` Euler steps."""
+    fvq, fcq, fvm, fcm = 2.5, 1.0, 5.0, 1.5
+    for _ in range(sub):
+        tau_t = K_TRUE * (phi - q)
+        ddq = (tau_t - load - fvq * dq - fcq * np.tanh(dq / 1e-3)) / j_link
+        ddphi = (tau - tau_t - fvm * dphi - fcm * np.tanh(dphi / 1e-3)) / i_m
+        dq += h * ddq
+        dphi += h * ddphi
+        q += h * dq
+        phi += h * dphi
+    return q, dq, phi, dphi
+
+
 def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2,
                     sensor_bias=None, sensor_noise=0.0, kf_trace=None):
     """A flexible joint with a constant load, tracking a sine in joint space.
@@ -81,8 +95,6 @@ def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2
     (seeded); ``kf_trace`` (a list) collects ``kf_hat / K_TRUE`` every tick.
     """
     rng = np.random.default_rng(0)
-    h, sub = 1e-4, 10
-    fvq, fcq, fvm, fcm = 2.5, 1.0, 5.0, 1.5
     q = 0.0
     phi = load / K_TRUE  # springs pre-loaded, at rest
     dq = dphi = 0.0
@@ -98,14 +110,7 @@ def _simulate_joint(ctrl, seconds, j_link=0.5, i_m=0.3, load=20.0, amplitude=0.2
             [K_TRUE * (phi - q) + sensor_bias + sensor_noise * rng.normal()])
         tau = ctrl.torques(np.array([q]), np.array([dq]), np.array([phi]), np.array([dphi]),
                            np.array([dq_r]), np.array([ddq_d]), tau_link, tau_t=tau_t)[0]
-        for _ in range(sub):
-            tau_t = K_TRUE * (phi - q)
-            ddq = (tau_t - load - fvq * dq - fcq * np.tanh(dq / 1e-3)) / j_link
-            ddphi = (tau - tau_t - fvm * dphi - fcm * np.tanh(dphi / 1e-3)) / i_m
-            dq += h * ddq
-            dphi += h * ddphi
-            q += h * dq
-            phi += h * dphi
+        q, dq, phi, dphi = _two_mass_step(q, dq, phi, dphi, tau, load, j_link, i_m)
         errors.append(q - q_d)
         if kf_trace is not None:
             kf_trace.append(ctrl.kf_hat[0] / K_TRUE)
@@ -225,3 +230,64 @@ def test_paused_friction_adaptation_keeps_the_friction_but_still_adapts_kf():
 def test_bad_robust_adaptation_settings_are_refused(field, value):
     with pytest.raises(VdcError, match=field):
         _controller(**{field: value})
+
+
+def _random_use(ctrl, seconds, seed=0, kf_trace=None):
+    """The two-mass joint under random use, read through realistic sensors.
+
+    Every 0.5-3 s (seeded) a new link target (within +-0.6 rad, reached
+    through a 1 s first-order filter, or the joint rests where it is) and a
+    new external load (+-30 N m, often near zero); the torque sensor reads the
+    spring plus a fixed bias in +-0.2 N m, a 0.02 N m Gauss-Markov drift
+    (100 s) and 0.05 N m white noise; the encoders are quantised to the
+    plant's steps. ``kf_trace`` collects ``kf_hat / K_TRUE`` every tick.
+    """
+    rng = np.random.default_rng(seed)
+    dt = 1e-3
+    link_step, motor_step = 2 * np.pi / 2**20, 2 * np.pi / (2**14 * 100)
+    j_link, i_m = 0.5, 0.3
+    bias, drift = rng.uniform(-0.2, 0.2), 0.0
+    decay = np.exp(-dt / 100.0)
+    q = dq = dphi = 0.0
+    load = 0.0
+    phi = 0.0
+    target = q_d = 0.0
+    ctrl.reset(np.array([q]), tau_tid0=np.array([0.0]))
+    next_event = 0.0
+    for k in range(int(seconds / dt)):
+        t = k * dt
+        if t >= next_event:
+            next_event = t + rng.uniform(0.5, 3.0)
+            target = q if rng.random() < 0.3 else rng.uniform(-0.6, 0.6)
+            load = rng.choice([0.0, 1.0, rng.uniform(-30.0, 30.0)])
+        dq_d = (target - q_d) / 1.0
+        q_d += dt * dq_d
+        dq_r = dq_d + 10.0 * (q_d - q)
+        drift = decay * drift + 0.02 * np.sqrt(1.0 - decay**2) * rng.standard_normal()
+        q_m = np.round(q / link_step) * link_step
+        phi_m = np.round(phi / motor_step) * motor_step
+        tau_t = np.array([K_TRUE * (phi - q) + bias + drift + 0.05 * rng.standard_normal()])
+        tau = ctrl.torques(np.array([q_m]), np.array([dq]), np.array([phi_m]), np.array([dphi]),
+                           np.array([dq_r]), np.zeros(1), np.array([load]), tau_t=tau_t)[0]
+        q, dq, phi, dphi = _two_mass_step(q, dq, phi, dphi, tau, load, j_link, i_m)
+        if kf_trace is not None:
+            kf_trace.append(ctrl.kf_hat[0] / K_TRUE)
+
+
+def test_kf_hat_under_random_use_only_moves_toward_the_truth_and_stays_within_15_percent():
+    # The nominal k_f is 10 % below the true one (the plant's seeded error is
+    # up to +-10 %); the bounds are +-50 % of the nominal.
+    nominal = K_TRUE / 1.1
+    bounds = ParameterBounds(np.full(1, 0.5 * nominal), np.full(1, 1.5 * nominal))
+    dead_zone, eq40 = [], []
+    _random_use(_controller(kf0=nominal, kf_bounds=bounds, **DEAD_ZONE_LAW), 40.0,
+                kf_trace=dead_zone)
+    _random_use(_controller(kf0=nominal, kf_bounds=bounds, **EQ40_LAW), 40.0, kf_trace=eq40)
+    dead_zone, eq40 = np.abs(np.array(dead_zone) - 1.0), np.abs(np.array(eq40) - 1.0)
+    start = abs(1 / 1.1 - 1.0)
+    print(f"\nworst |kf_hat / k_f - 1|: dead zone {dead_zone.max():.4f} (end {dead_zone[-1]:.4f}), "
+          f"eq. 40 {eq40.max():.4f} (end {eq40[-1]:.4f}); start {start:.4f}")
+    assert dead_zone.max() <= 0.15
+    assert np.all(np.diff(dead_zone) <= 1e-12)  # no step away from the truth
+    assert dead_zone[-1] < 0.5 * start  # where the loads excited it, it converged
+    assert eq40.max() > start + 0.01  # the same use walks the law before away from it

@@ -68,6 +68,8 @@ def test_kf_hat_stays_near_the_true_stiffness_and_never_moves_away_from_it(soak)
                        np.array(report.kf_hat_true_max) - 1.0)
     print(f"\nkf_hat / k_f, worst per joint: {np.round(worst, 4)} (start {np.round(start_error, 4)})")
     assert np.all(worst <= start_error + 0.005)
+    # The report's per-joint worst ratio is the one of the two farther from 1.
+    np.testing.assert_allclose(np.abs(np.array(report.kf_hat_true_worst) - 1.0), worst)
     assert report.kf_hat_worst_error <= KF_TOLERANCE
     assert not any(report.kf_bound_touched)
     assert report.kf_hat_near_truth

@@ -28,16 +28,26 @@ def kf_soak(*runs: dict) -> list[str]:
 
 
 def kf_drift(run: dict) -> list[str]:
-    """`benchmarks.kf_drift`: per joint, the change of k_f_hat / k_f each term of s_kf asked for."""
+    """`benchmarks.kf_drift`: per joint, the change of k_f_hat / k_f each term of s_kf asked
+    for, and the steps it took toward and away from the true k_f."""
     terms = [("sum_velocity", "eq. 40's velocity term"),
              ("sum_deflection_stiffness", "deflection term: the stiffness error"),
-             ("sum_deflection_sensors", "deflection term: the sensors' errors")]
+             ("sum_deflection_sensors", "deflection term: the sensors' errors"),
+             ("sum_toward_truth", "steps toward the truth"),
+             ("sum_away_from_truth", "steps away from it")]
+    if "sum_deflection_stiffness" not in run:  # behind a dead zone the split is not exact
+        terms.insert(1, ("sum_deflection", "deflection term"))
     terms = [(k, label) for k, label in terms if k in run]
     lines = ["| joint | start | end | " + " | ".join(label for _, label in terms) + " |",
              "|---" * (len(terms) + 3) + "|"]
+    away = "ticks_stepping_away" in run
+    if away:
+        lines[0] += " ticks stepping away |"
+        lines[1] += "---|"
     for j, start in enumerate(run["kf_start_over_true"]):
         lines.append(f"| {j + 1} | {start:.3f} | {run['kf_end_over_true'][j]:.3f} | "
-                     + " | ".join(f"{run[k][j]:+.3f}" for k, _ in terms) + " |")
+                     + " | ".join(f"{run[k][j]:+.4f}" for k, _ in terms) + " |"
+                     + (f" {run['ticks_stepping_away'][j]} |" if away else ""))
     return lines + ["", f"k_f_hat / k_f, and the sum of what each term asked for (before the "
                     f"projection), over {run['minutes']:g} simulated minutes of the soak's random "
                     f"use, seed {run['seed']}, law `{run['kf_law']}`."]

@@ -155,9 +155,10 @@ TABLES: dict[str, Table] = {
         tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(3)),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS.json "
         "(S = 0, 1, 2)", estimates.kf_soak),
-    "kf-drift": Table((f"{REPORT}/soak_kf/drift_eq40_seed0.json",),
-                      "uv run python -m benchmarks.kf_drift --minutes 2 --seed 0 --kf-law eq40 "
-                      "--json static/report/soak_kf/drift_eq40_seed0.json", estimates.kf_drift),
+    **{name: Table((f"{REPORT}/soak_kf/drift_{law}_seed0.json",),
+                   f"uv run python -m benchmarks.kf_drift --minutes 1 --seed 0 --kf-law {law} "
+                   f"--json static/report/soak_kf/drift_{law}_seed0.json", estimates.kf_drift)
+       for name, law in (("kf-drift", "eq40"), ("kf-drift-dead-zone", "dead_zone"))},
     **{f"static-friction-{name}": Table(
         (f"{REPORT}/sensing/sensing_study.json",),
         "uv run vdc-lab study sensing --out static/report/sensing --seed 0 --only static_friction",
