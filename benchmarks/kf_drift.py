@@ -1,6 +1,7 @@
 """Where the stiffness estimate's steps come from under the soak's random use.
 
-Runs ``vdc-lab soak``'s random use (``app.soak``) for a few simulated minutes
+Runs ``vdc-lab soak``'s random use (``app.soak``; ``--use push``: a smooth
+three-axis push in free drag instead) for a few simulated minutes
 with one of the stiffness adaptations of ``app.choices.KF_LAWS`` and adds up,
 per joint, the change of ``kf_hat`` (before its projection, relative to the
 true ``k_f``) that each term of ``s_kf`` asked for (``controller.flexible_joint``):
@@ -28,7 +29,30 @@ import json
 import numpy as np
 
 
-def measure(minutes: float, seed: int, kf_law: str) -> dict:
+#: ``--use``: the soak's random use, or a smooth three-axis push in free drag.
+USES = ("soak", "push")
+#: The push: its force [N] and the periods [s] of its direction's three components.
+PUSH_FORCE, PUSH_PERIODS = 15.0, (12.0, 9.0, 15.0)
+
+
+def _smooth_push(loop, rng, ticks: int) -> None:
+    """Free drag under a push of ``PUSH_FORCE`` whose direction turns smoothly.
+
+    The drag spring's target is set every 100 ms at ``PUSH_FORCE / k`` from
+    the tool along ``d(t) = (sin, cos, sin)(2 pi t / PUSH_PERIODS)``, normalised
+    (``rng`` unused: the push is scripted).
+    """
+    k = loop.config.drag_stiffness
+    for start in range(0, ticks, 100):
+        t = start * 1e-3
+        d = np.array([np.sin(2 * np.pi * t / PUSH_PERIODS[0]),
+                      np.cos(2 * np.pi * t / PUSH_PERIODS[1]),
+                      np.sin(2 * np.pi * t / PUSH_PERIODS[2])])
+        loop.set_drag_target(loop.snapshot().tool_position + PUSH_FORCE / k * d / np.linalg.norm(d))
+        loop.run_ticks(min(100, ticks - start))
+
+
+def measure(minutes: float, seed: int, kf_law: str, use: str = "soak") -> dict:
     """The per-joint sums (module docstring) of one run."""
     from app.runtime import ControlLoop, LoopConfig
     from app.simulation import SimulationConfig
@@ -75,8 +99,9 @@ def measure(minutes: float, seed: int, kf_law: str) -> dict:
 
     joints.torques = counted
     kf0 = joints.kf_hat.copy()
-    _drive(loop, np.random.default_rng(seed), int(round(minutes * 60_000)))
-    result = {"minutes": minutes, "seed": seed, "kf_law": kf_law,
+    (_drive if use == "soak" else _smooth_push)(loop, np.random.default_rng(seed),
+                                                  int(round(minutes * 60_000)))
+    result = {"minutes": minutes, "seed": seed, "kf_law": kf_law, "use": use,
               "kf_start_over_true": (kf0 / truth).tolist(),
               "kf_end_over_true": (joints.kf_hat / truth).tolist()}
     if np.any(width > 0):  # the split is exact only without a dead zone
@@ -93,9 +118,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--minutes", type=float, default=2.0)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--kf-law", choices=KF_LAWS, default=DEFAULT_KF_LAW)
+    parser.add_argument("--use", choices=USES, default="soak")
     parser.add_argument("--json", default=None)
     args = parser.parse_args(argv)
-    result = measure(args.minutes, args.seed, args.kf_law)
+    result = measure(args.minutes, args.seed, args.kf_law, args.use)
     text = json.dumps(result, indent=2)
     print(text)
     if args.json:

@@ -53,6 +53,21 @@ def kf_drift(run: dict) -> list[str]:
                     f"use, seed {run['seed']}, law `{run['kf_law']}`."]
 
 
+def kf_laws(*runs: dict) -> list[str]:
+    """`benchmarks.kf_drift`, one run per law: per joint, k_f_hat / k_f at the start and the
+    end of each, and how many ticks stepped away from the true k_f."""
+    laws = [f"`{r['kf_law']}`" for r in runs]
+    lines = ["| joint | start | " + " | ".join(f"end, {law} | ticks stepping away, {law}"
+                                            for law in laws) + " |",
+             "|---" * (2 * len(runs) + 2) + "|"]
+    for j, start in enumerate(runs[0]["kf_start_over_true"]):
+        lines.append(f"| {j + 1} | {start:.3f} | " + " | ".join(
+            f"{r['kf_end_over_true'][j]:.3f} | {r['ticks_stepping_away'][j]}" for r in runs) + " |")
+    run = runs[0]
+    return lines + ["", f"k_f_hat / k_f over {run['minutes']:g} simulated minute(s) of "
+                    f"`--use {run.get('use', 'soak')}`, seed {run['seed']}."]
+
+
 def static_friction(study: dict, which: str) -> list[str]:
     """`vdc-lab study sensing --only static_friction`: the friction mismatch split by held/sliding."""
     b = study["static_friction"][which]

@@ -159,6 +159,11 @@ TABLES: dict[str, Table] = {
                    f"uv run python -m benchmarks.kf_drift --minutes 1 --seed 0 --kf-law {law} "
                    f"--json static/report/soak_kf/drift_{law}_seed0.json", estimates.kf_drift)
        for name, law in (("kf-drift", "eq40"), ("kf-drift-dead-zone", "dead_zone"))},
+    "kf-push": Table(tuple(f"{REPORT}/soak_kf/drift_push_{law}_seed0.json"
+                           for law in ("eq40", "dead_zone")),
+                     "uv run python -m benchmarks.kf_drift --minutes 1 --use push --kf-law L "
+                     "--json static/report/soak_kf/drift_push_L_seed0.json (L = eq40, dead_zone)",
+                     estimates.kf_laws),
     **{f"static-friction-{name}": Table(
         (f"{REPORT}/sensing/sensing_study.json",),
         "uv run vdc-lab study sensing --out static/report/sensing --seed 0 --only static_friction",
