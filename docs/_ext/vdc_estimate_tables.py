@@ -10,7 +10,7 @@ from __future__ import annotations
 
 def kf_soak(*runs: dict) -> list[str]:
     """`vdc-lab soak --json`: per joint, k_f_hat / k_f over each run (lowest-highest, end)."""
-    names = [f"seed {i}" for i in range(len(runs))]
+    names = [f"seed {i} ({r['simulated_s'] / 60.0:g} min)" for i, r in enumerate(runs)]
     lines = ["| joint | true k_f / nominal | " + " | ".join(names) + " | bound touched |",
              "|---" * (len(runs) + 3) + "|"]
     for j, truth in enumerate(runs[0]["kf_true_over_nominal"]):
@@ -21,9 +21,8 @@ def kf_soak(*runs: dict) -> list[str]:
                      + f" | {'**yes**' if touched else 'no'} |")
     lines.append("| worst \\|k_f_hat / k_f - 1\\| | | " + " | ".join(
         f"{100 * r['kf_hat_worst_error']:.1f} %" for r in runs) + " | |")
-    minutes = {round(r["simulated_s"] / 60.0, 2) for r in runs}
-    return lines + ["", f"k_f_hat / k_f over {'/'.join(f'{m:g}' for m in sorted(minutes))} "
-                    "simulated minutes of random use per seed, checked every tick: lowest-highest "
+    return lines + ["", "k_f_hat / k_f over the simulated minutes of random use in each "
+                    "column's head, checked every tick: lowest-highest "
                     "(at the end); k_f_hat starts at the nominal k_f, the bounds are ±50 % of it."]
 
 
