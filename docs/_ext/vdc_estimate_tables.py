@@ -10,7 +10,7 @@ from __future__ import annotations
 
 def kf_soak(*runs: dict) -> list[str]:
     """`vdc-lab soak --json`: per joint, k_f_hat / k_f over each run (lowest-highest, end)."""
-    names = [f"seed {i}" for i in range(len(runs))]
+    names = [f"seed {i} ({r['simulated_s'] / 60.0:g} min)" for i, r in enumerate(runs)]
     lines = ["| joint | true k_f / nominal | " + " | ".join(names) + " | bound touched |",
              "|---" * (len(runs) + 3) + "|"]
     for j, truth in enumerate(runs[0]["kf_true_over_nominal"]):
@@ -21,26 +21,50 @@ def kf_soak(*runs: dict) -> list[str]:
                      + f" | {'**yes**' if touched else 'no'} |")
     lines.append("| worst \\|k_f_hat / k_f - 1\\| | | " + " | ".join(
         f"{100 * r['kf_hat_worst_error']:.1f} %" for r in runs) + " | |")
-    minutes = {round(r["simulated_s"] / 60.0, 2) for r in runs}
-    return lines + ["", f"k_f_hat / k_f over {'/'.join(f'{m:g}' for m in sorted(minutes))} "
-                    "simulated minutes of random use per seed, checked every tick: lowest-highest "
+    return lines + ["", "k_f_hat / k_f over the simulated minutes of random use in each "
+                    "column's head, checked every tick: lowest-highest "
                     "(at the end); k_f_hat starts at the nominal k_f, the bounds are ±50 % of it."]
 
 
 def kf_drift(run: dict) -> list[str]:
-    """`benchmarks.kf_drift`: per joint, the change of k_f_hat / k_f each term of s_kf asked for."""
+    """`benchmarks.kf_drift`: per joint, the change of k_f_hat / k_f each term of s_kf asked
+    for, and the steps it took toward and away from the true k_f."""
     terms = [("sum_velocity", "eq. 40's velocity term"),
              ("sum_deflection_stiffness", "deflection term: the stiffness error"),
-             ("sum_deflection_sensors", "deflection term: the sensors' errors")]
+             ("sum_deflection_sensors", "deflection term: the sensors' errors"),
+             ("sum_toward_truth", "steps toward the truth"),
+             ("sum_away_from_truth", "steps away from it")]
+    if "sum_deflection_stiffness" not in run:  # behind a dead zone the split is not exact
+        terms.insert(1, ("sum_deflection", "deflection term"))
     terms = [(k, label) for k, label in terms if k in run]
     lines = ["| joint | start | end | " + " | ".join(label for _, label in terms) + " |",
              "|---" * (len(terms) + 3) + "|"]
+    away = "ticks_stepping_away" in run
+    if away:
+        lines[0] += " ticks stepping away |"
+        lines[1] += "---|"
     for j, start in enumerate(run["kf_start_over_true"]):
         lines.append(f"| {j + 1} | {start:.3f} | {run['kf_end_over_true'][j]:.3f} | "
-                     + " | ".join(f"{run[k][j]:+.3f}" for k, _ in terms) + " |")
+                     + " | ".join(f"{run[k][j]:+.4f}" for k, _ in terms) + " |"
+                     + (f" {run['ticks_stepping_away'][j]} |" if away else ""))
     return lines + ["", f"k_f_hat / k_f, and the sum of what each term asked for (before the "
                     f"projection), over {run['minutes']:g} simulated minutes of the soak's random "
                     f"use, seed {run['seed']}, law `{run['kf_law']}`."]
+
+
+def kf_laws(*runs: dict) -> list[str]:
+    """`benchmarks.kf_drift`, one run per law: per joint, k_f_hat / k_f at the start and the
+    end of each, and how many ticks stepped away from the true k_f."""
+    laws = [f"`{r['kf_law']}`" for r in runs]
+    lines = ["| joint | start | " + " | ".join(f"end, {law} | ticks stepping away, {law}"
+                                            for law in laws) + " |",
+             "|---" * (2 * len(runs) + 2) + "|"]
+    for j, start in enumerate(runs[0]["kf_start_over_true"]):
+        lines.append(f"| {j + 1} | {start:.3f} | " + " | ".join(
+            f"{r['kf_end_over_true'][j]:.3f} | {r['ticks_stepping_away'][j]}" for r in runs) + " |")
+    run = runs[0]
+    return lines + ["", f"k_f_hat / k_f over {run['minutes']:g} simulated minute(s) of "
+                    f"`--use {run.get('use', 'soak')}`, seed {run['seed']}."]
 
 
 def static_friction(study: dict, which: str) -> list[str]:
