@@ -15,7 +15,8 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
   what the loop was doing: scenario, force source, drag and its force, contact,
   the z admittance);
 * random admittances the controller refuses as outside its envelope
-  (``envelope_refusals``: refused, not accepted, so not errors);
+  (``envelope_refusals``: refused, not accepted, so not errors); their x and
+  y always lie inside the measured x/y envelope (``app.soak_admittance``);
 * invalid inputs: each must raise ``VdcError`` (the one error type) and
   change nothing; ``invalid_accepted`` lists those that did not;
 * deadline misses: the run is headless (``run_ticks``, as fast as possible,
@@ -56,6 +57,7 @@ from app.choices import DEFAULT_KF_LAW
 from app.choices import KF_LAWS as KF_LAW_NAMES
 from app.plant import CONTROL_PERIOD
 from app.runtime import ControlLoop, LoopConfig
+from app.soak_admittance import random_admittance
 
 log = logging.getLogger(__name__)
 
@@ -145,18 +147,6 @@ class SoakReport:
         d["deadline_misses"] = self.deadline_misses
         d["ok"] = self.ok
         return json.dumps(d, indent=2)
-
-
-def _random_admittance(rng: np.random.Generator) -> AdmittanceParameters:
-    d = rng.uniform(60, 600, 3)
-    return AdmittanceParameters(
-        M_d=d * rng.uniform(0.02, 0.2, 3),  # Lambda_b within the controller's envelope
-        D_d=d,
-        K_d=rng.choice([0.0, 0.0, 200.0, 1000.0]) * np.ones(3),
-        M_rot=np.full(3, 0.15),
-        D_rot=np.full(3, 1.5),
-        K_rot=np.zeros(3),
-    )
 
 
 def _bad_admittance(**bad) -> AdmittanceParameters:
@@ -367,7 +357,7 @@ def _random_event(loop: ControlLoop, rng: np.random.Generator, report: SoakRepor
         return "drag"
     if event < 0.08:
         try:
-            loop.set_admittance(_random_admittance(rng))
+            loop.set_admittance(random_admittance(rng))
         except RefusedCommand:  # well-formed, outside the measured envelope
             report.envelope_refusals += 1
         else:

@@ -200,6 +200,8 @@ TABLES: dict[str, Table] = {
                                 "recorder run as a script before it became the module, over the "
                                 "seed-0 soak's first 150 s, each firing summarised by "
                                 "firing_summary)", watch.soak_firings),
+    "envelope-xy": Table((f"{REPORT}/envelope_xy/summary.json",),
+                         "uv run python -m studies.xy_envelope", watch.xy_envelope),
     "watch-soak-3min": Table(("static/soak3_watch.json",),
                              "uv run vdc-lab soak --minutes 3 --seed 0 --json static/soak3_watch.json",
                              study.watch_soak),

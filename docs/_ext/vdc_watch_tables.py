@@ -37,3 +37,43 @@ def soak_firings(study: dict) -> list[str]:
                      f"{f['peak_hz']:.1f} | {after} |")
     return lines + ["", "RMS over the 0.8 s around each firing (zero-phase filters); the loop "
                     "neither moved the admittance nor held, so what follows is the loop's own."]
+
+
+def xy_envelope(summary: dict) -> list[str]:
+    """`studies.xy_envelope`: the x/y verdicts per environment and the admissible nodes."""
+    verdicts = ("stable", "limit_cycle", "saturated", "diverged")
+    lines = ["| axis | environment | " + " | ".join(v.replace("_", " ") for v in verdicts)
+             + " | admissible nodes |", "|---|---|" + "---|" * len(verdicts) + "---|"]
+    for axis, envs in summary["verdict_counts"].items():
+        for env, counts in envs.items():
+            where = ("free space" if env == "free"
+                     else f"pressed on the {summary['surface'] / 1e3:g} kN/m surface")
+            admissible = (f"{summary['admissible_nodes'][axis]} of {summary['points']}"
+                          if env == "free" else "")
+            lines.append(f"| {axis} | {where} | " + " | ".join(str(counts[v]) for v in verdicts)
+                         + f" | {admissible} |")
+    g = summary["grid"]
+    return lines + ["", f"Grid: D_d {g['D_d']} N s/m x M_d/D_d {g['Lambda_b']} s x K_d/D_d "
+                    f"{g['Lambda_a']} 1/s, seed(s) {g['seeds']}; a node is admissible when "
+                    "stable in both environments."]
+
+
+def soak_seeds(seeds, *reports: dict) -> list[str]:
+    """`vdc-lab soak` per seed (``reports`` in ``seeds`` order): the watch's firings and the faults."""
+    lines = ["| seed | simulated | wall | watch fired | moved | held | fault-monitor faults | "
+             "drags | admittances applied / refused by the z envelope | in contact |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for seed, r in zip(seeds, reports):
+        lines.append(f"| {seed} | {r['simulated_s'] / 60:.0f} min | {r['wall_s'] / 60:.0f} min | "
+                     f"{r['stability_firings']} | {r['stability_moves']} | "
+                     f"{r['stability_holds']} | {len(r['faults']) - r['stability_holds']} | "
+                     f"{r['drags']} | {r['accepted_inputs']} / {r['envelope_refusals']} | "
+                     f"{r['contact_ticks'] / 1000:.0f} s |")
+    events = [f"- seed {seed}: {e}" for seed, r in zip(seeds, reports)
+              for e in r["stability_events"][:3]]
+    faults = [f"- seed {seed}: {f}" for seed, r in zip(seeds, reports) for f in r["faults"][:3]]
+    if events:
+        lines += ["", "The firings (first three per seed), with what the loop was doing:", ""] + events
+    if faults:
+        lines += ["", "The faults (first three per seed):", ""] + faults
+    return lines
