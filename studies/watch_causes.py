@@ -18,7 +18,11 @@ follows a firing is what the loop does by itself:
 * ``preset``: the Section 5.3 preset against the 5 kN/m surface, seed 1, in the
   sweep's scenario (``vdc-lab study watch`` saw the watch fire there), window by window.
 
-Run: ``uv run python -m studies.watch_causes soft_limit|soak [MINUTES]|preset``; the
+* ``soft_limit_inertia``: the ``soft_limit`` drag on the default plant with Table 1's
+  ``M_d`` times 1, 0 and 2 (``Lambda_b`` = 0.1, 0 and 0.2 s): the inertia
+  shaping's share in the hunting.
+
+Run: ``uv run python -m studies.watch_causes soft_limit|soft_limit_inertia|soak [MINUTES]|preset``; the
 summaries go to ``static/report/watch/causes_<name>.json``.
 """
 
@@ -75,12 +79,16 @@ def _plant(variant: str):
     return p
 
 
+#: Table 1's M_d times these in ``soft_limit_inertia`` (Lambda_b 0.1 s times them).
+INERTIA_SCALES = (1.0, 0.0, 2.0)
 SOFT_LIMIT_VARIANTS = {"default": (None, 4.0), "no spread, ripple or load friction": (None, 4.0),
                        "damper rate 1 1/s": (None, 1.0), "damper rate 16 1/s": (None, 16.0)}
 
 
-def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds: float = 6.0) -> dict:
-    """The drag into ``joint``'s lower soft limit (module docstring), watch observing."""
+def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds: float = 6.0,
+               m_scale: float = 1.0) -> dict:
+    """The drag into ``joint``'s lower soft limit (module docstring), watch observing;
+    Table 1's ``M_d`` times ``m_scale`` (``Lambda_b`` = 0.1 s times it)."""
     from app.runtime import ControlLoop, LoopConfig
     from app.simulation import SimulationConfig, table1_admittance
     from controller.joint_limits import JointLimitParameters
@@ -96,7 +104,8 @@ def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds
         loop.sim.controller._lim_params = loop.sim.controller.joint_limits.kernel_parameters()
         loop.reset()
         loop.resume()
-        loop.set_admittance(table1_admittance())
+        table1 = table1_admittance()
+        loop.set_admittance(table1.replace(M_d=np.asarray(table1.M_d) * m_scale))
         loop.run_ticks(300)
         t0 = loop.snapshot().t
         loop.set_drag_target(loop.snapshot().tool_position + np.asarray(offset))
@@ -110,7 +119,10 @@ def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds
     d = np.array(rows)
     t, v, q = d[:, 0] - t0, d[:, 1:4], d[:, 4:]
     last = t > seconds - 3.0
-    return {"variant": variant, "damper_rate": rate, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
+    if not last.any():  # the fault monitor held the arm before the last 3 s
+        return {"variant": variant, "m_scale": m_scale, "damper_rate": rate, "fault": snap.fault,
+                "watch_fired_s": [round(x - t0, 3) for x in fired]}
+    return {"variant": variant, "m_scale": m_scale, "damper_rate": rate, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
             "fault": snap.fault, "watch_fired_s": [round(x - t0, 3) for x in fired],
             "distance_to_limit_rad": round(float(q[-1, joint - 1] - lower), 4), "stop_margin_rad": stop,
             "tool_velocity_std_mm_s": _rms(v[last] - v[last].mean(axis=0)),
@@ -213,13 +225,16 @@ def main(argv: list[str]) -> None:
     if name == "soft_limit":
         result = {"command": "uv run python -m studies.watch_causes soft_limit",
                   "runs": [soft_limit(v) for v in SOFT_LIMIT_VARIANTS]}
+    elif name == "soft_limit_inertia":  # which loop hunts: the inertia shaping's share
+        result = {"command": "uv run python -m studies.watch_causes soft_limit_inertia",
+                  "runs": [soft_limit("default", m_scale=s) for s in INERTIA_SCALES]}
     elif name == "soak":
         minutes = float(argv[1]) if len(argv) > 1 else 10.0
         result = {"command": f"uv run python -m studies.watch_causes soak {minutes:g}", **soak(minutes)}
     elif name == "preset":
         result = {"command": "uv run python -m studies.watch_causes preset", **preset_run()}
     else:
-        raise SystemExit("usage: python -m studies.watch_causes soft_limit|soak [MINUTES]|preset")
+        raise SystemExit("usage: python -m studies.watch_causes soft_limit|soft_limit_inertia|soak [MINUTES]|preset")
     with open(OUT.format(name), "w") as fh:
         json.dump(result, fh, indent=1)
 

@@ -94,7 +94,9 @@ def loop():
     "14-15 mm/s RMS and the watch holds the arm. The same without the friction spread, the gear "
     "ripple and the load-dependent friction, and with the soft limit's damper rate at 1 or "
     "16 1/s (studies/watch_causes.py soft_limit; docs/dashboard.md, 'Stability watch'): the "
-    "plant's new friction does not cause it and the damper's rate does not cure it"))
+    "plant's new friction does not cause it and the damper's rate does not cure it. It is the "
+    "admittance's inertia shaping (eq. 19's M_d/D_d term) against the velocity damper's clamp: "
+    "with M_d = 0 the same pull does not hunt (studies/watch_causes.py soft_limit_inertia)"))
 def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint, offset):
     loop.reset()
     loop.resume()
@@ -130,3 +132,16 @@ def test_pulled_into_joint_4s_soft_limit_the_arm_really_oscillates_and_the_watch
     assert run["tool_velocity_std_mm_s"][0] > 30.0, run  # x, over the last 3 s
     assert 2.0 < run["peak_hz"] < 8.0, run
     assert run["watch_fired_s"], run
+
+
+def test_pulled_into_joint_4s_soft_limit_without_inertia_shaping_the_arm_does_not_hunt():
+    """Which loop hunts: the same pull with Table 1's M_d set to 0 (no inertia shaping,
+    eq. 19's M_d/D_d term off) stops at the stop without the 4 Hz hunting, and the watch
+    stays quiet."""
+    from studies.watch_causes import soft_limit
+
+    run = soft_limit("default", seconds=5.0, m_scale=0.0)
+    assert run["drag_force_n"] > 40.0 and run["fault"] is None, run
+    assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
+    assert run["tool_velocity_std_mm_s"][0] < 20.0, run  # with M_d/D_d 0.1 s: 69 mm/s
+    assert not run["watch_fired_s"], run

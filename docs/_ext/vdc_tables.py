@@ -192,9 +192,12 @@ TABLES: dict[str, Table] = {
                             study.watch_settings),
     "watch-soak": Table(("static/soak10_watch.json",),
                         "uv run vdc-lab soak --minutes 10 --seed 0 --json static/soak10_watch.json",
-                        study.watch_soak),
+                        lambda seed0: watch.soak_seeds((0,), seed0)),
     "watch-soft-limit": Table((f"{REPORT}/watch/causes_soft_limit.json",),
                               "uv run python -m studies.watch_causes soft_limit", watch.soft_limit),
+    "watch-soft-limit-inertia": Table((f"{REPORT}/watch/causes_soft_limit_inertia.json",),
+                                      "uv run python -m studies.watch_causes soft_limit_inertia",
+                                      watch.soft_limit_inertia),
     "watch-soak-firings": Table((f"{REPORT}/watch/causes_soak.json",),
                                 "uv run python -m studies.watch_causes soak 2.55 (these figures: its "
                                 "recorder run as a script before it became the module, over the "

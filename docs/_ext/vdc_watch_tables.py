@@ -77,3 +77,21 @@ def soak_seeds(seeds, *reports: dict) -> list[str]:
     if faults:
         lines += ["", "The faults (first three per seed):", ""] + faults
     return lines
+
+
+def soft_limit_inertia(study: dict) -> list[str]:
+    """The drag into joint 4's soft limit with Table 1's M_d scaled (the inertia shaping's share)."""
+    lines = ["| M_d/D_d [s] | tool velocity std x / y / z [mm/s] | strongest [Hz] | "
+             "20-80 Hz RMS x / y / z [mm/s] | joint 4 range [mrad] | watch fired [s] | fault |",
+             "|---|---|---|---|---|---|---|"]
+    for r in study["runs"]:
+        fired = ", ".join(f"{t:.2f}" for t in r["watch_fired_s"][:3]) or "never"
+        if "tool_velocity_std_mm_s" not in r:
+            lines.append(f"| {0.1 * r['m_scale']:g} | - | - | - | - | {fired} | {r['fault']} |")
+            continue
+        lines.append(f"| {0.1 * r['m_scale']:g} | {_axes(r['tool_velocity_std_mm_s'])} | "
+                     f"{r['peak_hz']:.2f} | {_axes(r['watch_band_rms_mm_s'])} | "
+                     f"{r['joint_range_mrad'][3]:.1f} | {fired} | {r['fault'] or 'none'} |")
+    return lines + ["", "Table 1's admittance (M_d/D_d 0.1 s on every axis) with M_d times 1, 0 "
+                    "and 2, the default plant, the drag of the table above; figures over the "
+                    "last 3 s of the 6 s pull (none where the monitor held the arm before)."]
