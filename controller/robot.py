@@ -74,6 +74,11 @@ IDENTIFICATION_ENTRIES = MappingProxyType({
     "pd_damping": ("N m s/rad", 0.0),
     "excitation_amplitude": ("rad", 0.0),
 })
+#: Optional settings of the tick's filters an arm may change from
+#: ``controller.gains.FilterSettings``' defaults: name -> (unit, lower bound, upper bound).
+FILTER_ENTRIES = MappingProxyType({
+    "tau_derivative_cutoff_hz": ("Hz", 0.0, 500.0),
+})
 _TEXT = ("name", "title", "base_link", "flange_link")
 
 
@@ -102,6 +107,8 @@ class RobotDescription:
         gains: the controller's per-joint defaults (``GAIN_ENTRIES``).
         identification: the identification's joint tracker gains and
             excitation amplitude (``IDENTIFICATION_ENTRIES``, (n,) each).
+        filters: the filter settings this arm changes (``FILTER_ENTRIES``,
+            scalars; empty: ``FilterSettings``' defaults).
         joint_torque_sensors: whether the real arm has joint torque sensors.
         sensors: what the real arm has and what the simulated one assumes (text).
         presets: names of the admittance presets that suit the arm.
@@ -136,6 +143,7 @@ class RobotDescription:
     torque_sensor_resolution: np.ndarray
     gains: Mapping[str, np.ndarray] = field(repr=False)
     identification: Mapping[str, np.ndarray] = field(default_factory=dict, repr=False)
+    filters: Mapping[str, float] = field(default_factory=dict, repr=False)
     joint_torque_sensors: bool = True
     sensors: Mapping[str, str] = field(default_factory=dict, repr=False)
     presets: tuple[str, ...] = ()
@@ -163,6 +171,7 @@ class RobotDescription:
             arr.setflags(write=False)
             ident[key] = arr
         object.__setattr__(self, "identification", MappingProxyType(ident))
+        object.__setattr__(self, "filters", MappingProxyType({k: float(v) for k, v in self.filters.items()}))
         object.__setattr__(self, "urdf", MappingProxyType(dict(self.urdf)))
         object.__setattr__(self, "sensors", MappingProxyType(dict(self.sensors)))
         object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
@@ -287,6 +296,12 @@ def _problems(d: RobotDescription) -> list[str]:
     for name, (_unit, low) in IDENTIFICATION_ENTRIES.items():
         if name in d.identification:
             vector(f"identification.{name}", d.identification[name], low, strict=True)
+    for name, value in d.filters.items():
+        unit, low, high = FILTER_ENTRIES.get(name, ("", 0.0, 0.0))
+        if name not in FILTER_ENTRIES:
+            out.append(f"filters.{name} is unknown; the filters are {', '.join(FILTER_ENTRIES)}")
+        elif not (_is_numeric(value) and np.ndim(value) == 0 and low < float(value) < high):
+            out.append(f"filters.{name} must be a number in ({low:g}, {high:g}) [{unit}], got {value!r}")
     for name in JOINT_ENTRIES:
         if not d.sources.get(name):
             out.append(f"{name} has no source or assumption")
@@ -368,6 +383,11 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
                             f"{', '.join(IDENTIFICATION_ENTRIES)}")
             continue
         ident_values[key] = _entry(ident, key, problems, sources)
+    filters = data.get("filters", {})
+    filter_values = {}
+    for key in filters if isinstance(filters, Mapping) else ():
+        if key != "about":
+            filter_values[key] = _entry(filters, key, problems, sources)
     sensors = data.get("sensors", {})
     if problems:
         raise InvalidParameter(f"robot description {data.get('name', '?')!r} is refused: "
@@ -378,7 +398,7 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
         urdf_joints=tuple(data["urdf_joints"]), links=tuple(data["links"]),
         object_links=tuple(data["object_links"]),
         tool_offset=kwargs.pop("tool_offset"), home=kwargs.pop("home"),
-        gains=gain_values, identification=ident_values,
+        gains=gain_values, identification=ident_values, filters=filter_values,
         joint_torque_sensors=bool(sensors.get("joint_torque_sensors", True)),
         sensors={k: str(v) for k, v in sensors.items()},
         presets=tuple(data.get("presets", ())), contact_preset=data.get("contact_preset"),
@@ -415,5 +435,5 @@ def load_robot(name: str | RobotDescription = DEFAULT_ROBOT) -> RobotDescription
     return _load(_choice(name))
 
 
-__all__ = ["DEFAULT_ROBOT", "GAIN_ENTRIES", "IDENTIFICATION_ENTRIES", "JOINT_ENTRIES", "ROBOTS", "ROBOTS_DIR",
+__all__ = ["DEFAULT_ROBOT", "FILTER_ENTRIES", "GAIN_ENTRIES", "IDENTIFICATION_ENTRIES", "JOINT_ENTRIES", "ROBOTS", "ROBOTS_DIR",
            "RobotDescription", "load_robot", "robot_from_dict"]

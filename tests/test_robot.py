@@ -85,3 +85,31 @@ def test_descriptions_are_read_only():
     robot = load_robot("gen3")
     with pytest.raises(ValueError):
         robot.joint_stiffness[0] = 1.0
+
+
+def test_an_arms_filter_settings_reach_its_gains_and_the_gen3_keeps_the_defaults():
+    from controller.gains import FilterSettings, VdcGains
+
+    assert load_robot("gen3").filters == {}
+    assert VdcGains.for_robot("gen3").filters.tau_derivative_cutoff_hz == FilterSettings().tau_derivative_cutoff_hz
+    fr3 = load_robot("fr3")
+    assert "tau_derivative_cutoff_hz" in fr3.sources
+    assert VdcGains.for_robot("fr3").filters.tau_derivative_cutoff_hz == fr3.filters["tau_derivative_cutoff_hz"]
+    assert fr3.filters["tau_derivative_cutoff_hz"] != FilterSettings().tau_derivative_cutoff_hz
+
+
+def test_an_unknown_or_non_physical_filter_setting_is_refused_naming_it():
+    doc = _doc("fr3")
+    doc["filters"]["tau_derivative_cutoff_hz"]["value"] = 600.0
+    doc["filters"]["wrench_hz"] = {"value": 5.0, "unit": "Hz", "assumption": "x"}
+    del doc["filters"]["tau_derivative_cutoff_hz"]["assumption"]
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    message = str(info.value)
+    assert "tau_derivative_cutoff_hz has no source or assumption" in message
+    doc["filters"]["tau_derivative_cutoff_hz"]["assumption"] = "x"
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    message = str(info.value)
+    assert "filters.tau_derivative_cutoff_hz must be a number in (0, 500) [Hz], got 600.0" in message
+    assert "filters.wrench_hz is unknown; the filters are tau_derivative_cutoff_hz" in message

@@ -85,7 +85,8 @@ class VdcGains:
     @classmethod
     def for_robot(cls, robot: "str | RobotDescription") -> "VdcGains":
         """The default gains for ``robot``: its description's per-joint gains,
-        priors, stiffness and hard torque limit; every other setting as ``VdcGains()``.
+        priors, stiffness, hard torque limit and filter settings (``filters``);
+        every other setting as ``VdcGains()``.
 
         Raises:
             InvalidParameter: an unknown robot (the message lists the robots).
@@ -99,6 +100,7 @@ class VdcGains:
             priors=PriorsAndBounds(theta_a0=g["theta_a0"], theta_a_max=[[10.0, 5.0]] * n,
                                    theta_b0=g["theta_b0"], theta_b_max=g["theta_b_max"],
                                    kf_nominal=r.joint_stiffness, kf_initial=r.joint_stiffness),
+            filters=FilterSettings(**r.filters),
             torque_limit=r.hard_torque_limit,
         )
 
