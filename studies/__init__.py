@@ -62,6 +62,9 @@ KINDS = {
                              "(docs/controllers.md)", "controllers_study"),
     "arms": StudyKind("the constant push and the hold on every shipped arm (gen3, fr3, ur5; "
                       "docs/robots.md)", "arms_study"),
+    "saturation_cause": StudyKind("why a motor saturates at the envelope sweep's section 5.3 z "
+                                  "point: the FR3 and the Gen3, one change at a time "
+                                  "(docs/robots/fr3.md)", "saturation_cause"),
     "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
                           "on Table 2 and the six-axis interaction over five robots, each "
                           "identified on its own", "friction_study"),

@@ -60,17 +60,25 @@ def _cell(robot: str, seed: int) -> dict:
 
 
 def push() -> dict:
-    """``push_and_hold`` on every arm of ``ROBOTS`` and seed of ``SEEDS``, as Ray tasks."""
-    from app.sweep.runner import start_ray, stop_ray
-    import ray
+    """``push_and_hold`` on every arm of ``ROBOTS`` and seed of ``SEEDS``, as Ray
+    tasks (one after the other in this process where a local Ray does not start)."""
+    from app.sweep.runner import start_ray_or_none, stop_ray
 
     cells = [(robot, seed) for robot in ROBOTS for seed in SEEDS]
-    start_ray()
+    if start_ray_or_none() is None:
+        return _collect(cells, [_cell(*c) for c in cells])
+    import ray
+
     try:
         remote = ray.remote(num_cpus=1)(_cell)
         results = ray.get([remote.remote(*c) for c in cells])
     finally:
         stop_ray()
+    return _collect(cells, results)
+
+
+def _collect(cells, results) -> dict:
+    """The results by robot, then by seed (as a string, a JSON key)."""
     out: dict = {}
     for (robot, seed), result in zip(cells, results):
         out.setdefault(robot, {})[str(seed)] = result

@@ -62,6 +62,7 @@ def sources(doc: dict) -> list[str]:
     lines = ["| entry | source | assumption |", "|---|---|---|"]
     entries = [(k, v) for k, v in doc.items() if isinstance(v, dict) and "value" in v]
     entries += [(f"gains.{k}", v) for k, v in doc["gains"].items() if isinstance(v, dict)]
+    entries += [(f"filters.{k}", v) for k, v in doc.get("filters", {}).items() if isinstance(v, dict)]
     for key, entry in entries:
         lines.append(f"| `{key}` | {entry.get('source', '')} | {entry.get('assumption', '')} |")
     for key, text in doc["sensors"].items():
@@ -124,7 +125,35 @@ PER_ARM_PARTS = (
     ("table2", "estimation", "estimation", report.table2_lines),
     ("long-contact", "contact_long", "contact --duration 60", long_contact),
     ("frf", "frf", f"frf {ARM_FRF}", arm_frf),
+    ("estimation6", "estimation6", "estimation6 --seed 0", report.estimation6_lines),
 )
+
+
+def saturation_cause(study: dict) -> list[str]:
+    """``vdc-lab study saturation_cause``: per case, when and where a motor first
+    reaches its peak torque, the terms of that joint's command then, and each
+    joint's largest |tau| / peak."""
+    lines = ["| case | first at peak torque | oscillation (zero crossings) / largest joint speed "
+             "after 0.2 s [rad/s] | gravity / tau_link / rotor ff / "
+             "motor vel. fb / motor pos. fb -> commanded [N m] | largest abs(tau) / peak, joints 1-n |",
+             "|---|---|---|---|---|"]
+    for name, r in study["cases"].items():
+        first = r["first_saturation"]
+        if first is None:
+            when, terms = "never", "-"
+        else:
+            t = first["terms_Nm"]
+            when = f"{first['t_s']:.3f} s, joint {first['joint']}"
+            terms = (" / ".join(f"{t[k]:.1f}" for k in ("gravity (plant)", "tau_link (VDC required)",
+                                                         "rotor feed-forward Y_b theta_b",
+                                                         "motor velocity feedback",
+                                                         "motor position feedback"))
+                     + f" -> {t['commanded (before the limit)']:.1f}")
+        osc = (f"{r['oscillation_hz']:.1f} Hz" if "oscillation_hz" in r else "-") + \
+            f" / {r['max_joint_speed_after_approach_rad_s']:.2f}"
+        lines.append(f"| {name} | {when} | {osc} | {terms} | "
+                     + ", ".join(f"{v:.2f}" for v in r["max_tau_over_peak"]) + " |")
+    return lines
 
 
 def identified(doc: dict) -> list[str]:

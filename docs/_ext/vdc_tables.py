@@ -236,6 +236,10 @@ TABLES: dict[str, Table] = {
     **{f"robot-{r}-push": Table((f"{REPORT}/arms/arms_study.json",),
                                 "uv run vdc-lab study arms --out static/report/arms",
                                 lambda study, r=r: robots.push(study, r)) for r in ROBOTS},
+    "robot-fr3-saturation-cause": Table(
+        (f"{REPORT}/robots/fr3/saturation_cause/saturation_cause.json",),
+        "uv run vdc-lab study saturation_cause --out static/report/robots/fr3/saturation_cause",
+        robots.saturation_cause),
     "robot-fr3-frf-preset": Table(
         (f"{REPORT}/robots/fr3/frf_preset/summary.json",),
         "uv run vdc-lab experiment frf --sets section53_lb01 --conditions free --sources truth "
