@@ -155,3 +155,15 @@ def test_the_ur5s_presets_lie_inside_its_map():
     for preset in presets:
         verdict = envelope.verdict(preset.params)
         assert verdict.accepted, (preset.name, verdict.reason)
+
+
+@pytest.mark.parametrize("robot", ["fr3", "ur5"])
+def test_every_preset_an_arm_names_is_inside_its_shipped_map(robot):
+    from app.dashboard.presets import load_presets, presets_for
+    from app.envelope_assets import envelope_measured_for
+
+    envelope = envelope_measured_for("paper", "observer", robot)
+    assert envelope is not None, f"assets/envelope_{robot}.json is not shipped"
+    for preset in presets_for(load_presets(), robot):
+        verdict = envelope.verdict(preset.params)
+        assert verdict.accepted, f"{robot}: {preset.name}: {verdict.reason}"
