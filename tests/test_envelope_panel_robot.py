@@ -18,13 +18,23 @@ def test_the_envelope_folder_is_the_arms_own(robot):
     dash.start()
     try:
         panel = dash.envelope
-        if robot == "ur5":  # its map, not the Gen3's
-            assert loop.envelope is measured_envelope(robot="ur5") is not None
-            assert loop.envelope is not measured_envelope()
-            wait_for(lambda: panel.renders >= 1, what="the UR5's map")
-            assert panel.image.visible
-        else:  # the FR3's sweep admitted no node: no map installed, and the folder says so
-            assert loop.envelope is None and not panel.image.visible
-            assert "No measured envelope of vdc on the fr3 covers z" in panel.note.content
+        # its map, not the Gen3's
+        assert loop.envelope is measured_envelope(robot=robot) is not None
+        assert loop.envelope is not measured_envelope()
+        wait_for(lambda: panel.renders >= 1, what=f"the {robot}'s map")
+        assert panel.image.visible
+    finally:
+        dash.stop()
+
+
+def test_the_envelope_folder_says_so_where_the_arm_has_no_map_for_the_rendering():
+    # The UR5's map is of the paper's rendering; the compensated one has none.
+    loop = ControlLoop(LoopConfig(simulation=SimulationConfig(robot="ur5", rendering="compensated")))
+    dash = Dashboard(loop, port=0, meshes=False)
+    dash.start()
+    try:
+        panel = dash.envelope
+        assert loop.envelope is None and not panel.image.visible
+        assert "No measured envelope of" in panel.note.content and "ur5" in panel.note.content
     finally:
         dash.stop()

@@ -113,8 +113,7 @@ def test_an_arm_without_a_map_for_its_rendering_says_so_when_its_loop_is_built(c
 
 
 def test_the_ur5s_loop_refuses_a_value_outside_the_ur5s_map_with_its_reason_that_the_gen3_takes():
-    # The FR3's sweep admitted no node (docs/envelope.md), so its map is not shipped:
-    # the UR5's map shows what a shipped arm's map does.
+    # The UR5's map shows what a shipped arm's map does.
     from app.envelope_assets import measured_envelope
     from app.simulation import Simulation, SimulationConfig, table1_admittance
     from controller.errors import RefusedCommand
