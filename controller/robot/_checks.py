@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ._entries import _TEXT, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
+from ._entries import _TEXT, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
 
 
 def _problems(d) -> list[str]:
@@ -80,6 +80,12 @@ def _problems(d) -> list[str]:
     for name, (_unit, low) in IDENTIFICATION_ENTRIES.items():
         if name in d.identification:
             vector(f"identification.{name}", d.identification[name], low, strict=True)
+    for name, value in d.filters.items():
+        unit, low, high = FILTER_ENTRIES.get(name, ("", 0.0, 0.0))
+        if name not in FILTER_ENTRIES:
+            out.append(f"filters.{name} is unknown; the filters are {', '.join(FILTER_ENTRIES)}")
+        elif not (_is_numeric(value) and np.ndim(value) == 0 and low < float(value) < high):
+            out.append(f"filters.{name} must be a number in ({low:g}, {high:g}) [{unit}], got {value!r}")
     for name in JOINT_ENTRIES:
         if not d.sources.get(name):
             out.append(f"{name} has no source or assumption")

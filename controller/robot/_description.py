@@ -42,6 +42,8 @@ class RobotDescription:
         gains: the controller's per-joint defaults (``GAIN_ENTRIES``).
         identification: the identification's joint tracker gains and
             excitation amplitude (``IDENTIFICATION_ENTRIES``, (n,) each).
+        filters: the filter settings this arm changes (``FILTER_ENTRIES``,
+            scalars; empty: ``FilterSettings``' defaults).
         joint_torque_sensors: whether the real arm has joint torque sensors.
         sensors: what the real arm has and what the simulated one assumes (text).
         presets: names of the admittance presets that suit the arm.
@@ -76,6 +78,7 @@ class RobotDescription:
     torque_sensor_resolution: np.ndarray
     gains: Mapping[str, np.ndarray] = field(repr=False)
     identification: Mapping[str, np.ndarray] = field(default_factory=dict, repr=False)
+    filters: Mapping[str, float] = field(default_factory=dict, repr=False)
     joint_torque_sensors: bool = True
     sensors: Mapping[str, str] = field(default_factory=dict, repr=False)
     presets: tuple[str, ...] = ()
@@ -92,6 +95,7 @@ class RobotDescription:
         for name in ("gains", "identification"):
             object.__setattr__(self, name, MappingProxyType(
                 {key: _read_only(value) for key, value in getattr(self, name).items()}))
+        object.__setattr__(self, "filters", MappingProxyType({k: float(v) for k, v in self.filters.items()}))
         object.__setattr__(self, "urdf", MappingProxyType(dict(self.urdf)))
         object.__setattr__(self, "sensors", MappingProxyType(dict(self.sensors)))
         object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))

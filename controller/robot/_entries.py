@@ -36,4 +36,9 @@ IDENTIFICATION_ENTRIES = MappingProxyType({
     "pd_damping": ("N m s/rad", 0.0),
     "excitation_amplitude": ("rad", 0.0),
 })
+#: Optional settings of the tick's filters an arm may change from
+#: ``controller.gains.FilterSettings``' defaults: name -> (unit, lower bound, upper bound).
+FILTER_ENTRIES = MappingProxyType({
+    "tau_derivative_cutoff_hz": ("Hz", 0.0, 500.0),
+})
 _TEXT = ("name", "title", "base_link", "flange_link")

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ._checks import _is_numeric
 from ._description import RobotDescription
-from ._entries import _TEXT, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
+from ._entries import _TEXT, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
 
 
 def _entry(data: Mapping, key: str, problems: list[str], sources: dict[str, str]):
@@ -78,6 +78,14 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
     ident_values = _section(data, "identification", IDENTIFICATION_ENTRIES,
                             "the identification's tracker gains and excitation amplitude",
                             "the entries", problems, sources)
+    filters = data.get("filters", {})
+    if not isinstance(filters, Mapping):
+        problems.append(f"filters must be an object of entries (the filters are "
+                        f"{', '.join(FILTER_ENTRIES)}), got {type(filters).__name__}")
+    filter_values = {}
+    for key in filters if isinstance(filters, Mapping) else ():
+        if key != "about":
+            filter_values[key] = _entry(filters, key, problems, sources)
     sensors = data.get("sensors", {})
     if problems:
         raise InvalidParameter(f"robot description {data.get('name', '?')!r} is refused: "
@@ -88,7 +96,7 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
         urdf_joints=tuple(data["urdf_joints"]), links=tuple(data["links"]),
         object_links=tuple(data["object_links"]),
         tool_offset=kwargs.pop("tool_offset"), home=kwargs.pop("home"),
-        gains=gain_values, identification=ident_values,
+        gains=gain_values, identification=ident_values, filters=filter_values,
         joint_torque_sensors=bool(sensors.get("joint_torque_sensors", True)),
         sensors={k: str(v) for k, v in sensors.items()},
         presets=tuple(data.get("presets", ())), contact_preset=data.get("contact_preset"),

@@ -113,8 +113,7 @@ def test_an_arm_without_a_map_for_its_rendering_says_so_when_its_loop_is_built(c
 
 
 def test_the_ur5s_loop_refuses_a_value_outside_the_ur5s_map_with_its_reason_that_the_gen3_takes():
-    # The FR3's sweep admitted no node (docs/envelope.md), so its map is not shipped:
-    # the UR5's map shows what a shipped arm's map does.
+    # The UR5's map shows what a shipped arm's map does.
     from app.envelope_assets import measured_envelope
     from app.simulation import Simulation, SimulationConfig, table1_admittance
     from controller.errors import RefusedCommand
@@ -155,3 +154,15 @@ def test_the_ur5s_presets_lie_inside_its_map():
     for preset in presets:
         verdict = envelope.verdict(preset.params)
         assert verdict.accepted, (preset.name, verdict.reason)
+
+
+@pytest.mark.parametrize("robot", ["fr3", "ur5"])
+def test_every_preset_an_arm_names_is_inside_its_shipped_map(robot):
+    from app.dashboard.presets import load_presets, presets_for
+    from app.envelope_assets import envelope_measured_for
+
+    envelope = envelope_measured_for("paper", "observer", robot)
+    assert envelope is not None, f"assets/envelope_{robot}.json is not shipped"
+    for preset in presets_for(load_presets(), robot):
+        verdict = envelope.verdict(preset.params)
+        assert verdict.accepted, f"{robot}: {preset.name}: {verdict.reason}"
