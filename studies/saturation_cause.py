@@ -23,6 +23,8 @@ import math
 
 import numpy as np
 
+from controller.gains import FilterSettings
+
 from .study_runner import run_named_studies
 
 log = logging.getLogger(__name__)
@@ -32,7 +34,8 @@ FILENAME = "saturation_cause.json"
 SECONDS = 0.5
 #: The sweep point: D_d [N s/m], Lambda_b [s], Lambda_a [1/s].
 POINT = (200.0, 0.2, 6.0)
-GEN3_CUTOFF_HZ = 25.0
+#: The tau_tid differentiator's default cut-off [Hz] (the one the Gen3 runs).
+DEFAULT_CUTOFF_HZ = FilterSettings().tau_derivative_cutoff_hz
 
 
 def _cutoff(hz):
@@ -70,17 +73,17 @@ def _bandwidth(beta):
 #: name -> (robot, changes applied in order, force source).
 CASES = {
     "fr3 as described": ("fr3", (), "observer"),
-    "fr3, 25 Hz (the Gen3's)": ("fr3", (_cutoff(GEN3_CUTOFF_HZ),), "observer"),
-    "fr3, 25 Hz, truth-fed": ("fr3", (_cutoff(GEN3_CUTOFF_HZ),), "truth"),
-    "fr3, 25 Hz, no adaptation": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _no_adaptation), "observer"),
-    "fr3, 25 Hz, velocity_bandwidth 8 1/s": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _bandwidth(8.0)), "observer"),
-    "fr3, 25 Hz, k_vphi x 0.5": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _feedback(k_vphi=0.5)), "observer"),
-    "fr3, 25 Hz, k_vphi x 2": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _feedback(k_vphi=2.0)), "observer"),
-    "fr3, 25 Hz, k_pphi x 0.5": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _feedback(k_pphi=0.5)), "observer"),
-    "fr3, 25 Hz, k_vq x 4": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _feedback(k_vq=4.0)), "observer"),
-    "fr3, 25 Hz, k_f 16000 on joints 1-4": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _stiffness([16000.0] * 4 + [7000.0] * 3)), "observer"),
-    "fr3, 25 Hz, k_f 16000 on joints 5-7": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _stiffness([7000.0] * 4 + [16000.0] * 3)), "observer"),
-    "fr3, 25 Hz, k_f 10000": ("fr3", (_cutoff(GEN3_CUTOFF_HZ), _stiffness([10000.0] * 7)), "observer"),
+    "fr3, 25 Hz (the Gen3's)": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ),), "observer"),
+    "fr3, 25 Hz, truth-fed": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ),), "truth"),
+    "fr3, 25 Hz, no adaptation": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _no_adaptation), "observer"),
+    "fr3, 25 Hz, velocity_bandwidth 8 1/s": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _bandwidth(8.0)), "observer"),
+    "fr3, 25 Hz, k_vphi x 0.5": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _feedback(k_vphi=0.5)), "observer"),
+    "fr3, 25 Hz, k_vphi x 2": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _feedback(k_vphi=2.0)), "observer"),
+    "fr3, 25 Hz, k_pphi x 0.5": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _feedback(k_pphi=0.5)), "observer"),
+    "fr3, 25 Hz, k_vq x 4": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _feedback(k_vq=4.0)), "observer"),
+    "fr3, 25 Hz, k_f 16000 on joints 1-4": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _stiffness([16000.0] * 4 + [7000.0] * 3)), "observer"),
+    "fr3, 25 Hz, k_f 16000 on joints 5-7": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _stiffness([7000.0] * 4 + [16000.0] * 3)), "observer"),
+    "fr3, 25 Hz, k_f 10000": ("fr3", (_cutoff(DEFAULT_CUTOFF_HZ), _stiffness([10000.0] * 7)), "observer"),
     "fr3, 12 Hz": ("fr3", (_cutoff(12.0),), "observer"),
     "fr3, 50 Hz": ("fr3", (_cutoff(50.0),), "observer"),
     "fr3, 100 Hz": ("fr3", (_cutoff(100.0),), "observer"),
