@@ -111,35 +111,30 @@ def png_pixels(data: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
 
 
-def live_session(make_app=start_app):
+def live_session(browser, make_app=start_app):
     """The body of a ``live`` fixture: the app of ``make_app()`` with its loop
     paused (SwiftShader compiles its shaders on the CPU while a page loads,
-    which the 1 kHz thread would otherwise share on 2 cores), and a function
-    that launches one more headless Chromium; all closed at the end."""
-    chromium = chromium_path()
-    if chromium is None:
-        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run); "
-                    "playwright's own browser download is not used")
-    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    which the 1 kHz thread would otherwise share on 2 cores), and ``browser``
+    (the ``browser`` fixture's shared chromium, tests/e2e/conftest.py) to open
+    pages in; the app is stopped at the end."""
     loop, dash = make_app()
     loop.pause()
     try:
-        with sync_playwright() as p:
-            yield loop, dash, lambda: p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+        yield loop, dash, browser
     finally:
         dash.stop()
         loop.stop()
 
 
 @pytest.fixture()
-def live():
+def live(browser):
     """``live_session`` of the default app."""
-    yield from live_session()
+    yield from live_session(browser)
 
 
 def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_controller(live, tmp_path):
-    loop, dash, launch = live
-    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    loop, dash, browser = live
+    page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     assert page.get_by_text("Connecting...").count() == 0
 
     width, height = largest_canvas(page)
@@ -180,9 +175,10 @@ def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_cont
     assert loop.running and snap.fault is None and snap.t > t_resumed
 
 
-def test_a_second_browser_sees_the_same_arm_and_closing_it_leaves_the_first_working(live):
-    loop, dash, launch = live
-    first_browser, second_browser = launch(), launch()
+def test_a_second_browser_sees_the_same_arm_and_closing_it_leaves_the_first_working(
+        live, launch_browser):
+    loop, dash, first_browser = live
+    second_browser = launch_browser()  # a chromium process of its own, closed below
     first = open_page(first_browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     second = open_page(second_browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     # Move the arm somewhere else than its start, then hold it still.
@@ -273,22 +269,17 @@ if __name__ == "__main__":
     print(write_readme_screenshot(*sys.argv[1:2]))
 
 
-def test_a_compensated_dashboard_names_its_rendering_and_a_slider_still_reaches_the_controller():
+def test_a_compensated_dashboard_names_its_rendering_and_a_slider_still_reaches_the_controller(
+        browser):
     # `vdc-lab --rendering compensated` (app/rendering.py): the page says so,
     # and a slider change arrives in the virtual-model form.
-    chromium = chromium_path()
-    if chromium is None:
-        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
-    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
     loop, dash = start_app("compensated")
     try:
-        with sync_playwright() as p:
-            page = open_page(p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS),
-                             dash.url, TEST_VIEWPORT, TEST_SCALE)
-            page.get_by_text("compensated").first.wait_for()
-            slider_number_input(page, "D_d z [N s/m]").fill("200")
-            wait_until(lambda: loop.snapshot().admittance.D_d[2] == 200.0, what="D_d z = 200")
-            assert loop.sim.controller.admittance.params.form == "virtual_model"
+        page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+        page.get_by_text("compensated").first.wait_for()
+        slider_number_input(page, "D_d z [N s/m]").fill("200")
+        wait_until(lambda: loop.snapshot().admittance.D_d[2] == 200.0, what="D_d z = 200")
+        assert loop.sim.controller.admittance.params.form == "virtual_model"
     finally:
         dash.stop()
         loop.stop()

@@ -42,9 +42,9 @@ GIZMO_SCREEN_JS = """(local) => {
 
 
 @pytest.fixture()
-def live():
+def live(browser):
     """``test_browser.live_session`` of the dashboard as ``vdc-lab`` opens it."""
-    yield from live_session(lambda: start_app(DASHBOARD_RENDERING))
+    yield from live_session(browser, lambda: start_app(DASHBOARD_RENDERING))
 
 
 def sim_time_passes(loop, seconds: float) -> None:
@@ -114,8 +114,8 @@ def choose_controller(page, loop, name: str) -> None:
                           "(ControlLoop with a held drag target: 1 mm) nor in a scripted "
                           "probe of the same steps in Chromium (0.5 mm); cause not found")
 def test_switching_the_law_in_the_browser_while_the_mouse_holds_and_drags_the_arm(live):
-    loop, dash, launch = live
-    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    loop, dash, browser = live
+    page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     dismiss_notifications(page)
     page.get_by_text("Controller", exact=True).first.wait_for()
     page.get_by_text(f"controller: {loop.snapshot().controller}").first.wait_for()

@@ -23,9 +23,9 @@ def _app_with_the_synthetic_envelope():
 
 
 @pytest.fixture()
-def live():
+def live(browser):
     """``test_browser.live_session`` with the synthetic envelope in the loop."""
-    yield from live_session(_app_with_the_synthetic_envelope)
+    yield from live_session(browser, _app_with_the_synthetic_envelope)
 
 
 def page_images(page) -> list[list[int]]:
@@ -35,8 +35,8 @@ def page_images(page) -> list[list[int]]:
 
 
 def test_the_map_is_on_the_page_and_a_refused_value_shows_the_envelopes_reason(live):
-    loop, dash, launch = live
-    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    loop, dash, browser = live
+    page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     page.get_by_text("Measured envelope, z axis").first.wait_for()
     assert loop.envelope.source == "tests/synthetic_envelope.py"
     wait_until(lambda: list(MAP_SIZE) in page_images(page), what="the map image to load")

@@ -77,14 +77,14 @@ def click_push_and_wait(page, loop, dash):
 
 
 @pytest.fixture()
-def live():
-    yield from live_session(push_app)
+def live(browser):
+    yield from live_session(browser, push_app)
 
 
 @pytest.mark.slow
 def test_the_push_button_clicked_in_chromium_runs_the_10_n_step_and_the_page_states_its_error(live, tmp_path):
-    loop, dash, launch = live
-    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    loop, dash, browser = live
+    page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     loop.resume()
     c = click_push_and_wait(page, loop, dash)
     assert c.trace.state == "done" and len(c.t) == 2000 and c.trace.mdk == (20.0, 300.0, 1500.0)

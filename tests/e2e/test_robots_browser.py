@@ -144,23 +144,6 @@ def exercise(robot: str, browser, screenshot: str | None = None) -> dict:
         served.stop()
 
 
-@pytest.fixture()
-def browser():
-    chromium = chromium_path()
-    if chromium is None:
-        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run); "
-                    "playwright's own browser download is not used")
-    from benchmarks.browser_bench.page import CHROMIUM_ARGS
-
-    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
-        try:
-            yield b
-        finally:
-            b.close()
-
-
 # The UR5 (six joints, its frames turned) in the default suite; the FR3 with
 # `uv run pytest -m slow` (158 s on a loaded machine, beyond the CI budget).
 @pytest.mark.parametrize("robot", [pytest.param("fr3", marks=pytest.mark.slow), "ur5"])

@@ -20,8 +20,8 @@ SHOT = os.path.join(ROOT, "static", "dashboard_sensors.png")
 
 
 @pytest.fixture()
-def live():
-    yield from live_session()
+def live(browser):
+    yield from live_session(browser)
 
 
 def exercise(page, loop, dash, screenshot: str) -> None:
@@ -54,8 +54,8 @@ def exercise(page, loop, dash, screenshot: str) -> None:
 
 
 def test_the_tare_buttons_and_posture_sliders_work_from_chromium(live, tmp_path):
-    loop, dash, launch = live
-    page = open_page(launch(), dash.url, TEST_VIEWPORT, TEST_SCALE)
+    loop, dash, browser = live
+    page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
     exercise(page, loop, dash, str(tmp_path / "sensors.png"))
     assert os.path.getsize(tmp_path / "sensors.png") > 10_000
 

@@ -8,17 +8,24 @@ the opening handshake (HTTP 403: no websocket exists, so no message can
 come); with the token in its address it receives the scene.  A real Chromium
 opening the URL the dashboard prints connects and shows the sliders, and the
 replay box refuses a path outside the recordings folder where the page can see it.
-The two pages are saved as the docs' screenshots: the refusal without the
-token (``static/dashboard_token_refused.png``) and the page opened from the
-printed URL after the replay box refused ``/etc/passwd`` (``static/dashboard_token.png``).
+The test saves the two pages in its own temporary folder; run as a script, it
+saves them as the docs' screenshots, so that a test run never rewrites a
+tracked file: the refusal without the token (``static/dashboard_token_refused.png``)
+and the page opened from the printed URL after the replay box refused
+``/etc/passwd`` (``static/dashboard_token.png``)::
+
+    uv run python tests/e2e/test_token_access.py
 """
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
 import socket
 import struct
+import sys
+import tempfile
 import urllib.error
 import urllib.request
 
@@ -31,6 +38,7 @@ from websockets.sync.client import connect  # noqa: E402
 from tests.e2e.test_browser import (  # noqa: E402
     CHROMIUM_ARGS, ROOT, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT, chromium_path,
     dismiss_notifications, open_page, slider_number_input, wait_until)
+from pathlib import Path  # noqa: E402
 from tests.e2e.test_hostile_input import RawClient  # noqa: E402
 
 SIOCGIFADDR = 0x8915
@@ -54,25 +62,34 @@ def non_loopback_ipv4() -> str | None:
     return None
 
 
-@pytest.fixture(scope="module")
-def served(tmp_path_factory):
-    """(loop, dashboard, address, recordings folder): served on a non-loopback address."""
+@contextlib.contextmanager
+def serving(address: str, recordings: str):
+    """(loop, dashboard): served on ``address`` with ``vdc-lab serve --host``'s policy."""
     from app.dashboard import Dashboard
     from app.dashboard.access import access_policy
     from app.runtime.loop import ControlLoop
 
+    loop = ControlLoop()
+    loop.start()
+    dash = Dashboard(loop, host=address, port=0,
+                     access=access_policy(address, recordings=recordings))
+    dash.start()
+    try:
+        yield loop, dash
+    finally:
+        dash.stop()
+        loop.stop()
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """(loop, dashboard, address, recordings folder): served on a non-loopback address."""
     address = non_loopback_ipv4()
     if address is None:
         pytest.skip("this machine has no non-loopback IPv4 address")
     recordings = tmp_path_factory.mktemp("recordings")
-    loop = ControlLoop()
-    loop.start()
-    dash = Dashboard(loop, host=address, port=0,
-                     access=access_policy(address, recordings=str(recordings)))
-    dash.start()
-    yield loop, dash, address, recordings
-    dash.stop()
-    loop.stop()
+    with serving(address, str(recordings)) as (loop, dash):
+        yield loop, dash, address, recordings
 
 
 def ws_url(dash, address: str, query: str = "") -> str:
@@ -121,51 +138,52 @@ def test_with_the_token_a_websocket_is_served_the_scene_and_the_sliders(served):
         client.close()
 
 
-def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_replay_limit(served):
-    chromium = chromium_path()
-    if chromium is None:
-        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run)")
-    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+def exercise(browser, served, refused_screenshot: str, screenshot: str) -> None:
+    """Open the dashboard without and with the token, refuse a path, open an upload."""
     loop, dash, address, recordings = served
     upload = recordings.parent / "upload.npz"  # uploads need not be in the folder
     upload.write_bytes(loop.record(0.2))
     loop.pause()  # while SwiftShader compiles its shaders (see test_browser.py)
     try:
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
-            # Without the token: the refusal, never "Connected".
-            bare = browser.new_page()
-            response = bare.goto(f"http://{address}:{dash.server.get_port()}/")
-            assert response.status == 403 and "needs the token" in bare.content()
-            bare.set_viewport_size({"width": 900, "height": 70})
-            bare.screenshot(path=REFUSED_SCREENSHOT)
-            bare.close()
-            page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
-            assert "token=" not in page.url  # the cookie carries it from here on
-            dismiss_notifications(page)  # the software-WebGL notice, over the picture's corner
-            labels = page.evaluate(
-                "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
-            assert [label for label in SLIDER_LABELS if label not in labels] == []
-            # The replay box: a file outside the recordings folder is refused on the page.
-            page.get_by_text("Replay a recording").first.click()
-            box = slider_number_input(page, f"Log file (.npz) in {recordings}")  # its row's box
-            box.fill("/etc/passwd")
-            box.press("Enter")
-            wait_until(lambda: dash.fields["replay_path"].good == "/etc/passwd",
-                       what="the typed path to reach the server")
-            page.get_by_role("button", name="Open file").click()
-            page.get_by_text("outside the recordings folder").first.wait_for()
-            page.locator(".mantine-Notification-root",
-                         has_text="outside the recordings folder").first.wait_for()
-            page.screenshot(path=SCREENSHOT)  # after the refusal (its notice is not in view)
-            assert not dash.replayer.active
-            # An upload under the size limit goes through the limit's accounting and opens.
-            page.locator("input[type=file]").first.set_input_files(str(upload))
-            wait_until(lambda: dash.replayer.active, what="the uploaded recording to open")
-            assert dash.replayer.run.name == "upload.npz"
-            browser.close()
+        # Without the token: the refusal, never "Connected".
+        bare = browser.new_page()
+        response = bare.goto(f"http://{address}:{dash.server.get_port()}/")
+        assert response.status == 403 and "needs the token" in bare.content()
+        bare.set_viewport_size({"width": 900, "height": 70})
+        bare.screenshot(path=refused_screenshot)
+        bare.close()
+        page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+        assert "token=" not in page.url  # the cookie carries it from here on
+        dismiss_notifications(page)  # the software-WebGL notice, over the picture's corner
+        labels = page.evaluate(
+            "() => Array.from(document.querySelectorAll('label')).map(l => l.textContent)")
+        assert [label for label in SLIDER_LABELS if label not in labels] == []
+        # The replay box: a file outside the recordings folder is refused on the page.
+        page.get_by_text("Replay a recording").first.click()
+        box = slider_number_input(page, f"Log file (.npz) in {recordings}")  # its row's box
+        box.fill("/etc/passwd")
+        box.press("Enter")
+        wait_until(lambda: dash.fields["replay_path"].good == "/etc/passwd",
+                   what="the typed path to reach the server")
+        page.get_by_role("button", name="Open file").click()
+        page.get_by_text("outside the recordings folder").first.wait_for()
+        page.locator(".mantine-Notification-root",
+                     has_text="outside the recordings folder").first.wait_for()
+        page.screenshot(path=screenshot)  # after the refusal (its notice is not in view)
+        assert not dash.replayer.active
+        # An upload under the size limit goes through the limit's accounting and opens.
+        page.locator("input[type=file]").first.set_input_files(str(upload))
+        wait_until(lambda: dash.replayer.active, what="the uploaded recording to open")
+        assert dash.replayer.run.name == "upload.npz"
     finally:
         loop.resume()
+
+
+def test_chromium_opens_the_printed_url_connects_and_shows_the_sliders_and_the_replay_limit(
+        served, browser, tmp_path):
+    exercise(browser, served, str(tmp_path / "refused.png"), str(tmp_path / "token.png"))
+    assert (tmp_path / "refused.png").stat().st_size > 1_000, "the refusal was saved"
+    assert (tmp_path / "token.png").stat().st_size > 10_000, "the page was saved"
 
 
 def test_the_real_command_on_every_interface_prints_a_token_url_and_refuses_others():
@@ -211,3 +229,28 @@ def test_the_real_command_on_every_interface_prints_a_token_url_and_refuses_othe
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+
+
+def write_screenshots() -> tuple[str, str]:
+    """The docs' two screenshots, from a dashboard on this machine's non-loopback address."""
+    from playwright.sync_api import sync_playwright
+
+    address = non_loopback_ipv4()
+    if address is None:
+        raise SystemExit("this machine has no non-loopback IPv4 address")
+    with tempfile.TemporaryDirectory() as tmp:
+        recordings = Path(tmp) / "recordings"
+        recordings.mkdir()
+        with serving(address, str(recordings)) as (loop, dash), sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
+            try:
+                exercise(browser, (loop, dash, address, recordings), REFUSED_SCREENSHOT, SCREENSHOT)
+            finally:
+                browser.close()
+    return REFUSED_SCREENSHOT, SCREENSHOT
+
+
+if __name__ == "__main__":
+    if ROOT not in sys.path:
+        sys.path.insert(0, ROOT)
+    print(*write_screenshots(), sep="\n")

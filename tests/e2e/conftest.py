@@ -1,0 +1,68 @@
+"""The browser tests' Chromium: one headless Debian chromium per test process, shared.
+
+Launching chromium took 9.5 s on the shared 2-core machine under load (a
+probe: ``sync_playwright().start().chromium.launch(...)``, load average 16),
+and every browser test launched its own. Here each test process (each xdist
+worker) launches one, and every test opens its pages in it: ``open_page``
+gives each page a browser context of its own (its own cookies and storage,
+so the token test's cookie never reaches another test's page), and the
+``browser`` fixture closes every context the test opened when it ends, so no
+page of a finished test keeps drawing or holds a websocket to a stopped
+dashboard. A test that needs a browser process of its own (a second browser
+that it closes) launches one with ``launch_browser``.
+
+Playwright's sync API allows one running instance per thread ("using
+Playwright Sync API inside the asyncio loop" otherwise), so every browser test
+of the suite takes its browser from here; the scripts that refresh the docs'
+screenshots start their own.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from benchmarks.browser_bench.page import CHROMIUM_ARGS, chromium_path
+
+
+@pytest.fixture(scope="session")
+def playwright_and_chromium():
+    """(the running sync playwright, Debian's chromium path), or skip."""
+    chromium = chromium_path()
+    if chromium is None:
+        pytest.skip("Chromium not found: apt-get install chromium (see .ci/run); "
+                    "playwright's own browser download is not used")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    with sync_playwright() as p:
+        yield p, chromium
+
+
+@pytest.fixture(scope="session")
+def shared_chromium(playwright_and_chromium):
+    p, chromium = playwright_and_chromium
+    browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+    yield browser
+    browser.close()
+
+
+@pytest.fixture()
+def browser(shared_chromium):
+    """The shared chromium; the pages (contexts) the test opened are closed after it."""
+    yield shared_chromium
+    for context in list(shared_chromium.contexts):
+        context.close()
+
+
+@pytest.fixture()
+def launch_browser(playwright_and_chromium):
+    """A function that launches one more chromium process; each is closed after the test."""
+    p, chromium = playwright_and_chromium
+    launched = []
+
+    def launch():
+        launched.append(p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS))
+        return launched[-1]
+
+    yield launch
+    for b in launched:
+        if b.is_connected():
+            b.close()
