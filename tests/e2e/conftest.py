@@ -1,9 +1,9 @@
-"""The browser tests' Chromium: one headless Debian chromium per test process, shared.
+"""The browser tests' Chromium: one headless Debian chromium per test module, shared.
 
 Launching chromium took 9.5 s on the shared 2-core machine under load (a
 probe: ``sync_playwright().start().chromium.launch(...)``, load average 16),
-and every browser test launched its own. Here each test process (each xdist
-worker) launches one, and every test opens its pages in it: ``open_page``
+and every browser test launched its own. Here each test module launches one,
+and every test of the module opens its pages in it: ``open_page``
 gives each page a browser context of its own (its own cookies and storage,
 so the token test's cookie never reaches another test's page), and the
 ``browser`` fixture closes every context the test opened when it ends, so no
@@ -13,8 +13,10 @@ that it closes) launches one with ``launch_browser``.
 
 Playwright's sync API allows one running instance per thread ("using
 Playwright Sync API inside the asyncio loop" otherwise), so every browser test
-of the suite takes its browser from here; the scripts that refresh the docs'
-screenshots start their own.
+takes its browser from here; the scripts that refresh the docs' screenshots
+start their own. The scope is the module, not the session: while a sync
+playwright runs, its event loop counts as running in the main thread, and a
+later test of the same worker that calls ``asyncio.run`` fails.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import pytest
 from benchmarks.browser_bench.page import CHROMIUM_ARGS, chromium_path
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def playwright_and_chromium():
     """(the running sync playwright, Debian's chromium path), or skip."""
     chromium = chromium_path()
@@ -36,7 +38,7 @@ def playwright_and_chromium():
         yield p, chromium
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def shared_chromium(playwright_and_chromium):
     p, chromium = playwright_and_chromium
     browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
