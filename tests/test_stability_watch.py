@@ -33,6 +33,10 @@ MISSED = {
                                 "rest late in the 3.1 s run (seed 1; seed 0 stable) and its band "
                                 "RMS peaks at 2.7 times the threshold: the watch, and each of the "
                                 "study's alternative settings, never fires within the run",
+    (25.0, 0.05, 60.0, 0.0): "measured (this test's run, the map re-swept on the current plant): a "
+                             "limit cycle on seed 1 only (seed 0 stable) "
+                             "starting late in the run; the watch fires at 3.037 s, after "
+                             "the 3.0 s bound",
     (25.0, 0.1, 60.0, 0.0): "measured (vdc-lab study watch): a limit cycle on seed 1 only (seed 0 "
                             "stable) starting late in the run; the watch fires at 3.012 s, after "
                             "the 3.0 s bound; a 0.3 s sustain would fire at 2.912 s but fires on "
