@@ -87,17 +87,13 @@ def loop():
 
 
 @pytest.mark.parametrize("joint, offset", [(4, (-0.35, 0.0, -0.15))])
-@pytest.mark.xfail(strict=True, reason=(
-    "a real limit cycle, not a false alarm: pulled by the full 50 N drag force into joint 4's "
-    "soft limit the tool hunts at about 4 Hz (x 68-88 mm/s standard deviation over the last "
-    "3 s, joint 6 over 20 mrad peak to peak); its harmonics reach the watch's 20-80 Hz band at "
-    "14-15 mm/s RMS and the watch holds the arm. The same without the friction spread, the gear "
-    "ripple and the load-dependent friction, and with the soft limit's damper rate at 1 or "
-    "16 1/s (studies/watch_causes.py soft_limit; docs/dashboard.md, 'Stability watch'): the "
-    "plant's new friction does not cause it and the damper's rate does not cure it. It is the "
-    "admittance's inertia shaping (eq. 19's M_d/D_d term) against the velocity damper's clamp: "
-    "with M_d = 0 the same pull does not hunt (studies/watch_causes.py soft_limit_inertia)"))
 def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint, offset):
+    """Pulled by the full 50 N drag force into joint 4's soft limit, the tool hunts at
+    about 4 Hz (the next test: a loop with eq. 19's inertia shaping against the velocity
+    damper's clamp, which M_d = 0 does not have). The stability watch catches it and, on
+    the Gen3's current map, moves z to the nearest admissible node (a lighter M_d), which
+    ends it: the arm stops short of the limit with no fault and no hold. On the map swept
+    before the friction spread it held instead (a fault), and this test was an xfail."""
     loop.reset()
     loop.resume()
     loop.set_admittance(table1_admittance())
@@ -117,6 +113,8 @@ def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint
     assert np.linalg.norm(snap.f_human) > 40.0  # still pulling hard: the arm resists
     assert monitor_margin < closest < loop.sim.controller.joint_limits.stop_margin + 0.02
     assert abs(angles[-1] - angles[-6]) < 0.01  # the joint has stopped there (last 0.5 s)
+    event = snap.stability.last
+    assert event is None or event.action == "moved", event  # the watch did not hold
     loop.set_drag_target(None)
 
 

@@ -175,8 +175,11 @@ class StabilityGuard:
         stiffest = max(float(a.stiffness[-1]) for a in envelope.axes.values())
         up_to = stiffest if inside else envelope.design_stiffness
         target = nearest_admissible(envelope, current, up_to, RETREAT_MARGIN)
-        where = (f"inside the envelope, so against a surface stiffer than its "
-                 f"{envelope.design_stiffness / 1e3:g} kN/m design" if inside
+        # Inside the map the sweep saw this point stable: say what that covers,
+        # not a cause (a stiffer surface, or a use unlike the sweep's short z runs).
+        where = (f"inside the measured envelope (stable in the sweep's runs on z up to "
+                 f"{envelope.design_stiffness / 1e3:g} kN/m), so oscillating in a use the "
+                 f"sweep did not measure" if inside
                  else "outside the measured envelope")
         if target is None:
             return held(f"the admittance is {where}, and no swept node was stable, with its "
