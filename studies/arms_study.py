@@ -33,7 +33,7 @@ SEEDS = (0, 1)
 
 def push_and_hold(robot: str, seed: int) -> dict:
     """The protocol above on ``robot`` with ``model_error.seed = seed``."""
-    from app.experiments.push import hold_then_push
+    from app.experiments.push import hold_then_push, rendered_error
     from app.plant import PlantParameters, load_default_plant_parameters
     from app.simulation import Simulation, SimulationConfig
 
@@ -43,11 +43,11 @@ def push_and_hold(robot: str, seed: int) -> dict:
     sim = Simulation(SimulationConfig(robot=robot, plant=plant, admittance=SET,
                                       force_source="truth"))
     run = hold_then_push(sim, PUSH, HOLD_S, SETTLE_S, MEAN_S)
-    x0, hold, rest, pushed = run["x0"], run["hold"], run["rest"], run["pushed"]
-    ratio = lambda x: (x - rest) * SET.K_d / PUSH[:3] - 1.0  # noqa: E731
-    windows = np.array([ratio(w.mean(axis=0)) for w in np.array_split(pushed, WINDOWS)])
-    return {"drift_mm": float(1e3 * np.max(np.linalg.norm(hold - x0, axis=1))),
-            "error": ratio(pushed.mean(axis=0)).tolist(),
+    rest, pushed = run["rest"], run["pushed"]
+    windows = np.array([rendered_error(w, rest, SET.K_d, PUSH)
+                        for w in np.array_split(pushed, WINDOWS)])
+    return {"drift_mm": 1e3 * run["drift"],
+            "error": rendered_error(pushed, rest, SET.K_d, PUSH).tolist(),
             "window_min": windows.min(axis=0).tolist(), "window_max": windows.max(axis=0).tolist(),
             "n_joints": int(sim.arm.nv)}
 

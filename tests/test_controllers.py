@@ -20,7 +20,7 @@ import pytest
 
 from app.choices import CONTROLLER_NAMES
 from app.controllers import CONTROLLERS, build_controller, controller_for, controller_spec
-from app.experiments.push import hold_then_push
+from app.experiments.push import hold_then_push, rendered_error
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
 from controller.control_law import ControlLaw, Limitation
@@ -51,7 +51,7 @@ def run(request):
 
 
 def test_every_law_holds_the_arm_still_without_force(run):
-    drift = np.max(np.linalg.norm(run["hold"] - run["x0"], axis=1))
+    drift = run["drift"]
     print(f"\n{run['name']}: largest drift over {HOLD_S:g} s {1e3 * drift:.3f} mm")
     assert drift < 1e-3
 
@@ -60,8 +60,7 @@ def test_every_law_settles_a_constant_push_at_f_over_k_d(run, request):
     name = run["name"]
     if name in FRICTION_BOUND:
         request.applymarker(pytest.mark.xfail(strict=True, reason=FRICTION_BOUND[name]))
-    rendered = (run["pushed"].mean(axis=0) - run["rest"]) * SET.K_d
-    error = rendered / PUSH[:3] - 1.0
+    error = rendered_error(run["pushed"], run["rest"], SET.K_d, PUSH)
     print(f"\n{name}: K_d x displacement / f - 1 per axis {np.round(error, 4)}")
     assert np.all(np.abs(error) < 0.02), error
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.experiments.push import hold_then_push
+from app.experiments.push import hold_then_push, rendered_error
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
 from controller.position_admittance import INTEGRAL_RATE, INTEGRAL_SHARE
@@ -61,7 +61,7 @@ def test_every_baseline_is_built_for_the_six_joints_of_the_ur5(ur5_run):
 
 
 def test_every_baseline_holds_the_ur5_still_without_force(ur5_run):
-    drift = np.max(np.linalg.norm(ur5_run["hold"] - ur5_run["x0"], axis=1))
+    drift = ur5_run["drift"]
     print(f"\n{ur5_run['name']} on the ur5: largest drift over {HOLD_S:g} s {1e3 * drift:.3f} mm")
     assert drift < 1e-3
 
@@ -70,8 +70,7 @@ def test_every_baseline_settles_a_short_push_at_f_over_k_d_on_the_ur5(ur5_run, r
     name = ur5_run["name"]
     if name in FRICTION_BOUND:
         request.applymarker(pytest.mark.xfail(strict=True, reason=FRICTION_BOUND[name]))
-    rendered = (ur5_run["pushed"].mean(axis=0) - ur5_run["rest"]) * SET.K_d
-    error = rendered / PUSH[:3] - 1.0
+    error = rendered_error(ur5_run["pushed"], ur5_run["rest"], SET.K_d, PUSH)
     print(f"\n{name} on the ur5: K_d x displacement / f - 1 per axis {np.round(error, 4)}")
     assert np.all(np.abs(error) < 0.02), error
 

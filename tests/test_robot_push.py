@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.experiments.push import hold_then_push
+from app.experiments.push import hold_then_push, rendered_error
 from app.simulation import Simulation, SimulationConfig
 from controller.admittance import AdmittanceParameters
 
@@ -38,13 +38,12 @@ def test_the_arm_runs_with_its_own_joint_count_and_home(run):
 
 
 def test_the_arm_holds_still_without_force(run):
-    drift = np.max(np.linalg.norm(run["hold"] - run["x0"], axis=1))
+    drift = run["drift"]
     print(f"\n{run['robot']}: largest drift over {HOLD_S:g} s {1e3 * drift:.3f} mm")
     assert drift < 1e-3
 
 
 def test_a_constant_push_settles_at_f_over_k_d(run):
-    rendered = (run["pushed"].mean(axis=0) - run["rest"]) * SET.K_d
-    error = rendered / PUSH[:3] - 1.0
+    error = rendered_error(run["pushed"], run["rest"], SET.K_d, PUSH)
     print(f"\n{run['robot']}: K_d x displacement / f - 1 per axis {np.round(error, 4)}")
     assert np.all(np.abs(error) < 0.02), error

@@ -95,10 +95,19 @@ def hold_then_push(sim, push, hold_s: float, settle_s: float, mean_s: float) -> 
     by the wrench ``push`` (6,) [N, N m] at {E} for ``settle_s`` [s] and
     ``mean_s`` [s] more: the tool positions [m] ``x0`` at the start, ``hold``
     (one per tick of the hold), ``rest`` as the push starts and ``pushed``
-    (one per tick of the last ``mean_s``)."""
+    (one per tick of the last ``mean_s``); ``drift`` [m] is the tool's largest
+    distance from ``x0`` during the hold."""
     x0 = sim.meas.tool_position.copy()
     hold = np.array([sim.step().tool_position for _ in range(int(hold_s * 1000))])
     rest = sim.meas.tool_position.copy()
     sim.run(settle_s, push)
     pushed = np.array([sim.step(push).tool_position for _ in range(int(mean_s * 1000))])
-    return {"x0": x0, "hold": hold, "rest": rest, "pushed": pushed}
+    drift = float(np.max(np.linalg.norm(hold - x0, axis=1)))
+    return {"x0": x0, "hold": hold, "rest": rest, "pushed": pushed, "drift": drift}
+
+
+def rendered_error(positions, rest, K_d, push) -> np.ndarray:
+    """``K_d (x - rest) / f - 1`` per axis [-] of the mean of the tool positions
+    ``positions`` (k, 3) [m] pushed by the force ``push[:3]`` [N] from ``rest``
+    [m]: 0 where the arm renders the spring ``K_d`` [N/m] (3,) exactly."""
+    return (np.mean(positions, axis=0) - rest) * np.asarray(K_d) / np.asarray(push)[:3] - 1.0
