@@ -113,3 +113,12 @@ def test_an_unknown_or_non_physical_filter_setting_is_refused_naming_it():
     message = str(info.value)
     assert "filters.tau_derivative_cutoff_hz must be a number in (0, 500) [Hz], got 600.0" in message
     assert "filters.wrench_hz is unknown; the filters are tau_derivative_cutoff_hz" in message
+
+
+def test_a_filters_section_that_is_not_an_object_is_refused_listing_the_filters():
+    doc = _doc("fr3")
+    doc["filters"] = [75.0]
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    assert "filters must be an object of entries (the filters are tau_derivative_cutoff_hz), got list" \
+        in str(info.value)
