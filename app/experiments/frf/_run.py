@@ -52,7 +52,7 @@ def run(out: str, seed: int = 0, periods: int = DEFAULT_PERIODS, observer_model=
     from controller.robot import load_robot
 
     load_robot(robot)
-    jobs, refused = refused_jobs(list(_jobs(sets, conditions, sources)), rendering)
+    jobs, refused = refused_jobs(list(_jobs(sets, conditions, sources)), rendering, robot)
     results = _cached_runs(out, jobs, seed, periods, observer_model, workers, reuse_logs, rendering,
                            controller, robot, period)
     return summarise(out, jobs, results, seed, periods, rendering, refused, controller, robot,

@@ -52,7 +52,8 @@ def summarise_logs(out: str, robot: str | None = None) -> dict:
     if robot is not None and robot != logged_robot:
         raise InvalidParameter(f"the logs in {folder!r} were run on the {logged_robot}, not the "
                                f"{robot}: pass --robot {logged_robot}")
-    _, refused = refused_jobs(list(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES)), name)
+    _, refused = refused_jobs(list(_jobs(ADMITTANCE_SETS, CONDITIONS + (HELD,), FORCE_SOURCES)), name,
+                             logged_robot)
     return summarise(out, [j for j, _ in ranked], [r for _, r in ranked], seed, periods, name,
                      refused, controller, logged_robot, period)
 
