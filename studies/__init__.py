@@ -65,6 +65,11 @@ KINDS = {
     "saturation_cause": StudyKind("why a motor saturates at the envelope sweep's section 5.3 z "
                                   "point: the FR3 and the Gen3, one change at a time "
                                   "(docs/robots/fr3.md)", "saturation_cause"),
+    "contact_growth": StudyKind("why the UR5's sensor-fed 60 s contact chatter grows: one change "
+                                "at a time (docs/robots/ur5.md)", "contact_growth"),
+    "identified_saturation": StudyKind("why the six-axis estimation saturates with the identified "
+                                       "observer recipe: the Gen3, the FR3 and the UR5, one change "
+                                       "at a time (docs/robots/fr3.md)", "identified_saturation"),
     "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
                           "on Table 2 and the six-axis interaction over five robots, each "
                           "identified on its own", "friction_study"),

@@ -56,7 +56,7 @@ def test_the_frf_on_the_ur5_names_the_arm_and_renders_its_lowest_lines(tmp_path)
     (["experiment", "frf", "--sources", "truth,psychic"], "unknown force source ['psychic']"),
     (["experiment", "frf", "--sets", "light,heavy"], "unknown admittance set ['heavy']; valid: "
                                                      "table1, section53, stiff, light, "
-                                                     "section53_lb01"),
+                                                     "section53_lb01, stiff_la20"),
 ])
 def test_the_run_subsets_are_frf_only_and_name_the_known_ones(capsys, tmp_path, argv, says):
     from app.cli import main

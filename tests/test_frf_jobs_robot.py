@@ -26,3 +26,10 @@ def test_the_fr3s_map_refuses_the_stiff_set_before_the_frf_runs_it():
 def test_an_arm_whose_map_admits_a_set_runs_it():
     assert refused_jobs([("table1", "free", "truth")], "paper", "fr3") == (
         [("table1", "free", "truth")], {})
+
+
+def test_the_stiff_set_at_lambda_a_20_is_inside_the_coarse_arm_maps_that_refuse_the_stiff_set():
+    for robot in ("fr3", "ur5"):
+        keep, refused = refused_jobs([("stiff", "free", "truth"), ("stiff_la20", "free", "truth")],
+                                     "paper", robot)
+        assert keep == [("stiff_la20", "free", "truth")] and list(refused) == ["stiff/free/truth"]

@@ -26,6 +26,7 @@ from sphinx.util.docutils import SphinxDirective
 
 from app.experiments import report, report_sections, rendering_match
 
+import vdc_cause_tables as causes
 import vdc_compare_tables as compare
 import vdc_estimate_tables as estimates
 import vdc_perf_tables as perf
@@ -254,6 +255,18 @@ TABLES: dict[str, Table] = {
         (f"{REPORT}/robots/fr3/saturation_cause/saturation_cause.json",),
         "uv run vdc-lab study saturation_cause --out static/report/robots/fr3/saturation_cause",
         robots.saturation_cause),
+    "robot-identified-saturation": Table(
+        (f"{REPORT}/robots/identified_saturation/identified_saturation.json",),
+        "uv run vdc-lab study identified_saturation --out static/report/robots/identified_saturation",
+        causes.identified_saturation),
+    "robot-ur5-contact-growth": Table(
+        (f"{REPORT}/robots/ur5/contact_growth/contact_growth.json",),
+        "uv run vdc-lab study contact_growth --out static/report/robots/ur5/contact_growth",
+        causes.contact_growth),
+    "robot-ur5-frf-stiff": Table(
+        (f"{REPORT}/robots/ur5/frf_stiff/summary.json",),
+        "uv run vdc-lab experiment frf --sets stiff_la20 --conditions free --sources truth "
+        "--robot ur5 --out static/report/robots/ur5/frf_stiff", robots.arm_frf),
     "robot-fr3-frf-preset": Table(
         (f"{REPORT}/robots/fr3/frf_preset/summary.json",),
         "uv run vdc-lab experiment frf --sets section53_lb01 --conditions free --sources truth "

@@ -54,6 +54,11 @@ MORE_SETS = {
         AdmittanceSet("section53_lb01", "section 5.3 at Lambda_b = 0.1 s: half its M_d, the FR3's "
                       "preset", (100.0, 100.0, 20.0), (1000.0, 1000.0, 200.0),
                       (15000.0, 15000.0, 1200.0), (15.0, 15.0, 3.0)),
+        # The stiff set at the largest K_d/D_d (20 1/s) the FR3's and the UR5's coarse maps
+        # swept: the stiff set's 40 1/s is outside them, so refused there.
+        AdmittanceSet("stiff_la20", "stiff at Lambda_a = 20 1/s (half its K_d), Lambda_b = 0.1 s: "
+                      "inside the coarse arm maps", (40.0, 40.0, 40.0), (400.0, 400.0, 400.0),
+                      (8000.0, 8000.0, 8000.0), (15.0, 15.0, 10.0)),
     )
 }
 #: Every set ``run`` knows by name.
