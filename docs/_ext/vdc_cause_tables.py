@@ -57,10 +57,7 @@ def identified_saturation(study: dict) -> list[str]:
 def contact_growth(study: dict) -> list[str]:
     """``vdc-lab study contact_growth``: per case the chatter of each contact, the largest
     y error, and the adapted families at a bound at the end."""
-    lines = [f"{study['robot']}, {study['seconds']:g} s, seed {study['seed']}; chatter: the "
-             "20-80 Hz band RMS of the true contact force per contact phase (a contact the "
-             "tool bounced off counts twice).", "",
-             "| case | source | chatter per contact [N] | largest y error [mm] | entries at a "
+    lines = ["| case | source | chatter per contact [N] | largest y error [mm] | entries at a "
              "bound at the end, per family | inertia family: lower margin at half run / "
              "smallest margin over the run |", "|---|---|---|---|---|---|"]
     for name, r in study.items():
@@ -74,4 +71,6 @@ def contact_growth(study: dict) -> list[str]:
                   f"{min(inertia['min_lower_margin_over_run'], inertia['min_upper_margin_over_run']):.2f}")
         lines.append(f"| {r['case']} | {r['force_source']} | {chatter} | "
                      f"{max(r['max_y_error_per_contact_mm']):.2f} | {bounds} | {margin} |")
-    return lines
+    return lines + ["", f"{study['robot']}, {study['seconds']:g} s, seed {study['seed']}; chatter: "
+                    "the 20-80 Hz band RMS of the true contact force per contact phase (a contact "
+                    "the tool bounced off counts twice)."]
