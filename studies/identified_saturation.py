@@ -7,13 +7,14 @@ model-error seed 0 with the arm's shipped observer model) for its first
 ``SECONDS``, with one change at a time from the ``identified`` recipe: fed by
 the ground truth instead of the observer (the observer runs, out of the loop),
 no human wrench, the identified inertia with the friction fitted against the
-nominal inertia and the other way round, the rotational virtual inertia ``M_rot``
-and damping ``D_rot`` ten times (their ratio is bounded), the orientation held, and the default ``nominal_inertia`` recipe.
+nominal inertia and the other way round, the rotational virtual inertia
+``M_rot`` and damping ``D_rot`` ten times (their ratio is bounded), the
+orientation held, and the default ``nominal_inertia`` recipe.
 Recorded per case: the fraction of ticks with a motor at its peak torque after
-the first ``START_S`` (the loop's start: every case, the default recipe too,
-has a motor at its peak for a few ticks there), when and where a motor first
-reaches it after that, and the largest observer error ``|F_hat - F|`` over the
-run (forces [N], moments [N m]).
+the first ``START_S`` (the loop's start, counted apart: a start transient is
+not the saturation asked about), when and where a motor first reaches it after
+that, and the largest observer error ``|F_hat - F|`` over the run (forces [N],
+moments [N m]).
 
 Per arm, from the models alone: each identified body's smallest principal
 moment of inertia about its centre of mass (negative: no rigid body has it),
@@ -139,7 +140,9 @@ def run_case(robot: str, source: str, inertia: str, friction: str, admittance: s
         first = {"t_s": round(float(logs["t"][late][k]), 3),
                  "joints": (np.flatnonzero(at_peak[k]) + 1).tolist()}
     error = np.abs(logs["f_est"] - logs["f_true"])
+    start = np.abs(logs["tau_motor"][~late]) >= 0.999 * peak
     return {"saturated_tick_fraction": round(float(ticks.mean()), 4),
+            "start_ticks_at_peak": int(start.any(axis=1).sum()),
             "saturated_tick_fraction_per_joint": np.round(at_peak.mean(axis=0), 3).tolist(),
             "first_at_peak_after_start": first,
             "max_force_error_N": round(float(error[:, :3].max()), 2),

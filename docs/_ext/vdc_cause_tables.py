@@ -51,7 +51,12 @@ def identified_cases(study: dict) -> list[str]:
 
 def identified_saturation(study: dict) -> list[str]:
     """``vdc-lab study identified_saturation``: the models, then the cases."""
-    return identified_models(study) + [""] + identified_cases(study)
+    start = {arm: {r["start_ticks_at_peak"] for n, r in study[arm].items() if n != "model"}
+             for arm in IDENTIFIED_ARMS if arm in study}
+    note = ("Ticks with a motor at its peak torque in the first "
+            f"{1e3 * study['start_left_out_s']:g} ms, over the cases: "
+            + "; ".join(f"{arm} {', '.join(map(str, sorted(v)))}" for arm, v in start.items()) + ".")
+    return identified_models(study) + [""] + identified_cases(study) + ["", note]
 
 
 def contact_growth(study: dict) -> list[str]:

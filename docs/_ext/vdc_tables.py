@@ -263,10 +263,11 @@ TABLES: dict[str, Table] = {
         (f"{REPORT}/robots/ur5/contact_growth/contact_growth.json",),
         "uv run vdc-lab study contact_growth --out static/report/robots/ur5/contact_growth",
         causes.contact_growth),
-    "robot-ur5-frf-stiff": Table(
-        (f"{REPORT}/robots/ur5/frf_stiff/summary.json",),
+    **{f"robot-{r}-frf-stiff": Table(
+        (f"{REPORT}/robots/{r}/frf_stiff/summary.json",),
         "uv run vdc-lab experiment frf --sets stiff_la20 --conditions free --sources truth "
-        "--robot ur5 --out static/report/robots/ur5/frf_stiff", robots.arm_frf),
+        f"--robot {r} --out static/report/robots/{r}/frf_stiff", robots.arm_frf)
+       for r in robots.ARMS},
     "robot-fr3-frf-preset": Table(
         (f"{REPORT}/robots/fr3/frf_preset/summary.json",),
         "uv run vdc-lab experiment frf --sets section53_lb01 --conditions free --sources truth "
