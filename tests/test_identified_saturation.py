@@ -16,7 +16,7 @@ def test_each_shipped_identified_model_has_a_body_no_rigid_body_has_and_the_urdf
     assert all(np.linalg.eigvalsh(urdf.inertias[i].inertia)[0] > 0 for i in range(1, urdf.njoints))
 
 
-def test_on_the_ur5_the_identified_inertia_saturates_a_motor_and_the_nominal_one_with_the_same_friction_does_not():
+def test_the_ur5_saturates_with_the_identified_inertia_not_with_the_nominal_one_and_the_same_friction():
     def run(name):
         _, *case = CASES[name]
         return run_case("ur5", *case, seconds=0.4)
