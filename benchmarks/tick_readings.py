@@ -23,19 +23,24 @@ import sys
 import numpy as np
 
 
-def record(ticks: int) -> dict[str, np.ndarray]:
-    """The readings of ``ticks`` pushed ticks, field -> (ticks, size)."""
+def record(ticks: int, sim=None) -> dict[str, np.ndarray]:
+    """The readings of ``ticks`` pushed ticks, field -> (ticks, size).
+
+    ``sim``: a fresh (reset) simulation to run; None: the default ``Simulation``.
+    """
     from app.bench import human_push
     from app.simulation import Simulation, SimulationConfig
 
-    sim = Simulation(SimulationConfig())
+    sim = sim if sim is not None else Simulation(SimulationConfig())
     rows: dict[str, list[np.ndarray]] = {}
     for k in range(ticks):
         meas = sim.step(human_push(k))
         fields = {f.name: getattr(meas, f.name) for f in dataclasses.fields(meas)}
         fields.update(tau_command=sim.tau, f_est=sim.f_est)
         for name, value in fields.items():
-            rows.setdefault(name, []).append(np.ravel(np.asarray(value, dtype=float)))
+            # Copies: a kept view would hold the Measurement (the plant then makes a new
+            # one each tick instead of refilling the free one, as it does in the bench).
+            rows.setdefault(name, []).append(np.array(value, dtype=float).ravel())
     return {name: np.array(v) for name, v in rows.items()}
 
 

@@ -38,14 +38,8 @@ from .friction import (StribeckLoadFriction, dof_friction_sticking, dof_friction
 from .kernels import all_finite, apply_inputs, read_sensors_bound
 from .parameters import CONTROL_PERIOD, PlantParameters, load_default_plant_parameters
 from .sensor_models import RealisticSensors
-from .sensors import (
-    BUFFER_SIZE,
-    MAX_JOINTS,
-    SLICES,
-    Measurement,
-    measurement_from_buffer,
-    vector_fields,
-)
+from .sensors import BUFFER_SIZE, MAX_JOINTS, SLICES, Measurement, vector_fields
+from .snapshots import MeasurementPool
 
 #: Limit on ``omega_max * h`` accepted at construction (explicit stiffness is
 #: unstable above 2; the factor 2 covers the configuration dependence).
@@ -123,7 +117,7 @@ class Gen3Plant:
         m = self.model = build_plant_model(true_friction.parameters(params), self.perturbation,
                                            self.joint_stiffness, robot)
         self._tool_offset = float(robot.tool_offset)
-        self._fields = vector_fields(n)
+        self._measurements = MeasurementPool(vector_fields(n))
         d = self.data = mujoco.MjData(m)
         self._scratch = mujoco.MjData(m)
         self._substeps = params.simulation.physics_substeps
@@ -144,8 +138,8 @@ class Gen3Plant:
         if m.site_bodyid[self.flange_site_id] != self.tool_body_id:
             raise RuntimeError("flange and tool sites must sit on one body")
 
-        # Preallocated per-tick storage (no allocation in step() but the
-        # Measurement's copy); the kernels address it by sensors.SLICES offsets.
+        # Preallocated per-tick storage (no allocation in step() but a Measurement
+        # made when the pool has none free); the kernels address it by sensors.SLICES offsets.
         self._buf = np.zeros(BUFFER_SIZE)
         b, sl = self._buf, SLICES
         self._b_tool_pos = b[sl["tool_position"]]
@@ -383,8 +377,8 @@ class Gen3Plant:
         return row
 
     def _snapshot(self) -> Measurement:
-        return measurement_from_buffer(self._tick * CONTROL_PERIOD, self._buf, self._in_contact,
-                                       self._fields)
+        return self._measurements.snapshot(self._tick * CONTROL_PERIOD, self._buf,
+                                           self._in_contact)
 
     # -- settings and ground truth ------------------------------------------
 

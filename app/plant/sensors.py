@@ -3,7 +3,8 @@
 The plant writes one tick's sample into one preallocated float buffer (the
 compiled kernels of ``app.plant.kernels`` address it by the offsets below);
 each ``Measurement`` is a read-only copy of that buffer, its fields views
-into the copy (one allocation per tick).
+into the copy (``app.plant.snapshots`` refills one that nothing holds any more
+instead of allocating a new one).
 """
 
 from __future__ import annotations
@@ -17,8 +18,9 @@ import numpy as np
 class Measurement:
     """Everything the plant reports at time ``t`` (one tick's sample).
 
-    All arrays are fresh and read-only (views of one buffer made for this
-    sample; the plant never writes to it again). Wrenches ``[f; n]`` "at {E},
+    All arrays are read-only views of one buffer holding this sample; the
+    plant never writes to it again while anything holds the Measurement or
+    one of its arrays (``app.plant.snapshots``). Wrenches ``[f; n]`` "at {E},
     world axes" have the moment about the tool point.
 
     Attributes:
