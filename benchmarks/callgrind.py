@@ -32,11 +32,56 @@ def missing_tools() -> str | None:
     return f"needs {', '.join(TOOLS)}: apt-get install valgrind"
 
 
-def wait_for_go(go: str) -> None:
+def wait_for_go(go: str, say: str = "warm") -> None:
     """In the child, after its warm-up: say so and wait for the parent's file ``go``."""
-    print("warm", flush=True)
+    print(say, flush=True)
     while not os.path.exists(go):
         time.sleep(0.05)
+
+
+def annotate_each(module: str, child_args: list[str], parts: int) -> list[str]:
+    """``callgrind_annotate``'s listing of each of ``parts`` counted parts of one child.
+
+    The child (``python -m module --child *child_args --go GO``) does, for part k:
+    its warm-up, ``wait_for_go(f"{GO}.{k}")``, the counted ``functools.reduce``, then
+    ``wait_for_go(f"{GO}.{k}.dumped", say="done")``. The parent switches instrumentation
+    on for the counted part only and dumps callgrind's counts after each, so one
+    valgrind start-up serves every part.
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "callgrind.out")
+        go = os.path.join(tmp, "go")
+        child = subprocess.Popen(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
+             "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
+             module, "--child", *child_args, "--go", go],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+
+        def control(*options: str) -> None:
+            subprocess.run(["callgrind_control", *options, str(child.pid)], check=True,
+                           capture_output=True)
+
+        for k in range(parts):
+            if child.stdout.readline().strip() != "warm":
+                child.kill()
+                raise RuntimeError(f"the counted child did not finish warm-up {k}")
+            control("-i", "on")
+            open(f"{go}.{k}", "w").close()
+            if child.stdout.readline().strip() != "done":
+                child.kill()
+                raise RuntimeError(f"the counted child did not finish part {k}")
+            control(f"--dump=part{k}")
+            control("-i", "off")
+            open(f"{go}.{k}.dumped", "w").close()
+        if child.wait() != 0:
+            raise RuntimeError(f"the counted child failed (exit code {child.returncode})")
+        dumps = sorted((f for f in os.listdir(tmp) if f.startswith("callgrind.out.")),
+                       key=lambda f: int(f.rsplit(".", 1)[1]))
+        if len(dumps) != parts:
+            raise RuntimeError(f"expected {parts} callgrind dumps, found {dumps}")
+        return [subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
+                                os.path.join(tmp, f)], check=True, capture_output=True,
+                               text=True).stdout for f in dumps]
 
 
 def annotate(module: str, child_args: list[str], keep: str | None = None) -> str:

@@ -42,3 +42,48 @@ def solver_options(result: dict) -> list[str]:
     lines.append(f"| ticks per run / cost rounds / load average (1 min) at the end | "
                  f"{result['ticks']} / {result['rounds']} / {result['load_average'][0]:.2f} | | | | |")
     return lines
+
+
+def _largest(diff: dict) -> str:
+    f = diff["fields"]
+    return (f"{f['q']['max_abs']:.1e} / {f['tau_t']['max_abs']:.1e} / "
+            f"{f['ft_force']['max_abs']:.1e} / {f['f_est_force']['max_abs']:.1e}")
+
+
+def substeps_cost(result: dict) -> list[str]:
+    """`benchmarks.substeps`: each physics setting's stability margin, cost and plant tests."""
+    shipped = result["settings"][result["shipped"]]
+    lines = ["| sub-steps x integrator | h [ms] | omega_max h (diverges at) | k instructions "
+             "per tick: whole tick / `mj_step` | whole tick / shipped (instructions) | "
+             "whole tick median [µs] / shipped (same rounds) | plant tests passed |",
+             "|---|---|---|---|---|---|---|"]
+    for name, e in result["settings"].items():
+        count, tests = e["instructions_per_tick"], e.get("tests")
+        failed = "" if not tests or not tests["failed"] else (
+            " (failed: " + ", ".join(f"`{t}`" for t in tests["failed"]) + ")")
+        lines.append(
+            f"| {name} | {1.0 / e['substeps']:.3g} | {e['omega_h']:.2f} ({e['stability_limit']:.2f}) | "
+            f"{count['whole_tick'] / 1e3:.0f} / {count['mj_step'] / 1e3:.0f} | "
+            f"{count['whole_tick'] / shipped['instructions_per_tick']['whole_tick']:.2f} | "
+            f"{e['whole_tick_us']:.0f} / {e['wall_ratio_to_shipped']:.2f} | "
+            + ("not run" if tests is None else f"{tests['passed']} of {tests['run']}{failed}") + " |")
+    lines.append(f"| ticks per run / wall rounds / counted ticks / load average (1 min) at the end | "
+                 f"{result['ticks']} / {result['rounds']} / {result['count_ticks']} / "
+                 f"{result['load_average'][0]:.1f} | | | | | |")
+    return lines
+
+
+def substeps_readings(result: dict) -> list[str]:
+    """`benchmarks.substeps`: how far each setting moves the readings, against the fine
+    reference of its integrator and against the shipped setting."""
+    ref = result["reference_substeps"]
+    lines = [f"| sub-steps x integrator | largest change against {ref} sub-steps of the same "
+             "integrator: q [rad] / tau_t [N m] / F/T force [N] / observer force [N] | "
+             f"the same against the shipped {result['shipped']} | worst ratio to the readings' "
+             f"tolerance (against {result['shipped']}) |", "|---|---|---|---|"]
+    for name, e in result["settings"].items():
+        lines.append(f"| {name} | {_largest(e['vs_reference'])} | {_largest(e['vs_shipped'])} | "
+                     f"{e['vs_shipped']['worst_ratio']:.1e} |")
+    for name, d in result["references"].items():
+        lines.append(f"| {name} (the references) | {_largest(d)} | | |")
+    return lines

@@ -115,6 +115,13 @@ TABLES: dict[str, Table] = {
     "solver-options": Table(("static/solver_options.json",),
                             "uv run python -m benchmarks.solver_options --ticks 3000 --rounds 2 "
                             "--json static/solver_options.json", perf.solver_options),
+    "substeps-cost": Table(("static/substeps.json",),
+                           "uv run python -m benchmarks.substeps --ticks 3000 --rounds 2 "
+                           "--count-ticks 30 --json static/substeps.json", perf.substeps_cost),
+    "substeps-readings": Table(("static/substeps.json",),
+                               "uv run python -m benchmarks.substeps --ticks 3000 --rounds 2 "
+                               "--count-ticks 30 --json static/substeps.json",
+                               perf.substeps_readings),
     "foxglove-bench": Table(
         ("static/bench_foxglove.json", "static/bench_foxglove_run2.json", "static/bench_foxglove_run3.json"),
         "uv run vdc-lab bench --foxglove --json FILE (three runs, one after the other)",
