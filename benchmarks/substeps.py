@@ -89,9 +89,18 @@ def instructions(ticks: int) -> list[dict]:
 
 
 def _counted_settings(ticks: int, go: str) -> None:
-    """The child of ``instructions``: each setting's ticks counted in turn."""
+    """The child of ``instructions``: each setting's ticks counted in turn, on one
+    simulation switched from setting to setting (``plant_setting.switch``; building one
+    under valgrind takes minutes)."""
+    from app.simulation import Simulation, SimulationConfig
+
+    sim = Simulation(SimulationConfig())
     for k, setting in enumerate(settings()):
-        tick_instructions._counted_ticks(ticks, f"{go}.{k}", plant_setting.simulation(*setting))
+        plant_setting.switch(sim, *setting)
+        tick_instructions._counted_ticks(ticks, f"{go}.{k}", sim)
+        for obj, name in ((sim.plant, "step"), (sim.observer, "update"),
+                          (sim.observer, "wrench"), (sim.controller, "update")):
+            del obj.__dict__[name]  # the stage wrappers _counted_ticks put on
         callgrind.wait_for_go(f"{go}.{k}.dumped", say="done")
 
 
@@ -120,12 +129,14 @@ def plant_tests(setting: tuple[int, str]) -> dict:
 
 def measure(ticks: int, rounds: int, count_ticks: int, run_tests: bool = True) -> dict:
     candidates = settings()
-    # The counting child runs beside the readings and the tests (it mostly waits).
+    shipped, _ = readings(SHIPPED, ticks)  # (compiles the kernels, for the counting child)
+    # The counting child and the tests (two at a time) run beside the readings.
     counting = concurrent.futures.ThreadPoolExecutor(1).submit(instructions, count_ticks)
+    testing = concurrent.futures.ThreadPoolExecutor(2)
+    tests = {s: testing.submit(plant_tests, s) for s in candidates} if run_tests else {}
     references, result = {}, {}
     for integrator in INTEGRATORS:
         references[integrator], _ = readings((REFERENCE_SUBSTEPS, integrator), ticks)
-    shipped, _ = readings(SHIPPED, ticks)
     for setting in candidates:
         run, omega_h = readings(setting, ticks)
         result[label(setting)] = {
@@ -134,8 +145,8 @@ def measure(ticks: int, rounds: int, count_ticks: int, run_tests: bool = True) -
             "vs_reference": differences(run, references[setting[1]]),
             "vs_shipped": differences(run, shipped),
             "rounds": []}
-        if run_tests:
-            result[label(setting)]["tests"] = plant_tests(setting)
+    for setting, future in tests.items():
+        result[label(setting)]["tests"] = future.result()
     for setting, count in zip(candidates, counting.result()):
         result[label(setting)]["instructions_per_tick"] = count
     for _ in range(rounds):

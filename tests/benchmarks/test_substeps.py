@@ -49,3 +49,19 @@ def test_every_setting_is_measured_and_the_shipped_one_is_among_them():
     names = [substeps.label(s) for s in substeps.settings()]
     assert substeps.label(substeps.SHIPPED) in names
     assert len(set(names)) == len(substeps.SUBSTEPS) * len(substeps.INTEGRATORS)
+
+
+def test_switching_a_built_simulation_reads_what_one_built_with_the_setting_reads():
+    from app.simulation import Simulation, SimulationConfig
+    from benchmarks import tick_readings
+
+    switched = Simulation(SimulationConfig())
+    plant_setting.switch(switched, 4, "RK4")
+    a = tick_readings.record(40, switched)
+    b = tick_readings.record(40, plant_setting.simulation(4, "RK4"))
+    assert max(diff for diff, _ in tick_readings.compare(a, b).values()) == 0.0
+    plant_setting.switch(switched, 10, "Euler")  # and back: the default plant's readings
+    c = tick_readings.record(40, switched)
+    d = tick_readings.record(40)
+    assert max(diff for diff, _ in tick_readings.compare(c, d).values()) == 0.0
+    assert max(diff for diff, _ in tick_readings.compare(a, d).values()) > 1e-9
