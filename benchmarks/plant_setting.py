@@ -58,23 +58,6 @@ def simulation(substeps: int, integrator: str):
     return sim
 
 
-def switch(sim, substeps: int, integrator: str) -> None:
-    """Put the setting into an existing ``Simulation``'s plant as a plant built with it has
-    it (the step, the friction rows' time constant 2 h of ``build_plant_model``, the
-    sub-steps per tick, the integrator), then reset it: a cheap way to many settings in
-    one process (``benchmarks.substeps``' counting child; its test compares the readings
-    with a plant built with the setting)."""
-    from app.plant import CONTROL_PERIOD
-
-    plant = sim.plant
-    h = CONTROL_PERIOD / substeps
-    plant.model.opt.timestep = h
-    plant.model.dof_solref[:, 0] = 2.0 * h
-    plant._substeps = substeps
-    set_integrator(plant.model, integrator)
-    sim.reset()
-
-
 def patch_plant(substeps: int, integrator: str) -> None:
     """Make every ``Gen3Plant`` constructed from now on in this process use the setting."""
     from app.plant import Gen3Plant, PlantParameters, load_default_plant_parameters

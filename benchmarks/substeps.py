@@ -13,10 +13,13 @@ changed. Every setting (``SUBSTEPS`` x ``INTEGRATORS``) is put into the bench's 
   of the field's scale);
 * **stability margin**: ``omega_max * h`` (``app.plant.build.stiffest_mode`` at home;
   the explicit springs diverge at 2 for Euler and implicitfast, at 2.83 for RK4);
-* **cost**: instructions per tick (whole tick and ``mj_step``) over ``--count-ticks``
-  ticks by callgrind (``benchmarks.tick_instructions``' counted ticks, every setting in one
-  valgrind run; counts do not depend on the machine's load), and ``app.bench.bench_tick``'s medians in ``--rounds``
-  interleaved rounds (so that the load hits every setting alike);
+* **cost**: ``mj_step``'s instructions per tick by callgrind (counts do not depend on the
+  machine's load): ``--count-ticks`` ticks of each run after ``WARM_UP`` are recorded (what
+  their ``mj_step`` starts from) and stepped again in one valgrind child that imports
+  numpy and MuJoCo only, each checked to land where the loop's step did (the rest of the
+  tick does not depend on the setting: ``benchmarks.tick_instructions`` counts it); and
+  ``app.bench.bench_tick``'s medians in ``--rounds`` interleaved rounds (so that the load
+  hits every setting alike);
 * **tests**: the plant's sensor and friction tests (``TESTS``, in a child pytest with the
   ``benchmarks.plant_setting`` plugin) passed and failed.
 
@@ -36,9 +39,10 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ElementTree
 
+import mujoco
 import numpy as np
 
-from benchmarks import callgrind, plant_setting, tick_instructions, tick_readings
+from benchmarks import callgrind, plant_setting, tick_readings
 
 SUBSTEPS = (10, 8, 5, 4)
 INTEGRATORS = ("Euler", "implicitfast", "RK4")
@@ -61,11 +65,49 @@ def settings() -> list[tuple[int, str]]:
     return [(n, integrator) for integrator in INTEGRATORS for n in SUBSTEPS]
 
 
-def readings(setting: tuple[int, str], ticks: int) -> tuple[dict[str, np.ndarray], float]:
+#: The state ``mj_step`` starts a tick from (MjData fields) and the friction levels the
+#: plant sets on the model before it (``StribeckLoadFriction``).
+_STATE = ("qpos", "qvel", "qacc_warmstart", "time")
+_INPUTS = ("ctrl", "qfrc_applied")
+#: Warm-up ticks before the replayed ones (as ``benchmarks.tick_instructions``).
+WARM_UP = 200
+
+
+def readings(setting: tuple[int, str], ticks: int, replay: int = 0,
+             folder: str | None = None) -> tuple[dict[str, np.ndarray], float]:
     """The run's readings (``tick_readings.record`` plus the force parts ``ft_force``,
-    ``f_est_force`` [N]) and ``omega_max * h``."""
+    ``f_est_force`` [N]) and ``omega_max * h``.
+
+    ``replay`` > 0: also save into ``folder`` the model and, for ``replay`` ticks after
+    ``WARM_UP``, what each tick's ``mj_step`` starts from (``_replayed_steps``).
+    """
     sim = plant_setting.simulation(*setting)
+    if replay:
+        mujoco.mj_saveModel(sim.plant.model, os.path.join(folder, f"{label(setting)}.mjb"), None)
+        d, m = sim.plant.data, sim.plant.model
+        rows = {name: [] for name in (*_STATE, *_INPUTS, "frictionloss", "after")}
+        original, tick = sim.plant.step, [0]
+
+        def step(*args):
+            # The state before tick k is what its mj_step starts from; its inputs and
+            # friction levels are set before its mj_step and not changed by it.
+            k = tick[0] = tick[0] + 1
+            state = {name: np.copy(getattr(d, name)) for name in _STATE}
+            meas = original(*args)
+            if WARM_UP < k <= WARM_UP + replay:
+                for name in _STATE:
+                    rows[name].append(state[name])
+                for name in _INPUTS:
+                    rows[name].append(np.copy(getattr(d, name)))
+                rows["frictionloss"].append(m.dof_frictionloss.copy())
+                rows["after"].append(d.qpos.copy())
+            return meas
+
+        sim.plant.step = step
     run = tick_readings.record(ticks, sim)
+    if replay:
+        np.savez(os.path.join(folder, f"{label(setting)}.npz"),
+                 substeps=setting[0], **{k: np.array(v) for k, v in rows.items()})
     run["ft_force"], run["f_est_force"] = run["ft_wrench"][:, :3], run["f_est"][:, :3]
     return run, sim.plant.omega_max * sim.plant.model.opt.timestep
 
@@ -77,30 +119,51 @@ def differences(run: dict, reference: dict) -> dict:
     return {"fields": fields, "worst_ratio": max(r for _, r in compared.values())}
 
 
-def instructions(ticks: int) -> list[dict]:
-    """Per setting of ``settings()``: instructions per tick (whole tick, plant step,
-    ``mj_step``) by callgrind, all counted in one child (``_counted_settings``)."""
+def instructions(folder: str) -> list[float]:
+    """Per setting of ``settings()``: ``mj_step``'s instructions per tick by callgrind,
+    replaying in one child (numpy and MuJoCo only) what each tick's ``mj_step`` started
+    from in the closed loop (``readings(..., replay=...)``)."""
     out = []
-    for annotated in callgrind.annotate_each("benchmarks.substeps", ["--ticks", str(ticks)],
+    for annotated in callgrind.annotate_each("benchmarks.substeps", ["--folder", folder],
                                              len(settings())):
-        counted = tick_instructions.per_tick(annotated, ticks, total="functools_reduce")
-        out.append({key: counted[key] for key in ("whole_tick", "plant_step", "mj_step")})
+        with np.load(os.path.join(folder, f"{label(settings()[len(out)])}.npz")) as saved:
+            ticks = len(saved["qpos"])
+        out.append(callgrind.inclusive(annotated, "mj_step") / ticks)
     return out
 
 
-def _counted_settings(ticks: int, go: str) -> None:
-    """The child of ``instructions``: each setting's ticks counted in turn, on one
-    simulation switched from setting to setting (``plant_setting.switch``; building one
-    under valgrind takes minutes)."""
-    from app.simulation import Simulation, SimulationConfig
+def _replay(folder: str, setting: tuple[int, str]):
+    """``(step, ticks)``: ``step(_, i)`` runs the recorded tick i's ``mj_step`` again
+    (``SystemExit`` if it does not land where the loop's did)."""
+    m = mujoco.MjModel.from_binary_path(os.path.join(folder, f"{label(setting)}.mjb"))
+    d = mujoco.MjData(m)
+    with np.load(os.path.join(folder, f"{label(setting)}.npz")) as saved:
+        rows = {name: saved[name] for name in saved.files}
+    n = int(rows["substeps"])
 
-    sim = Simulation(SimulationConfig())
+    def step(_, i):
+        for name in (*_STATE, *_INPUTS):
+            if name == "time":
+                d.time = float(rows["time"][i])
+            else:
+                getattr(d, name)[:] = rows[name][i]
+        m.dof_frictionloss[:] = rows["frictionloss"][i]
+        mujoco.mj_step(m, d, n)
+        if not np.array_equal(d.qpos, rows["after"][i]):
+            raise SystemExit(f"{label(setting)}: replayed tick {i} differs from the loop's")
+
+    return step, len(rows["qpos"])
+
+
+def _replayed_steps(folder: str, go: str) -> None:
+    """The child of ``instructions``: each setting's recorded ticks stepped again, counted
+    in turn (collection is on inside ``functools.reduce``)."""
+    import functools
+
     for k, setting in enumerate(settings()):
-        plant_setting.switch(sim, *setting)
-        tick_instructions._counted_ticks(ticks, f"{go}.{k}", sim)
-        for obj, name in ((sim.plant, "step"), (sim.observer, "update"),
-                          (sim.observer, "wrench"), (sim.controller, "update")):
-            del obj.__dict__[name]  # the stage wrappers _counted_ticks put on
+        step, ticks = _replay(folder, setting)
+        callgrind.wait_for_go(f"{go}.{k}")
+        functools.reduce(step, range(ticks), None)
         callgrind.wait_for_go(f"{go}.{k}.dumped", say="done")
 
 
@@ -129,29 +192,30 @@ def plant_tests(setting: tuple[int, str]) -> dict:
 
 def measure(ticks: int, rounds: int, count_ticks: int, run_tests: bool = True) -> dict:
     candidates = settings()
-    shipped, _ = readings(SHIPPED, ticks)  # (compiles the kernels, for the counting child)
-    # The counting child and the tests (two at a time) run beside the readings.
-    counting = concurrent.futures.ThreadPoolExecutor(1).submit(instructions, count_ticks)
+    shipped, _ = readings(SHIPPED, ticks)
+    # The tests (two at a time) run beside the readings.
     testing = concurrent.futures.ThreadPoolExecutor(2)
     tests = {s: testing.submit(plant_tests, s) for s in candidates} if run_tests else {}
     references, result = {}, {}
     for integrator in INTEGRATORS:
         references[integrator], _ = readings((REFERENCE_SUBSTEPS, integrator), ticks)
-    for setting in candidates:
-        run, omega_h = readings(setting, ticks)
-        result[label(setting)] = {
-            "substeps": setting[0], "integrator": setting[1], "omega_h": omega_h,
-            "stability_limit": STABILITY_LIMIT[setting[1]],
-            "vs_reference": differences(run, references[setting[1]]),
-            "vs_shipped": differences(run, shipped),
-            "rounds": []}
+    with tempfile.TemporaryDirectory() as folder:
+        for setting in candidates:
+            run, omega_h = readings(setting, ticks, count_ticks, folder)
+            result[label(setting)] = {
+                "substeps": setting[0], "integrator": setting[1], "omega_h": omega_h,
+                "stability_limit": STABILITY_LIMIT[setting[1]],
+                "vs_reference": differences(run, references[setting[1]]),
+                "vs_shipped": differences(run, shipped),
+                "rounds": []}
+        counting = concurrent.futures.ThreadPoolExecutor(1).submit(instructions, folder)
+        for _ in range(rounds):
+            for setting in candidates:
+                result[label(setting)]["rounds"].append(wall(setting, ticks))
+        for setting, count in zip(candidates, counting.result()):
+            result[label(setting)]["mj_step_instructions"] = count
     for setting, future in tests.items():
         result[label(setting)]["tests"] = future.result()
-    for setting, count in zip(candidates, counting.result()):
-        result[label(setting)]["instructions_per_tick"] = count
-    for _ in range(rounds):
-        for setting in candidates:
-            result[label(setting)]["rounds"].append(wall(setting, ticks))
     base = result[label(SHIPPED)]
     for entry in result.values():
         for key in ("whole_tick_us", "plant_step_us"):
@@ -169,15 +233,14 @@ def measure(ticks: int, rounds: int, count_ticks: int, run_tests: bool = True) -
 
 
 def format_report(result: dict) -> str:
-    lines = [f"{'setting':<18}{'omega h':>8}{'k instr':>9}{'mj_step':>9}{'whole us':>10}"
+    lines = [f"{'setting':<18}{'omega h':>8}{'mj_step':>9}{'whole us':>10}"
              f"{'ratio':>7}  vs reference q [rad] / tau_t [N m] / F/T [N]; vs shipped; tests"]
     for name, e in result["settings"].items():
         ref, shp = e["vs_reference"]["fields"], e["vs_shipped"]["fields"]
-        count = e["instructions_per_tick"]
         tests = e.get("tests")
         lines.append(
-            f"{name:<18}{e['omega_h']:>8.2f}{count['whole_tick'] / 1e3:>9.0f}"
-            f"{count['mj_step'] / 1e3:>9.0f}{e['whole_tick_us']:>10.1f}"
+            f"{name:<18}{e['omega_h']:>8.2f}{e['mj_step_instructions'] / 1e3:>9.0f}"
+            f"{e['whole_tick_us']:>10.1f}"
             f"{e['wall_ratio_to_shipped']:>7.2f}  "
             f"{ref['q']['max_abs']:.1e} / {ref['tau_t']['max_abs']:.1e} / "
             f"{ref['ft_force']['max_abs']:.1e}; {shp['q']['max_abs']:.1e} / "
@@ -198,14 +261,15 @@ def main(argv=None) -> int:
     parser.add_argument("--ticks", type=int, default=3000, help="ticks per run (default 3000)")
     parser.add_argument("--rounds", type=int, default=2, help="interleaved wall rounds (default 2)")
     parser.add_argument("--count-ticks", type=int, default=100,
-                        help="ticks counted by callgrind per setting (default 100)")
+                        help="ticks replayed under callgrind per setting (default 100)")
     parser.add_argument("--no-tests", action="store_true", help="skip the plant's tests")
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--go", help=argparse.SUPPRESS)
+    parser.add_argument("--folder", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
-        _counted_settings(args.ticks, args.go)
+        _replayed_steps(args.folder, args.go)
         return 0
     if args.ticks < 1 or args.rounds < 1 or args.count_ticks < 1:
         parser.error("--ticks, --rounds and --count-ticks must be >= 1")

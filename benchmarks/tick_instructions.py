@@ -34,12 +34,11 @@ CALLERS = {"plant_step": "starmap_next", "observer": "map_next",
            "vdc_admittance": "partial_vectorcall", "mj_step": "mj_step"}
 
 
-def _counted_ticks(ticks: int, go: str, sim=None) -> None:
+def _counted_ticks(ticks: int, go: str) -> None:
     """The counted work: ``ticks`` of ``Simulation.step``, each stage behind its caller.
 
-    ``sim``: the simulation to count (None: the default ``Simulation``). After
-    the warm-up it prints ``warm`` and waits for the file ``go`` (the parent
-    switches instrumentation on in between).
+    After the warm-up it prints ``warm`` and waits for the file ``go`` (the
+    parent switches instrumentation on in between).
     """
     import functools
     import itertools
@@ -47,7 +46,7 @@ def _counted_ticks(ticks: int, go: str, sim=None) -> None:
     from app.bench import human_push
     from app.simulation import Simulation, SimulationConfig
 
-    sim = sim if sim is not None else Simulation(SimulationConfig())
+    sim = Simulation(SimulationConfig())
     plant_step, update, wrench = sim.plant.step, sim.observer.update, sim.observer.wrench
     controller_update = sim.controller.update
     # Instance attributes shadow the methods for this simulation only (as app.bench does).
@@ -68,22 +67,13 @@ def count(ticks: int, keep: str | None = None) -> dict:
     ``keep``: also copy callgrind's profile there (for ``callgrind_annotate``).
     """
     annotated = callgrind.annotate("benchmarks.tick_instructions", ["--ticks", str(ticks)], keep)
-    return {"ticks": ticks, "instructions_per_tick": per_tick(annotated, ticks)}
-
-
-def per_tick(annotated: str, ticks: int, total: str | None = None) -> dict:
-    """Instructions per tick by stage from ``callgrind.annotate``'s listing of ``ticks``
-    counted ticks (``_counted_ticks``); the whole tick is the program's total, or
-    ``total``'s inclusive count (a dump after the first one has a wrong total)."""
-    whole = callgrind.program_total(annotated) if total is None else callgrind.inclusive(
-        annotated, total)
-    per_tick = {"whole_tick": whole / ticks}
+    per_tick = {"whole_tick": callgrind.program_total(annotated) / ticks}
     for stage, symbol in CALLERS.items():
         value = callgrind.inclusive(annotated, symbol)
         per_tick[stage] = None if value is None else value / ticks
     stages = [per_tick[s] or 0.0 for s in ("plant_step", "observer", "vdc_admittance")]
     per_tick["rest"] = per_tick["whole_tick"] - sum(stages)
-    return per_tick
+    return {"ticks": ticks, "instructions_per_tick": per_tick}
 
 
 def format_report(result: dict) -> str:

@@ -53,21 +53,21 @@ def _largest(diff: dict) -> str:
 def substeps_cost(result: dict) -> list[str]:
     """`benchmarks.substeps`: each physics setting's stability margin, cost and plant tests."""
     shipped = result["settings"][result["shipped"]]
-    lines = ["| sub-steps x integrator | h [ms] | omega_max h (diverges at) | k instructions "
-             "per tick: whole tick / `mj_step` | whole tick / shipped (instructions) | "
-             "whole tick median [µs] / shipped (same rounds) | plant tests passed |",
+    lines = ["| sub-steps x integrator | h [ms] | omega_max h (diverges at) | `mj_step` "
+             "k instructions per tick (/ shipped) | whole tick median [µs] (/ shipped, same "
+             "rounds) | plant step median [µs] | plant tests passed |",
              "|---|---|---|---|---|---|---|"]
     for name, e in result["settings"].items():
-        count, tests = e["instructions_per_tick"], e.get("tests")
+        tests = e.get("tests")
         failed = "" if not tests or not tests["failed"] else (
             " (failed: " + ", ".join(f"`{t}`" for t in tests["failed"]) + ")")
         lines.append(
             f"| {name} | {1.0 / e['substeps']:.3g} | {e['omega_h']:.2f} ({e['stability_limit']:.2f}) | "
-            f"{count['whole_tick'] / 1e3:.0f} / {count['mj_step'] / 1e3:.0f} | "
-            f"{count['whole_tick'] / shipped['instructions_per_tick']['whole_tick']:.2f} | "
-            f"{e['whole_tick_us']:.0f} / {e['wall_ratio_to_shipped']:.2f} | "
+            f"{e['mj_step_instructions'] / 1e3:.0f} "
+            f"({e['mj_step_instructions'] / shipped['mj_step_instructions']:.2f}) | "
+            f"{e['whole_tick_us']:.0f} ({e['wall_ratio_to_shipped']:.2f}) | {e['plant_step_us']:.0f} | "
             + ("not run" if tests is None else f"{tests['passed']} of {tests['run']}{failed}") + " |")
-    lines.append(f"| ticks per run / wall rounds / counted ticks / load average (1 min) at the end | "
+    lines.append(f"| ticks per run / wall rounds / replayed ticks / load average (1 min) at the end | "
                  f"{result['ticks']} / {result['rounds']} / {result['count_ticks']} / "
                  f"{result['load_average'][0]:.1f} | | | | | |")
     return lines
@@ -86,4 +86,15 @@ def substeps_readings(result: dict) -> list[str]:
                      f"{e['vs_shipped']['worst_ratio']:.1e} |")
     for name, d in result["references"].items():
         lines.append(f"| {name} (the references) | {_largest(d)} | | |")
+    return lines
+
+
+def snapshot_instructions(result: dict) -> list[str]:
+    """`benchmarks.snapshot_instructions`: instructions per Measurement, made anew or refilled."""
+    ways = result["instructions_per_call"]
+    made = ways["made anew"]
+    lines = ["| Measurement (one per tick) | instructions each | change |", "|---|---|---|"]
+    for way, value in ways.items():
+        lines.append(f"| {way} | {value:,.0f} | {100 * (value - made) / made:+.0f} % |")
+    lines.append(f"| calls counted | {result['calls']} | |")
     return lines

@@ -115,12 +115,20 @@ TABLES: dict[str, Table] = {
     "solver-options": Table(("static/solver_options.json",),
                             "uv run python -m benchmarks.solver_options --ticks 3000 --rounds 2 "
                             "--json static/solver_options.json", perf.solver_options),
+    "snapshot-instructions": Table(
+        ("static/snapshot_instructions.json",),
+        "uv run python -m benchmarks.snapshot_instructions --calls 2000 "
+        "--json static/snapshot_instructions.json", perf.snapshot_instructions),
+    "tick-bench-pool": Table(
+        ("static/bench_pool_before.json", "static/bench_pool.json"),
+        "uv run vdc-lab bench --json FILE, one run each, one after the other: commit 0f851cd "
+        "(before), this code (now)", perf.tick_bench_before_after),
     "substeps-cost": Table(("static/substeps.json",),
                            "uv run python -m benchmarks.substeps --ticks 3000 --rounds 2 "
-                           "--count-ticks 30 --json static/substeps.json", perf.substeps_cost),
+                           "--count-ticks 100 --json static/substeps.json", perf.substeps_cost),
     "substeps-readings": Table(("static/substeps.json",),
                                "uv run python -m benchmarks.substeps --ticks 3000 --rounds 2 "
-                               "--count-ticks 30 --json static/substeps.json",
+                               "--count-ticks 100 --json static/substeps.json",
                                perf.substeps_readings),
     "foxglove-bench": Table(
         ("static/bench_foxglove.json", "static/bench_foxglove_run2.json", "static/bench_foxglove_run3.json"),

@@ -51,17 +51,19 @@ def test_every_setting_is_measured_and_the_shipped_one_is_among_them():
     assert len(set(names)) == len(substeps.SUBSTEPS) * len(substeps.INTEGRATORS)
 
 
-def test_switching_a_built_simulation_reads_what_one_built_with_the_setting_reads():
-    from app.simulation import Simulation, SimulationConfig
-    from benchmarks import tick_readings
 
-    switched = Simulation(SimulationConfig())
-    plant_setting.switch(switched, 4, "RK4")
-    a = tick_readings.record(40, switched)
-    b = tick_readings.record(40, plant_setting.simulation(4, "RK4"))
-    assert max(diff for diff, _ in tick_readings.compare(a, b).values()) == 0.0
-    plant_setting.switch(switched, 10, "Euler")  # and back: the default plant's readings
-    c = tick_readings.record(40, switched)
-    d = tick_readings.record(40)
-    assert max(diff for diff, _ in tick_readings.compare(c, d).values()) == 0.0
-    assert max(diff for diff, _ in tick_readings.compare(a, d).values()) > 1e-9
+def test_a_recorded_tick_replayed_lands_where_the_closed_loops_step_did(tmp_path):
+    import functools
+
+    substeps.readings((4, "RK4"), substeps.WARM_UP + 3, 2, str(tmp_path))
+    step, ticks = substeps._replay(str(tmp_path), (4, "RK4"))
+    assert ticks == 2
+    functools.reduce(step, range(ticks), None)  # SystemExit if a replayed step differs
+    # A replay from another state does not land there.
+    with np.load(tmp_path / "4 x RK4.npz") as saved:
+        rows = dict(saved)
+    rows["qvel"][1] += 1e-3
+    np.savez(tmp_path / "4 x RK4.npz", **rows)
+    step, _ = substeps._replay(str(tmp_path), (4, "RK4"))
+    with pytest.raises(SystemExit, match="replayed tick 1"):
+        functools.reduce(step, range(2), None)
