@@ -115,6 +115,10 @@ TABLES: dict[str, Table] = {
     "solver-options": Table(("static/solver_options.json",),
                             "uv run python -m benchmarks.solver_options --ticks 3000 --rounds 2 "
                             "--json static/solver_options.json", perf.solver_options),
+    "tick-instructions-pool": Table(
+        ("static/tick_instructions_parent.json", "static/tick_instructions_pool.json"),
+        "uv run python -m benchmarks.tick_instructions --ticks 200 --json FILE (before: commit "
+        "0f851cd, each Measurement made anew; now: this code)", perf.tick_instructions),
     "snapshot-instructions": Table(
         ("static/snapshot_instructions.json",),
         "uv run python -m benchmarks.snapshot_instructions --calls 2000 "
