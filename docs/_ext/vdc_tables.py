@@ -298,13 +298,14 @@ TABLES: dict[str, Table] = {
         (f"{REPORT}/robots/{r}/{folder}/summary.json",),
         f"uv run vdc-lab experiment {args} --robot {r} --out static/report/robots/{r}/{folder}",
         render) for r in robots.ARMS for part, folder, args, render in robots.PER_ARM_PARTS},
-    **{name + arm: Table((f"static/report/compare{arm.replace('-', '_')}/comparison.json",),
-                         f"uv run vdc-lab compare{flag} --out static/report/"
-                         f"compare{arm.replace('-', '_')} --grid quick", render)
+    **{name + arm: Table((f"static/report/{folder}/comparison.json",),
+                         f"uv run vdc-lab compare{flag} --out static/report/{folder} --grid {grid}",
+                         render)
        for name, render in (("comparison", compare.comparison), ("comparison-frf", compare.comparison_frf),
                             ("comparison-claim", compare.comparison_claim),
                             ("comparison-laws", compare.comparison_laws))
-       for arm, flag in (("", ""), ("-ur5", " --robot ur5"))},
+       for arm, flag, folder, grid in (("", "", "compare_docs", "docs"),
+                                       ("-ur5", " --robot ur5", "compare_ur5", "quick"))},
 }
 
 #: The coarser envelope grid of the FR3 and the UR5 (docs/envelope.md, "Every arm's map").
