@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from app.dashboard import Dashboard, dashboard_loop_config
-from app.dashboard.controller_panel import CONTROLLER_LABELS
+from app.dashboard.controller_panel import CONTROLLER_HOTKEYS, CONTROLLER_LABELS
 from app.runtime.loop import ControlLoop
 from tests.test_dashboard import wait_for
 
@@ -63,3 +63,17 @@ def test_a_menu_value_that_is_no_law_is_refused_and_the_law_keeps_running(dash):
     field.handle.value = "pid"
     wait_for(lambda: "Controller: refused" in dash.status.content, what="the refusal")
     assert field.good == CONTROLLER_LABELS["vdc"] and dash.loop.snapshot().controller == "vdc"
+
+
+def test_each_law_has_a_key_that_switches_to_it_as_the_menu_does(dash):
+    keys = list(CONTROLLER_HOTKEYS.values())
+    assert sorted(keys) == ["1", "2", "3", "4", "5"] and set(CONTROLLER_HOTKEYS) == set(CONTROLLER_LABELS)
+    for name, key in CONTROLLER_HOTKEYS.items():
+        command = dash.controller_panel.commands[name]
+        assert command.hotkey == key and CONTROLLER_LABELS[name] in command.label
+    dash.controller_panel.choose("vdc_rigid")
+    wait_for(lambda: dash.loop.snapshot().controller == "vdc_rigid", what="the loop to run vdc_rigid")
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc_rigid"]
+    dash.controller_panel.choose("vdc")
+    wait_for(lambda: dash.loop.snapshot().controller == "vdc", what="the loop to run vdc")
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc"]

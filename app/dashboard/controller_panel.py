@@ -8,6 +8,10 @@ sees it in the snapshot: the menu, the note, the envelope map and the
 admittance sliders follow it.  A slider whose term the law does not render
 is greyed, and one it renders with a caveat keeps working; both give the
 reason in their hint (``app.controllers.ControllerSpec.limitations``).
+
+Keys 1-5 (``CONTROLLER_HOTKEYS``, viser's command palette, Ctrl+K) switch
+the law like the menu does, and work while the mouse holds or drags the
+gizmo: a hand on the mouse cannot also open the menu.
 """
 
 from __future__ import annotations
@@ -30,6 +34,9 @@ CONTROLLER_LABELS = {
     "position_admittance": "position-mode admittance (ros2_controllers)",
     "operational_space_impedance": "operational-space impedance (Khatib, Franka)",
 }
+
+#: The key that switches to each law (a viser command-palette hotkey, no modifier).
+CONTROLLER_HOTKEYS = {name: str(i) for i, name in enumerate(CONTROLLER_LABELS, start=1)}
 
 
 def limitations(name: str) -> dict[str, str]:
@@ -74,11 +81,25 @@ class ControllerPanel:
         self.shown = getattr(snap, "controller", DEFAULT_CONTROLLER)
         with gui.add_folder("Controller"):
             label = CONTROLLER_LABELS[self.shown]
+            keys = ", ".join(f"{k}: {n}" for n, k in CONTROLLER_HOTKEYS.items())
             widgets.add("controller",
                         gui.add_dropdown("Controller", tuple(CONTROLLER_LABELS.values()),
-                                         initial_value=label),
+                                         initial_value=label,
+                                         hint=f"Keys switch the law, also while dragging ({keys})"),
                         label, self._set_controller)
             self.note = gui.add_markdown(controller_note(self.shown, snap.rendering))
+        #: The command-palette entry of each law, by name (its key: ``CONTROLLER_HOTKEYS``).
+        self.commands = {}
+        for name, key in CONTROLLER_HOTKEYS.items():
+            command = self.commands[name] = gui.add_command(
+                f"Controller: {CONTROLLER_LABELS[name]}", hotkey=key,
+                description=controller_spec(name).summary)
+            command.on_trigger(lambda event, name=name: self.choose(name, event.client))
+
+    def choose(self, name: str, client=None) -> None:
+        """Switch to law ``name`` as the menu would (its hotkey; a refusal is
+        reported to ``client`` and the menu keeps the running law)."""
+        self.widgets.choose("controller", CONTROLLER_LABELS[name], client)
 
     def observed(self, snap) -> dict:
         """The menu's value for the loop's snapshot (for ``Widgets.sync``)."""
@@ -117,4 +138,4 @@ class ControllerPanel:
         return label
 
 
-__all__ = ["CONTROLLER_LABELS", "ControllerPanel", "controller_note", "limitations", "not_rendered"]
+__all__ = ["CONTROLLER_HOTKEYS", "CONTROLLER_LABELS", "ControllerPanel", "controller_note", "limitations", "not_rendered"]

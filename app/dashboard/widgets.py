@@ -31,9 +31,10 @@ log = logging.getLogger(__name__)
 class Field:
     """An input widget, its last accepted value and the values in flight to the loop."""
 
-    def __init__(self, handle, good) -> None:
+    def __init__(self, handle, good, setter: Callable[[Any], Any] = lambda value: value) -> None:
         self.handle = handle
         self.good = good
+        self.setter = setter
         self.sent: collections.deque = collections.deque(maxlen=32)
         self.last_seen = good
 
@@ -66,12 +67,12 @@ class Widgets:
 
     def add(self, key: str, handle, good, setter: Callable[[Any], Any]) -> Field:
         """Register ``handle`` under ``key`` with its accepted value and setter."""
-        field = Field(handle, good)
+        field = Field(handle, good, setter)
         self.fields[key] = field
 
         async def callback(event) -> None:
             try:
-                self._changed(field, event, setter)
+                self._changed(field, field.handle.value, event.client)
             except Exception as exc:  # a callback must never die silently
                 log.exception("GUI callback %s failed", key)
                 self.refuse(event.client, "Input error", f"{key}: {exc}")
@@ -79,16 +80,20 @@ class Widgets:
         handle.on_update(callback)
         return field
 
-    def _changed(self, field: Field, event, setter: Callable) -> None:
+    def choose(self, key: str, value, client=None) -> None:
+        """``value`` for widget ``key`` as if ``client`` had entered it (a
+        hotkey, a command): set, or refused and reported, like the widget's own input."""
+        self._changed(self.fields[key], value, client)
+
+    def _changed(self, field: Field, value, client) -> None:
         with self.lock:
-            value = field.handle.value
             if same(value, field.good):
                 return  # echo of our own assignment
             try:
-                accepted = setter(value)
+                accepted = field.setter(value)
             except VdcError as exc:
                 self.show(field, field.good)
-                self.refuse(event.client, f"{field.handle.label}: refused", f"{exc} (kept {field.good!r})")
+                self.refuse(client, f"{field.handle.label}: refused", f"{exc} (kept {field.good!r})")
                 return
             field.good = accepted
             field.sent.append(accepted)
