@@ -77,3 +77,37 @@ def test_each_law_has_a_key_that_switches_to_it_as_the_menu_does(dash):
     dash.controller_panel.choose("vdc")
     wait_for(lambda: dash.loop.snapshot().controller == "vdc", what="the loop to run vdc")
     assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc"]
+
+
+@pytest.fixture()
+def fresh():
+    """A dashboard of its own, as ``vdc-lab`` opens it."""
+    loop = ControlLoop(dashboard_loop_config(realtime=False))
+    dash = Dashboard(loop, port=0, meshes=False)
+    dash.start()
+    yield dash
+    dash.stop()
+
+
+def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on_vdc_rigid(fresh):
+    dash = fresh
+    loop, field = dash.loop, dash.fields["M_d z [kg]"]
+    outside = loop.snapshot().admittance.replace(M_d=[*loop.snapshot().admittance.M_d[:2], 62.5])
+    reason = loop.envelope.verdict(outside).reason
+    assert "outside the swept range" in reason  # M_d/D_d = 0.5 s on z
+    field.handle.value = 62.5
+    wait_for(lambda: reason in dash.status.content, what="vdc's envelope refusing M_d z")
+    assert loop.snapshot().admittance.M_d[2] == 12.5
+    choose(dash, "vdc_rigid")  # swept with vdc only: its hand-set limits apply
+    field.handle.value = 62.5
+    wait_for(lambda: loop.snapshot().admittance.M_d[2] == 62.5, what="vdc_rigid taking M_d z")
+    dash.controller_panel.choose("vdc")  # vdc cannot render it: refused, vdc_rigid runs on
+    wait_for(lambda: "Controller: refused" in dash.status.content and reason in dash.status.content,
+             what="the switch to vdc refused with the envelope's reason")
+    loop.run_ticks(5)
+    assert loop.snapshot().controller == "vdc_rigid"
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc_rigid"]
+    field.handle.value = 12.5
+    wait_for(lambda: loop.snapshot().admittance.M_d[2] == 12.5, what="M_d z back")
+    choose(dash, "vdc")
+    assert loop.snapshot().fault is None

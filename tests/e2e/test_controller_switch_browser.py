@@ -156,7 +156,7 @@ def test_switching_the_law_in_the_browser_while_the_mouse_holds_and_drags_the_ar
 
         # Now drag: one move of the mouse, and the key while the arm follows it.
         page.mouse.move(x, y - 105)
-        wait_until(lambda: tool_speed(loop) > 5 * DRAGGED_SPEED, what="the dragged tool to move")
+        wait_until(lambda: tool_speed(loop) > 7 * DRAGGED_SPEED, what="the dragged tool to move")
         press_law_key(page, loop, "vdc")
         dragged, speed = motion_at_switch(loop)
         snap = loop.snapshot()
