@@ -14,13 +14,17 @@ from app.runtime.loop import ControlLoop
 from tests.test_dashboard import wait_for
 
 
-@pytest.fixture(scope="module")
-def dash():
-    loop = ControlLoop(dashboard_loop_config(realtime=False))
-    dash = Dashboard(loop, port=0, meshes=False)
+def dashboard():
+    """A dashboard over a loop as ``vdc-lab`` opens it (the loop not started), stopped at the end."""
+    dash = Dashboard(ControlLoop(dashboard_loop_config(realtime=False)), port=0, meshes=False)
     dash.start()
     yield dash
     dash.stop()
+
+
+@pytest.fixture(scope="module")
+def dash():
+    yield from dashboard()
 
 
 def choose(dash, name: str) -> None:
@@ -81,12 +85,8 @@ def test_each_law_has_a_key_that_switches_to_it_as_the_menu_does(dash):
 
 @pytest.fixture()
 def fresh():
-    """A dashboard of its own, as ``vdc-lab`` opens it."""
-    loop = ControlLoop(dashboard_loop_config(realtime=False))
-    dash = Dashboard(loop, port=0, meshes=False)
-    dash.start()
-    yield dash
-    dash.stop()
+    """A dashboard of the test's own."""
+    yield from dashboard()
 
 
 def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on_vdc_rigid(fresh):
