@@ -9,18 +9,22 @@ from __future__ import annotations
 import pytest
 
 from app.dashboard import Dashboard, dashboard_loop_config
-from app.dashboard.controller_panel import CONTROLLER_LABELS
+from app.dashboard.controller_panel import CONTROLLER_HOTKEYS, CONTROLLER_LABELS
 from app.runtime.loop import ControlLoop
 from tests.test_dashboard import wait_for
 
 
-@pytest.fixture(scope="module")
-def dash():
-    loop = ControlLoop(dashboard_loop_config(realtime=False))
-    dash = Dashboard(loop, port=0, meshes=False)
+def dashboard():
+    """A dashboard over a loop as ``vdc-lab`` opens it (the loop not started), stopped at the end."""
+    dash = Dashboard(ControlLoop(dashboard_loop_config(realtime=False)), port=0, meshes=False)
     dash.start()
     yield dash
     dash.stop()
+
+
+@pytest.fixture(scope="module")
+def dash():
+    yield from dashboard()
 
 
 def choose(dash, name: str) -> None:
@@ -63,3 +67,47 @@ def test_a_menu_value_that_is_no_law_is_refused_and_the_law_keeps_running(dash):
     field.handle.value = "pid"
     wait_for(lambda: "Controller: refused" in dash.status.content, what="the refusal")
     assert field.good == CONTROLLER_LABELS["vdc"] and dash.loop.snapshot().controller == "vdc"
+
+
+def test_each_law_has_a_key_that_switches_to_it_as_the_menu_does(dash):
+    keys = list(CONTROLLER_HOTKEYS.values())
+    assert sorted(keys) == ["1", "2", "3", "4", "5"] and set(CONTROLLER_HOTKEYS) == set(CONTROLLER_LABELS)
+    for name, key in CONTROLLER_HOTKEYS.items():
+        command = dash.controller_panel.commands[name]
+        assert command.hotkey == key and CONTROLLER_LABELS[name] in command.label
+    dash.controller_panel.choose("vdc_rigid")
+    wait_for(lambda: dash.loop.snapshot().controller == "vdc_rigid", what="the loop to run vdc_rigid")
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc_rigid"]
+    dash.controller_panel.choose("vdc")
+    wait_for(lambda: dash.loop.snapshot().controller == "vdc", what="the loop to run vdc")
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc"]
+
+
+@pytest.fixture()
+def fresh():
+    """A dashboard of the test's own."""
+    yield from dashboard()
+
+
+def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on_vdc_rigid(fresh):
+    dash = fresh
+    loop, field = dash.loop, dash.fields["M_d z [kg]"]
+    outside = loop.snapshot().admittance.replace(M_d=[*loop.snapshot().admittance.M_d[:2], 62.5])
+    reason = loop.envelope.verdict(outside).reason
+    assert "outside the swept range" in reason  # M_d/D_d = 0.5 s on z
+    field.handle.value = 62.5
+    wait_for(lambda: reason in dash.status.content, what="vdc's envelope refusing M_d z")
+    assert loop.snapshot().admittance.M_d[2] == 12.5
+    choose(dash, "vdc_rigid")  # swept with vdc only: its hand-set limits apply
+    field.handle.value = 62.5
+    wait_for(lambda: loop.snapshot().admittance.M_d[2] == 62.5, what="vdc_rigid taking M_d z")
+    dash.controller_panel.choose("vdc")  # vdc cannot render it: refused, vdc_rigid runs on
+    wait_for(lambda: "Controller: refused" in dash.status.content and reason in dash.status.content,
+             what="the switch to vdc refused with the envelope's reason")
+    loop.run_ticks(5)
+    assert loop.snapshot().controller == "vdc_rigid"
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc_rigid"]
+    field.handle.value = 12.5
+    wait_for(lambda: loop.snapshot().admittance.M_d[2] == 12.5, what="M_d z back")
+    choose(dash, "vdc")
+    assert loop.snapshot().fault is None
