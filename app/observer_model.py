@@ -29,9 +29,9 @@ File format (``FORMAT``), all arrays per joint 1..n:
 * ``nominal_inertial_parameters``: the same for the nominal URDF.
 * ``fit``: residual RMS per joint [N m] with the identified and with the
   nominal model (no friction), regressor rank, physical consistency per body
-  (pseudo-inertia positive definite; not enforced, the regularisation keeps
-  the bodies near nominal and M(q) positive definite), and the friction
-  structure selection.
+  (pseudo-inertia positive definite: the fit keeps every body physical by
+  construction, and the ``"identified"`` recipe refuses a file whose bodies
+  are not), and the friction structure selection.
 * ``validation``: gravity torque error against the plant's truth at random
   poses [N m] (reporting only).
 * ``provenance``: the command, seed, duration, plant settings and
@@ -49,7 +49,7 @@ import numpy as np
 from app.choices import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES
 from app.paths import asset_path
 from controller.errors import InvalidParameter
-from controller.identification import model_with_parameters
+from controller.identification import check_physical, model_with_parameters
 from controller.model import ArmModel, nominal_arm_model
 from controller.observer import FRICTION_MODELS, JointFriction
 from controller.validation import choice
@@ -131,8 +131,10 @@ def load_observer_model(path: str | Path | None = None,
             written before the load class has only eq. 8 and gives it for both.
 
     Raises:
-        InvalidParameter: an unknown recipe or friction model, or the file is missing,
-            malformed or of another format.
+        InvalidParameter: an unknown recipe or friction model, the file is missing,
+            malformed or of another format, or (recipe ``"identified"``) a body's
+            identified inertial parameters are not physical (pseudo-inertia not
+            positive definite: ``controller.identification.check_physical``).
     """
     choice(recipe, "observer recipe", OBSERVER_RECIPES)
     choice(friction_model, "friction model", FRICTION_MODELS)
@@ -176,6 +178,17 @@ def observer_model_from_document(doc: dict, recipe: str = DEFAULT_OBSERVER_RECIP
         raise InvalidParameter(
             f"{source}: malformed observer model for recipe {recipe!r}: {exc} "
             "(re-run `vdc-lab identify`)") from exc
+    if pi.shape == (nominal.nv, 10) and np.all(np.isfinite(pi)):
+        # A non-physical body (pseudo-inertia not positive definite) can make M(q)
+        # indefinite, and the observer then feeds back a self-excited loop.
+        names = [f"joint {i}'s body ({nominal.model.names[i]})" for i in range(1, nominal.nv + 1)]
+        try:
+            check_physical(pi, names, what=f"{source}: the identified inertial parameters"
+                           + (" (eq. 8 fit)" if suffix else ""))
+        except InvalidParameter as exc:
+            raise InvalidParameter(
+                f"{exc}. Re-run `vdc-lab identify{'' if own == 'gen3' else ' --robot ' + own}` "
+                "(its fit keeps every body physical) or use the nominal_inertia recipe") from exc
     return model_with_parameters(nominal, pi), friction
 
 

@@ -100,8 +100,9 @@ def fit_observer_model(
 
     For each sign shape of ``SIGN_SHAPES``: each candidate ``v_s`` of
     ``SMOOTHING_CANDIDATES`` is fitted for all joints at once, each joint
-    keeps the ``v_s`` with its smallest residual, that choice is refined
-    within one candidate step, and the shape is fitted with that vector.
+    keeps the ``v_s`` with its smallest residual (linear fits), that choice is
+    refined within one candidate step, and the shape is fitted with that vector
+    over physical bodies only (log-Cholesky, ``DynamicsLeastSquares.fit``).
     The shape with the smaller total residual wins.  ``torque_noise_std``
     [N m] weighs the data against the nominal prior (``identify_dynamics``).
     Returns the fit and a summary of the structure selection.
@@ -122,7 +123,9 @@ def fit_observer_model(
         best = best_of(np.repeat(coarse[:, None], nominal.nv, axis=1), shape)
         best = best_of(np.maximum(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)[:, None],
                                   min_smoothing), shape)
-        fits[shape] = fit(best, shape, load_dependent)
+        # The scan keeps the linear solve (fast); the chosen structure is fitted over
+        # physical bodies only (``DynamicsLeastSquares.fit(consistent=True)``).
+        fits[shape] = fit(best, shape, load_dependent, consistent=True)
         summary[shape] = {
             "smoothing_velocity": best.tolist(),
             "residual_rms": fits[shape].residual_rms.tolist(),

@@ -4,6 +4,9 @@
   subtracts (eq. 8, footnote 2);
 * :mod:`.inertial` — inertial parameters, regularised toward the nominal
   model, optionally fitted together with the friction;
+* :mod:`.pseudo_inertia` — physical consistency of a body's parameters (its
+  pseudo-inertia positive definite) and their log-Cholesky parameters;
+  :mod:`.consistent_fit` solves the inertial fit over physical bodies only;
 * :mod:`.admittance` — M, D, K of one axis from a recorded motion (eq. 18,
   Table 3).
 
@@ -21,12 +24,20 @@ from .inertial import (
     identify_inertial_parameters,
     model_with_parameters,
     nominal_parameters,
-    physically_consistent,
     regressor_rows,
+)
+from .pseudo_inertia import (
+    check_physical,
+    inertia_defects,
+    log_cholesky,
+    parameters_from_log_cholesky,
+    physically_consistent,
+    pseudo_inertia,
 )
 
 __all__ = [
-    "DynamicsFit", "DynamicsLeastSquares", "N_BODY_PARAMETERS", "identify_admittance",
+    "check_physical", "inertia_defects", "log_cholesky", "parameters_from_log_cholesky",
+    "pseudo_inertia", "DynamicsFit", "DynamicsLeastSquares", "N_BODY_PARAMETERS", "identify_admittance",
     "identify_admittance_tracking", "identify_dynamics", "identify_friction",
     "identify_inertial_parameters", "model_with_parameters", "nominal_parameters",
     "physically_consistent", "regressor_rows",

@@ -23,6 +23,7 @@ from scipy import optimize
 from ..errors import InvalidParameter
 from ..model import ArmModel, RigidBodyParameters
 from ..observer import JointFriction, smoothed_sign
+from .consistent_fit import consistent_solve
 from .friction import MAX_LOAD_FRICTION
 from ._checks import (N_BODY_PARAMETERS, _check_shape, _compact, _positive, _same_length, _samples,
                       _smoothing)
@@ -199,11 +200,16 @@ class DynamicsLeastSquares:
 
     def fit(
         self, smoothing_velocity: float | np.ndarray = 0.01, sign_shape: str = "tanh",
-        load_dependent: bool | np.ndarray = False,
+        load_dependent: bool | np.ndarray = False, consistent: bool = False,
     ) -> DynamicsFit:
         """The MAP estimate for one friction shape (``JointFriction``'s);
         ``load_dependent`` (all joints, or a mask (n,) of joints) adds the
-        Coulomb level's ``mu |tau|``."""
+        Coulomb level's ``mu |tau|``.
+
+        ``consistent``: the same cost minimised over physical bodies only
+        (``consistent_fit.consistent_solve``: each body's log-Cholesky
+        parameters, from the nominal model), so every body's pseudo-inertia is
+        positive definite; else the linear solution, which may not be."""
         n, n_in = self.n, self._n_in
         vs = _smoothing(smoothing_velocity, n)
         _check_shape(sign_shape)
@@ -217,7 +223,7 @@ class DynamicsLeastSquares:
         upper = np.full(cols.shape[1], np.inf)
         upper[2 * n:] = MAX_LOAD_FRICTION * s2[2 * n:]
         x2 = np.linalg.lstsq(a2_perp, self._b_perp, rcond=None)[0]
-        if np.any(x2 < 0.0) or np.any(x2 > upper):
+        if consistent or np.any(x2 < 0.0) or np.any(x2 > upper):
             # Physical friction: f_v, f_c >= 0, 0 <= mu <= MAX_LOAD_FRICTION (the
             # inertial block is free, so the bounded least squares on the
             # projected problem is the exact bounded solution).
@@ -227,7 +233,11 @@ class DynamicsLeastSquares:
             qtb2 = q2.T @ self._b_perp
             x2 = (optimize.nnls(r2, qtb2)[0] if not load.any() else
                   optimize.lsq_linear(r2, qtb2, bounds=(0.0, upper)).x)
-        x1 = scipy.linalg.solve_triangular(self._rmat, self._qtb - qta2 @ x2) / self._s1
+            if consistent:
+                pi, x2, _ = consistent_solve(self._rmat, self._qtb, qta2, r2, qtb2, self._s1,
+                                             self.pi0, x2, upper)
+        x1 = (pi.reshape(-1) if consistent else
+              scipy.linalg.solve_triangular(self._rmat, self._qtb - qta2 @ x2) / self._s1)
         x2 = x2 / s2
         inertial = x1.reshape(self.pi0.shape)
         mu = np.zeros(n)
@@ -288,23 +298,6 @@ def identify_inertial_parameters(
         tau = np.asarray(tau, dtype=float)
         tau = tau - friction.torque(np.asarray(dq, dtype=float), tau)
     return identify_dynamics(arm, q, dq, ddq, tau, **options).inertial
-
-
-def physically_consistent(pi: np.ndarray) -> np.ndarray:
-    """Per body: True when the 4x4 pseudo-inertia matrix is positive definite.
-
-    That is m > 0, and the inertia about the centre of mass is positive
-    definite and satisfies the triangle inequalities (Wensing et al., 2017).
-    """
-    pi = np.atleast_2d(np.asarray(pi, dtype=float))
-    ok = np.empty(pi.shape[0], dtype=bool)
-    for i, (m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz) in enumerate(pi):
-        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        sigma = 0.5 * np.trace(inertia) * np.eye(3) - inertia
-        h = np.array([hx, hy, hz])
-        pseudo = np.block([[sigma, h[:, None]], [h[None, :], np.array([[m]])]])
-        ok[i] = bool(np.all(np.linalg.eigvalsh(pseudo) > 0))
-    return ok
 
 
 def model_with_parameters(arm: ArmModel, pi: np.ndarray) -> ArmModel:
