@@ -113,6 +113,12 @@ def test_the_identified_recipe_refuses_a_model_whose_bodies_are_not_physical():
     assert "joint 3's body (joint_3)" in str(info.value)
     assert "joint 5's body (joint_5): mass" in str(info.value)
     assert "vdc-lab identify" in str(info.value)
+    # A flattened body alone (positive masses, which the model's own check accepts).
+    flat = np.array(doc["inertial_parameters"])
+    flat[2] = _non_physical(flat)[2]
+    with pytest.raises(InvalidParameter, match=r"\(1 of 7 bodies\): joint 3's body"):
+        observer_model_from_document(dict(doc, inertial_parameters=flat.tolist()),
+                                     recipe="identified")
     # The default recipe does not read the identified inertia.
     observer_model_from_document(bad, recipe="nominal_inertia")
     # The shipped models pass.
