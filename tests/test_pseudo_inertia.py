@@ -100,6 +100,11 @@ def test_the_consistent_fit_keeps_every_body_physical_where_the_linear_fit_does_
     assert np.all(consistent.residual_rms < 1.01 * linear.residual_rms)
     np.testing.assert_allclose(consistent.friction.viscous, VISCOUS, rtol=0.03)
     np.testing.assert_allclose(consistent.friction.coulomb, COULOMB, rtol=0.05)
+    # What the joint torques cannot see stays at the prior: joint 1's body is seen
+    # only through its moment about the joint axis, never its mass or first moments
+    # (kept to 1e-6 kg m: a ten-thousandth of the prior's spread, 7e-3 kg m).
+    np.testing.assert_allclose(consistent.inertial[0, :4], problem.pi0[0, :4], rtol=1e-6,
+                               atol=1e-6)
 
 
 def test_the_identified_recipe_refuses_a_model_whose_bodies_are_not_physical():
