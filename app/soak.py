@@ -44,7 +44,7 @@ import json
 import logging
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -64,6 +64,8 @@ log = logging.getLogger(__name__)
 
 _CHUNK = 100  # ticks between random events (100 ms)
 _HIST_US = 20_000  # tick-time histogram: 1 us bins up to 20 ms, then one overflow bin
+#: With ``--json``, the report so far is written every this long of simulated time [s].
+PROGRESS_EVERY_S = 30.0
 #: Largest resident-memory growth [MB] after warm-up that ``ok`` accepts.
 MAX_MEMORY_GROWTH_MB = 20.0
 #: Largest relative distance of ``k_f_hat`` from the true ``k_f`` that ``ok`` accepts [-].
@@ -91,6 +93,7 @@ class SoakReport:
     """What a soak run saw (see the module docstring)."""
 
     robot: str = "gen3"
+    complete: bool = True
     simulated_s: float = 0.0
     wall_s: float = 0.0
     ticks: int = 0
@@ -210,7 +213,11 @@ def _finite(*arrays) -> bool:
 
 def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
              config: LoopConfig | None = None) -> SoakReport:
-    """Run the loop headless for ``minutes`` of simulated time (module docstring)."""
+    """Run the loop headless for ``minutes`` of simulated time (module docstring).
+
+    With ``json_path`` the report so far is also written there every
+    ``PROGRESS_EVERY_S`` of simulated time (``complete`` false), so that a long
+    soak stopped early leaves what it saw; the final report replaces it."""
     minutes = positive_number(minutes, "minutes")
     rng = np.random.default_rng(seed)
     errors = _ErrorLog()
@@ -218,42 +225,74 @@ def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
     app_log.addHandler(errors)
     try:
         loop = ControlLoop(config)
-        report = _drive(loop, rng, int(round(minutes * 60.0 / CONTROL_PERIOD)))
+        run = SoakRun(loop, rng, int(round(minutes * 60.0 / CONTROL_PERIOD)))
+        every = int(round(PROGRESS_EVERY_S / CONTROL_PERIOD))
+        while not run.done:
+            run.chunk()
+            if json_path and run.tick % every == 0 and not run.done:
+                partial = run.finish()
+                _write(json_path, replace(partial, complete=False,
+                                          exceptions=partial.exceptions + errors.messages))
+        report = run.finish()
     finally:
         app_log.removeHandler(errors)
     report.exceptions.extend(errors.messages)
     text = report.summary()
     print(text)
     if json_path:
-        with open(json_path, "w") as fh:
-            fh.write(text)
+        _write(json_path, report)
     return report
 
 
-def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> SoakReport:
-    report = SoakReport(robot=loop.sim.robot.name)
-    kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
-    joints = loop.sim.controller.joints
-    kf_live = joints.kf_hat  # the estimate itself, read between ticks of this thread
-    kf_low, kf_high = kf_live.copy(), kf_live.copy()
-    warm_up = min(5_000, ticks_total // 10)  # first chunk boundary at or after this
-    hist = np.zeros(_HIST_US + 1, dtype=np.int64)
-    drag_until = -1
-    wall0 = time.perf_counter()
-    clock = time.perf_counter
-    tick = 0
-    seen_event = None
-    while tick < ticks_total:
-        if tick >= warm_up and not report.memory_start_mb:
+def _write(path: str, report: SoakReport) -> None:
+    tmp = f"{path}.part"
+    with open(tmp, "w") as fh:
+        fh.write(report.summary())
+    os.replace(tmp, path)
+
+
+class SoakRun:
+    """One soak in progress, a chunk at a time (``run_soak`` drives it to the end; a study
+    may stop between chunks, copy the loop and go on from there).
+
+    Attributes:
+        loop: the loop driven.
+        rng: the random user's generator.
+        report: what was seen so far.
+        tick: ticks run so far.
+    """
+
+    def __init__(self, loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> None:
+        self.loop, self.rng, self.ticks_total = loop, rng, ticks_total
+        self.report = SoakReport(robot=loop.sim.robot.name)
+        self.kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
+        self.kf_live = loop.sim.controller.joints.kf_hat  # the estimate itself, read between ticks
+        self.kf_low, self.kf_high = self.kf_live.copy(), self.kf_live.copy()
+        self.warm_up = min(5_000, ticks_total // 10)  # first chunk boundary at or after this
+        self.hist = np.zeros(_HIST_US + 1, dtype=np.int64)
+        self.drag_until = -1
+        self.tick = 0
+        self.seen_event = None
+        self.wall0 = time.perf_counter()
+
+    @property
+    def done(self) -> bool:
+        return self.tick >= self.ticks_total
+
+    def chunk(self) -> None:
+        """One random user action, then up to 100 ms of ticks, then the checks."""
+        loop, rng, report = self.loop, self.rng, self.report
+        tick = self.tick
+        if tick >= self.warm_up and not report.memory_start_mb:
             report.memory_start_mb = _rss_mb()
         before = loop.snapshot()
         invalid = None
         try:
             invalid = _random_event(loop, rng, report, tick, before)
             if invalid == "drag":
-                drag_until = tick + int(rng.integers(500, 3000))
+                self.drag_until = tick + int(rng.integers(500, 3000))
                 invalid = None
-            elif tick >= drag_until and loop.snapshot().dragging:
+            elif tick >= self.drag_until and loop.snapshot().dragging:
                 loop.set_drag_target(None)
             elif loop.snapshot().dragging:
                 # The hand wanders: a new target near the tool every 100 ms.
@@ -261,7 +300,17 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
         except Exception as exc:  # the soak counts, it does not stop
             report.exceptions.append(f"t={before.t:.1f}s {type(exc).__name__}: {exc}")
             log.exception("soak event failed")
-        n = min(_CHUNK, ticks_total - tick)
+        n = min(_CHUNK, self.ticks_total - tick)
+        self._ticks(n)
+        self.tick = tick + n
+        snap = loop.snapshot()
+        if invalid is not None:
+            _check_unchanged(before, snap, invalid, report)
+        self._check(snap, n)
+
+    def _ticks(self, n: int) -> None:
+        loop, hist, clock = self.loop, self.hist, time.perf_counter
+        kf_low, kf_high, kf_live = self.kf_low, self.kf_high, self.kf_live
         t_start = loop.sim.meas.t
         try:
             for _ in range(n):
@@ -270,22 +319,22 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
                 hist[min(int((clock() - t0) * 1e6), _HIST_US)] += 1
                 np.minimum(kf_low, kf_live, out=kf_low)
                 np.maximum(kf_high, kf_live, out=kf_high)
-                report.contact_ticks += loop.sim.meas.in_contact
+                self.report.contact_ticks += loop.sim.meas.in_contact
         except Exception as exc:
-            report.exceptions.append(f"t={t_start:.1f}s run_ticks: {type(exc).__name__}: {exc}")
+            self.report.exceptions.append(
+                f"t={t_start:.1f}s run_ticks: {type(exc).__name__}: {exc}")
             log.exception("soak ticks failed")
-        tick += n
-        snap = loop.snapshot()
-        if invalid is not None:
-            _check_unchanged(before, snap, invalid, report)
+
+    def _check(self, snap, n: int) -> None:
+        loop, report = self.loop, self.report
         history = loop.history(n * CONTROL_PERIOD)
         if not (_finite(snap.q, snap.tool_position, snap.f_est, snap.f_true, snap.kf_hat,
                         loop.sim.tau)
                 and all(_finite(v) for v in history.values())):
             report.nan_checks_failed += 1
         event = snap.stability.last if snap.stability is not None else None
-        if event is not None and event is not seen_event:
-            seen_event = event
+        if event is not None and event is not self.seen_event:
+            self.seen_event = event
             report.stability_firings += 1
             report.stability_moves += event.action == "moved"
             report.stability_holds += event.action == "held"
@@ -300,21 +349,32 @@ def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> Soa
             if report.adapted_within_bounds:
                 report.exceptions.append(f"t={snap.t:.1f}s adapted parameters left their bounds")
             report.adapted_within_bounds = False
-        kf = np.asarray(snap.kf_hat, dtype=float) / kf_initial
+        kf = np.asarray(snap.kf_hat, dtype=float) / self.kf_initial
         report.kf_hat_min_ratio = float(min(report.kf_hat_min_ratio, kf.min()))
         report.kf_hat_max_ratio = float(max(report.kf_hat_max_ratio, kf.max()))
-    _kf_against_truth(report, loop, kf_low, kf_high)
-    report.memory_end_mb = _rss_mb()
-    report.memory_growth_mb = report.memory_end_mb - report.memory_start_mb
-    report.ticks = int(hist.sum())
-    report.simulated_s = report.ticks * CONTROL_PERIOD
-    report.wall_s = time.perf_counter() - wall0
-    cumulative = np.cumsum(hist)
-    report.tick_p50_us = float(np.searchsorted(cumulative, 0.50 * cumulative[-1]))
-    report.tick_p99_us = float(np.searchsorted(cumulative, 0.99 * cumulative[-1]))
-    report.tick_max_us = float(np.flatnonzero(hist)[-1]) if cumulative[-1] else 0.0
-    report.slow_ticks = int(hist[int(CONTROL_PERIOD * 1e6):].sum())
-    return report
+
+    def finish(self) -> SoakReport:
+        """The report of the chunks run (k_f against the truth, memory, tick times)."""
+        report, hist = self.report, self.hist
+        _kf_against_truth(report, self.loop, self.kf_low, self.kf_high)
+        report.memory_end_mb = _rss_mb()
+        report.memory_growth_mb = report.memory_end_mb - report.memory_start_mb
+        report.ticks = int(hist.sum())
+        report.simulated_s = report.ticks * CONTROL_PERIOD
+        report.wall_s = time.perf_counter() - self.wall0
+        cumulative = np.cumsum(hist)
+        report.tick_p50_us = float(np.searchsorted(cumulative, 0.50 * cumulative[-1]))
+        report.tick_p99_us = float(np.searchsorted(cumulative, 0.99 * cumulative[-1]))
+        report.tick_max_us = float(np.flatnonzero(hist)[-1]) if cumulative[-1] else 0.0
+        report.slow_ticks = int(hist[int(CONTROL_PERIOD * 1e6):].sum())
+        return report
+
+
+def _drive(loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> SoakReport:
+    run = SoakRun(loop, rng, ticks_total)
+    while not run.done:
+        run.chunk()
+    return run.finish()
 
 
 def _kf_against_truth(report: SoakReport, loop: ControlLoop, kf_low: np.ndarray,

@@ -370,11 +370,12 @@ class FlexibleJointController:
                                   coef, filt_y, filt_dy, self._kf_filter)
 
     def reset(self, q: np.ndarray, tau_tid0: np.ndarray | None = None,
-              keep_estimates: bool = False) -> None:
+              keep_estimates: bool = False, keep_kf: bool | None = None) -> None:
         """Start at the measured link position ``q`` [rad] (``q_r = q``).
 
-        Back to the initial estimates unless ``keep_estimates``; the
-        differentiator starts at rest at ``tau_tid0`` [N m].
+        The friction estimates go back to their initial values unless
+        ``keep_estimates``, ``kf_hat`` unless ``keep_kf`` (None: as
+        ``keep_estimates``); the differentiator starts at rest at ``tau_tid0`` [N m].
         """
         self.q_r[:] = q
         if not keep_estimates:
@@ -382,6 +383,7 @@ class FlexibleJointController:
                                           self.theta_a_bounds.upper)
             self.theta_b_hat[:] = np.clip(self.theta_b0, self.theta_b_bounds.lower,
                                           self.theta_b_bounds.upper)
+        if not (keep_estimates if keep_kf is None else keep_kf):
             self.kf_hat[:] = np.clip(self.kf0, self.kf_bounds.lower, self.kf_bounds.upper)
         self._kf_rate[:] = 0.0
         self._kf_filter[:] = 0.0  # primed by the first tick's readings

@@ -240,11 +240,14 @@ class AdmittanceVdcController:
             self._dq_pair, svf_coef, *svf_arrays, self._lim_stops, self._lim_params)
 
     # ------------------------------------------------------------------ setup
-    def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False) -> None:
+    def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False,
+              keep_kf: bool | None = None) -> None:
         """Start at the measured state; ``x_d`` defaults to the tool position there.
 
         The desired orientation becomes the tool orientation at ``q``; the
-        reference posture of the null-space term becomes ``q``.
+        reference posture of the null-space term becomes ``q``. The adapted
+        estimates restart from their initial values unless ``keep_estimates``;
+        ``keep_kf`` (None: as ``keep_estimates``) decides for ``kf_hat`` alone.
         """
         q = checked_state("q", q, self.n_joints)
         dq = checked_state("dq", dq, self.n_joints)
@@ -275,7 +278,7 @@ class AdmittanceVdcController:
         ch.forward(zero, zero, zero, zero)
         ch.backward(self._theta[:self.n_joints], self._theta[self.n_joints], self.K_B, self.K_O,
                     self._zero6, self._zero6)
-        self.joints.reset(q, ch.tau_required.copy(), keep_estimates)
+        self.joints.reset(q, ch.tau_required.copy(), keep_estimates, keep_kf)
         self._power[:] = 0.0
         self._ticks = 0
         self._reset_done = True

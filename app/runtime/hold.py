@@ -7,7 +7,8 @@ Contract
     stay. After :meth:`SafeHold.request_resume`, the hold ends once every link
     and motor joint is slower than ``REST_SPEED`` (at most ``RESUME_TIMEOUT``
     of simulated time); :func:`reanchor` then restarts observer and controller
-    at the measured state, so that the switch is bumpless.
+    at the measured state, so that the switch is bumpless, keeping the adapted
+    joint stiffness unless the hold came from a non-finite state.
 """
 
 from __future__ import annotations
@@ -63,6 +64,23 @@ class SafeHold:
         return meas, ready
 
 
+#: Holds after which the adapted joint stiffness restarts from its initial
+#: estimate: the state was non-finite (a divergence resets the simulation) or
+#: the law itself failed (an exception, a non-finite torque).
+KF_RESTART_KINDS = ("divergence", "control")
+
+
+def keeps_kf(controller, kind: str | None) -> bool:
+    """Whether the adapted ``k_f_hat`` survives a hold of ``kind``: always, unless
+    the hold is of ``KF_RESTART_KINDS`` or the estimate is non-finite or on a
+    bound of its projection (wound up, not adapted)."""
+    joints = getattr(controller, "joints", None)
+    if joints is None or kind in KF_RESTART_KINDS:
+        return False
+    kf, bounds = np.asarray(joints.kf_hat, dtype=float), joints.kf_bounds
+    return bool(np.isfinite(kf).all() and np.all(kf > bounds.lower) and np.all(kf < bounds.upper))
+
+
 def reanchor(sim, meas, kind: str | None) -> str | None:
     """Restart observer and controller at ``meas`` (the tool's desired pose is
     where it is). Returns a warning for the user, or None.
@@ -70,9 +88,11 @@ def reanchor(sim, meas, kind: str | None) -> str | None:
     The trajectory scenario cannot continue from wherever the hold left the
     tool, so the loop resumes in free drag. A sensor fault is caught before
     the controller sees the reading, so its estimates are sound and kept;
-    saturation and joint limits wind the adaptation up (k_f_hat and friction
-    estimates at their bounds, torque steps on resuming with them), so those
-    restart from the initial estimates.
+    saturation and joint limits wind the friction adaptation up (estimates at
+    their bounds, torque steps on resuming with them), so those restart from
+    the initial estimates. The adapted joint stiffness ``k_f_hat`` is kept
+    through any hold (``keeps_kf``): a converged estimate is the loop's best
+    knowledge of the springs, and the hold's ticks do not adapt it.
     """
     warning = None
     if sim.scenario != "free_drag":
@@ -80,7 +100,9 @@ def reanchor(sim, meas, kind: str | None) -> str | None:
         warning = "resumed in free drag; select the trajectory again to restart it"
     sim.x_d = meas.tool_position.copy()
     keep = kind in ("torque_sensor", "ft_sensor") and bool(sim.controller.parameters_within_bounds())
-    sim.controller.reset(meas.q, meas.dq, meas.phi, meas.dphi, x_d=sim.x_d, keep_estimates=keep)
+    extra = {"keep_kf": keeps_kf(sim.controller, kind)} if hasattr(sim.controller, "joints") else {}
+    sim.controller.reset(meas.q, meas.dq, meas.phi, meas.dphi, x_d=sim.x_d, keep_estimates=keep,
+                         **extra)
     tau_t = meas.tau_t if np.isfinite(meas.tau_t).all() else None
     sim.observer.reset(meas.q, meas.dq, tau_t)
     sim.f_est = np.zeros(6)
@@ -88,4 +110,5 @@ def reanchor(sim, meas, kind: str | None) -> str | None:
     return warning
 
 
-__all__ = ["HOLD_DAMPING", "REST_SPEED", "RESUME_TIMEOUT", "SafeHold", "reanchor"]
+__all__ = ["HOLD_DAMPING", "KF_RESTART_KINDS", "REST_SPEED", "RESUME_TIMEOUT", "SafeHold", "keeps_kf",
+           "reanchor"]
