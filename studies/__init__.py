@@ -70,6 +70,9 @@ KINDS = {
                           "identified on its own", "friction_study"),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
                        "presets (seed default: the sweep's seeds 0 and 1)", "watch_study"),
+    "watch_factors": StudyKind("the soak's stability-watch firings run again from a copy of the "
+                               "loop, one factor of its use removed at a time (seed default 0)",
+                               "watch_factors"),
 }
 
 

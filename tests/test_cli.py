@@ -114,7 +114,7 @@ def test_the_studies_the_cli_offers_are_the_registered_kinds():
     study = build_parser()._subparsers._group_actions[0].choices["study"]
     kind = next(a for a in study._actions if a.dest == "kind")
     assert tuple(kind.choices) == tuple(KINDS)
-    assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "saturation_cause"}
+    assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "saturation_cause", "watch_factors"}
 
 
 @pytest.mark.parametrize("argv, folder", [

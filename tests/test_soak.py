@@ -13,6 +13,7 @@ import json
 import numpy as np
 import pytest
 
+import app.soak as soak_module
 from app.cli import main
 from app.soak import KF_TOLERANCE, MAX_MEMORY_GROWTH_MB, run_soak
 
@@ -133,3 +134,19 @@ def test_a_compensated_soak_counts_refused_sensor_switches_and_stays_ok(tmp_path
     # Seed 2 switches scenario (and source) 5 times; one switch touches the sensor.
     assert report["scenario_switches"] >= 3
     assert report["source_refusals"] >= 1
+
+
+def test_a_soak_with_json_leaves_its_report_so_far_while_it_runs(tmp_path, monkeypatch):
+    written = []
+    write = soak_module._write
+
+    def record(path, report):
+        write(path, report)
+        written.append((json.loads(open(path).read())["complete"], report.simulated_s))
+
+    monkeypatch.setattr(soak_module, "PROGRESS_EVERY_S", 0.2)
+    monkeypatch.setattr(soak_module, "_write", record)
+    soak_module.run_soak(0.01, seed=0, json_path=str(tmp_path / "s.json"))
+    # Every 0.2 simulated seconds a partial report, then the complete one over it.
+    assert [c for c, _ in written] == [False, False, True]
+    assert [t for _, t in written] == pytest.approx([0.2, 0.4, 0.6])

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 def kf_soak(*runs: dict) -> list[str]:
     """`vdc-lab soak --json`: per joint, k_f_hat / k_f over each run (lowest-highest, end)."""
-    names = [f"seed {i} ({r['simulated_s'] / 60.0:g} min)" for i, r in enumerate(runs)]
+    names = [f"seed {i} ({r['simulated_s'] / 60.0:.3g} min"
+             f"{'' if r.get('complete', True) else ', stopped early'})" for i, r in enumerate(runs)]
     lines = ["| joint | true k_f / nominal | " + " | ".join(names) + " | bound touched |",
              "|---" * (len(runs) + 3) + "|"]
     for j, truth in enumerate(runs[0]["kf_true_over_nominal"]):

@@ -152,9 +152,13 @@ TABLES: dict[str, Table] = {
                                      "uv run vdc-lab study sensing --out static/report/sensing --seed 0",
                                      lambda s: study.sensing_friction_budget(s, "table2")),
     "kf-soak": Table(
-        tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(3)),
-        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS.json "
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
         "(S = 0, 1, 2)", estimates.kf_soak),
+    "kf-soak-before": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes M --seed S --json static/report/soak_kf/seedS.json "
+        "(S = 0, 1, 2; M = 10, 3, 3; before k_f_hat was kept through holds)", estimates.kf_soak),
     **{name: Table((f"{REPORT}/soak_kf/drift_{law}_seed0.json",),
                    f"uv run python -m benchmarks.kf_drift --minutes 1 --seed 0 --kf-law {law} "
                    f"--json static/report/soak_kf/drift_{law}_seed0.json", estimates.kf_drift)
@@ -196,9 +200,14 @@ TABLES: dict[str, Table] = {
     "watch-settings": Table((f"{REPORT}/watch/watch_study.json",),
                             "uv run vdc-lab study watch --out static/report/watch",
                             study.watch_settings),
-    "watch-soak": Table(("static/soak10_watch.json",),
-                        "uv run vdc-lab soak --minutes 10 --seed 0 --json static/soak10_watch.json",
-                        lambda seed0: watch.soak_seeds((0,), seed0)),
+    "watch-soak": Table(tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in range(3)),
+                        "uv run vdc-lab soak --minutes 10 --seed S --json "
+                        "static/report/soak_kf/seedS_10min.json (S = 0, 1, 2)",
+                        lambda *runs: watch.soak_seeds((0, 1, 2), *runs)),
+    "watch-soak-before": Table(("static/soak10_watch.json",),
+                               "uv run vdc-lab soak --minutes 10 --seed 0 --json "
+                               "static/soak10_watch.json (at commit 47903fe, the z map before "
+                               "its re-sweep)", lambda seed0: watch.soak_seeds((0,), seed0)),
     "watch-soft-limit": Table((f"{REPORT}/watch/causes_soft_limit.json",),
                               "uv run python -m studies.watch_causes soft_limit", watch.soft_limit),
     "watch-soak-seed1": Table(("static/soak3_watch_seed1.json",),
@@ -212,6 +221,12 @@ TABLES: dict[str, Table] = {
                                 "recorder run as a script before it became the module, over the "
                                 "seed-0 soak's first 150 s, each firing summarised by "
                                 "firing_summary)", watch.soak_firings),
+    **{f"watch-factors-{part}": Table(
+        (f"{REPORT}/watch/watch_factors_seed0.json",),
+        "uv run vdc-lab study watch_factors --out static/report/watch --seed 0" + (
+            "" if part == "soak" else f" --only {'xy_in_sweep' if part == 'xy' else part}"),
+        function) for part, function in (("soak", watch.factors_soak), ("xy", watch.factors_xy),
+                                         ("path", watch.factors_path))},
     "envelope-xy": Table((f"{REPORT}/envelope_xy/summary.json",),
                          "uv run python -m studies.xy_envelope", watch.xy_envelope),
     "watch-soak-3min": Table(("static/soak3_watch.json",),

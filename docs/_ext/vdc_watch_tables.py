@@ -64,7 +64,8 @@ def soak_seeds(seeds, *reports: dict) -> list[str]:
              "drags | admittances applied / refused by the z envelope | in contact |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for seed, r in zip(seeds, reports):
-        lines.append(f"| {seed} | {r['simulated_s'] / 60:.0f} min | {r['wall_s'] / 60:.0f} min | "
+        stopped = "" if r.get("complete", True) else " (stopped early)"
+        lines.append(f"| {seed} | {r['simulated_s'] / 60:.3g} min{stopped} | {r['wall_s'] / 60:.0f} min | "
                      f"{r['stability_firings']} | {r['stability_moves']} | "
                      f"{r['stability_holds']} | {len(r['faults']) - r['stability_holds']} | "
                      f"{r['drags']} | {r['accepted_inputs']} / {r['envelope_refusals']} | "
@@ -95,3 +96,57 @@ def soft_limit_inertia(study: dict) -> list[str]:
     return lines + ["", "Table 1's admittance (M_d/D_d 0.1 s on every axis) with M_d times 1, 0 "
                     "and 2, the default plant, the drag of the table above; figures over the "
                     "last 3 s of the 6 s pull (none where the monitor held the arm before)."]
+
+
+def _figure(v) -> str:
+    """A figure, or "-" for none (a run that ended before its window)."""
+    return "-" if v is None or v != v else f"{v:g}"
+
+
+def factors_soak(study: dict) -> list[str]:
+    """`vdc-lab study watch_factors`: each soak firing run again, one factor removed at a time."""
+    soak = study["soak"]
+    lines = []
+    for f in soak["firings"]:
+        lines += [f"Firing at {f['t']:.1f} s ({f['scenario']}, {f['force_source']}, "
+                  f"{'dragging' if f['dragging'] else 'no drag'}, "
+                  f"{'in contact' if f['in_contact'] else 'free'}; x M/D/K {_axes(f['x'])}, "
+                  f"y {_axes(f['y'])}; the admittance set {f['since_admittance_s']:g} s and the "
+                  f"scenario {f['since_scenario_s']:g} s before), run again from the copy at "
+                  f"{f['from_s']:g} s:", "",
+                  "| variant | 20-80 Hz RMS around the firing [mm/s] | in its last second "
+                  "[mm/s] | watch fired [s] | in contact | fault | oscillates |",
+                  "|---|---|---|---|---|---|---|"]
+        for r in f["runs"]:
+            around, last = (_figure(r[k]) for k in ("band_rms_around_mm_s", "band_rms_last_s_mm_s"))
+            fired = ", ".join(f"{t:g}" for t in r["watch_fired_s"][:3]) or "never"
+            lines.append(f"| {r['variant']} | {around} | {last} | {fired} | "
+                         f"{r['contact_share']:.0%} | {r['fault'] or 'none'} | "
+                         f"{'**yes**' if r['oscillates'] else 'no'} |")
+        lines.append("")
+    return lines + [f"Seed {soak['seed']}, the soak scanned to {soak['scanned_s']:g} s; the watch "
+                    "observing only in every run (counted, never moving or holding); '-': the "
+                    "run ended in a fault before the window."]
+
+
+def factors_xy(study: dict) -> list[str]:
+    """`vdc-lab study watch_factors --only xy_in_sweep`: z nodes in the map's run, x/y varied."""
+    lines = ["| z D_d / M_d/D_d / K_d/D_d | x and y | verdict | 20-80 Hz RMS, free rest "
+             "[mm/s] | oscillation index |", "|---|---|---|---|---|"]
+    for r in study["xy_in_sweep"]:
+        lines.append(f"| {_axes(r['z'])} | {r['xy']} | {r['verdict']} | "
+                     f"{1e3 * r['velocity_band_rms[free rest]']:.1f} | {r['oscillation_index']:.2f} |")
+    return lines + ["", "The envelope sweep's z run in free space, seed 0, classified by its "
+                    "classifier (oscillation index 1 = the limit-cycle threshold)."]
+
+
+def factors_path(study: dict) -> list[str]:
+    """`vdc-lab study watch_factors --only path`: admittances on the section 5.3 path from home."""
+    lines = ["| admittance | variant | 20-80 Hz RMS per second [mm/s] | watch firings |",
+             "|---|---|---|---|"]
+    for r in study["path"]:
+        lines.append(f"| {r['case']} | {r['variant']} | "
+                     f"{' / '.join(f'{v:g}' for v in r['band_rms_per_s_mm_s'])} | {r['firings']} |")
+    return lines + ["", "1 s at rest at home, then 8 s on the section 5.3 path (`at_rest`: no "
+                    "path; `no_feedforward`: x_d moves, its velocity and acceleration zeroed); "
+                    "default plant, observer-fed."]
