@@ -106,25 +106,25 @@ def _figure(v) -> str:
 def factors_soak(study: dict) -> list[str]:
     """`vdc-lab study watch_factors`: each soak firing run again, one factor removed at a time."""
     soak = study["soak"]
-    lines = []
+    lines = ["| firing [s] | variant | 20-80 Hz RMS around the firing [mm/s] | in its last second "
+             "[mm/s] | watch fired [s] | in contact | fault | oscillates |",
+             "|---|---|---|---|---|---|---|---|"]
+    notes = []
     for f in soak["firings"]:
-        lines += [f"Firing at {f['t']:.1f} s ({f['scenario']}, {f['force_source']}, "
-                  f"{'dragging' if f['dragging'] else 'no drag'}, "
-                  f"{'in contact' if f['in_contact'] else 'free'}; x M/D/K {_axes(f['x'])}, "
-                  f"y {_axes(f['y'])}; the admittance set {f['since_admittance_s']:g} s and the "
-                  f"scenario {f['since_scenario_s']:g} s before), run again from the copy at "
-                  f"{f['from_s']:g} s:", "",
-                  "| variant | 20-80 Hz RMS around the firing [mm/s] | in its last second "
-                  "[mm/s] | watch fired [s] | in contact | fault | oscillates |",
-                  "|---|---|---|---|---|---|---|"]
         for r in f["runs"]:
             around, last = (_figure(r[k]) for k in ("band_rms_around_mm_s", "band_rms_last_s_mm_s"))
             fired = ", ".join(f"{t:g}" for t in r["watch_fired_s"][:3]) or "never"
-            lines.append(f"| {r['variant']} | {around} | {last} | {fired} | "
+            lines.append(f"| {f['t']:.1f} | {r['variant']} | {around} | {last} | {fired} | "
                          f"{r['contact_share']:.0%} | {r['fault'] or 'none'} | "
                          f"{'**yes**' if r['oscillates'] else 'no'} |")
-        lines.append("")
-    return lines + [f"Seed {soak['seed']}, the soak scanned to {soak['scanned_s']:g} s; the watch "
+        notes.append(f"- {f['t']:.1f} s: {f['scenario']}, {f['force_source']}, "
+                     f"{'dragging' if f['dragging'] else 'no drag'}, "
+                     f"{'in contact' if f['in_contact'] else 'free'}; x M/D/K {_axes(f['x'])}, "
+                     f"y {_axes(f['y'])}; the admittance set {f['since_admittance_s']:g} s and the "
+                     f"scenario {f['since_scenario_s']:g} s before; run again from the copy at "
+                     f"{f['from_s']:g} s.")
+    return lines + ["", "Each firing's context:", "", *notes, "",
+                    f"Seed {soak['seed']}, the soak scanned to {soak['scanned_s']:g} s; the watch "
                     "observing only in every run (counted, never moving or holding); '-': the "
                     "run ended in a fault before the window."]
 
