@@ -12,7 +12,16 @@ Single-process runs (``-n 0``) compile lazily as before.
 
 from __future__ import annotations
 
-import numpy as np
+import os
+
+# One BLAS thread per test process, set before numpy loads (the xdist workers and the
+# dashboards the browser tests start inherit it): the suite already runs two workers,
+# and OpenBLAS's own threads on top of them spin against each other. Under load the
+# identification tests' small solves ran four to ten times slower with them.
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import numpy as np  # noqa: E402
 
 
 def _compile_tick_kernels() -> None:
