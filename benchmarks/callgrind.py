@@ -39,6 +39,16 @@ def wait_for_go(go: str, say: str = "warm") -> None:
         time.sleep(0.05)
 
 
+def _counted_child(module: str, child_args: list[str], out: str, go: str) -> subprocess.Popen:
+    """``python -m module --child *child_args --go GO`` under callgrind, instrumentation
+    and collection off until switched on (only inside ``functools.reduce``)."""
+    return subprocess.Popen(
+        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
+         "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
+         module, "--child", *child_args, "--go", go],
+        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+
+
 def annotate_each(module: str, child_args: list[str], parts: int) -> list[str]:
     """``callgrind_annotate``'s listing of each of ``parts`` counted parts of one child.
 
@@ -51,11 +61,7 @@ def annotate_each(module: str, child_args: list[str], parts: int) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "callgrind.out")
         go = os.path.join(tmp, "go")
-        child = subprocess.Popen(
-            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
-             "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
-             module, "--child", *child_args, "--go", go],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        child = _counted_child(module, child_args, out, go)
 
         def control(*options: str) -> None:
             subprocess.run(["callgrind_control", *options, str(child.pid)], check=True,
@@ -93,11 +99,7 @@ def annotate(module: str, child_args: list[str], keep: str | None = None) -> str
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "callgrind.out")
         go = os.path.join(tmp, "go")
-        child = subprocess.Popen(
-            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--instr-atstart=no",
-             "--collect-atstart=no", "--toggle-collect=functools_reduce", sys.executable, "-m",
-             module, "--child", *child_args, "--go", go],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        child = _counted_child(module, child_args, out, go)
         if child.stdout.readline().strip() != "warm":
             child.kill()
             raise RuntimeError("the counted child did not finish its warm-up")

@@ -14,10 +14,9 @@ previous Measurement, as ``Simulation.meas`` does between two ticks.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from benchmarks import callgrind
+from benchmarks import callgrind, output
 
 WAYS = ("made anew", "refilled by the pool")
 
@@ -66,12 +65,9 @@ def main(argv=None) -> int:
         print(callgrind.missing_tools(), file=sys.stderr)
         return 2
     result = count(args.calls)
-    for way, value in result["instructions_per_call"].items():
-        print(f"{way:<22}{value:8.0f} instructions per Measurement")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(result, fh, indent=2)
-    return 0
+    return output.report("\n".join(f"{way:<22}{value:8.0f} instructions per Measurement"
+                                    for way, value in result["instructions_per_call"].items()),
+                         result, args.json)
 
 
 if __name__ == "__main__":

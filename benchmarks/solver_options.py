@@ -21,12 +21,13 @@ the default :class:`~app.simulation.Simulation`) then runs twice per candidate:
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 
 import mujoco
 import numpy as np
+
+from benchmarks import output
 
 #: Readings compared (``Measurement`` fields).
 FIELDS = ("q", "dq", "phi", "tau_t", "ft_wrench", "tool_position")
@@ -142,11 +143,7 @@ def main(argv=None) -> int:
     if args.ticks < 1 or args.rounds < 1:
         parser.error("--ticks and --rounds must be >= 1")
     result = measure(args.ticks, args.rounds)
-    print(format_report(result))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(result, fh, indent=2)
-    return 0
+    return output.report(format_report(result), result, args.json)
 
 
 if __name__ == "__main__":

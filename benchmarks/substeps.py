@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
-import json
 import os
 import subprocess
 import sys
@@ -42,7 +41,7 @@ import xml.etree.ElementTree as ElementTree
 import mujoco
 import numpy as np
 
-from benchmarks import callgrind, plant_setting, tick_readings
+from benchmarks import callgrind, output, plant_setting, tick_readings
 
 SUBSTEPS = (10, 8, 5, 4)
 INTEGRATORS = ("Euler", "implicitfast", "RK4")
@@ -277,11 +276,7 @@ def main(argv=None) -> int:
         print(callgrind.missing_tools(), file=sys.stderr)
         return 2
     result = measure(args.ticks, args.rounds, args.count_ticks, not args.no_tests)
-    print(format_report(result))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(result, fh, indent=2)
-    return 0
+    return output.report(format_report(result), result, args.json)
 
 
 if __name__ == "__main__":

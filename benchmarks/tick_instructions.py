@@ -23,10 +23,9 @@ callers add a few hundred instructions each.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from benchmarks import callgrind
+from benchmarks import callgrind, output
 
 WARM_UP = 200
 #: Stage -> the C function whose inclusive count is that stage's cost.
@@ -104,11 +103,7 @@ def main(argv=None) -> int:
         print(callgrind.missing_tools(), file=sys.stderr)
         return 2
     result = count(args.ticks, args.keep)
-    print(format_report(result))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(result, fh, indent=2)
-    return 0
+    return output.report(format_report(result), result, args.json)
 
 
 if __name__ == "__main__":
