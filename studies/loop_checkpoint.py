@@ -8,7 +8,8 @@ as a free array, so a view into another array (a kernel's parameter block) or
 into MuJoCo's memory (``data.ctrl``, ``data.qfrc_applied``, the sensor
 readings) would no longer see what its owner writes. Here each such view is
 made again, with the same offset and strides, into the copy of its owner.
-The lock, the stop event and the command queue are new. A study checks the
+A read-only array stays read-only in the copy (the kernels' compiled types
+stay the ones the original uses). The lock, the stop event and the command queue are new. A study checks the
 copy by running it beside the original (``tests/studies/test_loop_checkpoint.py``:
 the same ticks give the same state).
 
@@ -95,6 +96,14 @@ def _view_into(view: np.ndarray, owner: np.ndarray, owner_copy: np.ndarray) -> n
                       strides=view.strides)
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    # A read-only array copied stays read-only: numba types a read-only array
+    # apart from a writeable one, so a writeable copy would make every kernel that
+    # reads it compile again on the copy's first tick.
+    a.flags.writeable = False
+    return a
+
+
 def clone(loop):
     """An independent copy of the headless ``loop`` (module docstring)."""
     arrays, mj = _reachable(loop)
@@ -110,18 +119,24 @@ def clone(loop):
             owners.append((v, getattr(memo[id(o)], name)))
     for a in arrays:
         if a.base is None:
+            if not a.flags.writeable:
+                memo[id(a)] = _frozen(a.copy())
             continue
         root = _root(a)
         if isinstance(root, np.ndarray):
             if id(root) not in memo:
                 memo[id(root)] = root.copy()
             memo[id(a)] = _view_into(a, root, memo[id(root)])
+            if not a.flags.writeable:
+                _frozen(memo[id(a)])
             continue
         start = _address(a)
         for owner, owner_copy in owners:
             lo = _address(owner)
             if lo <= start < lo + owner.nbytes:
                 memo[id(a)] = _view_into(a, owner, owner_copy)
+                if not a.flags.writeable:
+                    _frozen(memo[id(a)])
                 break
         else:
             raise TypeError(f"cannot copy a view of {type(root).__name__} memory")
