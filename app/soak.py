@@ -24,7 +24,9 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
   1 ms period (in the real-time thread it would have been late); tick time
   percentiles come from a 1 us histogram of every tick;
 * memory growth: resident set size at the end minus after the warm-up (the
-  loop's rings are allocated and touched at construction);
+  loop's rings are allocated and touched at construction, and every kernel of
+  the tick is compiled or loaded before the loop is built:
+  ``app.runtime.kernel_warmup``);
 * the adapted parameters against their bounds, checked every 100 ms, and the
   range of ``k_f_hat / k_f_initial``;
 * ``k_f_hat`` against the plant's true ``k_f``, every tick and per joint: the
@@ -58,6 +60,7 @@ from app.choices import DEFAULT_KF_LAW
 from app.choices import KF_LAWS as KF_LAW_NAMES
 from app.plant import CONTROL_PERIOD
 from app.runtime import ControlLoop, LoopConfig
+from app.runtime.kernel_warmup import compile_tick_kernels
 from app.soak_admittance import random_admittance
 
 log = logging.getLogger(__name__)
@@ -224,6 +227,8 @@ def run_soak(minutes: float, seed: int = 0, json_path: str | None = None,
     app_log = logging.getLogger("app")
     app_log.addHandler(errors)
     try:
+        # Kernels compiled or loaded during the run would count as memory growth.
+        compile_tick_kernels()
         loop = ControlLoop(config)
         run = SoakRun(loop, rng, int(round(minutes * 60.0 / CONTROL_PERIOD)))
         every = int(round(PROGRESS_EVERY_S / CONTROL_PERIOD))

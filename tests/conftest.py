@@ -4,9 +4,9 @@ numba compiles each kernel on its first call and caches the machine code
 (``cache=True``, in ``__pycache__``). On a fresh clone nothing is cached, and
 with ``-n 2`` both workers, and every dashboard a browser test starts in a
 child process before the cache is written, compiled the same kernels again,
-about a minute of CPU each. So the controlling process runs a few ticks of
-every control law, free and in contact, observer-, sensor- and truth-fed,
-before any worker starts (a no-op of a few seconds once the cache exists).
+about a minute of CPU each. So the controlling process runs
+``app.runtime.kernel_warmup.compile_tick_kernels`` before any worker starts
+(a few seconds once the cache exists).
 Single-process runs (``-n 0``) compile lazily as before.
 """
 
@@ -21,28 +21,11 @@ import os
 for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
-import numpy as np  # noqa: E402
-
-
-def _compile_tick_kernels() -> None:
-    from app.choices import CONTROLLER_NAMES, FORCE_SOURCES
-    from app.simulation import Simulation, SimulationConfig
-
-    push = np.array([5.0, -3.0, 8.0, 0.2, 0.0, 0.0])
-    for controller in CONTROLLER_NAMES:
-        Simulation(SimulationConfig(controller=controller, scenario="trajectory")).run(0.02, push)
-    from app.dashboard.server import dashboard_loop_config
-    from app.runtime.loop import ControlLoop
-
-    ControlLoop(dashboard_loop_config(realtime=False)).run_ticks(20)  # the stability watch
-    for source in FORCE_SOURCES:
-        sim = Simulation(SimulationConfig(force_source=source, rendering="compensated"))
-        sim.plant.set_obstacle(enabled=True)
-        sim.run(0.02, push)
-
 
 def pytest_configure(config) -> None:
     workers = getattr(config.option, "numprocesses", None)
     if hasattr(config, "workerinput") or not workers or config.option.collectonly:
         return
-    _compile_tick_kernels()
+    from app.runtime.kernel_warmup import compile_tick_kernels
+
+    compile_tick_kernels()
