@@ -2,7 +2,9 @@
 
 The 60 s contact run (``app.experiments.contact``, 12 contacts, seed 0, the
 arm's contact admittance, fed by the wrist F/T sensor) with one change at a
-time from the arm's description: an adaptation frozen (its rates zero: the
+time from the arm as it was before its friction rule (its description with the
+adaptation rates of ``AdaptationRates()``, the Gen3's: ``before_rule``): an
+adaptation frozen (its rates zero: the
 estimate stays at its prior), the F/T sensor made exact (no noise,
 quantisation or bias), the admittance's wrench low-pass halved, and the
 same run fed by the observer or by the ground truth. Recorded per case: the
@@ -28,6 +30,17 @@ ROBOT = "ur5"
 SECONDS = 60.0
 
 
+def before_rule(p, g):
+    """The gains with the adaptation rates the description changes (its ``adaptation``
+    section) back at ``AdaptationRates()``' defaults."""
+    from controller.gains import AdaptationRates
+    from controller.robot import load_robot
+
+    defaults = AdaptationRates()
+    changed = {n: getattr(defaults, n) for n in load_robot(ROBOT).adaptation}
+    return p, g.replace(adaptation=g.adaptation.replace(**changed))
+
+
 def _frozen(*names):
     def change(p, g):
         ad = g.adaptation
@@ -49,9 +62,10 @@ def _wrench_cutoff(hz):
 
 RHO_ALL = ("rho_link", "rho_object", "rho_a", "rho_b", "rho_kf")
 
-#: study name -> (what it changes, changes applied in order, force source).
+#: study name -> (what it changes, changes applied in order after ``before_rule``,
+#: force source[, sensor-noise seed, 0 if not given]).
 CASES = {
-    "described": ("ur5 as described", (), "sensor"),
+    "described": ("ur5 before its friction rule (the Gen3's adaptation rates)", (), "sensor"),
     "frozen_inertia": ("inertia adaptation frozen (rho_link, rho_object 0)",
                        (_frozen("rho_link", "rho_object"),), "sensor"),
     "frozen_motor": ("motor-side adaptation frozen (rho_b 0)", (_frozen("rho_b"),), "sensor"),
@@ -64,11 +78,18 @@ CASES = {
     "frozen_motor_observer": ("observer-fed, motor-side adaptation frozen (rho_b 0)",
                               (_frozen("rho_b"),), "observer"),
     "truth": ("truth-fed", (), "truth"),
+    "frozen_motor_seed1": ("motor-side adaptation frozen (rho_b 0), seed 1: the friction rule",
+                           (_frozen("rho_b"),), "sensor", 1),
+    "frozen_link_friction_seed1": ("link friction adaptation frozen (rho_a 0), seed 1",
+                                   (_frozen("rho_a"),), "sensor", 1),
+    "described_seed1": ("ur5 before its friction rule, seed 1", (), "sensor", 1),
 }
 
 
-def run_case(changes, force_source: str, seconds: float = SECONDS, robot: str = ROBOT) -> dict:
-    """The contact run on ``robot`` with ``changes`` for ``seconds``; see the module docstring."""
+def run_case(changes, force_source: str, seconds: float = SECONDS, robot: str = ROBOT,
+             seed: int = 0) -> dict:
+    """The contact run on ``robot`` with ``changes`` for ``seconds`` and sensor-noise
+    ``seed``; see the module docstring."""
     from app.experiments.common import plant_parameters, run_protocol
     from app.experiments.contact import OBSTACLE_DEPTH, AdaptationRecorder, contact_admittance
     from app.experiments.contact_analysis import band_rms, contact_intervals
@@ -76,11 +97,11 @@ def run_case(changes, force_source: str, seconds: float = SECONDS, robot: str = 
     from controller.gains import AdmittanceLimits, VdcGains
 
     adm, _ = contact_admittance(robot)
-    plant = plant_parameters(0, None, robot)
+    plant = plant_parameters(seed, None, robot)
     # The loop's own defaults (Simulation with gains None on an arm without a map).
     gains = VdcGains.for_robot(robot).replace(limits=AdmittanceLimits(envelope=None),
                                               torque_limit=np.array(plant.joints.torque_limit))
-    for change in changes:
+    for change in (before_rule, *changes):
         plant, gains = change(plant, gains)
     sim = Simulation(SimulationConfig(plant=plant, admittance=adm, force_source=force_source,
                                       scenario="trajectory", gains=gains, robot=robot))
@@ -111,9 +132,10 @@ def run_case(changes, force_source: str, seconds: float = SECONDS, robot: str = 
 
 
 def _one(name: str) -> dict:
-    what, changes, source = CASES[name]
+    what, changes, source, *seed = CASES[name]
     log.info("contact_growth: %s", what)
-    return {"case": what, **run_case(changes, source)}
+    extra = {"seed": seed[0]} if seed else {}
+    return {"case": what, **extra, **run_case(changes, source, seed=seed[0] if seed else 0)}
 
 
 STUDIES = {name: (lambda name=name: _one(name)) for name in CASES}
@@ -124,10 +146,11 @@ def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict
     from controller.errors import InvalidParameter
 
     if seed is not None:
-        raise InvalidParameter("study contact_growth runs seed 0 (the long contact's): "
+        raise InvalidParameter("study contact_growth runs seed 0 (the long contact's; a "
+                               "case named _seed1 runs seed 1): "
                                "it takes no --seed")
     header = {"robot": ROBOT, "seconds": SECONDS, "seed": 0, "force_source": "per case"}
     return run_named_studies(out, studies, tuple(STUDIES), lambda n: STUDIES[n](), FILENAME, header)
 
 
-__all__ = ["CASES", "STUDIES", "run_case", "run_study"]
+__all__ = ["CASES", "STUDIES", "before_rule", "run_case", "run_study"]

@@ -4,13 +4,13 @@ import numpy as np
 
 from app.plant.parameters import PlantParameters
 from controller.gains import VdcGains
-from studies.contact_growth import CASES
+from studies.contact_growth import CASES, before_rule
 
 
 def _apply(name):
-    _, changes, source = CASES[name]
+    _, changes, source, *_ = CASES[name]
     plant, gains = PlantParameters.for_robot("ur5"), VdcGains.for_robot("ur5")
-    for change in changes:
+    for change in (before_rule, *changes):
         plant, gains = change(plant, gains)
     return plant, gains, source
 
@@ -41,3 +41,13 @@ def test_the_wrench_low_pass_case_halves_the_described_cut_off():
     _, halved, _ = _apply("wrench_5hz")
     assert described.filters.effective_wrench_cutoff_hz == 10.0
     assert halved.filters.effective_wrench_cutoff_hz == 5.0
+
+
+def test_every_case_starts_from_the_ur5_before_its_friction_rule_the_gen3s_rates():
+    from controller.gains import AdaptationRates
+
+    _, described, _ = _apply("described")
+    np.testing.assert_array_equal(described.adaptation.rho_b, AdaptationRates().rho_b)
+    assert np.all(VdcGains.for_robot("ur5").adaptation.rho_b == 0.0)  # the rule, as described
+    _, rule, _ = _apply("frozen_motor_seed1")
+    assert CASES["frozen_motor_seed1"][3] == 1 and np.all(rule.adaptation.rho_b == 0.0)

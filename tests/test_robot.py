@@ -122,3 +122,35 @@ def test_a_filters_section_that_is_not_an_object_is_refused_listing_the_filters(
         robot_from_dict(doc)
     assert "filters must be an object of entries (the filters are tau_derivative_cutoff_hz), got list" \
         in str(info.value)
+
+
+def test_an_arms_adaptation_rates_reach_its_gains_and_the_gen3_and_fr3_keep_the_defaults():
+    from controller.gains import AdaptationRates, VdcGains
+
+    defaults = AdaptationRates()
+    for name in ("gen3", "fr3"):
+        assert load_robot(name).adaptation == {}
+        rates = VdcGains.for_robot(name).adaptation
+        for field in ("rho_a", "rho_b", "leakage_a", "leakage_b"):
+            np.testing.assert_array_equal(getattr(rates, field), getattr(defaults, field))
+    ur5 = load_robot("ur5")
+    assert "rho_b" in ur5.sources and "joint torque" in ur5.sources["rho_b"]
+    np.testing.assert_array_equal(VdcGains.for_robot("ur5").adaptation.rho_b, ur5.adaptation["rho_b"])
+    np.testing.assert_array_equal(ur5.adaptation["rho_b"], np.zeros(3))
+
+
+def test_an_unknown_or_negative_adaptation_rate_is_refused_naming_it():
+    doc = _doc("ur5")
+    doc["adaptation"]["rho_b"]["value"] = [0.2, -1.0, 0.0]
+    doc["adaptation"]["rho_c"] = {"value": [1.0], "unit": "-", "assumption": "x"}
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    message = str(info.value)
+    assert ("adaptation.rho_b must be 3 numbers >= 0 (gains of theta_b = [I_m, f_vphi, f_cphi]), "
+            "got [0.2, -1.0, 0.0]") in message
+    assert "adaptation.rho_c is unknown; the adaptation entries are rho_a, rho_b" in message
+    doc["adaptation"] = [0.0]
+    with pytest.raises(InvalidParameter) as info:
+        robot_from_dict(doc)
+    assert "adaptation must be an object of entries (the adaptation entries are rho_a, rho_b), got list" \
+        in str(info.value)

@@ -85,7 +85,8 @@ class VdcGains:
     @classmethod
     def for_robot(cls, robot: "str | RobotDescription") -> "VdcGains":
         """The default gains for ``robot``: its description's per-joint gains,
-        priors, stiffness, hard torque limit and filter settings (``filters``);
+        priors, stiffness, hard torque limit, filter settings (``filters``) and
+        adaptation rates (``adaptation``);
         every other setting as ``VdcGains()``.
 
         Raises:
@@ -96,7 +97,7 @@ class VdcGains:
         return cls(
             feedback=FeedbackGains(k_vq=g["k_vq"], k_vphi=g["k_vphi"], k_pphi=g["k_pphi"]),
             adaptation=AdaptationRates(kf_dead_zone=g["kf_dead_zone"], dead_zone_q=np.zeros(n),
-                                       dead_zone_phi=np.zeros(n)),
+                                       dead_zone_phi=np.zeros(n), **r.adaptation),
             priors=PriorsAndBounds(theta_a0=g["theta_a0"], theta_a_max=[[10.0, 5.0]] * n,
                                    theta_b0=g["theta_b0"], theta_b_max=g["theta_b_max"],
                                    kf_nominal=r.joint_stiffness, kf_initial=r.joint_stiffness),

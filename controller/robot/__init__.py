@@ -27,7 +27,7 @@ from typing import Any
 
 from ..errors import InvalidParameter
 from ._description import RobotDescription
-from ._entries import FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
+from ._entries import ADAPTATION_ENTRIES, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
 from ._json import robot_from_dict
 
 #: The robots shipped with vdc-lab (``assets/robots/<name>.json``).
@@ -70,5 +70,5 @@ def load_robot(name: str | RobotDescription = DEFAULT_ROBOT) -> RobotDescription
     return _load(_choice(name))
 
 
-__all__ = ["DEFAULT_ROBOT", "FILTER_ENTRIES", "GAIN_ENTRIES", "IDENTIFICATION_ENTRIES", "JOINT_ENTRIES", "ROBOTS", "ROBOTS_DIR",
+__all__ = ["ADAPTATION_ENTRIES", "DEFAULT_ROBOT", "FILTER_ENTRIES", "GAIN_ENTRIES", "IDENTIFICATION_ENTRIES", "JOINT_ENTRIES", "ROBOTS", "ROBOTS_DIR",
            "RobotDescription", "load_robot", "robot_from_dict"]

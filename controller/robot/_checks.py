@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ._entries import _TEXT, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
+from ._entries import _TEXT, ADAPTATION_ENTRIES, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
 
 
 def _problems(d) -> list[str]:
@@ -86,6 +86,15 @@ def _problems(d) -> list[str]:
             out.append(f"filters.{name} is unknown; the filters are {', '.join(FILTER_ENTRIES)}")
         elif not (_is_numeric(value) and np.ndim(value) == 0 and low < float(value) < high):
             out.append(f"filters.{name} must be a number in ({low:g}, {high:g}) [{unit}], got {value!r}")
+    for name, value in d.adaptation.items():
+        what, shape = ADAPTATION_ENTRIES.get(name, ("", ()))
+        arr = np.array(value, dtype=float) if _is_numeric(value) else None
+        if name not in ADAPTATION_ENTRIES:
+            out.append(f"adaptation.{name} is unknown; the adaptation entries are "
+                       f"{', '.join(ADAPTATION_ENTRIES)}")
+        elif arr is None or arr.shape != shape or not np.isfinite(arr).all() or np.any(arr < 0):
+            out.append(f"adaptation.{name} must be {shape[0]} numbers >= 0 ({what}), "
+                       f"got {value!r}")
     for name in JOINT_ENTRIES:
         if not d.sources.get(name):
             out.append(f"{name} has no source or assumption")

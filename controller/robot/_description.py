@@ -44,6 +44,8 @@ class RobotDescription:
             excitation amplitude (``IDENTIFICATION_ENTRIES``, (n,) each).
         filters: the filter settings this arm changes (``FILTER_ENTRIES``,
             scalars; empty: ``FilterSettings``' defaults).
+        adaptation: the adaptation rates this arm changes (``ADAPTATION_ENTRIES``;
+            empty: ``AdaptationRates``' defaults).
         joint_torque_sensors: whether the real arm has joint torque sensors.
         sensors: what the real arm has and what the simulated one assumes (text).
         presets: names of the admittance presets that suit the arm.
@@ -79,6 +81,7 @@ class RobotDescription:
     gains: Mapping[str, np.ndarray] = field(repr=False)
     identification: Mapping[str, np.ndarray] = field(default_factory=dict, repr=False)
     filters: Mapping[str, float] = field(default_factory=dict, repr=False)
+    adaptation: Mapping[str, np.ndarray] = field(default_factory=dict, repr=False)
     joint_torque_sensors: bool = True
     sensors: Mapping[str, str] = field(default_factory=dict, repr=False)
     presets: tuple[str, ...] = ()
@@ -92,7 +95,7 @@ class RobotDescription:
                                    + "; ".join(problems))
         for name in ("home", "joint_lower", "joint_upper", *JOINT_ENTRIES):
             object.__setattr__(self, name, _read_only(getattr(self, name)))
-        for name in ("gains", "identification"):
+        for name in ("gains", "identification", "adaptation"):
             object.__setattr__(self, name, MappingProxyType(
                 {key: _read_only(value) for key, value in getattr(self, name).items()}))
         object.__setattr__(self, "filters", MappingProxyType({k: float(v) for k, v in self.filters.items()}))

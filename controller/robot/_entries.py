@@ -41,4 +41,11 @@ IDENTIFICATION_ENTRIES = MappingProxyType({
 FILTER_ENTRIES = MappingProxyType({
     "tau_derivative_cutoff_hz": ("Hz", 0.0, 500.0),
 })
+#: Optional adaptation rates an arm may change from ``controller.gains.AdaptationRates``'
+#: defaults (eq. 41's gains, one per regressor column, 0 freezes that estimate at its
+#: prior): name -> (what the columns are, shape).
+ADAPTATION_ENTRIES = MappingProxyType({
+    "rho_a": ("gains of theta_a = [f_vq, f_cq]", (2,)),
+    "rho_b": ("gains of theta_b = [I_m, f_vphi, f_cphi]", (3,)),
+})
 _TEXT = ("name", "title", "base_link", "flange_link")

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ._checks import _is_numeric
 from ._description import RobotDescription
-from ._entries import _TEXT, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
+from ._entries import _TEXT, ADAPTATION_ENTRIES, FILTER_ENTRIES, GAIN_ENTRIES, IDENTIFICATION_ENTRIES, JOINT_ENTRIES
 
 
 def _entry(data: Mapping, key: str, problems: list[str], sources: dict[str, str]):
@@ -49,6 +49,19 @@ def _section(data: Mapping, name: str, entries: Mapping, holds: str, known: str,
     return values
 
 
+def _optional_section(data: Mapping, name: str, entries: Mapping, known: str,
+                      problems: list[str], sources: dict[str, str]) -> dict:
+    """The entries of the optional section ``name`` (settings an arm changes from the
+    controller's defaults), each read by ``_entry``; the names are checked with the
+    values (``_checks``), so an unknown one is reported with the others."""
+    section = data.get(name, {})
+    if not isinstance(section, Mapping):
+        problems.append(f"{name} must be an object of entries ({known} are "
+                        f"{', '.join(entries)}), got {type(section).__name__}")
+        return {}
+    return {key: _entry(section, key, problems, sources) for key in section if key != "about"}
+
+
 def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
     """A :class:`RobotDescription` from the JSON document of ``assets/robots/<name>.json``.
 
@@ -78,14 +91,10 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
     ident_values = _section(data, "identification", IDENTIFICATION_ENTRIES,
                             "the identification's tracker gains and excitation amplitude",
                             "the entries", problems, sources)
-    filters = data.get("filters", {})
-    if not isinstance(filters, Mapping):
-        problems.append(f"filters must be an object of entries (the filters are "
-                        f"{', '.join(FILTER_ENTRIES)}), got {type(filters).__name__}")
-    filter_values = {}
-    for key in filters if isinstance(filters, Mapping) else ():
-        if key != "about":
-            filter_values[key] = _entry(filters, key, problems, sources)
+    filter_values = _optional_section(data, "filters", FILTER_ENTRIES, "the filters", problems,
+                                      sources)
+    adaptation_values = _optional_section(data, "adaptation", ADAPTATION_ENTRIES,
+                                          "the adaptation entries", problems, sources)
     sensors = data.get("sensors", {})
     if problems:
         raise InvalidParameter(f"robot description {data.get('name', '?')!r} is refused: "
@@ -97,6 +106,7 @@ def robot_from_dict(data: Mapping[str, Any]) -> RobotDescription:
         object_links=tuple(data["object_links"]),
         tool_offset=kwargs.pop("tool_offset"), home=kwargs.pop("home"),
         gains=gain_values, identification=ident_values, filters=filter_values,
+        adaptation=adaptation_values,
         joint_torque_sensors=bool(sensors.get("joint_torque_sensors", True)),
         sensors={k: str(v) for k, v in sensors.items()},
         presets=tuple(data.get("presets", ())), contact_preset=data.get("contact_preset"),
