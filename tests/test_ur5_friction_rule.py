@@ -18,7 +18,8 @@ SECONDS = 6.0
 CHATTER_LIMIT_N = 0.5  # 20-80 Hz band RMS of the true contact force, as the Gen3's contact test
 MIN_UPPER_MARGIN = 0.1  # the adapted estimates stay 10 % of their box from an upper bound
 #: With the Gen3's rates joint 2's or 3's motor Coulomb estimate climbs past this in
-#: SECONDS [N m] (measured: 0.29 N m at 5 s, 1.3 at 30 s, 5, its bound, by 50 s).
+#: SECONDS [N m] (measured: 0.31 and 0.27 N m; in the 60 s run they reach their 5 N m
+#: bound, ``vdc-lab study contact_growth``).
 CLIMB_N_M = 0.1
 
 
