@@ -237,7 +237,8 @@ class AdmittanceVdcController:
         self._motion_arrays = ArrayTable(
             ch.J, ch.tool_rotation, ch.tool_position, self._acc, self._q_ref, self._work,
             self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
-            self._dq_pair, svf_coef, *svf_arrays, self._lim_stops, self._lim_params)
+            self._dq_pair, svf_coef, *svf_arrays, self._lim_stops, self._lim_params,
+            np.zeros((6, N)))
 
     # ------------------------------------------------------------------ setup
     def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False,

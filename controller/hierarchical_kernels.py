@@ -113,10 +113,54 @@ def _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, a, low, sol) -> float:
 
 
 @njit(cache=True)
+def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, max_damping2, work,
+                              q, lim_stops, lim_params) -> None:
+    """(35) again with the joints the velocity damper held kept at their bound.
+
+    A joint whose ``dq_r`` the damper changed (``unclamped`` before it) keeps
+    its clamped value; the required twist less that joint's share is resolved
+    over the other joints alone (their columns of ``jac``, the held ones zeroed
+    in ``jac_held``), with their part of ``post`` in the null space, and the
+    damper is applied once more. Without it the other joints keep the share the
+    first solution gave them assuming the held joint moved, so the tool moves off
+    the required twist along the held direction. Nothing changes while no joint
+    is held.
+    """
+    n = dq_r.shape[0]
+    held = False
+    for c in range(n):
+        if dq_r[c] != unclamped[c]:
+            held = True
+    if not held:
+        return
+    rhs, sol = work[1, :, :2], work[2, :, :2]
+    for r in range(6):
+        v = ev_r[r]
+        acc_jp = 0.0
+        for c in range(n):
+            if dq_r[c] != unclamped[c]:
+                v -= jac[r, c] * dq_r[c]
+                jac_held[r, c] = 0.0
+            else:
+                jac_held[r, c] = jac[r, c]
+                acc_jp += jac[r, c] * post[c]
+        rhs[r, 0] = v
+        rhs[r, 1] = acc_jp
+    _damped_pseudo_inverse(jac_held, rhs, thr2, max_damping2, work[3], work[4], sol)
+    for c in range(n):
+        if dq_r[c] == unclamped[c]:
+            acc_q = 0.0
+            for r in range(6):
+                acc_q += jac_held[r, c] * (sol[r, 0] - sol[r, 1])
+            dq_r[c] = acc_q + post[c]
+    clamp_to_limits(q, lim_stops, lim_params, dq_r)
+
+
+@njit(cache=True)
 def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d, q, q_ref,
                      dq, lam, posture_gain, posture_damping, thr2, max_damping2, work, post, twist_r, ev_r, dq_r,
                      ef_r, ef, pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
-                     svf_out_ddy, lim_stops, lim_params) -> None:
+                     svf_out_ddy, lim_stops, lim_params, jac_held) -> None:
     """From the measured state to the required joint velocity, in place.
 
     The admittance (19) in world axes (``admittance.required_twist``, with
@@ -128,7 +172,10 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     differentiator ``svf_*`` (a ``StateVariableFilter``: ``svf_out_dy`` holds
     ``[ddq_r, ddq]``).  ``work`` (5, 6, 6) scratch, ``post`` (n,).  Joint
     limits (``controller.joint_limits``, ``lim_*``): a barrier in ``post`` and
-    the velocity damper on ``dq_r``, before the differentiator.
+    the velocity damper on ``dq_r``, before the differentiator; with
+    ``lim_params[4]`` set, the joints the damper held are then kept at their
+    bound and (35) is solved again for the others (``_resolve_with_held_joints``),
+    ``jac_held`` (6, n) scratch.
     """
     n = q.shape[0]
     pos_err, ori_err, w_d = work[0, 0, :3], work[0, 1, :3], work[0, 2, :3]
@@ -171,7 +218,12 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
         for r in range(6):
             acc_q += jac[r, c] * (sol[r, 0] - sol[r, 1])
         dq_r[c] = acc_q + post[c]
+    for c in range(n):
+        pair[c] = dq_r[c]  # the unclamped dq_r, until the pair is filled below
     clamp_to_limits(q, lim_stops, lim_params, dq_r)
+    if lim_params[4] > 0.0:
+        _resolve_with_held_joints(jac, ev_r, post, pair, dq_r, jac_held, thr2, max_damping2, work,
+                                  q, lim_stops, lim_params)
     for c in range(n):
         pair[c] = dq_r[c]
         pair[n + c] = dq[c]
@@ -194,10 +246,11 @@ def _required_motion_bound(t, x_d, r_desired, xd_dot, xd_ddot, f_e, f_d, q, dq, 
     """``_required_motion`` with the controller's own arrays bound in ``t``
     (rows: jac, rot, x, acc, q_ref, work, post, twist_r, ev_r, dq_r, ef_r, ef,
     pair, svf_coef, svf_y, svf_dy, svf_out_y, svf_out_dy, svf_out_ddy,
-    lim_stops, lim_params)."""
+    lim_stops, lim_params, jac_held)."""
     _required_motion(f8_2d(t, 0), f8_2d(t, 1), f8_1d(t, 2), x_d, r_desired, xd_dot, xd_ddot,
                      f8_1d(t, 3), f_e, f_d, q, f8_1d(t, 4), dq, lam, posture_gain,
                      posture_damping, thr2, max_damping2, f8_3d(t, 5), f8_1d(t, 6),
                      f8_1d(t, 7), f8_1d(t, 8), f8_1d(t, 9), f8_1d(t, 10), f8_1d(t, 11),
                      f8_1d(t, 12), f8_2d(t, 13), svf_inv_dt, f8_1d(t, 14), f8_1d(t, 15),
-                     f8_1d(t, 16), f8_1d(t, 17), f8_1d(t, 18), f8_2d(t, 19), f8_1d(t, 20))
+                     f8_1d(t, 16), f8_1d(t, 17), f8_1d(t, 18), f8_2d(t, 19), f8_1d(t, 20),
+                     f8_2d(t, 21))

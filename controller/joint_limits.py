@@ -73,6 +73,10 @@ class JointLimitParameters:
         barrier_gain: null-space speed per radian inside ``activation`` [1/s], >= 0.
         max_return_speed: fastest required motion back out of the stop zone
             [rad/s], > 0.
+        resolve_held: after the damper has held a joint at its bound, solve the
+            redundancy resolution (35) again for the other joints, the held one
+            kept at its bound (``controller.hierarchical_kernels``); without it
+            the other joints keep the share computed as if the held joint moved.
     """
 
     stop_margin: float = 0.12
@@ -80,6 +84,7 @@ class JointLimitParameters:
     activation: float = 0.3
     barrier_gain: float = 2.0
     max_return_speed: float = 0.2
+    resolve_held: bool = True
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
@@ -87,6 +92,8 @@ class JointLimitParameters:
         positive_number(self.activation, "activation [rad]")
         finite_number(self.barrier_gain, "barrier_gain [1/s]", 0.0)
         positive_number(self.max_return_speed, "max_return_speed [rad/s]")
+        if not isinstance(self.resolve_held, bool):
+            raise InvalidParameter(f"resolve_held must be True or False, got {self.resolve_held!r}")
 
     def stops(self, model: pin.Model) -> np.ndarray:
         """(2, nq) stop positions [rad]: lower + margin, upper - margin (+-inf
@@ -98,8 +105,9 @@ class JointLimitParameters:
         return np.stack([lower + self.stop_margin, upper - self.stop_margin])
 
     def kernel_parameters(self) -> np.ndarray:
-        """[rate, activation, barrier_gain, max_return_speed] for the kernels."""
-        return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed])
+        """[rate, activation, barrier_gain, max_return_speed, resolve_held] for the kernels."""
+        return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed,
+                         float(self.resolve_held)])
 
 
 @njit(cache=True)

@@ -78,6 +78,10 @@ KINDS = {
     "watch_factors": StudyKind("the soak's stability-watch firings run again from a copy of the "
                                "loop, one factor of its use removed at a time (seed default 0)",
                                "watch_factors"),
+    "watch_modes": StudyKind("what oscillates at each of the soak's stability-watch firings: the "
+                             "joints against their soft limits, the mode, its growth, and the "
+                             "run left alone with and without the soft limits (seed default 0)",
+                             "watch_modes"),
 }
 
 

@@ -86,9 +86,11 @@ SOFT_LIMIT_VARIANTS = {"default": (None, 4.0), "no spread, ripple or load fricti
 
 
 def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds: float = 6.0,
-               m_scale: float = 1.0) -> dict:
+               m_scale: float = 1.0, resolve_held: bool = True) -> dict:
     """The drag into ``joint``'s lower soft limit (module docstring), watch observing;
-    Table 1's ``M_d`` times ``m_scale`` (``Lambda_b`` = 0.1 s times it)."""
+    Table 1's ``M_d`` times ``m_scale`` (``Lambda_b`` = 0.1 s times it); ``resolve_held``
+    False: the soft limit as before its re-solution for the held joint
+    (``JointLimitParameters.resolve_held``)."""
     from app.runtime import ControlLoop, LoopConfig
     from app.simulation import SimulationConfig, table1_admittance
     from controller.joint_limits import JointLimitParameters
@@ -99,9 +101,11 @@ def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds
     try:
         loop = ControlLoop(LoopConfig(simulation=SimulationConfig(plant=_plant(variant))))
         rate = SOFT_LIMIT_VARIANTS[variant][1]
-        # The controller takes its soft limits at construction only; a study may swap them.
-        loop.sim.controller.joint_limits = JointLimitParameters(rate=rate)
-        loop.sim.controller._lim_params = loop.sim.controller.joint_limits.kernel_parameters()
+        # The controller takes its soft limits at construction only; a study may swap them,
+        # in place: the tick's kernel reads the array bound at construction.
+        ctrl = loop.sim.controller
+        ctrl.joint_limits = JointLimitParameters(rate=rate, resolve_held=resolve_held)
+        ctrl._lim_params[:] = ctrl.joint_limits.kernel_parameters()
         loop.reset()
         loop.resume()
         table1 = table1_admittance()
@@ -120,9 +124,11 @@ def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds
     t, v, q = d[:, 0] - t0, d[:, 1:4], d[:, 4:]
     last = t > seconds - 3.0
     if not last.any():  # the fault monitor held the arm before the last 3 s
-        return {"variant": variant, "m_scale": m_scale, "damper_rate": rate, "fault": snap.fault,
+        return {"variant": variant, "m_scale": m_scale, "damper_rate": rate,
+                "resolve_held": resolve_held, "fault": snap.fault,
                 "watch_fired_s": [round(x - t0, 3) for x in fired]}
-    return {"variant": variant, "m_scale": m_scale, "damper_rate": rate, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
+    return {"variant": variant, "m_scale": m_scale, "damper_rate": rate,
+            "resolve_held": resolve_held, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
             "fault": snap.fault, "watch_fired_s": [round(x - t0, 3) for x in fired],
             "distance_to_limit_rad": round(float(q[-1, joint - 1] - lower), 4), "stop_margin_rad": stop,
             "tool_velocity_std_mm_s": _rms(v[last] - v[last].mean(axis=0)),
@@ -224,7 +230,8 @@ def main(argv: list[str]) -> None:
     name = argv[0] if argv else ""
     if name == "soft_limit":
         result = {"command": "uv run python -m studies.watch_causes soft_limit",
-                  "runs": [soft_limit(v) for v in SOFT_LIMIT_VARIANTS]}
+                  "runs": [soft_limit(v, resolve_held=False) for v in SOFT_LIMIT_VARIANTS]
+                  + [soft_limit("default")]}
     elif name == "soft_limit_inertia":  # which loop hunts: the inertia shaping's share
         result = {"command": "uv run python -m studies.watch_causes soft_limit_inertia",
                   "runs": [soft_limit("default", m_scale=s) for s in INERTIA_SCALES]}

@@ -50,7 +50,8 @@ def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
 
 
 @pytest.mark.parametrize("bad", [dict(rate=0.0), dict(stop_margin=-0.1), dict(activation=np.nan),
-                                 dict(max_return_speed="fast"), dict(stop_margin=2.5)])
+                                 dict(max_return_speed="fast"), dict(stop_margin=2.5),
+                                 dict(resolve_held=1)])
 def test_bad_joint_limit_parameters_are_refused(bad):
     with pytest.raises(VdcError):
         JointLimitParameters(**bad).stops(nominal_arm_model().model)
@@ -79,6 +80,44 @@ def test_near_the_wrist_limit_the_barrier_turns_the_arm_away_without_moving_the_
     assert np.linalg.norm(jac @ dq_r) < 0.02 * np.linalg.norm(dq_r)
 
 
+def test_a_joint_held_by_the_damper_leaves_the_others_to_give_the_required_twist():
+    """(35) solved again with joint 4 held at its bound: the tool twist ``J dq_r`` is the
+    required one (numpy's solve over the other six columns of pinocchio's Jacobian, the
+    independent reference), where the first solution, clamped, misses it; with no joint
+    held nothing changes."""
+    from controller.hierarchical_kernels import _resolve_with_held_joints
+
+    arm = nominal_arm_model()
+    model = arm.model
+    q = np.deg2rad([10.0, 30.0, 170.0, -95.0, 20.0, -60.0, 80.0])
+    data = model.createData()
+    jac = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, arm.tool_frame_id,
+                                                        pin.LOCAL_WORLD_ALIGNED))
+    ev_r = -jac[:, 3]  # the twist of joint 4 alone at -1 rad/s, toward its lower stop
+    stops = np.array([[-np.inf] * 7, [np.inf] * 7])
+    stops[0, 3] = q[3] - 0.01  # 4 1/s x 0.01 rad: joint 4 may move at 0.04 rad/s down
+    params = JointLimitParameters().kernel_parameters()
+    unclamped = np.linalg.pinv(jac) @ ev_r
+    assert unclamped[3] < -0.5
+    dq_r = unclamped.copy()
+    clamp_to_limits(q, stops, params, dq_r)
+    assert dq_r[3] == pytest.approx(-0.04)
+    first = dq_r.copy()
+    post = np.zeros(7)
+    _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, np.zeros((6, 7)), 0.0, 0.0,
+                              np.zeros((5, 6, 6)), q, stops, params)
+    free = [0, 1, 2, 4, 5, 6]
+    expected = np.linalg.solve(jac[:, free], ev_r - jac[:, 3] * -0.04)
+    np.testing.assert_allclose(dq_r[free], expected, rtol=1e-9, atol=1e-12)
+    assert dq_r[3] == pytest.approx(-0.04)
+    np.testing.assert_allclose(jac @ dq_r, ev_r, atol=1e-9)
+    assert np.linalg.norm(jac @ first - ev_r) > 0.1 * np.linalg.norm(ev_r)
+    same = unclamped.copy()  # nothing held: untouched
+    _resolve_with_held_joints(jac, ev_r, post, unclamped, same, np.zeros((6, 7)), 0.0, 0.0,
+                              np.zeros((5, 6, 6)), q, stops, params)
+    np.testing.assert_array_equal(same, unclamped)
+
+
 @pytest.fixture(scope="module")
 def loop():
     lp = ControlLoop()
@@ -88,12 +127,11 @@ def loop():
 
 @pytest.mark.parametrize("joint, offset", [(4, (-0.35, 0.0, -0.15))])
 def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint, offset):
-    """Pulled by the full 50 N drag force into joint 4's soft limit, the tool hunts at
-    about 4 Hz (the next test: a loop with eq. 19's inertia shaping against the velocity
-    damper's clamp, which M_d = 0 does not have). The stability watch catches it and, on
-    the Gen3's current map, moves z to the nearest admissible node (a lighter M_d), which
-    ends it: the arm stops short of the limit with no fault and no hold. On the map swept
-    before the friction spread it held instead (a fault), and this test was an xfail."""
+    """Pulled by the full 50 N drag force into joint 4's soft limit, the arm stops short of
+    it with no fault, and the stability watch never fires: the damper holds joint 4 and
+    the other joints take up the required twist (``resolve_held``). Before that re-solution
+    the tool hunted at about 4 Hz against the stop and the watch fired (moved z, or, on the
+    map swept before the friction spread, held: then this test was an xfail)."""
     loop.reset()
     loop.resume()
     loop.set_admittance(table1_admittance())
@@ -113,18 +151,30 @@ def test_a_drag_toward_a_joint_limit_stops_short_of_it_with_no_fault(loop, joint
     assert np.linalg.norm(snap.f_human) > 40.0  # still pulling hard: the arm resists
     assert monitor_margin < closest < loop.sim.controller.joint_limits.stop_margin + 0.02
     assert abs(angles[-1] - angles[-6]) < 0.01  # the joint has stopped there (last 0.5 s)
-    event = snap.stability.last
-    assert event is None or event.action == "moved", event  # the watch did not hold
+    assert snap.stability.last is None, snap.stability.last  # the watch never fired
     loop.set_drag_target(None)
 
 
-def test_pulled_into_joint_4s_soft_limit_the_arm_really_oscillates_and_the_watch_sees_it():
-    """Why the drag above is an expected failure: with the watch observing only,
-    the arm hunts against the stop (a tool velocity spread no drag of a resting
-    arm has) and the watch fires on it."""
+def test_pulled_into_joint_4s_soft_limit_the_arm_stops_at_the_stop_without_hunting():
+    """The damper holds joint 4 at its bound and the redundancy resolution is solved again
+    for the other joints (``resolve_held``): the tool stays steady against the stop (a
+    velocity spread like a resting arm's) and the watch stays quiet."""
     from studies.watch_causes import soft_limit
 
     run = soft_limit("default", seconds=5.0)
+    assert run["drag_force_n"] > 40.0 and run["fault"] is None, run
+    assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
+    assert max(run["tool_velocity_std_mm_s"]) < 20.0, run  # over the last 3 s
+    assert not run["watch_fired_s"], run
+
+
+def test_pulled_into_joint_4s_soft_limit_without_the_re_solution_the_arm_hunts_and_the_watch_sees_it():
+    """Without ``resolve_held`` (the soft limit before) the other joints keep the share
+    computed as if joint 4 moved: the arm hunts at about 4 Hz against the stop (a tool
+    velocity spread no drag of a resting arm has) and the watch fires on it."""
+    from studies.watch_causes import soft_limit
+
+    run = soft_limit("default", seconds=5.0, resolve_held=False)
     assert run["drag_force_n"] > 40.0 and run["fault"] is None, run
     assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
     assert run["tool_velocity_std_mm_s"][0] > 30.0, run  # x, over the last 3 s
@@ -133,12 +183,12 @@ def test_pulled_into_joint_4s_soft_limit_the_arm_really_oscillates_and_the_watch
 
 
 def test_pulled_into_joint_4s_soft_limit_without_inertia_shaping_the_arm_does_not_hunt():
-    """Which loop hunts: the same pull with Table 1's M_d set to 0 (no inertia shaping,
-    eq. 19's M_d/D_d term off) stops at the stop without the 4 Hz hunting, and the watch
-    stays quiet."""
+    """Which loop hunts without the re-solution: the same pull with Table 1's M_d set to 0
+    (no inertia shaping, eq. 19's M_d/D_d term off) stops at the stop without the 4 Hz
+    hunting, and the watch stays quiet."""
     from studies.watch_causes import soft_limit
 
-    run = soft_limit("default", seconds=5.0, m_scale=0.0)
+    run = soft_limit("default", seconds=5.0, m_scale=0.0, resolve_held=False)
     assert run["drag_force_n"] > 40.0 and run["fault"] is None, run
     assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
     assert run["tool_velocity_std_mm_s"][0] < 20.0, run  # with M_d/D_d 0.1 s: 69 mm/s
