@@ -8,8 +8,10 @@ follows a firing is what the loop does by itself:
   tool pulled by the full drag force toward joint 4's lower limit), on the
   default plant, on the plant without the per-robot friction spread, the
   gear ripple and the load-dependent friction, and with the soft limit's
-  velocity-damper rate at 1 and 16 1/s instead of 4: the tool velocity's
-  spectrum over the last 3 s of pulling and the joints' motion there;
+  velocity-damper rate at 1 and 16 1/s instead of 4, each with the soft limit
+  as before its re-solution for the held joint (``resolve_held`` off), and on
+  the default plant with it: the tool velocity's spectrum over the last 3 s of
+  pulling and the joints' motion there;
 * ``soak``: ``vdc-lab soak`` (seed 0), each firing summarised from a 1 kHz
   record of the 2 s before and 3 s after it: what the loop was doing, the
   tool velocity's RMS per axis in the watch's 20-80 Hz band and in 8-30 Hz,
@@ -19,8 +21,8 @@ follows a firing is what the loop does by itself:
   sweep's scenario (``vdc-lab study watch`` saw the watch fire there), window by window.
 
 * ``soft_limit_inertia``: the ``soft_limit`` drag on the default plant with Table 1's
-  ``M_d`` times 1, 0 and 2 (``Lambda_b`` = 0.1, 0 and 0.2 s): the inertia
-  shaping's share in the hunting.
+  ``M_d`` times 1, 0 and 2 (``Lambda_b`` = 0.1, 0 and 0.2 s), the soft limit as
+  before its re-solution: the inertia shaping's share in the hunting.
 
 Run: ``uv run python -m studies.watch_causes soft_limit|soft_limit_inertia|soak [MINUTES]|preset``; the
 summaries go to ``static/report/watch/causes_<name>.json``.
@@ -234,7 +236,8 @@ def main(argv: list[str]) -> None:
                   + [soft_limit("default")]}
     elif name == "soft_limit_inertia":  # which loop hunts: the inertia shaping's share
         result = {"command": "uv run python -m studies.watch_causes soft_limit_inertia",
-                  "runs": [soft_limit("default", m_scale=s) for s in INERTIA_SCALES]}
+                  "runs": [soft_limit("default", m_scale=s, resolve_held=False)
+                           for s in INERTIA_SCALES]}
     elif name == "soak":
         minutes = float(argv[1]) if len(argv) > 1 else 10.0
         result = {"command": f"uv run python -m studies.watch_causes soak {minutes:g}", **soak(minutes)}

@@ -175,6 +175,11 @@ TABLES: dict[str, Table] = {
         tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in range(3)),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
         "(S = 0, 1, 2)", estimates.kf_soak),
+    "kf-soak-before-resolve": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_resolve.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
+        "(S = 0, 1, 2; at commit 8e1f805, before the soft limits' re-solution; kept as "
+        "seedS_10min_before_resolve.json)", estimates.kf_soak),
     "kf-soak-before": Table(
         tuple(f"{REPORT}/soak_kf/seed{s}.json" for s in range(3)),
         "uv run vdc-lab soak --minutes M --seed S --json static/report/soak_kf/seedS.json "
@@ -224,6 +229,11 @@ TABLES: dict[str, Table] = {
                         "uv run vdc-lab soak --minutes 10 --seed S --json "
                         "static/report/soak_kf/seedS_10min.json (S = 0, 1, 2)",
                         lambda *runs: watch.soak_seeds((0, 1, 2), *runs)),
+    "watch-soak-before-resolve": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_resolve.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
+        "(S = 0, 1, 2; at commit 8e1f805, before the soft limits' re-solution; kept as "
+        "seedS_10min_before_resolve.json)", lambda *runs: watch.soak_seeds((0, 1, 2), *runs)),
     "watch-soak-before": Table(("static/soak10_watch.json",),
                                "uv run vdc-lab soak --minutes 10 --seed 0 --json "
                                "static/soak10_watch.json (at commit 47903fe, the z map before "
@@ -247,6 +257,11 @@ TABLES: dict[str, Table] = {
             "" if part == "soak" else f" --only {'xy_in_sweep' if part == 'xy' else part}"),
         function) for part, function in (("soak", watch.factors_soak), ("xy", watch.factors_xy),
                                          ("path", watch.factors_path))},
+    "watch-modes": Table(
+        tuple(f"{REPORT}/watch/watch_modes_seed{s}.partial.json" for s in range(3)),
+        "uv run vdc-lab study watch_modes --out static/report/watch --seed S (S = 0, 1, 2; on "
+        "commit 5755fb7's loop, before the soft limits' re-solution; stopped early: the "
+        "firings reached)", watch.firing_modes),
     "envelope-xy": Table((f"{REPORT}/envelope_xy/summary.json",),
                          "uv run python -m studies.xy_envelope", watch.xy_envelope),
     "watch-soak-3min": Table(("static/soak3_watch.json",),

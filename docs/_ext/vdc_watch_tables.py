@@ -9,12 +9,15 @@ def _axes(v) -> str:
 
 def soft_limit(study: dict) -> list[str]:
     """The drag into joint 4's soft limit, watch observing only, per variant."""
-    lines = ["| variant | damper rate [1/s] | joint 4 from its limit [rad] | tool velocity std "
-             "x / y / z [mm/s] | strongest [Hz] | 20-80 Hz RMS x / y / z [mm/s] | joint range, "
-             "largest [mrad] | watch fired [s] | fault |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| variant | held joint re-solved | damper rate [1/s] | joint 4 from its limit [rad] | "
+             "tool velocity std x / y / z [mm/s] | strongest [Hz] | 20-80 Hz RMS x / y / z [mm/s] | "
+             "joint range, largest [mrad] | watch fired [s] | fault |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in study["runs"]:
         fired = ", ".join(f"{t:.2f}" for t in r["watch_fired_s"]) or "never"
-        lines.append(f"| {r['variant']} | {r['damper_rate']:g} | {r['distance_to_limit_rad']:.3f} | "
+        held = "yes" if r.get("resolve_held", False) else "no"
+        lines.append(f"| {r['variant']} | {held} | {r['damper_rate']:g} | "
+                     f"{r['distance_to_limit_rad']:.3f} | "
                      f"{_axes(r['tool_velocity_std_mm_s'])} | {r['peak_hz']:.2f} | "
                      f"{_axes(r['watch_band_rms_mm_s'])} | {max(r['joint_range_mrad']):.1f} | "
                      f"{fired} | {r['fault'] or 'none'} |")
@@ -150,3 +153,41 @@ def factors_path(study: dict) -> list[str]:
     return lines + ["", "1 s at rest at home, then 8 s on the section 5.3 path (`at_rest`: no "
                     "path; `no_feedforward`: x_d moves, its velocity and acceleration zeroed); "
                     "default plant, observer-fed."]
+
+
+def _windows(values) -> str:
+    return " / ".join(_figure(v) for v in values)
+
+
+def firing_modes(*studies: dict) -> list[str]:
+    """`vdc-lab study watch_modes`: each soak firing's joints, mode, growth and run left alone."""
+    lines = ["| seed | firing [s] | scenario, source, drag, contact | joint nearest its stop: "
+             "distance [rad], damper holding (last s) | band energy by joint, largest | "
+             "tool peak 15-100 Hz x / y / z [Hz] | 20-80 Hz RMS per 0.25 s, last 1 s before "
+             "[mm/s] | left alone: per 0.5 s from 1 s before to 3 s after [mm/s] | sustains | "
+             "soft limits off |", "|---|---|---|---|---|---|---|---|---|---|"]
+    soaks = [s.get("soak", s) for s in studies]  # a study's summary or its partial file
+    for soak in soaks:
+        for f in soak["firings"]:
+            dist = [(d, j) for j, d in enumerate(f["stop_distance_rad"], 1) if d is not None]
+            d, j = min(dist)
+            share = max(range(len(f["joint_band_share"])), key=lambda c: f["joint_band_share"][c])
+            alone, off = f["runs"]
+            off_text = (f"fault: {off['fault'].split(':')[0]}, {off['fault'].split(': ')[1].split(',')[0]}"
+                        if off["fault"] else
+                        ("fires" if off["watch_fired_s"] else "quiet") + f", last s {_figure(off['band_rms_last_s_mm_s'])} mm/s")
+            lines.append(
+                f"| {soak['seed']} | {f['t']:.1f} | {f['context'].split(', z M/D/K')[0]} | "
+                f"joint {j}: {round(d, 3) + 0.0:.3f}, {f['damper_bound_share_1s'][j - 1]:.0%} | "
+                f"joint {share + 1}: {f['joint_band_share'][share]:.0%} | "
+                f"{_axes(f['tool_peak_hz_15_100_xyz'])} | {_windows(f['band_rms_before_mm_s'][-4:])} | "
+                f"{_windows(alone['band_rms_0.5s_from_fired_minus_1s_mm_s'])} | "
+                f"{'**yes**' if alone['sustains'] else 'no'} | {off_text} |")
+    scanned = ", ".join(f"seed {s['seed']} to {s['scanned_s']:g} s"
+                        + ("" if s.get("complete") else " (stopped early)") for s in soaks)
+    return lines + ["", f"Scanned: {scanned}. The soak as recorded (the watch acting) up to each "
+                    "firing; 'left alone' and 'soft limits off' run again from the last copy of the "
+                    "loop taken while the band was quiet, at least 1 s before, with the watch "
+                    "observing only; sustains: the last second above the classifier's 10 mm/s; "
+                    "the joints' distances from their stop positions (0.12 rad inside the limits; "
+                    "joints 1, 3, 5 and 7 are continuous)."]
