@@ -262,6 +262,11 @@ TABLES: dict[str, Table] = {
         "uv run vdc-lab study watch_modes --out static/report/watch --seed S (S = 0, 1, 2; on "
         "commit 5755fb7's loop, before the soft limits' re-solution; stopped early: the "
         "firings reached)", watch.firing_modes),
+    "watch-modes-resolved": Table(
+        (f"{REPORT}/watch/watch_modes_resolved_seed0.json",),
+        "uv run vdc-lab study watch_modes --out static/report/watch --seed 0 (on this code, to "
+        "the last firing of the re-run soak's partial report; written to "
+        "watch_modes_resolved_seed0.json)", watch.firing_modes),
     "envelope-xy": Table((f"{REPORT}/envelope_xy/summary.json",),
                          "uv run python -m studies.xy_envelope", watch.xy_envelope),
     "watch-soak-3min": Table(("static/soak3_watch.json",),
