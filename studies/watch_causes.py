@@ -8,8 +8,10 @@ follows a firing is what the loop does by itself:
   tool pulled by the full drag force toward joint 4's lower limit), on the
   default plant, on the plant without the per-robot friction spread, the
   gear ripple and the load-dependent friction, and with the soft limit's
-  velocity-damper rate at 1 and 16 1/s instead of 4: the tool velocity's
-  spectrum over the last 3 s of pulling and the joints' motion there;
+  velocity-damper rate at 1 and 16 1/s instead of 4, each with the soft limit
+  as before its re-solution for the held joint (``resolve_held`` off), and on
+  the default plant with it: the tool velocity's spectrum over the last 3 s of
+  pulling and the joints' motion there;
 * ``soak``: ``vdc-lab soak`` (seed 0), each firing summarised from a 1 kHz
   record of the 2 s before and 3 s after it: what the loop was doing, the
   tool velocity's RMS per axis in the watch's 20-80 Hz band and in 8-30 Hz,
@@ -19,8 +21,8 @@ follows a firing is what the loop does by itself:
   sweep's scenario (``vdc-lab study watch`` saw the watch fire there), window by window.
 
 * ``soft_limit_inertia``: the ``soft_limit`` drag on the default plant with Table 1's
-  ``M_d`` times 1, 0 and 2 (``Lambda_b`` = 0.1, 0 and 0.2 s): the inertia
-  shaping's share in the hunting.
+  ``M_d`` times 1, 0 and 2 (``Lambda_b`` = 0.1, 0 and 0.2 s), the soft limit as
+  before its re-solution: the inertia shaping's share in the hunting.
 
 Run: ``uv run python -m studies.watch_causes soft_limit|soft_limit_inertia|soak [MINUTES]|preset``; the
 summaries go to ``static/report/watch/causes_<name>.json``.
@@ -86,9 +88,11 @@ SOFT_LIMIT_VARIANTS = {"default": (None, 4.0), "no spread, ripple or load fricti
 
 
 def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds: float = 6.0,
-               m_scale: float = 1.0) -> dict:
+               m_scale: float = 1.0, resolve_held: bool = True) -> dict:
     """The drag into ``joint``'s lower soft limit (module docstring), watch observing;
-    Table 1's ``M_d`` times ``m_scale`` (``Lambda_b`` = 0.1 s times it)."""
+    Table 1's ``M_d`` times ``m_scale`` (``Lambda_b`` = 0.1 s times it); ``resolve_held``
+    False: the soft limit as before its re-solution for the held joint
+    (``JointLimitParameters.resolve_held``)."""
     from app.runtime import ControlLoop, LoopConfig
     from app.simulation import SimulationConfig, table1_admittance
     from controller.joint_limits import JointLimitParameters
@@ -99,9 +103,11 @@ def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds
     try:
         loop = ControlLoop(LoopConfig(simulation=SimulationConfig(plant=_plant(variant))))
         rate = SOFT_LIMIT_VARIANTS[variant][1]
-        # The controller takes its soft limits at construction only; a study may swap them.
-        loop.sim.controller.joint_limits = JointLimitParameters(rate=rate)
-        loop.sim.controller._lim_params = loop.sim.controller.joint_limits.kernel_parameters()
+        # The controller takes its soft limits at construction only; a study may swap them,
+        # in place: the tick's kernel reads the array bound at construction.
+        ctrl = loop.sim.controller
+        ctrl.joint_limits = JointLimitParameters(rate=rate, resolve_held=resolve_held)
+        ctrl._lim_params[:] = ctrl.joint_limits.kernel_parameters()
         loop.reset()
         loop.resume()
         table1 = table1_admittance()
@@ -120,9 +126,11 @@ def soft_limit(variant: str, joint: int = 4, offset=(-0.35, 0.0, -0.15), seconds
     t, v, q = d[:, 0] - t0, d[:, 1:4], d[:, 4:]
     last = t > seconds - 3.0
     if not last.any():  # the fault monitor held the arm before the last 3 s
-        return {"variant": variant, "m_scale": m_scale, "damper_rate": rate, "fault": snap.fault,
+        return {"variant": variant, "m_scale": m_scale, "damper_rate": rate,
+                "resolve_held": resolve_held, "fault": snap.fault,
                 "watch_fired_s": [round(x - t0, 3) for x in fired]}
-    return {"variant": variant, "m_scale": m_scale, "damper_rate": rate, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
+    return {"variant": variant, "m_scale": m_scale, "damper_rate": rate,
+            "resolve_held": resolve_held, "drag_force_n": round(float(np.linalg.norm(snap.f_human)), 1),
             "fault": snap.fault, "watch_fired_s": [round(x - t0, 3) for x in fired],
             "distance_to_limit_rad": round(float(q[-1, joint - 1] - lower), 4), "stop_margin_rad": stop,
             "tool_velocity_std_mm_s": _rms(v[last] - v[last].mean(axis=0)),
@@ -224,10 +232,12 @@ def main(argv: list[str]) -> None:
     name = argv[0] if argv else ""
     if name == "soft_limit":
         result = {"command": "uv run python -m studies.watch_causes soft_limit",
-                  "runs": [soft_limit(v) for v in SOFT_LIMIT_VARIANTS]}
+                  "runs": [soft_limit(v, resolve_held=False) for v in SOFT_LIMIT_VARIANTS]
+                  + [soft_limit("default")]}
     elif name == "soft_limit_inertia":  # which loop hunts: the inertia shaping's share
         result = {"command": "uv run python -m studies.watch_causes soft_limit_inertia",
-                  "runs": [soft_limit("default", m_scale=s) for s in INERTIA_SCALES]}
+                  "runs": [soft_limit("default", m_scale=s, resolve_held=False)
+                           for s in INERTIA_SCALES]}
     elif name == "soak":
         minutes = float(argv[1]) if len(argv) > 1 else 10.0
         result = {"command": f"uv run python -m studies.watch_causes soak {minutes:g}", **soak(minutes)}
