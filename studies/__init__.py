@@ -70,6 +70,10 @@ KINDS = {
     "identified_saturation": StudyKind("why the six-axis estimation saturates with the identified "
                                        "observer recipe: the Gen3, the FR3 and the UR5, one change "
                                        "at a time (docs/robots/fr3.md)", "identified_saturation"),
+    "identified_prior": StudyKind("the identified recipe's prior weight sigma_tau swept on the "
+                                  "Gen3, the FR3 and the UR5: held-out residual, inertia against "
+                                  "the URDF, saturation (docs/experiments/estimation.md)",
+                                  "identified_prior"),
     "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
                           "on Table 2 and the six-axis interaction over five robots, each "
                           "identified on its own", "friction_study"),

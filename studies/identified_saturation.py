@@ -75,14 +75,19 @@ CASES = {
 
 
 def model_check(robot: str) -> dict:
-    """The identified model against the nominal URDF at home; see the module docstring."""
+    """The shipped identified model against the nominal URDF at home; see the module docstring."""
+    from app.observer_model import load_observer_model
+
+    return inertia_against_nominal(load_observer_model(recipe="identified", robot=robot)[0], robot)
+
+
+def inertia_against_nominal(ident, robot: str) -> dict:
+    """The identified model ``ident`` (an ``ArmModel``) against ``robot``'s nominal URDF at home."""
     import pinocchio as pin
 
-    from app.observer_model import load_observer_model
     from controller.model import nominal_arm_model
     from controller.robot import load_robot
 
-    ident, _ = load_observer_model(recipe="identified", robot=robot)
     nominal = nominal_arm_model(robot)
     q = np.asarray(load_robot(robot).home, dtype=float)
     smallest = [float(np.linalg.eigvalsh(ident.model.inertias[i].inertia)[0])
@@ -114,16 +119,18 @@ def model_check(robot: str) -> dict:
 
 
 def run_case(robot: str, source: str, inertia: str, friction: str, admittance: str | None,
-             wrench_on: bool, seconds: float = SECONDS) -> dict:
-    """One case on ``robot``; see the module docstring."""
+             wrench_on: bool, seconds: float = SECONDS, model=None) -> dict:
+    """One case on ``robot``; see the module docstring. ``model``: the observer's
+    ``(ArmModel, JointFriction)`` instead of the shipped recipes ``inertia``, ``friction``."""
     from app.experiments.common import plant_parameters, run_protocol
     from app.experiments.estimation6 import DURATION_S, Multisine
     from app.observer_model import load_observer_model
     from app.simulation import Simulation, SimulationConfig
 
     params = plant_parameters(0, robot=robot)
-    model = (load_observer_model(recipe=inertia, robot=robot)[0],
-             load_observer_model(recipe=friction, robot=robot)[1])
+    if model is None:
+        model = (load_observer_model(recipe=inertia, robot=robot)[0],
+                 load_observer_model(recipe=friction, robot=robot)[1])
     sim = Simulation(SimulationConfig(plant=params, admittance=_admittance(admittance),
                                       force_source=source, scenario="trajectory", robot=robot),
                      observer_model=model)
@@ -172,4 +179,4 @@ def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict
     return run_named_studies(out, studies, tuple(STUDIES), lambda n: STUDIES[n](), FILENAME, header)
 
 
-__all__ = ["CASES", "STUDIES", "model_check", "run_case", "run_study"]
+__all__ = ["CASES", "STUDIES", "inertia_against_nominal", "model_check", "run_case", "run_study"]

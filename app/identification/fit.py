@@ -17,7 +17,8 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from controller.identification import DynamicsFit, DynamicsLeastSquares, identify_friction
+from controller.identification import (DynamicsFit, DynamicsLeastSquares, identify_friction,
+                                       model_with_parameters, regressor_rows)
 from controller.model import ArmModel
 from controller.observer import SIGN_SHAPES, JointFriction, ObserverParameters
 
@@ -39,6 +40,9 @@ DECIMATE = 8
 #: regularised Coulomb friction creeps like a steep damper f_c v / v_s below
 #: v_s, with a v_s that differs per joint (the plant's: 3e-5 .. 1e-2 rad/s).
 SMOOTHING_CANDIDATES = tuple(float(v) for v in np.geomspace(1e-5, 3e-2, 24))
+#: The sigma_tau [N m] of the joint fit's structure scan (linear fits), before the
+#: data's own misfit is measured (``misfit_per_independent_sample``).
+SCAN_TORQUE_NOISE_STD = 0.1
 
 
 
@@ -87,8 +91,41 @@ def velocity_quantum(q: np.ndarray, dt: float = SAMPLE_PERIOD) -> float:
                                                  atol=1e-3 * smallest)) > 0.9 else 0.0
 
 
+def autocorrelation_time(x: np.ndarray) -> np.ndarray:
+    """Integrated autocorrelation time [samples] of each column of ``x`` (N, n):
+    ``1 + 2 sum_k rho_k`` over the lags before the first ``rho_k <= 0``."""
+    x = np.asarray(x, dtype=float)
+    x = x - x.mean(axis=0)
+    out = []
+    for col in x.T:
+        spectrum = np.fft.rfft(col, 2 * col.size)
+        acf = np.fft.irfft(spectrum * np.conj(spectrum))[:col.size]
+        rho = acf / acf[0]
+        stop = int(np.argmax(rho <= 0.0)) or rho.size
+        out.append(1.0 + 2.0 * float(rho[1:stop].sum()))
+    return np.array(out)
+
+
+def misfit_per_independent_sample(residual: np.ndarray) -> float:
+    """The sigma_tau [N m] a fit's residual (N, n) supports: per joint its RMS
+    times the square root of its integrated autocorrelation time
+    (``autocorrelation_time``), the RMS of that over the joints.
+
+    The least squares weighs N rows as N independent errors of ``sigma_tau``;
+    a residual correlated over ``tau_int`` samples holds about ``N / tau_int``
+    independent ones, so the same total weight on N rows is
+    ``rms * sqrt(tau_int)`` per row. White sensor noise gives its own RMS (the
+    data then outweigh the nominal prior); a systematic misfit the model class
+    lacks (a friction ripple, the sensors' drift) gives a large one (the prior
+    then keeps what the data cannot tell apart from it).
+    """
+    residual = np.asarray(residual, dtype=float)
+    rms = np.sqrt(np.mean(residual ** 2, axis=0))
+    return float(np.sqrt(np.mean(rms ** 2 * autocorrelation_time(residual))))
+
+
 def fit_observer_model(
-    nominal: ArmModel, q, dq, ddq, tau, torque_noise_std: float = 0.1,
+    nominal: ArmModel, q, dq, ddq, tau, torque_noise_std: float | None = None,
     min_smoothing: float = 0.0, load_dependent: bool = False,
 ) -> tuple[DynamicsFit, dict]:
     """Joint inertial + friction fit; friction structure chosen by residual.
@@ -104,28 +141,47 @@ def fit_observer_model(
     refined within one candidate step, and the shape is fitted with that vector
     over physical bodies only (log-Cholesky, ``DynamicsLeastSquares.fit``).
     The shape with the smaller total residual wins.  ``torque_noise_std``
-    [N m] weighs the data against the nominal prior (``identify_dynamics``).
+    [N m] weighs the data against the nominal prior (``identify_dynamics``);
+    None: measured, ``misfit_per_independent_sample`` of the residual the
+    scan's best linear fit (at ``SCAN_TORQUE_NOISE_STD``) leaves.
     Returns the fit and a summary of the structure selection.
     """
-    problem = DynamicsLeastSquares(nominal, q, dq, ddq, tau, torque_noise_std=torque_noise_std,
-                                   load_torque=rigid_body_torque(nominal, q, dq, ddq))
-    fit = problem.fit
+    rows = regressor_rows(nominal, q, dq, ddq)
+    rigid = rigid_body_torque(nominal, q, dq, ddq)
+
+    def problem_at(sigma: float) -> DynamicsLeastSquares:
+        return DynamicsLeastSquares(nominal, q, dq, ddq, tau, torque_noise_std=sigma,
+                                    regressor=rows, load_torque=rigid)
+
+    problem = problem_at(SCAN_TORQUE_NOISE_STD if torque_noise_std is None else torque_noise_std)
 
     def best_of(candidates: np.ndarray, shape: str) -> np.ndarray:
         # candidates: (n_candidates, 7); per joint the row with least residual.
-        residuals = [fit(vs, shape, load_dependent).residual_rms for vs in candidates]
+        residuals = [problem.fit(vs, shape, load_dependent).residual_rms for vs in candidates]
         return candidates[np.argmin(np.array(residuals), axis=0), np.arange(candidates.shape[1])]
 
     coarse = smoothing_candidates(min_smoothing)
     step = SMOOTHING_CANDIDATES[1] / SMOOTHING_CANDIDATES[0]
-    fits, summary = {}, {}
+    structure = {}
     for shape in SIGN_SHAPES:
         best = best_of(np.repeat(coarse[:, None], nominal.nv, axis=1), shape)
-        best = best_of(np.maximum(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)[:, None],
-                                  min_smoothing), shape)
+        structure[shape] = best_of(np.maximum(best[None, :] * step ** np.linspace(-1.0, 1.0, 9)
+                                              [:, None], min_smoothing), shape)
+    summary = {}
+    if torque_noise_std is None:
+        linear = {shape: problem.fit(vs, shape, load_dependent) for shape, vs in structure.items()}
+        scan = linear[min(linear, key=lambda k: float(np.sum(linear[k].residual_rms ** 2)))]
+        arm = model_with_parameters(nominal, scan.inertial)
+        torque_noise_std = misfit_per_independent_sample(
+            tau - rigid_body_torque(arm, q, dq, ddq) - scan.friction.torque(dq, rigid))
+        log.info("measured sigma_tau %.3g N m (misfit per independent sample)", torque_noise_std)
+        problem = problem_at(torque_noise_std)
+    summary["torque_noise_std_Nm"] = torque_noise_std
+    fits = {}
+    for shape, best in structure.items():
         # The scan keeps the linear solve (fast); the chosen structure is fitted over
         # physical bodies only (``DynamicsLeastSquares.fit(consistent=True)``).
-        fits[shape] = fit(best, shape, load_dependent, consistent=True)
+        fits[shape] = problem.fit(best, shape, load_dependent, consistent=True)
         summary[shape] = {
             "smoothing_velocity": best.tolist(),
             "residual_rms": fits[shape].residual_rms.tolist(),

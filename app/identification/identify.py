@@ -31,15 +31,15 @@ from controller.identification import (
     physically_consistent,
 )
 from controller.model import ArmModel, nominal_arm_model
-from controller.errors import InvalidParameter
-from controller.robot import DEFAULT_ROBOT, ROBOTS, load_robot
+from controller.robot import DEFAULT_ROBOT, ROBOTS
 from controller.observer import FRICTION_MODELS, JointFriction
-from controller.validation import finite_number
 
-from .excitation import RAMP_S, ZEROING_S, ExcitationTrajectory, record_excitation
-from .fit import (DECIMATE, PROCESS_CUTOFF_HZ, SAVGOL_WINDOW_S, SMOOTHING_CANDIDATES,
-                  fit_friction_on_nominal, fit_observer_model, held_out_residual, load_joints,
-                  process, velocity_quantum)
+from .excitation import RAMP_S
+from .fit import (DECIMATE, PROCESS_CUTOFF_HZ, SAVGOL_WINDOW_S,
+                  SMOOTHING_CANDIDATES, fit_friction_on_nominal, fit_observer_model,
+                  held_out_residual, load_joints, process)
+from .recording import (VALIDATION_SEED_OFFSET, IdentificationData,
+                        record_identification_data)
 
 log = logging.getLogger(__name__)
 
@@ -98,20 +98,6 @@ def _gravity_validation(plant, arm: ArmModel, nominal: ArmModel, seed: int, n: i
     }
 
 
-#: The held-out validation excitation: its seed offset and its share of the
-#: fitted excitation's length (at least ``VALIDATION_MIN_S`` [s]).
-VALIDATION_SEED_OFFSET = 1000
-VALIDATION_SHARE = 1.0 / 3.0
-VALIDATION_MIN_S = 5.0
-
-
-def _record(plant, trajectory, zeroing_s: float, progress: bool = False):
-    q, dq, tau = record_excitation(plant, trajectory, progress=progress, zeroing_s=zeroing_s)
-    if np.abs(dq).max() > 1.2:
-        log.warning("excitation reached %.2f rad/s", np.abs(dq).max())
-    return q, process(q, dq, tau, plant.dt)
-
-
 def run_identification(
     duration_s: float = 60.0,
     seed: int = 0,
@@ -119,6 +105,7 @@ def run_identification(
     command: str | None = None,
     progress: bool = False,
     robot: str = DEFAULT_ROBOT,
+    torque_noise_std: float | None = None,
 ) -> IdentificationResult:
     """Run the excitation on the plant and fit the observer's model.
 
@@ -141,37 +128,15 @@ def run_identification(
             model, excitation and tracker gains (its description's
             ``identification`` entries). The fit never reads the plant's
             friction or inertia.
+        torque_noise_std: the identified recipe's sigma_tau [N m], the data's
+            weight against the nominal prior (``fit_observer_model``); None:
+            measured from the data's misfit (``misfit_per_independent_sample``).
+            The nominal_inertia recipe does not use it.
     """
-    from app.plant import Gen3Plant, PlantParameters, load_default_plant_parameters
-
-    duration_s = finite_number(duration_s, "duration_s [s]", 10.0)
-    description = load_robot(robot)
-    if plant_parameters is not None:
-        params = plant_parameters
-    elif description.name == DEFAULT_ROBOT:
-        params = load_default_plant_parameters()
-    else:
-        params = PlantParameters.for_robot(description)
-    if params.n_joints != description.n_joints:
-        raise InvalidParameter(f"plant_parameters are of a {params.n_joints}-joint arm, not the "
-                               f"{description.n_joints}-joint {description.name}: use "
-                               f"PlantParameters.for_robot({description.name!r})")
-    params = params.replace(simulation=params.simulation.replace(noise_seed=int(seed)),
-                            obstacle=params.obstacle.replace(enabled=False))
-    trajectory = ExcitationTrajectory.random(duration_s, seed, description)
-    plant = Gen3Plant(params, q0=trajectory.sample(0.0)[0], robot=description)
+    data = record_identification_data(duration_s, seed, plant_parameters, progress, robot)
+    description, params, trajectory = data.description, data.params, data.trajectory
     nominal = nominal_arm_model(description)
-    log.info("excitation on the %s: %.0f s on the plant (model_error=%s, torque noise %.3g N m)",
-             description.name, duration_s, params.model_error.enabled, params.torque_sensors.noise)
-    # Ideal sensors have no bias to zero (and the zeroing would only move the
-    # nominal model's gravity error at q_c into the data).
-    zeroing_s = 0.0 if params.simulation.ideal_sensors else ZEROING_S
-    q, (qs, dqs, ddqs, taus) = _record(plant, trajectory, zeroing_s, progress)
-    quantum = velocity_quantum(q, plant.dt)
-    log.info("encoder velocity quantum %.3g rad/s (smallest v_s tried)", quantum)
-    held_out = ExcitationTrajectory.random(max(VALIDATION_MIN_S, VALIDATION_SHARE * duration_s),
-                                           seed + VALIDATION_SEED_OFFSET, description)
-    _, validation_data = _record(plant, held_out, zeroing_s)
+    qs, dqs, ddqs, taus = data.fit_data
     fits, paper, validation = {}, {}, {}
     for model in FRICTION_MODELS:  # eq. 8 first: its structure seeds the selection
         load = False if model == "eq8" else load_joints(nominal, qs, dqs, ddqs, taus,
@@ -179,13 +144,15 @@ def run_identification(
         # The joint fit keeps the full grid: with v_s held above the quantum the
         # inertial block absorbed the friction misfit (a negative link-3 mass on
         # the default plant); only the paper recipe's friction gets the floor.
-        fits[model] = fit_observer_model(nominal, qs, dqs, ddqs, taus, load_dependent=load)
+        fits[model] = fit_observer_model(nominal, qs, dqs, ddqs, taus, load_dependent=load,
+                                         torque_noise_std=torque_noise_std)
         paper[model] = fit_friction_on_nominal(nominal, qs, dqs, ddqs, taus,
-                                               min_smoothing=quantum, load_dependent=load)
+                                               min_smoothing=data.quantum, load_dependent=load)
         arm = model_with_parameters(nominal, fits[model][0].inertial)
         validation[model] = {
-            "identified": held_out_residual(arm, fits[model][0].friction, *validation_data),
-            "nominal_inertia": held_out_residual(nominal, paper[model][0], *validation_data),
+            "identified": held_out_residual(arm, fits[model][0].friction, *data.validation_data),
+            "nominal_inertia": held_out_residual(nominal, paper[model][0],
+                                                 *data.validation_data),
         }
     best, selection = fits["load"]
     arm = model_with_parameters(nominal, best.inertial)
@@ -195,17 +162,19 @@ def run_identification(
     document["friction_nominal_inertia"] = paper["load"][0].to_dict()
     document["friction_nominal_inertia_eq8"] = paper["eq8"][0].to_dict()
     document["inertial_parameters_eq8"] = fits["eq8"][0].inertial.tolist()
+    document["fit"]["torque_noise_std_Nm"] = selection["torque_noise_std_Nm"]
+    document["fit"]["torque_noise_std_eq8_Nm"] = fits["eq8"][1]["torque_noise_std_Nm"]
     document["fit"]["friction_structure_selection"] = selection
     document["fit"]["friction_nominal_inertia_selection"] = paper["load"][1]
     document["fit"]["residual_rms_identified_eq8"] = fits["eq8"][0].residual_rms.tolist()
     document["fit"]["load_joints"] = (np.flatnonzero(load) + 1).tolist()
     document["held_out_validation"] = {
-        "excitation_seed": seed + VALIDATION_SEED_OFFSET, "duration_s": held_out.duration,
+        "excitation_seed": seed + VALIDATION_SEED_OFFSET, "duration_s": data.held_out.duration,
         "residual_rms_Nm": validation}
-    document["validation"] = _gravity_validation(plant, arm, nominal, seed,
-                                                 zeroed=zeroing_s > 0)
-    document["provenance"]["torque_zeroing_s"] = zeroing_s
-    document["provenance"]["processing"]["velocity_quantum_rad_s"] = quantum
+    document["validation"] = _gravity_validation(data.plant, arm, nominal, seed,
+                                                 zeroed=data.zeroing_s > 0)
+    document["provenance"]["torque_zeroing_s"] = data.zeroing_s
+    document["provenance"]["processing"]["velocity_quantum_rad_s"] = data.quantum
     return IdentificationResult(fit=best, arm=arm, document=document)
 
 
@@ -316,4 +285,5 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["IdentificationResult", "fit_observer_model", "main", "process", "run_identification"]
+__all__ = ["IdentificationData", "IdentificationResult", "fit_observer_model", "main", "process", "record_identification_data",
+           "run_identification"]

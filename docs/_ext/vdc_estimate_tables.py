@@ -129,3 +129,47 @@ def friction_held_out(study: dict) -> list[str]:
                     "nominal rigid-body model) on an excitation of another seed that no fit saw, "
                     f"min-max over robots {', '.join(robots)}; last row: the load coefficients "
                     "the load-dependent class identified."]
+
+
+def identified_prior(study: dict) -> list[str]:
+    """`vdc-lab study identified_prior`: per arm and sigma_tau, the held-out residual, the
+    joint-space inertia against the URDF and the saturation of a short six-axis run."""
+    arms = [a for a in ("gen3", "fr3", "ur5") if a in study]
+    lines = ["| arm | sigma_tau [N m] | held-out residual RMS [N m] | fit residual RMS [N m] | "
+             "max \\|M_ii / M_nom,ii - 1\\|: home / held-out poses | ticks at a peak torque | "
+             "largest observer error [N, N m] |", "|---|---|---|---|---|---|---|"]
+    for arm in arms:
+        r = study[arm]
+        ref = r["nominal_inertia"]
+        lines.append(f"| {arm} | nominal_inertia | {ref['held_out_rms_over_joints_Nm']:.4f} | "
+                     f"{_joint_rms(ref['fit_residual_rms_Nm']):.4f} | 0 / 0 | - | - |")
+        for sigma, row in r["sigmas"].items():
+            mark = "**" if sigma == r["chosen"] else ""
+            lines.append(
+                f"| {arm} | {mark}{sigma}{mark} | {row['held_out_rms_over_joints_Nm']:.4f} | "
+                f"{_joint_rms(row['fit_residual_rms_Nm']):.4f} | "
+                f"{row['diagonal_deviation_at_home']:.3f} / "
+                f"{row['diagonal_deviation_held_out_poses']:.3f} | "
+                f"{100 * row['saturated_tick_fraction']:.1f} % | "
+                f"{row['max_force_error_N']:.1f}, {row['max_moment_error_Nm']:.2f} |")
+    notes = "; ".join(
+        f"{arm}: per joint RMS {_list(study[arm]['nominal_inertia']['fit_residual_rms_Nm'], 3)} "
+        f"N m over {_list(study[arm]['nominal_inertia']['fit_residual_autocorrelation_samples'], 0)} "
+        f"samples, so {_list(study[arm]['nominal_inertia']['effective_sigma_Nm'], 2)} N m "
+        "per independent sample" for arm in arms)
+    return lines + ["", f"Residual RMS over the joints; held-out: the excitation of seed "
+                    f"{study['held_out_seed']} no fit saw. Saturation and observer error: the "
+                    f"first {study['seconds']:g} s of the six-axis protocol with that model. "
+                    "**Bold**: the chosen sigma_tau (no tick at a peak torque, least held-out "
+                    "residual). What the nominal_inertia recipe leaves on the fitted excitation "
+                    f"({1e3 * study[arms[0]]['nominal_inertia']['sample_period_s']:g} ms samples): "
+                    f"{notes}; the torque sensors' noise after the processing: "
+                    f"{study[arms[0]]['sensor_noise_processed_Nm']:.3f} N m."]
+
+
+def _joint_rms(values) -> float:
+    return float(sum(v * v for v in values) / len(values)) ** 0.5
+
+
+def _list(values, digits: int) -> str:
+    return ", ".join(f"{v:.{digits}f}" for v in values)

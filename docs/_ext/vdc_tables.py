@@ -293,6 +293,10 @@ TABLES: dict[str, Table] = {
         (f"{REPORT}/robots/identified_saturation/identified_saturation.json",),
         "uv run vdc-lab study identified_saturation --out static/report/robots/identified_saturation",
         causes.identified_saturation),
+    "identified-prior": Table(
+        (f"{REPORT}/identified_prior/identified_prior.json",),
+        "uv run vdc-lab study identified_prior --out static/report/identified_prior",
+        estimates.identified_prior),
     "robot-ur5-contact-growth": Table(
         (f"{REPORT}/robots/ur5/contact_growth/contact_growth.json",),
         "uv run vdc-lab study contact_growth --out static/report/robots/ur5/contact_growth",
