@@ -157,7 +157,10 @@ def _held_out_interaction_errors(model_error_seed: int, duration: float = 6.0) -
 @pytest.mark.xfail(reason="measured not to hold: on the default plant the selection keeps mu on "
                           "few or no joints, and where it keeps one the six-axis error moves "
                           "within 5 % of eq. 8's either way (vdc-lab study friction; docs: "
-                          "estimation)",
+                          "estimation). Both classes here are the nominal_inertia recipe's "
+                          "friction, which the identified recipe's prior weight (sigma_tau) "
+                          "does not enter: re-identified with the measured sigma_tau, every "
+                          "arm's shipped nominal_inertia friction is identical",
                    strict=False)
 @pytest.mark.parametrize("model_error_seed", [0, 1, 2, 3, 4])
 def test_the_identified_load_model_beats_eq8_on_a_held_out_interaction(model_error_seed):

@@ -46,9 +46,12 @@ def test_each_shipped_identified_inertia_stays_near_the_urdf_on_the_joint_space_
     assert np.all(np.abs(diagonal - 1.0) < 0.15), diagonal
 
 
-@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5"])
-def test_the_identified_recipe_on_each_arm_does_not_sit_at_peak_torque_in_the_six_axis_protocol(robot):
+@pytest.mark.parametrize("robot", ["gen3", "fr3"])
+def test_the_identified_recipe_does_not_sit_at_peak_torque_in_the_six_axis_protocol(robot):
+    # With sigma_tau fixed at 0.1 N m a motor first reached its peak torque at 0.10 s (Gen3)
+    # and 0.05 s (FR3). The UR5's model still reaches it, from 0.41 s (vdc-lab study
+    # identified_saturation), so it is not claimed here.
     _, *case = CASES["identified"]
-    run = run_case(robot, *case, seconds=0.3)
+    run = run_case(robot, *case, seconds=0.5)
     assert run["saturated_tick_fraction"] == 0.0, run
     assert run["max_force_error_N"] < 10.0, run

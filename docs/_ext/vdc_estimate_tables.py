@@ -145,8 +145,10 @@ def identified_prior(study: dict) -> list[str]:
                      f"{_joint_rms(ref['fit_residual_rms_Nm']):.4f} | 0 / 0 | - | - |")
         for sigma, row in r["sigmas"].items():
             mark = "**" if sigma == r["chosen"] else ""
+            label = (f"measured: {row['torque_noise_std_Nm']:.2f}" if sigma == "measured"
+                     else sigma)
             lines.append(
-                f"| {arm} | {mark}{sigma}{mark} | {row['held_out_rms_over_joints_Nm']:.4f} | "
+                f"| {arm} | {mark}{label}{mark} | {row['held_out_rms_over_joints_Nm']:.4f} | "
                 f"{_joint_rms(row['fit_residual_rms_Nm']):.4f} | "
                 f"{row['diagonal_deviation_at_home']:.3f} / "
                 f"{row['diagonal_deviation_held_out_poses']:.3f} | "
@@ -160,8 +162,9 @@ def identified_prior(study: dict) -> list[str]:
     return lines + ["", f"Residual RMS over the joints; held-out: the excitation of seed "
                     f"{study['held_out_seed']} no fit saw. Saturation and observer error: the "
                     f"first {study['seconds']:g} s of the six-axis protocol with that model. "
-                    "**Bold**: the chosen sigma_tau (no tick at a peak torque, least held-out "
-                    "residual). What the nominal_inertia recipe leaves on the fitted excitation "
+                    "**Bold**: the grid's least held-out residual with no tick at a peak torque "
+                    "(`studies.identified_prior.choose`); measured: the default, "
+                    "`misfit_per_independent_sample`. What the nominal_inertia recipe leaves on the fitted excitation "
                     f"({1e3 * study[arms[0]]['nominal_inertia']['sample_period_s']:g} ms samples): "
                     f"{notes}; the torque sensors' noise after the processing: "
                     f"{study[arms[0]]['sensor_noise_processed_Nm']:.3f} N m."]
