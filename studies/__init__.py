@@ -65,6 +65,9 @@ KINDS = {
     "saturation_cause": StudyKind("why a motor saturates at the envelope sweep's section 5.3 z "
                                   "point: the FR3 and the Gen3, one change at a time "
                                   "(docs/robots/fr3.md)", "saturation_cause"),
+    "torque_feedback_saturation": StudyKind("why the torque-feedback impedance saturates on "
+                                            "every envelope node: one change at a time "
+                                            "(docs/controllers.md)", "torque_feedback_saturation"),
     "contact_growth": StudyKind("why the UR5's sensor-fed 60 s contact chatter grows: one change "
                                 "at a time (docs/robots/ur5.md)", "contact_growth"),
     "identified_saturation": StudyKind("why the six-axis estimation saturates with the identified "

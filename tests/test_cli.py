@@ -115,7 +115,8 @@ def test_the_studies_the_cli_offers_are_the_registered_kinds():
     kind = next(a for a in study._actions if a.dest == "kind")
     assert tuple(kind.choices) == tuple(KINDS)
     assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "saturation_cause",
-                          "contact_growth", "identified_saturation", "watch_factors"}
+                          "contact_growth", "identified_saturation", "watch_factors",
+                          "torque_feedback_saturation"}
 
 
 @pytest.mark.parametrize("argv, folder", [
