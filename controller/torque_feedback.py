@@ -45,7 +45,7 @@ class TorqueFeedbackSettings(SettingsGroup):
     _ARRAYS = {"rotor_inertia": ((JOINTS,), 0.0, True)}
     _NUMBERS = {"inertia_ratio": (0.0, True), "damping_ratio": (0.0, False)}
     rotor_inertia: np.ndarray | None = None
-    inertia_ratio: float = 0.5
+    inertia_ratio: float = 0.7
     damping_ratio: float = 0.7
 
     def _check(self) -> None:

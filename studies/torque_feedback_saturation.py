@@ -10,8 +10,8 @@ more damping, docs/controllers.md):
 * ``node``: the whole run (3.1 s), classified as the sweep classifies it
   (``app.sweep.classifier``), and per joint the share of ticks at 99 % of
   the peak torque and the first such tick;
-* ``cases``: its first ``SECONDS`` (the settle at home, 0.2 s, and the start
-  of the approach), one change at a time: the sensors made exact one kind at
+* ``cases``: its first ``SECONDS`` (the settle at home, 0.2 s, the approach
+  and the dwell, up to the push), one change at a time: the sensors made exact one kind at
   a time, the torque loop's ``B_th / B`` and ``zeta_J``, and the x, y damping
   the law multiplies. Per case: the share of ticks at a limit, when and on
   which joint the first one falls, each joint's largest ``|tau| / peak``, the
@@ -40,8 +40,9 @@ log = logging.getLogger(__name__)
 
 FILENAME = "torque_feedback_saturation.json"
 LAW = "torque_feedback_impedance"
-#: Simulated length of each case [s]: the approach starts at 0.2 s.
-SECONDS = 0.5
+#: Simulated length of each case [s]: the settle (0.2 s), the approach (0.5 s) and
+#: the dwell (0.4 s), up to the push.
+SECONDS = 1.1
 #: The sweep node: D_d [N s/m], Lambda_b [s], Lambda_a [1/s]; free space, seed 0.
 POINT = (200.0, 0.2, 6.0)
 #: |tau| / peak counted as saturated (the classifier's ``saturation_level``).
@@ -92,6 +93,7 @@ CASES = {
     "zeta_J 0": _loop(damping_ratio=0.0),
     "B_th / B 0.3": _loop(inertia_ratio=0.3),
     "B_th / B 0.5": _loop(inertia_ratio=0.5),
+    "B_th / B 0.7": _loop(inertia_ratio=0.7),
     "B_th / B 1 (no torque feedback)": _loop(inertia_ratio=1.0),
     "x, y D_d 200 N s/m": _xy_damping(200.0),
     "x, y D_d 200 N s/m, motor encoders unquantised": (

@@ -36,7 +36,7 @@ HOLD_S, SETTLE_S, MEAN_S = 5.0, 3.0, 2.0
 #: without it and settled they are within 2 %; docs/controllers.md).
 FRICTION_BOUND = {
     "torque_feedback_impedance": "link friction and the motor friction left by the torque "
-                                 "feedback hold the push 59-79 % short of f / K_d",
+                                 "feedback hold the push 71-81 % short of f / K_d",
     "operational_space_impedance": "the motors' and links' static friction hold the push "
                                    "82-87 % short of f / K_d",
 }

@@ -27,8 +27,8 @@ BASELINES = ("position_admittance", "torque_feedback_impedance", "operational_sp
 
 #: Measured on the UR5 with this push (K_d x displacement / f - 1 per axis).
 FRICTION_BOUND = {
-    "torque_feedback_impedance": "static friction holds the push 69-85 % short of f / K_d on "
-                                 "the UR5 (-0.83, -0.85, -0.69), as 59-79 % on the Gen3",
+    "torque_feedback_impedance": "static friction holds the push 74-88 % short of f / K_d on "
+                                 "the UR5 (-0.86, -0.88, -0.74), as 71-81 % on the Gen3",
     "operational_space_impedance": "static friction holds the push 84-94 % short of f / K_d on "
                                    "the UR5 (-0.91, -0.94, -0.84), as 82-87 % on the Gen3",
 }

@@ -24,5 +24,5 @@ def test_the_default_torque_loop_holds_section_5_3_without_a_motor_at_its_limit(
         ratio[k] = np.abs(sim.tau) / limit
     print(f"\nB_th / B {TorqueFeedbackSettings().inertia_ratio:g}: largest |tau| / limit per "
           f"joint {np.round(ratio.max(axis=0), 3)}")
-    # Measured: 0.28 of the limit at most (joint 2) at 0.5; at 0.2, 96.6 % of the ticks at it.
+    # Measured: 0.28 of the limit at most (joint 2) at 0.7; at 0.2, 96.6 % of the ticks at it.
     assert ratio.max() < 0.6
