@@ -41,10 +41,6 @@ TUNING_SET = AdmittanceParameters(M_d=[5.0] * 3, D_d=[200.0] * 3, K_d=[500.0] * 
 RINGING_LIMIT_NM = 0.5
 INERTIA_RATIOS = (1.0, 0.5, 0.3, 0.2, 0.1)
 DAMPINGS = (50.0, 100.0, 200.0, 400.0)
-#: D_d of the torque-feedback cells [N s/m]: ``DAMPINGS`` and section 5.3's x, y
-#: 1000 N s/m, the most damping any protocol runs: the torque feedback's gain
-#: ``B / B_th`` multiplies the task damping on the motors.
-TF_DAMPINGS = DAMPINGS + (1000.0,)
 INTEGRAL_CORNERS = (0.0, 2.5, 5.0, 10.0)  # k_i / k_p [1/s]
 
 
@@ -124,7 +120,7 @@ def _run_cells(fn, cells: list[tuple]) -> list[dict]:
 
 
 def tuning() -> dict:
-    cells = ([("torque_feedback_impedance", r, d) for r in INERTIA_RATIOS for d in TF_DAMPINGS]
+    cells = ([("torque_feedback_impedance", r, TUNING_SET.D_d[0]) for r in INERTIA_RATIOS]
              + [("operational_space_impedance", float(i), d) for i in range(len(DAMPING_VELOCITIES))
                 for d in DAMPINGS]
              + [("position_admittance", c, TUNING_SET.D_d[0]) for c in INTEGRAL_CORNERS])

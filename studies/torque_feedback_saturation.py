@@ -203,8 +203,8 @@ def node() -> dict:
             **_saturation(signals.tau, signals.torque_limit)}
 
 
-#: Environments of the ``nodes`` study [N/m]: free space and the envelope's design surface.
-NODES_STIFFNESS = (0.0, 5e3)
+#: Environments of the ``nodes`` study [N/m]: free space (the one the law saturated in too).
+NODES_STIFFNESS = (0.0,)
 
 
 def nodes() -> dict:

@@ -79,3 +79,43 @@ def contact_growth(study: dict) -> list[str]:
     return lines + ["", f"{study['robot']}, {study['seconds']:g} s, seed {study['seed']}; chatter: "
                     "the 20-80 Hz band RMS of the true contact force per contact phase (a contact "
                     "the tool bounced off counts twice)."]
+
+
+def _joints(values, digits=2) -> str:
+    return ", ".join(f"{v:.{digits}f}" for v in values)
+
+
+def torque_feedback_saturation(study: dict) -> list[str]:
+    """``vdc-lab study torque_feedback_saturation``: the envelope node as swept, then its
+    first seconds one change at a time (docs/controllers.md)."""
+    node = study["node"]
+    first = node["first_saturation"]
+    lines = [f"The node as swept ({node['seconds']:g} s): {node['verdict']}, "
+             f"{100 * node['saturated_fraction']:.1f} % of the ticks with a motor at 99 % of its "
+             f"peak torque, the longest run {node['classifier']['longest_saturation_s']:.3f} s; "
+             f"first at {first['t_s']:.3f} s on joint {first['joint']} (the approach starts at "
+             f"0.2 s); share per joint 1-n {_joints(node['saturated_fraction_per_joint'], 3)}; "
+             f"Welch peak of that joint's torque {node['oscillation_hz']:.0f} Hz.", "",
+             f"| case (first {study['seconds']:g} s) | ticks at a limit | first at a limit | "
+             "Welch peak [Hz] | motor-side damping per tick, joints 1-n [-] | largest "
+             "abs(tau) / peak, joints 1-n |", "|---|---|---|---|---|---|"]
+    for name, r in study["cases"].items():
+        first = r["first_saturation"]
+        when = "never" if first is None else f"{first['t_s']:.3f} s, joint {first['joint']}"
+        hz = f"{r['oscillation_hz']:.0f}" if "oscillation_hz" in r else "-"
+        lines.append(f"| {name} | {100 * r['saturated_fraction']:.1f} % | {when} | {hz} | "
+                     f"{_joints(r['motor_damping_per_tick'])} | {_joints(r['max_tau_over_peak'])} |")
+    return lines
+
+
+def torque_feedback_nodes(study: dict) -> list[str]:
+    """``vdc-lab study torque_feedback_saturation --only nodes``: the envelope grid's
+    verdicts with the law at another ``B_th / B``."""
+    nodes = study["nodes"]
+    verdicts = ("stable", "limit_cycle", "saturated", "diverged")
+    lines = [f"| environment [N/m] (B_th / B = {nodes['inertia_ratio']:g}) | "
+             + " | ".join(v.replace("_", " ") for v in verdicts) + " |",
+             "|---|" + "---|" * len(verdicts)]
+    for k, counts in nodes["verdict_counts"].items():
+        lines.append(f"| {k} | " + " | ".join(str(counts.get(v, 0)) for v in verdicts) + " |")
+    return lines

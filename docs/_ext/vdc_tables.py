@@ -210,6 +210,16 @@ TABLES: dict[str, Table] = {
     "controllers-residual": Table((f"{REPORT}/controllers/controllers_study.json",),
                                   "uv run vdc-lab study controllers --out static/report/controllers "
                                   "--only residual", study.controllers_residual),
+    "controllers-tf-saturation": Table(
+        (f"{REPORT}/controllers/torque_feedback_saturation/torque_feedback_saturation.json",),
+        "uv run vdc-lab study torque_feedback_saturation --out "
+        "static/report/controllers/torque_feedback_saturation --only node,cases",
+        causes.torque_feedback_saturation),
+    "controllers-tf-nodes": Table(
+        (f"{REPORT}/controllers/torque_feedback_saturation/torque_feedback_saturation.json",),
+        "uv run vdc-lab study torque_feedback_saturation --out "
+        "static/report/controllers/torque_feedback_saturation --only nodes",
+        causes.torque_feedback_nodes),
     "rendering-match": Table((f"{REPORT}/frf/summary.json", f"{REPORT}/frf_compensated/summary.json"),
                              "uv run vdc-lab experiment frf --rendering paper --out static/report/frf "
                              "(and --rendering compensated --out static/report/frf_compensated)",
