@@ -90,13 +90,13 @@ def torque_feedback_saturation(study: dict) -> list[str]:
     first seconds one change at a time (docs/controllers.md)."""
     node = study["node"]
     first = node["first_saturation"]
-    lines = [f"The node as swept ({node['seconds']:g} s): {node['verdict']}, "
-             f"{100 * node['saturated_fraction']:.1f} % of the ticks with a motor at 99 % of its "
-             f"peak torque, the longest run {node['classifier']['longest_saturation_s']:.3f} s; "
-             f"first at {first['t_s']:.3f} s on joint {first['joint']} (the approach starts at "
-             f"0.2 s); share per joint 1-n {_joints(node['saturated_fraction_per_joint'], 3)}; "
-             f"Welch peak of that joint's torque {node['oscillation_hz']:.0f} Hz.", "",
-             f"| case (first {study['seconds']:g} s) | ticks at a limit | first at a limit | "
+    note = (f"The node as swept ({node['seconds']:g} s): {node['verdict']}, "
+            f"{100 * node['saturated_fraction']:.1f} % of the ticks with a motor at 99 % of its "
+            f"peak torque, the longest run {node['classifier']['longest_saturation_s']:.3f} s; "
+            f"first at {first['t_s']:.3f} s on joint {first['joint']} (the approach starts at "
+            f"0.2 s); share per joint 1-n {_joints(node['saturated_fraction_per_joint'], 3)}; "
+            f"Welch peak of that joint's torque {node['oscillation_hz']:.0f} Hz.")
+    lines = [f"| case (first {study['seconds']:g} s) | ticks at a limit | first at a limit | "
              "Welch peak [Hz] | motor-side damping per tick, joints 1-n [-] | largest "
              "abs(tau) / peak, joints 1-n |", "|---|---|---|---|---|---|"]
     for name, r in study["cases"].items():
@@ -105,7 +105,7 @@ def torque_feedback_saturation(study: dict) -> list[str]:
         hz = f"{r['oscillation_hz']:.0f}" if "oscillation_hz" in r else "-"
         lines.append(f"| {name} | {100 * r['saturated_fraction']:.1f} % | {when} | {hz} | "
                      f"{_joints(r['motor_damping_per_tick'])} | {_joints(r['max_tau_over_peak'])} |")
-    return lines
+    return lines + ["", note]
 
 
 def torque_feedback_nodes(study: dict) -> list[str]:
