@@ -215,6 +215,16 @@ TABLES: dict[str, Table] = {
     "controllers-residual": Table((f"{REPORT}/controllers/controllers_study.json",),
                                   "uv run vdc-lab study controllers --out static/report/controllers "
                                   "--only residual", study.controllers_residual),
+    "controllers-tf-saturation": Table(
+        (f"{REPORT}/controllers/torque_feedback_saturation/torque_feedback_saturation.json",),
+        "uv run vdc-lab study torque_feedback_saturation --out "
+        "static/report/controllers/torque_feedback_saturation --only node,cases",
+        causes.torque_feedback_saturation),
+    "controllers-tf-nodes": Table(
+        (f"{REPORT}/controllers/torque_feedback_saturation/torque_feedback_saturation.json",),
+        "uv run vdc-lab study torque_feedback_saturation --out "
+        "static/report/controllers/torque_feedback_saturation --only nodes",
+        causes.torque_feedback_nodes),
     "rendering-match": Table((f"{REPORT}/frf/summary.json", f"{REPORT}/frf_compensated/summary.json"),
                              "uv run vdc-lab experiment frf --rendering paper --out static/report/frf "
                              "(and --rendering compensated --out static/report/frf_compensated)",
@@ -341,7 +351,9 @@ TABLES: dict[str, Table] = {
                             ("comparison-claim", compare.comparison_claim),
                             ("comparison-laws", compare.comparison_laws))
        for arm, flag, folder, grid in (("", "", "compare_docs", "docs"),
-                                       ("-ur5", " --robot ur5", "compare_ur5", "quick"))},
+                                       ("-ur5", " --robot ur5", "compare_ur5", "quick"),
+                                       ("-tf", " --controllers torque_feedback_impedance",
+                                        "compare_docs_tf", "docs"))},
 }
 
 #: The coarser envelope grid of the FR3 and the UR5 (docs/envelope.md, "Every arm's map").
