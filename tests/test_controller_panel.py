@@ -1,14 +1,20 @@
 """The dashboard's Controller folder over the real control loop, without a browser.
 
 The loop is not started (commands apply at once); the menu is set through
-its widget handle, which runs the callback a browser edit runs.
+its widget handle, which runs the callback a browser edit runs.  Every test
+runs on one dashboard, after the others: what one leaves behind (a callback
+viser has still to run) is the next one's state.
 """
 
 from __future__ import annotations
 
+import sys
+import threading
+
 import pytest
 
 from app.dashboard import Dashboard, dashboard_loop_config
+from app.dashboard import widgets
 from app.dashboard.controller_panel import CONTROLLER_HOTKEYS, CONTROLLER_LABELS
 from app.runtime.loop import ControlLoop
 from tests.test_dashboard import wait_for
@@ -83,14 +89,50 @@ def test_each_law_has_a_key_that_switches_to_it_as_the_menu_does(dash):
     assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc"]
 
 
-@pytest.fixture()
-def fresh():
-    """A dashboard of the test's own."""
-    yield from dashboard()
+def viser_ran_its_callbacks(dash) -> None:
+    """Wait until viser's event loop has run every widget callback scheduled
+    so far (it runs them in order: a probe widget's, scheduled now, runs last)."""
+    ran = threading.Event()
+    probe = dash.server.gui.add_number("probe", 0.0, visible=False)
+
+    @probe.on_update
+    async def _(event) -> None:
+        ran.set()
+
+    probe.value = 1.0
+    wait_for(ran.is_set, what="viser's event loop to run the callbacks scheduled so far")
+    probe.remove()
 
 
-def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on_vdc_rigid(fresh):
-    dash = fresh
+def waiting_callback(key: str) -> bool:
+    """Some thread (viser's event loop) is in widget ``key``'s callback (``Widgets.add``)."""
+    for frame in sys._current_frames().values():
+        while frame is not None:
+            if (frame.f_code.co_name == "callback" and frame.f_code.co_filename == widgets.__file__
+                    and frame.f_locals.get("key") == key):
+                return True
+            frame = frame.f_back
+    return False
+
+
+def test_a_key_pressed_while_the_last_keys_law_is_built_is_not_undone_by_that_keys_echo(dash):
+    # viser runs the callback of the first key's menu assignment later, on
+    # its event loop, while the second key's law is being built (the second
+    # key's thread holds the widgets' lock): read then, the menu still showed
+    # the first law, which the callback took for a new choice and switched back to.
+    viser_ran_its_callbacks(dash)  # none of an earlier test's is still to run
+    with dash.widgets.lock:
+        dash.controller_panel.choose("vdc_rigid")
+        wait_for(lambda: waiting_callback("controller"), what="the first key's callback to run")
+        dash.controller_panel.choose("vdc")
+    viser_ran_its_callbacks(dash)
+    dash.update_plots()
+    assert dash.loop.snapshot().controller == "vdc"
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc"]
+    assert "controller: **vdc**" in dash.status.content
+
+
+def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on_vdc_rigid(dash):
     loop, field = dash.loop, dash.fields["M_d z [kg]"]
     outside = loop.snapshot().admittance.replace(M_d=[*loop.snapshot().admittance.M_d[:2], 62.5])
     reason = loop.envelope.verdict(outside).reason

@@ -3,7 +3,12 @@
 Contract.  Each input widget keeps the last value the loop accepted (its
 *good* value).  A callback whose widget already shows the good value is an
 echo of our own assignment (viser runs update callbacks on assignment too)
-and does nothing.  Anything else goes to the widget's setter, which
+and does nothing.  Such a callback (viser's event has no client) reads the
+widget under the lock that every assignment here holds, because viser runs
+it later, on its event loop: read before the lock, it could see a value
+that a newer assignment (a second key pressed while the first key's law
+was being built) replaced while it waited, and undo that one.  Anything
+else goes to the widget's setter, which
 validates it, posts it to the loop and returns the accepted value, or
 raises :class:`~controller.errors.VdcError`: then the widget is reverted to
 the good value and the refusal is reported with a red notification and in
@@ -72,7 +77,11 @@ class Widgets:
 
         async def callback(event) -> None:
             try:
-                self._changed(field, field.handle.value, event.client)
+                value = field.handle.value  # a browser's edit: viser has just set what it sent
+                with self.lock:
+                    if event.client is None:  # an assignment made here (module docstring)
+                        value = field.handle.value
+                    self._changed(field, value, event.client)
             except Exception as exc:  # a callback must never die silently
                 log.exception("GUI callback %s failed", key)
                 self.refuse(event.client, "Input error", f"{key}: {exc}")
@@ -103,8 +112,9 @@ class Widgets:
     def show(self, field: Field | str, value) -> None:
         """Show ``value`` as accepted (the callback it triggers sees value == good: a no-op)."""
         field = self.fields[field] if isinstance(field, str) else field
-        field.good = value
-        field.handle.value = value
+        with self.lock:  # good and the handle change together (the callback reads both under it)
+            field.good = value
+            field.handle.value = value
 
     def sent_by_us(self, key: str, value) -> None:
         """``value`` was posted to the loop on the user's behalf: show it, and
