@@ -17,6 +17,7 @@ page's Controller folder is saved as the docs' screenshot
 
 from __future__ import annotations
 
+import io
 import os
 import re
 
@@ -25,7 +26,9 @@ import pytest
 
 from app.choices import DASHBOARD_RENDERING
 from app.dashboard.controller_panel import CONTROLLER_HOTKEYS
+from app.runtime.record import CONTROLLER_INDEX
 from benchmarks.browser_bench.page import slider_number_input
+from tests.test_controller_panel import viser_ran_its_callbacks
 from tests.e2e.test_browser import (ROOT, TEST_SCALE, TEST_VIEWPORT, dismiss_notifications,
                                     live_session, open_page, start_app, wait_until)
 
@@ -171,4 +174,42 @@ def test_switching_the_law_in_the_browser_while_the_mouse_holds_and_drags_the_ar
     finally:
         page.mouse.up()
     assert np.linalg.norm(loop.snapshot().tool_position - start) > 0.01  # the mouse moved the arm
+    assert loop.running and loop.snapshot().fault is None
+
+
+def laws_since(loop, t: float) -> list[str]:
+    """The laws the loop ran since simulated time ``t`` [s], in order (no repeats),
+    from its full-rate record."""
+    rec = np.load(io.BytesIO(loop.record(min(loop.snapshot().t - t + 0.1, 30.0))))
+    names = {i: name for name, i in CONTROLLER_INDEX.items()}
+    runs = [names[c] for c in rec["controller"][rec["t"] >= t]]
+    return [c for i, c in enumerate(runs) if i == 0 or c != runs[i - 1]]
+
+
+def test_a_second_law_key_pressed_at_once_is_the_law_that_runs_and_its_refusals_reach_the_page(live):
+    loop, dash, browser = live
+    page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+    dismiss_notifications(page)
+    page.get_by_text("controller: vdc ·").first.wait_for()
+    loop.resume()
+    page.mouse.click(5, 5)
+    t_keys = loop.snapshot().t
+    page.keyboard.press(CONTROLLER_HOTKEYS["vdc_rigid"])
+    page.keyboard.press(CONTROLLER_HOTKEYS["vdc"])  # while vdc_rigid is being built
+    wait_until(lambda: loop.sim.controller_started_at > t_keys and loop.snapshot().controller == "vdc"
+               and laws_since(loop, t_keys) == ["vdc", "vdc_rigid", "vdc"],
+               what="the loop to run vdc_rigid, then vdc")
+    viser_ran_its_callbacks(dash)  # the menu's callbacks of both keys have run
+    sim_time_passes(loop, 0.05)  # and what they posted has been applied
+    assert laws_since(loop, t_keys) == ["vdc", "vdc_rigid", "vdc"], laws_since(loop, t_keys)
+    page.get_by_text("controller: vdc ·").first.wait_for()
+    # An M_d z outside vdc's envelope, typed in the page, is refused there with the envelope's reason.
+    outside = loop.snapshot().admittance.replace(M_d=[*loop.snapshot().admittance.M_d[:2], 62.5])
+    reason = loop.envelope.verdict(outside).reason
+    slider_number_input(page, "M_d z [kg]").fill("62.5")
+    wait_until(lambda: (page.get_by_text(reason).count() > 0
+                        or loop.snapshot().admittance.M_d[2] == 62.5),
+               what="the M_d z typed to be refused or taken")
+    assert loop.snapshot().admittance.M_d[2] == 12.5 and loop.snapshot().controller == "vdc"
+    page.get_by_text(re.compile("refused: M_d z")).first.wait_for()
     assert loop.running and loop.snapshot().fault is None
