@@ -186,6 +186,9 @@ def laws_since(loop, t: float) -> list[str]:
     return [c for i, c in enumerate(runs) if i == 0 or c != runs[i - 1]]
 
 
+# Slow (56-191 s at load 7-27) and not a witness of the echo fix: it passed once without
+# it too, the race being rare in a real browser; tests/test_controller_panel.py forces it.
+@pytest.mark.slow
 def test_a_second_law_key_pressed_at_once_is_the_law_that_runs_and_its_refusals_reach_the_page(live):
     loop, dash, browser = live
     page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
