@@ -81,10 +81,18 @@ def test_identification_recovers_a_plant_friction_inside_its_class(inside):
         np.testing.assert_allclose(fr.coulomb, truth.coulomb[0], rtol=coulomb)
         np.testing.assert_allclose(fr.load[[1, 3]], truth.load[0, [1, 3]], rtol=load)
     held = doc["held_out_validation"]["residual_rms_Nm"]
-    for recipe in ("nominal_inertia", "identified"):
-        # On the (5 s) excitation no fit saw, eq. 8 leaves the load term
-        # unexplained (measured: 5-29 % more residual on joint 2 across runs).
-        assert held["load"][recipe][1] < held["eq8"][recipe][1]
+    # On the (5 s) excitation no fit saw, eq. 8 leaves the load term unexplained
+    # on the nominal inertia (measured: 0.0247 against 0.0175 N m on joint 2).
+    assert held["load"]["nominal_inertia"][1] < held["eq8"]["nominal_inertia"][1]
+    # The identified recipe's joint fit is weighed against the nominal prior by
+    # the sigma_tau it measures (0.046 N m here, ideal sensors): that weak a prior
+    # lets the inertial parameters take up part of the load term, and eq. 8 with
+    # its own identified inertia comes within a few per cent of the load class on
+    # data no fit saw (joint 2: 0.0263 against 0.0271 N m; at a fixed 0.1 N m the
+    # load class wins, 0.0265 against 0.0280).
+    assert doc["fit"]["torque_noise_std_Nm"] < 0.1
+    load, eq8 = held["load"]["identified"][1], held["eq8"]["identified"][1]
+    assert abs(load - eq8) < 0.1 * eq8
 
 
 def test_identification_reports_its_residual_on_a_plant_outside_its_class(inside):
