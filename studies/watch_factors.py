@@ -44,6 +44,8 @@ from scipy import signal
 
 from controller.oscillation import LIMIT_CYCLE_VELOCITY
 
+from .watch_patch import patch_watch
+
 STUDIES = {"soak": "the soak's first firings, each run again one factor removed at a time",
            "xy_in_sweep": "z map nodes in the map's own run with the soak's soft x/y "
                           "(studies.watch_xy_coupling)",
@@ -63,24 +65,15 @@ _BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 _OBSERVE = {"only": False, "rows": None}
 
 
+def _record(guard, meas, fired) -> None:
+    if _OBSERVE["rows"] is not None:
+        _OBSERVE["rows"].append((meas.t, *meas.tool_velocity[:3], meas.in_contact,
+                                 guard.watch.rms, fired))
+
+
 def _patch_watch():
     """The watch records every tick into ``_OBSERVE['rows']``; observes only when asked."""
-    from app.runtime import stability
-
-    original = stability.StabilityGuard.update
-
-    def update(self, meas):
-        fired = original(self, meas)
-        rows = _OBSERVE["rows"]
-        if rows is not None:
-            rows.append((meas.t, *meas.tool_velocity[:3], meas.in_contact, self.watch.rms, fired))
-        if fired and _OBSERVE["only"]:
-            self.watch.rearm()
-            return False
-        return fired
-
-    stability.StabilityGuard.update = update
-    return lambda: setattr(stability.StabilityGuard, "update", original)
+    return patch_watch(_record, lambda: _OBSERVE["only"])
 
 
 def _axes(p, i: int) -> list[float]:

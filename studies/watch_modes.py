@@ -39,6 +39,8 @@ from scipy import signal
 
 from controller.oscillation import LIMIT_CYCLE_VELOCITY
 
+from .watch_patch import patch_watch
+
 STUDIES = {"soak": "the soak's firings: joints against their soft limits, the mode, its growth"}
 #: Soak length scanned [min]; the scan stops after the soak report's last firing.
 MINUTES = 10.0
@@ -77,23 +79,13 @@ class _Record:
         return np.roll(self.rows, -self.i % len(self.rows), axis=0)[-k:] if self.i else self.rows[:0]
 
 
+def _record(guard, meas, fired) -> None:
+    if _STATE["rec"] is not None:
+        _STATE["rec"].add(meas, _STATE["ctrl"], fired)
+
+
 def _patch_watch():
-    from app.runtime import stability
-
-    original = stability.StabilityGuard.update
-
-    def update(self, meas):
-        fired = original(self, meas)
-        rec = _STATE["rec"]
-        if rec is not None:
-            rec.add(meas, _STATE["ctrl"], fired)
-        if fired and _STATE["only"]:
-            self.watch.rearm()
-            return False
-        return fired
-
-    stability.StabilityGuard.update = update
-    return lambda: setattr(stability.StabilityGuard, "update", original)
+    return patch_watch(_record, lambda: _STATE["only"])
 
 
 def _rms(x) -> float:
