@@ -119,27 +119,26 @@ def clone(loop):
             owners.append((v, getattr(memo[id(o)], name)))
     for a in arrays:
         if a.base is None:
-            if not a.flags.writeable:
-                memo[id(a)] = _frozen(a.copy())
+            if not a.flags.writeable and id(a) not in memo:  # a view's root may be copied already
+                memo[id(a)] = a.copy()
             continue
         root = _root(a)
         if isinstance(root, np.ndarray):
             if id(root) not in memo:
                 memo[id(root)] = root.copy()
             memo[id(a)] = _view_into(a, root, memo[id(root)])
-            if not a.flags.writeable:
-                _frozen(memo[id(a)])
             continue
         start = _address(a)
         for owner, owner_copy in owners:
             lo = _address(owner)
             if lo <= start < lo + owner.nbytes:
                 memo[id(a)] = _view_into(a, owner, owner_copy)
-                if not a.flags.writeable:
-                    _frozen(memo[id(a)])
                 break
         else:
             raise TypeError(f"cannot copy a view of {type(root).__name__} memory")
+    for a in arrays:
+        if not a.flags.writeable and id(a) in memo:
+            _frozen(memo[id(a)])
     new = copy.deepcopy(loop, memo)
     new._commands = queue.SimpleQueue()
     new._snapshot_lock = threading.Lock()
