@@ -8,6 +8,7 @@ viser has still to run) is the next one's state.
 
 from __future__ import annotations
 
+import linecache
 import sys
 import threading
 
@@ -153,3 +154,47 @@ def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on
     wait_for(lambda: loop.snapshot().admittance.M_d[2] == 12.5, what="M_d z back")
     choose(dash, "vdc")
     assert loop.snapshot().fault is None
+
+
+def blocked_on_the_redraw_lock(thread: threading.Thread) -> bool:
+    """``thread`` waits to enter ``Dashboard.update_plots`` (another redraw runs)."""
+    frame = sys._current_frames().get(thread.ident)
+    return (frame is not None and frame.f_code.co_name == "update_plots"
+            and "_plots_lock" in linecache.getline(frame.f_code.co_filename, frame.f_lineno))
+
+
+def test_a_redraw_on_a_snapshot_read_before_a_switch_does_not_show_the_law_the_loop_left(dash):
+    # The publisher thread reads a snapshot, a key switches the law and a
+    # direct redraw shows the new one; then the publisher goes on with what
+    # it read: it must not grey the sliders of the law that no longer runs.
+    choose(dash, "operational_space_impedance")
+    loop, real_snapshot = dash.loop, dash.loop.snapshot
+    read, go = threading.Event(), threading.Event()
+
+    def snapshot():
+        snap = real_snapshot()
+        if threading.current_thread().name == "stale-redraw":
+            read.set()
+            go.wait(30.0)
+        return snap
+
+    loop.snapshot = snapshot
+    try:
+        stale = threading.Thread(target=dash.update_plots, name="stale-redraw")
+        stale.start()
+        wait_for(read.is_set, what="the stale redraw to read its snapshot")
+        dash.controller_panel.choose("vdc")
+        wait_for(lambda: real_snapshot().controller == "vdc", what="the loop to run vdc")
+        fresh = threading.Thread(target=dash.update_plots, name="fresh-redraw")
+        fresh.start()
+        wait_for(lambda: not fresh.is_alive() or blocked_on_the_redraw_lock(fresh),
+                 what="the fresh redraw to finish or to wait for the stale one")
+        go.set()
+        stale.join(30.0)
+        fresh.join(30.0)
+    finally:
+        go.set()
+        del loop.snapshot  # the instance attribute: the method again
+    assert dash.controller_panel.shown == "vdc"
+    assert not dash.fields["M_d x [kg]"].handle.disabled
+    assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc"]

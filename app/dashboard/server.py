@@ -94,6 +94,10 @@ class Dashboard:
         self.server = None
         self.widgets = Widgets(on_refused=self._show_status)
         self._publish_lock = threading.Lock()
+        # The publisher thread and a direct caller both redraw the plots: one
+        # at a time, each on a snapshot read inside, so that the later one never
+        # shows an older law or admittance than the earlier one did.
+        self._plots_lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._last_snapshot = None
@@ -317,18 +321,19 @@ class Dashboard:
 
     def update_plots(self) -> None:
         """Resend the plot windows and the status (10-20 Hz)."""
-        snap = self.loop.snapshot()
-        self._between_ticks()
-        self.sync_widgets(snap)
-        self.envelope.show(snap.admittance)
-        self.bench.show(snap)
-        self._between_ticks()
-        self._show_status(snap)
-        if not self.replayer.active:
+        with self._plots_lock:
+            snap = self.loop.snapshot()
             self._between_ticks()
-            self.plots.show(self.loop.history(self.plot_seconds))
-        self._between_ticks()
-        self.push.show()
+            self.sync_widgets(snap)
+            self.envelope.show(snap.admittance)
+            self.bench.show(snap)
+            self._between_ticks()
+            self._show_status(snap)
+            if not self.replayer.active:
+                self._between_ticks()
+                self.plots.show(self.loop.history(self.plot_seconds))
+            self._between_ticks()
+            self.push.show()
 
 
 def dashboard_loop_config(realtime: bool = True, rendering: str | None = None,
