@@ -97,6 +97,31 @@ def band_rms(x: np.ndarray, dt: float, band: tuple[float, float],
     return float(np.sqrt(np.mean(seg**2)))
 
 
+def sustained_from(x: np.ndarray, dt: float, band: tuple[float, float], window: float,
+                   threshold: float) -> float | None:
+    """When ``x``'s band RMS rose above ``threshold`` for good [s from the first sample].
+
+    The RMS is ``band_rms``'s (zero-phase band-pass, vector norm for (n, k))
+    over a trailing ``window`` [s], at every sample; the answer is the end of
+    the first window from which it stays above ``threshold`` to the last
+    sample, or None if the last window is not above it (what the classifier
+    saw in a window has then ended).
+    """
+    x = np.asarray(x, dtype=float)
+    w = int(round(window / dt))
+    if len(x) < w or w < 1:
+        return None
+    sos = signal.butter(4, band, btype="bandpass", fs=1.0 / dt, output="sos")
+    y = signal.sosfiltfilt(sos, x, axis=0)
+    power = np.sum(y**2, axis=1) if y.ndim == 2 else y**2
+    total = np.concatenate([[0.0], np.cumsum(power)])
+    above = (total[w:] - total[:-w]) / w > threshold**2  # window ending at sample w-1+i
+    if not above[-1]:
+        return None
+    first = len(above) - int(np.argmin(above[::-1])) if not above.all() else 0
+    return (first + w) * dt
+
+
 def _longest_run(mask: np.ndarray) -> int:
     if not mask.any():
         return 0

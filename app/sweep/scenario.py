@@ -242,12 +242,16 @@ def build_simulation(spec: RunSpec):
     return Simulation(config, observer_model=_observer_model() if gen3 else None)
 
 
-def run_scenario(spec: RunSpec, observe=None) -> RunSignals:
+def run_scenario(spec: RunSpec, observe=None, extra_rest: float = 0.0) -> RunSignals:
     """Run ``spec`` closed loop and return its signals (stops early on divergence).
 
     ``observe(sim, meas)``, if given, is called after every tick (a watch or
-    monitor riding along; it changes nothing).
+    monitor riding along; it changes nothing). ``extra_rest`` [s] >= 0 lets the
+    run go on that long in free rest past its last phase; the classification
+    windows stay where the sweep has them, so the verdict is the sweep's (what
+    comes after is for an observer that needs longer than the run to see it).
     """
+    extra_rest = finite_number(extra_rest, "extra_rest [s]", 0.0, 60.0)
     sim = build_simulation(spec)
     i = AXES.index(spec.axis)
     depth = MAX_DEPTH if spec.K_d <= 0 else min(MAX_DEPTH, TARGET_FORCE / spec.K_d)
@@ -259,7 +263,7 @@ def run_scenario(spec: RunSpec, observe=None) -> RunSignals:
     scale = spec.time_scale
     ends = np.cumsum([d * scale for _, d in PHASES])
     push_start, push_len = ends[2], PHASES[3][1] * scale
-    n = int(round(spec.duration / 1e-3))
+    n = int(round((spec.duration + extra_rest) / 1e-3))
     force = np.zeros(n)
     vel = np.zeros((n, 3))
     tau = np.zeros((n, sim.robot.n_joints))

@@ -18,14 +18,15 @@ the admittances the envelope calls unstable before any fault does.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from controller.oscillation import OscillationWatch, OscillationWatchParameters
 
-from .classifier import classify
-from .scenario import RunSpec, run_scenario
+from .classifier import Thresholds, classify, sustained_from
+from .scenario import WINDOW, RunSignals, RunSpec, run_scenario
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,9 @@ class WatchedRun:
         fault_kind: that fault's kind (``FaultMonitor.kind``), or None.
         peak_ratio: the largest band RMS over the watch's threshold [-].
         ran_s: how long the run ran (shorter when it diverged) [s].
+        cycle_from: when the tool velocity's band RMS over the classifier's
+            window rose above the classifier's threshold for good (to the
+            run's end; ``classifier.sustained_from``), None if it ended below.
         alternatives: when each of the alternative settings fired, by name.
     """
 
@@ -48,15 +52,34 @@ class WatchedRun:
     fault_kind: str | None
     peak_ratio: float
     ran_s: float
+    cycle_from: float | None = None
     alternatives: dict[str, float | None] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
+def the_sweeps_part(signals: RunSignals, duration: float) -> RunSignals:
+    """``signals`` cut to the sweep's own run of ``duration`` [s] (what the
+    sweep's classifier saw: a divergence after it did not happen there)."""
+    n = min(len(signals.tau), int(round(duration / signals.dt)))
+    late = signals.diverged_at is not None and signals.diverged_at >= duration
+    return dataclasses.replace(
+        signals, contact_force=signals.contact_force[:n], tool_velocity=signals.tool_velocity[:n],
+        tau=signals.tau[:n], diverged=None if late else signals.diverged,
+        diverged_at=None if late else signals.diverged_at)
+
+
 def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None,
-                alternatives: dict[str, OscillationWatchParameters] | None = None) -> WatchedRun:
-    """Run ``spec`` with the watch and the fault monitor observing (module docstring)."""
+                alternatives: dict[str, OscillationWatchParameters] | None = None,
+                extra_rest: float = 0.0) -> WatchedRun:
+    """Run ``spec`` with the watch and the fault monitor observing (module docstring).
+
+    ``extra_rest`` [s]: the run goes on that long in free rest after the sweep's
+    run (``run_scenario``), for a cycle that starts too late in it for the
+    watch's window to fill; ``verdict`` is still the classifier's verdict of
+    the sweep's part alone.
+    """
     from app.runtime.faults import FaultMonitor, fault_limits_for
 
     watch = OscillationWatch(params)
@@ -83,8 +106,12 @@ def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None,
                 seen["fault"], seen["kind"] = t, monitor.kind
         seen["tau"] = np.array(sim.tau)
 
-    signals = run_scenario(spec, observe=observe)
-    return WatchedRun(verdict=classify(signals).verdict, fired_at=seen["fired"],
+    signals = run_scenario(spec, observe=observe, extra_rest=extra_rest)
+    th = Thresholds()
+    cycle_from = sustained_from(signals.tool_velocity, signals.dt, th.band_hz,
+                                WINDOW * spec.time_scale, th.velocity_threshold)
+    return WatchedRun(verdict=classify(the_sweeps_part(signals, spec.duration)).verdict,
+                      cycle_from=cycle_from, fired_at=seen["fired"],
                       fault_at=seen["fault"], fault_kind=seen["kind"],
                       peak_ratio=float(watch.peak_ratio), ran_s=len(signals.tau) * signals.dt,
                       alternatives=other_fired)

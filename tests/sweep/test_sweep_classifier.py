@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.sweep.classifier import Thresholds, band_rms, classify
+from app.sweep.classifier import Thresholds, band_rms, classify, sustained_from
 from app.sweep.scenario import RunSignals
 from controller.errors import InvalidParameter
 
@@ -27,6 +27,18 @@ def test_band_rms_of_a_sine_in_the_band_is_its_amplitude_over_root_two():
     # A 2 Hz motion of the same amplitude is outside the band.
     slow = 2.0 * np.sin(2 * np.pi * 2.0 * T)
     assert band_rms(slow, DT, (20.0, 80.0), (1000, 2000)) < 0.01
+
+
+def test_a_cycle_that_grows_from_a_known_time_is_sustained_from_when_its_window_rms_passes_the_threshold():
+    # 40 Hz from t = 1.5 s, amplitude 2: the 0.4 s window's RMS passes 1 when
+    # the sine fills half of the window (RMS 2/sqrt(2) * sqrt(share) = 1 at share 1/2).
+    x = 2.0 * np.sin(2 * np.pi * 40.0 * T) * (T >= 1.5)
+    onset = sustained_from(np.outer(x, [0, 0, 1]), DT, (20.0, 80.0), 0.4, 1.0)
+    assert onset == pytest.approx(1.5 + 0.2, abs=0.01)
+    # The same cycle stopped at 2.5 s has ended by the last window: not sustained.
+    assert sustained_from(x * (T < 2.5), DT, (20.0, 80.0), 0.4, 1.0) is None
+    # A cycle from the start is sustained from its first full window.
+    assert sustained_from(2.0 * np.sin(2 * np.pi * 40.0 * T), DT, (20.0, 80.0), 0.4, 1.0) == pytest.approx(0.4)
 
 
 def test_a_decaying_oscillation_is_stable():
