@@ -4,7 +4,10 @@
 writes them into ``assets/``; a loop reads the one for its arm, rendering and
 source (``app.simulation.Simulation``), each file once per process. An arm
 without a file has no measured envelope: its hand-set ``AdmittanceLimits``
-apply, and ``envelope_note`` says so.
+apply, and ``envelope_note`` says so. The refusals ``MAP_REFUSALS`` lists for
+a file (``controller.envelope_refusal``: boxes its grid admits that a use the
+sweep did not run showed unstable) are added to it as it is read; the file
+itself is left as the sweep wrote it.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import functools
 import logging
 
 from controller.envelope import AdmittanceEnvelope, load_envelope
+from controller.envelope_refusal import load_refusals
 from controller.robot import DEFAULT_ROBOT, ROBOTS
 from controller.validation import choice
 
@@ -20,6 +24,9 @@ from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
 from app.paths import asset_path
 
 log = logging.getLogger(__name__)
+
+#: The refusals beside the maps, by envelope file, in ``assets/``.
+MAP_REFUSALS = "map_refusals.json"
 
 
 def envelope_asset_name(rendering: str = DEFAULT_RENDERING,
@@ -81,11 +88,21 @@ def _warn_once(robot: str, rendering: str, note: str) -> None:
     log.warning("%s", note)
 
 
+def envelope_asset(name: str) -> AdmittanceEnvelope | None:
+    """The envelope file ``name`` in ``assets/`` with the refusals ``MAP_REFUSALS`` lists
+    for it (module docstring); None if there is no such file. Read once per process."""
+    return _envelope_asset(name)
+
+
 @functools.lru_cache(maxsize=16)
 def _envelope_asset(name: str) -> AdmittanceEnvelope | None:
     path = asset_path(name)
-    return load_envelope(path) if path.exists() else None
+    if not path.exists():
+        return None
+    refusals = asset_path(MAP_REFUSALS)
+    envelope = load_envelope(path)
+    return envelope.with_refusals(load_refusals(refusals, name)) if refusals.exists() else envelope
 
 
-__all__ = ["envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope",
+__all__ = ["MAP_REFUSALS", "envelope_asset", "envelope_asset_name", "envelope_measured_for", "envelope_note", "measured_envelope",
            "warn_no_envelope"]

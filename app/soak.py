@@ -37,7 +37,12 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
 * the stability watch (``app.runtime.stability``): ``stability_firings``
   counts how often it fired, ``stability_moves`` and ``stability_holds`` what
   the loop did then, ``stability_events`` each event's message with its time
-  (valid use should fire it never).
+  (valid use should fire it never);
+* the soft joint stops (``controller.joint_limits``), every 100 ms: per joint
+  the closest approach to a stop (``soft_stop_min_rad``), the time within
+  ``AT_STOP_RAD`` of one (``at_soft_stop_s``) and the part of it while the
+  hand dragged (``at_soft_stop_dragging_s``); each stability event's context
+  names the joints then at a stop.
 """
 
 from __future__ import annotations
@@ -54,6 +59,7 @@ import numpy as np
 from controller.admittance import AdmittanceParameters
 from controller.errors import RefusedCommand, VdcError
 from controller.hierarchical import VdcGains
+from controller.joint_limits import JointLimitParameters
 from controller.validation import choice, positive_number
 
 from app.choices import DEFAULT_KF_LAW
@@ -71,6 +77,8 @@ _HIST_US = 20_000  # tick-time histogram: 1 us bins up to 20 ms, then one overfl
 PROGRESS_EVERY_S = 30.0
 #: Largest resident-memory growth [MB] after warm-up that ``ok`` accepts.
 MAX_MEMORY_GROWTH_MB = 20.0
+#: A joint this close to its soft stop [rad] counts as at it (``at_soft_stop_s``).
+AT_STOP_RAD = 0.02
 #: Largest relative distance of ``k_f_hat`` from the true ``k_f`` that ``ok`` accepts [-].
 KF_TOLERANCE = 0.15
 #: The adaptation settings of each of ``app.choices.KF_LAWS`` (changes to the
@@ -137,6 +145,9 @@ class SoakReport:
     stability_moves: int = 0
     stability_holds: int = 0
     stability_events: list[str] = field(default_factory=list)
+    soft_stop_min_rad: list[float] = field(default_factory=list)
+    at_soft_stop_s: list[float] = field(default_factory=list)
+    at_soft_stop_dragging_s: list[float] = field(default_factory=list)
 
     @property
     def deadline_misses(self) -> int:
@@ -279,6 +290,13 @@ class SoakRun:
         self.tick = 0
         self.seen_event = None
         self.wall0 = time.perf_counter()
+        ctrl = loop.sim.controller
+        limits = getattr(ctrl, "joint_limits", None) or JointLimitParameters()
+        self.stops = limits.stops(loop.sim.arm.model)
+        n_q = self.stops.shape[1]
+        self.report.soft_stop_min_rad = [float("inf")] * n_q
+        self.report.at_soft_stop_s = [0.0] * n_q
+        self.report.at_soft_stop_dragging_s = [0.0] * n_q
 
     @property
     def done(self) -> bool:
@@ -337,13 +355,22 @@ class SoakRun:
                         loop.sim.tau)
                 and all(_finite(v) for v in history.values())):
             report.nan_checks_failed += 1
+        distance = np.minimum(np.asarray(snap.q) - self.stops[0], self.stops[1] - np.asarray(snap.q))
+        at_stop = distance < AT_STOP_RAD
+        for j in range(distance.size):
+            report.soft_stop_min_rad[j] = min(report.soft_stop_min_rad[j], float(distance[j]))
+            report.at_soft_stop_s[j] += at_stop[j] * n * CONTROL_PERIOD
+            report.at_soft_stop_dragging_s[j] += at_stop[j] * snap.dragging * n * CONTROL_PERIOD
         event = snap.stability.last if snap.stability is not None else None
         if event is not None and event is not self.seen_event:
             self.seen_event = event
             report.stability_firings += 1
             report.stability_moves += event.action == "moved"
             report.stability_holds += event.action == "held"
-            report.stability_events.append(f"t={event.t:.1f}s {event.message} [{fault_context(snap)}]")
+            stops = ", ".join(f"joint {j + 1} {distance[j]:.3f} rad from its soft stop"
+                              for j in np.flatnonzero(at_stop)) or "no joint at a soft stop"
+            report.stability_events.append(
+                f"t={event.t:.1f}s {event.message} [{fault_context(snap)}; {stops}]")
         if snap.fault:
             report.faults.append(f"t={snap.t:.1f}s {snap.fault} [{fault_context(snap)}]")
             report.divergences += "divergence" in snap.fault

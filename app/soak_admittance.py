@@ -9,7 +9,8 @@ controller has no measured envelope in x and y, so the x and y values are
 redrawn until the x/y envelope ``XY_ENVELOPE`` (``studies.xy_envelope``: the
 sweep's scenario and classifier along x and along y, free space) accepts them
 by the controller's own rule (``controller.envelope``: every grid node around
-the value stable).
+the value stable), with the refusals beside the maps that name it
+(``app.envelope_assets.MAP_REFUSALS``).
 """
 
 from __future__ import annotations
@@ -19,10 +20,10 @@ import functools
 import numpy as np
 
 from controller.admittance import AdmittanceParameters
-from controller.envelope import AdmittanceEnvelope, load_envelope
+from controller.envelope import AdmittanceEnvelope
 from controller.errors import InvalidParameter
 
-from app.paths import asset_path
+from app.envelope_assets import envelope_asset
 
 #: The x/y envelope in ``assets/`` (written by ``uv run python -m studies.xy_envelope``).
 XY_ENVELOPE = "envelope_xy.json"
@@ -39,7 +40,10 @@ MAX_REDRAWS = 200
 @functools.lru_cache(maxsize=1)
 def xy_envelope() -> AdmittanceEnvelope:
     """The measured x/y envelope (read once per process)."""
-    envelope = load_envelope(asset_path(XY_ENVELOPE))
+    envelope = envelope_asset(XY_ENVELOPE)
+    if envelope is None:
+        raise InvalidParameter(f"assets/{XY_ENVELOPE} is missing (written by "
+                               "uv run python -m studies.xy_envelope)")
     if set(envelope.covers) != {"x", "y"}:
         raise InvalidParameter(f"assets/{XY_ENVELOPE} must cover x and y, covers {envelope.covers}")
     return envelope

@@ -21,12 +21,16 @@ Acceptance rule (the margin)
 
 Axes not in the envelope are not judged by it (``covers``); the controller
 keeps its hand-set limits for those.
+
+Refusals beside the map (``controller.envelope_refusal``, ``with_refusals``)
+refuse boxes the grid admits but a use the sweep did not run showed
+unstable; a node inside one is not admissible either.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -166,11 +170,13 @@ class AdmittanceEnvelope:
         axes: axis name -> ``AxisEnvelope``.
         design_stiffness: surfaces up to this stiffness must be stable [N/m].
         source: how it was made (the command), for messages and the README.
+        refusals: ``EnvelopeRefusal`` boxes refused beside the grid (``with_refusals``).
     """
 
     axes: dict
     design_stiffness: float
     source: str = ""
+    refusals: tuple = ()
 
     @classmethod
     def from_dict(cls, data: dict) -> "AdmittanceEnvelope":
@@ -191,6 +197,27 @@ class AdmittanceEnvelope:
                 raise InvalidParameter(f"envelope axis {a.axis!r} must include free space (0 N/m)")
         return cls(axes, design, str(data.get("command", "")))
 
+    def with_refusals(self, refusals) -> "AdmittanceEnvelope":
+        """This envelope with ``refusals`` (``EnvelopeRefusal``) added: on an axis it covers
+        they refuse beside its grid, on another beside that axis's hand-set limits."""
+        from .envelope_refusal import EnvelopeRefusal
+
+        refusals = tuple(refusals)
+        for r in refusals:
+            if not isinstance(r, EnvelopeRefusal):
+                raise InvalidParameter(f"expected EnvelopeRefusal, got {type(r).__name__}")
+        return replace(self, refusals=self.refusals + refusals)
+
+    def refused_nodes(self, axis: str) -> np.ndarray:
+        """Per (D_d, Lambda_b, Lambda_a) node of ``axis``: inside one of ``refusals``."""
+        env = self.axes[axis]
+        out = np.zeros((len(env.D_d), len(env.Lambda_b), len(env.Lambda_a)), dtype=bool)
+        for r in (r for r in self.refusals if r.axis == axis):
+            for node in itertools.product(*(range(n) for n in out.shape)):
+                out[node] |= r.refuses(tuple(float(g[i]) for g, i
+                                             in zip((env.D_d, env.Lambda_b, env.Lambda_a), node)))
+        return out
+
     @property
     def covers(self) -> tuple[str, ...]:
         """The axes this envelope judges."""
@@ -200,7 +227,7 @@ class AdmittanceEnvelope:
         """Per (D_d, Lambda_b, Lambda_a): stable in every environment up to the design stiffness."""
         env = self.axes[axis]
         use = env.stiffness <= self.design_stiffness
-        return np.all(env.verdict[use] == "stable", axis=0)
+        return np.all(env.verdict[use] == "stable", axis=0) & ~self.refused_nodes(axis)
 
     def verdict(self, params: AdmittanceParameters) -> EnvelopeVerdict:
         """Accepted, or the first axis's reason for refusing (module docstring)."""
@@ -210,6 +237,11 @@ class AdmittanceEnvelope:
             reason = self._refusal(self.axes[axis], params)
             if reason:
                 return EnvelopeVerdict(False, reason, axis)
+        for r in self.refusals:
+            i = AXES.index(r.axis)
+            point = (float(params.D_d[i]), float(params.Lambda_b[i]), float(params.Lambda_a[i]))
+            if r.refuses(point):
+                return EnvelopeVerdict(False, r.message(point), r.axis)
         return EnvelopeVerdict(True)
 
     def check(self, params: AdmittanceParameters) -> None:

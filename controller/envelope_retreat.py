@@ -18,7 +18,8 @@ whose every grid neighbour up to n steps along any one coordinate was
 stable too count (the stable set eroded by n steps; beyond the grid's edge
 counts as stable): a node on the envelope's border was judged on the
 sweep's small excitation, and may keep an oscillation already under way.
-Pure: no state.
+A node inside one of the envelope's refusals (``controller.envelope_refusal``)
+counts as unstable. Pure: no state.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ def _stable_up_to(envelope: AdmittanceEnvelope, axis: str, up_to: float,
                   margin: int = 0) -> np.ndarray:
     env = envelope.axes[axis]
     use = env.stiffness <= up_to
-    ok = np.all(env.verdict[use] == "stable", axis=0)
+    ok = np.all(env.verdict[use] == "stable", axis=0) & ~envelope.refused_nodes(axis)
     if margin > 0:
         from scipy import ndimage
 

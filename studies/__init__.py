@@ -89,6 +89,9 @@ KINDS = {
                              "joints against their soft limits, the mode, its growth, and the "
                              "run left alone with and without the soft limits (seed default 0)",
                              "watch_modes"),
+    "watch_corner": StudyKind("z admittances near the z map's nodes at M_d/D_d 0.125-0.2 s, K_d 0 "
+                              "and 200 N/m, on the section 5.3 path with the soak's soft x/y "
+                              "(seed default 0)", "watch_corner"),
 }
 
 

@@ -150,3 +150,26 @@ def test_a_soak_with_json_leaves_its_report_so_far_while_it_runs(tmp_path, monke
     # Every 0.2 simulated seconds a partial report, then the complete one over it.
     assert [c for c, _ in written] == [False, False, True]
     assert [t for _, t in written] == pytest.approx([0.2, 0.4, 0.6])
+
+
+def test_the_soak_reports_each_joints_closest_approach_to_its_soft_stops():
+    from app.runtime import ControlLoop
+    from app.soak import AT_STOP_RAD, SoakRun
+
+    loop = ControlLoop()
+    try:
+        run = SoakRun(loop, np.random.default_rng(3), 300)
+        home = np.asarray(loop.snapshot().q)
+        while not run.done:
+            run.chunk()
+        report = run.finish()
+    finally:
+        loop.stop()
+    distance = np.minimum(home - run.stops[0], run.stops[1] - home)
+    limited = np.isfinite(distance)
+    assert limited.sum() == 3  # the Gen3's joints 2, 4 and 6
+    closest = np.array(report.soft_stop_min_rad)
+    # Sampled every 100 ms from the first chunk's end: at most the home distance plus 0.3 s of motion.
+    assert np.all(closest[limited] > AT_STOP_RAD) and np.all(np.isinf(closest[~limited]))
+    assert np.allclose(closest[limited], distance[limited], atol=0.05)
+    assert report.at_soft_stop_s == [0.0] * 7 and report.at_soft_stop_dragging_s == [0.0] * 7
