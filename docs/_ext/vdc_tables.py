@@ -28,6 +28,7 @@ from app.experiments import report, report_sections, rendering_match
 
 import vdc_cause_tables as causes
 import vdc_compare_tables as compare
+import vdc_corner_tables as corner
 import vdc_estimate_tables as estimates
 import vdc_perf_tables as perf
 import vdc_push_tables as push
@@ -38,6 +39,8 @@ import vdc_watch_tables as watch
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOTS = ("gen3", "fr3", "ur5")
+#: The seeds of the 10-minute soaks on this code (``static/report/soak_kf/seedS_10min.json``).
+SOAK_SEEDS = (0, 1)
 REPORT = "static/report"
 ALL = "uv run vdc-lab experiment all --out static/report --seed 0"
 
@@ -172,9 +175,15 @@ TABLES: dict[str, Table] = {
                                      "uv run vdc-lab study sensing --out static/report/sensing --seed 0",
                                      lambda s: study.sensing_friction_budget(s, "table2")),
     "kf-soak": Table(
-        tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in range(3)),
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in SOAK_SEEDS),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
-        "(S = 0, 1, 2)", estimates.kf_soak),
+        f"(S = {', '.join(map(str, SOAK_SEEDS))})", estimates.kf_soak),
+    "kf-soak-before-refusal": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_refusal.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
+        "(S = 0, 1, 2; on the soft limits' re-solution, before the refusals beside the map, "
+        "stopped early; committed in 274ac59, kept as "
+        "seedS_10min_before_refusal.json)", estimates.kf_soak),
     "kf-soak-before-resolve": Table(
         tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_resolve.json" for s in range(3)),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
@@ -235,10 +244,25 @@ TABLES: dict[str, Table] = {
     "watch-settings": Table((f"{REPORT}/watch/watch_study.json",),
                             "uv run vdc-lab study watch --out static/report/watch",
                             study.watch_settings),
-    "watch-soak": Table(tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in range(3)),
+    "watch-soak": Table(tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in SOAK_SEEDS),
                         "uv run vdc-lab soak --minutes 10 --seed S --json "
-                        "static/report/soak_kf/seedS_10min.json (S = 0, 1, 2)",
-                        lambda *runs: watch.soak_seeds((0, 1, 2), *runs)),
+                        f"static/report/soak_kf/seedS_10min.json (S = "
+                        f"{', '.join(map(str, SOAK_SEEDS))})",
+                        lambda *runs: watch.soak_seeds(SOAK_SEEDS, *runs)),
+    "watch-soak-before-refusal": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_refusal.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
+        "(S = 0, 1, 2; on the soft limits' re-solution, before the refusals beside the map, "
+        "stopped early; committed in 274ac59, kept as "
+        "seedS_10min_before_refusal.json)", lambda *runs: watch.soak_seeds((0, 1, 2), *runs)),
+    "watch-soak-stops": Table(tuple(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in SOAK_SEEDS),
+                              "uv run vdc-lab soak --minutes 10 --seed S --json "
+                              f"static/report/soak_kf/seedS_10min.json (S = "
+                              f"{', '.join(map(str, SOAK_SEEDS))})",
+                              lambda *runs: corner.soak_stops(SOAK_SEEDS, *runs)),
+    "watch-corner": Table(tuple(f"{REPORT}/watch/watch_corner_seed{s}.json" for s in range(2)),
+                          "uv run vdc-lab study watch_corner --out static/report/watch --seed S "
+                          "(S = 0, 1)", corner.corner),
     "watch-soak-before-resolve": Table(
         tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_resolve.json" for s in range(3)),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "

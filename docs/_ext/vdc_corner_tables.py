@@ -1,0 +1,68 @@
+"""Tables of the soak's ringing corner (``studies/watch_corner.py``) and of the soak's soft stops."""
+
+from __future__ import annotations
+
+#: Each study of ``studies.watch_corner`` as the table names it.
+_STUDY_NAMES = {
+    "as_z": "x, y and z alike", "fine": "x, y and z alike (finer)",
+    "wide": "x, y and z alike (D_d 50, 800)", "fine_wide": "x, y and z alike (D_d 600-1600)",
+    "d50": "x, y and z alike (D_d 50)", "stiff": "x, y and z alike (K_d 1000)",
+    "beyond": "x, y and z alike (0.3 s)", "z_low": "x and y at the node, z at 0.05 s",
+    "xy_low": "z at the node, x and y at 0.05 s", "x_only": "x at the node, y and z at 0.05 s",
+    "y_only": "y at the node, x and z at 0.05 s",
+    "soak_xy": "z at the node, x/y as at the soak's firing (seed 0, 129.8 s)",
+}
+
+
+def _node(row: dict) -> tuple:
+    d = row["z"][1]
+    return (d, row["Lambda_b"], row["z"][2])
+
+
+def corner(*studies: dict) -> list[str]:
+    """Every run of ``studies`` (one per plant seed, same grid), one row per node and seed pair."""
+    seeds = [s["seed"] for s in studies]
+    head = " | ".join(f"seed {s}: max RMS [mm/s] / watch fired / peak [Hz]" for s in seeds)
+    lines = [f"| runs | D_d [N s/m] | M_d/D_d [s] | K_d [N/m] | {head} |",
+             "|---|---|---|---|" + "---|" * len(seeds)]
+    for name, label in _STUDY_NAMES.items():
+        runs = [s.get(name) for s in studies]
+        if not all(runs):
+            continue
+        by_node = [{_node(r): r for r in rs} for rs in runs]
+        for node in sorted(by_node[0]):
+            cells = []
+            for nodes in by_node:
+                r = nodes.get(node)
+                cells.append("-" if r is None else
+                             f"{r['band_rms_max_mm_s']:g} / {r['firings']} / {r['peak_hz']:g}")
+            d, lb, k = node
+            lines.append(f"| {label} | {d:g} | {lb:g} | {k:g} | " + " | ".join(cells) + " |")
+    s = studies[0]
+    return lines + ["", f"Each run: {s['rest_s']:g} s at rest at home, then {s['path_s']:g} s of "
+                    "the section 5.3 path; max RMS: the largest 1 s window of the tool velocity's "
+                    f"20-80 Hz band RMS (zero-phase) after the path's first {s['settle_s']:g} s "
+                    "(its start rings down in every run, 5-14 mm/s in its first second); watch "
+                    "fired: how often the stability watch, observing only and re-armed, fired "
+                    "over the path; peak: the band's strongest frequency after the first "
+                    f"{s['settle_s']:g} s. The node is the (D_d, M_d/D_d, K_d) of the axes the "
+                    "runs column names; the others keep that D_d and K_d."]
+
+
+def soak_stops(seeds, *reports: dict) -> list[str]:
+    """`vdc-lab soak` per seed: each limited joint's closest approach to its soft stop."""
+    lines = ["| seed | simulated | joint | closest to its soft stop [rad] | at the stop [s] | "
+             "of which dragged [s] |", "|---|---|---|---|---|---|"]
+    for seed, r in zip(seeds, reports):
+        closest = r.get("soft_stop_min_rad")
+        if closest is None:
+            continue
+        stopped = "" if r.get("complete", True) else " (stopped early)"
+        for j, d in enumerate(closest):
+            if d == float("inf"):
+                continue
+            lines.append(f"| {seed} | {r['simulated_s']:.0f} s{stopped} | {j + 1} | {d:.3f} | "
+                         f"{r['at_soft_stop_s'][j]:.1f} | {r['at_soft_stop_dragging_s'][j]:.1f} |")
+    return lines + ["", "Sampled every 100 ms; at the stop: within 0.02 rad of it "
+                    "(`app.soak.AT_STOP_RAD`); the stops lie 0.12 rad inside the joints' limits "
+                    "(`controller.joint_limits`)."]
