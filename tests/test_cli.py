@@ -116,7 +116,8 @@ def test_the_studies_the_cli_offers_are_the_registered_kinds():
     assert tuple(kind.choices) == tuple(KINDS)
     assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "saturation_cause",
                           "contact_growth", "identified_saturation", "watch_factors",
-                          "watch_modes", "identified_prior", "torque_feedback_saturation"}
+                          "watch_modes", "identified_prior", "torque_feedback_saturation",
+                          "watch_corner"}
 
 
 @pytest.mark.parametrize("argv, folder", [
