@@ -193,3 +193,29 @@ def test_pulled_into_joint_4s_soft_limit_without_inertia_shaping_the_arm_does_no
     assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
     assert run["tool_velocity_std_mm_s"][0] < 20.0, run  # with M_d/D_d 0.1 s: 69 mm/s
     assert not run["watch_fired_s"], run
+
+
+#: Up and forward from home: the direction that turns joint 6 (the wrist) fastest toward its
+#: lower stop with the orientation held (the soak's random drags and K_d = 0 walk the tool there).
+JOINT_6_PULL = (0.1, 0.0, 0.3)
+
+
+def test_pulled_into_joint_6s_soft_stop_the_wrist_stops_there_and_nothing_rings():
+    """The soak's watch firings at joint 6's stop are not the stop alone: pulled into it by the
+    full drag force with M_d/D_d 0.19 s on every axis (the heaviest y the loop accepts), the
+    wrist stops at its soft stop, the tool stays still and the watch stays quiet."""
+    from studies.watch_causes import soft_limit
+
+    run = soft_limit("default", joint=6, offset=JOINT_6_PULL, seconds=5.0, m_scale=1.9)
+    assert run["drag_force_n"] > 40.0 and run["fault"] is None, run
+    assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02  # at the stop
+    assert max(run["tool_velocity_std_mm_s"]) < 5.0, run  # over the last 3 s
+    assert not run["watch_fired_s"], run
+
+
+def test_pulled_into_joint_6s_soft_stop_without_the_re_solution_the_tool_hunts():
+    from studies.watch_causes import soft_limit
+
+    run = soft_limit("default", joint=6, offset=JOINT_6_PULL, seconds=5.0, resolve_held=False)
+    assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02
+    assert max(run["tool_velocity_std_mm_s"]) > 8.0, run
