@@ -92,6 +92,9 @@ KINDS = {
     "watch_corner": StudyKind("z admittances near the z map's nodes at M_d/D_d 0.125-0.2 s, K_d 0 "
                               "and 200 N/m, on the section 5.3 path with the soak's soft x/y "
                               "(seed default 0)", "watch_corner"),
+    "watch_corner_soak": StudyKind("the soak's first watch firings run again from a copy of the "
+                                   "loop with z's or y's M_d/D_d capped (seed default 0)",
+                                   "watch_corner_soak"),
 }
 
 

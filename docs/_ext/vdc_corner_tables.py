@@ -66,3 +66,32 @@ def soak_stops(seeds, *reports: dict) -> list[str]:
     return lines + ["", "Sampled every 100 ms; at the stop: within 0.02 rad of it "
                     "(`app.soak.AT_STOP_RAD`); the stops lie 0.12 rad inside the joints' limits "
                     "(`controller.joint_limits`)."]
+
+
+def _z_before(event: str) -> str:
+    """The z M/D/K the watch moved from, as its event says ("z M/D/K a/b/c -> ...")."""
+    import re
+
+    m = re.search(r"z M/D/K ([0-9./]+) ->", event)
+    return m.group(1) if m else "-"
+
+
+def corner_soak(study: dict) -> list[str]:
+    """`vdc-lab study watch_corner_soak`: each soak firing run again with z's or y's M_d/D_d capped."""
+    lines = ["| firing [s] | scenario, source | x / y M/D/K | z M/D/K | run | 20-80 Hz RMS around "
+             "the firing / last 1 s [mm/s] | watch fired [s] | in contact |",
+             "|---|---|---|---|---|---|---|---|"]
+    for f in study["soak"]["firings"]:
+        head = (f"{f['t']:.1f} | {f['scenario']}, {f['force_source']} | "
+                f"{'/'.join(f'{v:g}' for v in f['x'])}; {'/'.join(f'{v:g}' for v in f['y'])} | "
+                f"{_z_before(f['event'])}")
+        for r in f["runs"]:
+            fired = ", ".join(f"{t:.2f}" for t in r["watch_fired_s"]) or "never"
+            lines.append(f"| {head} | {r['variant'].replace('_', ' ')} | "
+                         f"{r['band_rms_around_mm_s']} / {r['band_rms_last_s_mm_s']} | {fired} | "
+                         f"{r['contact_share']:.0%} |")
+            head = " | | |"
+    return lines + ["", "Each run from the last quiet copy of the loop at least 1 s before the "
+                    "firing to 2 s after it, the soak's own user, the watch observing only; a cap "
+                    "lowers that axis's M_d to cap times D_d at the copy and at every later "
+                    "admittance the user sets (D_d and K_d kept)."]

@@ -40,7 +40,7 @@ import vdc_watch_tables as watch
 ROOT = Path(__file__).resolve().parents[2]
 ROBOTS = ("gen3", "fr3", "ur5")
 #: The seeds of the 10-minute soaks on this code (``static/report/soak_kf/seedS_10min.json``).
-SOAK_SEEDS = (0, 1)
+SOAK_SEEDS = (0, 1, 2)
 REPORT = "static/report"
 ALL = "uv run vdc-lab experiment all --out static/report --seed 0"
 
@@ -260,6 +260,9 @@ TABLES: dict[str, Table] = {
                               f"static/report/soak_kf/seedS_10min.json (S = "
                               f"{', '.join(map(str, SOAK_SEEDS))})",
                               lambda *runs: corner.soak_stops(SOAK_SEEDS, *runs)),
+    "watch-corner-soak": Table((f"{REPORT}/watch/watch_corner_soak_seed1.json",),
+                               "uv run vdc-lab study watch_corner_soak --out static/report/watch "
+                               "--seed 1", corner.corner_soak),
     "watch-corner": Table(tuple(f"{REPORT}/watch/watch_corner_seed{s}.json" for s in range(2)),
                           "uv run vdc-lab study watch_corner --out static/report/watch --seed S "
                           "(S = 0, 1)", corner.corner),
