@@ -1,4 +1,4 @@
-"""The z corner where the soak's watch fires: z admittances near the map's nodes on the soak's path.
+"""The corner where the soak's watch fires, on the soak's path: z map nodes, and one axis at a time.
 
 The soak's watch firings that were not the soft joint limit had the tool on
 the section 5.3 path (or in free drag), z ``K_d = 0`` and ``M_d / D_d``
@@ -6,8 +6,9 @@ the section 5.3 path (or in free drag), z ``K_d = 0`` and ``M_d / D_d``
 (``assets/envelope.json``) admits them. This runs a ``Simulation`` (the
 default plant with model-error and noise seed ``seed``, observer-fed, the
 admittance limits opened as the sweep opens them, so that the map's refusals do not stop a
-node being measured) with each z admittance of ``GRID`` and each x/y set of
-``XY_SETS``: ``REST_S`` at rest at home, then the section 5.3 path
+node being measured) with the admittances of each ``STUDIES`` grid
+(``CornerGrid``: z on and between the z map's nodes, x/y from ``XY_SETS``, or
+one axis at the node and the others low): ``REST_S`` at rest at home, then the section 5.3 path
 (``app.trajectory.SineTrajectory``: y +-0.1 m over 10 s, z +-0.08 m over
 5 s) for ``PATH_S``. The stability watch (``controller.oscillation``) rides
 along, observing only; the tool velocity's 20-80 Hz band RMS (zero-phase,
