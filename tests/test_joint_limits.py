@@ -14,6 +14,7 @@ from app.simulation import table1_admittance
 from controller.errors import VdcError
 from controller.joint_limits import JointLimitParameters, clamp_to_limits, limit_barrier
 from controller.model import nominal_arm_model
+from studies.watch_corner_soak import JOINT_6_PULL
 
 P = JointLimitParameters(stop_margin=0.1, rate=4.0, activation=0.3, barrier_gain=2.0,
                          max_return_speed=0.2)
@@ -195,9 +196,8 @@ def test_pulled_into_joint_4s_soft_limit_without_inertia_shaping_the_arm_does_no
     assert not run["watch_fired_s"], run
 
 
-#: Up and forward from home: the direction that turns joint 6 (the wrist) fastest toward its
-#: lower stop with the orientation held (the soak's random drags and K_d = 0 walk the tool there).
-JOINT_6_PULL = (0.1, 0.0, 0.3)
+# JOINT_6_PULL: up and forward from home, the direction that turns joint 6 (the wrist) fastest
+# toward its lower stop with the orientation held (the soak's drags and K_d = 0 walk the tool there).
 
 
 def test_pulled_into_joint_6s_soft_stop_the_wrist_stops_there_and_nothing_rings():

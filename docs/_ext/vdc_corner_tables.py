@@ -95,3 +95,17 @@ def corner_soak(study: dict) -> list[str]:
                     "firing to 2 s after it, the soak's own user, the watch observing only; a cap "
                     "lowers that axis's M_d to cap times D_d at the copy and at every later "
                     "admittance the user sets (D_d and K_d kept)."]
+
+
+def joint6_rest(study: dict) -> list[str]:
+    """`vdc-lab study watch_corner_soak --only joint6_rest`: released at joint 6's stop."""
+    lines = ["| M_d/D_d on every axis [s] | 20-80 Hz RMS, 1st-4th s after the release [mm/s] | "
+             "watch fired | joint 6 from its stop at the release / 4 s later [rad] | fault |",
+             "|---|---|---|---|---|"]
+    for r in study["joint6_rest"]:
+        fired = ", ".join(f"{t:.2f}" for t in r["watch_fired_after_release_s"]) or "never"
+        lines.append(f"| {r['lambda_b']:g} | {' / '.join(f'{v:g}' for v in r['band_rms_per_s_after_release_mm_s'])} | "
+                     f"{fired} | {r['joint6_from_stop_at_release_rad']:.3f} / "
+                     f"{r['joint6_from_stop_end_rad']:.3f} | {r['fault'] or 'none'} |")
+    return lines + ["", "Table 1's D_d, K_d = 0, the orientation held; pulled 4 s by the full drag "
+                    "force up and forward from home, then released and left 4 s in free drag."]

@@ -263,6 +263,9 @@ TABLES: dict[str, Table] = {
     "watch-corner-soak": Table((f"{REPORT}/watch/watch_corner_soak_seed1.json",),
                                "uv run vdc-lab study watch_corner_soak --out static/report/watch "
                                "--seed 1", corner.corner_soak),
+    "watch-joint6-rest": Table((f"{REPORT}/watch/watch_corner_soak_seed1.json",),
+                               "uv run vdc-lab study watch_corner_soak --out static/report/watch "
+                               "--seed 1 --only joint6_rest", corner.joint6_rest),
     "watch-corner": Table(tuple(f"{REPORT}/watch/watch_corner_seed{s}.json" for s in range(2)),
                           "uv run vdc-lab study watch_corner --out static/report/watch --seed S "
                           "(S = 0, 1)", corner.corner),
