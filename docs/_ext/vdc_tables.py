@@ -304,6 +304,10 @@ TABLES: dict[str, Table] = {
         "uv run vdc-lab study watch_modes --out static/report/watch --seed 0 (on this code, to "
         "the last firing of the re-run soak's partial report; written to "
         "watch_modes_resolved_seed0.json)", watch.firing_modes),
+    "watch-modes-refusal": Table(
+        (f"{REPORT}/watch/refusal/watch_modes_seed2.json",),
+        "uv run vdc-lab study watch_modes --out static/report/watch/refusal --seed 2 (on this "
+        "code, the y refusal in force)", watch.firing_modes),
     "envelope-xy": Table((f"{REPORT}/envelope_xy/summary.json",),
                          "uv run python -m studies.xy_envelope", watch.xy_envelope),
     "watch-soak-3min": Table(("static/soak3_watch.json",),
