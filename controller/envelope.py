@@ -36,6 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from .admittance import AdmittanceParameters
+from .envelope_coordinates import AXES, COORDINATES
+from .envelope_refusal import EnvelopeRefusal
 from .errors import InvalidParameter, RefusedCommand
 from .validation import read_json_file
 
@@ -43,9 +45,6 @@ VERDICTS = ("stable", "limit_cycle", "saturated", "diverged")
 #: How every map of the envelope (sweep figures, dashboard) colours a verdict.
 VERDICT_COLOURS = {"stable": "#4caf50", "limit_cycle": "#ffb300", "saturated": "#e65100",
                    "diverged": "#b71c1c"}
-AXES = ("x", "y", "z")
-#: Grid coordinates: name in messages, unit, getter on AdmittanceParameters per axis.
-COORDINATES = (("D_d", "N s/m"), ("M_d/D_d", "s"), ("K_d/D_d", "1/s"))
 _ON_NODE = 1e-6
 
 
@@ -200,8 +199,6 @@ class AdmittanceEnvelope:
     def with_refusals(self, refusals) -> "AdmittanceEnvelope":
         """This envelope with ``refusals`` (``EnvelopeRefusal``) added: on an axis it covers
         they refuse beside its grid, on another beside that axis's hand-set limits."""
-        from .envelope_refusal import EnvelopeRefusal
-
         refusals = tuple(refusals)
         for r in refusals:
             if not isinstance(r, EnvelopeRefusal):

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .envelope import AXES, COORDINATES
+from .envelope_coordinates import AXES, COORDINATES
 from .errors import InvalidParameter
 from .validation import read_json_file
 
