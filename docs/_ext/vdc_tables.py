@@ -385,9 +385,7 @@ TABLES: dict[str, Table] = {
                             ("comparison-claim", compare.comparison_claim),
                             ("comparison-laws", compare.comparison_laws))
        for arm, flag, folder, grid in (("", "", "compare_docs", "docs"),
-                                       ("-ur5", " --robot ur5", "compare_ur5", "quick"),
-                                       ("-tf", " --controllers torque_feedback_impedance",
-                                        "compare_docs_tf", "docs"))},
+                                       ("-ur5", " --robot ur5", "compare_ur5", "quick"))},
 }
 
 #: The coarser envelope grid of the FR3 and the UR5 (docs/envelope.md, "Every arm's map").
