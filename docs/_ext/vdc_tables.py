@@ -34,6 +34,7 @@ import vdc_push_tables as push
 import vdc_robot_tables as robots
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
+import vdc_switch_tables as switch
 import vdc_watch_tables as watch
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -289,6 +290,9 @@ TABLES: dict[str, Table] = {
     "throughput": Table((f"{REPORT}/envelope/throughput.json",),
                         "uv run vdc-lab sweep throughput --runs 4 --json static/report/envelope/throughput.json",
                         sweeps.throughput),
+    "switch-drag": Table(("static/report/switch_drag.json",),
+                         "uv run python -m benchmarks.switch_drag --json static/report/switch_drag.json",
+                         switch.switch_drag),
     "push-step": Table(tuple(f"{REPORT}/push/step_{run}.json"
                              for run in ("observer_0.3", "observer_10", "truth_0.3")),
                        "uv run vdc-lab push --axis fz --shape step --amplitude 10 --duration 2 "

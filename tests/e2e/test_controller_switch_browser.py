@@ -15,7 +15,9 @@ and a heavy D_d z (500 N s/m, inside vdc's envelope; ``benchmarks.switch_drag``
 holds the drag's constants and measures it without a browser): one mouse
 move then drags the tool for many seconds. While it drags, the mouse tops
 the gizmo up to 20 cm ahead of the tool whenever the tool has caught up half
-of it, from before the key until the loop's record shows the switch.
+of it, from before the key until the loop runs the new law (its snapshot,
+published after the tick's row of the record: the record then has the
+switch).
 
 Every switch is read from the loop's full-rate record (``ControlLoop.record``):
 the switch tick is the first tick the new law ran. The tool's speed there is
