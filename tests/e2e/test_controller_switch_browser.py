@@ -118,7 +118,8 @@ def tool_speed(loop, seconds: float = 0.1) -> float:
 
 
 class Switch:
-    """The last switch to law ``name`` in the loop's full-rate record.
+    """The first switch to law ``name`` after simulated time ``since`` [s] (the
+    key's) in the loop's full-rate record.
 
     ``t`` [s] is the switch tick's time (the first tick ``name`` ran after
     one it did not), ``speed`` the tool's speed there [m/s], ``motion`` the
@@ -127,14 +128,17 @@ class Switch:
     tool position [mm]) around it for a failure's message.
     """
 
-    def __init__(self, loop, name: str) -> None:
+    def __init__(self, loop, name: str, since: float) -> None:
         sim_time_passes(loop, 0.15)  # the 0.1 s after the switch are in the record
-        rec = np.load(io.BytesIO(loop.record(3.0)))
+        # The key's press returns when the page has handled its release: on a
+        # loaded page seconds after the switch.
+        seconds = min(loop.snapshot().t - since + 0.5, loop.config.record_seconds)
+        rec = np.load(io.BytesIO(loop.record(seconds)))
         t, x = rec["t"], rec["x"]
         runs = rec["controller"] == CONTROLLER_INDEX[name]
-        starts = np.flatnonzero(runs[1:] & ~runs[:-1]) + 1
-        assert len(starts), (f"no switch to {name} in the last 3 s of the record", t[0], t[-1])
-        k = int(starts[-1])
+        starts = np.flatnonzero(runs[1:] & ~runs[:-1] & (t[1:] > since)) + 1
+        assert len(starts), (f"no switch to {name} in the record since {since} s", t[0], t[-1])
+        k = int(starts[0])
         self.t = t0 = float(t[k])
         window = np.abs(t - t0) <= 0.1
         assert t[0] < t0 - 0.099 and t[-1] > t0 + 0.099, (t0, t[0], t[-1])
@@ -199,12 +203,15 @@ def switch_back_and_forth(page, loop, laws, landed, before_key, until, what: str
     for attempt in range(MAX_SWITCHES):
         name = laws[attempt % 2]
         before_key(attempt)
+        since = loop.snapshot().t
         page.keyboard.press(CONTROLLER_HOTKEYS[name])
+        pressed = loop.snapshot().t
         until(lambda: loop.snapshot().controller == name, f"the loop to run {name}")
-        switches.append(switch := Switch(loop, name))
+        switches.append(switch := Switch(loop, name, since))
         snap = loop.snapshot()
         assert snap.dragging and snap.fault is None, snap.fault
-        print(f"{what}, to {name}: {switch}", flush=True)
+        print(f"{what}, to {name}: {switch}; {switch.t - since:.2f} s after the key "
+              f"(simulated; the press returned {pressed - since:.2f} s after it)", flush=True)
         assert not switch.quiet or switch.motion < SWITCH_MOTION, (what, name, str(switch), switch.path)
         if switch.quiet and landed(switch):
             return switches
