@@ -46,12 +46,29 @@ def test_each_shipped_identified_inertia_stays_near_the_urdf_on_the_joint_space_
     assert np.all(np.abs(diagonal - 1.0) < 0.15), diagonal
 
 
-@pytest.mark.parametrize("robot", ["gen3", "fr3"])
+@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5"])
 def test_the_identified_recipe_does_not_sit_at_peak_torque_in_the_six_axis_protocol(robot):
     # With sigma_tau fixed at 0.1 N m a motor first reached its peak torque at 0.10 s (Gen3)
-    # and 0.05 s (FR3). The UR5's model still reaches it, from 0.41 s (vdc-lab study
-    # identified_saturation), so it is not claimed here.
+    # and 0.05 s (FR3); with the misfit per independent sample as sigma_tau the UR5's
+    # joint 4 still reached it from 0.41 s (vdc-lab study identified_saturation).
     _, *case = CASES["identified"]
     run = run_case(robot, *case, seconds=0.5)
     assert run["saturated_tick_fraction"] == 0.0, run
     assert run["max_force_error_N"] < 10.0, run
+
+
+@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5"])
+def test_each_shipped_identified_model_is_fitted_with_the_weight_that_cross_validated_best(robot):
+    import json
+
+    from app.identification.prior_weight import FACTORS
+    from app.observer_model import observer_model_path
+
+    fit = json.loads(observer_model_path(robot).read_text())["fit"]
+    selection = fit["friction_structure_selection"]
+    scores = selection["prior_weight_validation_rms_Nm"]
+    misfit = selection["misfit_per_independent_sample_Nm"]
+    assert sorted(float(s) for s in scores) == pytest.approx([f * misfit for f in FACTORS],
+                                                             rel=1e-3)
+    best = min(scores, key=scores.get)
+    assert fit["torque_noise_std_Nm"] == pytest.approx(float(best), rel=1e-3)

@@ -23,6 +23,7 @@ from controller.model import ArmModel
 from controller.observer import SIGN_SHAPES, JointFriction, ObserverParameters
 
 from .excitation import RAMP_S
+from .prior_weight import cross_validated_prior_weight
 
 log = logging.getLogger(__name__)
 
@@ -106,10 +107,10 @@ def autocorrelation_time(x: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def misfit_per_independent_sample(residual: np.ndarray) -> float:
-    """The sigma_tau [N m] a fit's residual (N, n) supports: per joint its RMS
-    times the square root of its integrated autocorrelation time
-    (``autocorrelation_time``), the RMS of that over the joints.
+def misfit_per_joint(residual: np.ndarray) -> np.ndarray:
+    """The sigma_tau [N m] each joint's residual (column of ``residual`` (N, n))
+    supports: its RMS times the square root of its integrated autocorrelation
+    time (``autocorrelation_time``).
 
     The least squares weighs N rows as N independent errors of ``sigma_tau``;
     a residual correlated over ``tau_int`` samples holds about ``N / tau_int``
@@ -121,7 +122,13 @@ def misfit_per_independent_sample(residual: np.ndarray) -> float:
     """
     residual = np.asarray(residual, dtype=float)
     rms = np.sqrt(np.mean(residual ** 2, axis=0))
-    return float(np.sqrt(np.mean(rms ** 2 * autocorrelation_time(residual))))
+    return rms * np.sqrt(autocorrelation_time(residual))
+
+
+def misfit_per_independent_sample(residual: np.ndarray) -> float:
+    """The RMS over the joints of ``misfit_per_joint(residual)`` [N m]: one
+    sigma_tau for all joints."""
+    return float(np.sqrt(np.mean(misfit_per_joint(residual) ** 2)))
 
 
 def fit_observer_model(
@@ -142,9 +149,11 @@ def fit_observer_model(
     over physical bodies only (log-Cholesky, ``DynamicsLeastSquares.fit``).
     The shape with the smaller total residual wins.  ``torque_noise_std``
     [N m] weighs the data against the nominal prior (``identify_dynamics``);
-    None: measured, ``misfit_per_independent_sample`` of the residual the
-    scan's best linear fit (at ``SCAN_TORQUE_NOISE_STD``) leaves.
-    Returns the fit and a summary of the structure selection.
+    None: from the data, the multiple of the misfit the scan's best linear fit
+    (at ``SCAN_TORQUE_NOISE_STD``) leaves (``misfit_per_independent_sample``)
+    that cross-validates best on the excitation
+    (``prior_weight.cross_validated_prior_weight``).
+    Returns the fit and a summary of the structure selection (and of the weight's).
     """
     rows = regressor_rows(nominal, q, dq, ddq)
     rigid = rigid_body_torque(nominal, q, dq, ddq)
@@ -170,11 +179,16 @@ def fit_observer_model(
     summary = {}
     if torque_noise_std is None:
         linear = {shape: problem.fit(vs, shape, load_dependent) for shape, vs in structure.items()}
-        scan = linear[min(linear, key=lambda k: float(np.sum(linear[k].residual_rms ** 2)))]
-        arm = model_with_parameters(nominal, scan.inertial)
-        torque_noise_std = misfit_per_independent_sample(
-            tau - rigid_body_torque(arm, q, dq, ddq) - scan.friction.torque(dq, rigid))
-        log.info("measured sigma_tau %.3g N m (misfit per independent sample)", torque_noise_std)
+        shape = min(linear, key=lambda k: float(np.sum(linear[k].residual_rms ** 2)))
+        arm = model_with_parameters(nominal, linear[shape].inertial)
+        misfit = misfit_per_independent_sample(
+            tau - rigid_body_torque(arm, q, dq, ddq) - linear[shape].friction.torque(dq, rigid))
+        torque_noise_std, scores = cross_validated_prior_weight(
+            nominal, q, dq, ddq, tau, rigid, misfit, structure[shape], shape, load_dependent)
+        log.info("measured misfit %.3g N m, cross-validated sigma_tau %.3g N m", misfit,
+                 torque_noise_std)
+        summary["misfit_per_independent_sample_Nm"] = misfit
+        summary["prior_weight_validation_rms_Nm"] = scores
         problem = problem_at(torque_noise_std)
     summary["torque_noise_std_Nm"] = torque_noise_std
     fits = {}

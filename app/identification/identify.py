@@ -130,7 +130,8 @@ def run_identification(
             friction or inertia.
         torque_noise_std: the identified recipe's sigma_tau [N m], the data's
             weight against the nominal prior (``fit_observer_model``); None:
-            measured from the data's misfit (``misfit_per_independent_sample``).
+            from the data, the multiple of their misfit per independent sample
+            that cross-validates best (``prior_weight.cross_validated_prior_weight``).
             The nominal_inertia recipe does not use it.
     """
     data = record_identification_data(duration_s, seed, plant_parameters, progress, robot)

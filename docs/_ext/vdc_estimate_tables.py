@@ -176,3 +176,38 @@ def _joint_rms(values) -> float:
 
 def _list(values, digits: int) -> str:
     return ", ".join(f"{v:.{digits}f}" for v in values)
+
+
+def identified_prior_weight(*docs: dict) -> list[str]:
+    """The shipped identified models' prior weight (``vdc-lab identify``): per model the
+    measured misfit, each candidate's validation residual on the excitation's last third,
+    the cross-validated choice, and what the fit then leaves on the held-out excitation."""
+    lines = ["| model | misfit per independent sample [N m] | validation RMS per candidate "
+             "sigma_tau [N m]: value (x misfit) | chosen sigma_tau [N m] | held-out residual "
+             "RMS, identified / nominal_inertia [N m] | gravity error RMS, worst joint: "
+             "identified / nominal URDF [N m] |", "|---|---|---|---|---|---|"]
+    for doc in docs:
+        fit = doc["fit"]
+        selection = fit["friction_structure_selection"]
+        misfit = selection["misfit_per_independent_sample_Nm"]
+        chosen = fit["torque_noise_std_Nm"]
+        cells = []
+        for sigma, rms in selection["prior_weight_validation_rms_Nm"].items():
+            cell = f"{float(sigma):.3g} (x{float(sigma) / misfit:.3g}): {rms:.4f}"
+            cells.append(f"**{cell}**" if abs(float(sigma) - chosen) <= 1e-3 * chosen else cell)
+        held = doc["held_out_validation"]["residual_rms_Nm"]["load"]
+        val = doc["validation"]
+        name = doc["robot"] + (" (ideal plant)" if doc["provenance"]["plant"]["simulation"]
+                               .get("ideal_sensors") else "")
+        lines.append(f"| {name} | {misfit:.3g} | {'; '.join(cells)} | {chosen:.3g} | "
+                     f"{_joint_rms(held['identified']):.4f} / "
+                     f"{_joint_rms(held['nominal_inertia']):.4f} | "
+                     f"{max(val['gravity_error_rms_identified_Nm']):.3f} / "
+                     f"{max(val['gravity_error_rms_nominal_Nm']):.3f} |")
+    return lines + ["", "Validation: the candidates fitted on the first two thirds of the 60 s "
+                    "excitation (seed 0), graded on the last third (RMS over the joints); "
+                    "**bold**: the least, the weight the shipped fit uses "
+                    "(`app.identification.prior_weight`). Held-out: the excitation of seed 1000 "
+                    "no fit saw, RMS over the joints, the load-dependent class. Gravity: at 40 "
+                    "random poses against the plant's (relative to home where the sensors were "
+                    "zeroed)."]

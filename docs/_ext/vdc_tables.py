@@ -324,6 +324,12 @@ TABLES: dict[str, Table] = {
         (f"{REPORT}/identified_prior/identified_prior.json",),
         "uv run vdc-lab study identified_prior --out static/report/identified_prior",
         estimates.identified_prior),
+    "identified-prior-weight": Table(
+        ("assets/observer_model.json", "assets/observer_models/fr3.json",
+         "assets/observer_models/ur5.json", "assets/observer_model_ideal.json"),
+        "uv run vdc-lab identify --seed 0 (--robot fr3, --robot ur5; the ideal plant's: "
+        "run_identification(plant_parameters=load_ideal_plant_parameters()))",
+        estimates.identified_prior_weight),
     "robot-ur5-contact-growth": Table(
         (f"{REPORT}/robots/ur5/contact_growth/contact_growth.json",),
         "uv run vdc-lab study contact_growth --out static/report/robots/ur5/contact_growth",
