@@ -84,15 +84,16 @@ def test_identification_recovers_a_plant_friction_inside_its_class(inside):
     # On the (5 s) excitation no fit saw, eq. 8 leaves the load term unexplained
     # on the nominal inertia (measured: 0.0247 against 0.0175 N m on joint 2).
     assert held["load"]["nominal_inertia"][1] < held["eq8"]["nominal_inertia"][1]
-    # The identified recipe's joint fit is weighed against the nominal prior by
-    # the sigma_tau it measures (0.046 N m here, ideal sensors): that weak a prior
-    # lets the inertial parameters take up part of the load term, and eq. 8 with
-    # its own identified inertia comes within a few per cent of the load class on
-    # data no fit saw (joint 2: 0.0263 against 0.0271 N m; at a fixed 0.1 N m the
-    # load class wins, 0.0265 against 0.0280).
-    assert doc["fit"]["torque_noise_std_Nm"] < 0.1
-    load, eq8 = held["load"]["identified"][1], held["eq8"]["identified"][1]
-    assert abs(load - eq8) < 0.1 * eq8
+    # The identified recipe's joint fit is weighed against the nominal prior by the
+    # sigma_tau that cross-validates on the excitation (app.identification.prior_weight):
+    # here 0.37 N m, 8 times the measured misfit of 0.046 N m (this plant has the nominal
+    # inertia, so the prior is right). At the misfit itself the inertial parameters took up
+    # part of the load term and eq. 8 came within a few per cent of the load class; with the
+    # cross-validated weight the load class wins on data no fit saw (joint 2: 0.0254
+    # against 0.0286 N m).
+    selection = doc["fit"]["friction_structure_selection"]
+    assert doc["fit"]["torque_noise_std_Nm"] > selection["misfit_per_independent_sample_Nm"]
+    assert held["load"]["identified"][1] < held["eq8"]["identified"][1]
 
 
 def test_identification_reports_its_residual_on_a_plant_outside_its_class(inside):
