@@ -69,7 +69,8 @@ def sweep_arm(robot: str, sigmas=SIGMAS, duration_s: float = DURATION_S,
     """The sweep on ``robot``; see the module docstring."""
     from app.identification.fit import (DECIMATE, PROCESS_CUTOFF_HZ, autocorrelation_time,
                                         fit_friction_on_nominal, fit_observer_model,
-                                        held_out_residual, load_joints, rigid_body_torque)
+                                        load_joints)
+    from app.identification.residual import held_out_residual, rigid_body_torque
     from app.identification.recording import record_identification_data
     from controller.identification import model_with_parameters
     from controller.model import nominal_arm_model

@@ -10,7 +10,8 @@ file of ``app.observer_model``. The least squares themselves are
 """
 
 from .excitation import ExcitationTrajectory, JointTracker, record_excitation
-from .fit import fit_friction_on_nominal, fit_observer_model, held_out_residual, process
+from .fit import fit_friction_on_nominal, fit_observer_model, process
+from .residual import held_out_residual
 from .identify import IdentificationResult, main, run_identification
 
 __all__ = [

@@ -5,8 +5,8 @@ the zero-phase processing of ``process``, the joint inertial + friction fit
 (``fit_observer_model``, the "identified" recipe), the friction fitted on the
 nominal rigid-body model (``fit_friction_on_nominal``, the "nominal_inertia"
 recipe), each for one friction model class of ``FRICTION_MODELS`` (eq. 8, or
-the load-dependent Coulomb level), and ``held_out_residual``: the torque a
-fitted model leaves unexplained on data it was not fitted on.
+the load-dependent Coulomb level), graded by ``residual.held_out_residual``
+(the torque a fitted model leaves unexplained on data it was not fitted on).
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-import pinocchio as pin
 from scipy import signal
 
 from controller.identification import (DynamicsFit, DynamicsLeastSquares, identify_friction,
@@ -24,6 +23,7 @@ from controller.observer import SIGN_SHAPES, JointFriction, ObserverParameters
 
 from .excitation import RAMP_S
 from .prior_weight import cross_validated_prior_weight
+from .residual import rigid_body_torque
 
 log = logging.getLogger(__name__)
 
@@ -244,20 +244,6 @@ def fit_friction_on_nominal(
     log.info("nominal_inertia recipe: %s sign, residual RMS %s N m", chosen,
              np.round(summary[chosen]["residual_rms"], 3))
     return best[chosen], summary
-
-
-def rigid_body_torque(arm: ArmModel, q, dq, ddq) -> np.ndarray:
-    """``M ddq + C dq + G`` of ``arm`` at each sample (N, n) [N m]."""
-    data = arm.model.createData()
-    return np.array([pin.rnea(arm.model, data, q[k], dq[k], ddq[k]) for k in range(q.shape[0])])
-
-
-def held_out_residual(arm: ArmModel, friction: JointFriction, q, dq, ddq, tau) -> list[float]:
-    """RMS per joint [N m] of ``tau - rigid_body_torque - friction.torque(dq, tau)``:
-    what the observer's model (``arm``, ``friction``) leaves unexplained on
-    processed data (``process``) it was not fitted on."""
-    left = tau - rigid_body_torque(arm, q, dq, ddq) - friction.torque(dq, tau)
-    return np.sqrt(np.mean(left ** 2, axis=0)).tolist()
 
 
 #: ``load_joints``: the share of the excitation fitted (the rest validates), and

@@ -37,7 +37,8 @@ from controller.observer import FRICTION_MODELS, JointFriction
 from .excitation import RAMP_S
 from .fit import (DECIMATE, PROCESS_CUTOFF_HZ, SAVGOL_WINDOW_S,
                   SMOOTHING_CANDIDATES, fit_friction_on_nominal, fit_observer_model,
-                  held_out_residual, load_joints, process)
+                  load_joints, process)
+from .residual import held_out_residual
 from .recording import (VALIDATION_SEED_OFFSET, IdentificationData,
                         record_identification_data)
 

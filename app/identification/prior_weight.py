@@ -10,7 +10,7 @@ aliases into further than the data can support. Which weight generalises is
 measured: the fit's structure (sign shape, ``v_s``, load joints) is fitted on the
 first ``FIT_SHARE`` of the excitation at each ``FACTORS`` times the measured
 misfit, and the weight whose model leaves the least torque on the rest (RMS over
-the joints, ``fit.held_out_residual``) is the one the whole excitation is fitted
+the joints, ``residual.held_out_residual``) is the one the whole excitation is fitted
 with. The held-out excitation of ``run_identification`` stays unseen.
 """
 
@@ -22,6 +22,8 @@ import numpy as np
 
 from controller.identification import DynamicsLeastSquares, model_with_parameters
 from controller.model import ArmModel
+
+from .residual import held_out_residual
 
 log = logging.getLogger(__name__)
 
@@ -50,8 +52,6 @@ def cross_validated_prior_weight(
         The chosen sigma_tau [N m] and, per candidate (its value in N m, 4
         significant digits), the validation residual's RMS over the joints [N m].
     """
-    from .fit import held_out_residual
-
     k = int(FIT_SHARE * q.shape[0])
     fit, rest = slice(0, k), slice(k, None)
     scores = {}
