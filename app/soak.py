@@ -33,7 +33,7 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
   lowest and highest ratio, the ratio at the end, the worst ratio (whichever
   of the lowest and highest lies farther from 1), whether a joint's estimate
   touched a bound of its projection, and ``kf_hat_near_truth``: every joint
-  within ``KF_TOLERANCE`` of its true value throughout, no bound touched.
+  within ``KF_TOLERANCE`` (``app.soak_report``) of its true value throughout, no bound touched.
 * the stability watch (``app.runtime.stability``): ``stability_firings``
   counts how often it fired, ``stability_moves`` and ``stability_holds`` what
   the loop did then, ``stability_events`` each event's message with its time
@@ -47,11 +47,10 @@ source switches and obstacle contacts, one random event per 100 ms, all seeded
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import replace
 from types import MappingProxyType
 
 import numpy as np
@@ -68,6 +67,7 @@ from app.plant import CONTROL_PERIOD
 from app.runtime import ControlLoop, LoopConfig
 from app.runtime.kernel_warmup import compile_tick_kernels
 from app.soak_admittance import random_admittance
+from app.soak_report import KF_TOLERANCE, SoakReport
 
 log = logging.getLogger(__name__)
 
@@ -75,12 +75,8 @@ _CHUNK = 100  # ticks between random events (100 ms)
 _HIST_US = 20_000  # tick-time histogram: 1 us bins up to 20 ms, then one overflow bin
 #: With ``--json``, the report so far is written every this long of simulated time [s].
 PROGRESS_EVERY_S = 30.0
-#: Largest resident-memory growth [MB] after warm-up that ``ok`` accepts.
-MAX_MEMORY_GROWTH_MB = 20.0
 #: A joint this close to its soft stop [rad] counts as at it (``at_soft_stop_s``).
 AT_STOP_RAD = 0.02
-#: Largest relative distance of ``k_f_hat`` from the true ``k_f`` that ``ok`` accepts [-].
-KF_TOLERANCE = 0.15
 #: The adaptation settings of each of ``app.choices.KF_LAWS`` (changes to the
 #: default gains; ``eq40``: the law before the dead zone, lambda = 5 1/s).
 KF_LAWS = MappingProxyType({
@@ -97,75 +93,6 @@ def kf_law_gains(name: str, robot: str = "gen3") -> VdcGains | None:
         return None
     gains = VdcGains.for_robot(robot)
     return gains.replace(adaptation=gains.adaptation.replace(**KF_LAWS[name]))
-
-
-@dataclass
-class SoakReport:
-    """What a soak run saw (see the module docstring)."""
-
-    robot: str = "gen3"
-    complete: bool = True
-    simulated_s: float = 0.0
-    wall_s: float = 0.0
-    ticks: int = 0
-    nan_checks_failed: int = 0
-    exceptions: list[str] = field(default_factory=list)
-    source_refusals: int = 0
-    faults: list[str] = field(default_factory=list)
-    divergences: int = 0
-    joint_limit_holds: int = 0
-    saturation_holds: int = 0
-    refused_inputs: int = 0
-    invalid_accepted: list[str] = field(default_factory=list)
-    accepted_inputs: int = 0
-    envelope_refusals: int = 0
-    drags: int = 0
-    scenario_switches: int = 0
-    obstacle_changes: int = 0
-    contact_ticks: int = 0
-    slow_ticks: int = 0
-    tick_p50_us: float = 0.0
-    tick_p99_us: float = 0.0
-    tick_max_us: float = 0.0
-    memory_start_mb: float = 0.0
-    memory_end_mb: float = 0.0
-    memory_growth_mb: float = 0.0
-    kf_hat_min_ratio: float = 1.0
-    kf_hat_max_ratio: float = 1.0
-    adapted_within_bounds: bool = True
-    kf_true_over_nominal: list[float] = field(default_factory=list)
-    kf_hat_true_min: list[float] = field(default_factory=list)
-    kf_hat_true_max: list[float] = field(default_factory=list)
-    kf_hat_true_end: list[float] = field(default_factory=list)
-    kf_bound_touched: list[bool] = field(default_factory=list)
-    kf_hat_true_worst: list[float] = field(default_factory=list)
-    kf_hat_worst_error: float = 0.0
-    kf_hat_near_truth: bool = True
-    stability_firings: int = 0
-    stability_moves: int = 0
-    stability_holds: int = 0
-    stability_events: list[str] = field(default_factory=list)
-    soft_stop_min_rad: list[float] = field(default_factory=list)
-    at_soft_stop_s: list[float] = field(default_factory=list)
-    at_soft_stop_dragging_s: list[float] = field(default_factory=list)
-
-    @property
-    def deadline_misses(self) -> int:
-        """Ticks that took longer than the 1 ms period (``slow_ticks``)."""
-        return self.slow_ticks
-
-    @property
-    def ok(self) -> bool:
-        return (self.nan_checks_failed == 0 and not self.exceptions
-                and not self.invalid_accepted and self.adapted_within_bounds
-                and self.kf_hat_near_truth
-                and self.memory_growth_mb < MAX_MEMORY_GROWTH_MB)
-
-    def summary(self) -> str:
-        d = asdict(self)
-        d["deadline_misses"] = self.deadline_misses
-        d["ok"] = self.ok
-        return json.dumps(d, indent=2)
 
 
 def _bad_admittance(**bad) -> AdmittanceParameters:

@@ -15,7 +15,8 @@ import pytest
 
 import app.soak as soak_module
 from app.cli import main
-from app.soak import KF_TOLERANCE, MAX_MEMORY_GROWTH_MB, run_soak
+from app.soak import run_soak
+from app.soak_report import KF_TOLERANCE, MAX_MEMORY_GROWTH_MB
 
 
 @pytest.fixture(scope="module")
