@@ -75,6 +75,7 @@ from .bound_arrays import ArrayTable
 from .hierarchical_kernels import (_measured_twist_bound, _required_motion_bound, _saturate,
                                    _vectors_ok)
 from .joint_limits import JointLimitParameters
+from .limit_anti_windup import hold_virtual_model
 from .posture import PostureGains
 from .model import GRAVITY_UP, ArmModel
 from .rigid_body import mass_matrix
@@ -217,6 +218,7 @@ class AdmittanceVdcController:
                                    f"got {type(joint_limits).__name__}")
         self._lim_stops = self.joint_limits.stops(arm.model)
         self._lim_params = self.joint_limits.kernel_parameters()
+        self._blocked = np.zeros(3)  # world linear velocity the held joints refused [m/s]
         self._theta_links = self._theta[:N]  # views: adapted in place
         self._theta_obj = self._theta[N]
         self._tau = np.zeros(N)
@@ -238,7 +240,7 @@ class AdmittanceVdcController:
             ch.J, ch.tool_rotation, ch.tool_position, self._acc, self._q_ref, self._work,
             self._post, self._twist_r, self._EV_r, self._dq_r, self._EF_r, self._EF,
             self._dq_pair, svf_coef, *svf_arrays, self._lim_stops, self._lim_params,
-            np.zeros((6, N)))
+            np.zeros((6, N)), self._blocked)
 
     # ------------------------------------------------------------------ setup
     def reset(self, q, dq, phi, dphi, x_d=None, keep_estimates: bool = False,
@@ -368,6 +370,10 @@ class AdmittanceVdcController:
             adm.current, posture.stiffness, posture.damping, self._thr2, self._max_damping2,
             self._acc_joint_state[1],
         )
+        blocked = self._blocked
+        if adm.params.form == "virtual_model" and (blocked[0] or blocked[1] or blocked[2]):
+            # No windup along what a held joint blocks (controller.limit_anti_windup).
+            hold_virtual_model(adm.virtual_state, ch.tool_position, blocked)
         adm.advance()
         if self._wrench_feedforward:
             # E F_r = -(f_d + c (f_e - f_d)) instead of -f_d (eq. 28; FeedbackGains.wrench_feedforward).

@@ -12,6 +12,7 @@ from numba import literal_unroll, njit
 from .admittance import required_twist
 from .filters import sos_step
 from .joint_limits import clamp_to_limits, limit_barrier
+from .limit_anti_windup import any_held, blocked_motion
 from .small_linalg import cholesky_factor, cholesky_solve, gram
 from .bound_arrays import f8_1d, f8_2d, f8_3d
 from .state_filter import state_filter_step
@@ -160,7 +161,7 @@ def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, 
 def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d, q, q_ref,
                      dq, lam, posture_gain, posture_damping, thr2, max_damping2, work, post, twist_r, ev_r, dq_r,
                      ef_r, ef, pair, svf_coef, svf_inv_dt, svf_y, svf_dy, svf_out_y, svf_out_dy,
-                     svf_out_ddy, lim_stops, lim_params, jac_held) -> None:
+                     svf_out_ddy, lim_stops, lim_params, jac_held, blocked) -> None:
     """From the measured state to the required joint velocity, in place.
 
     The admittance (19) in world axes (``admittance.required_twist``, with
@@ -175,9 +176,13 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     the velocity damper on ``dq_r``, before the differentiator; with
     ``lim_params[4]`` set, the joints the damper held are then kept at their
     bound and (35) is solved again for the others (``_resolve_with_held_joints``),
-    ``jac_held`` (6, n) scratch.
+    ``jac_held`` (6, n) scratch; with ``lim_params[5]`` set, ``blocked`` (3,) is
+    then the world linear velocity the held joints leave undone [m/s]
+    (``controller.limit_anti_windup.blocked_motion``), else, and while no joint
+    is held, zero.
     """
     n = q.shape[0]
+    blocked[0] = blocked[1] = blocked[2] = 0.0
     pos_err, ori_err, w_d = work[0, 0, :3], work[0, 1, :3], work[0, 2, :3]
     acc_d, werr = work[0, 3], work[0, 4]
     for i in range(3):
@@ -221,9 +226,12 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     for c in range(n):
         pair[c] = dq_r[c]  # the unclamped dq_r, until the pair is filled below
     clamp_to_limits(q, lim_stops, lim_params, dq_r)
-    if lim_params[4] > 0.0:
+    held = any_held(pair, dq_r)
+    if held and lim_params[4] > 0.0:
         _resolve_with_held_joints(jac, ev_r, post, pair, dq_r, jac_held, thr2, max_damping2, work,
                                   q, lim_stops, lim_params)
+    if held and lim_params[5] > 0.0:
+        blocked_motion(jac, rot, ev_r, dq_r, blocked)
     for c in range(n):
         pair[c] = dq_r[c]
         pair[n + c] = dq[c]
@@ -246,11 +254,11 @@ def _required_motion_bound(t, x_d, r_desired, xd_dot, xd_ddot, f_e, f_d, q, dq, 
     """``_required_motion`` with the controller's own arrays bound in ``t``
     (rows: jac, rot, x, acc, q_ref, work, post, twist_r, ev_r, dq_r, ef_r, ef,
     pair, svf_coef, svf_y, svf_dy, svf_out_y, svf_out_dy, svf_out_ddy,
-    lim_stops, lim_params, jac_held)."""
+    lim_stops, lim_params, jac_held, blocked)."""
     _required_motion(f8_2d(t, 0), f8_2d(t, 1), f8_1d(t, 2), x_d, r_desired, xd_dot, xd_ddot,
                      f8_1d(t, 3), f_e, f_d, q, f8_1d(t, 4), dq, lam, posture_gain,
                      posture_damping, thr2, max_damping2, f8_3d(t, 5), f8_1d(t, 6),
                      f8_1d(t, 7), f8_1d(t, 8), f8_1d(t, 9), f8_1d(t, 10), f8_1d(t, 11),
                      f8_1d(t, 12), f8_2d(t, 13), svf_inv_dt, f8_1d(t, 14), f8_1d(t, 15),
                      f8_1d(t, 16), f8_1d(t, 17), f8_1d(t, 18), f8_2d(t, 19), f8_1d(t, 20),
-                     f8_2d(t, 21))
+                     f8_2d(t, 21), f8_1d(t, 22))

@@ -77,6 +77,10 @@ class JointLimitParameters:
             redundancy resolution (35) again for the other joints, the held one
             kept at its bound (``controller.hierarchical_kernels``); without it
             the other joints keep the share computed as if the held joint moved.
+        hold_admittance: while the damper holds a joint, keep the virtual-model
+            admittance from moving on along the tool motion the held joints leave
+            undone (``controller.limit_anti_windup``); without it the model winds
+            up along it (a force there moves it on without end).
     """
 
     stop_margin: float = 0.12
@@ -85,6 +89,7 @@ class JointLimitParameters:
     barrier_gain: float = 2.0
     max_return_speed: float = 0.2
     resolve_held: bool = True
+    hold_admittance: bool = True
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
@@ -92,8 +97,9 @@ class JointLimitParameters:
         positive_number(self.activation, "activation [rad]")
         finite_number(self.barrier_gain, "barrier_gain [1/s]", 0.0)
         positive_number(self.max_return_speed, "max_return_speed [rad/s]")
-        if not isinstance(self.resolve_held, bool):
-            raise InvalidParameter(f"resolve_held must be True or False, got {self.resolve_held!r}")
+        for name in ("resolve_held", "hold_admittance"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidParameter(f"{name} must be True or False, got {getattr(self, name)!r}")
 
     def stops(self, model: pin.Model) -> np.ndarray:
         """(2, nq) stop positions [rad]: lower + margin, upper - margin (+-inf
@@ -105,9 +111,10 @@ class JointLimitParameters:
         return np.stack([lower + self.stop_margin, upper - self.stop_margin])
 
     def kernel_parameters(self) -> np.ndarray:
-        """[rate, activation, barrier_gain, max_return_speed, resolve_held] for the kernels."""
+        """[rate, activation, barrier_gain, max_return_speed, resolve_held, hold_admittance]
+        for the kernels."""
         return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed,
-                         float(self.resolve_held)])
+                         float(self.resolve_held), float(self.hold_admittance)])
 
 
 @njit(cache=True)

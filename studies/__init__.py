@@ -95,6 +95,9 @@ KINDS = {
     "watch_corner_soak": StudyKind("the soak's first watch firings run again from a copy of the "
                                    "loop with z's or y's M_d/D_d capped (seed default 0)",
                                    "watch_corner_soak"),
+    "stop_windup": StudyKind("the admittance at joint 6's soft stop with a biased force at rest, "
+                             "and a push away, with and without its hold "
+                             "(controller.limit_anti_windup)", "stop_windup"),
 }
 
 

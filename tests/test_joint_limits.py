@@ -52,7 +52,7 @@ def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
 
 @pytest.mark.parametrize("bad", [dict(rate=0.0), dict(stop_margin=-0.1), dict(activation=np.nan),
                                  dict(max_return_speed="fast"), dict(stop_margin=2.5),
-                                 dict(resolve_held=1)])
+                                 dict(resolve_held=1), dict(hold_admittance="yes")])
 def test_bad_joint_limit_parameters_are_refused(bad):
     with pytest.raises(VdcError):
         JointLimitParameters(**bad).stops(nominal_arm_model().model)
