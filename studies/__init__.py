@@ -98,6 +98,9 @@ KINDS = {
     "stop_windup": StudyKind("the admittance at joint 6's soft stop with a biased force at rest, "
                              "and a push away, with and without its hold "
                              "(controller.limit_anti_windup)", "stop_windup"),
+    "soak_path_firings": StudyKind("seed 1's soak firings on the path: the soak around the first, "
+                                   "and each firing's admittance on the path from home",
+                                   "soak_path_firings"),
 }
 
 

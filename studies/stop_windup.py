@@ -19,6 +19,14 @@ displacement along it, the watch's 20-80 Hz band RMS and its firings, per second
 of the rest, and the tool's motion away from the stop in the push's first
 ``AWAY_WINDOW_S``.
 
+And ``soak_window`` (``seed0_120s``): the soak itself (``app.soak.SoakRun``,
+seeded, its watch observing only from ``t_from`` on, so the firing's moment is the
+soak's) from ``t_from`` to ``t_to``, per 0.5 s: the share of ticks in which the damper
+held joint 6, how often it switched between held and free, joint 6's distance to its
+stop, the required tool velocity and ``x_d - x``, the force the admittance read, the
+tool's 20-80 Hz band RMS (zero-phase, as the envelope's classifier) and its peak
+frequency (Welch, 10-100 Hz), the contact share, and the watch's firings.
+
 Run: ``uv run vdc-lab study stop_windup --out static/report/watch/stop``
 (``stop_windup.json``).
 """
@@ -34,6 +42,9 @@ from .watch_corner_soak import JOINT_6_PULL
 
 STUDIES = {f"{r}_{h}": f"{r} rendering, hold_admittance {h}"
            for r in ("paper", "compensated") for h in ("on", "off", "release")}
+#: Soak windows (seed, from, to [s]) around a firing: seed 0's first (joint 6 at its stop).
+WINDOWS = {"seed0_120s": (0, 119.0, 122.0)}
+STUDIES.update({name: f"soak seed {w[0]} from {w[1]:g} to {w[2]:g} s" for name, w in WINDOWS.items()})
 PULL_FORCE = 20.0
 PULL_S = 4.0
 BIAS_N = 2.0
@@ -126,6 +137,64 @@ def pull_run(rendering: str, hold: str, rest_s: float = REST_S, bias_n: float = 
         restore()
 
 
+def soak_window(seed: int, t_from: float, t_to: float) -> dict:
+    """The soak from ``t_from`` to ``t_to`` [s], watch observing only (module docstring)."""
+    from app.runtime import ControlLoop
+    from app.runtime.kernel_warmup import compile_tick_kernels
+    from app.soak import SoakRun
+
+    from .watch_patch import patch_watch
+
+    rows, fired, on = [], [], {"v": False}
+    box = {}
+
+    def record(g, m, f):
+        if not on["v"]:
+            return
+        c, sim = box["loop"].sim.controller, box["loop"].sim
+        low, high = c._lim_stops[0, 5], c._lim_stops[1, 5]
+        rate = c._lim_params[0]
+        upper = max(rate * (high - m.q[5]), -c._lim_params[3])  # the damper's bounds
+        lower = min(-rate * (m.q[5] - low), c._lim_params[3])
+        held = abs(c._dq_r[5] - upper) < 1e-12 or abs(c._dq_r[5] - lower) < 1e-12
+        rows.append(np.r_[m.t, min(m.q[5] - low, high - m.q[5]), held,
+                          c._dq_r[5], c.required_tool_velocity[:3], m.tool_velocity[:3],
+                          c.x_d - c.tool_position, sim.f_e[:3], m.in_contact])
+        if f:
+            fired.append(round(float(m.t), 2))
+
+    restore = patch_watch(record, lambda: on["v"])
+    try:
+        compile_tick_kernels()
+        loop = box["loop"] = ControlLoop()
+        run = SoakRun(loop, np.random.default_rng(seed), int(round(t_to * 1000)))
+        while loop.sim.meas.t < t_from:
+            run.chunk()
+        on["v"] = True
+        while not run.done:
+            run.chunk()
+        loop.stop()
+    finally:
+        restore()
+    d = np.array(rows)
+    band = signal.sosfiltfilt(_BAND, d[:, 7:10], axis=0)
+    windows = []
+    for a in np.arange(d[0, 0], d[-1, 0] - 0.499, 0.5):
+        s = (d[:, 0] >= a) & (d[:, 0] < a + 0.5)
+        f, p = signal.welch(d[s, 7:10] - d[s, 7:10].mean(axis=0), fs=1000.0, nperseg=int(s.sum()), axis=0)
+        windows.append({
+            "t": round(float(a), 1), "joint6_held_share": round(float(d[s, 2].mean()), 2),
+            "joint6_switches_per_s": round(float(np.abs(np.diff(d[s, 2])).sum() / 0.5), 1),
+            "joint6_from_stop_mrad": [round(float(d[s, 1].min()) * 1e3, 1), round(float(d[s, 1].max()) * 1e3, 1)],
+            "required_velocity_mm_s": [round(float(v) * 1e3, 1) for v in d[s, 4:7].mean(axis=0)],
+            "x_d_minus_x_mm": [round(float(v) * 1e3, 1) for v in d[s, 10:13][-1]],
+            "force_n": [round(float(v), 2) for v in d[s, 13:16].mean(axis=0)],
+            "band_rms_mm_s": round(float(np.sqrt(np.mean(np.sum(band[s] ** 2, axis=1)))) * 1e3, 1),
+            "peak_hz": float(f[np.argmax(p.sum(axis=1) * ((f > 10) & (f < 100)))]),
+            "contact_share": round(float(d[s, 16].mean()), 2)})
+    return {"seed": seed, "from_s": t_from, "to_s": t_to, "watch_fired_s": fired, "windows": windows}
+
+
 def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
     from .study_runner import run_named_studies
 
@@ -135,10 +204,13 @@ def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
               "away_window_s": AWAY_WINDOW_S, "lambda_b_s": LAMBDA_B}
 
     def run_one(name: str) -> dict:
+        if name in WINDOWS:
+            return soak_window(*WINDOWS[name])
         rendering, hold = name.split("_")
         return pull_run(rendering, hold)
 
     return run_named_studies(out, only, tuple(STUDIES), run_one, "stop_windup.json", header)
 
 
-__all__ = ["AWAY_WINDOW_S", "BIAS_N", "PULL_FORCE", "STUDIES", "pull_run", "run_study"]
+__all__ = ["AWAY_WINDOW_S", "BIAS_N", "PULL_FORCE", "STUDIES", "WINDOWS", "pull_run", "run_study",
+           "soak_window"]

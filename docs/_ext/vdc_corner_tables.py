@@ -109,3 +109,76 @@ def joint6_rest(study: dict) -> list[str]:
                      f"{r['joint6_from_stop_end_rad']:.3f} | {r['fault'] or 'none'} |")
     return lines + ["", "Table 1's D_d, K_d = 0, the orientation held; pulled 4 s by the full drag "
                     "force up and forward from home, then released and left 4 s in free drag."]
+
+
+def stop_windup(study: dict) -> list[str]:
+    """`vdc-lab study stop_windup`: the admittance at joint 6's stop, held or not (``studies.stop_windup``)."""
+    lines = ["| rendering | hold | fault | 20-80 Hz RMS per s at rest [mm/s] | required speed into the "
+             "stop per s [mm/s] | model's lead at the end of each s [mm] | moved away in "
+             f"{study['away_window_s']:g} s [mm] |", "|---|---|---|---|---|---|---|"]
+    holds = {"on": "on", "off": "off", "release": "on in the pull, off at rest"}
+    for rendering in ("paper", "compensated"):
+        for hold in ("on", "off", "release"):
+            r = study.get(f"{rendering}_{hold}")
+            if r is None:
+                continue
+            fault = r.get("pull_fault") or r.get("rest_fault") or r.get("away_fault")
+            if r.get("pull_fault"):
+                fault = f"in the pull: {fault} (model {r['lead_at_fault_mm']:g} mm ahead)"
+            row = [rendering, holds[hold], fault or "none"]
+            if "band_rms_per_s_mm_s" in r:
+                lead = r["model_lead_end_per_s_mm"]
+                row += [" / ".join(f"{v:g}" for v in r["band_rms_per_s_mm_s"]),
+                        " / ".join(f"{v:g}" for v in r["required_speed_into_stop_per_s_mm_s"]),
+                        " / ".join(f"{v:g}" for v in lead) if lead else "(no model)",
+                        f"{r['away_mm_after_window']:g}"]
+            else:
+                row += ["-"] * 4
+            lines.append("| " + " | ".join(row) + " |")
+    return lines + ["", f"Table 1's D_d, K_d = 0, M_d/D_d {study['lambda_b_s']:g} s, the orientation "
+                    f"held, the force from the plant's truth; pulled 4 s with at most "
+                    f"{study['pull_force_n']:g} N up and forward from home into joint 6's stop, then "
+                    f"no hand and a bias of {study['bias_n']:g} N along the pull added to the force "
+                    f"the admittance reads for {study['rest_s']:g} s, then dragged 5 cm back."]
+
+
+def stop_soak_window(name: str):
+    """`vdc-lab study stop_windup --only NAME`: a soak window around a firing, per 0.5 s."""
+
+    def table(study: dict) -> list[str]:
+        run = study[name]
+        lines = ["| from [s] | joint 6 held [share] / switches per s | joint 6 from its stop [mrad] | "
+                 "required velocity x/y/z [mm/s] | x_d - x [mm] | force read [N] | 20-80 Hz RMS "
+                 "[mm/s] / peak [Hz] | in contact |", "|---|---|---|---|---|---|---|---|"]
+        for w in run["windows"]:
+            lo, hi = w["joint6_from_stop_mrad"]
+            lines.append(
+                f"| {w['t']:g} | {w['joint6_held_share']:g} / {w['joint6_switches_per_s']:g} | "
+                f"{lo:g}-{hi:g} | {' / '.join(f'{v:g}' for v in w['required_velocity_mm_s'])} | "
+                f"{' / '.join(f'{v:g}' for v in w['x_d_minus_x_mm'])} | "
+                f"{' / '.join(f'{v:g}' for v in w['force_n'])} | {w['band_rms_mm_s']:g} / "
+                f"{w['peak_hz']:g} | {w['contact_share']:g} |")
+        fired = ", ".join(f"{t:g}" for t in run["watch_fired_s"]) or "never"
+        return lines + ["", f"The soak of seed {run['seed']} as it runs, its watch observing only from "
+                        f"{run['from_s']:g} s (fired at {fired} s); x_d - x at the end of each 0.5 s."]
+
+    return table
+
+
+def path_from_home(study: dict) -> list[str]:
+    """`vdc-lab study soak_path_firings`: seed 1's firings' admittances on the path from home."""
+    lines = ["| firing's admittance | x / y / z M/D/K | source | 20-80 Hz RMS per s [mm/s] | peak per s "
+             "[Hz] | watch fired | fault |", "|---|---|---|---|---|---|---|"]
+    for name, label in (("from_home_38s", "38.5 s (in contact)"), ("from_home_207s", "207.0 s (free)")):
+        r = study.get(name)
+        if r is None:
+            continue
+        mdk = " / ".join("/".join(f"{v:g}" for v in r[a]) for a in "xyz")
+        fired = ", ".join(f"{t:g}" for t in r["watch_fired_s"]) or "never"
+        rms = " / ".join(f"{w['band_rms_mm_s']:g}" for w in r["per_s"])
+        peaks = " / ".join(f"{w['peak_hz']:g}" for w in r["per_s"])
+        lines.append(f"| {label} | {mdk} | {r['source']} | {rms} | {peaks} | {fired} | "
+                     f"{r['fault'] or 'none'} |")
+    return lines + ["", "From home: 0.3 s at rest, then the path (section 5.3) with the firing's "
+                    "admittance set at its start, 10 s, the watch observing only; the first with an "
+                    "obstacle 3 cm below the tool."]

@@ -267,6 +267,19 @@ TABLES: dict[str, Table] = {
     "watch-joint6-rest": Table((f"{REPORT}/watch/watch_corner_soak_seed1.json",),
                                "uv run vdc-lab study watch_corner_soak --out static/report/watch "
                                "--seed 1 --only joint6_rest", corner.joint6_rest),
+    "watch-stop-windup": Table((f"{REPORT}/watch/stop/stop_windup.json",),
+                               "uv run vdc-lab study stop_windup --out static/report/watch/stop",
+                               corner.stop_windup),
+    "watch-stop-seed0-120s": Table((f"{REPORT}/watch/stop/stop_windup.json",),
+                                   "uv run vdc-lab study stop_windup --out static/report/watch/stop "
+                                   "--only seed0_120s", corner.stop_soak_window("seed0_120s")),
+    "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
+                                  "uv run vdc-lab study soak_path_firings --out "
+                                  "static/report/watch/stop --only seed1_38s",
+                                  corner.stop_soak_window("seed1_38s")),
+    "watch-path-from-home": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
+                                  "uv run vdc-lab study soak_path_firings --out "
+                                  "static/report/watch/stop", corner.path_from_home),
     "watch-corner": Table(tuple(f"{REPORT}/watch/watch_corner_seed{s}.json" for s in range(2)),
                           "uv run vdc-lab study watch_corner --out static/report/watch --seed S "
                           "(S = 0, 1)", corner.corner),
