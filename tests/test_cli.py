@@ -117,7 +117,7 @@ def test_the_studies_the_cli_offers_are_the_registered_kinds():
     assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "saturation_cause",
                           "contact_growth", "identified_saturation", "watch_factors",
                           "watch_modes", "identified_prior", "torque_feedback_saturation",
-                          "watch_corner", "watch_corner_soak"}
+                          "watch_corner", "watch_corner_soak", "stop_windup", "soak_path_firings"}
 
 
 @pytest.mark.parametrize("argv, folder", [
