@@ -17,6 +17,12 @@ takes its browser from here; the scripts that refresh the docs' screenshots
 start their own. The scope is the module, not the session: while a sync
 playwright runs, its event loop counts as running in the main thread, and a
 later test of the same worker that calls ``asyncio.run`` fails.
+
+The tests' chromium draws WebGL without multisampling (``TEST_CHROMIUM_ARGS``):
+SwiftShader draws on the CPU, and its 4x MSAA made every frame of the scene
+2.5 times dearer (0.95 against 0.38 CPU seconds a frame at load 7), while
+every playwright action (a click's "stable" check, a scroll) waits for
+frames. The docs' screenshots and the browser bench keep ``CHROMIUM_ARGS``.
 """
 
 from __future__ import annotations
@@ -24,6 +30,9 @@ from __future__ import annotations
 import pytest
 
 from benchmarks.browser_bench.page import CHROMIUM_ARGS, chromium_path
+
+#: ``CHROMIUM_ARGS`` without WebGL multisampling (module docstring).
+TEST_CHROMIUM_ARGS = [*CHROMIUM_ARGS, "--webgl-antialiasing-mode=none", "--webgl-msaa-sample-count=0"]
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +50,7 @@ def playwright_and_chromium():
 @pytest.fixture(scope="module")
 def shared_chromium(playwright_and_chromium):
     p, chromium = playwright_and_chromium
-    browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+    browser = p.chromium.launch(executable_path=chromium, args=TEST_CHROMIUM_ARGS)
     yield browser
     browser.close()
 
@@ -61,7 +70,7 @@ def launch_browser(playwright_and_chromium):
     launched = []
 
     def launch():
-        launched.append(p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS))
+        launched.append(p.chromium.launch(executable_path=chromium, args=TEST_CHROMIUM_ARGS))
         return launched[-1]
 
     yield launch

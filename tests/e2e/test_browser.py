@@ -16,6 +16,7 @@ import io
 import os
 import sys
 import time
+from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ import pytest
 from benchmarks.browser_bench.page import (  # noqa: F401
     CHROMIUM_ARGS, VIEWPORT, chromium_path, dismiss_notifications, slider_number_input,
 )
-from benchmarks.browser_bench.page import open_page  # noqa: F401  (waits bounded by PAGE_TIMEOUT_MS)
+from benchmarks.browser_bench.page import open_page as open_dashboard  # waits bounded by PAGE_TIMEOUT_MS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # The test renders fewer pixels: SwiftShader draws on the CPU, next to the 1 kHz loop.
@@ -35,6 +36,25 @@ SLIDER_LABELS = [
     for name, unit in (("M_d", "[kg]"), ("D_d", "[N s/m]"), ("K_d", "[N/m]"))
     for axis in "xyz"
 ] + ["M_rot [kg m²]", "D_rot [N m s/rad]", "K_rot [N m/rad]"]
+
+
+def with_scene_pixel_ratio(url: str, scale: float) -> str:
+    """``url`` asking viser to draw its 3-D canvas at ``scale`` device pixels per CSS pixel
+    (its ``fixedDpr`` setting; any other query, the token included, kept)."""
+    parts = urlsplit(url)
+    query = [(k, v) for k, v in parse_qsl(parts.query, keep_blank_values=True) if k != "fixedDpr"]
+    return urlunsplit(parts._replace(query=urlencode([*query, ("fixedDpr", f"{scale:g}")])))
+
+
+def open_page(browser, url: str, viewport=VIEWPORT, scale: float = 1.0):
+    """``benchmarks.browser_bench.page.open_page`` with the scene drawn at ``scale`` as well.
+
+    A ``device_scale_factor`` below 1 shrinks the page but not viser's canvas:
+    react-three-fiber clamps its pixel ratio to at least 1, so the 1100 x 750
+    test page drew its scene at 1100 x 750 pixels; ``fixedDpr`` draws it at
+    550 x 375, a quarter of SwiftShader's work per frame."""
+    return open_dashboard(browser, url if scale == 1.0 else with_scene_pixel_ratio(url, scale),
+                          viewport, scale)
 
 
 def start_app(rendering: str = "paper"):
@@ -139,6 +159,10 @@ def test_dashboard_connects_renders_and_a_browser_slider_change_reaches_the_cont
 
     width, height = largest_canvas(page)
     assert width > 100 and height > 100, (width, height)
+    # The scene is drawn at TEST_SCALE (open_page's fixedDpr), not at the clamped 1.
+    css_width = page.evaluate("() => Math.max(...Array.from(document.querySelectorAll('canvas'))"
+                              ".map(c => c.clientWidth))")
+    assert width == pytest.approx(css_width * TEST_SCALE, abs=1), (width, css_width)
     shots = []
 
     def drawn() -> bool:

@@ -37,7 +37,7 @@ from websockets.sync.client import connect  # noqa: E402
 
 from tests.e2e.test_browser import (  # noqa: E402
     CHROMIUM_ARGS, ROOT, SLIDER_LABELS, TEST_SCALE, TEST_VIEWPORT, chromium_path,
-    dismiss_notifications, open_page, slider_number_input, wait_until)
+    dismiss_notifications, open_dashboard, slider_number_input, wait_until)
 from pathlib import Path  # noqa: E402
 from tests.e2e.test_hostile_input import RawClient  # noqa: E402
 
@@ -152,7 +152,8 @@ def exercise(browser, served, refused_screenshot: str, screenshot: str) -> None:
         bare.set_viewport_size({"width": 900, "height": 70})
         bare.screenshot(path=refused_screenshot)
         bare.close()
-        page = open_page(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
+        # The printed address as it is (no fixedDpr added: test_browser.open_page).
+        page = open_dashboard(browser, dash.url, TEST_VIEWPORT, TEST_SCALE)
         assert "token=" not in page.url  # the cookie carries it from here on
         dismiss_notifications(page)  # the software-WebGL notice, over the picture's corner
         labels = page.evaluate(
