@@ -42,7 +42,7 @@ LIMIT_RMS_FLEXIBLE_MM = 0.52    # seed 0: 0.472 mm (10-20 s)
 MIN_RIGID_OVER_FLEXIBLE = 6.0   # README: 7.6x (ideal plant: 19x)
 README_KF_RATIO = {1: 0.98, 3: 0.93}  # kf_hat / k_f after 60 s, joints 2 and 4
 KF_RATIO_TOLERANCE = 0.05
-#: Push statics off f / K_d, the mean over 10-30 s (README: robots 0-4 within 1.0 %).
+#: Push statics off f / K_d, the mean over 10-30 s (docs: robots 0-4 within 0.9 %).
 PUSH_REL_TOLERANCE = {"ideal": 0.02, "default": 0.02}
 
 
@@ -134,8 +134,8 @@ def test_adapted_parameters_stay_in_bounds_and_kf_hat_moves_toward_the_true_stif
 @pytest.mark.parametrize("axis", [0, 1, 2])
 def test_a_constant_push_settles_at_f_over_k_d(axis, which):
     # A 10 N push from 2 s to 30 s; the static friction of the joints leaves
-    # the arm hunting around f / K_d (stick-slip, 1 s means up to 7 % off on
-    # x), so the statics are the mean over 10-30 s, four or more periods
+    # the arm hunting around f / K_d (stick-slip, 1 s means up to 12 % off on
+    # x over robots 0-4), so the statics are the mean over 10-30 s, four or more periods
     # (README, "Free-space tracking"; robots 0-4: `vdc-lab study statics`).
     load = load_default_plant_parameters if which == "default" else load_ideal_plant_parameters
     params = load()
@@ -146,5 +146,5 @@ def test_a_constant_push_settles_at_f_over_k_d(axis, which):
     assert abs(result["statics_error"]) < PUSH_REL_TOLERANCE[which], result
     # Off the pushed axis, the mean displacement times that axis's K_d is the
     # force the admittance renders there: under 2 % of the push (measured:
-    # up to 0.11 N, robots 0-4).
+    # up to 0.09 N, robots 0-4).
     assert result["off_axis_n"] < 0.02 * PUSH_N, result

@@ -11,8 +11,8 @@ def _robot(robot: int, change: str = "default"):
 
 
 def test_the_hunting_around_f_over_k_d_is_the_motors_static_friction():
-    """Robot 1 pushed along x hunts around f / K_d (README: 1 s means -7 to
-    +7 %, 0.2-0.3 Hz); without the motor-side Coulomb and Stribeck friction
+    """Robot 1 pushed along x hunts around f / K_d (docs: 1 s means -8 to
+    +7 % over 10-30 s, 0.15 Hz); without the motor-side Coulomb and Stribeck friction
     the same arm settles."""
     hunting = constant_push(_robot(1), 0, seconds=20.0)
     settled = constant_push(_robot(1, "no_motor_static_friction"), 0, seconds=20.0)
