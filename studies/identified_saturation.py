@@ -119,15 +119,18 @@ def inertia_against_nominal(ident, robot: str) -> dict:
 
 
 def run_case(robot: str, source: str, inertia: str, friction: str, admittance: str | None,
-             wrench_on: bool, seconds: float = SECONDS, model=None) -> dict:
+             wrench_on: bool, seconds: float = SECONDS, model=None,
+             model_error_seed: int | None = None) -> dict:
     """One case on ``robot``; see the module docstring. ``model``: the observer's
-    ``(ArmModel, JointFriction)`` instead of the shipped recipes ``inertia``, ``friction``."""
+    ``(ArmModel, JointFriction)`` instead of the shipped recipes ``inertia``, ``friction``;
+    ``model_error_seed``: another robot of the arm (the six-axis protocol's other
+    model-error seeds; None: the default one)."""
     from app.experiments.common import plant_parameters, run_protocol
     from app.experiments.estimation6 import DURATION_S, Multisine
     from app.observer_model import load_observer_model
     from app.simulation import Simulation, SimulationConfig
 
-    params = plant_parameters(0, robot=robot)
+    params = plant_parameters(0, model_error_seed, robot=robot)
     if model is None:
         model = (load_observer_model(recipe=inertia, robot=robot)[0],
                  load_observer_model(recipe=friction, robot=robot)[1])

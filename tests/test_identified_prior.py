@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from app.identification.fit import autocorrelation_time, misfit_per_independent_sample
+from controller.errors import InvalidParameter
 from studies.identified_prior import choose
 from studies.identified_saturation import CASES, model_check, run_case
 
@@ -57,18 +58,71 @@ def test_the_identified_recipe_does_not_sit_at_peak_torque_in_the_six_axis_proto
     assert run["max_force_error_N"] < 10.0, run
 
 
-@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5"])
-def test_each_shipped_identified_model_is_fitted_with_the_weight_that_cross_validated_best(robot):
+def test_the_one_standard_error_rule_takes_the_most_prior_candidate_on_a_flat_curve():
+    from app.identification.prior_weight import one_standard_error_choice
+
+    sigmas = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0]
+    # Flat within 0.5 %, the least at the smallest sigma_tau (the argmin's edge), a
+    # standard error of 2 %: no candidate is resolved better than another.
+    flat = dict(zip(sigmas, [0.1295, 0.1296, 0.1297, 0.1298, 0.1299, 0.1301]))
+    assert one_standard_error_choice(flat, {s: 0.0026 for s in sigmas}) == 8.0
+    # The same curve with a standard error far below its spread: the threshold
+    # (least + SE) admits only the least and its neighbour.
+    assert one_standard_error_choice(flat, {s: 0.00012 for s in sigmas}) == 0.5
+
+
+def test_the_one_standard_error_rule_keeps_a_minimum_well_beyond_its_standard_error():
+    from app.identification.prior_weight import one_standard_error_choice
+
+    sigmas = ["0.25", "0.5", "1", "2", "4", "8"]
+    curve = dict(zip(sigmas, [0.20, 0.16, 0.12, 0.15, 0.19, 0.24]))
+    assert one_standard_error_choice(curve, {s: 0.01 for s in sigmas}) == "1"
+    with pytest.raises(InvalidParameter, match="same non-empty candidates"):
+        one_standard_error_choice(curve, {"1": 0.01})
+
+
+def test_the_validation_standard_error_counts_the_residuals_correlation_in_time():
+    from app.identification.prior_weight import rms_standard_error
+
+    from scipy.signal import lfilter
+
+    # Replicates of a correlated residual (AR(1), phi 0.9, 3 joints): the standard error
+    # each one estimates from itself matches the spread of the RMS over the replicates;
+    # counting the samples as independent would make it 3 times too small (the squared
+    # residual stays correlated over (1 + phi^2) / (1 - phi^2) = 9.5 samples).
+    rng = np.random.default_rng(1)
+    phi, n, reps = 0.9, 4000, 150
+    rms, errors, naive = [], [], []
+    for _ in range(reps):
+        ar = lfilter([1.0], [1.0, -phi], rng.standard_normal((n, 3)), axis=0)
+        value, error = rms_standard_error(ar)
+        rms.append(value)
+        errors.append(error)
+        e = np.mean(ar ** 2, axis=1)
+        naive.append(np.std(e, ddof=1) / np.sqrt(n) / (2.0 * value))
+    spread = np.std(rms, ddof=1)
+    assert np.median(errors) == pytest.approx(spread, rel=0.3)
+    assert np.median(naive) < 0.5 * spread
+    with pytest.raises(InvalidParameter, match="shape"):
+        rms_standard_error(np.zeros(10))
+
+
+@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5", "ideal"])
+def test_each_shipped_identified_model_is_fitted_with_the_weight_of_the_one_standard_error_rule(
+        robot):
     import json
 
-    from app.identification.prior_weight import FACTORS
-    from app.observer_model import observer_model_path
+    from app.identification.prior_weight import FACTORS, one_standard_error_choice
+    from app.observer_model import IDEAL_MODEL_PATH, observer_model_path
 
-    fit = json.loads(observer_model_path(robot).read_text())["fit"]
+    path = IDEAL_MODEL_PATH if robot == "ideal" else observer_model_path(robot)
+    fit = json.loads(path.read_text())["fit"]
     selection = fit["friction_structure_selection"]
     scores = selection["prior_weight_validation_rms_Nm"]
+    errors = selection["prior_weight_validation_standard_error_Nm"]
     misfit = selection["misfit_per_independent_sample_Nm"]
     assert sorted(float(s) for s in scores) == pytest.approx([f * misfit for f in FACTORS],
                                                              rel=1e-3)
-    best = min(scores, key=scores.get)
-    assert fit["torque_noise_std_Nm"] == pytest.approx(float(best), rel=1e-3)
+    assert all(0.0 < errors[s] < scores[s] for s in scores)
+    chosen = one_standard_error_choice(scores, errors)
+    assert fit["torque_noise_std_Nm"] == pytest.approx(float(chosen), rel=1e-3)

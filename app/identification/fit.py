@@ -23,7 +23,7 @@ from controller.observer import SIGN_SHAPES, JointFriction, ObserverParameters
 
 from .excitation import RAMP_S
 from .prior_weight import cross_validated_prior_weight
-from .residual import rigid_body_torque
+from .residual import autocorrelation_time, rigid_body_torque
 
 log = logging.getLogger(__name__)
 
@@ -92,21 +92,6 @@ def velocity_quantum(q: np.ndarray, dt: float = SAMPLE_PERIOD) -> float:
                                                  atol=1e-3 * smallest)) > 0.9 else 0.0
 
 
-def autocorrelation_time(x: np.ndarray) -> np.ndarray:
-    """Integrated autocorrelation time [samples] of each column of ``x`` (N, n):
-    ``1 + 2 sum_k rho_k`` over the lags before the first ``rho_k <= 0``."""
-    x = np.asarray(x, dtype=float)
-    x = x - x.mean(axis=0)
-    out = []
-    for col in x.T:
-        spectrum = np.fft.rfft(col, 2 * col.size)
-        acf = np.fft.irfft(spectrum * np.conj(spectrum))[:col.size]
-        rho = acf / acf[0]
-        stop = int(np.argmax(rho <= 0.0)) or rho.size
-        out.append(1.0 + 2.0 * float(rho[1:stop].sum()))
-    return np.array(out)
-
-
 def misfit_per_joint(residual: np.ndarray) -> np.ndarray:
     """The sigma_tau [N m] each joint's residual (column of ``residual`` (N, n))
     supports: its RMS times the square root of its integrated autocorrelation
@@ -151,7 +136,7 @@ def fit_observer_model(
     [N m] weighs the data against the nominal prior (``identify_dynamics``);
     None: from the data, the multiple of the misfit the scan's best linear fit
     (at ``SCAN_TORQUE_NOISE_STD``) leaves (``misfit_per_independent_sample``)
-    that cross-validates best on the excitation
+    the one-standard-error rule picks by cross-validation on the excitation
     (``prior_weight.cross_validated_prior_weight``).
     Returns the fit and a summary of the structure selection (and of the weight's).
     """
@@ -183,12 +168,12 @@ def fit_observer_model(
         arm = model_with_parameters(nominal, linear[shape].inertial)
         misfit = misfit_per_independent_sample(
             tau - rigid_body_torque(arm, q, dq, ddq) - linear[shape].friction.torque(dq, rigid))
-        torque_noise_std, scores = cross_validated_prior_weight(
+        torque_noise_std, record = cross_validated_prior_weight(
             nominal, q, dq, ddq, tau, rigid, misfit, structure[shape], shape, load_dependent)
         log.info("measured misfit %.3g N m, cross-validated sigma_tau %.3g N m", misfit,
                  torque_noise_std)
         summary["misfit_per_independent_sample_Nm"] = misfit
-        summary["prior_weight_validation_rms_Nm"] = scores
+        summary.update({f"prior_weight_{key}": value for key, value in record.items()})
         problem = problem_at(torque_noise_std)
     summary["torque_noise_std_Nm"] = torque_noise_std
     fits = {}

@@ -132,7 +132,8 @@ def run_identification(
         torque_noise_std: the identified recipe's sigma_tau [N m], the data's
             weight against the nominal prior (``fit_observer_model``); None:
             from the data, the multiple of their misfit per independent sample
-            that cross-validates best (``prior_weight.cross_validated_prior_weight``).
+            that the one-standard-error rule picks by cross-validation
+            (``prior_weight.cross_validated_prior_weight``).
             The nominal_inertia recipe does not use it.
     """
     data = record_identification_data(duration_s, seed, plant_parameters, progress, robot)

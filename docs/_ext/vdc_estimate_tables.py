@@ -181,32 +181,42 @@ def _list(values, digits: int) -> str:
 def identified_prior_weight(*docs: dict) -> list[str]:
     """The shipped identified models' prior weight (``vdc-lab identify``): per model the
     measured misfit, each candidate's validation residual on the excitation's last third,
-    the cross-validated choice, and what the fit then leaves on the held-out excitation."""
+    the least's standard error, the one-standard-error rule's choice, and what the fit then
+    leaves on the held-out excitation."""
     lines = ["| model | misfit per independent sample [N m] | validation RMS per candidate "
-             "sigma_tau [N m]: value (x misfit) | chosen sigma_tau [N m] | held-out residual "
-             "RMS, identified / nominal_inertia [N m] | gravity error RMS, worst joint: "
-             "identified / nominal URDF [N m] |", "|---|---|---|---|---|---|"]
+             "sigma_tau [N m]: value (x misfit) | least + one standard error [N m] | chosen "
+             "sigma_tau [N m] (x misfit) | held-out residual RMS, identified / "
+             "nominal_inertia [N m] | gravity error RMS, worst joint: identified / nominal "
+             "URDF [N m] |", "|---|---|---|---|---|---|---|"]
     for doc in docs:
         fit = doc["fit"]
         selection = fit["friction_structure_selection"]
         misfit = selection["misfit_per_independent_sample_Nm"]
         chosen = fit["torque_noise_std_Nm"]
+        scores = selection["prior_weight_validation_rms_Nm"]
+        least = min(scores, key=scores.get)
+        # A file identified before the one-standard-error rule records no standard error.
+        se = selection.get("prior_weight_validation_standard_error_Nm", {}).get(least)
         cells = []
-        for sigma, rms in selection["prior_weight_validation_rms_Nm"].items():
-            cell = f"{float(sigma):.3g} (x{float(sigma) / misfit:.3g}): {rms:.4f}"
+        for sigma, rms in scores.items():
+            cell = (f"{float(sigma):.3g} (x{float(sigma) / misfit:.3g}): {rms:.4f}"
+                    + (" (least)" if sigma == least else ""))
             cells.append(f"**{cell}**" if abs(float(sigma) - chosen) <= 1e-3 * chosen else cell)
         held = doc["held_out_validation"]["residual_rms_Nm"]["load"]
         val = doc["validation"]
         name = doc["robot"] + (" (ideal plant)" if doc["provenance"]["plant"]["simulation"]
                                .get("ideal_sensors") else "")
-        lines.append(f"| {name} | {misfit:.3g} | {'; '.join(cells)} | {chosen:.3g} | "
+        lines.append(f"| {name} | {misfit:.3g} | {'; '.join(cells)} | {scores[least]:.4f} + "
+                     f"{'(not recorded)' if se is None else f'{se:.4f}'} | {chosen:.3g} (x{chosen / misfit:.3g}) | "
                      f"{_joint_rms(held['identified']):.4f} / "
                      f"{_joint_rms(held['nominal_inertia']):.4f} | "
                      f"{max(val['gravity_error_rms_identified_Nm']):.3f} / "
                      f"{max(val['gravity_error_rms_nominal_Nm']):.3f} |")
     return lines + ["", "Validation: the candidates fitted on the first two thirds of the 60 s "
-                    "excitation (seed 0), graded on the last third (RMS over the joints); "
-                    "**bold**: the least, the weight the shipped fit uses "
+                    "excitation (seed 0), graded on the last third (RMS over the samples and "
+                    "joints); its standard error counts the residual's correlation in time. "
+                    "**Bold**: the one-standard-error rule's choice, the largest sigma_tau "
+                    "within one standard error of the least, the weight the shipped fit uses "
                     "(`app.identification.prior_weight`). Held-out: the excitation of seed 1000 "
                     "no fit saw, RMS over the joints, the load-dependent class. Gravity: at 40 "
                     "random poses against the plant's (relative to home where the sensors were "
