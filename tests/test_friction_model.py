@@ -85,12 +85,11 @@ def test_identification_recovers_a_plant_friction_inside_its_class(inside):
     # on the nominal inertia (measured: 0.0247 against 0.0175 N m on joint 2).
     assert held["load"]["nominal_inertia"][1] < held["eq8"]["nominal_inertia"][1]
     # The identified recipe's joint fit is weighed against the nominal prior by the
-    # sigma_tau that cross-validates on the excitation (app.identification.prior_weight):
-    # here 0.37 N m, 8 times the measured misfit of 0.046 N m (this plant has the nominal
-    # inertia, so the prior is right). At the misfit itself the inertial parameters took up
-    # part of the load term and eq. 8 came within a few per cent of the load class; with the
-    # cross-validated weight the load class wins on data no fit saw (joint 2: 0.0254
-    # against 0.0286 N m).
+    # sigma_tau the one-standard-error rule picks by cross-validation on the excitation
+    # (app.identification.prior_weight), above the measured misfit (this plant has the
+    # nominal inertia, so the prior is right). At the misfit itself the inertial parameters
+    # took up part of the load term and eq. 8 came within a few per cent of the load class;
+    # with the prior's weight the load class wins on data no fit saw.
     selection = doc["fit"]["friction_structure_selection"]
     assert doc["fit"]["torque_noise_std_Nm"] > selection["misfit_per_independent_sample_Nm"]
     assert held["load"]["identified"][1] < held["eq8"]["identified"][1]
