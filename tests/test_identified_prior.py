@@ -113,8 +113,7 @@ NOT_REIDENTIFIED = pytest.mark.xfail(strict=True, raises=KeyError,
                                      reason="identified before the one-standard-error rule")
 
 
-@pytest.mark.parametrize("robot", ["gen3", "fr3",
-                                   pytest.param("ur5", marks=NOT_REIDENTIFIED),
+@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5",
                                    pytest.param("ideal", marks=NOT_REIDENTIFIED)])
 def test_each_shipped_identified_model_is_fitted_with_the_weight_of_the_one_standard_error_rule(
         robot):
