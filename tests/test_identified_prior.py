@@ -107,14 +107,7 @@ def test_the_validation_standard_error_counts_the_residuals_correlation_in_time(
         rms_standard_error(np.zeros(10))
 
 
-#: Shipped models still identified by the previous rule (the least validation RMS, no
-#: standard error recorded): re-identify each with the command its file records.
-NOT_REIDENTIFIED = pytest.mark.xfail(strict=True, raises=KeyError,
-                                     reason="identified before the one-standard-error rule")
-
-
-@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5",
-                                   pytest.param("ideal", marks=NOT_REIDENTIFIED)])
+@pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5", "ideal"])
 def test_each_shipped_identified_model_is_fitted_with_the_weight_of_the_one_standard_error_rule(
         robot):
     import json

@@ -195,8 +195,7 @@ def identified_prior_weight(*docs: dict) -> list[str]:
         chosen = fit["torque_noise_std_Nm"]
         scores = selection["prior_weight_validation_rms_Nm"]
         least = min(scores, key=scores.get)
-        # A file identified before the one-standard-error rule records no standard error.
-        se = selection.get("prior_weight_validation_standard_error_Nm", {}).get(least)
+        se = selection["prior_weight_validation_standard_error_Nm"][least]
         cells = []
         for sigma, rms in scores.items():
             cell = (f"{float(sigma):.3g} (x{float(sigma) / misfit:.3g}): {rms:.4f}"
@@ -207,7 +206,7 @@ def identified_prior_weight(*docs: dict) -> list[str]:
         name = doc["robot"] + (" (ideal plant)" if doc["provenance"]["plant"]["simulation"]
                                .get("ideal_sensors") else "")
         lines.append(f"| {name} | {misfit:.3g} | {'; '.join(cells)} | {scores[least]:.4f} + "
-                     f"{'(not recorded)' if se is None else f'{se:.4f}'} | {chosen:.3g} (x{chosen / misfit:.3g}) | "
+                     f"{se:.4f} | {chosen:.3g} (x{chosen / misfit:.3g}) | "
                      f"{_joint_rms(held['identified']):.4f} / "
                      f"{_joint_rms(held['nominal_inertia']):.4f} | "
                      f"{max(val['gravity_error_rms_identified_Nm']):.3f} / "
