@@ -7,7 +7,10 @@ and does nothing.  Such a callback (viser's event has no client) reads the
 widget under the lock that every assignment here holds, because viser runs
 it later, on its event loop: read before the lock, it could see a value
 that a newer assignment (a second key pressed while the first key's law
-was being built) replaced while it waited, and undo that one.  Anything
+was being built) replaced while it waited, and undo that one.  Code
+outside this module enters a value with :meth:`Widgets.choose`: a handle
+assignment of its own, without the lock, is taken for such an echo, and one
+made while the last edit's callback runs is put back to that edit's value.  Anything
 else goes to the widget's setter, which
 validates it, posts it to the loop and returns the accepted value, or
 raises :class:`~controller.errors.VdcError`: then the widget is reverted to

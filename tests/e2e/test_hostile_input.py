@@ -293,11 +293,17 @@ def test_a_value_viser_cannot_cast_changes_nothing(app, url, bystander, name):
     assert_still_serving(app, bystander)
 
 
-def _legit_change_reaches_the_loop(app, value: float) -> None:
-    """A real user's edit (the handle API runs the browser's callback path)."""
-    loop, dash = app
-    field = dash.fields[D_X]
-    field.handle.value = value
+def _legit_change_reaches_the_loop(app, user: RawClient, value: float) -> None:
+    """A real user's edit: ``user``, a well-behaved browser, sends the value.
+
+    Not ``field.handle.value = value`` from this thread: a callback without a
+    client is the dashboard's own echo (``app.dashboard.widgets``), and such an
+    assignment, made while the last edit's callback is still running (it has
+    posted to the loop, so the wait below is over, but not yet checked what
+    the widget shows), is put back to that edit's value and taken for an echo.
+    """
+    loop, _ = app
+    user.send(gui_update(user.uuid(D_X), {"value": value}))
     wait(lambda: float(loop.snapshot().admittance.D_d[0]) == value,
          what=f"D_d x = {value} to reach the loop")
 
@@ -332,10 +338,39 @@ def test_an_update_of_anything_but_the_value_is_refused_and_the_widget_keeps_wor
                 if m["type"] == "GuiRemoveMessage" and m.get("uuid") == field_uuid]
     # The widget still works for the honest user afterwards.
     new = 250.0 + 1.0 + list(INTERNALS).index(name)
-    _legit_change_reaches_the_loop(app, new)
-    _legit_change_reaches_the_loop(app, 250.0)
+    _legit_change_reaches_the_loop(app, bystander, new)
+    _legit_change_reaches_the_loop(app, bystander, 250.0)
     hostile.close()
     assert_still_serving(app, bystander)
+
+
+def test_an_edit_sent_while_the_last_edit_is_still_being_applied_reaches_the_loop(
+        app, bystander, monkeypatch):
+    """The interleaving once met here: the next value arrives after the last
+    edit reached the loop but before its callback finished.  The callback is
+    held there (after its setter posted) until the next value has been sent."""
+    loop, dash = app
+    field = dash.fields[D_X]
+    posted, go = threading.Event(), threading.Event()
+    setter = field.setter
+
+    def held(value):
+        accepted = setter(value)  # posted to the loop
+        if value == 259.0:
+            posted.set()
+            assert go.wait(WAIT_S), "the test never let the callback finish"
+        return accepted
+
+    monkeypatch.setattr(field, "setter", held)
+    uuid = bystander.uuid(D_X)
+    bystander.send(gui_update(uuid, {"value": 259.0}))
+    wait(lambda: float(loop.snapshot().admittance.D_d[0]) == 259.0 and posted.is_set(),
+         what="D_d x = 259 to reach the loop")
+    bystander.send(gui_update(uuid, {"value": 250.0}))
+    go.set()
+    wait(lambda: float(loop.snapshot().admittance.D_d[0]) == 250.0,
+         what="D_d x = 250, sent meanwhile, to reach the loop")
+    assert field.good == 250.0 and field.handle.value == 250.0
 
 
 def test_a_client_that_skipped_the_handshake_cannot_set_a_widget_behind_the_dashboards_back(
