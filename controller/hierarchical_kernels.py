@@ -126,14 +126,22 @@ def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, 
     first solution gave them assuming the held joint moved, so the tool moves off
     the required twist along the held direction. Nothing changes while no joint
     is held.
+
+    Continuity: with the same damping both solutions agree at a zero cut, but
+    the held Jacobian's smallest singular value is smaller, so its damping can be
+    larger and the re-solution would jump as the damper engages. The other
+    joints therefore get ``unclamped + w (resolved - unclamped)``, with
+    ``w = min(1, cut / resolve_blend)`` (``lim_params[6]`` [rad/s]) and ``cut``
+    the largest change the damper made: continuous in the state, the full
+    re-solution once the damper cuts more than ``resolve_blend``.
     """
     n = dq_r.shape[0]
-    held = False
+    cut = 0.0
     for c in range(n):
-        if dq_r[c] != unclamped[c]:
-            held = True
-    if not held:
+        cut = max(cut, abs(dq_r[c] - unclamped[c]))
+    if cut == 0.0:
         return
+    weight = min(1.0, cut / lim_params[6])
     rhs, sol = work[1, :, :2], work[2, :, :2]
     for r in range(6):
         v = ev_r[r]
@@ -153,7 +161,7 @@ def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, 
             acc_q = 0.0
             for r in range(6):
                 acc_q += jac_held[r, c] * (sol[r, 0] - sol[r, 1])
-            dq_r[c] = acc_q + post[c]
+            dq_r[c] = unclamped[c] + weight * (acc_q + post[c] - unclamped[c])
     clamp_to_limits(q, lim_stops, lim_params, dq_r)
 
 

@@ -77,6 +77,13 @@ class JointLimitParameters:
             redundancy resolution (35) again for the other joints, the held one
             kept at its bound (``controller.hierarchical_kernels``); without it
             the other joints keep the share computed as if the held joint moved.
+        resolve_blend: how far the damper must cut a held joint's required
+            velocity [rad/s], > 0, before that re-solution is taken in full: below
+            it the other joints get the plain solution plus ``cut / resolve_blend``
+            of the re-solution's change, so that their required velocity does not
+            jump as the damper starts or stops holding (the re-solution's damped
+            pseudo-inverse over fewer joints can differ from the plain one's even
+            at a zero cut).
         hold_admittance: while the damper holds a joint, keep the virtual-model
             admittance from moving on along the tool motion the held joints leave
             undone (``controller.limit_anti_windup``); without it the model winds
@@ -90,6 +97,7 @@ class JointLimitParameters:
     max_return_speed: float = 0.2
     resolve_held: bool = True
     hold_admittance: bool = True
+    resolve_blend: float = 0.05
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
@@ -97,6 +105,7 @@ class JointLimitParameters:
         positive_number(self.activation, "activation [rad]")
         finite_number(self.barrier_gain, "barrier_gain [1/s]", 0.0)
         positive_number(self.max_return_speed, "max_return_speed [rad/s]")
+        positive_number(self.resolve_blend, "resolve_blend [rad/s]")
         for name in ("resolve_held", "hold_admittance"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -111,10 +120,11 @@ class JointLimitParameters:
         return np.stack([lower + self.stop_margin, upper - self.stop_margin])
 
     def kernel_parameters(self) -> np.ndarray:
-        """[rate, activation, barrier_gain, max_return_speed, resolve_held, hold_admittance]
-        for the kernels."""
+        """[rate, activation, barrier_gain, max_return_speed, resolve_held, hold_admittance,
+        resolve_blend] for the kernels."""
         return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed,
-                         float(self.resolve_held), float(self.hold_admittance)])
+                         float(self.resolve_held), float(self.hold_admittance),
+                         self.resolve_blend])
 
 
 @njit(cache=True)

@@ -34,6 +34,7 @@ Run: ``uv run vdc-lab study stop_windup --out static/report/watch/stop``
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 import numpy as np
 from scipy import signal
@@ -42,9 +43,17 @@ from .watch_corner_soak import JOINT_6_PULL
 
 STUDIES = {f"{r}_{h}": f"{r} rendering, hold_admittance {h}"
            for r in ("paper", "compensated") for h in ("on", "off", "release")}
-#: Soak windows (seed, from, to [s]) around a firing: seed 0's first (joint 6 at its stop).
-WINDOWS = {"seed0_120s": (0, 119.0, 122.0)}
-STUDIES.update({name: f"soak seed {w[0]} from {w[1]:g} to {w[2]:g} s" for name, w in WINDOWS.items()})
+#: Soak windows (seed, from, to [s]) around a firing with joint 6 at its stop: seed 0's
+#: first, seed 2's first.
+WINDOWS = {"seed0_120s": (0, 119.0, 122.0), "seed2_280s": (2, 278.0, 281.0)}
+#: Settings of the damper's re-solution changed from the window's start (``soak_window``):
+#: ``before``, the re-solution taken in full at any cut (the kernel before ``resolve_blend``);
+#: ``no_resolve``, ``resolve_held`` off.
+WINDOW_VARIANTS = {"before": {"resolve_blend": 1e-12}, "no_resolve": {"resolve_held": False}}
+_WINDOW_RUNS = {name: (name, None) for name in WINDOWS}
+_WINDOW_RUNS.update({f"{name}_{v}": (name, v) for name in WINDOWS for v in WINDOW_VARIANTS})
+STUDIES.update({run: f"soak seed {WINDOWS[w][0]} from {WINDOWS[w][1]:g} to {WINDOWS[w][2]:g} s"
+                     + (f", {v}" if v else "") for run, (w, v) in _WINDOW_RUNS.items()})
 PULL_FORCE = 20.0
 PULL_S = 4.0
 BIAS_N = 2.0
@@ -137,8 +146,9 @@ def pull_run(rendering: str, hold: str, rest_s: float = REST_S, bias_n: float = 
         restore()
 
 
-def soak_window(seed: int, t_from: float, t_to: float) -> dict:
-    """The soak from ``t_from`` to ``t_to`` [s], watch observing only (module docstring)."""
+def soak_window(seed: int, t_from: float, t_to: float, variant: str | None = None) -> dict:
+    """The soak from ``t_from`` to ``t_to`` [s], watch observing only (module docstring),
+    with the ``WINDOW_VARIANTS[variant]`` settings of the damper from ``t_from`` on."""
     from app.runtime import ControlLoop
     from app.runtime.kernel_warmup import compile_tick_kernels
     from app.soak import SoakRun
@@ -159,7 +169,7 @@ def soak_window(seed: int, t_from: float, t_to: float) -> dict:
         held = abs(c._dq_r[5] - upper) < 1e-12 or abs(c._dq_r[5] - lower) < 1e-12
         rows.append(np.r_[m.t, min(m.q[5] - low, high - m.q[5]), held,
                           c._dq_r[5], c.required_tool_velocity[:3], m.tool_velocity[:3],
-                          c.x_d - c.tool_position, sim.f_e[:3], m.in_contact])
+                          c.x_d - c.tool_position, sim.f_e[:3], m.in_contact, c._dq_r])
         if f:
             fired.append(round(float(m.t), 2))
 
@@ -170,6 +180,11 @@ def soak_window(seed: int, t_from: float, t_to: float) -> dict:
         run = SoakRun(loop, np.random.default_rng(seed), int(round(t_to * 1000)))
         while loop.sim.meas.t < t_from:
             run.chunk()
+        settings = WINDOW_VARIANTS[variant] if variant else {}
+        if settings:
+            ctrl = loop.sim.controller
+            ctrl.joint_limits = replace(ctrl.joint_limits, **settings)
+            ctrl._lim_params[:] = ctrl.joint_limits.kernel_parameters()  # read in place by the kernel
         on["v"] = True
         while not run.done:
             run.chunk()
@@ -178,6 +193,9 @@ def soak_window(seed: int, t_from: float, t_to: float) -> dict:
         restore()
     d = np.array(rows)
     band = signal.sosfiltfilt(_BAND, d[:, 7:10], axis=0)
+    switch = np.r_[False, d[1:, 2] != d[:-1, 2]]
+    other = np.delete(d[:, 17:24], 5, axis=1)  # the other joints' dq_r
+    jump = np.r_[0.0, np.abs(np.diff(other, axis=0)).max(axis=1)]
     windows = []
     for a in np.arange(d[0, 0], d[-1, 0] - 0.499, 0.5):
         s = (d[:, 0] >= a) & (d[:, 0] < a + 0.5)
@@ -185,6 +203,9 @@ def soak_window(seed: int, t_from: float, t_to: float) -> dict:
         windows.append({
             "t": round(float(a), 1), "joint6_held_share": round(float(d[s, 2].mean()), 2),
             "joint6_switches_per_s": round(float(np.abs(np.diff(d[s, 2])).sum() / 0.5), 1),
+            "other_dq_r_step_at_switch_mrad_s": (round(float(np.median(jump[s & switch])) * 1e3, 1)
+                                                 if (s & switch).any() else None),
+            "other_dq_r_step_otherwise_mrad_s": round(float(np.median(jump[s & ~switch])) * 1e3, 1),
             "joint6_from_stop_mrad": [round(float(d[s, 1].min()) * 1e3, 1), round(float(d[s, 1].max()) * 1e3, 1)],
             "required_velocity_mm_s": [round(float(v) * 1e3, 1) for v in d[s, 4:7].mean(axis=0)],
             "x_d_minus_x_mm": [round(float(v) * 1e3, 1) for v in d[s, 10:13][-1]],
@@ -192,7 +213,8 @@ def soak_window(seed: int, t_from: float, t_to: float) -> dict:
             "band_rms_mm_s": round(float(np.sqrt(np.mean(np.sum(band[s] ** 2, axis=1)))) * 1e3, 1),
             "peak_hz": float(f[np.argmax(p.sum(axis=1) * ((f > 10) & (f < 100)))]),
             "contact_share": round(float(d[s, 16].mean()), 2)})
-    return {"seed": seed, "from_s": t_from, "to_s": t_to, "watch_fired_s": fired, "windows": windows}
+    return {"seed": seed, "from_s": t_from, "to_s": t_to, "variant": variant or "default",
+            "watch_fired_s": fired, "windows": windows}
 
 
 def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
@@ -204,13 +226,15 @@ def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
               "away_window_s": AWAY_WINDOW_S, "lambda_b_s": LAMBDA_B}
 
     def run_one(name: str) -> dict:
-        if name in WINDOWS:
-            return soak_window(*WINDOWS[name])
+        if name in _WINDOW_RUNS:
+            window, variant = _WINDOW_RUNS[name]
+            return soak_window(*WINDOWS[window], variant=variant)
         rendering, hold = name.split("_")
         return pull_run(rendering, hold)
 
     return run_named_studies(out, only, tuple(STUDIES), run_one, "stop_windup.json", header)
 
 
-__all__ = ["AWAY_WINDOW_S", "BIAS_N", "PULL_FORCE", "STUDIES", "WINDOWS", "pull_run", "run_study",
+__all__ = ["AWAY_WINDOW_S", "BIAS_N", "PULL_FORCE", "STUDIES", "WINDOWS", "WINDOW_VARIANTS",
+           "pull_run", "run_study",
            "soak_window"]

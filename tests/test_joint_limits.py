@@ -52,7 +52,8 @@ def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
 
 @pytest.mark.parametrize("bad", [dict(rate=0.0), dict(stop_margin=-0.1), dict(activation=np.nan),
                                  dict(max_return_speed="fast"), dict(stop_margin=2.5),
-                                 dict(resolve_held=1), dict(hold_admittance="yes")])
+                                 dict(resolve_held=1), dict(hold_admittance="yes"),
+                                 dict(resolve_blend=0.0)])
 def test_bad_joint_limit_parameters_are_refused(bad):
     with pytest.raises(VdcError):
         JointLimitParameters(**bad).stops(nominal_arm_model().model)
@@ -117,6 +118,53 @@ def test_a_joint_held_by_the_damper_leaves_the_others_to_give_the_required_twist
     _resolve_with_held_joints(jac, ev_r, post, unclamped, same, np.zeros((6, 7)), 0.0, 0.0,
                               np.zeros((5, 6, 6)), q, stops, params)
     np.testing.assert_array_equal(same, unclamped)
+
+
+def _held_wrist_solutions(params, cut):
+    """The other joints' ``dq_r`` [rad/s] of (35) and of its re-solution with joint 6 held,
+    the damper cutting joint 6's required velocity by ``cut`` [rad/s] (< 0: not biting),
+    at a pose where the other six columns are all but singular (as at the soak's firings):
+    the plain solution is undamped, the held one damped (default ``FeedbackGains``)."""
+    from controller.hierarchical_kernels import _resolve_with_held_joints
+
+    arm = nominal_arm_model()
+    q = np.deg2rad([0.0, 30.0, 180.0, -100.0, 0.0, 0.0, 90.0])
+    q[5] = 1.95  # 20 mrad from its upper stop
+    jac = np.ascontiguousarray(pin.computeFrameJacobian(arm.model, arm.model.createData(), q,
+                                                        arm.tool_frame_id, pin.LOCAL))
+    thr2 = md2 = 0.05 ** 2
+    other = jac.copy()
+    other[:, 5] = 0.0
+    assert np.linalg.eigvalsh(jac @ jac.T)[0] > thr2 > np.linalg.eigvalsh(other @ other.T)[0]
+    ev_r = np.array([0.0, 0.008, 0.0, 0.0, 0.0, 0.0])  # 8 mm/s, as at seed 0's first firing
+    post = np.full(7, 0.1)  # the posture term: 2 1/s toward a posture 0.05 rad away
+    pinv = np.linalg.pinv(jac)  # undamped here, as the kernel's first solution
+    unclamped = pinv @ ev_r + post - pinv @ (jac @ post)
+    assert unclamped[5] > 0.0  # joint 6 toward its upper stop
+    stops = np.array([[-np.inf] * 7, [np.inf] * 7])
+    stops[1, 5] = q[5] + (unclamped[5] - cut) / params[0]  # the bound: unclamped - cut
+    dq_r = unclamped.copy()
+    clamp_to_limits(q, stops, params, dq_r)
+    _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, np.zeros((6, 7)), thr2, md2,
+                              np.zeros((5, 6, 6)), q, stops, params)
+    return np.delete(dq_r, 5)
+
+
+def test_the_other_joints_required_velocity_does_not_jump_as_the_damper_starts_holding():
+    """Across the damper's engagement (cut from -1e-7 to +1e-7 rad/s) the other joints'
+    ``dq_r`` changes by less than 0.1 mrad/s; with the re-solution taken in full at any cut
+    (``resolve_blend`` 1e-12, the kernel before the blend) it jumps by more than 2 mrad/s,
+    the held Jacobian's damping differing from the plain one's. At a cut beyond
+    ``resolve_blend`` the full re-solution is kept."""
+    blend = JointLimitParameters().kernel_parameters()
+    old = JointLimitParameters(resolve_blend=1e-12).kernel_parameters()
+    free = _held_wrist_solutions(blend, -1e-7)
+    np.testing.assert_array_equal(free, _held_wrist_solutions(old, -1e-7))  # not held: as before
+    assert np.abs(_held_wrist_solutions(blend, 1e-7) - free).max() < 1e-4
+    assert np.abs(_held_wrist_solutions(old, 1e-7) - free).max() > 2e-3
+    wide = JointLimitParameters().resolve_blend * 1.5
+    np.testing.assert_allclose(_held_wrist_solutions(blend, wide), _held_wrist_solutions(old, wide),
+                               rtol=1e-12, atol=1e-12)
 
 
 @pytest.fixture(scope="module")

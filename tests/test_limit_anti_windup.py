@@ -81,14 +81,16 @@ def test_a_push_away_from_the_stop_moves_the_arm_at_once(held, unheld):
     assert unheld["away_mm_after_window"] < 0.5 * held["away_mm_after_window"], unheld
 
 
-def _three_axis_push(hold: bool) -> tuple[np.ndarray, float]:
+def _three_axis_push(**limits) -> tuple[np.ndarray, float]:
+    """A 1.5 s drag from home on the compensated rendering with ``JointLimitParameters(**limits)``:
+    per tick the joint positions, torques and tool position, and the largest blocked speed."""
     from app.runtime import ControlLoop, LoopConfig
     from app.simulation import SimulationConfig
     from controller.joint_limits import JointLimitParameters
 
     loop = ControlLoop(LoopConfig(simulation=SimulationConfig(rendering="compensated")))
     ctrl = loop.sim.controller
-    ctrl.joint_limits = JointLimitParameters(hold_admittance=hold)
+    ctrl.joint_limits = JointLimitParameters(**limits)
     ctrl._lim_params[:] = ctrl.joint_limits.kernel_parameters()
     loop.reset()
     loop.resume()
@@ -105,8 +107,17 @@ def _three_axis_push(hold: bool) -> tuple[np.ndarray, float]:
 def test_away_from_the_stops_the_hold_changes_nothing():
     """A drag from home on the compensated rendering, with and without the hold: no joint is
     held, and every tick's joint positions, torques and tool position are the same."""
-    with_hold, blocked = _three_axis_push(True)
-    without, _ = _three_axis_push(False)
+    with_hold, blocked = _three_axis_push(hold_admittance=True)
+    without, _ = _three_axis_push(hold_admittance=False)
     assert blocked == 0.0
     assert np.ptp(with_hold[:, -3:], axis=0).max() > 0.01  # the tool moved
     np.testing.assert_array_equal(with_hold, without)
+
+
+def test_away_from_the_stops_the_blended_re_solution_changes_nothing():
+    """The same drag with the held joints' re-solution blended in (``resolve_blend``, the
+    default) and taken in full at any cut (the kernel before the blend): the same readings
+    at every tick."""
+    blended, _ = _three_axis_push()
+    full, _ = _three_axis_push(resolve_blend=1e-12)
+    np.testing.assert_array_equal(blended, full)

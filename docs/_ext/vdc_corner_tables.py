@@ -147,20 +147,32 @@ def stop_soak_window(name: str):
 
     def table(study: dict) -> list[str]:
         run = study[name]
-        lines = ["| from [s] | joint 6 held [share] / switches per s | joint 6 from its stop [mrad] | "
-                 "required velocity x/y/z [mm/s] | x_d - x [mm] | force read [N] | 20-80 Hz RMS "
-                 "[mm/s] / peak [Hz] | in contact |", "|---|---|---|---|---|---|---|---|"]
+        steps = "other_dq_r_step_otherwise_mrad_s" in run["windows"][0]
+        lines = ["| from [s] | joint 6 held [share] / switches per s | "
+                 + ("other joints' dq_r step at a switch / otherwise [mrad/s] | " if steps else "")
+                 + "joint 6 from its stop [mrad] | required velocity x/y/z [mm/s] | x_d - x [mm] | "
+                 "force read [N] | 20-80 Hz RMS [mm/s] / peak [Hz] | in contact |",
+                 "|---|---|" + ("---|" if steps else "") + "---|---|---|---|---|---|"]
         for w in run["windows"]:
             lo, hi = w["joint6_from_stop_mrad"]
+            at_switch = w.get("other_dq_r_step_at_switch_mrad_s")
+            step = (f"{'-' if at_switch is None else f'{at_switch:g}'} / "
+                    f"{w['other_dq_r_step_otherwise_mrad_s']:g} | ") if steps else ""
             lines.append(
-                f"| {w['t']:g} | {w['joint6_held_share']:g} / {w['joint6_switches_per_s']:g} | "
+                f"| {w['t']:g} | {w['joint6_held_share']:g} / {w['joint6_switches_per_s']:g} | {step}"
                 f"{lo:g}-{hi:g} | {' / '.join(f'{v:g}' for v in w['required_velocity_mm_s'])} | "
                 f"{' / '.join(f'{v:g}' for v in w['x_d_minus_x_mm'])} | "
                 f"{' / '.join(f'{v:g}' for v in w['force_n'])} | {w['band_rms_mm_s']:g} / "
                 f"{w['peak_hz']:g} | {w['contact_share']:g} |")
         fired = ", ".join(f"{t:g}" for t in run["watch_fired_s"]) or "never"
+        variant = {"before": "; from then on the held joints' re-solution taken in full at any cut "
+                              "(the kernel before the blend)",
+                   "no_resolve": "; from then on `resolve_held` off"}.get(run.get("variant"), "")
         return lines + ["", f"The soak of seed {run['seed']} as it runs, its watch observing only from "
-                        f"{run['from_s']:g} s (fired at {fired} s); x_d - x at the end of each 0.5 s."]
+                        f"{run['from_s']:g} s{variant} (fired at {fired} s); x_d - x at the end of "
+                        "each 0.5 s" + ("; a step: the largest change of another joint's required "
+                                        "velocity from one tick to the next, median" if steps else "")
+                        + "."]
 
     return table
 

@@ -273,6 +273,11 @@ TABLES: dict[str, Table] = {
     "watch-stop-seed0-120s": Table((f"{REPORT}/watch/stop/stop_windup.json",),
                                    "uv run vdc-lab study stop_windup --out static/report/watch/stop "
                                    "--only seed0_120s", corner.stop_soak_window("seed0_120s")),
+    **{f"watch-stop-{name.replace('_', '-')}": Table(
+        (f"{REPORT}/watch/stop/stop_windup.json",),
+        f"uv run vdc-lab study stop_windup --out static/report/watch/stop --only {name}",
+        corner.stop_soak_window(name))
+       for name in ("seed0_120s_before",)},
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
