@@ -168,6 +168,9 @@ def stop_soak_window(name: str):
         variant = {"before": "; from then on the held joints' re-solution taken in full at any cut "
                               "(the kernel before the blend)",
                    "no_resolve": "; from then on `resolve_held` off"}.get(run.get("variant"), "")
+        if run.get("variant", "").startswith("before_rate"):
+            variant = (f"; from then on as before the blend, with the damper's rate at "
+                       f"{run['variant'][len('before_rate'):]} 1/s")
         return lines + ["", f"The soak of seed {run['seed']} as it runs, its watch observing only from "
                         f"{run['from_s']:g} s{variant} (fired at {fired} s); x_d - x at the end of "
                         "each 0.5 s" + ("; a step: the largest change of another joint's required "
