@@ -48,10 +48,12 @@ STUDIES = {f"{r}_{h}": f"{r} rendering, hold_admittance {h}"
 WINDOWS = {"seed0_120s": (0, 119.0, 122.0), "seed2_280s": (2, 278.0, 281.0)}
 #: Settings of the damper's re-solution changed from the window's start (``soak_window``):
 #: ``before``, the re-solution taken in full at any cut (the kernel before ``resolve_blend``);
-#: ``no_resolve``, ``resolve_held`` off; ``before_rateR``, as ``before`` with the damper's rate R [1/s].
+#: ``no_resolve``, ``resolve_held`` off; ``before_rateR``, as ``before`` with the damper's rate R [1/s];
+#: ``blend0.5``, ``resolve_blend`` 0.5 rad/s.
 WINDOW_VARIANTS = {"before": {"resolve_blend": 1e-12}, "no_resolve": {"resolve_held": False},
                    "before_rate2": {"resolve_blend": 1e-12, "rate": 2.0},
-                   "before_rate8": {"resolve_blend": 1e-12, "rate": 8.0}}
+                   "before_rate8": {"resolve_blend": 1e-12, "rate": 8.0},
+                   "blend0.5": {"resolve_blend": 0.5}}
 _WINDOW_RUNS = {name: (name, None) for name in WINDOWS}
 _WINDOW_RUNS.update({f"{name}_{v}": (name, v) for name in WINDOWS for v in WINDOW_VARIANTS})
 STUDIES.update({run: f"soak seed {WINDOWS[w][0]} from {WINDOWS[w][1]:g} to {WINDOWS[w][2]:g} s"
