@@ -278,7 +278,7 @@ TABLES: dict[str, Table] = {
         f"uv run vdc-lab study stop_windup --out static/report/watch/stop --only {name}",
         corner.stop_soak_window(name))
        for name in ("seed0_120s_before", "seed0_120s_no_resolve", "seed2_280s",
-                    "seed2_280s_before")},
+                    "seed2_280s_before", "seed2_280s_blend0.5")},
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
