@@ -32,6 +32,7 @@ from controller.operational_space_impedance import DAMPING_VELOCITIES, Operation
 from controller.position_admittance import PositionAdmittance
 from controller.torque_feedback import JointTorqueFeedback
 
+from .watch_band import WATCH_BAND
 from .impedance_statics import STATICS_PUSH, STATICS_SET, ladder_plant, residual
 from .study_runner import run_named_studies
 
@@ -76,8 +77,7 @@ def tuning_cell(law: str, value: float, d_d: float) -> dict:
             tau[k], x[k] = sim.tau, sim.meas.tool_position
     except SimulationDiverged:
         return {"law": law, "value": value, "D_d": d_d, "stable": False, "diverged": True}
-    sos = signal.butter(4, [20.0, 80.0], btype="bandpass", fs=1000.0, output="sos")
-    ringing = float(np.max(np.sqrt(np.mean(signal.sosfiltfilt(sos, tau, axis=0)[500:] ** 2,
+    ringing = float(np.max(np.sqrt(np.mean(signal.sosfiltfilt(WATCH_BAND, tau, axis=0)[500:] ** 2,
                                            axis=0))))
     saturated = float(np.mean(np.any(np.abs(tau) >= limit - 1e-9, axis=1)))
     rest = x[400:500].mean(axis=0)

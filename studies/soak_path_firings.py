@@ -20,6 +20,8 @@ import os
 import numpy as np
 from scipy import signal
 
+from .watch_band import WATCH_BAND as _BAND
+
 #: The firings' admittances (x, y, z M_d/D_d/K_d) and force sources, from the soak's report
 #: and ``static/report/watch/watch_corner_soak_seed1.json``.
 FIRINGS = {
@@ -33,7 +35,6 @@ STUDIES = {"seed1_38s": "the soak of seed 1 from 37 to 40 s",
               for k in FIRINGS}}
 PATH_S = 10
 OBSTACLE_BELOW_M = 0.03
-_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 
 
 def path_from_home(name: str) -> dict:

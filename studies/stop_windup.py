@@ -39,6 +39,7 @@ from dataclasses import replace
 import numpy as np
 from scipy import signal
 
+from .watch_band import WATCH_BAND as _BAND
 from .watch_corner_soak import JOINT_6_PULL
 
 STUDIES = {f"{r}_{h}": f"{r} rendering, hold_admittance {h}"
@@ -66,7 +67,6 @@ AWAY_M = 0.05
 AWAY_S = 1.0
 AWAY_WINDOW_S = 0.3
 LAMBDA_B = 0.1
-_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 
 
 def pull_run(rendering: str, hold: str, rest_s: float = REST_S, bias_n: float = BIAS_N) -> dict:

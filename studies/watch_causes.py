@@ -36,8 +36,9 @@ import sys
 import numpy as np
 from scipy import signal
 
+from .watch_band import WATCH_BAND
+
 OUT = "static/report/watch/causes_{}.json"
-WATCH_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 LOW_BAND = signal.butter(4, (8.0, 30.0), "bandpass", fs=1000.0, output="sos")
 
 

@@ -30,11 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
+from .watch_band import WATCH_BAND as _BAND
+
 REST_S = 0.5
 PATH_S = 10.0
 #: Seconds of the path left out of ``band_rms_max_mm_s`` (the start's ringing).
 SETTLE_S = 2.0
-_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 #: x/y (M_d, D_d, K_d) per axis: as z (a draw the x/y envelope accepts), the soak's at its
 #: first path firing (seed 0, 129.8 s), or "low": z's D_d and K_d at M_d/D_d = ``LOW_LAMBDA_B``.
 XY_SETS = {"as z": None, "soak seed 0 at 129.8 s": ((26.57, 495.8, 0.0), (70.66, 369.7, 0.0)),

@@ -61,6 +61,7 @@ def joint6_rest(lambda_b: float) -> dict:
     from app.runtime import ControlLoop
     from app.simulation import table1_admittance
 
+    from .watch_band import WATCH_BAND
     from .watch_patch import patch_watch
 
     rows, fired = [], []
@@ -84,8 +85,7 @@ def joint6_rest(lambda_b: float) -> dict:
         restore()
     d = np.array(rows)
     t = d[:, 0]
-    band = np.linalg.norm(signal.sosfiltfilt(signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0,
-                                                           output="sos"), d[:, 1:4], axis=0), axis=1)
+    band = np.linalg.norm(signal.sosfiltfilt(WATCH_BAND, d[:, 1:4], axis=0), axis=1)
     per_s = [round(float(np.sqrt(np.mean(band[(t > released + a) & (t <= released + a + 1)] ** 2)))
                    * 1e3, 1) for a in range(4)]
     at_release = d[np.searchsorted(t, released), 4] - stop

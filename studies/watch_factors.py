@@ -44,6 +44,7 @@ from scipy import signal
 
 from controller.oscillation import LIMIT_CYCLE_VELOCITY
 
+from .watch_band import WATCH_BAND as _BAND
 from .watch_patch import patch_watch
 
 STUDIES = {"soak": "the soak's first firings, each run again one factor removed at a time",
@@ -61,7 +62,6 @@ KEEP = 12
 #: The copy run from lies at least this long before the firing [s]; the runs end this long after it [s].
 LEAD_S = 1.0
 AFTER_S = 2.0
-_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 _OBSERVE = {"only": False, "rows": None}
 
 

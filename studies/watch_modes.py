@@ -39,6 +39,7 @@ from scipy import signal
 
 from controller.oscillation import LIMIT_CYCLE_VELOCITY
 
+from .watch_band import WATCH_BAND as _BAND
 from .watch_patch import patch_watch
 
 STUDIES = {"soak": "the soak's firings: joints against their soft limits, the mode, its growth"}
@@ -52,7 +53,6 @@ KEEP = 8
 LEAD_S = 2.0
 AFTER_S = 3.0
 DT = 1e-3
-_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 _LOW = signal.butter(4, (2.0, 10.0), "bandpass", fs=1000.0, output="sos")
 _STATE = {"only": False, "rec": None}
 

@@ -18,9 +18,11 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
+from .watch_band import WATCH_BAND as _BAND
+
+
 REST_S = 1.0
 PATH_S = 8.0
-_BAND = signal.butter(4, (20.0, 80.0), "bandpass", fs=1000.0, output="sos")
 #: (name, x/y M/D/K, z M/D/K): the soak's first firing (seed 0, 129.8 s) and map nodes near it.
 CASES = (
     ("soak seed 0 at 129.8 s", (26.57, 495.8, 0.0), (70.66, 369.7, 0.0), (30.1, 222.8, 0.0)),
