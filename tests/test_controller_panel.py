@@ -1,7 +1,8 @@
 """The dashboard's Controller folder over the real control loop, without a browser.
 
-The loop is not started (commands apply at once); the menu is set through
-its widget handle, which runs the callback a browser edit runs.  Every test
+The loop is not started (commands apply at once); a user's choice in the
+menu or a slider is entered with ``Widgets.choose``, not a handle
+assignment (``tests/test_dashboard.py``'s docstring says why).  Every test
 runs on one dashboard, after the others: what one leaves behind (a callback
 viser has still to run) is the next one's state.
 """
@@ -18,7 +19,7 @@ from app.dashboard import Dashboard, dashboard_loop_config
 from app.dashboard import widgets
 from app.dashboard.controller_panel import CONTROLLER_HOTKEYS, CONTROLLER_LABELS
 from app.runtime.loop import ControlLoop
-from tests.test_dashboard import wait_for
+from tests.test_dashboard import enter, wait_for
 
 
 def dashboard():
@@ -35,7 +36,8 @@ def dash():
 
 
 def choose(dash, name: str) -> None:
-    dash.fields["controller"].handle.value = CONTROLLER_LABELS[name]
+    """Law ``name`` chosen in the menu."""
+    enter(dash, "controller", CONTROLLER_LABELS[name])
     wait_for(lambda: dash.loop.snapshot().controller == name, what=f"the loop to run {name}")
     dash.update_plots()
 
@@ -71,7 +73,7 @@ def test_a_law_that_does_not_render_a_term_greys_its_sliders_with_the_reason(das
 
 def test_a_menu_value_that_is_no_law_is_refused_and_the_law_keeps_running(dash):
     field = dash.fields["controller"]
-    field.handle.value = "pid"
+    dash.widgets.choose("controller", "pid")
     wait_for(lambda: "Controller: refused" in dash.status.content, what="the refusal")
     assert field.good == CONTROLLER_LABELS["vdc"] and dash.loop.snapshot().controller == "vdc"
 
@@ -100,7 +102,7 @@ def viser_ran_its_callbacks(dash) -> None:
     async def _(event) -> None:
         ran.set()
 
-    probe.value = 1.0
+    probe.value = 1.0  # the test's own widget, outside ``Widgets``: no edit, no echo
     wait_for(ran.is_set, what="viser's event loop to run the callbacks scheduled so far")
     probe.remove()
 
@@ -134,15 +136,15 @@ def test_a_key_pressed_while_the_last_keys_law_is_built_is_not_undone_by_that_ke
 
 
 def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on_vdc_rigid(dash):
-    loop, field = dash.loop, dash.fields["M_d z [kg]"]
+    loop, key = dash.loop, "M_d z [kg]"
     outside = loop.snapshot().admittance.replace(M_d=[*loop.snapshot().admittance.M_d[:2], 62.5])
     reason = loop.envelope.verdict(outside).reason
     assert "outside the swept range" in reason  # M_d/D_d = 0.5 s on z
-    field.handle.value = 62.5
+    dash.widgets.choose(key, 62.5)
     wait_for(lambda: reason in dash.status.content, what="vdc's envelope refusing M_d z")
     assert loop.snapshot().admittance.M_d[2] == 12.5
     choose(dash, "vdc_rigid")  # swept with vdc only: its hand-set limits apply
-    field.handle.value = 62.5
+    enter(dash, key, 62.5)
     wait_for(lambda: loop.snapshot().admittance.M_d[2] == 62.5, what="vdc_rigid taking M_d z")
     dash.controller_panel.choose("vdc")  # vdc cannot render it: refused, vdc_rigid runs on
     wait_for(lambda: "Controller: refused" in dash.status.content and reason in dash.status.content,
@@ -150,7 +152,7 @@ def test_the_refusals_follow_the_law_an_admittance_outside_vdcs_envelope_runs_on
     loop.run_ticks(5)
     assert loop.snapshot().controller == "vdc_rigid"
     assert dash.fields["controller"].handle.value == CONTROLLER_LABELS["vdc_rigid"]
-    field.handle.value = 12.5
+    enter(dash, key, 12.5)
     wait_for(lambda: loop.snapshot().admittance.M_d[2] == 12.5, what="M_d z back")
     choose(dash, "vdc")
     assert loop.snapshot().fault is None

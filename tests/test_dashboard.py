@@ -3,8 +3,14 @@
 Gizmo drags are fed through viser's own message dispatch (the code a
 websocket message from a browser runs, guard included:
 ``dispatch_client_message``), so the phase handling, the pose update and
-the callback ordering are viser's.  Slider input goes through the
-widget handles, which run the same callbacks a browser edit does.  The
+the callback ordering are viser's.  A user's edit of a widget is entered
+with ``Widgets.choose``, which applies it (or refuses it) on the test's
+thread and returns when it is done, not with a handle assignment
+(``handle.value = v``): viser runs that one's callback later and without a
+client, the path of the dashboard's own echoes (``app.dashboard.widgets``),
+and made while the last edit's callback is still running it is put back to
+that edit's value.  A browser's edits through the widgets' callbacks are the
+websocket tests' (``tests/e2e/test_hostile_input.py``).  The
 loop is driven tick by tick with ``run_ticks`` where the physics is checked
 (deterministic in simulated time), and runs on its own thread where the
 test is that bad input does not stop it.
@@ -13,7 +19,10 @@ test is that bad input does not stop it.
 from __future__ import annotations
 
 import io
+import linecache
 import logging
+import sys
+import threading
 import time
 
 import numpy as np
@@ -31,6 +40,7 @@ from app.dashboard import (
 )
 from app.runtime.loop import ControlLoop
 from app.dashboard import SUPPORTED_VISER, UnsupportedViser, check_viser_version
+from app.dashboard import widgets
 from app.dashboard._viser_guard import dispatch_client_message
 from app.dashboard.meshes import anchor_links, load_visuals
 from controller.admittance import AdmittanceParameters
@@ -68,10 +78,10 @@ def release(dash: Dashboard) -> None:
     send(dash, msg.TransformControlsDragEndMessage(name="/drag"))
 
 
-def set_slider(dash: Dashboard, label: str, value: float) -> None:
-    field = dash.fields[label]
-    field.handle.value = value
-    wait_for(lambda: field.good == value, what=f"{label} = {value}")
+def enter(dash: Dashboard, key: str, value) -> None:
+    """A user's edit of widget ``key`` that the dashboard accepts (module docstring)."""
+    dash.widgets.choose(key, value)
+    assert dash.fields[key].good == value, dash.widgets.recent_error()
 
 
 def spec(label_start: str):
@@ -113,14 +123,13 @@ def stepped():
 def drags(stepped):
     """The same pull with Table 1's damping and with four times that damping in y."""
     dash, loop = stepped
-    dash.fields["preset"].handle.value = TABLE1
-    wait_for(lambda: dash.fields["preset"].good == TABLE1, what="preset")
+    enter(dash, "preset", TABLE1)
     soft_params = loop.snapshot().admittance
     soft = drag_experiment(dash, loop)
     loop.reset()
     loop.run_ticks(10)
-    set_slider(dash, spec("D_d y").label, 1000.0)
-    set_slider(dash, spec("M_d y").label, 100.0)
+    enter(dash, spec("D_d y").label, 1000.0)
+    enter(dash, spec("M_d y").label, 100.0)
     loop.run_ticks(10)
     stiff_params = loop.snapshot().admittance
     stiff = drag_experiment(dash, loop)
@@ -245,8 +254,7 @@ def test_on_release_the_force_ramps_to_zero_and_the_gizmo_returns_to_the_tool(dr
 
 def test_a_preset_updates_the_controller_every_slider_and_the_lambdas(stepped, drags):
     dash, loop = stepped
-    dash.fields["preset"].handle.value = SECTION53
-    wait_for(lambda: dash.fields["preset"].good == SECTION53, what="preset")
+    enter(dash, "preset", SECTION53)
     loop.run_ticks(10)
     adm = loop.snapshot().admittance
     np.testing.assert_allclose(adm.D_d, [1000, 1000, 200])
@@ -297,7 +305,7 @@ def test_plots_show_the_loops_history(stepped, drags):
 def test_record_returns_the_last_seconds_as_an_npz_file(stepped, drags):
     dash, loop = stepped
     loop.run_ticks(1200)
-    set_slider(dash, "record_seconds", 1.0)
+    enter(dash, "record_seconds", 1.0)
     name, content = dash.controls.recording()
     assert name.endswith("-1s.npz")
     data = np.load(io.BytesIO(content))
@@ -330,8 +338,8 @@ def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_
     for start, bad in BAD_SLIDER_VALUES:
         field = dash.fields[spec(start).label]
         good = field.good
-        field.handle.value = bad
-        wait_for(lambda: field.handle.value == good, what=f"{start} reverted from {bad}")
+        dash.widgets.choose(spec(start).label, bad)
+        assert field.good == good and field.handle.value == good, f"{start} took {bad}"
         # The status line is rewritten by the publisher (10 Hz): it may still
         # show the previous refusal for a moment.
         wait_for(lambda: "refused" in dash.status.content and spec(start).label in dash.status.content,
@@ -340,8 +348,8 @@ def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_
                      ("obstacle_height", float("nan")), ("drag_stiffness", -3.0)):
         field = dash.fields[key]
         good = field.good
-        field.handle.value = bad
-        wait_for(lambda: field.handle.value == good, what=f"{key} reverted from {bad!r}")
+        dash.widgets.choose(key, bad)
+        assert field.good == good and field.handle.value == good, f"{key} took {bad!r}"
     # A gizmo pose that is not a finite point is refused and releases the drag.
     send(dash, msg.TransformControlsDragStartMessage(name="/drag"))
     send(dash, msg.TransformControlsUpdateMessage(
@@ -355,6 +363,54 @@ def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_
         np.testing.assert_array_equal(getattr(snap.admittance, name), getattr(before, name))
 
 
+def waits_for_the_widgets_lock(thread: threading.Thread) -> bool:
+    """``thread`` waits in ``Widgets._changed`` for the widgets' lock (another edit holds it)."""
+    frame = sys._current_frames().get(thread.ident)
+    return (frame is not None and frame.f_code.co_name == "_changed"
+            and frame.f_code.co_filename == widgets.__file__
+            and "self.lock" in linecache.getline(frame.f_code.co_filename, frame.f_lineno))
+
+
+def test_an_edit_chosen_while_the_last_edit_is_still_being_applied_reaches_the_loop(
+        running, monkeypatch):
+    """The interleaving that undoes a handle assignment, for the tests' edits
+    (``Widgets.choose``): the next value comes after the last edit reached the
+    loop but before that edit's callback finished.  The callback is held there
+    (its setter has posted) until the next edit waits for the widgets' lock.  A
+    handle assignment made in that window is put back to 259 and lost."""
+    dash, loop = running
+    key = "D_d x [N s/m]"
+    field = dash.fields[key]
+    posted, go = threading.Event(), threading.Event()
+    setter = field.setter
+
+    def held(value):
+        accepted = setter(value)  # posted to the loop
+        if value == 259.0:
+            posted.set()
+            assert go.wait(120.0), "the test never let the callback finish"
+        return accepted
+
+    monkeypatch.setattr(field, "setter", held)
+    # The last edit, in a callback on viser's event loop as a browser's is (here
+    # without a client: nothing else of this file's runs while it is held).
+    field.handle.value = 259.0
+    try:
+        wait_for(lambda: loop.snapshot().admittance.D_d[0] == 259.0 and posted.is_set(),
+                 what="D_d x = 259 to reach the loop")
+        following = threading.Thread(target=dash.widgets.choose, args=(key, 250.0),
+                                     name="the next edit")
+        following.start()
+        wait_for(lambda: waits_for_the_widgets_lock(following),
+                 what="the next edit to wait for the last one's callback")
+    finally:
+        go.set()
+    following.join(120.0)
+    wait_for(lambda: loop.snapshot().admittance.D_d[0] == 250.0,
+             what="D_d x = 250, chosen meanwhile, to reach the loop")
+    assert field.good == 250.0 and field.handle.value == 250.0
+
+
 def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drags):
     dash, loop = stepped
     loop.run_ticks(20)
@@ -364,7 +420,7 @@ def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drag
     t0 = loop.snapshot().t
     loop.run_ticks(200)
     assert loop.snapshot().t == t0, "paused: simulated time stands still"
-    set_slider(dash, "steps", 20)
+    enter(dash, "steps", 20)
     dash.controls.single_step()
     loop.run_ticks(200)
     assert loop.snapshot().t == pytest.approx(t0 + 0.020, abs=1e-9)
@@ -384,26 +440,26 @@ def test_pause_single_step_resume_and_reset_buttons_drive_the_loop(stepped, drag
 
 def test_the_damping_ratio_box_sets_d_d_and_follows_it_and_refuses_an_axis_without_spring(stepped, drags):
     dash, loop = stepped
-    set_slider(dash, "K_d x [N/m]", 1000.0)
-    set_slider(dash, "M_d x [kg]", 10.0)
-    set_slider(dash, "D_d x [N s/m]", 200.0)
+    enter(dash, "K_d x [N/m]", 1000.0)
+    enter(dash, "M_d x [kg]", 10.0)
+    enter(dash, "D_d x [N s/m]", 200.0)
     loop.run_ticks(10)
     assert float(dash.fields["zeta_x"].handle.value) == pytest.approx(1.0, rel=1e-6)
     assert "| ζ [-] | 1 |" in dash.lambdas.content
     assert "| ω_n [rad/s] | 10 |" in dash.lambdas.content
-    dash.fields["zeta_x"].handle.value = "0.5"
-    wait_for(lambda: dash.fields["D_d x [N s/m]"].good == pytest.approx(100.0), what="D_d x from ζ")
+    enter(dash, "zeta_x", "0.5")
+    assert dash.fields["D_d x [N s/m]"].good == pytest.approx(100.0), "D_d x from ζ"
     loop.run_ticks(10)
     assert loop.snapshot().admittance.D_d[0] == 2 * 0.5 * np.sqrt(10.0 * 1000.0)
     assert dash.fields["D_d x [N s/m]"].handle.value == pytest.approx(100.0)
     # The admittance's own limits hold for a D_d from ζ too (here D_d >= 50 N s/m).
     field = dash.fields["zeta_x"]
-    field.handle.value = "0.2"
-    wait_for(lambda: field.handle.value == "0.5", what="ζ x reverted")
+    dash.widgets.choose("zeta_x", "0.2")
+    assert field.good == "0.5" and field.handle.value == "0.5", "ζ x took 0.2"
     wait_for(lambda: "D_d on x is 40; must be >= 50" in dash.status.content,
              what="the refusal of D_d 40 shown")
     # No spring on y (K_d y = 0 after the presets above): ζ is undefined there.
-    set_slider(dash, "K_d y [N/m]", 0.0)
+    enter(dash, "K_d y [N/m]", 0.0)
     loop.run_ticks(10)
     assert dash.fields["zeta_y"].handle.value.startswith("undefined")
     before = loop.snapshot().admittance.D_d.copy()
@@ -411,11 +467,11 @@ def test_the_damping_ratio_box_sets_d_d_and_follows_it_and_refuses_an_axis_witho
     for bad, words in (("0.7", "undefined where M_d K_d = 0"), ("fast", "must be a number"),
                        ("-1", "must be > 0"), ("1e9", "outside the D_d range")):
         if bad == "1e9":
-            set_slider(dash, "K_d y [N/m]", 100.0)
+            enter(dash, "K_d y [N/m]", 100.0)
         good = field.good
-        field.handle.value = bad
-        wait_for(lambda: field.handle.value == good, what=f"ζ y reverted from {bad!r}")
-        # The status line is redrawn after the revert, by the publisher: wait for it too.
+        dash.widgets.choose("zeta_y", bad)
+        assert field.good == good and field.handle.value == good, f"ζ y took {bad!r}"
+        # The status line is redrawn by the publisher too: wait for the refusal.
         wait_for(lambda: words in dash.status.content, what=f"the refusal of {bad!r} shown")
     loop.run_ticks(10)
     np.testing.assert_array_equal(loop.snapshot().admittance.D_d, before)
@@ -424,8 +480,7 @@ def test_the_damping_ratio_box_sets_d_d_and_follows_it_and_refuses_an_axis_witho
 def test_a_preset_written_as_a_damping_ratio_sets_d_d_and_both_forms_are_not_accepted(stepped, drags, tmp_path):
     dash, loop = stepped
     name = "Critically damped spring (zeta = 1)"
-    dash.fields["preset"].handle.value = name
-    wait_for(lambda: dash.fields["preset"].good == name, what="preset")
+    enter(dash, "preset", name)
     loop.run_ticks(10)
     np.testing.assert_allclose(loop.snapshot().admittance.D_d, 400.0, rtol=1e-15)
     assert [dash.fields[f"zeta_{a}"].handle.value for a in "xyz"] == ["1", "1", "1"]
@@ -460,15 +515,14 @@ def test_the_live_dashboard_opens_a_recording_pauses_the_loop_and_goes_back_to_l
     path = tmp_path / "rec.npz"
     path.write_bytes(loop.record(0.4))
     run = load_log(path)
-    dash.fields["replay_path"].handle.value = str(tmp_path / "missing.npz")
-    wait_for(lambda: dash.fields["replay_path"].good.endswith("missing.npz"), what="path")
+    enter(dash, "replay_path", str(tmp_path / "missing.npz"))
     dash.replayer._open_path(None)
     assert "no such file" in dash.status.content and not dash.replayer.active
     dash.replayer.open(str(path))
     assert dash.controls.paused and not dash.gizmo.visible
     t_pick = float(run.t[300])
-    dash.fields["replay_time"].handle.value = t_pick
-    wait_for(lambda: dash.replayer.time == t_pick, what="the timeline")
+    enter(dash, "replay_time", t_pick)
+    assert dash.replayer.time == t_pick, "the timeline"
     dash.replayer.draw()
     frame = dash.replayer.current_frame()
     assert frame.t == t_pick

@@ -20,7 +20,7 @@ from app.dashboard.access import (DEFAULT_UPLOAD_LIMIT, AccessPolicy, access_pol
                                   is_loopback_host, replay_path)
 from app.runtime.loop import ControlLoop
 from controller.errors import InvalidParameter, RefusedCommand
-from tests.test_dashboard import wait_for
+from tests.test_dashboard import enter
 
 TOKEN = "a-test-token-of-32-characters-xx"
 
@@ -149,15 +149,13 @@ def test_the_dashboard_refuses_a_replay_path_outside_the_folder_and_shows_why(tm
         assert dash.url.endswith(f"/?token={TOKEN}")
         field = dash.fields["replay_path"]
         assert field.handle.label == f"Log file (.npz) in {recordings}"
-        field.handle.value = str(tmp_path / "outside.npz")
-        wait_for(lambda: field.good == str(tmp_path / "outside.npz"), what="the path")
+        enter(dash, "replay_path", str(tmp_path / "outside.npz"))
         dash.replayer._open_path(None)
         assert not dash.replayer.active
         assert "outside the recordings folder" in (dash.widgets.recent_error() or "")
         dash.update_plots()
         assert "outside the recordings folder" in dash.status.content
-        field.handle.value = "run.npz"
-        wait_for(lambda: field.good == "run.npz", what="the path")
+        enter(dash, "replay_path", "run.npz")
         dash.replayer._open_path(None)
         assert dash.replayer.active and dash.replayer.run.name == "run.npz"
         # The upload limit is applied to what a browser sends.

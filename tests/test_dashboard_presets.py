@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from app.dashboard import load_presets
 from app.dashboard.presets import CUSTOM, matching_preset
-from tests.test_dashboard import TABLE1, wait_for
+from tests.test_dashboard import TABLE1, enter
 from tests.test_dashboard import stepped as dash  # noqa: F401  (a fresh dashboard for this module)
 
 D_X = "D_d x [N s/m]"
@@ -32,13 +32,10 @@ def test_at_start_the_preset_menu_names_the_preset_the_sliders_hold(dash):
 
 def test_a_hand_edit_off_every_preset_reads_custom_and_back_on_one_names_it(dash):
     dash, loop = dash
-    field = dash.fields[D_X]
-    field.handle.value = 260.0
-    wait_for(lambda: field.good == 260.0, what="D_d x = 260")
+    enter(dash, D_X, 260.0)
     assert dash.fields["preset"].handle.value == CUSTOM
     assert dash.admittance.preset_note.content == ""
-    field.handle.value = 250.0
-    wait_for(lambda: field.good == 250.0, what="D_d x = 250")
+    enter(dash, D_X, 250.0)
     assert dash.fields["preset"].handle.value == TABLE1
 
 

@@ -4,9 +4,9 @@ The loop's envelope is made in the test (``tests/synthetic_envelope.py``),
 not read from the generated ``assets/envelope.json``: what is shown, not
 what a sweep found, is tested here.
 
-The loop is not started (commands apply at once, deterministic); slider
-input goes through the widget handles, which run the callbacks a browser
-edit runs.  The map is drawn on the panel's own thread, so the tests wait
+The loop is not started (commands apply at once, deterministic); a
+slider edit is entered with ``Widgets.choose``, not a handle assignment
+(``tests/test_dashboard.py``'s docstring says why).  The map is drawn on the panel's own thread, so the tests wait
 for it.
 """
 
@@ -22,7 +22,7 @@ from app.dashboard.envelope_image import CURRENT_COLOUR, REFUSED_COLOUR
 from app.dashboard.envelope_panel import EnvelopePanel, LatestOnly
 from app.runtime.loop import ControlLoop
 from tests.synthetic_envelope import loops_use, synthetic_envelope
-from tests.test_dashboard import wait_for
+from tests.test_dashboard import enter, wait_for
 
 
 @pytest.fixture(scope="module")
@@ -54,16 +54,16 @@ def test_the_map_shows_the_loops_admittance_and_follows_a_posted_change(dash):
     for _ in range(3):
         dash.update_plots()
     assert panel.requests == requests
-    dash.fields["K_d z [N/m]"].handle.value = 250.0  # K_d/D_d = 2 1/s
-    wait_for(lambda: loop.snapshot().admittance.K_d[2] == 250.0, what="K_d z posted")
+    enter(dash, "K_d z [N/m]", 250.0)  # K_d/D_d = 2 1/s
+    assert loop.snapshot().admittance.K_d[2] == 250.0, "K_d z posted"
     dash.update_plots()
     wait_for(lambda: panel.view is not None and panel.view.point == (125.0, 0.1, 2.0),
              what="the map of the new admittance")
     assert marked(dash, 0.1, 2.0) == CURRENT_COLOUR
     assert marked(dash, 0.1, 0.0) != CURRENT_COLOUR
     assert "K_d/D_d = 2 1/s" in panel.note.content
-    dash.fields["K_d z [N/m]"].handle.value = 0.0
-    wait_for(lambda: loop.snapshot().admittance.K_d[2] == 0.0, what="K_d z back to 0")
+    enter(dash, "K_d z [N/m]", 0.0)
+    assert loop.snapshot().admittance.K_d[2] == 0.0, "K_d z back to 0"
     dash.update_plots()
 
 
@@ -74,11 +74,11 @@ def test_a_refused_slider_value_shows_the_envelopes_reason_and_the_old_admittanc
     reason = loop.envelope.verdict(refused).reason
     assert reason.startswith("M_d/D_d = 0.3 s on z:")
     field = dash.fields["M_d z [kg]"]
-    field.handle.value = 37.5
+    dash.widgets.choose("M_d z [kg]", 37.5)
     wait_for(lambda: reason in panel.note.content, what="the envelope's reason under the map")
     assert "Refused" in panel.note.content
     assert reason in dash.status.content
-    wait_for(lambda: field.handle.value == 12.5, what="the slider back at the kept 12.5")
+    assert field.good == 12.5 and field.handle.value == 12.5, "the slider keeps 12.5"
     loop.run_ticks(5)
     after = loop.snapshot().admittance
     np.testing.assert_array_equal(after.M_d, before.M_d)
@@ -91,7 +91,7 @@ def test_a_refused_slider_value_shows_the_envelopes_reason_and_the_old_admittanc
 def test_a_value_refused_by_another_rule_leaves_the_envelope_note_alone(dash):
     panel = dash.envelope
     before = panel.requests
-    dash.fields["D_d x [N s/m]"].handle.value = 10.0  # x: hand-set limit D_d >= 50
+    dash.widgets.choose("D_d x [N s/m]", 10.0)  # x: hand-set limit D_d >= 50
     wait_for(lambda: "D_d x [N s/m]: refused" in dash.status.content, what="the refusal")
     assert panel.requests == before
 

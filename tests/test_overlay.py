@@ -77,10 +77,8 @@ def test_the_replay_folder_overlays_a_second_log_and_refuses_a_bad_one(logs):
         np.testing.assert_array_equal(data[1], ya)
         np.testing.assert_array_equal(data[2], yb)
         assert [s["label"] for s in overlay.plot.series][1:] == ["A soft", "B damped.npz"]
-        app.widgets["overlay_quantity"].handle.value = "y [m]"
-        from tests.test_dashboard import wait_for
-
-        wait_for(lambda: app.widgets["overlay_quantity"].good == "y [m]", what="quantity y")
+        app.widgets.choose("overlay_quantity", "y [m]")  # not a handle assignment (test_dashboard)
+        assert app.widgets["overlay_quantity"].good == "y [m]", app.widgets.recent_error()
         np.testing.assert_array_equal(overlay.plot.data[2], overlay_curves(a, b, "y [m]")[2])
         assert "Replay overlay: A vs B" in app._exportable_plots()
     finally:

@@ -31,7 +31,7 @@ from app.runtime.loop import ControlLoop
 from app.simulation import SimulationConfig
 from controller.admittance import AdmittanceParameters
 from controller.errors import RefusedCommand
-from tests.test_dashboard import wait_for
+from tests.test_dashboard import enter
 
 TOLERANCE_PERCENT = 9.0
 STEP = dict(push_axis="fz", push_shape="step", push_amplitude=10.0, push_duration=2.0)
@@ -48,10 +48,9 @@ def observer_loop(m=20.0, d=300.0, k=1500.0) -> ControlLoop:
 
 
 def set_boxes(dash: Dashboard, values: dict) -> None:
-    """Type into the folder's boxes (the callbacks a browser edit runs)."""
+    """Type into the folder's boxes, one after another (``tests.test_dashboard.enter``)."""
     for key, value in values.items():
-        dash.fields[key].handle.value = value
-        wait_for(lambda: dash.fields[key].good == value, what=f"{key} = {value}")
+        enter(dash, key, value)
 
 
 @pytest.fixture(scope="module")

@@ -271,12 +271,14 @@ def write_readme_screenshot(path: str = os.path.join(ROOT, "static", "dashboard.
     with docs_page() as (loop, dash, page):
         page.wait_for_timeout(2_000)
         loop.resume()
-        # Set up through the widgets, as a user would.
+        # Set up through the widgets, as a user would (``Widgets.choose``: a
+        # handle assignment can be put back while the last one's callback runs).
         for key, value in (("preset", "Section 5.3: stiff in x-y, compliant in z"),
                            ("scenario", "trajectory with obstacle"),
                            ("obstacle_height", 0.2), ("obstacle_enabled", True),
                            ("arrow_scale", 0.4)):
-            dash.fields[key].handle.value = value
+            dash.widgets.choose(key, value)
+            assert dash.fields[key].good == value, dash.widgets.recent_error()
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline:
             snap = loop.snapshot()
