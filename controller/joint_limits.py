@@ -97,7 +97,7 @@ class JointLimitParameters:
     max_return_speed: float = 0.2
     resolve_held: bool = True
     hold_admittance: bool = True
-    resolve_blend: float = 0.05
+    resolve_blend: float = 0.2
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)

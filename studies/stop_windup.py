@@ -13,19 +13,22 @@ Two runs on the Gen3's loop, the watch observing only (``studies.watch_patch``):
   setting of ``JointLimitParameters.hold_admittance``; the held runs keep it through
   the pull and switch it off at the release when ``hold`` is ``"release"``.
 
-Reported: the fault if any, joint 6's distance to its stop, the required tool
+Reported: the fault if any (and when in the rest), joint 6's distance to its stop, the required tool
 velocity and the virtual model's lead ``(x_c - x)`` along the pull, the tool's
 displacement along it, the watch's 20-80 Hz band RMS and its firings, per second
 of the rest, and the tool's motion away from the stop in the push's first
 ``AWAY_WINDOW_S``.
 
-And ``soak_window`` (``seed0_120s``): the soak itself (``app.soak.SoakRun``,
+And ``soak_window`` (``seed0_120s`` ...): the soak itself (``app.soak.SoakRun``,
 seeded, its watch observing only from ``t_from`` on, so the firing's moment is the
 soak's) from ``t_from`` to ``t_to``, per 0.5 s: the share of ticks in which the damper
 held joint 6, how often it switched between held and free, joint 6's distance to its
 stop, the required tool velocity and ``x_d - x``, the force the admittance read, the
 tool's 20-80 Hz band RMS (zero-phase, as the envelope's classifier) and its peak
-frequency (Welch, 10-100 Hz), the contact share, and the watch's firings.
+frequency (Welch, 10-100 Hz), the contact share, and the watch's firings. The soak
+up to a window's start is run once per seed and study run: the loop is copied there
+(``studies.loop_checkpoint``) and every variant of that window, and a later window of the
+same seed, goes on from a copy.
 
 Run: ``uv run vdc-lab study stop_windup --out static/report/watch/stop``
 (``stop_windup.json``).
@@ -33,6 +36,7 @@ Run: ``uv run vdc-lab study stop_windup --out static/report/watch/stop``
 
 from __future__ import annotations
 
+import copy
 import os
 from dataclasses import replace
 
@@ -45,15 +49,24 @@ from .watch_corner_soak import JOINT_6_PULL
 STUDIES = {f"{r}_{h}": f"{r} rendering, hold_admittance {h}"
            for r in ("paper", "compensated") for h in ("on", "off", "release")}
 #: Soak windows (seed, from, to [s]) around a firing with joint 6 at its stop: seed 0's
-#: first, seed 2's first.
-WINDOWS = {"seed0_120s": (0, 119.0, 122.0), "seed2_280s": (2, 278.0, 281.0)}
+#: first and last, seed 2's first and second (of the 10-minute soaks on 0.05 rad/s); seed 2's
+#: on 0.2 rad/s (``SOAK_BLENDS``).
+WINDOWS = {"seed0_120s": (0, 119.0, 122.0), "seed2_280s": (2, 278.0, 281.0),
+           "seed0_598s": (0, 596.0, 599.0), "seed2_394s": (2, 392.0, 395.0),
+           "seed2_392s": (2, 390.5, 393.5)}
+#: ``resolve_blend`` [rad/s] of the soaks the windows were taken from: the soak runs with it
+#: up to a window's start, whatever the default, so that a window stays the recorded soak's.
+SOAK_BLEND = 0.05
+#: Windows of the soaks on another ``resolve_blend`` [rad/s]: seed 2's firing at 392.2 s on 0.2.
+SOAK_BLENDS = {"seed2_392s": 0.2}
 #: Settings of the damper's re-solution changed from the window's start (``soak_window``):
 #: ``before``, the re-solution taken in full at any cut (the kernel before ``resolve_blend``);
 #: ``no_resolve``, ``resolve_held`` off; ``before_rateR``, as ``before`` with the damper's rate R [1/s];
-#: ``blend0.5``, ``resolve_blend`` 0.5 rad/s.
+#: ``blendB``, ``resolve_blend`` B [rad/s].
 WINDOW_VARIANTS = {"before": {"resolve_blend": 1e-12}, "no_resolve": {"resolve_held": False},
                    "before_rate2": {"resolve_blend": 1e-12, "rate": 2.0},
                    "before_rate8": {"resolve_blend": 1e-12, "rate": 8.0},
+                   "blend0.05": {"resolve_blend": 0.05}, "blend0.2": {"resolve_blend": 0.2},
                    "blend0.5": {"resolve_blend": 0.5}}
 _WINDOW_RUNS = {name: (name, None) for name in WINDOWS}
 _WINDOW_RUNS.update({f"{name}_{v}": (name, v) for name in WINDOWS for v in WINDOW_VARIANTS})
@@ -112,9 +125,11 @@ def pull_run(rendering: str, hold: str, rest_s: float = REST_S, bias_n: float = 
         ctrl.update = lambda q, dq, phi, dphi, f_e, *a, **k: update(q, dq, phi, dphi, f_e + bias,
                                                                    *a, **k)
         phase["name"] = "rest"
-        x0, rows = ctrl.tool_position.copy(), []
-        for _ in range(int(rest_s * 1000)):
+        x0, rows, fault_s = ctrl.tool_position.copy(), [], None
+        for k in range(int(rest_s * 1000)):
             loop.run_ticks(1)
+            if fault_s is None and loop.snapshot().fault is not None:
+                fault_s = (k + 1) / 1000.0
             m = loop.sim.meas
             rows.append(np.r_[m.tool_velocity[:3], m.q[5] - stop, ctrl.required_tool_velocity[:3] @ u,
                               (ctrl.admittance.virtual_state[0] - ctrl.tool_position) @ u,
@@ -124,6 +139,7 @@ def pull_run(rendering: str, hold: str, rest_s: float = REST_S, bias_n: float = 
         per_s = [slice(k * 1000, (k + 1) * 1000) for k in range(int(rest_s))]
         out.update({
             "rest_fault": loop.snapshot().fault,
+            "rest_fault_s": fault_s,
             "band_rms_per_s_mm_s": [round(float(np.sqrt(np.mean(band[s] ** 2))) * 1e3, 2) for s in per_s],
             "joint6_from_stop_min_per_s_mrad": [round(float(d[s, 3].min()) * 1e3, 2) for s in per_s],
             "required_speed_into_stop_per_s_mm_s": [round(float(d[s, 4].mean()) * 1e3, 2) for s in per_s],
@@ -150,12 +166,51 @@ def pull_run(rendering: str, hold: str, rest_s: float = REST_S, bias_n: float = 
         restore()
 
 
-def soak_window(seed: int, t_from: float, t_to: float, variant: str | None = None) -> dict:
-    """The soak from ``t_from`` to ``t_to`` [s], watch observing only (module docstring),
-    with the ``WINDOW_VARIANTS[variant]`` settings of the damper from ``t_from`` on."""
+def _set_limits(ctrl, **settings) -> None:
+    """``ctrl``'s ``JointLimitParameters`` with ``settings`` changed, from its next tick on."""
+    ctrl.joint_limits = replace(ctrl.joint_limits, **settings)
+    ctrl._lim_params[:] = ctrl.joint_limits.kernel_parameters()  # read in place by the kernel
+
+
+#: Per seed and blend, the latest copy of the soak taken at a window's start (``_soak_at``).
+_CHECKPOINTS: dict[tuple[int, float], dict] = {}
+
+
+def _soak_at(seed: int, t_from: float, ticks_total: int, blend: float):
+    """The soak (seed ``seed``, ``resolve_blend`` ``blend`` [rad/s], the watch acting) at
+    ``t_from`` [s], as a ``SoakRun`` of ``ticks_total`` ticks: run from a copy of the latest
+    checkpoint of that seed and blend at or before ``t_from`` (else from the start), and a copy
+    of it kept as their checkpoint."""
     from app.runtime import ControlLoop
-    from app.runtime.kernel_warmup import compile_tick_kernels
     from app.soak import SoakRun
+
+    from .loop_checkpoint import clone
+
+    point = _CHECKPOINTS.get((seed, blend))
+    if point is not None and point["t"] <= t_from:
+        loop = clone(point["loop"])
+        run = SoakRun(loop, copy.deepcopy(point["rng"]), ticks_total)
+        run.tick, run.drag_until = point["tick"], point["drag_until"]
+        run.report = copy.deepcopy(point["report"])
+        run.seen_event = loop.snapshot().stability.last
+    else:
+        loop = ControlLoop()
+        _set_limits(loop.sim.controller, resolve_blend=blend)
+        run = SoakRun(loop, np.random.default_rng(seed), ticks_total)
+    while run.loop.sim.meas.t < t_from:
+        run.chunk()
+    _CHECKPOINTS[(seed, blend)] = {"loop": clone(run.loop), "rng": copy.deepcopy(run.rng), "tick": run.tick,
+                          "drag_until": run.drag_until, "report": copy.deepcopy(run.report),
+                          "t": float(run.loop.sim.meas.t)}
+    return run
+
+
+def soak_window(seed: int, t_from: float, t_to: float, variant: str | None = None,
+                soak_blend: float = SOAK_BLEND) -> dict:
+    """The soak (on ``resolve_blend`` ``soak_blend`` [rad/s]) from ``t_from`` to ``t_to`` [s],
+    watch observing only (module docstring), with the ``WINDOW_VARIANTS[variant]`` settings
+    of the damper from ``t_from`` on."""
+    from app.runtime.kernel_warmup import compile_tick_kernels
 
     from .watch_patch import patch_watch
 
@@ -180,15 +235,10 @@ def soak_window(seed: int, t_from: float, t_to: float, variant: str | None = Non
     restore = patch_watch(record, lambda: on["v"])
     try:
         compile_tick_kernels()
-        loop = box["loop"] = ControlLoop()
-        run = SoakRun(loop, np.random.default_rng(seed), int(round(t_to * 1000)))
-        while loop.sim.meas.t < t_from:
-            run.chunk()
-        settings = WINDOW_VARIANTS[variant] if variant else {}
-        if settings:
-            ctrl = loop.sim.controller
-            ctrl.joint_limits = replace(ctrl.joint_limits, **settings)
-            ctrl._lim_params[:] = ctrl.joint_limits.kernel_parameters()  # read in place by the kernel
+        run = _soak_at(seed, t_from, int(round(t_to * 1000)), soak_blend)
+        loop = box["loop"] = run.loop
+        _set_limits(loop.sim.controller, **(WINDOW_VARIANTS[variant] if variant else {}))
+        blend = loop.sim.controller.joint_limits.resolve_blend
         on["v"] = True
         while not run.done:
             run.chunk()
@@ -218,6 +268,7 @@ def soak_window(seed: int, t_from: float, t_to: float, variant: str | None = Non
             "peak_hz": float(f[np.argmax(p.sum(axis=1) * ((f > 10) & (f < 100)))]),
             "contact_share": round(float(d[s, 16].mean()), 2)})
     return {"seed": seed, "from_s": t_from, "to_s": t_to, "variant": variant or "default",
+            "resolve_blend": blend,
             "watch_fired_s": fired, "windows": windows}
 
 
@@ -232,13 +283,15 @@ def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
     def run_one(name: str) -> dict:
         if name in _WINDOW_RUNS:
             window, variant = _WINDOW_RUNS[name]
-            return soak_window(*WINDOWS[window], variant=variant)
+            return soak_window(*WINDOWS[window], variant=variant,
+                               soak_blend=SOAK_BLENDS.get(window, SOAK_BLEND))
         rendering, hold = name.split("_")
         return pull_run(rendering, hold)
 
     return run_named_studies(out, only, tuple(STUDIES), run_one, "stop_windup.json", header)
 
 
-__all__ = ["AWAY_WINDOW_S", "BIAS_N", "PULL_FORCE", "STUDIES", "WINDOWS", "WINDOW_VARIANTS",
+__all__ = ["AWAY_WINDOW_S", "BIAS_N", "PULL_FORCE", "SOAK_BLEND", "SOAK_BLENDS", "STUDIES", "WINDOWS",
+           "WINDOW_VARIANTS",
            "pull_run", "run_study",
            "soak_window"]

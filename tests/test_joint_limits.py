@@ -83,10 +83,11 @@ def test_near_the_wrist_limit_the_barrier_turns_the_arm_away_without_moving_the_
 
 
 def test_a_joint_held_by_the_damper_leaves_the_others_to_give_the_required_twist():
-    """(35) solved again with joint 4 held at its bound: the tool twist ``J dq_r`` is the
-    required one (numpy's solve over the other six columns of pinocchio's Jacobian, the
-    independent reference), where the first solution, clamped, misses it; with no joint
-    held nothing changes."""
+    """(35) solved again with joint 4 held at its bound, the damper cutting its required
+    velocity by twice ``resolve_blend`` (beyond which the re-solution is taken in full): the
+    tool twist ``J dq_r`` is the required one (numpy's solve over the other six columns of
+    pinocchio's Jacobian, the independent reference), where the first solution, clamped,
+    misses it; with no joint held nothing changes."""
     from controller.hierarchical_kernels import _resolve_with_held_joints
 
     arm = nominal_arm_model()
@@ -95,15 +96,18 @@ def test_a_joint_held_by_the_damper_leaves_the_others_to_give_the_required_twist
     data = model.createData()
     jac = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, arm.tool_frame_id,
                                                         pin.LOCAL_WORLD_ALIGNED))
-    ev_r = -jac[:, 3]  # the twist of joint 4 alone at -1 rad/s, toward its lower stop
+    limits = JointLimitParameters()
+    params = limits.kernel_parameters()
+    share = (np.linalg.pinv(jac) @ jac[:, 3])[3]  # joint 4's of the twist of joint 4 alone
+    assert share > 0.5
+    ev_r = -jac[:, 3] * (2.0 * limits.resolve_blend + 0.04) / share  # toward its lower stop
     stops = np.array([[-np.inf] * 7, [np.inf] * 7])
     stops[0, 3] = q[3] - 0.01  # 4 1/s x 0.01 rad: joint 4 may move at 0.04 rad/s down
-    params = JointLimitParameters().kernel_parameters()
     unclamped = np.linalg.pinv(jac) @ ev_r
-    assert unclamped[3] < -0.5
     dq_r = unclamped.copy()
     clamp_to_limits(q, stops, params, dq_r)
     assert dq_r[3] == pytest.approx(-0.04)
+    assert dq_r[3] - unclamped[3] == pytest.approx(2.0 * limits.resolve_blend)  # the cut
     first = dq_r.copy()
     post = np.zeros(7)
     _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, np.zeros((6, 7)), 0.0, 0.0,

@@ -65,11 +65,21 @@ def test_at_joint_6s_stop_with_no_hand_and_a_biased_force_the_tool_stays_still(h
 
 
 def test_without_the_hold_the_virtual_model_runs_on_into_the_stop_and_the_command_grows(unheld):
+    """Until the end of the rest, or until the command it grows saturates a motor (the fault
+    monitor then holds the arm, and the figures of the seconds after it are the hold's): the
+    model's lead grows by more than 5 mm every second and the command into the stop every
+    second, to more than 1 m/s and twice its first second's."""
     assert unheld["pull_fault"] is None, unheld  # held through the pull
-    lead = unheld["model_lead_end_per_s_mm"]
+    fault_s = unheld["rest_fault_s"]
+    if fault_s is not None:
+        assert "torque saturation" in unheld["rest_fault"], unheld
+    seconds = len(unheld["model_lead_end_per_s_mm"]) if fault_s is None else int(fault_s) + 1
+    lead = unheld["model_lead_end_per_s_mm"][:seconds]
+    assert len(lead) >= 2, unheld
     assert lead[0] > 5.0 and all(b > a + 5.0 for a, b in zip(lead, lead[1:])), unheld  # [mm]
-    speed = unheld["required_speed_into_stop_per_s_mm_s"]
-    assert speed[-1] > 2.5 * speed[0] > 1000.0, unheld  # [mm/s]: 1.5 m/s after 3 s
+    speed = unheld["required_speed_into_stop_per_s_mm_s"][:seconds]
+    assert all(b > a for a, b in zip(speed, speed[1:])), unheld
+    assert speed[-1] > max(2.0 * speed[0], 1000.0), unheld  # [mm/s]
 
 
 def test_a_push_away_from_the_stop_moves_the_arm_at_once(held, unheld):

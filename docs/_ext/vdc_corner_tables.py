@@ -167,8 +167,9 @@ def stop_soak_window(name: str):
         fired = ", ".join(f"{t:g}" for t in run["watch_fired_s"]) or "never"
         variant = {"before": "; from then on the held joints' re-solution taken in full at any cut "
                               "(the kernel before the blend)",
-                   "no_resolve": "; from then on `resolve_held` off",
-                   "blend0.5": "; from then on `resolve_blend` 0.5 rad/s"}.get(run.get("variant"), "")
+                   "no_resolve": "; from then on `resolve_held` off"}.get(run.get("variant"), "")
+        if run.get("variant", "").startswith("blend"):
+            variant = f"; from then on `resolve_blend` {run['variant'][len('blend'):]} rad/s"
         if run.get("variant", "").startswith("before_rate"):
             variant = (f"; from then on as before the blend, with the damper's rate at "
                        f"{run['variant'][len('before_rate'):]} 1/s")

@@ -250,6 +250,12 @@ TABLES: dict[str, Table] = {
                         f"static/report/soak_kf/seedS_10min.json (S = "
                         f"{', '.join(map(str, SOAK_SEEDS))})",
                         lambda *runs: watch.soak_seeds(SOAK_SEEDS, *runs)),
+    "watch-soak-blend0.05": Table(
+        tuple(f"{REPORT}/soak_kf/seed{s}_10min_blend0.05.json" for s in range(3)),
+        "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
+        "(S = 0, 1, 2; on the blended re-solution at resolve_blend 0.05 rad/s, committed in "
+        "235af88, kept as seedS_10min_blend0.05.json)",
+        lambda *runs: watch.soak_seeds((0, 1, 2), *runs)),
     "watch-soak-before-refusal": Table(
         tuple(f"{REPORT}/soak_kf/seed{s}_10min_before_refusal.json" for s in range(3)),
         "uv run vdc-lab soak --minutes 10 --seed S --json static/report/soak_kf/seedS_10min.json "
@@ -278,7 +284,13 @@ TABLES: dict[str, Table] = {
         f"uv run vdc-lab study stop_windup --out static/report/watch/stop --only {name}",
         corner.stop_soak_window(name))
        for name in ("seed0_120s_before", "seed0_120s_no_resolve", "seed2_280s",
-                    "seed2_280s_before", "seed2_280s_blend0.5")},
+                    "seed2_280s_before", "seed2_280s_blend0.5", "seed2_280s_blend0.2",
+                    "seed0_598s", "seed0_598s_blend0.2", "seed2_394s", "seed2_394s_blend0.2",
+                    "seed2_392s")},
+    "watch-stop-blends": Table((f"{REPORT}/watch/stop/stop_windup.json",),
+                               "uv run vdc-lab study stop_windup --out static/report/watch/stop "
+                               "--only W,W_before,W_blend0.2,W_blend0.5 (W = seed0_120s, "
+                               "seed2_280s, seed0_598s, seed2_394s)", watch.stop_blends),
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",

@@ -191,3 +191,49 @@ def firing_modes(*studies: dict) -> list[str]:
                     "observing only; sustains: the last second above the classifier's 10 mm/s; "
                     "the joints' distances from their stop positions (0.12 rad inside the limits; "
                     "joints 1, 3, 5 and 7 are continuous)."]
+
+
+
+def stop_blends(study: dict) -> list[str]:
+    """`vdc-lab study stop_windup`: each soak window at joint 6's stop per ``resolve_blend``."""
+    from studies.stop_windup import SOAK_BLEND, SOAK_BLENDS, WINDOWS
+
+    def blend(run) -> float | None:  # 0: the re-solution in full at any cut (before the blend)
+        variant = run.get("variant", "default")
+        if variant == "default":
+            return run.get("resolve_blend", SOAK_BLEND)
+        if variant == "before":
+            return 0.0
+        return float(variant[len("blend"):]) if variant.startswith("blend") else None
+
+    runs: dict[str, dict[float, dict]] = {}
+    for name, run in study.items():
+        window = next((w for w in WINDOWS if (name == w or name.startswith(w + "_"))
+                       and w not in SOAK_BLENDS), None)
+        b = blend(run) if window and isinstance(run, dict) else None
+        if b is not None:
+            runs.setdefault(window, {})[b] = run
+    blends = sorted({b for r in runs.values() for b in r})
+    lines = ["| window | first firing [s] | " + " | ".join(
+        "in full at any cut" if b == 0.0 else f"resolve_blend {b:g} rad/s" for b in blends) + " |",
+             "|---|---|" + "---|" * len(blends)]
+    for window in WINDOWS:
+        if window not in runs:
+            continue
+        seed, t_from, t_to = WINDOWS[window]
+        first = min((t for r in runs[window].values() for t in r["watch_fired_s"]), default=t_to)
+        cells = []
+        for b in blends:
+            r = runs[window].get(b)
+            if r is None:
+                cells.append("-")
+                continue
+            band = max(w["band_rms_mm_s"] for w in r["windows"] if t_from + 1.0 <= w["t"] <= first)
+            fired = ", ".join(f"{t:g}" for t in r["watch_fired_s"])
+            cells.append((f"**fires** {fired}" if fired else "quiet") + f"; {band:g}")
+        lines.append(f"| seed {seed}, {t_from:g}-{t_to:g} s | {first:g} | " + " | ".join(cells) + " |")
+    return lines + ["", f"The soak as recorded (`resolve_blend` {SOAK_BLEND:g} rad/s) up to each "
+                    "window's start, then the column's re-solution, the watch observing only: its "
+                    "firings [s] and the largest 20-80 Hz RMS [mm/s] of the 0.5 s spans from 1 s "
+                    "after the window's start to the one holding the window's first firing (of any "
+                    "column)."]
