@@ -80,6 +80,11 @@ KINDS = {
     "friction": StudyKind("the observer's friction class, eq. 8 against the load-dependent one, "
                           "on Table 2 and the six-axis interaction over five robots, each "
                           "identified on its own", "friction_study"),
+    "friction_baseline": StudyKind("the observer with the identified model against eq. 8 with "
+                                   "the description's friction, eq. 8 as identified and no "
+                                   "friction, on the held-out six-axis interaction over five "
+                                   "robots, each identified on its own (one study per robot)",
+                                   "friction_baseline"),
     "watch": StudyKind("the stability watch on every node the envelope refuses and on the "
                        "presets (seed default: the sweep's seeds 0 and 1)", "watch_study"),
     "watch_factors": StudyKind("the soak's stability-watch firings run again from a copy of the "

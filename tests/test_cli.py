@@ -114,7 +114,8 @@ def test_the_studies_the_cli_offers_are_the_registered_kinds():
     study = build_parser()._subparsers._group_actions[0].choices["study"]
     kind = next(a for a in study._actions if a.dest == "kind")
     assert tuple(kind.choices) == tuple(KINDS)
-    assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "saturation_cause",
+    assert set(KINDS) == {"sensing", "saturation", "robustness", "rendering", "statics", "controllers", "arms", "watch", "friction", "friction_baseline",
+                          "saturation_cause",
                           "contact_growth", "identified_saturation", "watch_factors",
                           "watch_modes", "identified_prior", "torque_feedback_saturation",
                           "watch_corner", "watch_corner_soak", "stop_windup", "soak_path_firings"}

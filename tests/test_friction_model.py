@@ -125,55 +125,47 @@ def test_nothing_in_the_observer_or_the_identification_imports_the_plant():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def _held_out_interaction_errors(model_error_seed: int, duration: float = 6.0) -> dict:
-    """RMS error (% of the peak, mean over the six axes) of the observer with
-    each friction class of one robot's own identification, on the same
-    six-axis multisine interaction while moving (the loop closed on the truth,
-    so both observers see the same motion)."""
-    from app.experiments import estimation6
-    from app.identification import run_identification
-    from app.observer_model import observer_model_from_document
-    from app.plant import load_default_plant_parameters
-    from app.simulation import Simulation, SimulationConfig
-    from controller.observer import MomentumObserver
+@pytest.fixture(scope="module", params=[0, 1, 2, 3, 4])
+def held_out(request):
+    """One Monte Carlo robot (``model_error.seed``), identified on its own: the
+    RMS error per axis of the observer with each model of
+    ``studies.friction_baseline.MODELS`` on the same six-axis interaction no
+    identification saw (one loop closed on the truth, so all see the same motion)."""
+    from studies.friction_baseline import QUICK_IDENTIFY_S, QUICK_S, robot
 
-    base = load_default_plant_parameters()
-    params = base.replace(model_error=base.model_error.replace(seed=model_error_seed))
-    doc = run_identification(12.0, seed=0, plant_parameters=params).document
-    models = {m: observer_model_from_document(doc, friction_model=m) for m in ("load", "eq8")}
-    sim = Simulation(SimulationConfig(plant=params, admittance=estimation6.interaction_admittance(),
-                                      force_source="truth", scenario="trajectory"),
-                     observer_model=models["load"])
-    eq8 = MomentumObserver(models["eq8"][0], sim.observer.params, models["eq8"][1])
-    eq8.reset(sim.meas.q, sim.meas.dq)
-    wrench = estimation6.Multisine.random(0, duration)
-    n = int(round(duration / sim.plant.dt))
-    err = {"load": np.zeros((n, 6)), "eq8": np.zeros((n, 6))}
-    t0 = sim.meas.t
-    for k in range(n):
-        meas = sim.step(wrench.value(meas_t := sim.meas.t - t0))
-        eq8.update(meas.q, meas.dq, meas.tau_t - sim.torque_offset)
-        err["load"][k] = sim.f_est - meas.f_ext_true
-        err["eq8"][k] = eq8.wrench(meas.q) - meas.f_ext_true
-    assert meas_t > 0.9 * duration
-    peaks = np.array(estimation6.PEAKS)
-    return {m: float(np.mean(100 * np.sqrt(np.mean(e ** 2, axis=0)) / peaks))
-            for m, e in err.items()}
+    # The scale of the study's ``quick`` (``vdc-lab study friction_baseline --only quick``).
+    out = robot(request.param, identify_s=QUICK_IDENTIFY_S, duration=QUICK_S)
+    print(f"robot {request.param}: {out}")
+    return out
+
+
+#: How far below eq. 8 with the description's friction the identified model's mean error
+#: must be (the measured ratios at this scale are on the estimation page).
+BEATS_BY = 0.8
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured not to hold: on the default plant the selection keeps mu on "
-                          "few or no joints, and where it keeps one the six-axis error moves "
-                          "within 5 % of eq. 8's either way (vdc-lab study friction; docs: "
-                          "estimation). Both classes here are the nominal_inertia recipe's "
-                          "friction, which the identified recipe's prior weight (sigma_tau) "
-                          "does not enter: re-identified with the measured sigma_tau, every "
-                          "arm's shipped nominal_inertia friction is identical",
+def test_the_identified_model_beats_the_eq8_model_it_replaces_on_a_held_out_interaction(
+        held_out):
+    """Every robot: the observer with the model ``vdc-lab identify`` ships (the
+    default recipe and friction class) against eq. 8 with the robot description's
+    link friction on the nominal URDF, the observer's model without identification:
+    the error's mean over the six axes (not each axis: at this scale one or two
+    moment or force axes of some robots are not lower; docs: estimation, "The
+    observer's friction class")."""
+    errors = held_out["errors_pct"]
+    assert errors["shipped"]["mean"] < BEATS_BY * errors["eq8_nominal"]["mean"]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="measured not to hold on every robot: the selection keeps the load "
+                          "coefficient on few or no joints, and the two classes' errors stay "
+                          "within a few per cent of each other, either way (docs: estimation, "
+                          "\"The observer's friction class\")",
                    strict=False)
-@pytest.mark.parametrize("model_error_seed", [0, 1, 2, 3, 4])
-def test_the_identified_load_model_beats_eq8_on_a_held_out_interaction(model_error_seed):
-    """Every robot, each identified on its own: the observer with the load class
-    against eq. 8 on a six-axis interaction no identification saw."""
-    errors = _held_out_interaction_errors(model_error_seed)
-    print(f"robot {model_error_seed}: {errors}")
-    assert errors["load"] < errors["eq8"]
+def test_the_identified_load_class_beats_the_identified_eq8_class_on_a_held_out_interaction(
+        held_out):
+    """Every robot: the default friction class against the eq. 8 class of the same
+    identification and recipe, on the same interaction."""
+    errors = held_out["errors_pct"]
+    assert errors["shipped"]["mean"] < errors["eq8_identified"]["mean"]

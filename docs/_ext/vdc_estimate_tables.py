@@ -131,6 +131,51 @@ def friction_held_out(study: dict) -> list[str]:
                     "the load-dependent class identified."]
 
 
+_BASELINES = {"shipped": "as shipped ({recipe}, {friction_model} class)",
+              "identified_recipe": "the other recipe ({other}), same class",
+              "eq8_identified": "eq. 8 as identified ({recipe})",
+              "eq8_nominal": "eq. 8, the description's friction, nominal URDF",
+              "no_friction": "no friction, nominal URDF"}
+
+
+def friction_baseline(study: dict, quick: bool = False) -> list[str]:
+    """`vdc-lab study friction_baseline`: per robot, the held-out six-axis RMS error of the
+    observer with each model, and the worst of the robots (``quick``: at the test's scale)."""
+    runs = study["quick"] if quick else study
+    robots = {k[len("robot_"):]: v for k, v in runs.items() if k.startswith("robot_")}
+    axes = list(study["peaks"])
+    other = "identified" if study["recipe"] == "nominal_inertia" else "nominal_inertia"
+    labels = {m: _BASELINES[m].format(recipe=study["recipe"], other=other,
+                                      friction_model=study["friction_model"])
+              for m in study["models"]}
+    lines = ["| robot | mu kept on joints | observer model | " + " / ".join(axes)
+             + " [%] | mean [%] |", "|---|---|---|---|---|"]
+    for name, r in robots.items():
+        kept = ", ".join(str(j) for j in r["load_joints"]) or "none"
+        for m, label in labels.items():
+            e = r["errors_pct"][m]
+            lines.append(f"| {name} | {kept} | {label} | "
+                         + " / ".join(f"{e[a]:.2f}" for a in axes) + f" | {e['mean']:.2f} |")
+    for m, label in labels.items():
+        worst = [max(r["errors_pct"][m][a] for r in robots.values()) for a in axes]
+        lines.append(f"| worst | | {label} | " + " / ".join(f"{v:.2f}" for v in worst)
+                     + f" | {max(r['errors_pct'][m]['mean'] for r in robots.values()):.2f} |")
+    wins = {m: sum(r["errors_pct"]["shipped"]["mean"] < r["errors_pct"][m]["mean"]
+                   for r in robots.values()) for m in labels if m != "shipped"}
+    durations = sorted({r["duration_s"] for r in robots.values()})
+    identify = sorted({r["identify_s"] for r in robots.values()})
+    return lines + ["", "RMS error as % of the peak on the six-axis interaction no "
+                    f"identification saw (multisine seed {study['seed']}, "
+                    f"{'/'.join(f'{d:g}' for d in durations)} s), one closed loop fed by the "
+                    "ground truth driving one observer per model, each robot "
+                    f"(`model_error.seed`) identified on its own "
+                    f"({'/'.join(f'{d:g}' for d in identify)} s excitation); mean: over the six "
+                    "axes. "
+                    "Robots on which the shipped model's mean is below each other model's: "
+                    + "; ".join(f"{labels[m]}, {n} of {len(robots)}" for m, n in wins.items())
+                    + "."]
+
+
 def identified_prior(study: dict) -> list[str]:
     """`vdc-lab study identified_prior`: per arm and sigma_tau, the held-out residual, the
     joint-space inertia against the URDF and the saturation of a short six-axis run."""

@@ -213,6 +213,14 @@ TABLES: dict[str, Table] = {
         "uv run vdc-lab study friction --out static/report/friction --seed 0", render)
        for name, render in (("models", estimates.friction_models),
                             ("held-out", estimates.friction_held_out))},
+    "friction-baseline": Table(
+        (f"{REPORT}/friction_baseline/friction_baseline.json",),
+        "uv run vdc-lab study friction_baseline --out static/report/friction_baseline "
+        "--only robot_0,robot_1,robot_2,robot_3,robot_4", estimates.friction_baseline),
+    "friction-baseline-quick": Table(
+        (f"{REPORT}/friction_baseline/friction_baseline.json",),
+        "uv run vdc-lab study friction_baseline --out static/report/friction_baseline "
+        "--only quick", lambda s: estimates.friction_baseline(s, quick=True)),
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
                              "static/report/frf_compensated", study.given_force_read),
