@@ -5,8 +5,10 @@ is a MAP estimate: the data rows weigh ``1 / sigma_tau``, the nominal URDF's
 rows ``1 / sigma_j``. Per arm, the shipped identification's excitation
 (``record_identification_data``: 60 s, seed 0, and the held-out excitation of
 seed 1000 that no fit sees) is recorded once and fitted for each
-``sigma_tau`` of ``SIGMAS`` (and the one the fit measures by default); recorded
-per value:
+``sigma_tau`` of ``SIGMAS``: fixed values, the one the one-standard-error rule
+picks by cross-validation (``RULE``, the default of ``fit_observer_model`` and so
+what ``vdc-lab identify`` ships) and the misfit per independent sample that fit
+measures (``MISFIT``, the rule before it); recorded per value:
 
 - the held-out torque residual of the fitted model (``held_out_residual``,
   per joint and its RMS over the joints) [N m], beside the fit's own residual;
@@ -26,6 +28,7 @@ independent ones), and the noise of the torque sensors after the processing.
 
 from __future__ import annotations
 
+import json
 import logging
 
 import numpy as np
@@ -36,9 +39,14 @@ log = logging.getLogger(__name__)
 
 FILENAME = "identified_prior.json"
 ARMS = ("gen3", "fr3", "ur5")
-#: The sigma_tau [N m] swept; None: measured by the fit (its default,
-#: ``app.identification.fit.misfit_per_independent_sample``).
-SIGMAS = (None, 0.1, 0.3, 1.0, 3.0)
+#: The rows that are not a fixed sigma_tau: the one-standard-error rule's choice
+#: (``app.identification.prior_weight``, the shipped models' weight) and the misfit
+#: per independent sample that fit measured
+#: (``app.identification.fit.misfit_per_independent_sample``) taken as sigma_tau.
+RULE, MISFIT = "one_standard_error", "misfit"
+#: The sigma_tau [N m] swept, after the two measured rows (``RULE`` first: it
+#: measures the misfit ``MISFIT`` uses).
+SIGMAS = (RULE, MISFIT, 0.1, 0.3, 1.0, 3.0)
 #: Excitation length [s] (the shipped identification's) and the saturation run's [s].
 DURATION_S = 60.0
 SECONDS = 1.0
@@ -72,11 +80,16 @@ def sweep_arm(robot: str, sigmas=SIGMAS, duration_s: float = DURATION_S,
                                         load_joints)
     from app.identification.residual import held_out_residual, rigid_body_torque
     from app.identification.recording import record_identification_data
+    from controller.errors import InvalidParameter
     from controller.identification import model_with_parameters
     from controller.model import nominal_arm_model
 
     from .identified_saturation import CASES, inertia_against_nominal, run_case
 
+    sigmas = tuple(sigmas)
+    if MISFIT in sigmas and (RULE not in sigmas or sigmas.index(RULE) > sigmas.index(MISFIT)):
+        raise InvalidParameter(f"the {MISFIT!r} row takes the misfit the {RULE!r} row measures: "
+                               f"list {RULE!r} before it, got {sigmas}")
     data = record_identification_data(duration_s, 0, robot=robot)
     nominal = nominal_arm_model(robot)
     qs, dqs, ddqs, taus = data.fit_data
@@ -106,17 +119,22 @@ def sweep_arm(robot: str, sigmas=SIGMAS, duration_s: float = DURATION_S,
         "sigmas": {},
     }
     _, *case = CASES["identified"]
+    misfit = None
     for sigma in sigmas:
-        log.info("identified_prior: %s, sigma_tau %s N m", robot, sigma or "measured")
-        fit, selection = fit_observer_model(nominal, qs, dqs, ddqs, taus, torque_noise_std=sigma,
+        log.info("identified_prior: %s, sigma_tau %s", robot, sigma)
+        weight = {RULE: None, MISFIT: misfit}.get(sigma, sigma)
+        fit, selection = fit_observer_model(nominal, qs, dqs, ddqs, taus, torque_noise_std=weight,
                                             load_dependent=load)
+        if sigma == RULE:
+            misfit = selection["misfit_per_independent_sample_Nm"]
         arm = model_with_parameters(nominal, fit.inertial)
         held = held_out_residual(arm, fit.friction, *data.validation_data)
         run = run_case(robot, *case, seconds=seconds, model=(arm, fit.friction))
         check = inertia_against_nominal(arm, robot)
         home = check["mass_matrix_diagonal_identified_over_nominal"]
-        out["sigmas"]["measured" if sigma is None else f"{sigma:g}"] = {
+        out["sigmas"][sigma if isinstance(sigma, str) else f"{sigma:g}"] = {
             "torque_noise_std_Nm": round(selection["torque_noise_std_Nm"], 4),
+            "times_misfit": round(selection["torque_noise_std_Nm"] / misfit, 3) if misfit else None,
             "fit_residual_rms_Nm": np.round(fit.residual_rms, 4).tolist(),
             "held_out_residual_rms_Nm": np.round(held, 4).tolist(),
             "held_out_rms_over_joints_Nm": round(_rms(held), 4),
@@ -128,6 +146,11 @@ def sweep_arm(robot: str, sigmas=SIGMAS, duration_s: float = DURATION_S,
             "max_moment_error_Nm": run["max_moment_error_Nm"],
         }
     out["chosen"] = choose(out["sigmas"])
+    # What ``vdc-lab identify`` shipped: the ``RULE`` row refits it from the same data.
+    from app.observer_model import observer_model_path
+
+    out["shipped_torque_noise_std_Nm"] = round(json.loads(
+        observer_model_path(robot).read_text())["fit"]["torque_noise_std_Nm"], 4)
     return out
 
 
@@ -148,9 +171,9 @@ def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict
     if seed is not None:
         raise InvalidParameter("study identified_prior runs seed 0 (the shipped "
                                "identification's): it takes no --seed")
-    header = {"sigmas_Nm": [s or "measured" for s in SIGMAS], "duration_s": DURATION_S, "seconds": SECONDS,
+    header = {"sigmas_Nm": list(SIGMAS), "duration_s": DURATION_S, "seconds": SECONDS,
               "seed": 0, "held_out_seed": 1000, "protocol": "estimation6"}
     return run_named_studies(out, studies, tuple(STUDIES), lambda n: STUDIES[n](), FILENAME, header)
 
 
-__all__ = ["SIGMAS", "STUDIES", "choose", "diagonal_deviation", "run_study", "sweep_arm"]
+__all__ = ["MISFIT", "RULE", "SIGMAS", "STUDIES", "choose", "diagonal_deviation", "run_study", "sweep_arm"]

@@ -126,3 +126,12 @@ def test_each_shipped_identified_model_is_fitted_with_the_weight_of_the_one_stan
     assert all(0.0 < errors[s] < scores[s] for s in scores)
     chosen = one_standard_error_choice(scores, errors)
     assert fit["torque_noise_std_Nm"] == pytest.approx(float(chosen), rel=1e-3)
+
+
+def test_the_sweep_refuses_the_misfit_row_without_the_rule_that_measures_the_misfit_before_it():
+    from studies.identified_prior import MISFIT, RULE, sweep_arm
+
+    with pytest.raises(InvalidParameter, match="before it"):
+        sweep_arm("gen3", sigmas=(MISFIT, 0.1))
+    with pytest.raises(InvalidParameter, match="before it"):
+        sweep_arm("gen3", sigmas=(MISFIT, RULE))

@@ -145,8 +145,8 @@ def identified_prior(study: dict) -> list[str]:
                      f"{_joint_rms(ref['fit_residual_rms_Nm']):.4f} | 0 / 0 | - | - |")
         for sigma, row in r["sigmas"].items():
             mark = "**" if sigma == r["chosen"] else ""
-            label = (f"measured: {row['torque_noise_std_Nm']:.2f}" if sigma == "measured"
-                     else sigma)
+            label = _PRIOR_ROW_LABELS.get(sigma, "{sigma}").format(
+                sigma=sigma, value=row["torque_noise_std_Nm"], times=row.get("times_misfit"))
             lines.append(
                 f"| {arm} | {mark}{label}{mark} | {row['held_out_rms_over_joints_Nm']:.4f} | "
                 f"{_joint_rms(row['fit_residual_rms_Nm']):.4f} | "
@@ -163,11 +163,24 @@ def identified_prior(study: dict) -> list[str]:
                     f"{study['held_out_seed']} no fit saw. Saturation and observer error: the "
                     f"first {study['seconds']:g} s of the six-axis protocol with that model. "
                     "**Bold**: the grid's least held-out residual with no tick at a peak torque "
-                    "(`studies.identified_prior.choose`); measured: the default, "
-                    "`misfit_per_independent_sample`. What the nominal_inertia recipe leaves on the fitted excitation "
+                    "(`studies.identified_prior.choose`). One-standard-error rule: the weight "
+                    "`vdc-lab identify` picks and ships (`app.identification.prior_weight`; "
+                    f"the shipped models' {_shipped(study, arms)} N m); misfit: the misfit per "
+                    "independent sample that fit measures (`misfit_per_independent_sample`), "
+                    "the rule before the cross-validation. What the nominal_inertia recipe leaves on the fitted excitation "
                     f"({1e3 * study[arms[0]]['nominal_inertia']['sample_period_s']:g} ms samples): "
                     f"{notes}; the torque sensors' noise after the processing: "
                     f"{study[arms[0]]['sensor_noise_processed_Nm']:.3f} N m."]
+
+
+#: The identified_prior rows that are not a fixed sigma_tau (``studies.identified_prior``).
+_PRIOR_ROW_LABELS = {"one_standard_error": "one-standard-error rule: {value:.3g} (x{times:g} misfit)",
+                     "misfit": "misfit: {value:.3g}"}
+
+
+def _shipped(study: dict, arms) -> str:
+    return " / ".join(f"{study[a]['shipped_torque_noise_std_Nm']:.3g}" for a in arms
+                      if "shipped_torque_noise_std_Nm" in study[a])
 
 
 def _joint_rms(values) -> float:
