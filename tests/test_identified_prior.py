@@ -40,18 +40,17 @@ def test_the_chosen_prior_weight_is_the_least_held_out_residual_among_those_that
 
 @pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5"])
 def test_each_shipped_identified_inertia_stays_near_the_urdf_on_the_joint_space_diagonal(robot):
-    # At home. With a fixed sigma_tau of 0.1 N m the Gen3's joint 7 sat at 2.2 times the
-    # URDF's, the FR3's joint 7 at 4.7 times, the UR5's joint 5 at 1.34 times; with the
-    # measured sigma_tau the largest departures are 3 / 2 / 11 %.
+    # At home. A prior weight too small lets the distal inertia leave the URDF's by
+    # several times (the estimation page's identified_prior table); 15 % is far beyond
+    # what the shipped weight leaves and far below what a too small one does.
     diagonal = np.array(model_check(robot)["mass_matrix_diagonal_identified_over_nominal"])
     assert np.all(np.abs(diagonal - 1.0) < 0.15), diagonal
 
 
 @pytest.mark.parametrize("robot", ["gen3", "fr3", "ur5"])
 def test_the_identified_recipe_does_not_sit_at_peak_torque_in_the_six_axis_protocol(robot):
-    # With sigma_tau fixed at 0.1 N m a motor first reached its peak torque at 0.10 s (Gen3)
-    # and 0.05 s (FR3); with the misfit per independent sample as sigma_tau the UR5's
-    # joint 4 still reached it from 0.41 s (vdc-lab study identified_saturation).
+    # Too small a prior weight saturated a motor within the first half second on every arm
+    # (vdc-lab study identified_saturation; its figures on the FR3's docs page).
     _, *case = CASES["identified"]
     run = run_case(robot, *case, seconds=0.5)
     assert run["saturated_tick_fraction"] == 0.0, run
