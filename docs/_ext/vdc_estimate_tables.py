@@ -142,7 +142,7 @@ def friction_baseline(study: dict, quick: bool = False) -> list[str]:
     """`vdc-lab study friction_baseline`: per robot, the held-out six-axis RMS error of the
     observer with each model, and the worst of the robots (``quick``: at the test's scale)."""
     runs = study["quick"] if quick else study
-    robots = {k[len("robot_"):]: v for k, v in runs.items() if k.startswith("robot_")}
+    robots = {k[len("robot_"):]: v for k, v in sorted(runs.items()) if k.startswith("robot_")}
     axes = list(study["peaks"])
     other = "identified" if study["recipe"] == "nominal_inertia" else "nominal_inertia"
     labels = {m: _BASELINES[m].format(recipe=study["recipe"], other=other,
