@@ -45,6 +45,7 @@ from app.dashboard._viser_guard import dispatch_client_message
 from app.dashboard.meshes import anchor_links, load_visuals
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
+from tests.held_setter import hold_after_posting
 
 TABLE1 = "Table 1: free drag"
 SECTION53 = "Section 5.3: stiff in x-y, compliant in z"
@@ -381,17 +382,7 @@ def test_an_edit_chosen_while_the_last_edit_is_still_being_applied_reaches_the_l
     dash, loop = running
     key = "D_d x [N s/m]"
     field = dash.fields[key]
-    posted, go = threading.Event(), threading.Event()
-    setter = field.setter
-
-    def held(value):
-        accepted = setter(value)  # posted to the loop
-        if value == 259.0:
-            posted.set()
-            assert go.wait(120.0), "the test never let the callback finish"
-        return accepted
-
-    monkeypatch.setattr(field, "setter", held)
+    posted, go = hold_after_posting(field, 259.0, monkeypatch, 120.0)
     # The last edit, in a callback on viser's event loop as a browser's is (here
     # without a client: nothing else of this file's runs while it is held).
     field.handle.value = 259.0

@@ -41,6 +41,7 @@ from websockets.sync.client import connect  # noqa: E402  (a viser dependency)
 
 from app.dashboard import Dashboard  # noqa: E402
 from app.runtime.loop import ControlLoop  # noqa: E402
+from tests.held_setter import hold_after_posting  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 D_X = "D_d x [N s/m]"
@@ -351,17 +352,7 @@ def test_an_edit_sent_while_the_last_edit_is_still_being_applied_reaches_the_loo
     held there (after its setter posted) until the next value has been sent."""
     loop, dash = app
     field = dash.fields[D_X]
-    posted, go = threading.Event(), threading.Event()
-    setter = field.setter
-
-    def held(value):
-        accepted = setter(value)  # posted to the loop
-        if value == 259.0:
-            posted.set()
-            assert go.wait(WAIT_S), "the test never let the callback finish"
-        return accepted
-
-    monkeypatch.setattr(field, "setter", held)
+    posted, go = hold_after_posting(field, 259.0, monkeypatch, WAIT_S)
     uuid = bystander.uuid(D_X)
     bystander.send(gui_update(uuid, {"value": 259.0}))
     wait(lambda: float(loop.snapshot().admittance.D_d[0]) == 259.0 and posted.is_set(),
