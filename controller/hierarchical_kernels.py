@@ -114,40 +114,63 @@ def _damped_pseudo_inverse(jac, rhs, thr2, max_damping2, a, low, sol) -> float:
 
 
 @njit(cache=True)
+def _excess(q, lim_stops, lim_params, dq, c) -> float:
+    """How far joint ``c``'s ``dq`` [rad/s] passes the velocity damper's bound
+    (``clamp_to_limits``), < 0 short of it (-inf for a continuous joint)."""
+    high = max(lim_params[0] * (lim_stops[1, c] - q[c]), -lim_params[3])
+    low = min(-lim_params[0] * (q[c] - lim_stops[0, c]), lim_params[3])
+    return max(dq[c] - high, low - dq[c])
+
+
+@njit(cache=True)
+def _kept(q, lim_stops, lim_params, unclamped, dq_r, c) -> bool:
+    """Whether the re-solution keeps joint ``c`` at its value: the damper changed it,
+    or its unclamped velocity is within ``resolve_margin`` of the bound."""
+    return dq_r[c] != unclamped[c] or (
+        lim_params[7] > 0.0 and _excess(q, lim_stops, lim_params, unclamped, c) > -lim_params[7])
+
+
+@njit(cache=True)
 def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, max_damping2, work,
                               q, lim_stops, lim_params) -> None:
-    """(35) again with the joints the velocity damper held kept at their bound.
+    """(35) again with the joints at the velocity damper's bound kept at their value.
 
-    A joint whose ``dq_r`` the damper changed (``unclamped`` before it) keeps
-    its clamped value; the required twist less that joint's share is resolved
-    over the other joints alone (their columns of ``jac``, the held ones zeroed
-    in ``jac_held``), with their part of ``post`` in the null space, and the
-    damper is applied once more. Without it the other joints keep the share the
-    first solution gave them assuming the held joint moved, so the tool moves off
-    the required twist along the held direction. Nothing changes while no joint
-    is held.
+    A joint whose ``dq_r`` the damper changed (``unclamped`` before it), or whose
+    unclamped velocity is within ``resolve_margin`` (``lim_params[7]`` [rad/s]) of
+    its damper bound, keeps its (clamped) value; the required twist less those
+    joints' share is resolved over the other joints alone (their columns of
+    ``jac``, the kept ones zeroed in ``jac_held``), with their part of ``post`` in
+    the null space, and the damper is applied once more. Without it the other
+    joints keep the share the first solution gave them assuming the held joint
+    moved, so the tool moves off the required twist along the held direction.
+    Nothing changes while no joint is held (nor, with a margin, near its bound).
 
     Continuity: with the same damping both solutions agree at a zero cut, but
     the held Jacobian's smallest singular value is smaller, so its damping can be
     larger and the re-solution would jump as the damper engages. The other
     joints therefore get ``unclamped + w (resolved - unclamped)``, with
-    ``w = min(1, cut / resolve_blend)`` (``lim_params[6]`` [rad/s]) and ``cut``
-    the largest change the damper made: continuous in the state, the full
-    re-solution once the damper cuts more than ``resolve_blend``.
+    ``w = min(1, level / resolve_blend)`` (``lim_params[6]`` [rad/s]) and ``level``
+    the larger of the largest change the damper made and the largest amount by
+    which an unclamped velocity passes its bound plus ``resolve_margin``:
+    continuous in the state, the full re-solution once the damper cuts more than
+    ``resolve_blend`` (less the margin).
     """
     n = dq_r.shape[0]
-    cut = 0.0
+    margin = lim_params[7]
+    level = 0.0
     for c in range(n):
-        cut = max(cut, abs(dq_r[c] - unclamped[c]))
-    if cut == 0.0:
+        level = max(level, abs(dq_r[c] - unclamped[c]))
+        if margin > 0.0:
+            level = max(level, _excess(q, lim_stops, lim_params, unclamped, c) + margin)
+    if level == 0.0:
         return
-    weight = min(1.0, cut / lim_params[6])
+    weight = min(1.0, level / lim_params[6])
     rhs, sol = work[1, :, :2], work[2, :, :2]
     for r in range(6):
         v = ev_r[r]
         acc_jp = 0.0
         for c in range(n):
-            if dq_r[c] != unclamped[c]:
+            if _kept(q, lim_stops, lim_params, unclamped, dq_r, c):
                 v -= jac[r, c] * dq_r[c]
                 jac_held[r, c] = 0.0
             else:
@@ -157,7 +180,7 @@ def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, 
         rhs[r, 1] = acc_jp
     _damped_pseudo_inverse(jac_held, rhs, thr2, max_damping2, work[3], work[4], sol)
     for c in range(n):
-        if dq_r[c] == unclamped[c]:
+        if not _kept(q, lim_stops, lim_params, unclamped, dq_r, c):
             acc_q = 0.0
             for r in range(6):
                 acc_q += jac_held[r, c] * (sol[r, 0] - sol[r, 1])
@@ -235,7 +258,7 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
         pair[c] = dq_r[c]  # the unclamped dq_r, until the pair is filled below
     clamp_to_limits(q, lim_stops, lim_params, dq_r)
     held = any_held(pair, dq_r)
-    if held and lim_params[4] > 0.0:
+    if lim_params[4] > 0.0 and (held or lim_params[7] > 0.0):
         _resolve_with_held_joints(jac, ev_r, post, pair, dq_r, jac_held, thr2, max_damping2, work,
                                   q, lim_stops, lim_params)
     if held and lim_params[5] > 0.0:

@@ -84,6 +84,22 @@ class JointLimitParameters:
             jump as the damper starts or stops holding (the re-solution's damped
             pseudo-inverse over fewer joints can differ from the plain one's even
             at a zero cut).
+        resolve_margin: how far short of the damper's bound a joint's required
+            velocity may be [rad/s], >= 0, for that re-solution to keep the joint at
+            its value already: the weight ``cut / resolve_blend`` becomes
+            ``(cut + resolve_margin) / resolve_blend``, so that while the first
+            solution swings about the bound the other joints stay on the
+            re-solution instead of switching between the two (0: the re-solution
+            only where the damper cuts).
+        release_band: how much faster than the damper's bound away from a stop a
+            joint's required velocity must be [rad/s], >= 0, for the joint to leave
+            the bound: within ``release_band / rate`` of the stop the damper keeps
+            the joint at its bound toward the stop until its required velocity
+            passes that bound by more than the band (``band = release_band - rate
+            * distance``, 0 beyond), and then lets it go by the excess only, so the
+            velocity stays continuous; the first solution swinging about the bound
+            no longer lets the joint go and catches it again on every swing (0:
+            the damper alone).
         hold_admittance: while the damper holds a joint, keep the virtual-model
             admittance from moving on along the tool motion the held joints leave
             undone (``controller.limit_anti_windup``); without it the model winds
@@ -98,6 +114,8 @@ class JointLimitParameters:
     resolve_held: bool = True
     hold_admittance: bool = True
     resolve_blend: float = 0.2
+    resolve_margin: float = 0.0
+    release_band: float = 0.0
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
@@ -106,6 +124,8 @@ class JointLimitParameters:
         finite_number(self.barrier_gain, "barrier_gain [1/s]", 0.0)
         positive_number(self.max_return_speed, "max_return_speed [rad/s]")
         positive_number(self.resolve_blend, "resolve_blend [rad/s]")
+        finite_number(self.resolve_margin, "resolve_margin [rad/s]", 0.0)
+        finite_number(self.release_band, "release_band [rad/s]", 0.0)
         for name in ("resolve_held", "hold_admittance"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -121,10 +141,10 @@ class JointLimitParameters:
 
     def kernel_parameters(self) -> np.ndarray:
         """[rate, activation, barrier_gain, max_return_speed, resolve_held, hold_admittance,
-        resolve_blend] for the kernels."""
+        resolve_blend, resolve_margin, release_band] for the kernels."""
         return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed,
                          float(self.resolve_held), float(self.hold_admittance),
-                         self.resolve_blend])
+                         self.resolve_blend, self.resolve_margin, self.release_band])
 
 
 @njit(cache=True)
@@ -147,15 +167,22 @@ def limit_barrier(q, stops, params, post) -> None:
 @njit(cache=True)
 def clamp_to_limits(q, stops, params, dq) -> None:
     """Clamp the required joint velocity ``dq`` (n,) [rad/s] to the velocity
-    damper's bounds, in place (module docstring)."""
-    rate, back = params[0], params[3]
+    damper's bounds, in place (module docstring), with the release band
+    (``JointLimitParameters.release_band``, ``params[8]``): within
+    ``release_band / rate`` of a stop, a joint at the bound toward it leaves it only
+    for a velocity away from it beyond the band, and then by that excess."""
+    rate, back, band = params[0], params[3], params[8]
     for c in range(q.shape[0]):
         high = max(rate * (stops[1, c] - q[c]), -back)
         low = min(-rate * (q[c] - stops[0, c]), back)
-        if dq[c] > high:
+        band_high = min(band, max(0.0, band - rate * (stops[1, c] - q[c])))
+        band_low = min(band, max(0.0, band - rate * (q[c] - stops[0, c])))
+        if dq[c] > high - band_high:
             dq[c] = high
-        elif dq[c] < low:
+        elif dq[c] < low + band_low:
             dq[c] = low
+        else:
+            dq[c] += band_high - band_low
 
 
 __all__ = ["CONTINUOUS_RANGE", "JointLimitParameters", "clamp_to_limits", "limit_barrier",

@@ -40,6 +40,28 @@ def test_a_joint_past_its_stop_is_led_back_but_not_faster_than_the_return_speed(
     assert _clamped([0.0, 2.5], [0.0, 0.0])[1] == pytest.approx(-0.2)
 
 
+def test_within_the_release_band_a_joint_at_its_stop_leaves_only_beyond_the_band_and_continuously():
+    """``release_band`` 0.5 rad/s, 0.05 rad from the lower stop (bound -0.2 rad/s, band
+    0.5 - 4 x 0.05 = 0.3 rad/s): a velocity away from the bound by less than the band is held
+    at the bound, one beyond it passes by its excess only, with no step at the band's edge;
+    beyond 0.125 rad from the stop, and with no band, the damper is as before."""
+    band = JointLimitParameters(stop_margin=0.1, release_band=0.5).kernel_parameters()
+
+    def clamped(q, dq):
+        out = np.array([0.0, dq])
+        clamp_to_limits(np.array([0.0, q]), STOPS, band, out)
+        return out[1]
+
+    assert clamped(-1.95, -0.1) == pytest.approx(-0.2)  # held at the bound toward the stop
+    assert clamped(-1.95, 0.05) == pytest.approx(-0.2)
+    assert clamped(-1.95, 0.15) == pytest.approx(-0.15)  # 0.35 beyond the bound: by 0.05
+    edge = -0.2 + 0.3
+    assert abs(clamped(-1.95, edge + 1e-9) - clamped(-1.95, edge - 1e-9)) < 1e-8
+    assert clamped(-1.95, -0.5) == pytest.approx(-0.2)  # into the stop: the damper's bound
+    assert clamped(-1.8, 0.1) == pytest.approx(0.1)  # 0.2 rad away: no band
+    assert _clamped([0.0, -1.95], [0.0, 0.15])[1] == pytest.approx(0.15)  # no band: passes as it is
+
+
 def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
     q = np.array([0.0, 1.9])
     post = np.zeros(2)
@@ -53,7 +75,8 @@ def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
 @pytest.mark.parametrize("bad", [dict(rate=0.0), dict(stop_margin=-0.1), dict(activation=np.nan),
                                  dict(max_return_speed="fast"), dict(stop_margin=2.5),
                                  dict(resolve_held=1), dict(hold_admittance="yes"),
-                                 dict(resolve_blend=0.0)])
+                                 dict(resolve_blend=0.0), dict(resolve_margin=-0.1),
+                                 dict(release_band=-0.5), dict(release_band=float("nan"))])
 def test_bad_joint_limit_parameters_are_refused(bad):
     with pytest.raises(VdcError):
         JointLimitParameters(**bad).stops(nominal_arm_model().model)

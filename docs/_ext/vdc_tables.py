@@ -33,6 +33,7 @@ import vdc_estimate_tables as estimates
 import vdc_perf_tables as perf
 import vdc_push_tables as push
 import vdc_robot_tables as robots
+import vdc_stop_tables as stop
 import vdc_study_tables as study
 import vdc_sweep_tables as sweeps
 import vdc_switch_tables as switch
@@ -299,6 +300,14 @@ TABLES: dict[str, Table] = {
                                "uv run vdc-lab study stop_windup --out static/report/watch/stop "
                                "--only W,W_before,W_blend0.2,W_blend0.5 (W = seed0_120s, "
                                "seed2_280s, seed0_598s, seed2_394s)", watch.stop_blends),
+    "watch-stop-seed2-392s-causes": Table(
+        (f"{REPORT}/watch/stop/stop_windup.json",),
+        "uv run vdc-lab study stop_windup --out static/report/watch/stop --only "
+        "seed2_392s,seed2_392s_V (V = each variant of the table)",
+        stop.stop_causes("seed2_392s", ("default", "joint6_stop_out", "joint6_free", "obstacle_soft",
+                                        "obstacle_off", "truth_fed", "no_inertia", "damped",
+                                        "no_resolve", "margin0.25", "margin0.5", "margin1",
+                                        "band0.25", "band0.5", "band1"), 392.0)),
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
