@@ -153,7 +153,9 @@ def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, 
     the larger of the largest change the damper made and the largest amount by
     which an unclamped velocity passes its bound plus ``resolve_margin``:
     continuous in the state, the full re-solution once the damper cuts more than
-    ``resolve_blend`` (less the margin).
+    ``resolve_blend`` (less the margin). Its pseudo-inverse is damped as the first
+    solution's (``thr2``, ``max_damping2``), or from ``resolve_damping``
+    (``lim_params[9]``) where that is larger.
     """
     n = dq_r.shape[0]
     margin = lim_params[7]
@@ -165,6 +167,8 @@ def _resolve_with_held_joints(jac, ev_r, post, unclamped, dq_r, jac_held, thr2, 
     if level == 0.0:
         return
     weight = min(1.0, level / lim_params[6])
+    held2 = lim_params[9] * lim_params[9]  # resolve_damping (0: the first solution's damping)
+    thr2, max_damping2 = max(thr2, held2), max(max_damping2, held2)
     rhs, sol = work[1, :, :2], work[2, :, :2]
     for r in range(6):
         v = ev_r[r]

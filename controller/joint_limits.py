@@ -100,6 +100,11 @@ class JointLimitParameters:
             velocity stays continuous; the first solution swinging about the bound
             no longer lets the joint go and catches it again on every swing (0:
             the damper alone).
+        resolve_damping: the re-solution's pseudo-inverse damped from this smallest
+            singular value on and up to this damping [-], >= 0, where it exceeds the
+            first solution's (``FeedbackGains.singular_threshold``, ``pinv_damping``):
+            without the held joint's column the Jacobian can be singular where the
+            full one is not (0: the first solution's).
         hold_admittance: while the damper holds a joint, keep the virtual-model
             admittance from moving on along the tool motion the held joints leave
             undone (``controller.limit_anti_windup``); without it the model winds
@@ -116,6 +121,7 @@ class JointLimitParameters:
     resolve_blend: float = 0.2
     resolve_margin: float = 0.0
     release_band: float = 0.0
+    resolve_damping: float = 0.0
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
@@ -126,6 +132,7 @@ class JointLimitParameters:
         positive_number(self.resolve_blend, "resolve_blend [rad/s]")
         finite_number(self.resolve_margin, "resolve_margin [rad/s]", 0.0)
         finite_number(self.release_band, "release_band [rad/s]", 0.0)
+        finite_number(self.resolve_damping, "resolve_damping [-]", 0.0)
         for name in ("resolve_held", "hold_admittance"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -141,10 +148,11 @@ class JointLimitParameters:
 
     def kernel_parameters(self) -> np.ndarray:
         """[rate, activation, barrier_gain, max_return_speed, resolve_held, hold_admittance,
-        resolve_blend, resolve_margin, release_band] for the kernels."""
+        resolve_blend, resolve_margin, release_band, resolve_damping] for the kernels."""
         return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed,
                          float(self.resolve_held), float(self.hold_admittance),
-                         self.resolve_blend, self.resolve_margin, self.release_band])
+                         self.resolve_blend, self.resolve_margin, self.release_band,
+                         self.resolve_damping])
 
 
 @njit(cache=True)

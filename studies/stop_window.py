@@ -41,21 +41,25 @@ WINDOWS = {"seed0_120s": (0, 119.0, 122.0), "seed2_280s": (2, 278.0, 281.0),
 #: up to a window's start, whatever the default, so that a window stays the recorded soak's.
 SOAK_BLEND = 0.05
 #: The damper's other settings of the recorded soaks, whatever the defaults (added since).
-SOAK_LIMITS = {"resolve_margin": 0.0, "release_band": 0.0}
+SOAK_LIMITS = {"resolve_margin": 0.0, "release_band": 0.0, "resolve_damping": 0.0}
 #: Windows of the soaks on another ``resolve_blend`` [rad/s]: seed 2's firing at 392.2 s on 0.2.
 SOAK_BLENDS = {"seed2_392s": 0.2}
 #: Settings of the damper's re-solution changed from the window's start (``soak_window``):
 #: ``before``, the re-solution taken in full at any cut (the kernel before ``resolve_blend``);
 #: ``no_resolve``, ``resolve_held`` off; ``before_rateR``, as ``before`` with the damper's rate R [1/s];
 #: ``blendB``, ``resolve_blend`` B [rad/s]; ``marginM``, ``resolve_margin`` M [rad/s];
-#: ``bandB``, ``release_band`` B [rad/s].
+#: ``bandB``, ``release_band`` B [rad/s]; ``rdampR``, ``resolve_damping`` R [-].
 WINDOW_VARIANTS = {"before": {"resolve_blend": 1e-12}, "no_resolve": {"resolve_held": False},
                    "before_rate2": {"resolve_blend": 1e-12, "rate": 2.0},
                    "before_rate8": {"resolve_blend": 1e-12, "rate": 8.0},
                    "blend0.05": {"resolve_blend": 0.05}, "blend0.2": {"resolve_blend": 0.2},
                    "blend0.5": {"resolve_blend": 0.5},
                    **{f"margin{m:g}": {"resolve_margin": m} for m in (0.0, 0.25, 0.5, 1.0)},
-                   **{f"band{b:g}": {"release_band": b} for b in (0.0, 0.25, 0.5, 1.0)}}
+                   **{f"band{b:g}": {"release_band": b} for b in (0.0, 0.25, 0.5, 1.0)},
+                   **{f"rdamp{r:g}": {"resolve_damping": r} for r in (0.1, 0.2)},
+                   "band0.5_rdamp0.1": {"release_band": 0.5, "resolve_damping": 0.1},
+                   **{f"blend0.2_rdamp{r:g}": {"resolve_blend": 0.2, "resolve_damping": r}
+                      for r in (0.1, 0.2)}}
 #: How far ``joint6_stop_out`` moves joint 6's soft stops outward [rad]: 0.06 of the 0.12 rad
 #: between stop and limit, the fault monitor's 0.05 rad margin still beyond them.
 JOINT6_STOP_SHIFT = 0.06

@@ -76,7 +76,8 @@ def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
                                  dict(max_return_speed="fast"), dict(stop_margin=2.5),
                                  dict(resolve_held=1), dict(hold_admittance="yes"),
                                  dict(resolve_blend=0.0), dict(resolve_margin=-0.1),
-                                 dict(release_band=-0.5), dict(release_band=float("nan"))])
+                                 dict(release_band=-0.5), dict(release_band=float("nan")),
+                                 dict(resolve_damping=-0.1)])
 def test_bad_joint_limit_parameters_are_refused(bad):
     with pytest.raises(VdcError):
         JointLimitParameters(**bad).stops(nominal_arm_model().model)
@@ -192,6 +193,32 @@ def test_the_other_joints_required_velocity_does_not_jump_as_the_damper_starts_h
     wide = JointLimitParameters().resolve_blend * 1.5
     np.testing.assert_allclose(_held_wrist_solutions(blend, wide), _held_wrist_solutions(old, wide),
                                rtol=1e-12, atol=1e-12)
+
+
+def test_with_a_margin_the_others_stay_on_the_re_solution_while_the_first_solution_swings_about_the_bound():
+    """``resolve_margin`` 0.5 rad/s: with joint 6's first solution 0.1 rad/s short of the
+    damper's bound (the damper not biting) the other joints already get the full
+    re-solution (as the kernel before the blend gives it at a cut of 1e-9 rad/s), where with
+    no margin they keep the first solution; beyond the margin and the blend nothing changes."""
+    margin = JointLimitParameters(resolve_margin=0.5).kernel_parameters()
+    none = JointLimitParameters().kernel_parameters()
+    full = _held_wrist_solutions(JointLimitParameters(resolve_blend=1e-12).kernel_parameters(), 1e-9)
+    plain = _held_wrist_solutions(none, -0.1)
+    np.testing.assert_allclose(_held_wrist_solutions(margin, -0.1), full, atol=1e-6)
+    assert np.abs(plain - full).max() > 2e-3
+    np.testing.assert_array_equal(_held_wrist_solutions(margin, -0.75), _held_wrist_solutions(none, -0.75))
+
+
+def test_the_re_solution_takes_its_own_damping_where_it_is_larger():
+    """``resolve_damping`` 0.2 (above the first solution's 0.05) damps the re-solution over the
+    other six columns, all but singular here: their required velocity changes; 0 leaves it
+    as it was."""
+    cut = 0.5
+    base = _held_wrist_solutions(JointLimitParameters().kernel_parameters(), cut)
+    damped = _held_wrist_solutions(JointLimitParameters(resolve_damping=0.2).kernel_parameters(), cut)
+    assert np.abs(damped - base).max() > 5e-3
+    np.testing.assert_array_equal(
+        _held_wrist_solutions(JointLimitParameters(resolve_damping=0.0).kernel_parameters(), cut), base)
 
 
 @pytest.fixture(scope="module")

@@ -16,6 +16,10 @@ LABELS = {"default": "nothing (the soak as recorded)",
 
 
 def _label(variant: str) -> str:
+    if "_" in variant and variant.split("_")[0][:4] in ("band", "blen"):
+        return " and ".join(_label(v) for v in variant.split("_"))
+    if variant.startswith("rdamp"):
+        return f"`resolve_damping` {variant[len('rdamp'):]}"
     if variant.startswith("margin"):
         return f"`resolve_margin` {variant[len('margin'):]} rad/s"
     if variant.startswith("band"):

@@ -307,7 +307,8 @@ TABLES: dict[str, Table] = {
         stop.stop_causes("seed2_392s", ("default", "joint6_stop_out", "joint6_free", "obstacle_soft",
                                         "obstacle_off", "truth_fed", "no_inertia", "damped",
                                         "no_resolve", "margin0.25", "margin0.5", "margin1",
-                                        "band0.25", "band0.5", "band1"), 392.0)),
+                                        "band0.25", "band0.5", "band1", "rdamp0.1", "rdamp0.2",
+                                        "band0.5_rdamp0.1"), 392.0)),
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
