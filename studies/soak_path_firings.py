@@ -1,8 +1,9 @@
 """Seed 1's two soak firings on the section 5.3 path: real ringing, or the watch's false alarm?
 
-* ``seed1_38s``: the soak itself around its first firing (``studies.stop_windup.soak_window``:
-  the soak as it runs, its watch observing only from 37 s, per 0.5 s the tool's 20-80 Hz
-  band RMS against the watch's 10 mm/s, its peak frequency and the contact share);
+* ``seed1_38s``, ``seed1_207s``: the soak itself around each firing
+  (``studies.stop_window.soak_window``: the soak as it runs, its watch observing only from
+  the window's start, per 0.5 s the tool's 20-80 Hz band RMS against the watch's 10 mm/s, its
+  peak frequency, the contact share and the Jacobian's smallest singular value);
 * ``from_home_38s``, ``from_home_207s``: each firing's admittance (x, y and z as the soak
   had them just before the watch moved z) on the path from home for ``PATH_S``, with the
   firing's force source (and for the first, in contact, an obstacle ``OBSTACLE_BELOW_M``
@@ -30,7 +31,10 @@ FIRINGS = {
     "from_home_207s": dict(x=(16.86, 283.2, 0.0), y=(56.81, 375.9, 0.0), z=(96.79, 510.5, 0.0),
                            source="truth", contact=False),
 }
+#: Soak windows of seed 1 (from, to [s]) around its two firings.
+WINDOWS = {"seed1_38s": (37.0, 40.0), "seed1_207s": (205.5, 208.5)}
 STUDIES = {"seed1_38s": "the soak of seed 1 from 37 to 40 s",
+           "seed1_207s": "the soak of seed 1 from 205.5 to 208.5 s",
            **{k: f"the admittance of seed 1's firing at {k[10:-1]} s on the path from home"
               for k in FIRINGS}}
 PATH_S = 10
@@ -78,16 +82,16 @@ def path_from_home(name: str) -> dict:
 
 
 def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
-    from .stop_windup import soak_window
+    from .stop_window import soak_window
     from .study_runner import run_named_studies
 
     os.makedirs(out, exist_ok=True)
     header = {"command": f"uv run vdc-lab study soak_path_firings --out {out}", "path_s": PATH_S}
 
     def run_one(name: str) -> dict:
-        return soak_window(1, 37.0, 40.0) if name == "seed1_38s" else path_from_home(name)
+        return soak_window(1, *WINDOWS[name]) if name in WINDOWS else path_from_home(name)
 
     return run_named_studies(out, only, tuple(STUDIES), run_one, "soak_path_firings.json", header)
 
 
-__all__ = ["FIRINGS", "STUDIES", "path_from_home", "run_study"]
+__all__ = ["FIRINGS", "STUDIES", "WINDOWS", "path_from_home", "run_study"]

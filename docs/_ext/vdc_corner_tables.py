@@ -148,11 +148,14 @@ def stop_soak_window(name: str):
     def table(study: dict) -> list[str]:
         run = study[name]
         steps = "other_dq_r_step_otherwise_mrad_s" in run["windows"][0]
+        s_min = "s_min" in run["windows"][0]
         lines = ["| from [s] | joint 6 held [share] / switches per s | "
                  + ("other joints' dq_r step at a switch / otherwise [mrad/s] | " if steps else "")
                  + "joint 6 from its stop [mrad] | required velocity x/y/z [mm/s] | x_d - x [mm] | "
-                 "force read [N] | 20-80 Hz RMS [mm/s] / peak [Hz] | in contact |",
-                 "|---|---|" + ("---|" if steps else "") + "---|---|---|---|---|---|"]
+                 "force read [N] | 20-80 Hz RMS [mm/s] / peak [Hz] | in contact |"
+                 + (" s_min of J [-] |" if s_min else ""),
+                 "|---|---|" + ("---|" if steps else "") + "---|---|---|---|---|---|"
+                 + ("---|" if s_min else "")]
         for w in run["windows"]:
             lo, hi = w["joint6_from_stop_mrad"]
             at_switch = w.get("other_dq_r_step_at_switch_mrad_s")
@@ -163,7 +166,8 @@ def stop_soak_window(name: str):
                 f"{lo:g}-{hi:g} | {' / '.join(f'{v:g}' for v in w['required_velocity_mm_s'])} | "
                 f"{' / '.join(f'{v:g}' for v in w['x_d_minus_x_mm'])} | "
                 f"{' / '.join(f'{v:g}' for v in w['force_n'])} | {w['band_rms_mm_s']:g} / "
-                f"{w['peak_hz']:g} | {w['contact_share']:g} |")
+                f"{w['peak_hz']:g} | {w['contact_share']:g} |"
+                + (f" {w['s_min'][0]:g}-{w['s_min'][1]:g} |" if s_min else ""))
         fired = ", ".join(f"{t:g}" for t in run["watch_fired_s"]) or "never"
         variant = {"before": "; from then on the held joints' re-solution taken in full at any cut "
                               "(the kernel before the blend)",
@@ -177,7 +181,8 @@ def stop_soak_window(name: str):
                         f"{run['from_s']:g} s{variant} (fired at {fired} s); x_d - x at the end of "
                         "each 0.5 s" + ("; a step: the largest change of another joint's required "
                                         "velocity from one tick to the next, median" if steps else "")
-                        + "."]
+                        + ("; s_min: the Jacobian's smallest singular value, the pseudo-inverse of "
+                           "(35) damped below 0.05" if s_min else "") + "."]
 
     return table
 

@@ -313,6 +313,10 @@ TABLES: dict[str, Table] = {
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
                                   corner.stop_soak_window("seed1_38s")),
+    "watch-path-seed1-207s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
+                                   "uv run vdc-lab study soak_path_firings --out "
+                                   "static/report/watch/stop --only seed1_207s",
+                                   corner.stop_soak_window("seed1_207s")),
     "watch-path-from-home": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop", corner.path_from_home),
