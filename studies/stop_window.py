@@ -16,8 +16,9 @@ window, and a later window of the same seed, goes on from a copy.
 
 A variant changes, from the window's start, either the damper's settings
 (``WINDOW_VARIANTS``, a ``JointLimitParameters`` change) or one cause in the plant or the
-loop (``WINDOW_CHANGES``): joint 6's soft stop moved out of reach, the obstacle softer or
-gone, the force read from the plant's truth.
+loop (``WINDOW_CHANGES``): joint 6's soft stop moved outward or taken away, the obstacle
+softer or gone, the force read from the plant's truth, no inertia shaping, a more damped
+pseudo-inverse.
 """
 
 from __future__ import annotations

@@ -69,4 +69,41 @@ def stop_causes(window: str, variants: tuple[str, ...], span: float):
     return table
 
 
-__all__ = ["LABELS", "stop_causes"]
+
+
+#: The stop windows on the default ``resolve_blend`` (0.2 rad/s): run name per window.
+GEOMETRY_RUNS = ("seed0_120s_blend0.2", "seed2_280s_blend0.2", "seed2_394s_blend0.2",
+                 "seed0_598s_blend0.2", "seed2_392s")
+
+
+def stop_geometry(study: dict) -> list[str]:
+    """`vdc-lab study stop_windup`: each window at joint 6's stop on 0.2 rad/s, the arm's
+    distance from a singularity and what the first solution asks of joint 6."""
+    lines = ["| window | watch fired [s] | s_min of J / largest without joint 6 | joint 6's dq_r before "
+             "the damper, most into the stop [rad/s] | largest required speed [mm/s] | largest "
+             "20-80 Hz RMS [mm/s] | in contact [share] |", "|---|---|---|---|---|---|---|"]
+    for name in GEOMETRY_RUNS:
+        run = study.get(name)
+        if run is None or "s_min" not in run["windows"][0]:
+            continue
+        ws = run["windows"]
+        fired = ", ".join(f"{t:g}" for t in run["watch_fired_s"]) or "never"
+        speed = max(max(abs(v) for v in w["required_velocity_mm_s"]) for w in ws)
+        contact = [w["contact_share"] for w in ws]
+        lines.append(
+            f"| seed {run['seed']}, {run['from_s']:g}-{run['to_s']:g} s | {fired} | "
+            f"{min(w['s_min'][0] for w in ws):g}-{max(w['s_min'][1] for w in ws):g} / "
+            f"{max(w['s_min_without_joint6'] for w in ws):g} | "
+            f"{min(w['joint6_plain_mrad_s'][0] for w in ws) / 1e3:g} | {speed:g} | "
+            f"{max(w['band_rms_mm_s'] for w in ws):g} | {min(contact):g}-{max(contact):g} |")
+    return lines + ["", "Each window at `resolve_blend` 0.2 rad/s from its start (seed 2's 390.5 s "
+                    "window on the soak at 0.2 rad/s throughout), the watch observing only; per "
+                    "0.5 s span, the extremes over the window: the Jacobian's smallest singular "
+                    "value (the pseudo-inverse of (35) is damped below 0.05) and that of the "
+                    "Jacobian without joint 6's column, the 5th percentile of joint 6's required "
+                    "velocity from the first solution of (35) (negative: into its lower stop), "
+                    "the largest required tool speed on one axis (mean over a span), the band "
+                    "RMS and the contact share."]
+
+
+__all__ = ["GEOMETRY_RUNS", "LABELS", "stop_causes", "stop_geometry"]

@@ -309,6 +309,11 @@ TABLES: dict[str, Table] = {
                                         "no_resolve", "margin0.25", "margin0.5", "margin1",
                                         "band0.25", "band0.5", "band1", "rdamp0.1", "rdamp0.2",
                                         "band0.5_rdamp0.1"), 392.0)),
+    "watch-stop-geometry": Table((f"{REPORT}/watch/stop/stop_windup.json",),
+                                 "uv run vdc-lab study stop_windup --out static/report/watch/stop "
+                                 "--only seed0_120s_blend0.2,seed0_598s_blend0.2,"
+                                 "seed2_280s_blend0.2,seed2_394s_blend0.2,seed2_392s",
+                                 stop.stop_geometry),
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
