@@ -19,9 +19,7 @@ test is that bad input does not stop it.
 from __future__ import annotations
 
 import io
-import linecache
 import logging
-import sys
 import threading
 import time
 
@@ -40,12 +38,11 @@ from app.dashboard import (
 )
 from app.runtime.loop import ControlLoop
 from app.dashboard import SUPPORTED_VISER, UnsupportedViser, check_viser_version
-from app.dashboard import widgets
 from app.dashboard._viser_guard import dispatch_client_message
 from app.dashboard.meshes import anchor_links, load_visuals
 from controller.admittance import AdmittanceParameters
 from controller.errors import InvalidParameter
-from tests.held_setter import hold_after_posting
+from tests.held_setter import hold_after_posting, waits_for_the_widgets_lock
 
 TABLE1 = "Table 1: free drag"
 SECTION53 = "Section 5.3: stiff in x-y, compliant in z"
@@ -362,14 +359,6 @@ def test_malformed_and_out_of_range_input_is_refused_visibly_and_the_loop_keeps_
     assert loop.running and snap.fault is None and not snap.dragging
     for name in ("M_d", "D_d", "K_d", "M_rot", "D_rot", "K_rot"):
         np.testing.assert_array_equal(getattr(snap.admittance, name), getattr(before, name))
-
-
-def waits_for_the_widgets_lock(thread: threading.Thread) -> bool:
-    """``thread`` waits in ``Widgets._changed`` for the widgets' lock (another edit holds it)."""
-    frame = sys._current_frames().get(thread.ident)
-    return (frame is not None and frame.f_code.co_name == "_changed"
-            and frame.f_code.co_filename == widgets.__file__
-            and "self.lock" in linecache.getline(frame.f_code.co_filename, frame.f_lineno))
 
 
 def test_an_edit_chosen_while_the_last_edit_is_still_being_applied_reaches_the_loop(

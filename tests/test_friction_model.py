@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -95,14 +96,42 @@ def test_identification_recovers_a_plant_friction_inside_its_class(inside):
     assert held["load"]["identified"][1] < held["eq8"]["identified"][1]
 
 
-def test_identification_reports_its_residual_on_a_plant_outside_its_class(inside):
+@pytest.fixture(scope="module")
+def outside():
+    """The identification on the realistic default plant (seed 4, 12 s), run once for
+    the two tests that read it, and that robot's friction (read only to grade)."""
     from app.identification import run_identification
-    from app.plant import load_default_plant_parameters
+    from app.plant import Gen3Plant, load_default_plant_parameters
 
-    outside = run_identification(duration_s=12.0, seed=4,
-                                 plant_parameters=load_default_plant_parameters())
+    params = load_default_plant_parameters()
+    return run_identification(duration_s=12.0, seed=4, plant_parameters=params), Gen3Plant(
+        params).true_friction
+
+
+def test_identification_on_the_realistic_plant_faces_friction_its_model_lacks(outside):
+    result, truth = outside
+    doc = result.document
+    assert doc["provenance"]["plant"]["simulation"]["ideal_sensors"] is False
+    # Every class and recipe: the load term (about 1 % of |tau_t|, link side)
+    # and the ripple (about 20 % of f_c over a turn) show as a Coulomb level
+    # near the robot's mean one, never below 0.8 of its f_c nor above f_c +
+    # 2 % of a 40 N m load; the fit residual stays above the noise.
+    for key in ("friction", "friction_nominal_inertia", "friction_eq8",
+                "friction_nominal_inertia_eq8"):
+        coulomb = np.array(doc[key]["coulomb"])
+        assert np.all(coulomb > 0.8 * truth.coulomb[0]), key
+        assert np.all(coulomb < truth.coulomb[0] + 0.8), key
+    # Joints 2, 4 and 6 carry the load, so what the class lacks leaves a
+    # residual several times the ideal plant's fit (its shipped model).
+    from app.observer_model import IDEAL_MODEL_PATH
+
+    ideal = json.loads(IDEAL_MODEL_PATH.read_text())["fit"]["residual_rms_identified"]
+    assert max(doc["fit"]["residual_rms_identified"]) > 3.0 * max(ideal)
+
+
+def test_identification_reports_its_residual_on_a_plant_outside_its_class(inside, outside):
     held_in = inside[0].document["held_out_validation"]["residual_rms_Nm"]["load"]
-    held_out = outside.document["held_out_validation"]["residual_rms_Nm"]
+    held_out = outside[0].document["held_out_validation"]["residual_rms_Nm"]
     for recipe in ("nominal_inertia", "identified"):
         load, eq8 = np.array(held_out["load"][recipe]), np.array(held_out["eq8"][recipe])
         assert np.all(np.isfinite(load)) and load.shape == (7,)

@@ -1,7 +1,5 @@
 """Least-squares identification of friction, inertial parameters and admittance."""
 
-import json
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -212,7 +210,7 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
     from app.plant import LEGACY_PLANT, PlantParameters
 
     # The plant before realistic sensing (eq. 8 friction, ideal sensors): the fit must
-    # find the true values. The realistic plant is the next test's.
+    # find the true values. The realistic plant is tests/test_friction_model.py's.
     truth = PlantParameters.from_dict(LEGACY_PLANT)  # read here only to grade the fit
     result = run_identification(duration_s=14.0, seed=3, plant_parameters=truth)
     fr = result.friction
@@ -234,32 +232,6 @@ def test_identification_on_the_plant_recovers_its_friction_and_gravity(tmp_path)
         rtol=1e-9,
     )
     assert result.document["provenance"]["seed"] == 3
-
-
-def test_identification_on_the_realistic_plant_faces_friction_its_model_lacks():
-    from app.plant import Gen3Plant, load_default_plant_parameters
-    from app.identification import run_identification
-
-    params = load_default_plant_parameters()
-    truth = Gen3Plant(params).true_friction  # this robot's friction, read here only to grade
-    result = run_identification(duration_s=12.0, seed=4, plant_parameters=params)
-    doc = result.document
-    assert doc["provenance"]["plant"]["simulation"]["ideal_sensors"] is False
-    # Every class and recipe: the load term (about 1 % of |tau_t|, link side)
-    # and the ripple (about 20 % of f_c over a turn) show as a Coulomb level
-    # near the robot's mean one, never below 0.8 of its f_c nor above f_c +
-    # 2 % of a 40 N m load; the fit residual stays above the noise.
-    for key in ("friction", "friction_nominal_inertia", "friction_eq8",
-                "friction_nominal_inertia_eq8"):
-        coulomb = np.array(doc[key]["coulomb"])
-        assert np.all(coulomb > 0.8 * truth.coulomb[0]), key
-        assert np.all(coulomb < truth.coulomb[0] + 0.8), key
-    # Joints 2, 4 and 6 carry the load, so what the class lacks leaves a
-    # residual several times the ideal plant's fit (its shipped model).
-    from app.observer_model import IDEAL_MODEL_PATH
-
-    ideal = json.loads(IDEAL_MODEL_PATH.read_text())["fit"]["residual_rms_identified"]
-    assert max(doc["fit"]["residual_rms_identified"]) > 3.0 * max(ideal)
 
 
 def test_shipped_observer_model_loads_and_records_its_provenance():

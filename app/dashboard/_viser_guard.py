@@ -14,7 +14,12 @@ trusts the browser (``tests/e2e/test_hostile_input.py``):
 The real client only ever sends ``{"value": ...}`` and well-formed poses, so
 :func:`install_message_guard` refuses everything else before viser sees it;
 given an upload limit, it also refuses an upload declared larger, or whose
-parts add up to more than it declared.
+parts add up to more than it declared.  Given ``edit_lock``, it dispatches a
+widget's value under the lock that function returns for the widget's handle
+(looked up by the message's uuid in viser's registry of input handles): viser
+sets the value and then runs the widget's callback, and another thread's
+assignment between the two (the dashboard's publisher copying a reset value)
+would otherwise be what the callback reads.
 
 viser has no authentication either: :func:`start_guarded_viser` starts a
 ``ViserServer`` whose websockets server checks every HTTP request and
@@ -133,7 +138,8 @@ class UploadBudget:
 
 
 def install_message_guard(server, refuse: Callable[[Any, str, str], None],
-                          upload_limit: int | None = None) -> None:
+                          upload_limit: int | None = None,
+                          edit_lock: Callable[[Any], Any] | None = None) -> None:
     """Put the guard in front of ``server``'s dispatch of client messages.
 
     Args:
@@ -141,11 +147,23 @@ def install_message_guard(server, refuse: Callable[[Any, str, str], None],
         refuse: ``refuse(client_handle_or_None, title, body)`` is called for
             every refused message (the dashboard notifies and shows it).
         upload_limit: the largest upload [bytes] (None: viser's own limits).
+        edit_lock: ``edit_lock(handle)``, the lock (a context manager) to hold
+            while viser applies a client's value of input ``handle`` and runs
+            its callbacks, or None for no lock (module docstring).
     """
     check_viser_version()
+    from viser import _messages as vmsg
+
     websock = server._websock_server  # no public hook (module docstring)
     dispatch = websock._handle_incoming_message
     uploads = None if upload_limit is None else UploadBudget(upload_limit)
+    inputs = server.gui._gui_input_handle_from_uuid  # viser's own lookup of a message's widget
+
+    def lock_for(message):
+        if edit_lock is None or not isinstance(message, vmsg.GuiUpdateMessage):
+            return None
+        handle = inputs.get(message.uuid)
+        return None if handle is None else edit_lock(handle)
 
     async def guarded(client_id, message) -> None:
         clients = server.get_clients()
@@ -153,7 +171,12 @@ def install_message_guard(server, refuse: Callable[[Any, str, str], None],
         if reason is None and uploads is not None:
             title, reason = "Upload refused", uploads.refusal_reason(message)
         if reason is None:
-            await dispatch(client_id, message)
+            lock = lock_for(message)
+            if lock is None:
+                await dispatch(client_id, message)
+            else:
+                with lock:
+                    await dispatch(client_id, message)
             return
         refuse(clients.get(client_id), title, f"{type(message).__name__}: {reason}")
 

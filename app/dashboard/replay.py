@@ -243,7 +243,8 @@ class ReplayApp:
         self.server = start_viser(host, port, None, self.access)
         self.url = url_for(host, self.server.get_port(), self.access)
         self.widgets = Widgets()
-        install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit)
+        install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit,
+                              edit_lock=self.widgets.edit_lock)
         gui = self.server.gui
         self.scene = SceneView(self.server, robot=run.robot, meshes=meshes)
         gui.configure_theme(control_width="large", show_share_button=False)

@@ -116,7 +116,8 @@ class Dashboard:
         if self.server is not None:
             return
         self.server = start_viser(self.host, self.port, self.switch_interval, self.access)
-        install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit)
+        install_message_guard(self.server, self.widgets.refuse, self.access.upload_limit,
+                              edit_lock=self.widgets.edit_lock)
         try:
             snap = self.loop.snapshot()
             self._build(snap)

@@ -7,7 +7,12 @@ and does nothing.  Such a callback (viser's event has no client) reads the
 widget under the lock that every assignment here holds, because viser runs
 it later, on its event loop: read before the lock, it could see a value
 that a newer assignment (a second key pressed while the first key's law
-was being built) replaced while it waited, and undo that one.  Code
+was being built) replaced while it waited, and undo that one.  A
+browser's edit is applied to the widget by viser and read by its callback
+with the lock held (the message guard takes :meth:`Widgets.edit_lock` before
+viser's dispatch, ``app/dashboard/_viser_guard.py``): a value the publisher
+copies in (after a reset or a preset) cannot land between the two, where
+the callback would read the copy, take it for an echo and lose the edit.  Code
 outside this module enters a value with :meth:`Widgets.choose`: a handle
 assignment of its own, without the lock, is taken for such an echo, and one
 made while the last edit's callback runs is put back to that edit's value.  Anything
@@ -67,6 +72,7 @@ class Widgets:
     def __init__(self, on_refused: Callable[[], None] = lambda: None) -> None:
         self.fields: dict[str, Field] = {}
         self.lock = threading.RLock()  # widget values: callbacks vs publisher
+        self._handles: dict[int, Any] = {}  # id -> every handle registered by add()
         self.last_error: tuple[float, str] | None = None
         self.on_refused = on_refused
 
@@ -77,10 +83,11 @@ class Widgets:
         """Register ``handle`` under ``key`` with its accepted value and setter."""
         field = Field(handle, good, setter)
         self.fields[key] = field
+        self._handles[id(handle)] = handle
 
         async def callback(event) -> None:
             try:
-                value = field.handle.value  # a browser's edit: viser has just set what it sent
+                value = field.handle.value  # a browser's edit: viser has just set it (lock held)
                 with self.lock:
                     if event.client is None:  # an assignment made here (module docstring)
                         value = field.handle.value
@@ -91,6 +98,11 @@ class Widgets:
 
         handle.on_update(callback)
         return field
+
+    def edit_lock(self, handle):
+        """The lock a client's edit of ``handle`` is applied under: the widgets'
+        lock for a handle registered here, else None (module docstring)."""
+        return self.lock if self._handles.get(id(handle)) is handle else None
 
     def choose(self, key: str, value, client=None) -> None:
         """``value`` for widget ``key`` as if ``client`` had entered it (a

@@ -41,7 +41,8 @@ from websockets.sync.client import connect  # noqa: E402  (a viser dependency)
 
 from app.dashboard import Dashboard  # noqa: E402
 from app.runtime.loop import ControlLoop  # noqa: E402
-from tests.held_setter import hold_after_posting  # noqa: E402
+from tests.held_setter import (hold_after_posting, hold_the_callbacks_read,  # noqa: E402
+                               waits_for_the_widgets_lock)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 D_X = "D_d x [N s/m]"
@@ -362,6 +363,37 @@ def test_an_edit_sent_while_the_last_edit_is_still_being_applied_reaches_the_loo
     wait(lambda: float(loop.snapshot().admittance.D_d[0]) == 250.0,
          what="D_d x = 250, sent meanwhile, to reach the loop")
     assert field.good == 250.0 and field.handle.value == 250.0
+
+
+def test_an_edit_sent_as_the_publisher_copies_a_reset_value_into_the_widget_reaches_the_loop(
+        app, bystander, monkeypatch):
+    """The interleaving that lost an edit: viser has set the widget to the browser's
+    value and not yet let its callback read it when the publisher copies the
+    loop's value after a reset into the same widget (``Widgets.sync``, forced,
+    as after ``Reset``).  The callback's read is held there until that copy is
+    done or waits for the widgets' lock; read after the copy, the edit looked
+    like the dashboard's own echo and was lost."""
+    loop, dash = app
+    field = dash.fields[D_X]
+    _legit_change_reaches_the_loop(app, bystander, 240.0)  # the value before the reset
+    arrived, go = hold_the_callbacks_read(field, 259.0, monkeypatch, WAIT_S)
+    bystander.send(gui_update(bystander.uuid(D_X), {"value": 259.0}))
+    wait(arrived.is_set, what="viser to set D_d x = 259 and its callback to read it")
+    publisher = threading.Thread(target=dash.widgets.sync, args=({D_X: 250.0}, True),
+                                 name="the publisher")
+    try:
+        publisher.start()
+        wait(lambda: not publisher.is_alive() or waits_for_the_widgets_lock(publisher, "sync"),
+             what="the publisher to copy 250 in or to wait for the widgets' lock")
+    finally:
+        go.set()
+    publisher.join(WAIT_S)
+    wait(lambda: float(loop.snapshot().admittance.D_d[0]) == 259.0,
+         what="D_d x = 259, sent as the reset value was copied in, to reach the loop")
+    # The copy came from a snapshot older than the edit; the next one shows the edit.
+    wait(lambda: field.good == 259.0 and field.handle.value == 259.0,
+         what="the widget to show the edit")
+    _legit_change_reaches_the_loop(app, bystander, 250.0)
 
 
 def test_a_client_that_skipped_the_handshake_cannot_set_a_widget_behind_the_dashboards_back(
