@@ -26,9 +26,11 @@ ENVELOPE_FORCE_SOURCES = ("observer", "sensor")
 #: paper's section 5.1: dynamics from the vendor, friction identified), and
 #: ``"identified"``, inertia and friction identified together.
 OBSERVER_RECIPES = ("nominal_inertia", "identified")
-#: The recipe with the smaller errors on the six-axis interaction on the
-#: realistic plant (``vdc-lab experiment estimation6``).
-DEFAULT_OBSERVER_RECIPE = "nominal_inertia"
+#: The recipe with the smaller errors on the realistic plant: on the six-axis
+#: interaction (``vdc-lab experiment estimation6``, every arm), on Table 2's
+#: protocol (``vdc-lab experiment estimation --observer-recipe``) and against
+#: the eq. 8 models (``vdc-lab study friction_baseline``); docs/experiments/estimation.md.
+DEFAULT_OBSERVER_RECIPE = "identified"
 
 #: The control laws a loop can run (``app.controllers``): the paper's VDC,
 #: the same VDC without its flexible-joint layer (eqs. 38-41), and three

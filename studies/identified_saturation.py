@@ -9,7 +9,7 @@ the ground truth instead of the observer (the observer runs, out of the loop),
 no human wrench, the identified inertia with the friction fitted against the
 nominal inertia and the other way round, the rotational virtual inertia
 ``M_rot`` and damping ``D_rot`` ten times (their ratio is bounded), the
-orientation held, and the default ``nominal_inertia`` recipe.
+orientation held, and the ``nominal_inertia`` recipe.
 Recorded per case: the fraction of ticks with a motor at its peak torque after
 the first ``START_S`` (the loop's start, counted apart: a start transient is
 not the saturation asked about), when and where a motor first reaches it after
@@ -69,7 +69,7 @@ CASES = {
                 "identified", "rot_x10", True),
     "orientation_held": ("orientation held (translation compliant only)", "observer", "identified",
                          "identified", "orientation_held", True),
-    "nominal_inertia": ("the nominal_inertia recipe (the default)", "observer", "nominal_inertia",
+    "nominal_inertia": ("the nominal_inertia recipe", "observer", "nominal_inertia",
                         "nominal_inertia", None, True),
 }
 

@@ -131,6 +131,28 @@ def friction_held_out(study: dict) -> list[str]:
                     "the load-dependent class identified."]
 
 
+def table2_recipes(*summaries: dict) -> list[str]:
+    """`vdc-lab experiment estimation --observer-recipe R --seed S`: Table 2's RMS error per
+    axis [% of the peak] per recipe and seed, and each recipe's worst over the seeds."""
+    axes = ("x", "y", "z", "rx")
+    lines = ["| observer recipe | seed | " + " / ".join(axes) + " [%] | mean [%] |",
+             "|---|---|---|---|"]
+    by_recipe: dict[str, list[list[float]]] = {}
+    for s in summaries:
+        pct = [s["axes"][a]["vs_truth"]["rms_error_pct"] for a in axes]
+        by_recipe.setdefault(s["observer"]["recipe"], []).append(pct)
+        lines.append(f"| {s['observer']['recipe']} | {s['seed']} | "
+                     + " / ".join(f"{v:.2f}" for v in pct) + f" | {sum(pct) / len(pct):.2f} |")
+    for recipe, rows in by_recipe.items():
+        worst = [max(col) for col in zip(*rows)]
+        lines.append(f"| {recipe} | worst | " + " / ".join(f"{v:.2f}" for v in worst)
+                     + f" | {max(sum(r) / len(r) for r in rows):.2f} |")
+    return lines + ["", "RMS error against the ground truth as % of the peak (Table 2's "
+                    "protocol, the plant of each seed), the observer with each recipe of the "
+                    "shipped identification (`app.choices.OBSERVER_RECIPES`); the summaries "
+                    "record the recipe."]
+
+
 _BASELINES = {"shipped": "as shipped ({recipe}, {friction_model} class)",
               "identified_recipe": "the other recipe ({other}), same class",
               "eq8_identified": "eq. 8 as identified ({recipe})",

@@ -39,6 +39,11 @@ OBSERVER_FED = frozenset({
 })
 
 
+#: The tables that compare the recipes, each row naming its own: never noted.
+COMPARES_RECIPES = frozenset({"estimation6", "table2-recipes", "robot-fr3-estimation6",
+                              "robot-ur5-estimation6"})
+
+
 def recorded_recipe(summary) -> str | None:
     """The recipe ``summary`` records, or None if it records none."""
     if not isinstance(summary, dict):
@@ -54,6 +59,8 @@ def recorded_recipe(summary) -> str | None:
 
 def recipe_note(name: str, summaries: list, command: str) -> list[str]:
     """The Markdown lines of table ``name``'s note (none if every run is on the default)."""
+    if name in COMPARES_RECIPES:
+        return []
     recipes = {recorded_recipe(s) for s in summaries}
     if name in OBSERVER_FED:
         recipes = {RECIPE_BEFORE_RECORD if r is None else r for r in recipes}
@@ -66,4 +73,4 @@ def recipe_note(name: str, summaries: list, command: str) -> list[str]:
             f"`{command}`."]
 
 
-__all__ = ["OBSERVER_FED", "RECIPE_BEFORE_RECORD", "recipe_note", "recorded_recipe"]
+__all__ = ["COMPARES_RECIPES", "OBSERVER_FED", "RECIPE_BEFORE_RECORD", "recipe_note", "recorded_recipe"]

@@ -66,6 +66,12 @@ class Table:
 
 TABLES: dict[str, Table] = {
     "table2": Table((f"{REPORT}/estimation/summary.json",), ALL, report.table2_lines),
+    "table2-recipes": Table(
+        tuple(f"{REPORT}/estimation_recipes/{r}_seed{s}/summary.json"
+              for r in ("nominal_inertia", "identified") for s in (0, 1, 2)),
+        "uv run vdc-lab experiment estimation --seed S --observer-recipe R --out "
+        "static/report/estimation_recipes/R_seedS (R = nominal_inertia, identified; "
+        "S = 0, 1, 2)", estimates.table2_recipes),
     "drag": Table((f"{REPORT}/drag/summary.json",), ALL, report.drag_lines),
     "table3": Table((f"{REPORT}/contact/summary.json",), ALL, report.table3_lines),
     "table3-spread": Table(
