@@ -43,13 +43,16 @@ class Pin:
 #: Limit, its source and the seed 0-2 spread (`vdc-lab experiment all --seed 0`,
 #: `--seed 1`, `--seed 2`) of each pinned figure.
 PINS = {
-    # Table 2: observer vs ground truth, RMS error as % of the peak force.
-    "estimation x rms %": Pin(5.27, "paper, Table 2 (the 3 % target is missed)", (4.723, 4.885)),
-    "estimation y rms %": Pin(3.0, "target: 3 % of the peak force", (1.57, 1.654)),
-    "estimation z rms %": Pin(9.25, "paper, Table 2 (the 3 % target is missed)", (5.333, 5.556)),
-    "estimation rx rms %": Pin(10.0, "paper, conclusions: RMS <= 10 % of the peak (the 5 % "
-                                     "target and Table 2's 5.60 % are missed)", (5.735, 5.941)),
-    # Section 5.2: RMS of estimated minus fitted (eq. 18) force [N].
+    # Table 2: observer vs ground truth, RMS error as % of the peak force; the seeds'
+    # spread on the identified recipe (`vdc-lab experiment estimation --seed S`,
+    # static/report/estimation_recipes).
+    "estimation x rms %": Pin(5.27, "paper, Table 2 (the 3 % target is missed)", (4.256, 4.513)),
+    "estimation y rms %": Pin(3.0, "target: 3 % of the peak force", (1.384, 1.474)),
+    "estimation z rms %": Pin(9.25, "paper, Table 2 (the 3 % target is missed)", (4.834, 4.952)),
+    "estimation rx rms %": Pin(5.60, "paper, Table 2 (the 5 % target is missed)",
+                               (5.095, 5.452)),
+    # Section 5.2: RMS of estimated minus fitted (eq. 18) force [N]; the seeds' spread on
+    # the nominal_inertia recipe (seed 0 on the identified one: 1.364, 0.588).
     "drag x rms": Pin(1.74, "paper, section 5.2", (1.443, 1.542)),
     "drag y rms": Pin(1.19, "paper, section 5.2", (0.576, 0.59)),
     # Section 5.3: max |y - y_d| in contact [mm].
@@ -85,10 +88,10 @@ TABLE3_TARGETS = {"sensor": {"M": 5.0, "D": 2.0, "K": 1.0},
 #: Headline figures with neither a target nor a paper value this code meets
 #: (seed 0, the last run): not pinned; the docs report them as misses.
 UNPINNED = {
-    "estimation x max": "5.9 N against the paper's 5.53 N",
-    "estimation rx max": "0.78 N m against the paper's 0.37 N m",
-    "drag z rms": "0.95 N against the paper's 0.73 N",
-    "drag rx rms": "0.126 N m against the paper's 0.088 N m",
+    "estimation x max": "5.27-5.71 N (seeds 0-2) against the paper's 5.53 N",
+    "estimation rx max": "0.49-0.66 N m (seeds 0-2) against the paper's 0.37 N m",
+    "drag z rms": "0.76 N (seed 0) against the paper's 0.73 N",
+    "drag rx rms": "0.117 N m (seed 0) against the paper's 0.088 N m",
     "table3 sensor D %": "15.8 % against the 2 % target and the paper's 6.20 %",
     "table3 observer D %": "19.6 % against the 4 % target and the paper's 9.90 %",
     "table3 spread (paper rendering)": "worst of 25 windows M / D / K 69.8 / 30.0 / 14.6 % "
