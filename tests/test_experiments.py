@@ -62,9 +62,10 @@ PINS = {
     "table3 sensor M %": Pin(18.5, "paper, Table 3 (the 5 % target is missed)", (11.6, 12.1)),
     "table3 sensor K %": Pin(1.0, "target: 1 % sensor-fed", (0.414, 0.502)),
     # Missed since the plant's friction differs from robot to robot and ripples
-    # (14.6 % on seed 0; seeds 1-2 not re-run on that plant): held to the paper's.
+    # (11.9 % on seed 0 with the identified recipe, 14.6 % with nominal_inertia; seeds 1-2
+    # not re-run on that plant): held to the paper's.
     "table3 observer M %": Pin(36.25, "paper, Table 3, estimated force (the 10 % target is "
-                                      "missed)", (14.56, 14.56)),
+                                      "missed)", (11.88, 11.88)),
     "table3 observer K %": Pin(2.0, "target: 2 % observer-fed", (0.064, 0.595)),
     # Chatter: the largest 20-80 Hz band RMS of the contact force over the 4
     # contacts, sensor-fed [N] (observer-fed: tests/test_contact_chatter.py).
@@ -93,11 +94,11 @@ UNPINNED = {
     "drag z rms": "0.76 N (seed 0) against the paper's 0.73 N",
     "drag rx rms": "0.117 N m (seed 0) against the paper's 0.088 N m",
     "table3 sensor D %": "15.8 % against the 2 % target and the paper's 6.20 %",
-    "table3 observer D %": "19.6 % against the 4 % target and the paper's 9.90 %",
-    "table3 spread (paper rendering)": "worst of 25 windows M / D / K 69.8 / 30.0 / 14.6 % "
-                                       "sensor-fed, 47.8 / 32.6 / 9.7 % observer-fed: every "
+    "table3 observer D %": "20.1 % against the 4 % target and the paper's 9.90 %",
+    "table3 spread (paper rendering)": "worst of 25 windows M / D / K 62.0 / 31.0 / 12.9 % "
+                                       "sensor-fed, 31.1 / 30.8 / 6.8 % observer-fed: every "
                                        "target and paper value missed",
-    "table3 compensated spread D %, sensor K %": "12.6 / 12.7 % and 4.0 % against the paper's "
+    "table3 compensated spread D %, sensor K %": "12.9 / 14.6 % and 4.1 % against the paper's "
                                                  "6.20 / 9.90 % and 2.40 %",
     "frf section53 truth z": "2.8 dB / 57 deg against the 1 dB / 5 deg target",
     "table3 compensated spread sensor M %": "18.8 % (worst of 25 windows, sensor-fed, since the "

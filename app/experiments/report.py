@@ -30,6 +30,25 @@ def summaries_robot(summaries: dict, source: str = "the summaries") -> str:
     return robots.pop() if robots else DEFAULT_ROBOT
 
 
+def observer_lines(summaries: dict) -> list[str]:
+    """The observer model each part ran: the identified model of ``vdc-lab identify``
+    in the recipe its summary records (``observer_recipe``, or Table 2's
+    ``observer.recipe``); a part whose summary records none ran before the recipe
+    was recorded, on the default of its day (``nominal_inertia``)."""
+    parts: dict[str, list[str]] = {}
+    for name, s in summaries.items():
+        if not isinstance(s, dict) or name == "estimation6":
+            continue
+        observer = s.get("observer") if isinstance(s.get("observer"), dict) else {}
+        recipe = s.get("observer_recipe") or observer.get("recipe")
+        parts.setdefault(f"`{recipe}` recipe" if recipe else
+                         "recipe not recorded (run before it was: `nominal_inertia`)",
+                         []).append(name)
+    said = "; ".join(f"{recipe} in {', '.join(names)}" for recipe, names in parts.items())
+    return [f"Observer model: identified by `vdc-lab identify`; {said or 'no part'}"
+            + ("; `estimation6` runs both recipes." if "estimation6" in summaries else ".")]
+
+
 def write_report(out: str, summaries: dict) -> str:
     lines = ["# vdc-lab: our simulation beside the paper", ""]
     from app.plant import load_default_plant_parameters
@@ -50,6 +69,7 @@ def write_report(out: str, summaries: dict) -> str:
                      f"{sensing}), with the observer model identified on it (`vdc-lab identify "
                      f"--robot {robot}`). Plant model error and sensor noise on. The paper's "
                      "figures are of the Gen3, set beside for scale only.")
+    lines += ["", *observer_lines(summaries)]
     est = summaries.get("estimation")
     if est:
         lines += ["", "## Table 2: wrench estimation errors (observer vs ground truth)", ""]
