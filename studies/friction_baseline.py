@@ -15,10 +15,14 @@ observer sees the same motion, drives one momentum observer per model
   ``vdc-lab identify`` writes (``DEFAULT_OBSERVER_RECIPE``,
   ``DEFAULT_FRICTION_MODEL``: the load class where the selection kept ``mu``,
   eq. 8 elsewhere);
-* ``identified_recipe``: the other recipe (inertia and friction identified
-  together), the same friction class;
+* ``other_recipe``: the other recipe of ``OBSERVER_RECIPES``, the same
+  friction class;
 * ``eq8_identified``: the eq. 8 class of the same identification and recipe
-  (the observer's model before the load class: the same eq. 8 fit);
+  (the friction classes compared);
+* ``eq8_before``: the eq. 8 class of the same identification in recipe
+  ``BEFORE_RECIPE``: the observer's model before the load class and before
+  the identified recipe became the default (the same eq. 8 fit), the model
+  the shipped one replaces;
 * ``eq8_nominal``: eq. 8 with the robot description's link friction
   (``link_viscous``, ``link_coulomb``) on the nominal URDF, no identification;
 * ``no_friction``: the nominal URDF without friction (``JointFriction.zero``,
@@ -52,7 +56,10 @@ IDENTIFY_S = 60.0
 #: The held-out interaction [s] (``estimation6``'s protocol).
 DURATION_S = estimation6.DURATION_S
 #: The observer models compared (see the module docstring), in table order.
-MODELS = ("shipped", "identified_recipe", "eq8_identified", "eq8_nominal", "no_friction")
+MODELS = ("shipped", "other_recipe", "eq8_identified", "eq8_before", "eq8_nominal",
+          "no_friction")
+#: The recipe of the observer's model before the load class (``eq8_before``): the default then.
+BEFORE_RECIPE = "nominal_inertia"
 
 
 def _document(params, shipped_seed: int, identify_s: float) -> dict:
@@ -77,8 +84,9 @@ def observer_models(doc: dict) -> dict:
     return {
         "shipped": observer_model_from_document(doc, DEFAULT_OBSERVER_RECIPE,
                                                 DEFAULT_FRICTION_MODEL),
-        "identified_recipe": observer_model_from_document(doc, other, DEFAULT_FRICTION_MODEL),
+        "other_recipe": observer_model_from_document(doc, other, DEFAULT_FRICTION_MODEL),
         "eq8_identified": observer_model_from_document(doc, DEFAULT_OBSERVER_RECIPE, "eq8"),
+        "eq8_before": observer_model_from_document(doc, BEFORE_RECIPE, "eq8"),
         "eq8_nominal": (nominal, JointFriction(np.array(robot.link_viscous),
                                                np.array(robot.link_coulomb))),
         "no_friction": (nominal, JointFriction.zero(nominal.nv)),
@@ -160,7 +168,7 @@ def run_study(out: str, studies=tuple(STUDIES), seed: int | None = None) -> dict
     """Run ``studies`` on interaction seed ``seed`` (default 0); writes
     ``out/friction_baseline.json`` after each robot (keeping the robots already there)."""
     seed = 0 if seed is None else seed
-    header = {"seed": seed, "recipe": DEFAULT_OBSERVER_RECIPE,
+    header = {"seed": seed, "recipe": DEFAULT_OBSERVER_RECIPE, "before_recipe": BEFORE_RECIPE,
               "friction_model": DEFAULT_FRICTION_MODEL, "models": list(MODELS),
               "peaks": dict(zip(estimation6.AXES, estimation6.PEAKS))}
     unknown = sorted(set(studies) - set(STUDIES))

@@ -158,10 +158,19 @@ def test_the_identified_model_beats_the_eq8_model_it_replaces_on_a_held_out_inte
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured not to hold on every robot: the selection keeps the load "
-                          "coefficient on few or no joints, and the two classes' errors stay "
-                          "within a few per cent of each other, either way (docs: estimation, "
-                          "\"The observer's friction class\")",
+def test_the_shipped_model_beats_the_identified_eq8_model_the_observer_had_before(held_out):
+    """Every robot: the model ``vdc-lab identify`` ships (the default recipe and friction
+    class) against eq. 8 as the same identification fitted it for the observer before
+    the load class (``studies.friction_baseline.BEFORE_RECIPE``): the mean error over the
+    six axes on the same held-out interaction."""
+    errors = held_out["errors_pct"]
+    assert errors["shipped"]["mean"] < errors["eq8_before"]["mean"]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="measured not to hold: on the identified recipe eq. 8 of the same "
+                          "identification is lower on every robot at this scale, by 1.0-6.4 % of "
+                          "itself (docs: estimation, \"The observer's friction class\")",
                    strict=False)
 def test_the_identified_load_class_beats_the_identified_eq8_class_on_a_held_out_interaction(
         held_out):

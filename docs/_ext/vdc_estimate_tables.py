@@ -154,8 +154,10 @@ def table2_recipes(*summaries: dict) -> list[str]:
 
 
 _BASELINES = {"shipped": "as shipped ({recipe}, {friction_model} class)",
-              "identified_recipe": "the other recipe ({other}), same class",
+              "identified_recipe": "the other recipe ({other}), same class",  # files before
+              "other_recipe": "the other recipe ({other}), same class",
               "eq8_identified": "eq. 8 as identified ({recipe})",
+              "eq8_before": "eq. 8 as identified ({before}): the model before",
               "eq8_nominal": "eq. 8, the description's friction, nominal URDF",
               "no_friction": "no friction, nominal URDF"}
 
@@ -168,6 +170,7 @@ def friction_baseline(study: dict, quick: bool = False) -> list[str]:
     axes = list(study["peaks"])
     other = "identified" if study["recipe"] == "nominal_inertia" else "nominal_inertia"
     labels = {m: _BASELINES[m].format(recipe=study["recipe"], other=other,
+                                      before=study.get("before_recipe", study["recipe"]),
                                       friction_model=study["friction_model"])
               for m in study["models"]}
     lines = ["| robot | mu kept on joints | observer model | " + " / ".join(axes)

@@ -225,8 +225,8 @@ TABLES: dict[str, Table] = {
         "uv run vdc-lab study friction_baseline --out static/report/friction_baseline "
         "--only robot_0,robot_1,robot_2,robot_3,robot_4", estimates.friction_baseline),
     "friction-baseline-quick": Table(
-        (f"{REPORT}/friction_baseline/friction_baseline.json",),
-        "uv run vdc-lab study friction_baseline --out static/report/friction_baseline "
+        (f"{REPORT}/friction_baseline/quick/friction_baseline.json",),
+        "uv run vdc-lab study friction_baseline --out static/report/friction_baseline/quick "
         "--only quick", lambda s: estimates.friction_baseline(s, quick=True)),
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
