@@ -70,6 +70,7 @@ def test_a_table_on_another_observer_recipe_than_the_default_says_so_and_how_to_
     assert (unrecorded == []) == (DEFAULT_OBSERVER_RECIPE == notes.RECIPE_BEFORE_RECORD)
     # A table of runs without the observer says nothing about a recipe.
     assert notes.recipe_note("robots", [{}], "c") == []
+    assert notes.recipe_note("envelope", [{}], "c", "compensated-sensor") == []
 
 
 def test_the_tables_that_read_the_observer_fed_summaries_are_known_tables():

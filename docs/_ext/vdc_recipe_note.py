@@ -33,11 +33,14 @@ OBSERVER_FED = frozenset({
     "sensing-friction-table2", "sensing-friction-six-axis", "sensing-wrench-filter",
     "static-friction-table2", "static-friction-six-axis",
     "friction-baseline", "friction-baseline-quick", "friction-models", "friction-held-out",
-    "observer-friction",
+    "observer-friction", "rendering-ablation", "push-step",
     "comparison", "comparison-ur5", "comparison-frf", "comparison-frf-ur5",
     "comparison-claim", "comparison-claim-ur5", "comparison-laws", "comparison-laws-ur5",
 })
 
+
+#: The ``:variant:`` options whose runs are fed by the F/T sensor, not the observer.
+SENSOR_FED_VARIANTS = frozenset({"compensated-sensor"})
 
 #: The tables that compare the recipes, each row naming its own: never noted.
 COMPARES_RECIPES = frozenset({"estimation6", "table2-recipes", "robot-fr3-estimation6",
@@ -57,12 +60,13 @@ def recorded_recipe(summary) -> str | None:
     return None
 
 
-def recipe_note(name: str, summaries: list, command: str) -> list[str]:
-    """The Markdown lines of table ``name``'s note (none if every run is on the default)."""
+def recipe_note(name: str, summaries: list, command: str, variant: str = "paper") -> list[str]:
+    """The Markdown lines of table ``name``'s note in ``variant`` (none if every run is on
+    the default)."""
     if name in COMPARES_RECIPES:
         return []
     recipes = {recorded_recipe(s) for s in summaries}
-    if name in OBSERVER_FED:
+    if name in OBSERVER_FED and variant not in SENSOR_FED_VARIANTS:
         recipes = {RECIPE_BEFORE_RECORD if r is None else r for r in recipes}
     others = sorted(r for r in recipes if r is not None and r != DEFAULT_OBSERVER_RECIPE)
     if not others:
@@ -73,4 +77,4 @@ def recipe_note(name: str, summaries: list, command: str) -> list[str]:
             f"`{command}`."]
 
 
-__all__ = ["COMPARES_RECIPES", "OBSERVER_FED", "RECIPE_BEFORE_RECORD", "recipe_note", "recorded_recipe"]
+__all__ = ["COMPARES_RECIPES", "OBSERVER_FED", "SENSOR_FED_VARIANTS", "RECIPE_BEFORE_RECORD", "recipe_note", "recorded_recipe"]

@@ -483,7 +483,8 @@ def render_table(name: str, variant: str = "paper") -> tuple[list[str], list[str
         if not path.is_file():
             raise FileNotFoundError(f"{f} is missing: run `{command}`")
         loaded.append(json.loads(path.read_text()))
-    return table.render(*loaded) + recipes.recipe_note(name, loaded, command), files, command
+    return (table.render(*loaded) + recipes.recipe_note(name, loaded, command, variant), files,
+            command)
 
 
 class VdcTable(SphinxDirective):
