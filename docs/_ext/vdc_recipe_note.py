@@ -28,7 +28,6 @@ OBSERVER_FED = frozenset({
     "frf-bands", "frf-fits", "frf-held", "frf-force-read", "frf-given-force", "rendering-match",
     "montecarlo-contact", "montecarlo-estimation", "envelope",
     "robot-fr3-table2", "robot-ur5-table2", "robot-fr3-long-contact", "robot-ur5-long-contact",
-    "robot-fr3-frf", "robot-ur5-frf",
     "kf-soak", "watch-soak", "watch-soak-stops",
     "sensing-friction-table2", "sensing-friction-six-axis", "sensing-wrench-filter",
     "static-friction-table2", "static-friction-six-axis",
