@@ -32,6 +32,7 @@ import vdc_corner_tables as corner
 import vdc_estimate_tables as estimates
 import vdc_perf_tables as perf
 import vdc_push_tables as push
+import vdc_recipe_note as recipes
 import vdc_robot_tables as robots
 import vdc_stop_tables as stop
 import vdc_study_tables as study
@@ -66,6 +67,12 @@ class Table:
 
 TABLES: dict[str, Table] = {
     "table2": Table((f"{REPORT}/estimation/summary.json",), ALL, report.table2_lines),
+    "table2-recipes": Table(
+        tuple(f"{REPORT}/estimation_recipes/{r}_seed{s}/summary.json"
+              for r in ("nominal_inertia", "identified") for s in (0, 1, 2)),
+        "uv run vdc-lab experiment estimation --seed S --observer-recipe R --out "
+        "static/report/estimation_recipes/R_seedS (R = nominal_inertia, identified; "
+        "S = 0, 1, 2)", estimates.table2_recipes),
     "drag": Table((f"{REPORT}/drag/summary.json",), ALL, report.drag_lines),
     "table3": Table((f"{REPORT}/contact/summary.json",), ALL, report.table3_lines),
     "table3-spread": Table(
@@ -219,8 +226,8 @@ TABLES: dict[str, Table] = {
         "uv run vdc-lab study friction_baseline --out static/report/friction_baseline "
         "--only robot_0,robot_1,robot_2,robot_3,robot_4", estimates.friction_baseline),
     "friction-baseline-quick": Table(
-        (f"{REPORT}/friction_baseline/friction_baseline.json",),
-        "uv run vdc-lab study friction_baseline --out static/report/friction_baseline "
+        (f"{REPORT}/friction_baseline/quick/friction_baseline.json",),
+        "uv run vdc-lab study friction_baseline --out static/report/friction_baseline/quick "
         "--only quick", lambda s: estimates.friction_baseline(s, quick=True)),
     "frf-given-force": Table((f"{REPORT}/frf_compensated/summary.json",),
                              "uv run vdc-lab experiment frf --rendering compensated --out "
@@ -475,6 +482,9 @@ VARIANTS = {
 def render_table(name: str, variant: str = "paper") -> tuple[list[str], list[str], str]:
     """The Markdown lines of table ``name``, the files read and the command that wrote them.
 
+    The lines end with a note when an observer-fed summary ran another observer
+    recipe than the default (``vdc_recipe_note``).
+
     Raises:
         KeyError: ``name`` or ``variant`` is not known (the message lists the known ones).
         FileNotFoundError: a summary is missing (the message names the command that makes it).
@@ -492,7 +502,8 @@ def render_table(name: str, variant: str = "paper") -> tuple[list[str], list[str
         if not path.is_file():
             raise FileNotFoundError(f"{f} is missing: run `{command}`")
         loaded.append(json.loads(path.read_text()))
-    return table.render(*loaded), files, command
+    return (table.render(*loaded) + recipes.recipe_note(name, loaded, command, variant), files,
+            command)
 
 
 class VdcTable(SphinxDirective):
