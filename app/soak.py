@@ -207,7 +207,8 @@ class SoakRun:
 
     def __init__(self, loop: ControlLoop, rng: np.random.Generator, ticks_total: int) -> None:
         self.loop, self.rng, self.ticks_total = loop, rng, ticks_total
-        self.report = SoakReport(robot=loop.sim.robot.name)
+        self.report = SoakReport(robot=loop.sim.robot.name,
+                                 observer_recipe=loop.sim.config.observer_recipe)
         self.kf_initial = np.array(loop.sim.controller.kf_hat, dtype=float)
         self.kf_live = loop.sim.controller.joints.kf_hat  # the estimate itself, read between ticks
         self.kf_low, self.kf_high = self.kf_live.copy(), self.kf_live.copy()

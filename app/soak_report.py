@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, field
 
+from app.choices import DEFAULT_OBSERVER_RECIPE
+
 #: Largest resident-memory growth [MB] after warm-up that ``ok`` accepts.
 MAX_MEMORY_GROWTH_MB = 20.0
 #: Largest relative distance of ``k_f_hat`` from the true ``k_f`` that ``ok`` accepts [-].
@@ -23,6 +25,7 @@ class SoakReport:
     """What a soak run saw (see the module docstring)."""
 
     robot: str = "gen3"
+    observer_recipe: str = DEFAULT_OBSERVER_RECIPE
     complete: bool = True
     simulated_s: float = 0.0
     wall_s: float = 0.0

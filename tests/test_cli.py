@@ -1,6 +1,10 @@
 import pytest
 
+from app.choices import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES
 from app.cli import build_parser, main
+
+#: The recipe a user has to ask for.
+OTHER_RECIPE = next(r for r in OBSERVER_RECIPES if r != DEFAULT_OBSERVER_RECIPE)
 
 
 def test_defaults_bind_the_dashboard_to_this_machine_only():
@@ -28,6 +32,10 @@ def test_defaults_bind_the_dashboard_to_this_machine_only():
         ["study", "statics", "--out", "x", "--only", "robots,weather"],
         ["--controller", "pid"],
         ["experiment", "estimation", "--out", "x", "--controller", "vdc_rigid"],
+        ["experiment", "estimation", "--out", "x", "--observer-recipe", "vendor"],
+        ["soak", "--minutes", "1", "--observer-recipe", "vendor"],
+        ["experiment", "frf", "--out", "x", "--observer-recipe", OTHER_RECIPE],
+        ["experiment", "estimation6", "--out", "x", "--observer-recipe", OTHER_RECIPE],
     ],
 )
 def test_bad_flags_are_refused_with_a_message(argv, capsys):
@@ -49,6 +57,27 @@ def test_the_controller_flag_reaches_the_dashboard_loop_and_the_drag_summary(tmp
     assert main(["experiment", "drag", "--out", str(tmp_path), "--time-scale", "0.1",
                  "--controller", "vdc_rigid"]) == 0
     assert json.loads((tmp_path / "summary.json").read_text())["controller"] == "vdc_rigid"
+
+
+def test_an_experiment_that_runs_one_recipe_refuses_another_naming_those_that_take_it(capsys):
+    with pytest.raises(SystemExit):
+        main(["experiment", "frf", "--out", "x", "--observer-recipe", OTHER_RECIPE])
+    err = capsys.readouterr().err
+    assert f"observer recipe {OTHER_RECIPE!r}" in err
+    assert "estimation, drag, contact" in err
+
+
+def test_the_observer_recipe_flag_reaches_the_estimation_summary_and_the_soak_report(tmp_path):
+    import json
+
+    assert main(["experiment", "estimation", "--out", str(tmp_path), "--time-scale", "0.1",
+                 "--observer-recipe", OTHER_RECIPE]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["observer"]["recipe"] == summary["observer_recipe"] == OTHER_RECIPE
+    assert summary["observer_model"].endswith(f"recipe {OTHER_RECIPE}")
+    report = tmp_path / "soak.json"
+    main(["soak", "--minutes", "0.002", "--observer-recipe", OTHER_RECIPE, "--json", str(report)])
+    assert json.loads(report.read_text())["observer_recipe"] == OTHER_RECIPE
 
 
 def test_info_prints_the_robot_parameters(capsys):

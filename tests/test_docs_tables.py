@@ -54,3 +54,25 @@ def test_a_missing_summary_names_the_command_that_writes_it(tmp_path, monkeypatc
     monkeypatch.setattr(vdc_tables, "ROOT", tmp_path)
     with pytest.raises(FileNotFoundError, match="uv run vdc-lab experiment contact --duration 60"):
         vdc_tables.render_table("long-contact")
+
+
+def test_a_table_on_another_observer_recipe_than_the_default_says_so_and_how_to_re_run_it():
+    import vdc_recipe_note as notes
+    from app.choices import DEFAULT_OBSERVER_RECIPE, OBSERVER_RECIPES
+
+    other = next(r for r in OBSERVER_RECIPES if r != DEFAULT_OBSERVER_RECIPE)
+    note = notes.recipe_note("drag", [{"observer_recipe": other}], "uv run vdc-lab X")
+    assert other in note[-1] and "`uv run vdc-lab X`" in note[-1]
+    assert notes.recipe_note("table2", [{"observer": {"recipe": DEFAULT_OBSERVER_RECIPE}}],
+                             "c") == []
+    # Observer-fed and written before the recipe was recorded: the default of its day.
+    unrecorded = notes.recipe_note("kf-soak", [{}], "c")
+    assert (unrecorded == []) == (DEFAULT_OBSERVER_RECIPE == notes.RECIPE_BEFORE_RECORD)
+    # A table of runs without the observer says nothing about a recipe.
+    assert notes.recipe_note("robots", [{}], "c") == []
+
+
+def test_the_tables_that_read_the_observer_fed_summaries_are_known_tables():
+    import vdc_recipe_note as notes
+
+    assert notes.OBSERVER_FED <= set(vdc_tables.TABLES)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.choices import DEFAULT_OBSERVER_RECIPE
 from controller.errors import InvalidParameter
 
 LOWEST_LINE_DB, LOWEST_LINE_DEG = 0.3, 5.0  # the Gen3's (tests/test_experiments.py)
@@ -29,7 +30,9 @@ def test_the_frf_on_the_ur5_names_the_arm_and_renders_its_lowest_lines(tmp_path)
                       sources=["truth"], workers=1, robot="ur5")
     assert summary["robot"] == "ur5"
     assert summary["observer_model"] == ("identified (assets/observer_models/ur5.json, "
-                                         "vdc-lab identify --robot ur5)")
+                                         f"vdc-lab identify --robot ur5), recipe "
+                                         f"{DEFAULT_OBSERVER_RECIPE}")
+    assert summary["observer_recipe"] == DEFAULT_OBSERVER_RECIPE
     assert summary["envelope"].startswith("measured (assets/envelope_ur5.json, vdc-lab sweep "
                                           "envelope --robot ur5): sets outside it are refused")
     run = summary["runs"]["light"]["free"]["truth"]

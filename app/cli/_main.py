@@ -71,7 +71,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             run_experiment(args.name, out=args.out, seed=args.seed, time_scale=args.time_scale,
                            duration=args.duration, periods=args.periods, from_logs=args.from_logs,
                            rendering=args.rendering, controller=args.controller,
-                           robot=args.robot, frf_runs=subsets, frf_period=args.period)
+                           robot=args.robot, frf_runs=subsets, frf_period=args.period,
+                           observer_recipe=args.observer_recipe)
         except InvalidParameter as exc:
             parser.error(str(exc))
         return 0
@@ -112,7 +113,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
         config = LoopConfig(simulation=SimulationConfig(
             rendering=args.rendering, gains=kf_law_gains(args.kf_law, args.robot),
-            robot=args.robot))
+            robot=args.robot, observer_recipe=args.observer_recipe))
         report = run_soak(minutes=args.minutes, seed=args.seed, json_path=args.json, config=config)
         return 0 if report.ok else 1
     if command in ("replay", "export"):

@@ -8,8 +8,8 @@ from app.cli_options import CommandParser
 from app.robot_option import add_robot_arg
 from app.choices import (CONTROLLER_NAMES, DASHBOARD_CONTROLLER,
                          DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE, DEFAULT_KF_LAW,
-                         DEFAULT_RENDERING, FORCE_SOURCES, KF_LAWS,
-                         RENDERING_NAMES)
+                         DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING, FORCE_SOURCES, KF_LAWS,
+                         OBSERVER_RECIPES, RENDERING_NAMES)
 
 from ._sweeps import _add_compare_args, _add_sweep_args
 from ._types import (_BENCH_TICKS, _BROWSER_SECONDS, _periods, _port, _positive_float,
@@ -52,6 +52,12 @@ def build_parser() -> CommandParser:
     exp.add_argument("--controller", choices=CONTROLLER_NAMES, default=DEFAULT_CONTROLLER,
                      help="drag, contact and frf: the control law (app/controllers.py, "
                      "docs/controllers.md; default: the paper's VDC)")
+    exp.add_argument("--observer-recipe", choices=OBSERVER_RECIPES,
+                     default=DEFAULT_OBSERVER_RECIPE,
+                     help="estimation, drag and contact: the observer's model (app/observer_model.py:"
+                     f" inertia and friction identified together, or the nominal inertia with "
+                     f"the friction identified on it; default {DEFAULT_OBSERVER_RECIPE}; the "
+                     "summaries record it)")
     exp.add_argument("--sets", default=None,
                      help="frf only: the admittance sets to run, comma-separated (default all: "
                      "table1, section53, stiff, light)")
@@ -100,6 +106,10 @@ def build_parser() -> CommandParser:
     soak.add_argument("--kf-law", choices=KF_LAWS, default=DEFAULT_KF_LAW,
                       help="the stiffness adaptation (app.soak.KF_LAWS; eq40: the one before "
                       "the dead zone, for comparison)")
+    soak.add_argument("--observer-recipe", choices=OBSERVER_RECIPES,
+                      default=DEFAULT_OBSERVER_RECIPE,
+                      help=f"the observer's model (app/observer_model.py; default "
+                      f"{DEFAULT_OBSERVER_RECIPE}; the report records it)")
     add_robot_arg(soak)
 
     _add_sweep_args(sub.add_parser("sweep", help="many closed-loop runs on Ray: the stability "

@@ -6,12 +6,19 @@ from __future__ import annotations
 import logging
 import os
 
-from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
+from app.choices import (DEFAULT_CONTROLLER, DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING,
+                         OBSERVER_RECIPES)
+from controller.errors import InvalidParameter
 from controller.robot import DEFAULT_ROBOT
+from controller.validation import choice
 
 log = logging.getLogger(__name__)
 
 EXPERIMENTS = ("estimation", "drag", "contact", "frf", "estimation6")
+#: The experiments that run one observer recipe of the user's choice
+#: (``run_experiment``'s ``observer_recipe``); ``estimation6`` runs every
+#: recipe, the others the default.
+RECIPE_EXPERIMENTS = ("estimation", "drag", "contact")
 LONG_CONTACT_S = 60.0  # the long contact run of ``experiment all`` (12 contacts)
 
 
@@ -19,7 +26,8 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
                    duration: float | None = None, periods: int | None = None,
                    from_logs: bool = False, rendering: str = DEFAULT_RENDERING,
                    controller: str = DEFAULT_CONTROLLER, robot: str = DEFAULT_ROBOT,
-                   frf_runs: dict | None = None, frf_period: float | None = None) -> dict:
+                   frf_runs: dict | None = None, frf_period: float | None = None,
+                   observer_recipe: str = DEFAULT_OBSERVER_RECIPE) -> dict:
     """Run one experiment (or ``all``) and write its outputs into ``out``.
 
     ``robot`` (``controller.robot.ROBOTS``) is the arm: every experiment runs
@@ -28,7 +36,10 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     summaries say so).
     ``frf_runs`` (``frf.run``'s ``sets``, ``conditions`` and ``sources``, each
     a list of names; absent: all) and ``frf_period`` (``frf.run``'s ``period``
-    [s]; None: ``frf.PERIOD``) apply to ``frf``.
+    [s]; None: ``frf.PERIOD``) apply to ``frf``. ``observer_recipe``
+    (``app.choices.OBSERVER_RECIPES``; the summaries record it) applies to
+    ``RECIPE_EXPERIMENTS``: another than the default for any other is
+    ``InvalidParameter``.
 
     ``duration`` [s] applies to ``contact``, ``periods`` and ``from_logs``
     (analyse ``out/runs`` only) to ``frf``, ``rendering`` (``app.rendering``)
@@ -45,6 +56,12 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
     from .report import rebuild_report, write_report
 
     check_experiment_robot(name, robot)
+    choice(observer_recipe, "observer recipe", OBSERVER_RECIPES)
+    if observer_recipe != DEFAULT_OBSERVER_RECIPE and name not in RECIPE_EXPERIMENTS:
+        raise InvalidParameter(
+            f"observer recipe {observer_recipe!r} applies to experiments "
+            f"{', '.join(RECIPE_EXPERIMENTS)} only, not {name!r} (estimation6 runs every "
+            f"recipe; the others run the default, {DEFAULT_OBSERVER_RECIPE!r})")
     if name == "frf" and from_logs:
         return frf.summarise_logs(out, robot)
     if name == "report":
@@ -53,11 +70,15 @@ def run_experiment(name: str, out: str, seed: int = 0, time_scale: float = 1.0,
         return {}
     common = dict(seed=seed, observer_model=observer_model_for(robot), robot=robot)
     on_arm = dict(common, controller=controller)
+    chosen = dict(observer_model=observer_model_for(robot, observer_recipe),
+                  observer_recipe=observer_recipe)
     runners = {
-        "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale, **common),
-        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **on_arm),
+        "estimation": lambda o, **kw: estimation.run(o, time_scale=time_scale,
+                                                     **dict(common, **chosen)),
+        "drag": lambda o, **kw: drag.run(o, time_scale=time_scale, **dict(on_arm, **chosen)),
         "contact": lambda o, duration=None, rendering=rendering: contact.run(
-            o, time_scale=time_scale, duration=duration, rendering=rendering, **on_arm),
+            o, time_scale=time_scale, duration=duration, rendering=rendering,
+            **dict(on_arm, **chosen)),
         "frf": lambda o, rendering=rendering, **kw: frf.run(
             o, periods=periods or frf.DEFAULT_PERIODS, rendering=rendering, **(frf_runs or {}),
             period=frf.PERIOD if frf_period is None else frf_period, **on_arm),

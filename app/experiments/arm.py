@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 
+from app.choices import DEFAULT_OBSERVER_RECIPE
 from controller.robot import DEFAULT_ROBOT, load_robot
 
 log = logging.getLogger(__name__)
@@ -30,17 +31,21 @@ def check_experiment_robot(name: str, robot: str) -> str:
     return robot
 
 
-def observer_model_for(robot: str):
+def observer_model_for(robot: str, recipe: str = DEFAULT_OBSERVER_RECIPE):
     """The observer model an experiment on ``robot`` reads: the one identified
-    on that arm (``vdc-lab identify --robot NAME``)."""
+    on that arm (``vdc-lab identify --robot NAME``), in ``recipe``
+    (``app.choices.OBSERVER_RECIPES``; an unknown one: ``InvalidParameter``)."""
     from app.observer_model import load_observer_model
 
-    return load_observer_model(robot=load_robot(robot).name)
+    return load_observer_model(recipe=recipe, robot=load_robot(robot).name)
 
 
-def arm_summary(robot: str, experiment: str) -> dict:
-    """The summary's record of the arm: its name, observer model and envelope check
-    (of the paper's rendering fed by the observer, ``app.envelope_assets``).
+def arm_summary(robot: str, experiment: str,
+                recipe: str | None = DEFAULT_OBSERVER_RECIPE) -> dict:
+    """The summary's record of the arm: its name, observer model and its recipe
+    (``observer_recipe``; ``recipe`` None for an experiment that runs every
+    recipe, which it records itself), and envelope check (of the paper's
+    rendering fed by the observer, ``app.envelope_assets``).
 
     Also logs, for another arm than the Gen3, which of them it runs with.
     """
@@ -60,7 +65,9 @@ def arm_summary(robot: str, experiment: str) -> dict:
         envelope = (f"skipped: no measured envelope for the {name} (vdc-lab sweep envelope "
                     f"--robot {name}); no set is refused beforehand")
         log.info("%s on the %s: envelope check skipped (none measured)", experiment, name)
-    return {"robot": name, "observer_model": model, "envelope": envelope}
+    recorded = {} if recipe is None else {"observer_model": f"{model}, recipe {recipe}",
+                                          "observer_recipe": recipe}
+    return {"robot": name, "observer_model": model, **recorded, "envelope": envelope}
 
 
 __all__ = ["EXPERIMENTS_ON_ANY_ARM", "arm_summary",

@@ -29,7 +29,7 @@ from controller.errors import InvalidParameter
 from controller.robot import DEFAULT_ROBOT
 from controller.validation import positive_number
 
-from app.choices import DEFAULT_CONTROLLER, DEFAULT_RENDERING
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING
 
 from app.simulation import Simulation, SimulationConfig, section53_admittance
 from .arm import arm_summary
@@ -56,27 +56,30 @@ AT_BOUND = 1e-3  # a margin below this fraction of the bound box counts as at th
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         duration: float | None = None, model_error_seed: int | None = None,
         rendering: str = DEFAULT_RENDERING, controller: str = DEFAULT_CONTROLLER,
-        robot: str = DEFAULT_ROBOT) -> dict:
+        robot: str = DEFAULT_ROBOT, observer_recipe: str = DEFAULT_OBSERVER_RECIPE) -> dict:
     """Both force sources over ``duration`` [s] (default 20 s x ``time_scale``: 4 contacts),
     with the admittance rendered as ``rendering`` (``app.rendering``) by law
     ``controller`` (``app.controllers``; a law that adapts nothing has no
     ``adaptation`` entry), on arm ``robot`` (``app.experiments.arm``; the
     surface is placed from that arm's home tool pose; the admittance is the
     arm's ``contact_preset``, the paper's section 5.3 set unless its
-    description names another, recorded as ``admittance``)."""
+    description names another, recorded as ``admittance``), with the observer
+    model in ``observer_recipe`` (``app.choices.OBSERVER_RECIPES``; a given
+    ``observer_model`` must be of that recipe)."""
     adm, adm_name = contact_admittance(robot)
     base = plant_parameters(seed, model_error_seed, robot)
     duration = 20.0 * time_scale if duration is None else positive_number(duration, "duration")
     desired = (PAPER_TABLE3["desired"] if adm_name is None else
                {"M": float(adm.M_d[2]), "D": float(adm.D_d[2]), "K": float(adm.K_d[2])})
-    summary = {"experiment": "contact", **arm_summary(robot, "contact"),
+    summary = {"experiment": "contact", **arm_summary(robot, "contact", observer_recipe),
                "admittance": adm_name or "section 5.3 (the paper's)", "rendering": rendering, "controller": controller, "seed": seed, "time_scale": time_scale, "duration_s": duration,
                "runs": {}, "desired": desired, "paper_reported": PAPER_TABLE3}
     all_logs = {}
     for source in ("sensor", "observer"):
         sim = Simulation(
             SimulationConfig(plant=base, admittance=adm, force_source=source, scenario="trajectory",
-                             rendering=rendering, controller=controller, robot=robot),
+                             rendering=rendering, controller=controller, robot=robot,
+                             observer_recipe=observer_recipe),
             observer_model=observer_model,
         )
         if time_scale != 1.0:

@@ -19,7 +19,7 @@ import numpy as np
 
 from controller.robot import DEFAULT_ROBOT
 
-from app.choices import DEFAULT_CONTROLLER
+from app.choices import DEFAULT_CONTROLLER, DEFAULT_OBSERVER_RECIPE
 from app.simulation import Simulation, SimulationConfig, table1_admittance
 from .arm import arm_summary
 from .common import (human_wrench, plant_parameters, push_and_return, run_protocol, savefig,
@@ -32,15 +32,16 @@ PAPER_RMS = {"x": 1.74, "y": 1.19, "z": 0.73, "rx": 0.088}
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
         model_error_seed: int | None = None, controller: str = DEFAULT_CONTROLLER,
-        robot: str = DEFAULT_ROBOT) -> dict:
+        robot: str = DEFAULT_ROBOT, observer_recipe: str = DEFAULT_OBSERVER_RECIPE) -> dict:
     """Table 1's free drag by law ``controller`` (``app.controllers``) on arm
     ``robot`` (``app.experiments.arm``: the summary records its observer
-    model and envelope check)."""
+    model, its recipe ``observer_recipe``, and envelope check; a given
+    ``observer_model`` must be of that recipe)."""
     plant = plant_parameters(seed, model_error_seed, robot)
     adm = table1_admittance()
     width = 2.0 * time_scale
     phase = 3.5 * width
-    summary = {"experiment": "drag", **arm_summary(robot, "drag"), "controller": controller,
+    summary = {"experiment": "drag", **arm_summary(robot, "drag", observer_recipe), "controller": controller,
                "seed": seed, "time_scale": time_scale, "axes": {}}
     all_logs = {}
     runs = {
@@ -50,7 +51,8 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
     for run_name, (params, axes) in runs.items():
         sim = Simulation(
             SimulationConfig(plant=plant, admittance=params, force_source="observer",
-                             controller=controller, robot=robot),
+                             controller=controller, robot=robot,
+                             observer_recipe=observer_recipe),
             observer_model=observer_model,
         )
         bumps, start = [], 0.5 * time_scale

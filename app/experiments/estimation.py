@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 
+from app.choices import DEFAULT_OBSERVER_RECIPE
 from app.simulation import Simulation, SimulationConfig, table1_admittance
 from controller.robot import DEFAULT_ROBOT
 
@@ -59,19 +60,22 @@ def rotation_switch(sim: Simulation, rotation_start: float, time_scale: float = 
 
 
 def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
-        model_error_seed: int | None = None, robot: str = DEFAULT_ROBOT) -> dict:
+        model_error_seed: int | None = None, robot: str = DEFAULT_ROBOT,
+        observer_recipe: str = DEFAULT_OBSERVER_RECIPE) -> dict:
     """The protocol on arm ``robot`` with ``observer_model`` (None: the arm's
-    identified one, ``vdc-lab identify --robot NAME``); the summary names both."""
+    identified one, ``vdc-lab identify --robot NAME``, in ``observer_recipe``,
+    ``app.choices.OBSERVER_RECIPES``; a given model must be of that recipe);
+    the summary names both."""
     plant = plant_parameters(seed, model_error_seed, robot)
     sim = Simulation(
         SimulationConfig(plant=plant, admittance=table1_admittance(), force_source="observer",
-                         robot=robot),
+                         robot=robot, observer_recipe=observer_recipe),
         observer_model=observer_model,
     )
     bumps, rotation_start, duration = scripted_pushes(time_scale)
     on_tick = rotation_switch(sim, rotation_start, time_scale)
     logs = run_protocol(sim, duration, lambda t: human_wrench(bumps, t), "estimation", on_tick)
-    summary = {"experiment": "estimation", **arm_summary(robot, "estimation"), "seed": seed,
+    summary = {"experiment": "estimation", **arm_summary(robot, "estimation", observer_recipe), "seed": seed,
                "time_scale": time_scale, "axes": {}, "observer": observer_record(sim)}
     for name, k in AXES.items():
         summary["axes"][name] = {

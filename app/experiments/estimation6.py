@@ -129,7 +129,7 @@ def run(out: str, seed: int = 0, time_scale: float = 1.0, observer_model=None,
     """
     base = plant_parameters(seed, robot=robot)
     duration = DURATION_S * time_scale
-    summary = {"experiment": "estimation6", **arm_summary(robot, "estimation6"), "seed": seed,
+    summary = {"experiment": "estimation6", **arm_summary(robot, "estimation6", None), "seed": seed,
                "time_scale": time_scale, "model_error_seeds": [int(s) for s in model_error_seeds],
                "identify_s_other_seeds": identify_s,
                "duration_s": duration, "peaks": dict(zip(AXES, PEAKS)), "band_hz": BAND_HZ,

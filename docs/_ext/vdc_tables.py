@@ -32,6 +32,7 @@ import vdc_corner_tables as corner
 import vdc_estimate_tables as estimates
 import vdc_perf_tables as perf
 import vdc_push_tables as push
+import vdc_recipe_note as recipes
 import vdc_robot_tables as robots
 import vdc_stop_tables as stop
 import vdc_study_tables as study
@@ -475,6 +476,9 @@ VARIANTS = {
 def render_table(name: str, variant: str = "paper") -> tuple[list[str], list[str], str]:
     """The Markdown lines of table ``name``, the files read and the command that wrote them.
 
+    The lines end with a note when an observer-fed summary ran another observer
+    recipe than the default (``vdc_recipe_note``).
+
     Raises:
         KeyError: ``name`` or ``variant`` is not known (the message lists the known ones).
         FileNotFoundError: a summary is missing (the message names the command that makes it).
@@ -492,7 +496,7 @@ def render_table(name: str, variant: str = "paper") -> tuple[list[str], list[str
         if not path.is_file():
             raise FileNotFoundError(f"{f} is missing: run `{command}`")
         loaded.append(json.loads(path.read_text()))
-    return table.render(*loaded), files, command
+    return table.render(*loaded) + recipes.recipe_note(name, loaded, command), files, command
 
 
 class VdcTable(SphinxDirective):
