@@ -23,6 +23,12 @@ Refused (``RefusedCommand``, with the reason) while the arm moves (a joint
 faster than ``REST_JOINT_SPEED`` or the tool faster than ``REST_TOOL_SPEED``),
 while it is pushed (a human or scripted wrench) or while it follows the
 trajectory; a motion that starts during the window aborts it the same way.
+A torque window whose reading still changes is refused at its end: a torque
+sensor reads what its joint holds, and a loop still settling (creeping far
+below the speeds above) changes that, so the offset would take in a torque
+that is gone a moment later. "Changes" is the mean of the window's second
+half against its first by more than ``REST_TORQUE_TREND`` standard deviations
+of that difference under the sensor's noise and quantisation alone.
 """
 
 from __future__ import annotations
@@ -41,6 +47,12 @@ REST_JOINT_SPEED = 0.02
 REST_TOOL_SPEED = 0.005
 #: Default averaging window [s].
 DEFAULT_TARE_S = 0.1
+#: Largest change of a joint's mean torque from the first half of the window
+#: to the second [standard deviations of that change under the sensor's
+#: noise and quantisation] still at rest (docs/dashboard.md, "Tare").
+REST_TORQUE_TREND = 6.0
+#: The smallest such change refused [N m], for a sensor without noise or quantisation.
+REST_TORQUE_TREND_FLOOR = 1e-3
 
 
 def motion_refusal(sim, meas, kind: str) -> str | None:
@@ -76,6 +88,7 @@ class TareAverage:
         self.ticks = max(1, int(round(self.seconds / dt)))
         self.count = 0
         self._sum = np.zeros(6 if kind == "ft" else n_joints)
+        self._first_half = np.zeros_like(self._sum)  # the sum over the first ticks // 2
         self._q = np.zeros(n_joints)
 
     @property
@@ -89,7 +102,30 @@ class TareAverage:
         self._sum += meas.ft_flange if self.kind == "ft" else meas.tau_t
         self._q += meas.q
         self.count += 1
+        if self.count == self.ticks // 2:
+            self._first_half[:] = self._sum
+        if self.done and self.kind == "torque":
+            return self._settling(sim)
         return None
+
+    def _settling(self, sim) -> str | None:
+        """Why the torque window was not at rest (module docstring), or None."""
+        first = self.ticks // 2
+        if first == 0:
+            return None  # one tick: no trend to see
+        second = self.ticks - first
+        change = np.abs((self._sum - self._first_half) / second - self._first_half / first)
+        sensors = sim.plant.params.torque_sensors
+        n = change.size
+        resolution = np.asarray(sensors.resolution, dtype=float)[:n]
+        sigma = np.sqrt(sensors.noise ** 2 + resolution ** 2 / 12.0) * np.sqrt(1 / first + 1 / second)
+        limit = np.maximum(REST_TORQUE_TREND * sigma, REST_TORQUE_TREND_FLOOR)
+        j = int(np.argmax(change / limit))
+        if change[j] <= limit[j]:
+            return None
+        return (f"{TARE_NAMES['torque']} zeroing aborted: the readings still change (joint "
+                f"{j + 1} by {change[j]:.3f} N m over the window, > {limit[j]:.3f} N m at rest); "
+                f"the loop is still settling, wait until it is at rest")
 
     def mean(self) -> tuple[np.ndarray, np.ndarray]:
         """Mean reading and mean link position [rad] of the window."""
@@ -124,5 +160,6 @@ def refuse_tare(sim, kind: str) -> None:
         raise RefusedCommand(reason)
 
 
-__all__ = ["DEFAULT_TARE_S", "REST_JOINT_SPEED", "REST_TOOL_SPEED", "TARE_KINDS", "TARE_NAMES",
-           "TareAverage", "apply_tare", "motion_refusal", "refuse_tare"]
+__all__ = ["DEFAULT_TARE_S", "REST_JOINT_SPEED", "REST_TOOL_SPEED", "REST_TORQUE_TREND",
+           "REST_TORQUE_TREND_FLOOR", "TARE_KINDS", "TARE_NAMES", "TareAverage", "apply_tare",
+           "motion_refusal", "refuse_tare"]

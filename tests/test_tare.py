@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from app.runtime import ControlLoop
-from app.simulation import Simulation
+from app.simulation import Simulation, SimulationConfig
 from controller.errors import InvalidParameter, RefusedCommand
 from controller.model import build_arm_model, nominal_arm_model
 from controller.gen3 import rigid_gen3_urdf
@@ -58,7 +58,12 @@ def test_after_zeroing_under_the_known_tool_load_the_ft_reading_at_rest_is_withi
     np.testing.assert_allclose(sim.plant.sensors.ft_zero[:3], load, atol=0.03)
 
 
-def test_zeroing_the_torque_sensors_takes_their_offset_against_the_models_gravity(sim):
+def test_zeroing_the_torque_sensors_takes_their_offset_against_the_models_gravity():
+    # Truth-fed, so that wiping the offset (to have something to zero) leaves the
+    # arm at rest: observer-fed, the wiped offset is a torque the observer reads
+    # as a push, and the loop moves under it (the next test).
+    sim = Simulation(SimulationConfig(force_source="truth"))
+    sim.run(0.5)
     sim.torque_offset = np.zeros(7)
     sim.run(0.2)
     sim.tare("torque", seconds=0.2)
@@ -67,6 +72,21 @@ def test_zeroing_the_torque_sensors_takes_their_offset_against_the_models_gravit
     noise = sim.config.plant.torque_sensors.noise
     assert np.abs(residual).max() < 3 * noise  # drift and the mean of the noise only
     assert np.abs(sim.torque_offset).max() > 2 * noise  # there was something to zero
+
+
+def test_a_torque_zeroing_while_the_loop_still_settles_is_refused():
+    # Observer-fed, the wiped offset (up to 0.32 N m) reads as a push: the loop
+    # answers it, joint 1's torque climbs by 0.35 N m over the next 0.4 s while the
+    # tool creeps at under 1 mm/s, and a tare taken in that climb kept 0.22 N m of it
+    # (``python -m benchmarks.tare_settling``; docs/dashboard.md, "Tare").
+    sim = Simulation()
+    sim.run(0.5)
+    sim.torque_offset = np.zeros(7)
+    sim.run(0.2)
+    with pytest.raises(RefusedCommand, match="still change"):
+        sim.tare("torque", seconds=0.2)
+    assert not sim.torque_offset.any()
+    assert sim.tared_at["torque"] == pytest.approx(0.2)  # still the reset's
 
 
 def test_tare_is_refused_while_the_arm_is_pushed_moves_or_follows_the_trajectory():
