@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 
+from app.choices import DEFAULT_OBSERVER_RECIPE
 from app.cli import main
 from app.push import PushProfile
 from app.push.headless import run_push, with_axis_mdk
@@ -24,6 +25,7 @@ def test_vdc_lab_push_prints_the_error_and_writes_the_plotted_curves(tmp_path, c
     assert "M/D/K = 20/300/1500" in printed
     figures = json.loads((tmp_path / "step.json").read_text())
     assert figures["mdk"] == [20.0, 300.0, 1500.0] and figures["force_source"] == "observer"
+    assert figures["observer_recipe"] == DEFAULT_OBSERVER_RECIPE  # the docs' note reads it
     assert f"{figures['error_percent']:.2f} %" in printed
     rows = list(csv.reader((tmp_path / "step.csv").open()))
     assert rows[0] == ["t [s]", "measured [m]", "desired [m]"]

@@ -5,16 +5,22 @@ button calls (it posts ``ControlLoop.start_push``); the loop is advanced with
 ``run_ticks`` (deterministic in simulated time).  The reference is the
 analytic response of 1/(M s^2 + D s + K) computed by scipy's ``lsim``.
 
-Tolerance of the 10 N z step on M/D/K = 20/300/1500, observer-fed: 9 % RMS
-error over the peak desired response.  Measured: 7.2 % (``uv run vdc-lab push
---axis fz --shape step --amplitude 10 --duration 2 --mdk 20,300,1500``), most
-of it the observer's overestimate of the force at this pose (10.8 N for
-10 N: the steady state is 7 % beyond 10/1500 m; fed by the ground truth the
-error is 3.2 %).  The same rows against K = 1200 or 1800 are 11.9 % and
-25 % off, and a loop that renders M = 40 instead of 20 is 14.6 % off, so
-9 % fails a rendering with those errors.  (It does not catch every wrong
-value: a rendered K of 1800 happens to land 6.9 % from the 1500 response,
-because the observer's 8 % overestimate pushes the other way.)
+Tolerance of the 10 N z step on M/D/K = 20/300/1500, observer-fed: 6 % RMS
+error over the peak desired response, between the right loop and the wrong
+ones as measured on sensor-noise seeds 0-4 (``uv run python -m
+benchmarks.push_tolerance``; seed 0 is this test's plant):
+
+- the right loop: 4.44-4.89 % (4.89 on seed 0), most of it a steady offset
+  (the tool settles 2.5-5.1 % beyond F/K, the observer overestimating the
+  force at this pose; truth-fed the error is 2.9 %);
+- a loop rendering M = 40 instead of 20: 7.41-9.50 % (7.41 on seed 0);
+- the right loop's motion against K = 1200 or 1800: 13.4-13.9 % and 22.2-22.8 %.
+
+6 % sits between the right loop's worst and the wrong mass's best: 1.1 points
+above the one, 1.4 below the other. The mass shows in the first half second (there the right loop is
+4.2-4.4 % off and the heavy one 9.6-10.0 %); the rest of the step is the
+steady state F / K, which both reach, so a longer step separates them less
+(a 4 s step: 4.5-4.9 % against 5.4-7.6 %).
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from controller.admittance import AdmittanceParameters
 from controller.errors import RefusedCommand
 from tests.test_dashboard import enter
 
-TOLERANCE_PERCENT = 9.0
+TOLERANCE_PERCENT = 6.0
 STEP = dict(push_axis="fz", push_shape="step", push_amplitude=10.0, push_duration=2.0)
 
 
@@ -67,7 +73,7 @@ def stepped():
     dash.stop()
 
 
-def test_a_10_n_step_on_z_from_the_push_button_follows_the_analytic_response_within_9_percent(stepped):
+def test_a_10_n_step_on_z_from_the_push_button_follows_the_analytic_response_within_6_percent(stepped):
     dash, loop = stepped
     c = dash.push.comparison
     assert c.trace.state == "done" and len(c.t) == 2000

@@ -127,6 +127,7 @@ def run_push_command(args: argparse.Namespace) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"push": profile.describe(), "force_source": args.force_source,
+                       "observer_recipe": config.simulation.observer_recipe,
                        "rendering": args.rendering, "settle_s": args.settle, "mdk": c.trace.mdk,
                        "error_percent": c.error_percent, "rms_error": c.rms_error}, fh, indent=1)
     return 0

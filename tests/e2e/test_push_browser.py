@@ -7,9 +7,12 @@ on its own thread here (``realtime=False``, as the other browser tests) and
 the push starts on whatever tick the click lands on, after a reset.  Measured
 so far: 6.6-8.0 % headless (start times 0.3-20 s, noise seeds 1-4), 8.0 % live
 without a browser, and 7.3 %, 7.9 %, 9.9 % and 11.1 % in four browser runs (the
-spread above the headless one is not explained yet).  A loop rendering
-K = 1200 or M = 40 instead of 1500 and 20 measured 23.8 % and 14.6 %
-(``tests/test_push_panel.py``), so 13 % still fails those.
+spread above the headless one is not explained yet); those figures were
+measured before the default observer recipe became ``identified``.  13 % still fails the right loop's
+motion compared with K = 1200 (13.4-13.9 % headless) or 1800 (22.2-22.8 %), but
+not a loop rendering M = 40 instead of 20 (7.4-9.5 % headless on the
+``identified`` recipe, ``python -m benchmarks.push_tolerance``): that one only
+``tests/test_push_panel.py`` checks, at 6 %.
 
 Run as a script to refresh the docs' screenshot::
 
