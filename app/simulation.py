@@ -334,7 +334,8 @@ class Simulation:
         torque sensors (``"torque"``) at the current pose (``app.tare``),
         averaging ``seconds`` [s] of ticks under control at rest; returns what
         was done. ``RefusedCommand`` (nothing changes) while the arm moves or
-        is pushed, or when the motion starts during the window."""
+        is pushed, when the motion starts during the window, or when the torque
+        readings still change over it (``app.tare``)."""
         from app.tare import TareAverage, apply_tare, refuse_tare
 
         refuse_tare(self, kind)

@@ -121,7 +121,8 @@ class LoopCommands:
         ``seconds`` [s] of ticks by the control thread. Refused
         (``RefusedCommand``, with the reason) here while the arm moves, is
         pushed, paused or held, and by the control thread if that starts before
-        or during the window (a warning then says so)."""
+        or during the window, or if the torque readings still change over it (a
+        warning then says so)."""
         average = TareAverage(kind, seconds, n_joints=self.sim.arm.nv)
         if self._paused:
             raise RefusedCommand("not zeroed: the loop is paused; resume it first")
