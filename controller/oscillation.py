@@ -25,8 +25,17 @@ figure, cheap enough for every tick:
   since the count last started from zero, so a decaying ringing (an impact,
   a contact's chatter, the release of a push) that spends its sustain above
   the threshold while falling is not taken for an oscillation the loop
-  makes itself. The reasons for each figure are measurements, on
-  ``docs/dashboard.md`` ("Stability watch").
+  makes itself;
+* and it fires at once, ring-down or not, when within one such count (from
+  the tick it leaves zero to the tick it falls back to zero) the motor torque
+  command has been at its limit in ``saturation_s`` of the ticks whose RMS
+  was above the threshold, undriven: an oscillation that takes the actuators
+  to their limit, which a short burst can do before the sustain fills (the
+  caller says whether a tick saturated; the envelope's classifier calls such
+  a run saturated).
+
+The reasons for each figure are measurements, on ``docs/dashboard.md``
+("Stability watch").
 
 Per tick this is one compiled call on preallocated arrays and two float
 comparisons: no allocation, O(1) in the window length (the window is
@@ -54,6 +63,9 @@ from .validation import finite_number, whole_number
 #: limit-cycle definition (``app.sweep.classifier``), shared by the live watch.
 LIMIT_CYCLE_BAND_HZ = (20.0, 80.0)
 LIMIT_CYCLE_VELOCITY = 0.01
+#: A motor torque command at or above this share of the actuator's limit is
+#: saturated [-]: the envelope sweep's definition, shared by the watch's second cue.
+SATURATION_LEVEL = 0.99
 
 
 @dataclass(frozen=True)
@@ -76,6 +88,9 @@ class OscillationWatchParameters:
         input_window_s: time constant of the applied force's energy average [s], > 0.
         input_threshold: band RMS of the applied force above which the band
             counts as driven, not self-excited [N], > 0.
+        saturation_s: saturated ticks, counted within one count of the
+            sustain while the RMS is above the threshold and undriven, that
+            fire the watch at once [s], >= 0 (0: off).
         dt: the tick [s], > 0.
     """
 
@@ -88,6 +103,7 @@ class OscillationWatchParameters:
     ringdown_share: float = 0.6
     input_window_s: float = 0.25
     input_threshold: float = 1.0
+    saturation_s: float = 0.05
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
@@ -115,6 +131,7 @@ class OscillationWatchParameters:
                                                   10.0, low_open=True))
         put(self, "input_threshold", finite_number(self.input_threshold, "input_threshold [N]",
                                                    0.0, 1e4, low_open=True))
+        put(self, "saturation_s", finite_number(self.saturation_s, "saturation_s [s]", 0.0, 10.0))
 
 
 @njit(cache=True)
@@ -139,6 +156,9 @@ class OscillationWatch:
         peak_ratio: the largest ``rms / velocity_threshold`` since ``reset``.
         fired: whether the watch has fired since ``reset`` (it latches).
         fired_at: the tick count (since ``reset``) at which it fired, or None.
+        cause: why it fired: "sustained" (the RMS's sustain, not ringing
+            down) or "saturation" (the torque at its limit while oscillating),
+            or None.
     """
 
     def __init__(self, params: OscillationWatchParameters | None = None) -> None:
@@ -161,6 +181,8 @@ class OscillationWatch:
         self._sustain = int(round(p.sustain_s / p.dt))
         self._leak = p.leak
         self._share = p.ringdown_share
+        # Off: a count never reaches an unbounded target.
+        self._saturation = max(1, int(round(p.saturation_s / p.dt))) if p.saturation_s > 0 else math.inf
         self.reset()
 
     def reset(self) -> None:
@@ -172,27 +194,32 @@ class OscillationWatch:
         self.input_rms = 0.0
         self._above = 0.0
         self._episode_peak = 0.0
+        self._saturated = 0
         self._ticks = 0
         self.rms = 0.0
         self.peak_ratio = 0.0
         self.fired = False
         self.fired_at: int | None = None
+        self.cause: str | None = None
 
     def rearm(self) -> None:
         """Keep the filters, count the sustain from zero and fire again."""
         self._above = 0.0
         self._episode_peak = 0.0
+        self._saturated = 0
         self.fired = False
         self.fired_at = None
+        self.cause = None
 
     @property
     def ratio(self) -> float:
         """``rms / velocity_threshold`` of the last tick [-] (1 = on the threshold)."""
         return self.rms / self._threshold
 
-    def update(self, velocity: np.ndarray, force: np.ndarray) -> bool:
-        """Take one tick's tool velocity (3,) [m/s] and applied force (3,) [N];
-        True in the tick it fires."""
+    def update(self, velocity: np.ndarray, force: np.ndarray, saturated: bool = False) -> bool:
+        """Take one tick's tool velocity (3,) [m/s] and applied force (3,) [N],
+        and whether some motor torque command was at its limit in it; True in
+        the tick it fires."""
         rms = self.rms = band_energy_step(self._b, self._a, self._z, velocity, self._y,
                                           self._energy, self._alpha)
         driven = self.input_rms = band_energy_step(self._b, self._a, self._zf, force, self._yf,
@@ -205,16 +232,24 @@ class OscillationWatch:
             self._above += 1.0
             if ratio > self._episode_peak:
                 self._episode_peak = ratio
+            if saturated:
+                self._saturated += 1
         else:
             self._above = max(0.0, self._above - self._leak)
             if self._above == 0.0:
                 self._episode_peak = 0.0
-        if (self._above >= self._sustain and ratio >= self._share * self._episode_peak
-                and not self.fired):
-            self.fired = True
-            self.fired_at = self._ticks
-            return True
-        return False
+                self._saturated = 0
+        if self.fired:
+            return False
+        if self._saturated >= self._saturation:
+            self.cause = "saturation"
+        elif self._above >= self._sustain and ratio >= self._share * self._episode_peak:
+            self.cause = "sustained"
+        else:
+            return False
+        self.fired = True
+        self.fired_at = self._ticks
+        return True
 
 
-__all__ = ["LIMIT_CYCLE_BAND_HZ", "LIMIT_CYCLE_VELOCITY", "OscillationWatch", "OscillationWatchParameters", "band_energy_step"]
+__all__ = ["LIMIT_CYCLE_BAND_HZ", "LIMIT_CYCLE_VELOCITY", "SATURATION_LEVEL", "OscillationWatch", "OscillationWatchParameters", "band_energy_step"]

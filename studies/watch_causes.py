@@ -60,8 +60,8 @@ def _observing(record):
 
     original = stability.StabilityGuard.update
 
-    def update(self, meas):
-        fired = original(self, meas)
+    def update(self, meas, tau=None):
+        fired = original(self, meas, tau)
         if fired:
             self.watch.rearm()
         record(self, meas, fired)

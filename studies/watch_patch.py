@@ -17,8 +17,8 @@ def patch_watch(record: Callable, observe_only: Callable[[], bool]) -> Callable[
 
     original = stability.StabilityGuard.update
 
-    def update(self, meas):
-        fired = original(self, meas)
+    def update(self, meas, tau=None):
+        fired = original(self, meas, tau)
         record(self, meas, fired)
         if fired and observe_only():
             self.watch.rearm()

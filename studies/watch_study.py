@@ -31,7 +31,8 @@ FILENAME = "watch_study.json"
 _FINAL = OscillationWatchParameters()
 #: Other settings of the watch recorded on the same runs, by name.
 ALTERNATIVES = {
-    "unbroken 0.5 s (before)": OscillationWatchParameters(sustain_s=0.5, leak=1e3, ringdown_share=0.0),
+    "unbroken 0.5 s (before)": OscillationWatchParameters(sustain_s=0.5, leak=1e3, ringdown_share=0.0,
+                                                          saturation_s=0.0),
     "unbroken 0.4 s": OscillationWatchParameters(leak=1e3, ringdown_share=0.5),
     "no ring-down test": OscillationWatchParameters(ringdown_share=0.0),
     "sustain 0.3 s": OscillationWatchParameters(sustain_s=0.3),
@@ -41,6 +42,9 @@ ALTERNATIVES = {
     "ring-down share 0.4": OscillationWatchParameters(ringdown_share=0.4),
     "ring-down share 0.5 (before)": OscillationWatchParameters(ringdown_share=0.5),
     "ring-down share 0.7": OscillationWatchParameters(ringdown_share=0.7),
+    "no saturation cue (before)": OscillationWatchParameters(saturation_s=0.0),
+    "saturation 0.025 s": OscillationWatchParameters(saturation_s=0.025),
+    "saturation 0.1 s": OscillationWatchParameters(saturation_s=0.1),
 }
 STUDIES = {"unstable": "every refused envelope node, each seed", "presets": "the presets"}
 

@@ -12,12 +12,15 @@ from controller.oscillation import OscillationWatch, OscillationWatchParameters
 DT = 1e-3
 
 
-def feed(watch, velocity, force=None):
-    """Feed (n, 3) rows; the tick index of the first firing (None: never) and the RMS trace."""
+def feed(watch, velocity, force=None, saturated=None):
+    """Feed (n, 3) rows (and per-tick torque saturation flags); the tick index of the
+    first firing (None: never) and the RMS trace."""
     force = np.zeros_like(velocity) if force is None else force
+    saturated = np.zeros(len(velocity), bool) if saturated is None else saturated
     fired, rms = None, np.empty(len(velocity))
-    for k, (v, f) in enumerate(zip(velocity, force)):
-        if watch.update(np.ascontiguousarray(v), np.ascontiguousarray(f)) and fired is None:
+    for k, (v, f, s) in enumerate(zip(velocity, force, saturated)):
+        if (watch.update(np.ascontiguousarray(v), np.ascontiguousarray(f), bool(s))
+                and fired is None):
             fired = k
         rms[k] = watch.rms
     return fired, rms
@@ -99,6 +102,35 @@ def test_an_oscillation_the_applied_force_drives_does_not_fire():
     assert feed(OscillationWatch(), v)[0] is not None
 
 
+def test_an_oscillation_that_takes_a_torque_to_its_limit_fires_before_its_sustain_ring_down_or_not():
+    t = np.arange(1000) * DT
+    v = np.zeros((1000, 3))
+    v[:, 2] = 0.1 * np.sqrt(2) * np.exp(-t / 0.3) * np.sin(2 * np.pi * 40 * t)  # a falling burst
+    k = np.arange(1000)
+    saturated = (k >= 100) & (k < 200) & (k % 2 == 0)  # every other tick of 0.1-0.2 s: 50 ticks
+    watch = OscillationWatch()
+    fired, _ = feed(watch, v, saturated=saturated)
+    assert fired is not None and 150 <= fired < 200 and watch.cause == "saturation"
+    assert feed(OscillationWatch(), v)[0] is None  # the same burst, unsaturated: a ring-down
+    off = OscillationWatchParameters(saturation_s=0.0)
+    assert feed(OscillationWatch(off), v, saturated=saturated)[0] is None
+
+
+def test_a_saturated_torque_without_an_oscillation_in_the_band_does_not_fire():
+    v = sine(40.0, 0.008 * np.sqrt(2), 2.0)  # 8 mm/s: below the threshold
+    assert feed(OscillationWatch(), v, saturated=np.ones(len(v), bool))[0] is None
+
+
+def test_the_saturated_ticks_count_within_one_oscillating_episode_only():
+    # Bursts of 40 ms above the threshold, 20 saturated ticks in each, apart by 0.4 s
+    # of quiet: the count starts again with each burst.
+    v = bursts(0.04, 0.4, 3.0, rms=0.05)
+    saturated = np.zeros(len(v), bool)
+    on = np.flatnonzero(np.any(v != 0.0, axis=1))
+    saturated[on[(on % 440) >= 20]] = True
+    assert feed(OscillationWatch(), v, saturated=saturated)[0] is None
+
+
 def test_rearm_lets_it_fire_again_and_reset_forgets_the_signal():
     watch = OscillationWatch()
     v = sine(40.0, 0.05, 0.7)
@@ -114,7 +146,7 @@ def test_rearm_lets_it_fire_again_and_reset_forgets_the_signal():
                                  dict(band_hz="wide"), dict(order=0), dict(window_s=0.0),
                                  dict(velocity_threshold=float("nan")), dict(sustain_s=0.0),
                                  dict(input_threshold=-1.0), dict(leak=-1.0),
-                                 dict(ringdown_share=1.5)])
+                                 dict(ringdown_share=1.5), dict(saturation_s=-0.01)])
 def test_bad_settings_are_refused_with_their_name(bad):
     with pytest.raises(InvalidParameter):
         OscillationWatchParameters(**bad)

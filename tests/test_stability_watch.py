@@ -29,9 +29,9 @@ from studies.watch_study import unstable_nodes
 #: during the approach, 0.2-0.7 s).
 FIRES_WITHIN_S = 3.0
 #: The stated bound for an oscillation: the watch fires at most this long after
-#: the tool's band RMS over the classifier's window rose above the classifier's
-#: threshold for good (``WatchedRun.cycle_from``) [s]: its sustain plus three of
-#: its RMS average's time constants (95 % of a step).
+#: the oscillation that lasts began (``WatchedRun.cycle_from``: the tool's band RMS
+#: over the watch's own window above the classifier's threshold for good) [s]: its
+#: sustain plus three of its RMS average's time constants (95 % of a step).
 _WATCH = OscillationWatchParameters()
 LATENCY_S = _WATCH.sustain_s + 3.0 * _WATCH.window_s
 #: How long each run goes on in free rest past the sweep's run [s]: a cycle
@@ -146,9 +146,16 @@ def test_on_a_sustained_oscillation_the_loop_moves_to_the_nearest_admissible_nod
     assert envelope.verdict(snap.admittance).accepted  # now on an admissible node
     assert snap.fault is None and event.message in snap.warnings
     assert "z M/D/K 80/200/0 -> 20/200/0" in event.message  # one grid step inside
-    loop.run_ticks(3000)  # the retreat holds: no second firing
+    rms = []
+    for _ in range(30):  # the retreat holds: no second firing
+        loop.run_ticks(100)
+        rms.append(loop.snapshot().stability.rms)
     assert loop.snapshot().stability.firings == 1
-    assert loop.snapshot().stability.rms < 0.5 * LIMIT_CYCLE_VELOCITY  # it rang down
+    # It rang down: over the last 2 s, sampled every 0.1 s, the 50 ms band RMS never
+    # comes back to the threshold and mostly stays below half of it (what is left
+    # comes in bursts of a few mm/s: docs/dashboard.md, "Stability watch").
+    late = np.array(rms[10:])
+    assert late.max() < LIMIT_CYCLE_VELOCITY and np.median(late) < 0.5 * LIMIT_CYCLE_VELOCITY, late
 
 
 def test_the_nearest_node_on_the_envelopes_border_keeps_an_oscillation_under_way():

@@ -67,7 +67,7 @@ class LoopTick:
                 self._enter_fault(reason, monitor.kind)
             return
         sim.control(meas)
-        if self._stability.update(meas):
+        if self._stability.update(meas, tau):
             self._on_oscillation()
         if self._tare is not None:
             self._tare_tick(meas)

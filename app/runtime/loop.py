@@ -103,7 +103,7 @@ class ControlLoop(LoopCommands, LoopTick, LoopOutputs):
         self._monitor = FaultMonitor(self.config.faults or fault_limits_for(self.sim))
         self._monitor_warning: str | None = None
         self._traj_cache = (None, np.zeros((0, 3)))
-        self._stability = StabilityGuard()
+        self._stability = StabilityGuard(torque_limit=self.sim.plant.params.joints.torque_limit)
         self._tare: TareAverage | None = None
         self._reset_state()
 

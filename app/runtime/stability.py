@@ -1,8 +1,9 @@
 """The loop's stability watch: the detector on every tick, and what the loop does when it fires.
 
-Contract: ``StabilityGuard.update(meas)`` once per control tick (after the
-controller; the detector is ``controller.oscillation.OscillationWatch`` on
-the tool velocity, gated by the applied human or scripted force). When it fires, ``respond(sim)`` decides, and returns a
+Contract: ``StabilityGuard.update(meas, tau)`` once per control tick (after
+the controller; the detector is ``controller.oscillation.OscillationWatch`` on
+the tool velocity, gated by the applied human or scripted force, with the
+tick's motor torque command at the actuators' limit as its second cue). When it fires, ``respond(sim)`` decides, and returns a
 ``StabilityEvent`` saying which and why:
 
 move (``action == "moved"``)
@@ -36,7 +37,7 @@ from dataclasses import dataclass
 
 from controller.envelope_retreat import nearest_admissible, retreat_description
 from controller.errors import VdcError
-from controller.oscillation import OscillationWatch, OscillationWatchParameters
+from controller.oscillation import SATURATION_LEVEL, OscillationWatch, OscillationWatchParameters
 
 #: After a move the watch does not fire for this long [s]: the new
 #: admittance blends in (``FilterSettings.admittance_blend_time``) and the
@@ -107,8 +108,13 @@ def _envelope(sim):
 class StabilityGuard:
     """The watch of one loop (module docstring)."""
 
-    def __init__(self, params: OscillationWatchParameters | None = None) -> None:
+    def __init__(self, params: OscillationWatchParameters | None = None,
+                 torque_limit=None) -> None:
+        """``torque_limit``: the actuators' limits (n,) [N m] (None: no saturation cue)."""
         self.watch = OscillationWatch(params)
+        # Python floats: a per-tick numpy call costs more than seven comparisons.
+        self._levels = ([] if torque_limit is None
+                        else [SATURATION_LEVEL * float(x) for x in torque_limit])
         self.reset()
 
     def reset(self) -> None:
@@ -123,10 +129,14 @@ class StabilityGuard:
         self.watch.rearm()
         self._moved_at = None
 
-    def update(self, meas) -> bool:
-        """One tick's measurement; True when the watch fires (then call ``respond``)."""
+    def update(self, meas, tau=None) -> bool:
+        """One tick's measurement and the motor torque command applied in it (n,)
+        [N m]; True when the watch fires (then call ``respond``)."""
         w = self.watch
-        fired = w.update(meas.tool_velocity[:3], meas.human_wrench[:3])
+        saturated = False
+        if tau is not None and self._levels:
+            saturated = any(t >= x or t <= -x for t, x in zip(tau.tolist(), self._levels))
+        fired = w.update(meas.tool_velocity[:3], meas.human_wrench[:3], saturated)
         if self._moved_at is None:
             return fired
         since = meas.t - self._moved_at
@@ -150,9 +160,13 @@ class StabilityGuard:
         w = self.watch
         t = float(sim.meas.t)
         lo, hi = w.params.band_hz
-        seen = (f"stability watch: {lo:g}-{hi:g} Hz tool velocity {w.rms * 1e3:.1f} mm/s RMS, "
-                f"above {w.params.velocity_threshold * 1e3:g} mm/s for {w.params.sustain_s:g} s "
-                f"(leaky count) and not ringing down")
+        if w.cause == "saturation":
+            why = (f"with a motor torque at its limit for {w.params.saturation_s * 1e3:g} ms "
+                   f"while above {w.params.velocity_threshold * 1e3:g} mm/s")
+        else:
+            why = (f"above {w.params.velocity_threshold * 1e3:g} mm/s for {w.params.sustain_s:g} s "
+                   f"(leaky count) and not ringing down")
+        seen = f"stability watch: {lo:g}-{hi:g} Hz tool velocity {w.rms * 1e3:.1f} mm/s RMS, {why}"
         event = self._move(sim, t, seen)
         self.last = event
         self.watch.rearm()

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import signal
 
 from controller.errors import InvalidParameter
-from controller.oscillation import LIMIT_CYCLE_BAND_HZ, LIMIT_CYCLE_VELOCITY
+from controller.oscillation import LIMIT_CYCLE_BAND_HZ, LIMIT_CYCLE_VELOCITY, SATURATION_LEVEL
 from controller.validation import finite_number
 
 from .scenario import RunSignals
@@ -58,7 +58,7 @@ class Thresholds:
     band_hz: tuple[float, float] = LIMIT_CYCLE_BAND_HZ
     force_threshold: float = 1.0
     velocity_threshold: float = LIMIT_CYCLE_VELOCITY
-    saturation_level: float = 0.99
+    saturation_level: float = SATURATION_LEVEL
     saturation_fraction: float = 0.02
     saturation_time: float = 0.05
 

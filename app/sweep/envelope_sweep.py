@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_RENDERING
+from app.choices import DEFAULT_FORCE_SOURCE, DEFAULT_OBSERVER_RECIPE, DEFAULT_RENDERING
 
 from app.plant.parameters import PlantParameters
 from controller.envelope import AdmittanceEnvelope, environment
@@ -115,7 +115,8 @@ def _section53_line(grid: EnvelopeGrid, verdict: np.ndarray) -> list[str]:
 
 
 def summarize(grid: EnvelopeGrid, points: list[dict], verdict: np.ndarray, throughput,
-              envelope: AdmittanceEnvelope, robot: str = DEFAULT_ROBOT) -> tuple[dict, str]:
+              envelope: AdmittanceEnvelope, robot: str = DEFAULT_ROBOT,
+              force_source: str = DEFAULT_FORCE_SOURCE) -> tuple[dict, str]:
     counts = {f"{k:g}": {v: int(np.sum(verdict[ik] == v)) for v in VERDICTS}
               for ik, k in enumerate(grid.stiffness)}
     admissible = envelope.admissible(grid.axis)
@@ -124,6 +125,8 @@ def summarize(grid: EnvelopeGrid, points: list[dict], verdict: np.ndarray, throu
                "admissible_nodes": int(admissible.sum()),
                "design_stiffness": envelope.design_stiffness,
                "throughput": throughput.to_dict() if throughput else None}
+    if force_source == "observer":  # the sweep's loops build the default observer model
+        summary["observer_recipe"] = DEFAULT_OBSERVER_RECIPE
     lines = [f"# Admittance envelope of the {robot}, axis {grid.axis}", "",
              f"Grid: D_d {list(grid.D_d)} N s/m x M_d/D_d {list(grid.Lambda_b)} s x K_d/D_d "
              f"{list(grid.Lambda_a)} 1/s = {summary['points']} points; environments "
@@ -218,7 +221,7 @@ def run_envelope_sweep(out: str, grid: EnvelopeGrid | None = None, address: str 
         with open(path, "w") as fh:
             json.dump(doc, fh, indent=1)
     plot_maps(out, envelope, grid.axis)
-    summary, text = summarize(grid, points, verdict, throughput, envelope, robot)
+    summary, text = summarize(grid, points, verdict, throughput, envelope, robot, force_source)
     with open(os.path.join(out, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
     with open(os.path.join(out, "summary.md"), "w") as fh:

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from controller.oscillation import OscillationWatch, OscillationWatchParameters
+from controller.oscillation import SATURATION_LEVEL, OscillationWatch, OscillationWatchParameters
 
 from .classifier import Thresholds, classify, sustained_from
 from .scenario import WINDOW, RunSignals, RunSpec, run_scenario
@@ -36,13 +36,18 @@ class WatchedRun:
     Attributes:
         verdict: the sweep classifier's verdict of the run.
         fired_at: when the watch fired.
+        fired_by: its cause (``OscillationWatch.cause``), or None.
         fault_at: when the fault monitor would have faulted first.
         fault_kind: that fault's kind (``FaultMonitor.kind``), or None.
         peak_ratio: the largest band RMS over the watch's threshold [-].
         ran_s: how long the run ran (shorter when it diverged) [s].
-        cycle_from: when the tool velocity's band RMS over the classifier's
-            window rose above the classifier's threshold for good (to the
-            run's end; ``classifier.sustained_from``), None if it ended below.
+        cycle_from: when the oscillation that lasts began: the time from which
+            the tool velocity's band RMS, over the watch's own averaging window,
+            stays above the classifier's threshold to the run's end
+            (``classifier.sustained_from``); None if, over the classifier's
+            window, it ended below (what the classifier saw has ended). The
+            classifier's window (0.4 s) would merge a ring that has died out
+            into a cycle that follows it within the window's length.
         alternatives: when each of the alternative settings fired, by name.
     """
 
@@ -53,6 +58,7 @@ class WatchedRun:
     peak_ratio: float
     ran_s: float
     cycle_from: float | None = None
+    fired_by: str | None = None
     alternatives: dict[str, float | None] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
@@ -85,7 +91,8 @@ def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None,
     watch = OscillationWatch(params)
     others = {name: OscillationWatch(p) for name, p in (alternatives or {}).items()}
     other_fired: dict[str, float | None] = dict.fromkeys(others)
-    seen = {"monitor": None, "t0": None, "tau": None, "fired": None, "fault": None, "kind": None}
+    seen = {"monitor": None, "t0": None, "tau": None, "fired": None, "fault": None, "kind": None,
+            "level": None}
 
     def observe(sim, meas) -> None:
         if seen["monitor"] is None:
@@ -93,12 +100,16 @@ def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None,
             seen["monitor"].rearm(meas)
             seen["t0"] = meas.t - 1e-3
             seen["tau"] = sim.plant.gravity_torque()
+            seen["level"] = SATURATION_LEVEL * np.asarray(sim.plant.params.joints.torque_limit)
         t = meas.t - seen["t0"]
         v, f = meas.tool_velocity[:3], meas.human_wrench[:3]
-        if watch.update(v, f) and seen["fired"] is None:
+        # The command applied in this tick at the actuators' limit, as the loop's guard sees it.
+        saturated = bool((np.abs(seen["tau"]) >= seen["level"]).any())
+        if watch.update(v, f, saturated) and seen["fired"] is None:
             seen["fired"] = t
+            seen["cause"] = watch.cause
         for name, other in others.items():
-            if other.update(v, f) and other_fired[name] is None:
+            if other.update(v, f, saturated) and other_fired[name] is None:
                 other_fired[name] = t
         if seen["fault"] is None:
             monitor = seen["monitor"]
@@ -108,10 +119,16 @@ def watched_run(spec: RunSpec, params: OscillationWatchParameters | None = None,
 
     signals = run_scenario(spec, observe=observe, extra_rest=extra_rest)
     th = Thresholds()
-    cycle_from = sustained_from(signals.tool_velocity, signals.dt, th.band_hz,
-                                WINDOW * spec.time_scale, th.velocity_threshold)
+    v = signals.tool_velocity
+
+    def lasting(window: float) -> float | None:
+        return sustained_from(v, signals.dt, th.band_hz, window, th.velocity_threshold)
+
+    cycle_from = lasting(WINDOW * spec.time_scale)
+    if cycle_from is not None:  # a dip in the last short window: the long window's start
+        cycle_from = lasting(watch.params.window_s) or cycle_from
     return WatchedRun(verdict=classify(the_sweeps_part(signals, spec.duration)).verdict,
-                      cycle_from=cycle_from, fired_at=seen["fired"],
+                      cycle_from=cycle_from, fired_at=seen["fired"], fired_by=seen.get("cause"),
                       fault_at=seen["fault"], fault_kind=seen["kind"],
                       peak_ratio=float(watch.peak_ratio), ran_s=len(signals.tau) * signals.dt,
                       alternatives=other_fired)
