@@ -100,7 +100,7 @@ class OscillationWatchParameters:
     velocity_threshold: float = LIMIT_CYCLE_VELOCITY
     sustain_s: float = 0.4
     leak: float = 2.0
-    ringdown_share: float = 0.6
+    ringdown_share: float = 0.7
     input_window_s: float = 0.25
     input_threshold: float = 1.0
     saturation_s: float = 0.05
