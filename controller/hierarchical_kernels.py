@@ -11,7 +11,7 @@ from numba import literal_unroll, njit
 
 from .admittance import required_twist
 from .filters import sos_step
-from .joint_limits import clamp_to_limits, limit_barrier
+from .joint_limits import clamp_to_limits, limit_barrier, limit_speed
 from .limit_anti_windup import any_held, blocked_motion
 from .small_linalg import cholesky_factor, cholesky_solve, gram
 from .bound_arrays import f8_1d, f8_2d, f8_3d
@@ -207,8 +207,9 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
     ``E F = -[R^T f; R^T n]`` (28, 5), and ``pair = [dq_r, dq]`` through the
     differentiator ``svf_*`` (a ``StateVariableFilter``: ``svf_out_dy`` holds
     ``[ddq_r, ddq]``).  ``work`` (5, 6, 6) scratch, ``post`` (n,).  Joint
-    limits (``controller.joint_limits``, ``lim_*``): a barrier in ``post`` and
-    the velocity damper on ``dq_r``, before the differentiator; with
+    limits (``controller.joint_limits``, ``lim_*``): a barrier in ``post``, the
+    speed limit on the whole solution (``limit_speed``, ``ev_r`` and ``post`` scaled
+    with it) and the velocity damper on ``dq_r``, before the differentiator; with
     ``lim_params[4]`` set, the joints the damper held are then kept at their
     bound and (35) is solved again for the others (``_resolve_with_held_joints``),
     ``jac_held`` (6, n) scratch; with ``lim_params[5]`` set, ``blocked`` (3,) is
@@ -258,6 +259,7 @@ def _required_motion(jac, rot, x, x_d, r_desired, xd_dot, xd_ddot, acc, f_e, f_d
         for r in range(6):
             acc_q += jac[r, c] * (sol[r, 0] - sol[r, 1])
         dq_r[c] = acc_q + post[c]
+    limit_speed(lim_params, dq_r, ev_r, post)
     for c in range(n):
         pair[c] = dq_r[c]  # the unclamped dq_r, until the pair is filled below
     clamp_to_limits(q, lim_stops, lim_params, dq_r)

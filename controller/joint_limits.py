@@ -105,6 +105,12 @@ class JointLimitParameters:
             first solution's (``FeedbackGains.singular_threshold``, ``pinv_damping``):
             without the held joint's column the Jacobian can be singular where the
             full one is not (0: the first solution's).
+        speed_limit: the fastest any joint's required velocity may be [rad/s], >= 0:
+            where the redundancy resolution (35) asks more of some joint, its whole
+            solution (the required twist and the null-space velocity with it) is scaled
+            down until that joint's is at the limit, before the velocity damper, so the
+            direction of the required motion is kept and only its speed is lost
+            (0: no limit).
         hold_admittance: while the damper holds a joint, keep the virtual-model
             admittance from moving on along the tool motion the held joints leave
             undone (``controller.limit_anti_windup``); without it the model winds
@@ -122,6 +128,7 @@ class JointLimitParameters:
     resolve_margin: float = 0.0
     release_band: float = 0.0
     resolve_damping: float = 0.0
+    speed_limit: float = 0.0
 
     def __post_init__(self) -> None:
         finite_number(self.stop_margin, "stop_margin [rad]", 0.0)
@@ -133,6 +140,7 @@ class JointLimitParameters:
         finite_number(self.resolve_margin, "resolve_margin [rad/s]", 0.0)
         finite_number(self.release_band, "release_band [rad/s]", 0.0)
         finite_number(self.resolve_damping, "resolve_damping [-]", 0.0)
+        finite_number(self.speed_limit, "speed_limit [rad/s]", 0.0)
         for name in ("resolve_held", "hold_admittance"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -148,11 +156,12 @@ class JointLimitParameters:
 
     def kernel_parameters(self) -> np.ndarray:
         """[rate, activation, barrier_gain, max_return_speed, resolve_held, hold_admittance,
-        resolve_blend, resolve_margin, release_band, resolve_damping] for the kernels."""
+        resolve_blend, resolve_margin, release_band, resolve_damping, speed_limit] for the
+        kernels."""
         return np.array([self.rate, self.activation, self.barrier_gain, self.max_return_speed,
                          float(self.resolve_held), float(self.hold_admittance),
                          self.resolve_blend, self.resolve_margin, self.release_band,
-                         self.resolve_damping])
+                         self.resolve_damping, self.speed_limit])
 
 
 @njit(cache=True)
@@ -170,6 +179,29 @@ def limit_barrier(q, stops, params, post) -> None:
             post[c] += gain * (activation - d_low)
         if d_high < activation:
             post[c] -= gain * (activation - d_high)
+
+
+@njit(cache=True)
+def limit_speed(params, dq, ev_r, post) -> None:
+    """Scale the redundancy resolution's solution ``dq`` (n,) [rad/s], the required twist
+    ``ev_r`` (6,) and the null-space velocity ``post`` (n,) it was solved from by one
+    factor, in place, so that no ``|dq|`` exceeds ``JointLimitParameters.speed_limit``
+    (``params[10]``; 0: unchanged). (35) is linear in ``ev_r`` and ``post``, so the scaled
+    ``dq`` is still their solution."""
+    limit = params[10]
+    if limit <= 0.0:
+        return
+    peak = 0.0
+    for c in range(dq.shape[0]):
+        peak = max(peak, abs(dq[c]))
+    if peak <= limit:
+        return
+    scale = limit / peak
+    for c in range(dq.shape[0]):
+        dq[c] *= scale
+        post[c] *= scale
+    for r in range(ev_r.shape[0]):
+        ev_r[r] *= scale
 
 
 @njit(cache=True)
@@ -194,4 +226,4 @@ def clamp_to_limits(q, stops, params, dq) -> None:
 
 
 __all__ = ["CONTINUOUS_RANGE", "JointLimitParameters", "clamp_to_limits", "limit_barrier",
-           "limited_joints", "position_limits"]
+           "limit_speed", "limited_joints", "position_limits"]

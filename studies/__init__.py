@@ -106,6 +106,9 @@ KINDS = {
     "soak_path_firings": StudyKind("seed 1's soak firings on the path: the soak around the first, "
                                    "and each firing's admittance on the path from home",
                                    "soak_path_firings"),
+    "acceleration_cutoff": StudyKind("Table 2 and the drag with the measured tool acceleration's "
+                                     "low-pass (eq. 19's inertia shaping) at lower cut-offs "
+                                     "(seed default 0)", "acceleration_cutoff"),
 }
 
 

@@ -4,6 +4,9 @@
   (``studies.stop_window.soak_window``: the soak as it runs, its watch observing only from
   the window's start, per 0.5 s the tool's 20-80 Hz band RMS against the watch's 10 mm/s, its
   peak frequency, the contact share and the Jacobian's smallest singular value);
+* ``seed1_38s_V``, ``seed1_207s_V``: the same windows with one change ``V`` from their
+  start (``studies.stop_window``'s variants: the damper's settings, the pseudo-inverse's
+  damping, the joint speed limit, the gain probes);
 * ``from_home_38s``, ``from_home_207s``: each firing's admittance (x, y and z as the soak
   had them just before the watch moved z) on the path from home for ``PATH_S``, with the
   firing's force source (and for the first, in contact, an obstacle ``OBSTACLE_BELOW_M``
@@ -21,6 +24,7 @@ import os
 import numpy as np
 from scipy import signal
 
+from .stop_window import WINDOW_CHANGES, WINDOW_VARIANTS
 from .watch_band import WATCH_BAND as _BAND
 
 #: The firings' admittances (x, y, z M_d/D_d/K_d) and force sources, from the soak's report
@@ -33,10 +37,15 @@ FIRINGS = {
 }
 #: Soak windows of seed 1 (from, to [s]) around its two firings.
 WINDOWS = {"seed1_38s": (37.0, 40.0), "seed1_207s": (205.5, 208.5)}
+#: Each soak window again with a change from its start (``studies.stop_window``'s
+#: ``WINDOW_VARIANTS`` and ``WINDOW_CHANGES``): name -> (window, variant).
+WINDOW_RUNS = {f"{w}_{v}": (w, v) for w in WINDOWS for v in (*WINDOW_VARIANTS, *WINDOW_CHANGES)}
 STUDIES = {"seed1_38s": "the soak of seed 1 from 37 to 40 s",
            "seed1_207s": "the soak of seed 1 from 205.5 to 208.5 s",
            **{k: f"the admittance of seed 1's firing at {k[10:-1]} s on the path from home"
-              for k in FIRINGS}}
+              for k in FIRINGS},
+           **{k: f"the soak of seed 1 from {WINDOWS[w][0]:g} to {WINDOWS[w][1]:g} s, {v}"
+              for k, (w, v) in WINDOW_RUNS.items()}}
 PATH_S = 10
 OBSTACLE_BELOW_M = 0.03
 
@@ -89,9 +98,12 @@ def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
     header = {"command": f"uv run vdc-lab study soak_path_firings --out {out}", "path_s": PATH_S}
 
     def run_one(name: str) -> dict:
+        if name in WINDOW_RUNS:
+            window, variant = WINDOW_RUNS[name]
+            return soak_window(1, *WINDOWS[window], variant=variant)
         return soak_window(1, *WINDOWS[name]) if name in WINDOWS else path_from_home(name)
 
     return run_named_studies(out, only, tuple(STUDIES), run_one, "soak_path_firings.json", header)
 
 
-__all__ = ["FIRINGS", "STUDIES", "WINDOWS", "path_from_home", "run_study"]
+__all__ = ["FIRINGS", "STUDIES", "WINDOWS", "WINDOW_RUNS", "path_from_home", "run_study"]

@@ -18,7 +18,10 @@ A variant changes, from the window's start, either the damper's settings
 (``WINDOW_VARIANTS``, a ``JointLimitParameters`` change) or one cause in the plant or the
 loop (``WINDOW_CHANGES``): joint 6's soft stop moved outward or taken away, the obstacle
 softer or gone, the force read from the plant's truth, no inertia shaping, a more damped
-pseudo-inverse.
+pseudo-inverse; or a candidate loop change or a gain probe: the pseudo-inverse's variable
+damping from a larger threshold (``ROBUST_DAMPING``), the link/object or motor velocity gains
+scaled (``GAIN_PROBES``), the measured tool acceleration low-passed at another cut-off
+(``ACCELERATION_CUTOFFS``), a joint speed limit (``SPEED_LIMITS``, a damper setting).
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ import numpy as np
 from scipy import signal
 
 from .watch_band import WATCH_BAND as _BAND
+from .window_candidates import (ACCELERATION_CUTOFFS, GAIN_PROBES, ROBUST_DAMPING,
+                                acceleration_cutoff, gain_probe, robust_damping)
 
 #: Soak windows (seed, from, to [s]) around a firing with joint 6 at its stop: seed 0's
 #: first and last, seed 2's first and second (of the 10-minute soaks on 0.05 rad/s); seed 2's
@@ -45,11 +50,15 @@ SOAK_BLEND = 0.05
 SOAK_LIMITS = {"resolve_margin": 0.0, "release_band": 0.0, "resolve_damping": 0.0}
 #: Windows of the soaks on another ``resolve_blend`` [rad/s]: seed 2's firing at 392.2 s on 0.2.
 SOAK_BLENDS = {"seed2_392s": 0.2}
+#: ``speedV`` variants' ``speed_limit`` [rad/s]: the Gen3's slowest joint speed in its URDF
+#: (joints 5-7, 1.2218 rad/s; joints 1-4 1.3963), and 2.
+SPEED_LIMITS = (1.2218, 2.0)
 #: Settings of the damper's re-solution changed from the window's start (``soak_window``):
 #: ``before``, the re-solution taken in full at any cut (the kernel before ``resolve_blend``);
 #: ``no_resolve``, ``resolve_held`` off; ``before_rateR``, as ``before`` with the damper's rate R [1/s];
 #: ``blendB``, ``resolve_blend`` B [rad/s]; ``marginM``, ``resolve_margin`` M [rad/s];
-#: ``bandB``, ``release_band`` B [rad/s]; ``rdampR``, ``resolve_damping`` R [-].
+#: ``bandB``, ``release_band`` B [rad/s]; ``rdampR``, ``resolve_damping`` R [-]; ``speedV``,
+#: ``speed_limit`` V [rad/s].
 WINDOW_VARIANTS = {"before": {"resolve_blend": 1e-12}, "no_resolve": {"resolve_held": False},
                    "before_rate2": {"resolve_blend": 1e-12, "rate": 2.0},
                    "before_rate8": {"resolve_blend": 1e-12, "rate": 8.0},
@@ -60,7 +69,8 @@ WINDOW_VARIANTS = {"before": {"resolve_blend": 1e-12}, "no_resolve": {"resolve_h
                    **{f"rdamp{r:g}": {"resolve_damping": r} for r in (0.1, 0.2)},
                    "band0.5_rdamp0.1": {"release_band": 0.5, "resolve_damping": 0.1},
                    **{f"blend0.2_rdamp{r:g}": {"resolve_blend": 0.2, "resolve_damping": r}
-                      for r in (0.1, 0.2)}}
+                      for r in (0.1, 0.2)},
+                   **{f"speed{v:g}": {"speed_limit": v} for v in SPEED_LIMITS}}
 #: How far ``joint6_stop_out`` moves joint 6's soft stops outward [rad]: 0.06 of the 0.12 rad
 #: between stop and limit, the fault monitor's 0.05 rad margin still beyond them.
 JOINT6_STOP_SHIFT = 0.06
@@ -120,7 +130,10 @@ def _truth_fed(loop) -> None:
 #: ``s_min`` < ``DAMPED_SINGULAR`` on, up to that damping.
 WINDOW_CHANGES = {"joint6_stop_out": _joint6_stop_out, "joint6_free": _joint6_free,
                   "obstacle_soft": _obstacle_soft, "obstacle_off": _obstacle_off,
-                  "truth_fed": _truth_fed, "no_inertia": _no_inertia, "damped": _damped}
+                  "truth_fed": _truth_fed, "no_inertia": _no_inertia, "damped": _damped,
+                  **{k: robust_damping(*v) for k, v in ROBUST_DAMPING.items()},
+                  **{k: gain_probe(*v) for k, v in GAIN_PROBES.items()},
+                  **{k: acceleration_cutoff(v) for k, v in ACCELERATION_CUTOFFS.items()}}
 #: Every window run: name -> (window, variant or None).
 WINDOW_RUNS = {name: (name, None) for name in WINDOWS}
 WINDOW_RUNS.update({f"{name}_{v}": (name, v) for name in WINDOWS
@@ -273,5 +286,5 @@ def _per_half_second(d: np.ndarray) -> list[dict]:
     return windows
 
 
-__all__ = ["JOINT6_STOP_SHIFT", "SOAK_BLEND", "SOAK_BLENDS", "SOFT_OBSTACLE", "WINDOWS",
+__all__ = ["JOINT6_STOP_SHIFT", "SOAK_BLEND", "SOAK_BLENDS", "SOFT_OBSTACLE", "SPEED_LIMITS", "WINDOWS",
            "WINDOW_CHANGES", "WINDOW_RUNS", "WINDOW_VARIANTS", "set_limits", "soak_window"]

@@ -147,7 +147,8 @@ def test_the_studies_the_cli_offers_are_the_registered_kinds():
                           "saturation_cause",
                           "contact_growth", "identified_saturation", "watch_factors",
                           "watch_modes", "identified_prior", "torque_feedback_saturation",
-                          "watch_corner", "watch_corner_soak", "stop_windup", "soak_path_firings"}
+                          "watch_corner", "watch_corner_soak", "stop_windup", "soak_path_firings",
+                          "acceleration_cutoff"}
 
 
 @pytest.mark.parametrize("argv, folder", [

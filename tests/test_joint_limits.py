@@ -12,7 +12,8 @@ import pytest
 from app.runtime import ControlLoop
 from app.simulation import table1_admittance
 from controller.errors import VdcError
-from controller.joint_limits import JointLimitParameters, clamp_to_limits, limit_barrier
+from controller.joint_limits import (JointLimitParameters, clamp_to_limits, limit_barrier,
+                                     limit_speed)
 from controller.model import nominal_arm_model
 from studies.watch_corner_soak import JOINT_6_PULL
 
@@ -77,7 +78,8 @@ def test_the_barrier_acts_only_near_a_stop_and_pushes_away_from_it():
                                  dict(resolve_held=1), dict(hold_admittance="yes"),
                                  dict(resolve_blend=0.0), dict(resolve_margin=-0.1),
                                  dict(release_band=-0.5), dict(release_band=float("nan")),
-                                 dict(resolve_damping=-0.1)])
+                                 dict(resolve_damping=-0.1), dict(speed_limit=-1.0),
+                                 dict(speed_limit=float("inf"))])
 def test_bad_joint_limit_parameters_are_refused(bad):
     with pytest.raises(VdcError):
         JointLimitParameters(**bad).stops(nominal_arm_model().model)
@@ -321,3 +323,45 @@ def test_pulled_into_joint_6s_soft_stop_without_the_re_solution_the_tool_hunts()
     run = soft_limit("default", joint=6, offset=JOINT_6_PULL, seconds=5.0, resolve_held=False)
     assert run["distance_to_limit_rad"] < run["stop_margin_rad"] + 0.02
     assert max(run["tool_velocity_std_mm_s"]) > 8.0, run
+
+
+def test_the_speed_limit_scales_the_whole_solution_down_to_its_fastest_joint_keeping_its_direction():
+    """``speed_limit`` 1.2 rad/s: a solution asking 4 rad/s of one joint is scaled by 0.3 as a
+    whole, with the required twist and the null-space velocity it was solved from; one within
+    the limit, and any with the limit off (0), is left as it was."""
+    dq = np.array([0.5, -1.0, 0.2, 0.0, 0.3, 4.0, -0.1])
+    ev_r, post = np.arange(1.0, 7.0), np.full(7, 0.1)
+    out, ev, po = dq.copy(), ev_r.copy(), post.copy()
+    limit_speed(JointLimitParameters(speed_limit=1.2).kernel_parameters(), out, ev, po)
+    np.testing.assert_allclose(out, dq * 0.3)
+    np.testing.assert_allclose(ev, ev_r * 0.3)
+    np.testing.assert_allclose(po, post * 0.3)
+    for params, v in ((JointLimitParameters(speed_limit=5.0), dq),
+                      (JointLimitParameters(), dq * 10.0)):
+        out, ev, po = v.copy(), ev_r.copy(), post.copy()
+        limit_speed(params.kernel_parameters(), out, ev, po)
+        np.testing.assert_array_equal(out, v)
+        np.testing.assert_array_equal(ev, ev_r)
+
+
+def test_the_controller_slows_a_required_motion_beyond_the_speed_limit_as_a_whole():
+    """The tool asked for 0.3 m/s along y with the wrist straight (joints 5 and 6 at 0):
+    without a limit (35) asks joint 1 for more than 1.2 rad/s; with ``speed_limit`` 1.2 no
+    joint's required velocity exceeds it, and the required motion points the same way
+    (cosine > 0.999)."""
+    from controller.hierarchical import AdmittanceVdcController, VdcGains
+
+    arm = nominal_arm_model()
+    q = np.deg2rad([0.0, 30.0, 180.0, -100.0, 0.0, 0.0, 90.0])
+    zero = np.zeros(7)
+    solutions = []
+    for limits in (JointLimitParameters(), JointLimitParameters(speed_limit=1.2)):
+        ctrl = AdmittanceVdcController(arm, VdcGains(), table1_admittance(), joint_limits=limits)
+        ctrl.reset(q, zero, q, zero)
+        ctrl.update(q, zero, q, zero, np.zeros(6), ctrl.tool_position.copy(),
+                    np.array([0.0, 0.3, 0.0]), np.zeros(3))
+        solutions.append(np.array(ctrl.required_joint_velocity))
+    free, limited = solutions
+    assert np.abs(free).max() > 1.3
+    assert np.abs(limited).max() <= 1.2 + 1e-9
+    assert free @ limited / np.linalg.norm(free) / np.linalg.norm(limited) > 0.999

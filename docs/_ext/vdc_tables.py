@@ -315,6 +315,27 @@ TABLES: dict[str, Table] = {
                                  "--only seed0_120s_blend0.2,seed0_598s_blend0.2,"
                                  "seed2_280s_blend0.2,seed2_394s_blend0.2,seed2_392s",
                                  stop.stop_geometry),
+    **{name: Table(
+        (f"{REPORT}/watch/stop/stop_windup.json", f"{REPORT}/watch/stop/soak_path_firings.json"),
+        "uv run vdc-lab study stop_windup --out static/report/watch/stop --only "
+        "seed2_392s,seed2_392s_V; uv run vdc-lab study soak_path_firings --out "
+        "static/report/watch/stop --only seed1_38s,seed1_207s,seed1_38s_V,seed1_207s_V "
+        "(V = each variant of the table)", stop.firing_candidates(variants))
+       for name, variants in (
+           ("watch-firing-candidates", ("default", "sr0.12_0.05", "sr0.12_0.1", "sr0.2_0.1",
+                                        "sr0.25_0.15", "speed1.2218", "speed2", "acc_lp4",
+                                        "acc_lp3.5", "acc_lp2.5")),
+           ("watch-firing-probes", ("default", "kb_half", "kb_double", "kvphi_half",
+                                    "kvphi_double", "acc_lp10", "acc_lp4", "acc_lp2.5",
+                                    "no_inertia")))},
+    "watch-acceleration-cutoff": Table((f"{REPORT}/watch/stop/acceleration_cutoff.json",),
+                                       "uv run vdc-lab study acceleration_cutoff --out "
+                                       "static/report/watch/stop", stop.acceleration_cutoff),
+    "watch-acceleration-cutoff-soaks": Table(
+        (f"{REPORT}/watch/stop/acceleration_cutoff.json",
+         *(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in SOAK_SEEDS)),
+        "uv run vdc-lab study acceleration_cutoff --out static/report/watch/stop --only "
+        "soak_seed0_cutoff4,soak_seed1_cutoff4,soak_seed2_cutoff4", stop.acceleration_cutoff_soaks),
     "watch-path-seed1-38s": Table((f"{REPORT}/watch/stop/soak_path_firings.json",),
                                   "uv run vdc-lab study soak_path_firings --out "
                                   "static/report/watch/stop --only seed1_38s",
