@@ -7,7 +7,8 @@ firings end with that cut-off lower (``studies.stop_window``, ``ACCELERATION_CUT
 Here, per cut-off (``CUTOFFS``): Table 2's estimation protocol and Table 1's free drag
 (``app.experiments.estimation``, ``app.experiments.drag``, seed default 0, the observer-fed
 default loop), every controller built with that cut-off (its ``VdcGains.filters``); their
-summaries' errors are kept, their logs and figures go to a temporary folder. And the
+summaries' errors are kept, their logs and figures go to a temporary folder; and the push
+panel's 10 N step on z (``app.push.headless.run_push``) against the desired response. And the
 10-minute soaks (``SOAKS``) at a cut-off, their reports' counts (``SOAK_FIELDS``).
 
 Run: ``uv run vdc-lab study acceleration_cutoff --out static/report/watch/stop``
@@ -54,16 +55,30 @@ def acceleration_cutoff(cutoff_hz: float):
         cls.__init__ = build
 
 
-def cutoff_run(cutoff_hz: float, seed: int) -> dict:
-    """Table 2's RMS errors [% of peak] and the drag's [N, N m] at ``cutoff_hz`` [Hz]."""
-    from app.experiments import drag, estimation
+#: The push panel's step (the issue's test): ``PUSH_FORCE`` [N] on z for ``PUSH_S`` [s], z's
+#: M/D/K ``PUSH_MDK`` [kg, N s/m, N/m] (x and y Table 1's), observer-fed.
+PUSH_FORCE, PUSH_S, PUSH_MDK = 10.0, 2.0, (20.0, 300.0, 1500.0)
 
+
+def cutoff_run(cutoff_hz: float, seed: int) -> dict:
+    """Table 2's RMS errors [% of peak], the drag's [N, N m] and the push step's RMS error
+    against the desired admittance's response [% of its peak] at ``cutoff_hz`` [Hz]."""
+    from app.experiments import drag, estimation
+    from app.push import PushProfile
+    from app.push.headless import run_push, with_axis_mdk
+    from app.runtime import LoopConfig
+    from app.simulation import SimulationConfig, table1_admittance
+
+    config = LoopConfig(simulation=SimulationConfig(
+        admittance=with_axis_mdk(table1_admittance(), 2, PUSH_MDK), force_source="observer"))
     with acceleration_cutoff(cutoff_hz), tempfile.TemporaryDirectory() as tmp:
         est = estimation.run(os.path.join(tmp, "estimation"), seed=seed)
         dr = drag.run(os.path.join(tmp, "drag"), seed=seed)
+        push = run_push(PushProfile("fz", "step", PUSH_FORCE, PUSH_S), config)
     return {"cutoff_hz": cutoff_hz, "seed": seed,
             "table2_rms_pct": {a: round(v["vs_truth"]["rms_error_pct"], 2) for a, v in est["axes"].items()},
-            "drag_rms": {a: round(v["rms_est_minus_fit"], 3) for a, v in dr["axes"].items()}}
+            "drag_rms": {a: round(v["rms_est_minus_fit"], 3) for a, v in dr["axes"].items()},
+            "push_step_error_pct": round(push.error_percent, 2)}
 
 
 def soak_run(seed: int, cutoff_hz: float) -> dict:
@@ -92,5 +107,5 @@ def run_study(out: str, only: tuple[str, ...], seed: int | None = None) -> dict:
     return run_named_studies(out, only, tuple(STUDIES), run_one, "acceleration_cutoff.json", header)
 
 
-__all__ = ["CUTOFFS", "SOAKS", "SOAK_FIELDS", "STUDIES", "acceleration_cutoff", "cutoff_run",
+__all__ = ["CUTOFFS", "PUSH_FORCE", "PUSH_MDK", "PUSH_S", "SOAKS", "SOAK_FIELDS", "STUDIES", "acceleration_cutoff", "cutoff_run",
            "run_study", "soak_run"]
