@@ -126,25 +126,26 @@ def firing_candidates(variants: tuple[str, ...]):
     return table
 
 
-def acceleration_cutoff(study: dict) -> list[str]:
-    """`vdc-lab study acceleration_cutoff`: Table 2's and the drag's errors per cut-off of the
-    measured tool acceleration's low-pass."""
-    lines = ["| x_ddot low-pass [Hz] | Table 2, RMS error [% of peak]: x / y / z / x-moment | "
+def acceleration_cutoff(*studies: dict) -> list[str]:
+    """`vdc-lab study acceleration_cutoff` (one summary per seed): Table 2's, the drag's and the
+    push step's errors per seed and cut-off of the measured tool acceleration's low-pass."""
+    lines = ["| seed | x_ddot low-pass [Hz] | Table 2, RMS error [% of peak]: x / y / z / x-moment | "
              "drag, estimate minus fit, RMS: x / y / z [N] / x-moment [N m] | push panel's 10 N "
-             "step on z, RMS error [% of the desired peak] |", "|---|---|---|---|"]
-    runs = sorted((v for k, v in study.items() if k.startswith("cutoff")),
-                  key=lambda r: -r["cutoff_hz"])
-    for run in runs:
-        t, d = run["table2_rms_pct"], run["drag_rms"]
-        lines.append(f"| {run['cutoff_hz']:g}{' (default)' if run['cutoff_hz'] == 5.0 else ''} | "
-                     + " / ".join(f"{t[a]:.2f}" for a in ("x", "y", "z", "rx")) + " | "
-                     + " / ".join(f"{d[a]:.2f}" for a in ("x", "y", "z")) + f" / {d['rx']:.3f} | "
-                     f"{run['push_step_error_pct']:.2f} |")
-    seed = runs[0]["seed"] if runs else "-"
-    return lines + ["", f"Seed {seed}, observer-fed, the default loop with every controller built "
-                    "with the row's `task_acceleration_cutoff_hz` (`vdc-lab experiment estimation` "
-                    "and `drag`'s protocols; the push: z M/D/K 20/300/1500, observer-fed, "
-                    "`app.push.headless.run_push`, as the push panel's test)."]
+             "step on z, RMS error [% of the desired peak] |", "|---|---|---|---|---|"]
+    for study in studies:
+        runs = sorted((v for k, v in study.items() if k.startswith("cutoff")),
+                      key=lambda r: -r["cutoff_hz"])
+        for run in runs:
+            t, d = run["table2_rms_pct"], run["drag_rms"]
+            lines.append(f"| {run['seed']} | {run['cutoff_hz']:g}"
+                         f"{' (default)' if run['cutoff_hz'] == 5.0 else ''} | "
+                         + " / ".join(f"{t[a]:.2f}" for a in ("x", "y", "z", "rx")) + " | "
+                         + " / ".join(f"{d[a]:.2f}" for a in ("x", "y", "z")) + f" / {d['rx']:.3f} | "
+                         f"{run['push_step_error_pct']:.2f} |")
+    return lines + ["", "Observer-fed, the default loop with every controller built with the row's "
+                    "`task_acceleration_cutoff_hz` (`vdc-lab experiment estimation` and `drag`'s "
+                    "protocols on the seed's plant; the push: z M/D/K 20/300/1500, observer-fed, "
+                    "the default plant, `app.push.headless.run_push`, as the push panel's test)."]
 
 
 def acceleration_cutoff_soaks(study: dict, *recorded: dict) -> list[str]:

@@ -328,9 +328,12 @@ TABLES: dict[str, Table] = {
            ("watch-firing-probes", ("default", "kb_half", "kb_double", "kvphi_half",
                                     "kvphi_double", "acc_lp10", "acc_lp4", "acc_lp2.5",
                                     "no_inertia")))},
-    "watch-acceleration-cutoff": Table((f"{REPORT}/watch/stop/acceleration_cutoff.json",),
-                                       "uv run vdc-lab study acceleration_cutoff --out "
-                                       "static/report/watch/stop", stop.acceleration_cutoff),
+    "watch-acceleration-cutoff": Table(
+        (f"{REPORT}/watch/stop/acceleration_cutoff.json",
+         *(f"{REPORT}/watch/stop/seed{s}/acceleration_cutoff.json" for s in (1, 2))),
+        "uv run vdc-lab study acceleration_cutoff --out static/report/watch/stop --only "
+        "cutoff5,cutoff4,cutoff3.5,cutoff2.5; the same with --seed S --out "
+        "static/report/watch/stop/seedS --only cutoff5,cutoff4 (S = 1, 2)", stop.acceleration_cutoff),
     "watch-acceleration-cutoff-soaks": Table(
         (f"{REPORT}/watch/stop/acceleration_cutoff.json",
          *(f"{REPORT}/soak_kf/seed{s}_10min.json" for s in SOAK_SEEDS)),
