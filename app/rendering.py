@@ -47,6 +47,7 @@ from controller.errors import InvalidParameter
 from controller.gains import VdcGains
 from controller.observer import DEFAULT_OBSERVER_GAIN
 from controller.validation import choice
+from controller.wrench_dead_band import WrenchDeadBandParameters
 
 from app.choices import DEFAULT_FORCE_SOURCE, RENDERING_NAMES
 
@@ -169,6 +170,12 @@ RENDERINGS = {
                   observer_gain=200.0, lead_force_delay=True, sensor_min_mass=7.5),
     )
 }
+
+#: The dead band on the observer's wrench of the dashboard's compensated loop
+#: (``SimulationConfig.observer_dead_band``): about twice the observer's
+#: filtered error at rest, measured by ``python -m benchmarks.rest_motion``
+#: (docs/dashboard.md, "Tare"). The experiments and the envelope run without.
+COMPENSATED_OBSERVER_DEAD_BAND = WrenchDeadBandParameters(force=1.5, moment=0.5, cutoff_hz=2.0)
 
 
 def rendering(name: "str | Rendering") -> Rendering:

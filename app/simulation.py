@@ -29,6 +29,7 @@ from controller.model import ArmModel, nominal_arm_model
 from controller.robot import DEFAULT_ROBOT, ROBOTS, load_robot
 from controller.observer import DEFAULT_OBSERVER_GAIN, JointFriction, MomentumObserver, ObserverParameters
 from controller.validation import choice, finite_number, finite_vector, positive_number
+from controller.wrench_dead_band import WrenchDeadBand, WrenchDeadBandParameters
 
 from app.controller_switch import start_from_current_state
 from app.choices import (CONTROLLER_NAMES, DEFAULT_CONTROLLER, DEFAULT_FORCE_SOURCE,
@@ -87,6 +88,11 @@ class SimulationConfig:
             robot's default (``assets/plant.json`` for the Gen3,
             ``PlantParameters.for_robot`` for another arm).
         admittance: initial admittance parameters.
+        observer_dead_band: a dead band on the observer's wrench before the
+            control law reads it (``controller.wrench_dead_band``), applied
+            while the observer feeds the admittance; None: none (the
+            experiments'). The dashboard's compensated loop sets one
+            (``app.rendering.COMPENSATED_OBSERVER_DEAD_BAND``).
         gains: low-level VDC gains (None: the controller's defaults with the
             measured envelope, ``measured_envelope``, and the plant's torque
             limit).
@@ -153,6 +159,7 @@ class SimulationConfig:
     rendering: str | Rendering = DEFAULT_RENDERING
     rendering_limits: bool = True
     robot: str = DEFAULT_ROBOT
+    observer_dead_band: WrenchDeadBandParameters | None = None
 
     def __post_init__(self) -> None:
         choice(self.robot, "robot", ROBOTS)
@@ -174,6 +181,10 @@ class SimulationConfig:
         object.__setattr__(self, "torque_tare_s",
                            finite_number(self.torque_tare_s, "torque_tare_s [s]", 0.0, 10.0))
         rendering(self.rendering)
+        if self.observer_dead_band is not None and not isinstance(
+                self.observer_dead_band, WrenchDeadBandParameters):
+            raise InvalidParameter(f"observer_dead_band must be WrenchDeadBandParameters or None, "
+                                   f"got {type(self.observer_dead_band).__name__}")
         if not isinstance(self.rendering_limits, bool):
             raise InvalidParameter(f"rendering_limits must be True or False, got {self.rendering_limits!r}")
         if self.observer_gain is not None:
@@ -258,6 +269,8 @@ class Simulation:
         self.force_source = config.force_source
         self.scenario = config.scenario
         self._zero3 = np.zeros(3)
+        self._dead_band = (None if config.observer_dead_band is None
+                           else WrenchDeadBand(config.observer_dead_band, CONTROL_PERIOD))
         self.reset()
 
     def reset(self) -> Measurement:
@@ -279,6 +292,8 @@ class Simulation:
         self.f_est = np.zeros(6)
         self.f_e = np.zeros(6)
         self.human = np.zeros(6)
+        if self._dead_band is not None:
+            self._dead_band.reset()
         return meas
 
     def _tare(self, meas: Measurement) -> Measurement:
@@ -365,6 +380,8 @@ class Simulation:
         self.check_force_source(source)
         changed = source != self.force_source
         self.force_source = source
+        if changed and self._dead_band is not None:
+            self._dead_band.reset()  # the level of the source it read before is not this one's
         if changed and self.rendering.lead_force_delay:  # the lead follows the force path
             self.set_admittance(self.admittance)
 
@@ -444,7 +461,8 @@ class Simulation:
         self.f_est = self.observer.wrench(meas.q)
         source = self.force_source
         if source == "observer":
-            self.f_e = self.f_est
+            band = self._dead_band
+            self.f_e = self.f_est if band is None else band.apply(self.f_est)
         elif source == "sensor":
             self.f_e = meas.ft_wrench
         else:

@@ -140,3 +140,29 @@ def test_a_drag_that_starts_during_the_window_aborts_the_zeroing():
     snap = loop.snapshot()
     assert snap.taring is None and snap.tared_at[0] is None
     assert any("zeroing aborted" in w for w in snap.warnings)
+
+
+def test_on_the_dashboards_default_loop_both_buttons_zero_at_rest():
+    # The dashboard opens on the compensated rendering, observer-fed; without its
+    # dead band the observer's error at rest moved the tool at 2.2 mm/s on average
+    # (peaks of 15 mm/s) and nearly every zeroing was refused as moving
+    # (``python -m benchmarks.rest_motion``; docs/dashboard.md, "Tare").
+    from app.dashboard import Dashboard
+    from app.dashboard.server import dashboard_loop_config
+
+    loop = ControlLoop(dashboard_loop_config(realtime=False))
+    assert loop.sim.rendering.name == "compensated" and loop.sim.force_source == "observer"
+    dash = Dashboard(loop, port=0, meshes=False)
+    dash.start()
+    try:
+        loop.run_ticks(1000)
+        for index, kind in enumerate(("ft", "torque")):
+            before = loop.snapshot().tared_at[index]
+            assert dash.bench.tare(kind), dash.widgets.recent_error()  # the button's method
+            loop.run_ticks(150)
+            snap = loop.snapshot()
+            assert snap.taring is None and snap.tared_at[index] is not None, snap.warnings
+            assert snap.tared_at[index] != before, snap.warnings
+            assert not any("aborted" in w for w in snap.warnings), snap.warnings
+    finally:
+        dash.stop()

@@ -351,10 +351,16 @@ def dashboard_loop_config(realtime: bool = True, rendering: str | None = None,
     from app.runtime.realtime import RealtimeConfig
     from app.simulation import SimulationConfig
 
+    from app.rendering import COMPENSATED_OBSERVER_DEAD_BAND
+
     if rendering is None:
         rendering = dashboard_rendering(robot)
+    # Compensated, the observer's error at rest moves the arm without the band
+    # (``app.rendering.COMPENSATED_OBSERVER_DEAD_BAND``).
+    band = COMPENSATED_OBSERVER_DEAD_BAND if rendering == "compensated" else None
     return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source,
-                                                  controller=controller, robot=robot),
+                                                  controller=controller, robot=robot,
+                                                  observer_dead_band=band),
                       realtime=RealtimeConfig() if realtime else None)
 
 
