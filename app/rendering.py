@@ -174,7 +174,8 @@ RENDERINGS = {
 #: The dead band on the observer's wrench of the dashboard's compensated loop
 #: (``SimulationConfig.observer_dead_band``): about twice the observer's
 #: filtered error at rest, measured by ``python -m benchmarks.rest_motion``
-#: (docs/dashboard.md, "Tare"). The experiments and the envelope run without.
+#: (docs/dashboard.md, "Tare"), on the Gen3. The experiments, the envelope and
+#: the other arms run without.
 COMPENSATED_OBSERVER_DEAD_BAND = WrenchDeadBandParameters(force=1.5, moment=0.5, cutoff_hz=2.0)
 
 

@@ -355,9 +355,10 @@ def dashboard_loop_config(realtime: bool = True, rendering: str | None = None,
 
     if rendering is None:
         rendering = dashboard_rendering(robot)
-    # Compensated, the observer's error at rest moves the arm without the band
-    # (``app.rendering.COMPENSATED_OBSERVER_DEAD_BAND``).
-    band = COMPENSATED_OBSERVER_DEAD_BAND if rendering == "compensated" else None
+    # Compensated, the observer's error at rest moves the Gen3 without the band
+    # (``app.rendering.COMPENSATED_OBSERVER_DEAD_BAND``, sized on the Gen3 only).
+    band = (COMPENSATED_OBSERVER_DEAD_BAND if rendering == "compensated" and robot == "gen3"
+            else None)
     return LoopConfig(simulation=SimulationConfig(rendering=rendering, force_source=force_source,
                                                   controller=controller, robot=robot,
                                                   observer_dead_band=band),
