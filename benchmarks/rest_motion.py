@@ -17,7 +17,12 @@ dashboard's own loop (``app.dashboard.server.dashboard_loop_config``, with
 the band). Also per chunk: how far the adapted link Coulomb friction
 (``theta_a_hat``) has moved since the record began, and one more case, the
 compensated rendering truth-fed with the virtual model tracked at
-``k_t = 20 1/s`` instead of 45::
+``k_t = 20 1/s`` instead of 45. Then, to tell the adaptation's part in the
+motion that starts late truth-fed: the same case with the link Coulomb
+friction adapted only above ``COULOMB_SPEED``
+(``AdaptationRates.coulomb_adaptation_speed``), with every adaptation frozen
+(the rates zeroed in place after the build), and frozen on two plants:
+ideal sensors, and no link or motor Coulomb friction::
 
     uv run python -m benchmarks.rest_motion --json /tmp/rest_motion.json
 
@@ -40,6 +45,21 @@ CASES = (("compensated", "observer"), ("compensated", "truth"), ("compensated", 
 SETTLE_S, REST_S, CHUNK_S, REPLAY_S = 0.5, 20.0, 2.0, 8.0
 #: Ticks of one tare window (``app.tare.DEFAULT_TARE_S``).
 WINDOW = 100
+#: The Coulomb adaptation speed tried [rad/s]: 4-9 times the standard
+#: deviation of ``dq_r`` at rest truth-fed before the motion (docs/dashboard.md, "Tare").
+COULOMB_SPEED = 2e-3
+
+
+def _frozen(sim) -> None:
+    """Every adaptation of ``sim``'s VDC off: the rate arrays zeroed in place
+    (``FlexibleJointController``: its rate attributes are views of the kernel's table)."""
+    c = sim.controller
+    for rates in (c.joints.rho_a, c.joints.rho_b, c.joints.rho_kf, c.rho_theta):
+        rates[...] = 0.0
+
+
+def _gated(sim) -> None:
+    sim.controller.joints.coulomb_adaptation_speed = COULOMB_SPEED
 
 
 def _replaying_simulation(config, wrenches: np.ndarray):
@@ -137,19 +157,34 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", help="also write the figures here")
     args = parser.parse_args(argv)
 
+    from app.plant import load_default_plant_parameters
     from app.simulation import Simulation, SimulationConfig
 
     from app.dashboard.server import dashboard_loop_config
     from app.rendering import RENDERINGS
 
     result, lines, noise = {}, [], None
-    configs = [(f"{r}/{s}", SimulationConfig(rendering=r, force_source=s)) for r, s in CASES]
+    configs = [(f"{r}/{s}", SimulationConfig(rendering=r, force_source=s), None)
+               for r, s in CASES]
     configs.append(("compensated k_t=20/truth", SimulationConfig(
         rendering=dataclasses.replace(RENDERINGS["compensated"], virtual_tracking_gain=20.0),
-        force_source="truth")))
-    configs.append(("dashboard (band)", dashboard_loop_config(realtime=False).simulation))
-    for name, config in configs:
+        force_source="truth"), None))
+    configs.append(("dashboard (band)", dashboard_loop_config(realtime=False).simulation, None))
+    truth = SimulationConfig(rendering="compensated", force_source="truth")
+    plant = load_default_plant_parameters()
+    ideal = dataclasses.replace(plant, simulation=dataclasses.replace(plant.simulation,
+                                                                      ideal_sensors=True))
+    n = len(plant.friction.link_coulomb)
+    stiction_free = dataclasses.replace(plant, friction=dataclasses.replace(
+        plant.friction, link_coulomb=np.zeros(n), motor_coulomb=np.zeros(n)))
+    configs += [(f"compensated/truth v_c={COULOMB_SPEED:g}", truth, _gated),
+                ("compensated/truth frozen", truth, _frozen),
+                ("  ideal sensors", dataclasses.replace(truth, plant=ideal), _frozen),
+                ("  no plant Coulomb", dataclasses.replace(truth, plant=stiction_free), _frozen)]
+    for name, config, setup in configs:
         sim = Simulation(config)
+        if setup is not None:
+            setup(sim)
         sim.run(SETTLE_S)
         rec = record(sim, REST_S)
         result[name] = summarise(rec)

@@ -70,6 +70,13 @@ Choices the paper leaves open, and the two additions
   (0.01 rad/s): a Coulomb feed-forward that switches inside one tick at
   every velocity reversal excites the joint springs and chatters; the smooth
   version ramps through ``|v| < v_s`` instead.
+* **Coulomb adaptation speed.** Optionally (``coulomb_adaptation_speed``
+  ``v_c`` > 0) the link Coulomb column of ``s_a`` is zero while the velocity
+  it reads is below ``v_c``.  Near rest ``sgn(dq_r) (dq_r - dq)`` holds the
+  term ``tanh(dq_r / v_s) dq_r >= 0`` whatever the sign of a small
+  ``dq_r``, so a required velocity that only jitters around zero drives
+  ``f_cq_hat`` up, one sign only; the feed-forward's slope
+  ``f_cq_hat / v_s`` at zero then grows with it.  ``v_c = 0`` is eq. (41).
 * **Rigid-joint VDC** (``flexible=False``), for comparison: the motor is
   commanded as if the joint were rigid, ``phi_r = q_r``: ``dphi_r = dq_r``,
   ``ddphi_r = ddq_r``, no ``tau_tid`` derivatives, and ``kf_hat`` is not
@@ -124,15 +131,16 @@ def _projected(p: float, rate: float, low: float, high: float) -> float:
 def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_a, theta_b,
                 theta_a_ref, theta_b_ref, state, out, filt_coef, filt_y, filt_dy, inv_dt, vs, dt,
                 q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor,
-                leak, kf_filt, kf_alpha, kf_velocity_weight) -> bool:
+                leak, kf_filt, kf_alpha, kf_velocity_weight, coulomb_speed) -> bool:
     """Eqs. (38)-(41) for every joint, in place (see ``FlexibleJointController.torques``).
 
     ``settings`` (n, 29) gains, bounds and rates (columns ``_K_VQ`` ...);
     ``state`` rows ``kf_hat, kf_rate, q_r``; ``out`` rows ``tau_tid, phi_r,
     dphi_r, ddphi_r, tau``; ``kf_filt`` the filters of ``s_d``
     (``controller.stiffness_adaptation``).  ``tau_t`` (measured joint
-    torques) or None (``tau_tid`` instead) is the spring torque ``s_d`` reads.  False (nothing
-    written) if an input has the wrong length.
+    torques) or None (``tau_tid`` instead) is the spring torque ``s_d`` reads.
+    ``coulomb_speed`` [rad/s]: below it the link Coulomb column of ``s_a`` is
+    zero (0: eq. 41).  False (nothing written) if an input has the wrong length.
     """
     n = settings.shape[0]
     if not (q.shape[0] == dq.shape[0] == phi.shape[0] == dphi.shape[0] == dq_r.shape[0]
@@ -181,6 +189,9 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
                 # the environment (dq ~ 0 while dq_r is not) adapts nothing.
                 ya0, ya1 = dq[i], math.tanh(dq[i] / vs)
                 yb1, yb2 = dphi[i], math.tanh(dphi[i] / vs)
+            if abs(ya0) < coulomb_speed:
+                # Below v_c the Coulomb column only sees jitter (module docstring).
+                ya1 = 0.0
             for m, y in enumerate((ya0, ya1)):
                 rate = c[_RHO_A + m] * (y * ez_q) - leak * c[_SIG_A + m] * (theta_a[i, m] - theta_a_ref[i, m])
                 theta_a[i, m] = _projected(theta_a[i, m], rate * dt, c[_A_LOW + m], c[_A_HIGH + m])
@@ -200,7 +211,7 @@ def _joint_tick(q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, settings, theta_
 @njit(cache=True)
 def _joint_tick_bound(t, q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, inv_dt, vs, dt,
                       q_r_limit, kf_weight, flexible, adapt, adapt_friction, measured_regressor,
-                      leak, kf_alpha, kf_velocity_weight) -> bool:
+                      leak, kf_alpha, kf_velocity_weight, coulomb_speed) -> bool:
     """``_joint_tick`` with its own arrays bound in ``t`` (``controller.bound_arrays``;
     rows: settings, theta_a, theta_b, theta_a_ref, theta_b_ref, state, out,
     filt_coef, filt_y, filt_dy, kf_filt)."""
@@ -208,7 +219,7 @@ def _joint_tick_bound(t, q, dq, phi, dphi, dq_r, ddq_r, tau_link, tau_t, inv_dt,
                        f8_2d(t, 2), f8_2d(t, 3), f8_2d(t, 4), f8_2d(t, 5), f8_2d(t, 6),
                        f8_2d(t, 7), f8_1d(t, 8), f8_1d(t, 9), inv_dt, vs, dt, q_r_limit,
                        kf_weight, flexible, adapt, adapt_friction, measured_regressor, leak,
-                       f8_2d(t, 10), kf_alpha, kf_velocity_weight)
+                       f8_2d(t, 10), kf_alpha, kf_velocity_weight, coulomb_speed)
 
 
 def smooth_sign(v: np.ndarray, scale: float) -> np.ndarray:
@@ -265,6 +276,9 @@ class FlexibleJointController:
             the initial estimates) (n, 2), (n, 3).
         dead_zone_q, dead_zone_phi: half-widths of the dead zones on the link
             and motor velocity errors in ``s_a``, ``s_b`` (n,) [rad/s], >= 0.
+        coulomb_adaptation_speed: ``v_c`` [rad/s], >= 0: the link Coulomb
+            column of ``s_a`` is zero while the velocity it reads is below it
+            (0 = eq. 41; module docstring).
 
     Outputs of the last tick (read-only for callers): ``tau_tid``,
     ``phi_r``, ``dphi_r``, ``ddphi_r``, ``tau``, ``q_r`` and the estimates
@@ -279,7 +293,7 @@ class FlexibleJointController:
                  leakage_a=0.0, leakage_b=0.0, theta_a_ref=None, theta_b_ref=None,
                  dead_zone_q=0.0, dead_zone_phi=0.0, friction_regressor: str = "required",
                  kf_velocity_weight: float = 1.0, kf_dead_zone=0.0,
-                 kf_filter_hz: float = 3.0) -> None:
+                 kf_filter_hz: float = 3.0, coulomb_adaptation_speed: float = 0.0) -> None:
         k_vq = np.asarray(k_vq, dtype=float)
         n = self.n = k_vq.shape[0]
         self.k_vq = _vec("k_vq", k_vq, (n,))
@@ -328,6 +342,10 @@ class FlexibleJointController:
         if not (np.isfinite(kf_velocity_weight) and kf_velocity_weight >= 0):
             raise InvalidParameter(f"kf_velocity_weight must be >= 0, got {kf_velocity_weight}")
         self.kf_velocity_weight = float(kf_velocity_weight)
+        if not (np.isfinite(coulomb_adaptation_speed) and coulomb_adaptation_speed >= 0):
+            raise InvalidParameter(f"coulomb_adaptation_speed must be >= 0 rad/s, "
+                                   f"got {coulomb_adaptation_speed}")
+        self.coulomb_adaptation_speed = float(coulomb_adaptation_speed)
         if not (np.isfinite(kf_filter_hz) and 0 < kf_filter_hz < 0.5 / dt):
             raise InvalidParameter(f"kf_filter_hz must be in (0, {0.5 / dt:g}) Hz, got {kf_filter_hz}")
         self._kf_alpha = low_pass_gain(float(kf_filter_hz), float(dt))
@@ -418,6 +436,7 @@ class FlexibleJointController:
             self.sign_velocity_scale, self.dt, self.q_r_limit, self.kf_position_weight,
             self.flexible, bool(adapt), bool(adapt_friction), self.measured_regressor,
             1.0 if leak else 0.0, self._kf_alpha, self.kf_velocity_weight,
+            self.coulomb_adaptation_speed,
         ):
             raise _shape_error("torques(q, dq, phi, dphi, dq_r, ddq_r, tau_link[, tau_t])",
                                [a for a in inputs if a is not None], [(self.n,)] * 8)

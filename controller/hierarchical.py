@@ -175,6 +175,7 @@ class AdmittanceVdcController:
             leakage_b=np.broadcast_to(ad.leakage_b, (N, 3)),
             dead_zone_q=ad.dead_zone_q, dead_zone_phi=ad.dead_zone_phi,
             friction_regressor=ad.friction_regressor,
+            coulomb_adaptation_speed=ad.coulomb_adaptation_speed,
         )
         # One differentiator for [dq_r, dq] (ddq_r for the control, ddq for
         # the "actual" wrenches of the power flows).

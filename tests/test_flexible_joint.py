@@ -224,9 +224,42 @@ def test_paused_friction_adaptation_keeps_the_friction_but_still_adapts_kf():
     assert not np.array_equal(ctrl.theta_a_hat, a0)
 
 
+def _jitter_at_rest(ctrl, seconds=10.0, std=3e-4, seed=0):
+    """The link held still (dq = 0) under a required velocity that only jitters
+    around zero (std [rad/s], seeded); returns the link friction estimates."""
+    rng = np.random.default_rng(seed)
+    zero = np.zeros(1)
+    ctrl.reset(zero, tau_tid0=zero)
+    for dq_r in rng.normal(0.0, std, int(seconds / ctrl.dt)):
+        ctrl.torques(zero, zero, zero, zero, np.array([dq_r]), zero, zero)
+    return ctrl.theta_a_hat.copy()
+
+
+def test_a_required_velocity_jittering_at_rest_winds_the_link_coulomb_estimate_up_one_sign_only():
+    # sgn(dq_r) (dq_r - dq) holds tanh(dq_r / v_s) dq_r >= 0 whatever dq_r's sign.
+    theta = _jitter_at_rest(_controller(leakage_a=np.full((1, 2), 0.2)))
+    assert theta[0, 1] > 0.005
+
+
+def test_below_the_coulomb_adaptation_speed_the_link_coulomb_estimate_does_not_move():
+    free = _jitter_at_rest(_controller(leakage_a=np.full((1, 2), 0.2)))
+    gated = _jitter_at_rest(_controller(leakage_a=np.full((1, 2), 0.2),
+                                        coulomb_adaptation_speed=2e-3))
+    assert gated[0, 1] == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(gated[0, 0], free[0, 0], rtol=1e-9)  # the viscous column as before
+
+
+def test_the_coulomb_adaptation_speed_still_learns_the_friction_in_free_motion():
+    ctrl = _controller(kf0=0.8 * K_TRUE, leakage_a=np.full((1, 2), 0.2),
+                       coulomb_adaptation_speed=2e-3)
+    _simulate_joint(ctrl, 20.0)
+    assert ctrl.theta_a_hat[0, 1] + ctrl.theta_b_hat[0, 2] == pytest.approx(2.5, rel=0.3)
+
+
 @pytest.mark.parametrize("field, value", [
     ("leakage_a", -np.ones((1, 2))), ("leakage_b", np.full((1, 3), np.nan)),
-    ("dead_zone_q", np.array([-1e-3])), ("friction_regressor", "estimated")])
+    ("dead_zone_q", np.array([-1e-3])), ("friction_regressor", "estimated"),
+    ("coulomb_adaptation_speed", -1e-3), ("coulomb_adaptation_speed", np.nan)])
 def test_bad_robust_adaptation_settings_are_refused(field, value):
     with pytest.raises(VdcError, match=field):
         _controller(**{field: value})

@@ -52,6 +52,9 @@ class AdaptationRates(SettingsGroup):
             errors in the friction adaptation (n,) [rad/s].
         friction_regressor: the velocity the friction regressors read, one of
             ``controller.flexible_joint.FRICTION_REGRESSORS``.
+        coulomb_adaptation_speed: the speed [rad/s] below which the link
+            Coulomb friction ``f_cq_hat`` does not adapt, >= 0; 0: always
+            (eq. 41; ``controller.flexible_joint``, "Coulomb adaptation speed").
     """
 
     _NAMESPACE = "adaptation"
@@ -60,7 +63,8 @@ class AdaptationRates(SettingsGroup):
                "dead_zone_q": ((N,), 0.0, False), "dead_zone_phi": ((N,), 0.0, False),
                "kf_dead_zone": ((N,), 0.0, False)}
     _NUMBERS = {"rho_link": (0.0, False), "rho_object": (0.0, False), "rho_kf": (0.0, False),
-                "kf_position_weight": (0.0, False), "kf_velocity_weight": (0.0, False)}
+                "kf_position_weight": (0.0, False), "kf_velocity_weight": (0.0, False),
+                "coulomb_adaptation_speed": (0.0, False)}
 
     rho_link: float = 0.5
     rho_object: float = 0.5
@@ -75,6 +79,7 @@ class AdaptationRates(SettingsGroup):
     dead_zone_q: np.ndarray = default_array([0.0] * _GEN3.n_joints)
     dead_zone_phi: np.ndarray = default_array([0.0] * _GEN3.n_joints)
     friction_regressor: str = "required"
+    coulomb_adaptation_speed: float = 0.0
 
     def _check(self) -> None:
         choice(self.friction_regressor, self.qualified("friction_regressor"), FRICTION_REGRESSORS)
