@@ -362,7 +362,10 @@ def test_an_edit_sent_while_the_last_edit_is_still_being_applied_reaches_the_loo
     go.set()
     wait(lambda: float(loop.snapshot().admittance.D_d[0]) == 250.0,
          what="D_d x = 250, sent meanwhile, to reach the loop")
-    assert field.good == 250.0 and field.handle.value == 250.0
+    # The loop can apply the posted value before the callback, right after its
+    # setter returns, records it as the widget's good value: wait for that too.
+    wait(lambda: field.good == 250.0 and field.handle.value == 250.0,
+         what="the widget to keep D_d x = 250 as its good value")
 
 
 def test_an_edit_sent_as_the_publisher_copies_a_reset_value_into_the_widget_reaches_the_loop(
